@@ -1,0 +1,1 @@
+# firmware/: the end-effector board's program. May depend on shared/ only.

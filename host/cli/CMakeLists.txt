@@ -1,0 +1,8 @@
+# host/cli: the `granular` program. Each library contributes its subcommands through an
+# add_*_commands(CLI::App&) function; main.cpp only wires them and maps errors to exit codes.
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/granular/cli/version.hpp @ONLY)
+add_executable(granular src/main.cpp)
+target_include_directories(granular PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(granular PRIVATE granular::common granular::protocol CLI11::CLI11 fmt::fmt)
+set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+granular_warnings(granular)

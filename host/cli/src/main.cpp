@@ -1,0 +1,59 @@
+// granular: the cell PC program. Subcommands come from the host libraries.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "granular/cli/version.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/protocol/version.hpp"
+
+namespace {
+
+std::string version_text() {
+  return fmt::format("granular {} (CAN protocol {}.{})", granular::cli::kProductVersion,
+                     granular::protocol::kProtocolVersionMajor,
+                     granular::protocol::kProtocolVersionMinor);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "granular: dispense a requested mass of granular material (20-200 mg, +/-1 mg) with an\n"
+      "ABB IRB120, a 0.1 mg scale, a top-down camera and a vibrating scoop. Without a cell\n"
+      "file every command runs on the built-in simulated cell."};
+  app.set_version_flag("--version", version_text(), "Print the product and protocol versions");
+  app.require_subcommand(0, 1);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    std::fputs(app.help("", CLI::AppFormatMode::All).c_str(), stdout);
+    return 0;
+  } catch (const CLI::CallForVersion&) {
+    std::puts(version_text().c_str());
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "granular: %s\nRun 'granular --help' for usage.\n", e.what());
+    return 2;
+  } catch (const granular::UsageError& e) {
+    std::fprintf(stderr, "granular: %s\n", e.what());
+    return 2;
+  } catch (const granular::CellFault& e) {
+    std::fprintf(stderr, "granular: cell fault: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granular: error: %s\n", e.what());
+    return 1;
+  }
+  if (argc == 1) {
+    std::fputs(app.help().c_str(), stdout);
+  }
+  return 0;
+}

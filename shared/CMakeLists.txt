@@ -1,0 +1,18 @@
+# shared/: what the board and the host must agree on (the CAN protocol). Freestanding C++:
+# no heap, no exceptions, no RTTI, no OS headers. Depends on nothing.
+file(GLOB GRANULAR_PROTOCOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(GRANULAR_PROTOCOL_SOURCES)
+  add_library(granular_protocol STATIC ${GRANULAR_PROTOCOL_SOURCES})
+else()
+  add_library(granular_protocol INTERFACE)
+endif()
+add_library(granular::protocol ALIAS granular_protocol)
+if(GRANULAR_PROTOCOL_SOURCES)
+  target_include_directories(granular_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_features(granular_protocol PUBLIC cxx_std_20)
+  granular_werror(granular_protocol)
+  target_compile_options(granular_protocol PRIVATE -fno-exceptions -fno-rtti)
+else()
+  target_include_directories(granular_protocol INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_features(granular_protocol INTERFACE cxx_std_20)
+endif()

@@ -1,0 +1,1 @@
+granular_add_gtest(test_clock SOURCES test_clock.cpp LIBS granular::common LABELS unit)

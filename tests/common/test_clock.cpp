@@ -1,0 +1,61 @@
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "granular/common/clock.hpp"
+
+using namespace std::chrono_literals;
+using granular::Nanoseconds;
+using granular::VirtualClock;
+
+TEST(VirtualClock, SleepRunsDueActivitiesInTimeOrder) {
+  VirtualClock clock;
+  std::vector<std::pair<char, Nanoseconds>> log;
+  clock.schedule_periodic("a", 4ms, [&](Nanoseconds t) { log.emplace_back('a', t); });
+  clock.schedule_periodic("b", 1ms, [&](Nanoseconds t) { log.emplace_back('b', t); }, 1ms);
+  clock.sleep_until(4ms);
+  // a@0, b@1, b@2, b@3, then the tie at 4 ms in registration order: a@4, b@4.
+  ASSERT_EQ(log.size(), 6U);
+  EXPECT_EQ(log.front(), std::make_pair('a', Nanoseconds{0}));
+  EXPECT_EQ(log[1], std::make_pair('b', Nanoseconds{1ms}));
+  EXPECT_EQ(log[4], std::make_pair('a', Nanoseconds{4ms}));
+  EXPECT_EQ(log[5], std::make_pair('b', Nanoseconds{4ms}));
+  EXPECT_EQ(clock.now(), 4ms);
+}
+
+TEST(VirtualClock, WaitForActivityStopsAtNextActivityOrDeadline) {
+  VirtualClock clock;
+  int runs = 0;
+  clock.schedule_periodic("x", 10ms, [&](Nanoseconds) { ++runs; }, 10ms);
+  clock.wait_for_activity(3ms);
+  EXPECT_EQ(clock.now(), 3ms);
+  EXPECT_EQ(runs, 0);
+  clock.wait_for_activity(100ms);
+  EXPECT_EQ(clock.now(), 10ms);
+  EXPECT_EQ(runs, 1);
+}
+
+TEST(VirtualClock, CancelFromInsideActivity) {
+  VirtualClock clock;
+  int runs = 0;
+  VirtualClock::ActivityId id = 0;
+  id = clock.schedule_periodic("once", 1ms, [&](Nanoseconds) {
+    ++runs;
+    clock.cancel(id);
+  });
+  clock.sleep_until(10ms);
+  EXPECT_EQ(runs, 1);
+  EXPECT_EQ(clock.activity_count(), 0U);
+}
+
+TEST(VirtualClock, RejectsNonPositivePeriod) {
+  VirtualClock clock;
+  EXPECT_THROW(clock.schedule_periodic("bad", 0ms, [](Nanoseconds) {}), std::invalid_argument);
+}
+
+TEST(SteadyClock, IsMonotonicAndSleeps) {
+  granular::SteadyClock clock;
+  const Nanoseconds a = clock.now();
+  clock.sleep_for(2ms);
+  EXPECT_GE(clock.now() - a, 2ms);
+}
