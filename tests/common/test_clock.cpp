@@ -59,3 +59,21 @@ TEST(SteadyClock, IsMonotonicAndSleeps) {
   clock.sleep_for(2ms);
   EXPECT_GE(clock.now() - a, 2ms);
 }
+
+TEST(SteadyClock, RunsActivitiesWhileSleeping) {
+  granular::SteadyClock clock;
+  int runs = 0;
+  clock.schedule_periodic("tick", 1ms, [&](Nanoseconds) { ++runs; });
+  clock.sleep_for(5ms);
+  EXPECT_GE(runs, 5);
+  EXPECT_LE(runs, 6);
+}
+
+TEST(VirtualClock, ActivityThatSleepsDoesNotReenter) {
+  VirtualClock clock;
+  int inner = 0;
+  clock.schedule_periodic("sleeper", 10ms, [&](Nanoseconds) { clock.sleep_for(1ms); });
+  clock.schedule_periodic("other", 1ms, [&](Nanoseconds) { ++inner; }, 1ms);
+  clock.sleep_until(20ms);
+  EXPECT_EQ(inner, 20);
+}

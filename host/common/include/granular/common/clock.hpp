@@ -3,11 +3,16 @@
 //
 // Every component that needs time takes a Clock&. Real cells and the HIL rig run on
 // SteadyClock (monotonic wall time). The in-process simulated cell runs on VirtualClock:
-// time only moves when someone sleeps or waits, and simulated components (world, robot
-// controller, board) are scheduled on it as periodic activities, so a whole dispense runs
-// deterministically, single-threaded, in a fraction of its simulated duration.
+// time only moves when someone sleeps or waits, so a whole dispense runs deterministically,
+// single-threaded, in a fraction of its simulated duration.
+//
+// Both clocks are also a cooperative scheduler: periodic activities (the host's heartbeat
+// to the board, the simulated world, robot controller and board in the in-process cell)
+// run inside sleep_until() and wait_for_activity() of the thread that owns the clock, in
+// time order. An activity therefore runs only while its owner waits: a host that hangs
+// stops its heartbeat, which is exactly what the board's failsafe must see.
 #include <chrono>
-#include <cstdint>
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -19,56 +24,42 @@ using Nanoseconds = std::chrono::nanoseconds;
 
 class Clock {
  public:
-  virtual ~Clock() = default;
-  /// Time since the clock's epoch. Monotonic.
-  [[nodiscard]] virtual Nanoseconds now() const = 0;
-  /// Returns once now() >= t. Returns at once if t is already past.
-  virtual void sleep_until(Nanoseconds t) = 0;
-  /// For polling loops (waiting for a frame or a packet): returns after something may have
-  /// happened (on a VirtualClock: the next scheduled activity ran) or at the deadline,
-  /// whichever comes first. Never returns later than the deadline.
-  virtual void wait_for_activity(Nanoseconds deadline) = 0;
-
-  void sleep_for(Nanoseconds d) { sleep_until(now() + d); }
-  [[nodiscard]] double now_s() const { return std::chrono::duration<double>(now()).count(); }
-};
-
-/// Monotonic wall-clock time (std::chrono::steady_clock) from construction.
-class SteadyClock final : public Clock {
- public:
-  SteadyClock();
-  [[nodiscard]] Nanoseconds now() const override;
-  void sleep_until(Nanoseconds t) override;
-  /// Sleeps at most `poll_period` (default 100 us) or to the deadline.
-  void wait_for_activity(Nanoseconds deadline) override;
-  void set_poll_period(Nanoseconds p) { poll_period_ = p; }
-
- private:
-  std::chrono::steady_clock::time_point epoch_;
-  Nanoseconds poll_period_{std::chrono::microseconds(100)};
-};
-
-/// Discrete-event virtual time. Activities are periodic callbacks; sleeping runs every
-/// activity that falls due, in time order (ties in registration order), then sets the time.
-/// Not thread-safe: one simulation thread owns it.
-class VirtualClock final : public Clock {
- public:
   using Activity = std::function<void(Nanoseconds now)>;
   using ActivityId = std::size_t;
 
-  [[nodiscard]] Nanoseconds now() const override { return now_; }
-  void sleep_until(Nanoseconds t) override;
-  void wait_for_activity(Nanoseconds deadline) override;
+  Clock() = default;
+  Clock(const Clock&) = delete;
+  Clock& operator=(const Clock&) = delete;
+  virtual ~Clock() = default;
+
+  /// Time since the clock's epoch. Monotonic.
+  [[nodiscard]] virtual Nanoseconds now() const = 0;
+  /// Runs every activity that falls due up to t (in time order; ties in registration
+  /// order), then returns with now() >= t. Returns at once if t is already past.
+  void sleep_until(Nanoseconds t);
+  /// For polling loops (waiting for a frame or a packet): runs the next due activity and
+  /// returns, or returns at the deadline if none falls due before it. Never later than the
+  /// deadline (a SteadyClock also returns after at most its poll period).
+  void wait_for_activity(Nanoseconds deadline);
+
+  void sleep_for(Nanoseconds d) { sleep_until(now() + d); }
+  [[nodiscard]] double now_s() const { return std::chrono::duration<double>(now()).count(); }
 
   /// Runs `activity` every `period`, first at now() + `phase`. `name` is for diagnostics.
-  /// Precondition: period > 0.
+  /// Throws std::invalid_argument unless period > 0.
   ActivityId schedule_periodic(std::string name, Nanoseconds period, Activity activity,
                                Nanoseconds phase = Nanoseconds{0});
-  /// Stops an activity. Safe to call from inside an activity.
+  /// Stops an activity. Safe to call from inside an activity, also for itself.
   void cancel(ActivityId id);
   /// Time of the next due activity, or Nanoseconds::max() when none is scheduled.
   [[nodiscard]] Nanoseconds next_due() const;
   [[nodiscard]] std::size_t activity_count() const;
+
+ protected:
+  /// Moves time forward to t (virtual) or blocks until t (real). Called with t > now().
+  virtual void advance_to(Nanoseconds t) = 0;
+  /// Longest single wait of wait_for_activity() (real clocks poll; virtual clocks don't).
+  [[nodiscard]] virtual Nanoseconds poll_period() const { return Nanoseconds::max(); }
 
  private:
   struct Entry {
@@ -78,9 +69,39 @@ class VirtualClock final : public Clock {
     Activity activity;
     bool active;
   };
+  /// Runs the earliest activity due at or before `limit`; false when there is none.
   bool run_next_due(Nanoseconds limit);
-  Nanoseconds now_{0};
   std::vector<Entry> entries_;
+  bool running_activity_ = false;
+};
+
+/// Monotonic wall-clock time (std::chrono::steady_clock) from construction.
+class SteadyClock final : public Clock {
+ public:
+  SteadyClock();
+  [[nodiscard]] Nanoseconds now() const override;
+  void set_poll_period(Nanoseconds p) { poll_period_ = p; }
+
+ protected:
+  void advance_to(Nanoseconds t) override;
+  [[nodiscard]] Nanoseconds poll_period() const override { return poll_period_; }
+
+ private:
+  std::chrono::steady_clock::time_point epoch_;
+  Nanoseconds poll_period_{std::chrono::microseconds(100)};
+};
+
+/// Discrete-event virtual time: only sleeping moves it. Not thread-safe: one simulation
+/// thread owns it.
+class VirtualClock final : public Clock {
+ public:
+  [[nodiscard]] Nanoseconds now() const override { return now_; }
+
+ protected:
+  void advance_to(Nanoseconds t) override { now_ = t; }
+
+ private:
+  Nanoseconds now_{0};
 };
 
 }  // namespace granular
