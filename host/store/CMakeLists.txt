@@ -1,0 +1,7 @@
+# host/store: the SQLite trial store (every scoop, stroke, pour and shake, every dispense).
+add_library(granular_store STATIC src/store.cpp src/sqlite_handle.cpp src/csv_export.cpp)
+add_library(granular::store ALIAS granular_store)
+target_include_directories(granular_store PUBLIC include PRIVATE src)
+target_compile_features(granular_store PUBLIC cxx_std_20)
+target_link_libraries(granular_store PUBLIC granular::common PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json fmt::fmt)
+granular_warnings(granular_store)

@@ -1,0 +1,81 @@
+#pragma once
+// TrialStore: the SQLite file of trials and dispenses.
+//
+// Durability: the file runs in WAL mode with synchronous=FULL and every write is its own
+// transaction, committed before the call returns. A process killed at any moment loses no
+// record that a call had returned for; a half-written transaction is rolled back by SQLite
+// on the next open. Not thread-safe: one TrialStore per thread (several processes may open
+// the same file; SQLite serialises their writes, a busy file is waited for up to 5 s).
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granular/store/records.hpp"
+
+namespace granular::store {
+
+class SqliteHandle;
+
+class TrialStore {
+ public:
+  /// Opens (creating if missing, with its parent directories) the store at `path`, switches
+  /// it to WAL, creates the schema if new, and runs SQLite's integrity check.
+  /// Throws granular::UsageError if the path cannot be opened or is not a store of this
+  /// program (wrong schema version, not a SQLite file), granular::CellFault if the
+  /// integrity check fails (the message names the file and SQLite's findings).
+  explicit TrialStore(const std::filesystem::path& path);
+  ~TrialStore();
+  TrialStore(const TrialStore&) = delete;
+  TrialStore& operator=(const TrialStore&) = delete;
+  TrialStore(TrialStore&&) noexcept;
+  TrialStore& operator=(TrialStore&&) noexcept;
+
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+  /// Records a new dispense in state `running` (its id and start time are set by the store)
+  /// and returns its id. Committed before it returns.
+  std::int64_t begin_dispense(const DispenseRecord& request);
+  /// Stores the result of dispense `record.id` (state, result fields, finish time).
+  /// Throws std::invalid_argument if no such dispense exists.
+  void finish_dispense(const DispenseRecord& record);
+  /// Marks a dispense left `running` by a crash as `recovered`, with `message`.
+  /// Throws std::invalid_argument if no such dispense exists.
+  void mark_recovered(std::int64_t dispense_id, const std::string& message);
+  /// Dispenses in state `running` (begun and never finished: a crash), oldest first.
+  [[nodiscard]] std::vector<DispenseRecord> unfinished_dispenses() const;
+  /// All dispenses, oldest first.
+  [[nodiscard]] std::vector<DispenseRecord> dispenses() const;
+  /// One dispense; nullopt if there is none with that id.
+  [[nodiscard]] std::optional<DispenseRecord> dispense(std::int64_t id) const;
+
+  /// Appends a trial (its id is set by the store) and returns the id. Committed before it
+  /// returns. Throws std::invalid_argument if a value is not finite.
+  std::int64_t add_trial(const TrialRecord& trial);
+  /// Trials of `kind` recorded on `cell` with `material`, oldest first.
+  [[nodiscard]] std::vector<TrialRecord> trials(TrialKind kind, const std::string& cell,
+                                                const std::string& material) const;
+  /// All trials, oldest first.
+  [[nodiscard]] std::vector<TrialRecord> all_trials() const;
+  [[nodiscard]] std::size_t trial_count(TrialKind kind, const std::string& cell,
+                                        const std::string& material) const;
+
+  /// Writes all trials as CSV (header + one row per trial; inputs and outcomes flattened to
+  /// one column per name that occurs, empty where a trial lacks it).
+  void export_trials_csv(std::ostream& out) const;
+  /// Writes all dispenses as CSV (header + one row per dispense).
+  void export_dispenses_csv(std::ostream& out) const;
+
+ private:
+  std::filesystem::path path_;
+  std::unique_ptr<SqliteHandle> db_;
+};
+
+/// The default store file: $GRANULAR_STORE if set, else
+/// $XDG_DATA_HOME/granular/store.sqlite, else ~/.local/share/granular/store.sqlite.
+[[nodiscard]] std::filesystem::path default_store_path();
+
+}  // namespace granular::store

@@ -1,0 +1,71 @@
+// CSV export of the store's tables (RFC 4180 quoting where a field needs it).
+#include <fmt/format.h>
+
+#include <ostream>
+#include <set>
+
+#include "granular/store/store.hpp"
+
+namespace granular::store {
+
+namespace {
+
+std::string quoted(const std::string& field) {
+  if (field.find_first_of(",\"\n\r") == std::string::npos) return field;
+  std::string out = "\"";
+  for (char c : field) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string number(double value) { return fmt::format("{}", value); }
+
+}  // namespace
+
+void TrialStore::export_trials_csv(std::ostream& out) const {
+  const std::vector<TrialRecord> all = all_trials();
+  std::set<std::string> input_names, outcome_names;
+  for (const TrialRecord& t : all) {
+    for (const auto& [k, v] : t.inputs) input_names.insert(k);
+    for (const auto& [k, v] : t.outcome) outcome_names.insert(k);
+  }
+  out << "id,dispense_id,kind,cell,material,training,started_s,duration_s";
+  for (const std::string& n : input_names) out << ',' << quoted("in_" + n);
+  for (const std::string& n : outcome_names) out << ',' << quoted("out_" + n);
+  out << '\n';
+  for (const TrialRecord& t : all) {
+    out << t.id << ',' << (t.dispense_id ? std::to_string(*t.dispense_id) : "") << ','
+        << to_string(t.kind) << ',' << quoted(t.cell) << ',' << quoted(t.material) << ','
+        << (t.training ? 1 : 0) << ',' << number(t.started_s) << ',' << number(t.duration_s);
+    for (const std::string& n : input_names) {
+      auto it = t.inputs.find(n);
+      out << ',' << (it == t.inputs.end() ? "" : number(it->second));
+    }
+    for (const std::string& n : outcome_names) {
+      auto it = t.outcome.find(n);
+      out << ',' << (it == t.outcome.end() ? "" : number(it->second));
+    }
+    out << '\n';
+  }
+}
+
+void TrialStore::export_dispenses_csv(std::ostream& out) const {
+  out << "id,cell,material,strategy,target_mg,tolerance_mg,state,started_utc,finished_utc,"
+         "case,source_mg,dispensed_mg,true_dispensed_mg,error_mg,within_tolerance,t_p_s,t_s_s,"
+         "t_d_s,t_t_s,t_o_s,scoops,pile_strokes,bulk_pours,shakes,message\n";
+  for (const DispenseRecord& d : dispenses()) {
+    out << d.id << ',' << quoted(d.cell) << ',' << quoted(d.material) << ',' << quoted(d.strategy)
+        << ',' << number(d.target_mg) << ',' << number(d.tolerance_mg) << ','
+        << to_string(d.state) << ',' << d.started_utc << ',' << d.finished_utc << ','
+        << d.case_kind << ',' << number(d.source_mg) << ',' << number(d.dispensed_mg) << ','
+        << (d.true_dispensed_mg ? number(*d.true_dispensed_mg) : "") << ','
+        << number(d.error_mg) << ',' << (d.within_tolerance ? 1 : 0) << ',' << number(d.t_p_s)
+        << ',' << number(d.t_s_s) << ',' << number(d.t_d_s) << ',' << number(d.t_t_s) << ','
+        << number(d.t_o_s) << ',' << d.scoops << ',' << d.pile_strokes << ',' << d.bulk_pours
+        << ',' << d.shakes << ',' << quoted(d.message) << '\n';
+  }
+}
+
+}  // namespace granular::store
