@@ -1,0 +1,93 @@
+#pragma once
+// The cell file: everything that differs between one cell and another (geometry, material,
+// scooper, CAN, robot, camera, limits, tolerance). YAML; see docs in host/supervisor/README.md
+// and the example host/supervisor/cells/simulated.yaml (the built-in cell written out).
+#include <array>
+#include <filesystem>
+#include <string>
+
+namespace granular::supervisor {
+
+struct ContainerGeometry {
+  std::array<double, 3> floor_centre_in_base_mm{};  ///< centre of the inner floor, base frame
+  double inner_diameter_mm = 0.0;
+  double wall_height_mm = 0.0;
+};
+
+struct MaterialConfig {
+  std::string name;               ///< a preset name of the simulated world, or any label
+  double density_mg_per_mm3 = 0;  ///< bulk density, used by perception's mass map
+};
+
+struct ScooperConfig {
+  double floor_length_mm = 0;
+  double floor_width_mm = 0;
+  double wall_height_mm = 0;
+  double tcp_offset_mm = 0;  ///< tool0 z to the scoop floor centre
+  double capacity_mg = 0;
+};
+
+struct CanConfig {
+  std::string interface;  ///< bus URI: mem:NAME, udp:127.0.0.1:PORT_BASE, socketcan:can0
+  int node_id = 0;        ///< the end-effector board's node id, 1..127
+};
+
+struct RobotConfig {
+  std::string address;  ///< the IRC5's address for EGM (UDP)
+  int egm_port = 0;     ///< the UDP port the host listens on for EGM, 1..65535
+};
+
+struct CameraConfig {
+  std::string device;  ///< "sim" (the simulated cell's renderer), a V4L2 device path or a folder
+  int width_px = 0;
+  int height_px = 0;
+  std::array<double, 2> container_centre_px{};  ///< (u, v) of the source container's centre
+  double mm_per_px = 0;
+};
+
+struct LimitsConfig {
+  double min_target_mg = 0;
+  double max_target_mg = 0;
+  double edge_case_below_mg = 0;  ///< source mass under which it is an edge case
+  double reserve_mg = 0;          ///< the source must hold target + reserve
+  int max_scoops = 0;             ///< scoops per dispense before it gives up
+  int max_pile_strokes = 0;       ///< pile-building strokes per scoop
+  int max_shakes = 0;             ///< fine-tuning shakes per dispense before it gives up
+};
+
+/// kind: "simulated" runs the in-process simulated cell with this geometry; "hardware"
+/// talks to a real cell (or the HIL rig) at the given addresses.
+struct CellConfig {
+  std::string name;
+  std::string kind;
+  ContainerGeometry source;
+  ContainerGeometry target;
+  MaterialConfig material;
+  ScooperConfig scooper;
+  CanConfig can;
+  RobotConfig robot;
+  CameraConfig camera;
+  LimitsConfig limits;
+  double tolerance_mg = 0;
+
+  [[nodiscard]] bool simulated() const { return kind == "simulated"; }
+};
+
+/// The built-in simulated cell: the defaults of docs/conventions.md, material silica sand.
+[[nodiscard]] CellConfig builtin_simulated_cell();
+
+/// Parses a cell file's text. Every key of the schema is required and no other key is
+/// allowed; values are checked (positive sizes, node id 1..127, port 1..65535, a target
+/// range inside 0..1000 mg, tolerance > 0). `origin` names the file in messages.
+/// Throws granular::UsageError naming the file and the key (e.g. "cell file c.yaml: missing
+/// key limits.reserve_mg", "...: unknown key camera.fps", "...: source.inner_diameter_mm must
+/// be > 0").
+[[nodiscard]] CellConfig parse_cell_yaml(const std::string& text, const std::string& origin);
+
+/// Reads and parses a cell file. Throws granular::UsageError if it cannot be read or parsed.
+[[nodiscard]] CellConfig load_cell_file(const std::filesystem::path& path);
+
+/// The YAML text of `config` in the cell file schema (parse_cell_yaml reads it back).
+[[nodiscard]] std::string to_yaml(const CellConfig& config);
+
+}  // namespace granular::supervisor

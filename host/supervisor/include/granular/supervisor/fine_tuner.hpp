@@ -1,0 +1,36 @@
+#pragma once
+// Fine tuning by closed-loop shaking: chooses each shake's tilt from the scale's feedback.
+//
+// A shake tilts the level scoop over the source and vibrates it; the tilt sets how much
+// falls. The tuner aims each shake at removing part of the remaining excess (never more than
+// would take the scoop under target - tolerance) and moves the tilt by one step after each
+// shake: up when almost nothing fell, down when too much did. Material-agnostic: it finds
+// the tilt of the present material and fill level by feedback. Both strategies use it.
+#include "granular/supervisor/settings.hpp"
+
+namespace granular::supervisor {
+
+struct ShakeCommand {
+  double tilt_deg = 0.0;
+  double duty_0_1 = 0.0;
+  Nanoseconds hold{0};
+};
+
+class FineTuner {
+ public:
+  /// `start_tilt_deg` is clamped to the settings' tilt range.
+  FineTuner(const SupervisorSettings& settings, double start_tilt_deg);
+  /// The next shake for `excess_mg` (in-scoop minus target, > 0).
+  [[nodiscard]] ShakeCommand next(double excess_mg) const;
+  /// Feedback: the last shake, commanded at `excess_before_mg`, removed `removed_mg`.
+  void observe(double excess_before_mg, double removed_mg, double tolerance_mg);
+  [[nodiscard]] double tilt_deg() const { return tilt_deg_; }
+  /// What a shake at `excess_mg` aims to remove.
+  [[nodiscard]] double aim_mg(double excess_mg) const;
+
+ private:
+  SupervisorSettings settings_;
+  double tilt_deg_;
+};
+
+}  // namespace granular::supervisor

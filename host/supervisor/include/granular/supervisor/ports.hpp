@@ -1,0 +1,150 @@
+#pragma once
+// The supervisor's view of the cell: small ports it drives, so the dispensing method can be
+// unit-tested with fakes and run unchanged on the in-process simulated cell, the HIL rig and
+// a real cell. Adapters from the real components (EndEffectorClient, the EGM client with the
+// motion primitives, the camera with perception, the GPR models) implement them.
+//
+// Every call blocks in the cell's Clock (never in wall time of its own) and throws
+// granular::CellFault when the cell fails (timeout, refused command, fault reported).
+#include <optional>
+#include <vector>
+
+#include "granular/common/clock.hpp"
+
+namespace granular::supervisor {
+
+/// A point on the source container's floor, container frame (mm).
+struct PointMm {
+  double x_mm = 0.0;
+  double y_mm = 0.0;
+};
+
+/// A pile-building scrape: the blade moves from `from` to `to` along the floor.
+struct Stroke {
+  PointMm from;
+  PointMm to;
+};
+
+/// The scooping tool path: from the material's centroid toward the container edge.
+struct ScoopPath {
+  PointMm start;
+  PointMm end;
+};
+
+/// Bulk-pour parameters (the paper's joint angle and acceleration factor).
+struct PourParams {
+  double angle_deg = 0.0;
+  double accel_factor = 0.0;
+};
+
+/// The scale under the source container and the scoop's vibration motor (the end-effector
+/// board).
+class ScalePort {
+ public:
+  virtual ~ScalePort() = default;
+  /// Waits until the reading is stable (the board's stable flag) and returns the net mass on
+  /// the pan, mg. Throws CellFault if it does not settle within the board's timeout.
+  virtual double settled_mass_mg() = 0;
+  /// Sets the scale's zero to the present load (the board's tare), after settling.
+  virtual void tare() = 0;
+  /// Starts the vibration motor at `duty_0_1` for `duration`; returns at once, the board
+  /// stops the motor itself. Throws CellFault if the board refuses.
+  virtual void start_vibration(double duty_0_1, Nanoseconds duration) = 0;
+  virtual void stop_vibration() = 0;
+};
+
+/// The robot with the scoop, driven by motion primitives planned in the container frame.
+/// Every primitive ends with the scoop level at the home pose above the source container
+/// unless it says otherwise.
+class RobotPort {
+ public:
+  virtual ~RobotPort() = default;
+  /// Moves to the home pose (scoop level above the source).
+  virtual void go_home() = 0;
+  /// One pile-building scrape along `stroke`.
+  virtual void stroke(const Stroke& stroke) = 0;
+  /// Scoops along `path` and lifts the scoop level above the source.
+  virtual void scoop(const ScoopPath& path) = 0;
+  /// Bulk pour over the source: tilts to params.angle_deg with params.accel_factor and back.
+  virtual void pour(const PourParams& params) = 0;
+  /// Fine-tuning shake over the source: tilts to `tilt_deg`, holds for `hold` (the caller
+  /// runs the vibration meanwhile) and returns level.
+  virtual void tilt_and_hold(double tilt_deg, Nanoseconds hold) = 0;
+  /// Holds the scoop still at the home pose for `hold` (consolidation).
+  virtual void hold(Nanoseconds hold) = 0;
+  /// Moves over the target container, empties the scoop into it, and returns home.
+  virtual void transfer_to_target() = 0;
+  /// Empties the scoop into the source container and returns home (crash recovery).
+  virtual void empty_into_source() = 0;
+};
+
+/// What the camera and perception make of the source container.
+struct SceneAssessment {
+  double score = 0.0;             ///< distribution score: higher = material more gathered
+  double covered_fraction = 0.0;  ///< fraction of the floor the material covers
+  ScoopPath scoop_path;           ///< where to scoop
+  std::vector<Stroke> strokes;    ///< candidate pile-building strokes, best first
+};
+
+/// The camera with the perception pipeline.
+class PerceptionPort {
+ public:
+  virtual ~PerceptionPort() = default;
+  /// Captures an image and analyses it, given the mass on the scale.
+  /// Throws CellFault if the camera fails.
+  virtual SceneAssessment assess(double source_mass_mg) = 0;
+};
+
+/// A model prediction: mean and standard deviation, mg.
+struct Prediction {
+  double mean_mg = 0.0;
+  double sd_mg = 0.0;
+};
+
+/// Scooping: distribution score and container mass -> scooped mass.
+class ScoopModel {
+ public:
+  virtual ~ScoopModel() = default;
+  /// False until it has been fitted to enough trials to be used.
+  [[nodiscard]] virtual bool ready() const = 0;
+  [[nodiscard]] virtual Prediction predict(double score, double container_mg) const = 0;
+  /// The inverse with the container mass fixed: the score whose prediction is `desired_mg`
+  /// with the least uncertainty (clamped to the scores it has seen).
+  [[nodiscard]] virtual double score_for(double desired_mg, double container_mg) const = 0;
+  /// Online update with one new observation.
+  virtual void add(double score, double container_mg, double scooped_mg) = 0;
+};
+
+/// Bulk pouring: angle, acceleration and in-scoop mass -> poured mass.
+class PourModel {
+ public:
+  virtual ~PourModel() = default;
+  [[nodiscard]] virtual bool ready() const = 0;
+  [[nodiscard]] virtual Prediction predict(const PourParams& params, double inscoop_mg) const = 0;
+  /// The inverse with the in-scoop mass fixed: parameters whose prediction is
+  /// `desired_pour_mg` with the least uncertainty, within the primitive's bounds.
+  [[nodiscard]] virtual PourParams params_for(double desired_pour_mg, double inscoop_mg) const = 0;
+  virtual void add(const PourParams& params, double inscoop_mg, double poured_mg) = 0;
+};
+
+/// The world's truth, offered only by the simulated cell: the oracle strategy's input and
+/// the true_dispensed_mg of a result. Never used by the gpr or baseline decisions.
+class TruthProbe {
+ public:
+  virtual ~TruthProbe() = default;
+  [[nodiscard]] virtual double in_source_mg() const = 0;
+  [[nodiscard]] virtual double in_scoop_mg() const = 0;
+  [[nodiscard]] virtual double in_target_mg() const = 0;
+};
+
+/// Everything the supervisor drives. Non-owning.
+struct CellPorts {
+  ScalePort* scale = nullptr;
+  RobotPort* robot = nullptr;
+  PerceptionPort* perception = nullptr;
+  ScoopModel* scoop_model = nullptr;
+  PourModel* pour_model = nullptr;
+  TruthProbe* truth = nullptr;  ///< null on a real cell
+};
+
+}  // namespace granular::supervisor

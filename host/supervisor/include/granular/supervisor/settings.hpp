@@ -1,0 +1,54 @@
+#pragma once
+// The dispensing method's tuning: primitive parameters it chooses between and the priors of
+// its expected-time model before the store holds measurements. Defaults documented inline.
+#include <chrono>
+
+#include "granular/common/clock.hpp"
+
+namespace granular::supervisor {
+
+struct SupervisorSettings {
+  // Consolidation ("finger tapping"): vibrate with the scoop level before the adjustment.
+  double consolidate_duty = 0.5;
+  Nanoseconds consolidate_duration = std::chrono::milliseconds(1500);
+
+  // Fine tuning: a shake tilts the scoop over the source to the tuner's tilt and holds it
+  // while the motor vibrates. The tilt adapts to the material by scale feedback.
+  double shake_duty = 0.7;
+  Nanoseconds shake_hold = std::chrono::milliseconds(600);
+  double shake_tilt_start_deg = 22.0;  ///< first tilt on a fresh store
+  double shake_tilt_min_deg = 8.0;
+  double shake_tilt_max_deg = 70.0;
+  double shake_tilt_step_deg = 1.5;
+  double shake_max_removal_mg = 3.0;  ///< the most one shake aims to remove
+  /// Shaking stops once in-scoop <= target + stop_above_fraction * tolerance; the result
+  /// counts as within tolerance from target - tolerance to target + tolerance.
+  double stop_above_fraction = 0.5;
+
+  // Bulk pour: the paper's thresholds, used while the store cannot yet predict times.
+  double fallback_fine_tune_below_mg = 5.0;  ///< excess under this: shakes only
+  double fallback_bulk_above_mg = 7.0;       ///< excess above this: bulk pour first
+  double fallback_leave_mg = 5.0;            ///< a fallback pour aims to leave this excess
+
+  // Pile building: stop when the score does not improve by this much `pile_patience`
+  // strokes in a row.
+  double pile_min_improvement = 0.02;
+  int pile_patience = 2;
+
+  // Priors of the expected-time model (replaced by the store's measurements as they come).
+  double prior_stroke_s = 5.0;
+  double prior_scoop_s = 8.0;
+  double prior_pour_s = 5.0;
+  double prior_shake_s = 3.0;
+  double prior_removed_per_shake_mg = 0.3;
+  double prior_score_gain_per_stroke = 0.3;
+  double prior_pour_residual_sd_mg = 3.0;
+
+  // Training (`granular train`): random bulk-pour parameters are drawn from these bounds.
+  double pour_angle_min_deg = 30.0;
+  double pour_angle_max_deg = 80.0;
+  double pour_accel_min = 0.2;
+  double pour_accel_max = 1.0;
+};
+
+}  // namespace granular::supervisor

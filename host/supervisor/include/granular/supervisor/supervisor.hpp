@@ -1,0 +1,101 @@
+#pragma once
+// The dispensing supervisor: the paper's method end to end (Fig. 4): assessment, pile
+// building, scooping, consolidation, bulk pouring, fine tuning, transfer; every trial
+// committed to the store before the next action; online model updates after each dispense;
+// recovery from a dispense a crash left unfinished.
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "granular/common/clock.hpp"
+#include "granular/store/store.hpp"
+#include "granular/supervisor/cell_config.hpp"
+#include "granular/supervisor/expected_time.hpp"
+#include "granular/supervisor/ports.hpp"
+#include "granular/supervisor/settings.hpp"
+#include "granular/supervisor/strategy.hpp"
+
+namespace granular::supervisor {
+
+struct DispenseRequest {
+  double target_mg = 0.0;
+  Strategy strategy = Strategy::gpr;
+};
+
+enum class DispenseCase { edge, regular };
+[[nodiscard]] const char* to_string(DispenseCase c);
+
+struct DispenseResult {
+  std::int64_t dispense_id = 0;
+  double target_mg = 0.0;
+  double tolerance_mg = 0.0;
+  double source_mg = 0.0;       ///< source mass measured at the start
+  double dispensed_mg = 0.0;    ///< settled in-scoop amount before the transfer (the scale)
+  double transfer_check_mg = 0.0;  ///< the source scale's decrease after the transfer
+  std::optional<double> true_dispensed_mg;  ///< what the world put in the target (sim only)
+  double error_mg = 0.0;        ///< dispensed - target
+  bool within_tolerance = false;
+  DispenseCase dispense_case = DispenseCase::regular;
+  Strategy strategy = Strategy::gpr;
+  double t_p_s = 0, t_s_s = 0, t_d_s = 0, t_t_s = 0, t_o_s = 0;
+  int scoops = 0, pile_strokes = 0, bulk_pours = 0, shakes = 0, undershoots = 0;
+  std::string message;  ///< empty on success; otherwise what went wrong
+};
+
+/// Progress lines for a terminal ("scoop 1: 73.2 mg in the scoop").
+using ProgressSink = std::function<void(const std::string& line)>;
+
+class Supervisor {
+ public:
+  /// `ports` must stay valid for the supervisor's life; scale, robot, perception are
+  /// required, the models are required for the gpr and oracle strategies, truth for oracle.
+  /// Loads the expected-time model from the store's trials of this cell and material.
+  /// Throws std::invalid_argument if a required port is missing.
+  Supervisor(Clock& clock, CellConfig cell, CellPorts ports, store::TrialStore& store,
+             SupervisorSettings settings = {});
+
+  /// Unfinished dispenses in the store (a crash): empties the scoop into the source, goes
+  /// home, re-tares, and marks each as recovered. Returns how many there were.
+  int recover_unfinished();
+
+  /// Checks the request against the cell's limits and the source's contents (reads the
+  /// scale only; nothing moves). Returns the settled source mass.
+  /// Throws granular::UsageError: target outside the limits, more than the source holds
+  /// minus the reserve, oracle without a truth probe, gpr/oracle without ready models.
+  double check_request(const DispenseRequest& request);
+
+  /// Runs one dispense. Refuses (UsageError, before anything moves) as check_request does,
+  /// and if unfinished dispenses have not been recovered. Throws CellFault on a cell fault
+  /// or when the limits (scoops, shakes) run out; the store then holds the dispense as
+  /// failed. After a successful dispense the models take its trials (online update).
+  DispenseResult dispense(const DispenseRequest& request, const ProgressSink& progress = {});
+
+  [[nodiscard]] const TimingModel& timing() const { return timing_; }
+  [[nodiscard]] const CellConfig& cell() const { return cell_; }
+
+ private:
+  struct Run;
+  double measure_source_mg(const Run& run);
+  double measure_inscoop_mg(const Run& run);
+  void record(Run& run, store::TrialKind kind, double started_s,
+              std::map<std::string, double> inputs, std::map<std::string, double> outcome);
+  void pile_and_scoop(Run& run, bool allow_pile);
+  void consolidate(Run& run);
+  void adjust(Run& run);
+  void transfer(Run& run);
+  [[nodiscard]] double start_tilt_deg() const;
+
+  Clock& clock_;
+  CellConfig cell_;
+  CellPorts ports_;
+  store::TrialStore& store_;
+  SupervisorSettings settings_;
+  TimingModel timing_;
+};
+
+/// The JSON object `granular dispense --json` prints (keys: target_mg, dispensed_mg,
+/// true_dispensed_mg, error_mg, within_tolerance, case, strategy, t_o_s, t_p_s, t_s_s, t_d_s,
+/// t_t_s, scoops, pile_strokes, bulk_pours, shakes, and more).
+[[nodiscard]] std::string to_json(const DispenseResult& result);
+
+}  // namespace granular::supervisor

@@ -1,0 +1,196 @@
+#include "granular/supervisor/expected_time.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace granular::supervisor {
+
+namespace {
+
+double value_or(const std::map<std::string, double>& m, const char* key, double fallback) {
+  auto it = m.find(key);
+  return it == m.end() ? fallback : it->second;
+}
+
+/// Quantiles of the standard normal at the midpoints of 16 equal-probability bins: the
+/// expectation of f(X) is approximated by the mean of f at these points.
+constexpr std::array<double, 16> kNormalNodes = {
+    -1.8627, -1.3180, -1.0100, -0.7764, -0.5791, -0.4023, -0.2372, -0.0784,
+    0.0784,  0.2372,  0.4023,  0.5791,  0.7764,  1.0100,  1.3180,  1.8627};
+
+}  // namespace
+
+double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+
+TimingModel::TimingModel(const SupervisorSettings& s)
+    : stroke_s(s.prior_stroke_s),
+      scoop_s(s.prior_scoop_s),
+      pour_s(s.prior_pour_s),
+      shake_s(s.prior_shake_s),
+      removed_per_shake_mg(s.prior_removed_per_shake_mg),
+      score_gain_per_stroke(s.prior_score_gain_per_stroke),
+      pour_residual_sd_mg(s.prior_pour_residual_sd_mg),
+      settings_(s) {}
+
+void TimingModel::learn(const std::vector<store::TrialRecord>& strokes,
+                        const std::vector<store::TrialRecord>& scoops,
+                        const std::vector<store::TrialRecord>& pours,
+                        const std::vector<store::TrialRecord>& shakes) {
+  auto tail = [](const std::vector<store::TrialRecord>& v) {
+    return v.size() > 200 ? v.end() - 200 : v.begin();
+  };
+  for (auto* list : {&strokes, &scoops, &pours, &shakes})
+    for (auto it = tail(*list); it != list->end(); ++it) observe(*it);
+}
+
+void TimingModel::observe(const store::TrialRecord& t) {
+  switch (t.kind) {
+    case store::TrialKind::stroke: {
+      stroke_sum_ += t.duration_s;
+      stroke_s = stroke_sum_ / ++strokes_seen_;
+      const double gain = value_or(t.outcome, "score_after", 0) - value_or(t.inputs, "score_before", 0);
+      gain_sum_ += gain;
+      score_gain_per_stroke = std::max(0.01, gain_sum_ / ++gains_seen_);
+      break;
+    }
+    case store::TrialKind::scoop:
+      scoop_sum_ += t.duration_s;
+      scoop_s = scoop_sum_ / ++scoops_seen_;
+      break;
+    case store::TrialKind::pour:
+      pour_sum_ += t.duration_s;
+      pour_s = pour_sum_ / ++pours_seen_;
+      break;
+    case store::TrialKind::shake:
+      shake_sum_ += t.duration_s;
+      removed_sum_ += std::max(0.0, value_or(t.outcome, "removed_mg", 0));
+      ++shakes_seen_;
+      shake_s = shake_sum_ / shakes_seen_;
+      removed_per_shake_mg = std::max(0.02, removed_sum_ / shakes_seen_);
+      break;
+  }
+}
+
+double TimingModel::fine_tune_s(double excess_mg, double tolerance_mg) const {
+  const double to_remove = excess_mg - settings_.stop_above_fraction * tolerance_mg;
+  if (to_remove <= 0) return 0.0;
+  // The tuner removes a little less per shake as it closes in: one extra shake on average.
+  return shake_s * (to_remove / removed_per_shake_mg + 1.0);
+}
+
+double TimingModel::pile_s(double score_gain, int max_strokes) const {
+  if (score_gain <= 0) return 0.0;
+  const double strokes = std::min(static_cast<double>(max_strokes),
+                                  std::ceil(score_gain / score_gain_per_stroke));
+  return strokes * stroke_s;
+}
+
+double TimingModel::adjust_estimate_s(double excess_mg, double tolerance_mg) const {
+  const double shakes_only = fine_tune_s(excess_mg, tolerance_mg);
+  const double residual = std::min(excess_mg, 2.0 * pour_residual_sd_mg + tolerance_mg);
+  const double with_pour = pour_s + fine_tune_s(residual, tolerance_mg);
+  return std::min(shakes_only, with_pour);
+}
+
+BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double tolerance_mg,
+                                  const PourModel* pour_model, const TimingModel& timing,
+                                  const SupervisorSettings& settings) {
+  BulkPourDecision d;
+  d.expected_shakes_only_s = timing.fine_tune_s(excess_mg, tolerance_mg);
+  d.expected_s = d.expected_shakes_only_s;
+  if (pour_model == nullptr || !pour_model->ready() || excess_mg <= tolerance_mg) return d;
+
+  if (!timing.measured()) {
+    // The paper's thresholds: shakes only under 5 mg, a bulk pour above 7 mg, and in between
+    // a pour only if the model is confident enough not to undershoot.
+    if (excess_mg < settings.fallback_fine_tune_below_mg) return d;
+    const double desired = std::max(0.5, excess_mg - settings.fallback_leave_mg);
+    const PourParams p = pour_model->params_for(desired, inscoop_mg);
+    const Prediction pred = pour_model->predict(p, inscoop_mg);
+    if (excess_mg <= settings.fallback_bulk_above_mg &&
+        pred.mean_mg + 2.0 * pred.sd_mg > excess_mg + tolerance_mg)
+      return d;
+    d.pour = true;
+    d.params = p;
+    d.predicted = pred;
+    d.desired_pour_mg = desired;
+    return d;
+  }
+
+  // Expected time of a pour aimed z standard deviations short of the excess. An undershoot
+  // (poured > excess + tolerance) costs a re-scoop and a second adjustment.
+  const double recovery_s =
+      timing.scoop_s + timing.adjust_estimate_s(2.0 * timing.pour_residual_sd_mg + 10.0, tolerance_mg);
+  for (double z : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0}) {
+    double desired = excess_mg - settings.stop_above_fraction * tolerance_mg - z * timing.pour_residual_sd_mg;
+    PourParams p{};
+    Prediction pred{};
+    for (int iteration = 0; iteration < 2; ++iteration) {
+      if (desired < 0.5) break;
+      p = pour_model->params_for(desired, inscoop_mg);
+      pred = pour_model->predict(p, inscoop_mg);
+      desired = excess_mg - settings.stop_above_fraction * tolerance_mg - z * std::max(pred.sd_mg, 0.05);
+    }
+    if (desired < 0.5) continue;
+    p = pour_model->params_for(desired, inscoop_mg);
+    pred = pour_model->predict(p, inscoop_mg);
+    const double sd = std::max(pred.sd_mg, 0.05);
+    double expected = 0.0;
+    for (double node : kNormalNodes) {
+      const double poured = std::max(0.0, pred.mean_mg + node * sd);
+      const double left = excess_mg - poured;
+      expected += left < -tolerance_mg ? recovery_s : timing.fine_tune_s(left, tolerance_mg);
+    }
+    expected = timing.pour_s + expected / static_cast<double>(kNormalNodes.size());
+    if (expected < d.expected_s) {
+      d.pour = true;
+      d.by_expected_time = true;
+      d.params = p;
+      d.predicted = pred;
+      d.desired_pour_mg = desired;
+      d.expected_s = expected;
+    }
+  }
+  if (!d.pour) d.by_expected_time = true;
+  return d;
+}
+
+ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score,
+                     double tolerance_mg, bool allow_pile, int max_strokes,
+                     const ScoopModel& scoop_model, const TimingModel& timing) {
+  ScoopPlan best;
+  best.expected_s = std::numeric_limits<double>::infinity();
+  const Prediction here = scoop_model.predict(current_score, container_mg);
+  for (double margin_sd : {0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0}) {
+    const double desired = target_mg + tolerance_mg + margin_sd * std::max(here.sd_mg, 1.0);
+    double score = current_score;
+    if (allow_pile) score = std::max(current_score, scoop_model.score_for(desired, container_mg));
+    const Prediction pred = scoop_model.predict(score, container_mg);
+    const double sd = std::max(pred.sd_mg, 0.05);
+    double expected = timing.pile_s(score - current_score, max_strokes) + timing.scoop_s;
+    double after = 0.0;
+    for (double node : kNormalNodes) {
+      const double scooped = std::max(0.0, pred.mean_mg + node * sd);
+      if (scooped < target_mg - tolerance_mg) {
+        // Scoop again from the pile, then adjust what the two scoops hold together.
+        after += timing.scoop_s +
+                 timing.adjust_estimate_s(std::max(0.0, scooped + pred.mean_mg - target_mg), tolerance_mg);
+      } else {
+        after += timing.adjust_estimate_s(scooped - target_mg, tolerance_mg);
+      }
+    }
+    expected += after / static_cast<double>(kNormalNodes.size());
+    if (expected < best.expected_s) {
+      best.desired_mg = desired;
+      best.score_needed = score;
+      best.predicted = pred;
+      best.expected_s = expected;
+    }
+    if (!allow_pile) break;
+  }
+  return best;
+}
+
+}  // namespace granular::supervisor

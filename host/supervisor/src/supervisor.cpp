@@ -1,0 +1,388 @@
+#include "granular/supervisor/supervisor.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "granular/common/errors.hpp"
+#include "granular/supervisor/fine_tuner.hpp"
+#include "granular/supervisor/phase_timer.hpp"
+
+namespace granular::supervisor {
+
+using store::TrialKind;
+
+const char* to_string(DispenseCase c) { return c == DispenseCase::edge ? "edge" : "regular"; }
+
+struct Supervisor::Run {
+  Run(const Clock& clock, const DispenseRequest& r, const SupervisorSettings& s, double tilt)
+      : request(r), timer(clock), tuner(s, tilt) {}
+  DispenseRequest request;
+  DispenseResult result;
+  PhaseTimer timer;
+  FineTuner tuner;
+  double reference_mg = 0.0;  ///< settled source mass before the first scoop
+  double inscoop_mg = 0.0;    ///< the latest measurement of what the scoop holds
+  double low_mg = 0.0;        ///< under this the scoop holds too little (re-scoop)
+  double stop_mg = 0.0;       ///< at or under this fine tuning stops
+  bool allow_pile = false;
+  std::optional<SceneAssessment> scene;  ///< the latest view, if still current
+  std::vector<store::TrialRecord> trials;
+  ProgressSink progress;
+  [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
+  void say(const std::string& line) const {
+    if (progress) progress(line);
+  }
+};
+
+Supervisor::Supervisor(Clock& clock, CellConfig cell, CellPorts ports, store::TrialStore& store,
+                       SupervisorSettings settings)
+    : clock_(clock),
+      cell_(std::move(cell)),
+      ports_(ports),
+      store_(store),
+      settings_(settings),
+      timing_(settings) {
+  if (!ports_.scale || !ports_.robot || !ports_.perception)
+    throw std::invalid_argument("Supervisor: scale, robot and perception ports are required");
+  const auto& name = cell_.name;
+  const auto& material = cell_.material.name;
+  timing_.learn(store_.trials(TrialKind::stroke, name, material),
+                store_.trials(TrialKind::scoop, name, material),
+                store_.trials(TrialKind::pour, name, material),
+                store_.trials(TrialKind::shake, name, material));
+}
+
+int Supervisor::recover_unfinished() {
+  const auto unfinished = store_.unfinished_dispenses();
+  if (unfinished.empty()) return 0;
+  ports_.scale->stop_vibration();
+  ports_.robot->empty_into_source();
+  ports_.robot->go_home();
+  // Re-tare: the dispensing reference is re-established from a settled reading; the board's
+  // zero (taken with the empty container) is kept so that the source mass stays known.
+  const double source_mg = ports_.scale->settled_mass_mg();
+  for (const auto& d : unfinished)
+    store_.mark_recovered(d.id, fmt::format("recovered after a crash: scoop emptied into the "
+                                            "source, source re-weighed at {:.1f} mg",
+                                            source_mg));
+  return static_cast<int>(unfinished.size());
+}
+
+double Supervisor::check_request(const DispenseRequest& request) {
+  const auto& limits = cell_.limits;
+  if (!std::isfinite(request.target_mg) || request.target_mg < limits.min_target_mg ||
+      request.target_mg > limits.max_target_mg)
+    throw UsageError(fmt::format("target {} mg is outside {}-{} mg", request.target_mg,
+                                 limits.min_target_mg, limits.max_target_mg));
+  if (request.strategy == Strategy::oracle && ports_.truth == nullptr)
+    throw UsageError("the oracle strategy needs the simulated cell (it reads the world's truth)");
+  if (request.strategy != Strategy::baseline &&
+      (!ports_.scoop_model || !ports_.pour_model || !ports_.scoop_model->ready() ||
+       !ports_.pour_model->ready()))
+    throw UsageError("the models are not trained for this cell and material: run "
+                     "`granular train` first");
+  const double source_mg = ports_.scale->settled_mass_mg();
+  if (request.target_mg > source_mg - limits.reserve_mg)
+    throw UsageError(fmt::format("target {} mg is more than the source holds minus the reserve "
+                                 "({:.1f} mg - {} mg)",
+                                 request.target_mg, source_mg, limits.reserve_mg));
+  return source_mg;
+}
+
+double Supervisor::measure_source_mg(const Run& run) {
+  if (run.request.strategy == Strategy::oracle) return ports_.truth->in_source_mg();
+  return ports_.scale->settled_mass_mg();
+}
+
+double Supervisor::measure_inscoop_mg(const Run& run) {
+  if (run.request.strategy == Strategy::oracle) return ports_.truth->in_scoop_mg();
+  return run.reference_mg - ports_.scale->settled_mass_mg();
+}
+
+void Supervisor::record(Run& run, TrialKind kind, double started_s,
+                        std::map<std::string, double> inputs,
+                        std::map<std::string, double> outcome) {
+  store::TrialRecord t;
+  t.dispense_id = run.result.dispense_id;
+  t.kind = kind;
+  t.cell = cell_.name;
+  t.material = cell_.material.name;
+  t.started_s = started_s;
+  t.duration_s = clock_.now_s() - started_s;
+  t.inputs = std::move(inputs);
+  t.outcome = std::move(outcome);
+  t.id = store_.add_trial(t);
+  timing_.observe(t);
+  run.trials.push_back(std::move(t));
+}
+
+double Supervisor::start_tilt_deg() const {
+  const auto shakes = store_.trials(TrialKind::shake, cell_.name, cell_.material.name);
+  for (auto it = shakes.rbegin(); it != shakes.rend(); ++it) {
+    const double removed = it->outcome.count("removed_mg") ? it->outcome.at("removed_mg") : 0.0;
+    if (removed >= 0.02 && removed <= settings_.shake_max_removal_mg && it->inputs.count("tilt_deg"))
+      return it->inputs.at("tilt_deg") - 2.0 * settings_.shake_tilt_step_deg;
+  }
+  return settings_.shake_tilt_start_deg;
+}
+
+DispenseResult Supervisor::dispense(const DispenseRequest& request, const ProgressSink& progress) {
+  // Range checks first (nothing moves), then the recovery of a crashed dispense, then the
+  // source check on a settled reading.
+  const auto& limits = cell_.limits;
+  if (!std::isfinite(request.target_mg) || request.target_mg < limits.min_target_mg ||
+      request.target_mg > limits.max_target_mg)
+    (void)check_request(request);  // throws the range error
+  if (const int recovered = recover_unfinished(); recovered > 0 && progress)
+    progress(fmt::format("recovered {} unfinished dispense(s)", recovered));
+  const double source_mg = check_request(request);
+
+  Run run(clock_, request, settings_, start_tilt_deg());
+  run.progress = progress;
+  run.reference_mg = source_mg;
+  run.low_mg = request.target_mg - 0.8 * cell_.tolerance_mg;
+  run.stop_mg = request.target_mg + settings_.stop_above_fraction * cell_.tolerance_mg;
+  DispenseResult& r = run.result;
+  r.target_mg = request.target_mg;
+  r.tolerance_mg = cell_.tolerance_mg;
+  r.source_mg = source_mg;
+  r.strategy = request.strategy;
+
+  store::DispenseRecord record;
+  record.cell = cell_.name;
+  record.material = cell_.material.name;
+  record.strategy = to_string(request.strategy);
+  record.target_mg = request.target_mg;
+  record.tolerance_mg = cell_.tolerance_mg;
+  record.source_mg = source_mg;
+  r.dispense_id = store_.begin_dispense(record);
+  record.id = r.dispense_id;
+
+  auto finish = [&](store::DispenseState state) {
+    run.timer.stop();
+    r.t_p_s = run.timer.seconds(Phase::pile);
+    r.t_s_s = run.timer.seconds(Phase::scoop);
+    r.t_d_s = run.timer.seconds(Phase::adjust);
+    r.t_t_s = run.timer.seconds(Phase::transfer);
+    r.t_o_s = r.t_p_s + r.t_s_s + r.t_d_s;
+    record.state = state;
+    record.case_kind = to_string(r.dispense_case);
+    record.dispensed_mg = r.dispensed_mg;
+    record.true_dispensed_mg = r.true_dispensed_mg;
+    record.error_mg = r.error_mg;
+    record.within_tolerance = r.within_tolerance;
+    record.t_p_s = r.t_p_s;
+    record.t_s_s = r.t_s_s;
+    record.t_d_s = r.t_d_s;
+    record.t_t_s = r.t_t_s;
+    record.t_o_s = r.t_o_s;
+    record.scoops = r.scoops;
+    record.pile_strokes = r.pile_strokes;
+    record.bulk_pours = r.bulk_pours;
+    record.shakes = r.shakes;
+    record.message = r.message;
+    store_.finish_dispense(record);
+  };
+
+  try {
+    run.timer.enter(Phase::scoop);
+    ports_.robot->go_home();
+    run.scene = ports_.perception->assess(source_mg);
+    bool edge = source_mg < limits.edge_case_below_mg;
+    if (!edge && ports_.scoop_model && ports_.scoop_model->ready()) {
+      const Prediction here = ports_.scoop_model->predict(run.scene->score, source_mg);
+      edge = here.mean_mg < request.target_mg + cell_.tolerance_mg;  // too spread to scoop it
+    }
+    r.dispense_case = edge ? DispenseCase::edge : DispenseCase::regular;
+    run.allow_pile = edge;
+    run.say(fmt::format("{} case: {:.1f} mg in the source, score {:.2f}; target {} mg ({})",
+                        to_string(r.dispense_case), source_mg, run.scene->score,
+                        request.target_mg, to_string(request.strategy)));
+
+    pile_and_scoop(run, run.allow_pile);
+    consolidate(run);
+    adjust(run);
+    transfer(run);
+    finish(r.within_tolerance ? store::DispenseState::succeeded : store::DispenseState::failed);
+  } catch (const std::exception& e) {
+    r.message = e.what();
+    try {
+      ports_.scale->stop_vibration();
+    } catch (const std::exception&) {
+    }
+    finish(store::DispenseState::failed);
+    throw;
+  }
+
+  // Online update: the models take this dispense's trials.
+  for (const auto& t : run.trials) {
+    if (t.kind == TrialKind::scoop && ports_.scoop_model)
+      ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"),
+                              t.outcome.at("scooped_mg"));
+    if (t.kind == TrialKind::pour && ports_.pour_model)
+      ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")},
+                             t.inputs.at("inscoop_mg"), t.outcome.at("poured_mg"));
+  }
+  return r;
+}
+
+void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
+  DispenseResult& r = run.result;
+  const double tol = cell_.tolerance_mg;
+  while (run.inscoop_mg < run.low_mg) {
+    if (r.scoops >= cell_.limits.max_scoops)
+      throw CellFault(fmt::format("gave up after {} scoops with {:.1f} mg in the scoop "
+                                  "(target {} mg)",
+                                  r.scoops, run.inscoop_mg, run.request.target_mg));
+    run.timer.enter(Phase::scoop);
+    const double container_mg =
+        r.scoops == 0 ? r.source_mg : measure_source_mg(run);
+    if (!run.scene) run.scene = ports_.perception->assess(container_mg);
+    const double needed_mg = run.request.target_mg - run.inscoop_mg;
+
+    // How gathered must the material be? baseline: as gathered as strokes make it;
+    // gpr/oracle: the score the scoop model's inverse gives for the expected-time margin.
+    double score_needed = run.scene->score;
+    if (allow_pile) {
+      if (run.uses_models()) {
+        const ScoopPlan plan = plan_scoop(needed_mg, container_mg, run.scene->score, tol, true,
+                                          cell_.limits.max_pile_strokes, *ports_.scoop_model,
+                                          timing_);
+        score_needed = plan.score_needed;
+        run.say(fmt::format("scoop plan: aim {:.1f} mg, score {:.2f} -> {:.2f} (predicted "
+                            "{:.1f} +/- {:.1f} mg, expected {:.0f} s)",
+                            plan.desired_mg, run.scene->score, plan.score_needed,
+                            plan.predicted.mean_mg, plan.predicted.sd_mg, plan.expected_s));
+      } else {
+        score_needed = std::numeric_limits<double>::infinity();
+      }
+    }
+    int strokes = 0, without_gain = 0;
+    while (allow_pile && run.scene->score < score_needed && strokes < cell_.limits.max_pile_strokes &&
+           without_gain < settings_.pile_patience && !run.scene->strokes.empty()) {
+      run.timer.enter(Phase::pile);
+      const double started = clock_.now_s();
+      const double before = run.scene->score;
+      ports_.robot->stroke(run.scene->strokes.front());
+      run.scene = ports_.perception->assess(container_mg);
+      record(run, TrialKind::stroke, started, {{"score_before", before}, {"container_mg", container_mg}},
+             {{"score_after", run.scene->score}});
+      ++strokes;
+      ++r.pile_strokes;
+      without_gain = run.scene->score - before < settings_.pile_min_improvement ? without_gain + 1 : 0;
+      run.say(fmt::format("pile stroke {}: score {:.2f} -> {:.2f}", r.pile_strokes, before,
+                          run.scene->score));
+    }
+    run.timer.enter(Phase::scoop);
+    const double started = clock_.now_s();
+    const double before_mg = run.inscoop_mg;
+    ports_.robot->scoop(run.scene->scoop_path);
+    run.inscoop_mg = measure_inscoop_mg(run);
+    ++r.scoops;
+    record(run, TrialKind::scoop, started,
+           {{"score", run.scene->score}, {"container_mg", container_mg}, {"inscoop_before_mg", before_mg}},
+           {{"scooped_mg", run.inscoop_mg - before_mg}});
+    run.scene.reset();  // the scoop changed the material
+    run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
+  }
+}
+
+void Supervisor::consolidate(Run& run) {
+  run.timer.enter(Phase::scoop);
+  ports_.scale->start_vibration(settings_.consolidate_duty, settings_.consolidate_duration);
+  ports_.robot->hold(settings_.consolidate_duration);
+}
+
+void Supervisor::adjust(Run& run) {
+  DispenseResult& r = run.result;
+  const double tol = cell_.tolerance_mg;
+  int pours_since_scoop = 0;
+  for (;;) {
+    run.timer.enter(Phase::adjust);
+    if (run.inscoop_mg < run.low_mg) {
+      // Undershoot: never reported as success; scoop again and adjust what is there then.
+      ++r.undershoots;
+      run.say(fmt::format("undershoot: {:.2f} mg in the scoop, scooping again", run.inscoop_mg));
+      pile_and_scoop(run, run.allow_pile);
+      consolidate(run);
+      pours_since_scoop = 0;
+      continue;
+    }
+    const double excess = run.inscoop_mg - run.request.target_mg;
+    if (run.inscoop_mg <= run.stop_mg) break;
+
+    if (run.uses_models() && pours_since_scoop < 2) {
+      const BulkPourDecision d = decide_bulk_pour(excess, run.inscoop_mg, tol, ports_.pour_model,
+                                                  timing_, settings_);
+      if (d.pour) {
+        const double started = clock_.now_s();
+        const double before = run.inscoop_mg;
+        ports_.robot->pour(d.params);
+        run.inscoop_mg = measure_inscoop_mg(run);
+        ++r.bulk_pours;
+        ++pours_since_scoop;
+        record(run, TrialKind::pour, started,
+               {{"angle_deg", d.params.angle_deg}, {"accel_factor", d.params.accel_factor},
+                {"inscoop_mg", before}},
+               {{"poured_mg", before - run.inscoop_mg}});
+        run.say(fmt::format("bulk pour {}: aimed {:.1f} mg (predicted {:.1f} +/- {:.1f}), "
+                            "poured {:.2f} mg, {:.2f} mg left",
+                            r.bulk_pours, d.desired_pour_mg, d.predicted.mean_mg,
+                            d.predicted.sd_mg, before - run.inscoop_mg, run.inscoop_mg));
+        continue;
+      }
+      pours_since_scoop = 2;  // decided against pouring: shake from here on
+    }
+
+    if (r.shakes >= cell_.limits.max_shakes)
+      throw CellFault(fmt::format("gave up after {} shakes with {:.2f} mg in the scoop (target "
+                                  "{} mg)",
+                                  r.shakes, run.inscoop_mg, run.request.target_mg));
+    const ShakeCommand cmd = run.tuner.next(excess);
+    const double started = clock_.now_s();
+    const double before = run.inscoop_mg;
+    ports_.scale->start_vibration(cmd.duty_0_1, cmd.hold);
+    ports_.robot->tilt_and_hold(cmd.tilt_deg, cmd.hold);
+    run.inscoop_mg = measure_inscoop_mg(run);
+    ++r.shakes;
+    const double removed = before - run.inscoop_mg;
+    record(run, TrialKind::shake, started,
+           {{"tilt_deg", cmd.tilt_deg}, {"duty", cmd.duty_0_1},
+            {"duration_ms", std::chrono::duration<double, std::milli>(cmd.hold).count()},
+            {"inscoop_mg", before}},
+           {{"removed_mg", removed}});
+    run.tuner.observe(excess, removed, tol);
+    run.say(fmt::format("shake {} at {:.1f} deg: removed {:.2f} mg, {:.2f} mg in the scoop",
+                        r.shakes, cmd.tilt_deg, removed, run.inscoop_mg));
+  }
+}
+
+void Supervisor::transfer(Run& run) {
+  DispenseResult& r = run.result;
+  const double tol = cell_.tolerance_mg;
+  run.timer.enter(Phase::transfer);
+  // The result is the settled in-scoop amount by the scale, for every strategy.
+  r.dispensed_mg = run.reference_mg - ports_.scale->settled_mass_mg();
+  const double target_before = ports_.truth ? ports_.truth->in_target_mg() : 0.0;
+  ports_.robot->transfer_to_target();
+  r.transfer_check_mg = run.reference_mg - ports_.scale->settled_mass_mg();
+  if (ports_.truth) r.true_dispensed_mg = ports_.truth->in_target_mg() - target_before;
+  r.error_mg = r.dispensed_mg - run.request.target_mg;
+  r.within_tolerance = std::abs(r.error_mg) <= tol;
+  if (std::abs(r.transfer_check_mg - r.dispensed_mg) > 0.5 * tol) {
+    r.within_tolerance = false;
+    r.message = fmt::format("transfer check failed: the scoop held {:.2f} mg but the source "
+                            "decreased by {:.2f} mg",
+                            r.dispensed_mg, r.transfer_check_mg);
+  } else if (!r.within_tolerance) {
+    r.message = fmt::format("dispensed {:.2f} mg, outside {} +/- {} mg", r.dispensed_mg,
+                            run.request.target_mg, tol);
+  }
+  run.say(fmt::format("transferred {:.2f} mg (source decreased by {:.2f} mg)", r.dispensed_mg,
+                      r.transfer_check_mg));
+}
+
+}  // namespace granular::supervisor

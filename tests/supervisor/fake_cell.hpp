@@ -1,0 +1,155 @@
+#pragma once
+// A small stand-in cell for the supervisor's unit tests: simple seeded physics behind the
+// ports, on a VirtualClock. Not the world model (hil/world); just enough to exercise the
+// decisions: scoops scale with score and container mass, pours with angle, shakes with tilt.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "granular/supervisor/ports.hpp"
+
+namespace fake {
+
+using namespace std::chrono_literals;
+using granular::Nanoseconds;
+namespace gsv = granular::supervisor;
+
+inline double scoop_mean_mg(double score, double container_mg) { return 0.0085 * container_mg * score; }
+inline double pour_fraction(const gsv::PourParams& p) {
+  return std::clamp((p.angle_deg - 30.0) / 50.0, 0.0, 1.0) * p.accel_factor;
+}
+
+class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::PerceptionPort,
+                 public gsv::TruthProbe {
+ public:
+  FakeCell(granular::VirtualClock& clock, double source_mg, double score, unsigned seed)
+      : clock_(clock), source_(source_mg), score_(score), rng_(seed) {}
+
+  // ScalePort
+  double settled_mass_mg() override {
+    clock_.sleep_for(1500ms);
+    return source_ + noise_(rng_);
+  }
+  void tare() override { ++tares; }
+  void start_vibration(double, Nanoseconds) override { ++vibrations; }
+  void stop_vibration() override {}
+
+  // RobotPort
+  void go_home() override { move(2s); }
+  void stroke(const gsv::Stroke&) override {
+    move(4s);
+    score_ = std::min(6.0, score_ + 0.7);
+  }
+  void scoop(const gsv::ScoopPath&) override {
+    move(6s);
+    std::lognormal_distribution<double> factor(0.0, scoop_cv);
+    const double amount = std::min(source_, scoop_mean_mg(score_, source_) * factor(rng_));
+    source_ -= amount;
+    scoop_ += amount;
+    score_ = std::max(0.5, score_ - 1.0);
+  }
+  void pour(const gsv::PourParams& p) override {
+    move(4s);
+    std::normal_distribution<double> n(0.0, pour_sd);
+    const double poured = std::clamp(scoop_ * pour_fraction(p) * pour_bias + n(rng_), 0.0, scoop_);
+    scoop_ -= poured;
+    source_ += poured;
+  }
+  void tilt_and_hold(double tilt_deg, Nanoseconds hold) override {
+    move(hold + 1s);
+    std::uniform_real_distribution<double> u(0.5, 1.5);
+    const double hold_s = std::chrono::duration<double>(hold).count();
+    const double removed = std::min(scoop_, std::max(0.0, tilt_deg - onset_deg) * 0.3 * hold_s * u(rng_));
+    scoop_ -= removed;
+    source_ += removed;
+    max_tilt_seen = std::max(max_tilt_seen, tilt_deg);
+  }
+  void hold(Nanoseconds d) override { move(d); }
+  void transfer_to_target() override {
+    move(5s);
+    target_ += scoop_;
+    scoop_ = 0;
+  }
+  void empty_into_source() override {
+    move(3s);
+    ++empties;
+    source_ += scoop_;
+    scoop_ = 0;
+  }
+
+  // PerceptionPort
+  gsv::SceneAssessment assess(double) override {
+    clock_.sleep_for(300ms);
+    ++assessments;
+    gsv::SceneAssessment s;
+    s.score = score_;
+    s.covered_fraction = 0.5;
+    s.scoop_path = {{0, 0}, {25, 0}};
+    s.strokes = {{{-20, 5}, {25, 0}}};
+    return s;
+  }
+
+  // TruthProbe
+  double in_source_mg() const override { return source_; }
+  double in_scoop_mg() const override { return scoop_; }
+  double in_target_mg() const override { return target_; }
+
+  gsv::CellPorts ports() {
+    gsv::CellPorts p;
+    p.scale = this;
+    p.robot = this;
+    p.perception = this;
+    p.truth = this;
+    return p;
+  }
+
+  int motions = 0, tares = 0, vibrations = 0, empties = 0, assessments = 0;
+  double max_tilt_seen = 0;
+  double scoop_cv = 0.2, pour_sd = 1.5, pour_bias = 1.0, onset_deg = 20.0;
+  void put_in_scoop(double mg) {
+    source_ -= mg;
+    scoop_ += mg;
+  }
+
+ private:
+  void move(Nanoseconds d) {
+    ++motions;
+    clock_.sleep_for(d);
+  }
+  granular::VirtualClock& clock_;
+  double source_, score_, scoop_ = 0, target_ = 0;
+  std::mt19937 rng_;
+  std::normal_distribution<double> noise_{0.0, 0.02};
+};
+
+/// Models that know the fake physics (with honest uncertainty).
+class FakeScoopModel : public gsv::ScoopModel {
+ public:
+  bool ready() const override { return is_ready; }
+  gsv::Prediction predict(double score, double container_mg) const override {
+    const double m = scoop_mean_mg(score, container_mg);
+    return {m, 0.2 * m + 1.0};
+  }
+  double score_for(double desired_mg, double container_mg) const override {
+    return std::clamp(desired_mg / (0.0085 * container_mg), 0.5, 6.0);
+  }
+  void add(double, double, double) override { ++added; }
+  bool is_ready = true;
+  int added = 0;
+};
+
+class FakePourModel : public gsv::PourModel {
+ public:
+  bool ready() const override { return true; }
+  gsv::Prediction predict(const gsv::PourParams& p, double inscoop_mg) const override {
+    return {inscoop_mg * pour_fraction(p), 1.5};
+  }
+  gsv::PourParams params_for(double desired_mg, double inscoop_mg) const override {
+    const double fraction = std::clamp(desired_mg / std::max(inscoop_mg, 1e-9) / 0.5, 0.0, 1.0);
+    return {30.0 + 50.0 * fraction, 0.5};
+  }
+  void add(const gsv::PourParams&, double, double) override { ++added; }
+  int added = 0;
+};
+
+}  // namespace fake

@@ -1,0 +1,90 @@
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "granular/common/errors.hpp"
+#include "granular/supervisor/cell_config.hpp"
+
+namespace gsv = granular::supervisor;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)gsv::parse_cell_yaml(text, "c.yaml");
+  } catch (const granular::UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string builtin_text() { return gsv::to_yaml(gsv::builtin_simulated_cell()); }
+
+}  // namespace
+
+TEST(CellConfig, BuiltinCellHasTheConventionsDefaults) {
+  const auto c = gsv::builtin_simulated_cell();
+  EXPECT_TRUE(c.simulated());
+  EXPECT_DOUBLE_EQ(c.source.inner_diameter_mm, 65.0);
+  EXPECT_DOUBLE_EQ(c.source.floor_centre_in_base_mm[0], 400.0);
+  EXPECT_DOUBLE_EQ(c.target.floor_centre_in_base_mm[1], 220.0);
+  EXPECT_DOUBLE_EQ(c.scooper.tcp_offset_mm, 140.0);
+  EXPECT_DOUBLE_EQ(c.camera.mm_per_px, 0.1625);
+  EXPECT_DOUBLE_EQ(c.limits.min_target_mg, 20.0);
+  EXPECT_DOUBLE_EQ(c.limits.max_target_mg, 200.0);
+  EXPECT_DOUBLE_EQ(c.limits.edge_case_below_mg, 3000.0);
+  EXPECT_DOUBLE_EQ(c.tolerance_mg, 1.0);
+}
+
+TEST(CellConfig, RoundTripsThroughYaml) {
+  gsv::CellConfig c = gsv::builtin_simulated_cell();
+  c.name = "lab-2";
+  c.kind = "hardware";
+  c.can = {"socketcan:can0", 12};
+  c.robot = {"192.168.125.1", 6511};
+  c.camera.device = "/dev/video2";
+  c.tolerance_mg = 0.5;
+  const auto back = gsv::parse_cell_yaml(gsv::to_yaml(c), "x");
+  EXPECT_EQ(back.name, "lab-2");
+  EXPECT_FALSE(back.simulated());
+  EXPECT_EQ(back.can.interface, "socketcan:can0");
+  EXPECT_EQ(back.can.node_id, 12);
+  EXPECT_EQ(back.robot.address, "192.168.125.1");
+  EXPECT_EQ(back.robot.egm_port, 6511);
+  EXPECT_EQ(back.camera.device, "/dev/video2");
+  EXPECT_DOUBLE_EQ(back.tolerance_mg, 0.5);
+  EXPECT_DOUBLE_EQ(back.target.inner_diameter_mm, 50.0);
+}
+
+TEST(CellConfig, MissingKeysAreNamed) {
+  const std::string full = builtin_text();
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  reserve_mg: .*\n"), "")),
+            "cell file c.yaml: missing key limits.reserve_mg");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("tolerance_mg: .*\n"), "")),
+            "cell file c.yaml: missing key tolerance_mg");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  node_id: .*\n"), "")),
+            "cell file c.yaml: missing key can.node_id");
+}
+
+TEST(CellConfig, UnknownKeysAreNamed) {
+  EXPECT_EQ(error_of(builtin_text() + "colour: red\n"), "cell file c.yaml: unknown key colour");
+  const std::string with_fps =
+      std::regex_replace(builtin_text(), std::regex("camera:\n"), "camera:\n  fps: 30\n");
+  EXPECT_EQ(error_of(with_fps), "cell file c.yaml: unknown key camera.fps");
+}
+
+TEST(CellConfig, BadValuesAreNamed) {
+  const std::string full = builtin_text();
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  inner_diameter_mm: 65\n"),
+                                        "  inner_diameter_mm: -65\n")),
+            "cell file c.yaml: source.inner_diameter_mm must be > 0");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  node_id: 1\n"), "  node_id: 300\n")),
+            "cell file c.yaml: can.node_id must be in 1..127");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("kind: simulated"), "kind: dream")),
+            "cell file c.yaml: kind must be simulated or hardware, not dream");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  egm_port: 6510"), "  egm_port: many")),
+            "cell file c.yaml: robot.egm_port must be an integer");
+  EXPECT_NE(error_of("source: [1, 2\n").find("not valid YAML"), std::string::npos);
+  EXPECT_EQ(error_of("- a\n- b\n"), "cell file c.yaml: the file must be a YAML map");
+  EXPECT_THROW(gsv::load_cell_file("/nonexistent/cell.yaml"), granular::UsageError);
+}

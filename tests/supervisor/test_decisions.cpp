@@ -1,0 +1,137 @@
+// The decisions on their own: bulk pour or not, the scoop's aim, the fine tuner, phase times.
+#include <gtest/gtest.h>
+
+#include "fake_cell.hpp"
+#include "granular/supervisor/expected_time.hpp"
+#include "granular/supervisor/fine_tuner.hpp"
+#include "granular/supervisor/phase_timer.hpp"
+
+namespace gsv = granular::supervisor;
+namespace gs = granular::store;
+
+namespace {
+
+gs::TrialRecord trial(gs::TrialKind kind, double duration_s, std::map<std::string, double> in,
+                      std::map<std::string, double> out) {
+  gs::TrialRecord t;
+  t.kind = kind;
+  t.duration_s = duration_s;
+  t.inputs = std::move(in);
+  t.outcome = std::move(out);
+  return t;
+}
+
+gsv::TimingModel measured_timing(double shake_s, double removed_mg) {
+  gsv::TimingModel timing{gsv::SupervisorSettings{}};
+  timing.learn({}, {trial(gs::TrialKind::scoop, 8, {}, {})},
+               {trial(gs::TrialKind::pour, 5, {}, {})},
+               {trial(gs::TrialKind::shake, shake_s, {}, {{"removed_mg", removed_mg}})});
+  return timing;
+}
+
+}  // namespace
+
+TEST(TimingModel, LearnsMeansFromTrialsAndKeepsPriorsOtherwise) {
+  gsv::SupervisorSettings s;
+  gsv::TimingModel t{s};
+  EXPECT_FALSE(t.measured());
+  EXPECT_DOUBLE_EQ(t.shake_s, s.prior_shake_s);
+  t.learn({trial(gs::TrialKind::stroke, 4, {{"score_before", 1.0}}, {{"score_after", 1.6}}),
+           trial(gs::TrialKind::stroke, 6, {{"score_before", 1.6}}, {{"score_after", 2.0}})},
+          {}, {trial(gs::TrialKind::pour, 7, {}, {})},
+          {trial(gs::TrialKind::shake, 2, {}, {{"removed_mg", 0.4}}),
+           trial(gs::TrialKind::shake, 4, {}, {{"removed_mg", 0.2}})});
+  EXPECT_TRUE(t.measured());
+  EXPECT_DOUBLE_EQ(t.stroke_s, 5.0);
+  EXPECT_NEAR(t.score_gain_per_stroke, 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(t.pour_s, 7.0);
+  EXPECT_DOUBLE_EQ(t.shake_s, 3.0);
+  EXPECT_NEAR(t.removed_per_shake_mg, 0.3, 1e-12);
+  EXPECT_DOUBLE_EQ(t.scoop_s, s.prior_scoop_s);
+  // 10.5 mg to remove at 0.3 mg per 3 s shake: 35 shakes + 1.
+  EXPECT_NEAR(t.fine_tune_s(11.0, 1.0), 3.0 * (10.5 / 0.3 + 1.0), 1e-9);
+  EXPECT_DOUBLE_EQ(t.fine_tune_s(0.4, 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(t.pile_s(1.2, 10), 3 * 5.0);
+  EXPECT_DOUBLE_EQ(t.pile_s(100, 4), 4 * 5.0);
+}
+
+TEST(BulkPour, SmallExcessIsShakenLargeExcessIsPouredShortOfTheTarget) {
+  fake::FakePourModel pour;
+  const gsv::SupervisorSettings s;
+  const auto timing = measured_timing(3.0, 0.3);
+  const auto small = gsv::decide_bulk_pour(0.9, 60.9, 1.0, &pour, timing, s);
+  EXPECT_FALSE(small.pour);
+  const auto large = gsv::decide_bulk_pour(40.0, 100.0, 1.0, &pour, timing, s);
+  ASSERT_TRUE(large.pour);
+  EXPECT_TRUE(large.by_expected_time);
+  EXPECT_LT(large.expected_s, large.expected_shakes_only_s);
+  // Aimed so it does not undershoot: under 10 % chance of pouring more than excess + tolerance.
+  const double z = (40.0 + 1.0 - large.predicted.mean_mg) / large.predicted.sd_mg;
+  EXPECT_GT(gsv::normal_cdf(z), 0.9);
+  EXPECT_GT(large.predicted.mean_mg, 20.0);
+}
+
+TEST(BulkPour, CheapShakesMakePouringNotWorthIt) {
+  fake::FakePourModel pour;
+  // Shakes that remove 5 mg each in 1 s: 12 mg excess is faster to shake off.
+  const auto timing = measured_timing(1.0, 5.0);
+  const auto d = gsv::decide_bulk_pour(12.0, 72.0, 1.0, &pour, timing, gsv::SupervisorSettings{});
+  EXPECT_FALSE(d.pour);
+  EXPECT_TRUE(d.by_expected_time);
+}
+
+TEST(BulkPour, PaperThresholdsDecideWhileTimesAreUnmeasured) {
+  fake::FakePourModel pour;
+  const gsv::SupervisorSettings s;
+  const gsv::TimingModel unmeasured{s};
+  EXPECT_FALSE(gsv::decide_bulk_pour(4.0, 64.0, 1.0, &pour, unmeasured, s).pour);
+  const auto big = gsv::decide_bulk_pour(12.0, 72.0, 1.0, &pour, unmeasured, s);
+  EXPECT_TRUE(big.pour);
+  EXPECT_FALSE(big.by_expected_time);
+  EXPECT_NEAR(big.desired_pour_mg, 12.0 - s.fallback_leave_mg, 1e-12);
+  EXPECT_FALSE(gsv::decide_bulk_pour(12.0, 72.0, 1.0, nullptr, unmeasured, s).pour);
+}
+
+TEST(ScoopPlan, BuildsAPileWhenTheMaterialIsSpreadAndAimsAboveTheTarget) {
+  fake::FakeScoopModel scoop;
+  const auto timing = measured_timing(3.0, 0.3);
+  const auto plan = gsv::plan_scoop(60.0, 1500.0, 1.0, 1.0, true, 12, scoop, timing);
+  EXPECT_GT(plan.score_needed, 1.0);
+  EXPECT_GT(plan.desired_mg, 61.0);
+  EXPECT_GT(plan.predicted.mean_mg, 60.0);
+  EXPECT_NEAR(plan.predicted.mean_mg, fake::scoop_mean_mg(plan.score_needed, 1500.0), 1e-9);
+  // Regular case: the score stays.
+  const auto regular = gsv::plan_scoop(60.0, 1500.0, 1.0, 1.0, false, 12, scoop, timing);
+  EXPECT_DOUBLE_EQ(regular.score_needed, 1.0);
+}
+
+TEST(FineTuner, TiltsFurtherWhenNothingFallsAndBacksOffWhenTooMuchDoes) {
+  gsv::SupervisorSettings s;
+  gsv::FineTuner tuner(s, 20.0);
+  EXPECT_DOUBLE_EQ(tuner.next(5.0).tilt_deg, 20.0);
+  tuner.observe(5.0, 0.0, 1.0);
+  EXPECT_DOUBLE_EQ(tuner.tilt_deg(), 20.0 + s.shake_tilt_step_deg);
+  tuner.observe(1.0, 3.0, 1.0);  // took it far under the target
+  EXPECT_DOUBLE_EQ(tuner.tilt_deg(), 20.0);
+  tuner.observe(4.0, 1.5, 1.0);  // about the aim (2 mg): stays
+  EXPECT_DOUBLE_EQ(tuner.tilt_deg(), 20.0);
+  gsv::FineTuner clamped(s, 500.0);
+  EXPECT_DOUBLE_EQ(clamped.tilt_deg(), s.shake_tilt_max_deg);
+}
+
+TEST(PhaseTimer, AccumulatesClockTimePerPhase) {
+  granular::VirtualClock clock;
+  gsv::PhaseTimer timer(clock);
+  timer.enter(gsv::Phase::scoop);
+  clock.sleep_for(std::chrono::seconds(2));
+  timer.enter(gsv::Phase::pile);
+  clock.sleep_for(std::chrono::seconds(3));
+  timer.enter(gsv::Phase::scoop);
+  clock.sleep_for(std::chrono::milliseconds(500));
+  EXPECT_DOUBLE_EQ(timer.seconds(gsv::Phase::scoop), 2.5);
+  timer.stop();
+  clock.sleep_for(std::chrono::seconds(9));
+  EXPECT_DOUBLE_EQ(timer.seconds(gsv::Phase::scoop), 2.5);
+  EXPECT_DOUBLE_EQ(timer.seconds(gsv::Phase::pile), 3.0);
+  EXPECT_DOUBLE_EQ(timer.seconds(gsv::Phase::adjust), 0.0);
+}

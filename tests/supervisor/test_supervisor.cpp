@@ -1,0 +1,216 @@
+// The dispensing method on a fake cell: results, refusals, recovery, the store's record.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "fake_cell.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/supervisor/supervisor.hpp"
+
+namespace gsv = granular::supervisor;
+namespace gs = granular::store;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_store(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("granular-sv-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove(p);
+  fs::remove(p.string() + "-wal");
+  fs::remove(p.string() + "-shm");
+  return p;
+}
+
+struct Rig {
+  Rig(double source_mg, double score, unsigned seed, const std::string& store_name)
+      : cell(clock, source_mg, score, seed), store(fresh_store(store_name)) {}
+  gsv::CellPorts ports(bool truth = true) {
+    gsv::CellPorts p = cell.ports();
+    p.scoop_model = &scoop_model;
+    p.pour_model = &pour_model;
+    if (!truth) p.truth = nullptr;
+    return p;
+  }
+  granular::VirtualClock clock;
+  fake::FakeCell cell;
+  fake::FakeScoopModel scoop_model;
+  fake::FakePourModel pour_model;
+  gs::TrialStore store;
+};
+
+}  // namespace
+
+TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
+  Rig rig(1500, 1.0, 7, "edge.sqlite");
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const gsv::DispenseResult r = sv.dispense({60.0, gsv::Strategy::gpr});
+  EXPECT_EQ(r.dispense_case, gsv::DispenseCase::edge);
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  EXPECT_NEAR(r.dispensed_mg, 60.0, 1.0);
+  ASSERT_TRUE(r.true_dispensed_mg.has_value());
+  EXPECT_NEAR(*r.true_dispensed_mg, 60.0, 1.0);
+  EXPECT_GE(r.scoops, 1);
+  EXPECT_GE(r.pile_strokes, 1);  // score 1 at 1500 mg scoops ~13 mg: a pile is needed
+  EXPECT_NEAR(r.t_o_s, r.t_p_s + r.t_s_s + r.t_d_s, 1e-9);
+  EXPECT_GT(r.t_p_s, 0);
+  EXPECT_GT(r.t_s_s, 0);
+  EXPECT_GT(r.t_t_s, 0);
+  // All clock time of the dispense falls in a phase.
+  EXPECT_NEAR(r.t_o_s + r.t_t_s, rig.clock.now_s() - 1.5, 1e-6);  // minus the first reading
+
+  const auto trials = rig.store.all_trials();
+  int scoops = 0, strokes = 0, pours = 0, shakes = 0;
+  for (const auto& t : trials) {
+    EXPECT_EQ(t.dispense_id, r.dispense_id);
+    EXPECT_GT(t.duration_s, 0);
+    scoops += t.kind == gs::TrialKind::scoop;
+    strokes += t.kind == gs::TrialKind::stroke;
+    pours += t.kind == gs::TrialKind::pour;
+    shakes += t.kind == gs::TrialKind::shake;
+  }
+  EXPECT_EQ(scoops, r.scoops);
+  EXPECT_EQ(strokes, r.pile_strokes);
+  EXPECT_EQ(pours, r.bulk_pours);
+  EXPECT_EQ(shakes, r.shakes);
+  const auto stored = rig.store.dispense(r.dispense_id);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->state, gs::DispenseState::succeeded);
+  EXPECT_DOUBLE_EQ(stored->dispensed_mg, r.dispensed_mg);
+  EXPECT_DOUBLE_EQ(stored->t_o_s, r.t_o_s);
+  EXPECT_EQ(stored->case_kind, "edge");
+  // Online update: the models took this dispense's scoops and pours.
+  EXPECT_EQ(rig.scoop_model.added, r.scoops);
+  EXPECT_EQ(rig.pour_model.added, r.bulk_pours);
+}
+
+TEST(Supervisor, RegularCaseScoopsWithoutPileBuilding) {
+  Rig rig(5000, 4.0, 3, "regular.sqlite");
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({45.0, gsv::Strategy::gpr});
+  EXPECT_EQ(r.dispense_case, gsv::DispenseCase::regular);
+  EXPECT_EQ(r.pile_strokes, 0);
+  EXPECT_DOUBLE_EQ(r.t_p_s, 0.0);
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  EXPECT_NEAR(*r.true_dispensed_mg, 45.0, 1.0);
+  EXPECT_GE(r.bulk_pours, 1);  // ~170 mg scooped for 45 mg: pouring beats 400 shakes
+}
+
+TEST(Supervisor, TooSpreadMaterialIsAnEdgeCaseAboveTheMassThreshold) {
+  Rig rig(3500, 0.5, 5, "spread.sqlite");  // predicts ~15 mg at this score
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({120.0, gsv::Strategy::gpr});
+  EXPECT_EQ(r.dispense_case, gsv::DispenseCase::edge);
+  EXPECT_GE(r.pile_strokes, 1);
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+}
+
+TEST(Supervisor, BaselineOnlyShakesAndStillMeetsTolerance) {
+  Rig rig(2000, 2.0, 11, "baseline.sqlite");
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({30.0, gsv::Strategy::baseline});
+  EXPECT_EQ(r.bulk_pours, 0);
+  EXPECT_GT(r.shakes, 0);
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  EXPECT_NEAR(*r.true_dispensed_mg, 30.0, 1.0);
+}
+
+TEST(Supervisor, BaselineNeedsNoModels) {
+  Rig rig(2000, 2.0, 11, "nomodel.sqlite");
+  gsv::CellPorts p = rig.cell.ports();
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), p, rig.store);
+  EXPECT_NO_THROW(sv.dispense({25.0, gsv::Strategy::baseline}));
+  EXPECT_THROW(sv.dispense({25.0, gsv::Strategy::gpr}), granular::UsageError);
+}
+
+TEST(Supervisor, OracleReadsTheTruthAndNeedsIt) {
+  Rig rig(2500, 2.0, 13, "oracle.sqlite");
+  gsv::Supervisor without(rig.clock, gsv::builtin_simulated_cell(), rig.ports(false), rig.store);
+  EXPECT_THROW(without.dispense({50.0, gsv::Strategy::oracle}), granular::UsageError);
+  EXPECT_EQ(rig.cell.motions, 0);
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({50.0, gsv::Strategy::oracle});
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  EXPECT_NEAR(*r.true_dispensed_mg, 50.0, 1.0);
+}
+
+TEST(Supervisor, RefusesBadTargetsBeforeAnythingMoves) {
+  Rig rig(600, 2.0, 1, "refuse.sqlite");
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  for (double target : {10.0, 19.99, 200.5, -5.0, std::nan("")}) {
+    EXPECT_THROW(sv.dispense({target, gsv::Strategy::gpr}), granular::UsageError) << target;
+  }
+  EXPECT_EQ(rig.cell.motions, 0);
+  EXPECT_TRUE(rig.store.dispenses().empty());
+  Rig small(400, 2.0, 1, "refuse2.sqlite");
+  gsv::Supervisor sv2(small.clock, gsv::builtin_simulated_cell(), small.ports(), small.store);
+  try {
+    sv2.dispense({150.0, gsv::Strategy::gpr});
+    FAIL() << "accepted 150 mg from 400 mg with a 300 mg reserve";
+  } catch (const granular::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("reserve"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(small.cell.motions, 0);
+  EXPECT_TRUE(small.store.dispenses().empty());
+}
+
+TEST(Supervisor, UndershootIsRecoveredByScoopingAgainNeverReportedAsSuccess) {
+  Rig rig(2500, 3.0, 17, "undershoot.sqlite");
+  rig.cell.pour_bias = 1.8;  // the cell pours far more than the model predicts
+  rig.cell.pour_sd = 0.3;
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({40.0, gsv::Strategy::gpr});
+  EXPECT_GE(r.undershoots, 1);
+  EXPECT_GE(r.scoops, 2);
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  EXPECT_NEAR(*r.true_dispensed_mg, 40.0, 1.0);
+}
+
+TEST(Supervisor, GivesUpWithACellFaultAndRecordsTheFailure) {
+  Rig rig(2500, 3.0, 19, "giveup.sqlite");
+  rig.cell.onset_deg = 200.0;  // nothing ever falls when shaking
+  gsv::CellConfig cell = gsv::builtin_simulated_cell();
+  cell.limits.max_shakes = 5;
+  gsv::Supervisor sv(rig.clock, cell, rig.ports(), rig.store);
+  EXPECT_THROW(sv.dispense({40.0, gsv::Strategy::baseline}), granular::CellFault);
+  const auto all = rig.store.dispenses();
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].state, gs::DispenseState::failed);
+  EXPECT_NE(all[0].message.find("shakes"), std::string::npos);
+  EXPECT_GT(rig.cell.max_tilt_seen, gsv::SupervisorSettings{}.shake_tilt_start_deg);
+}
+
+TEST(Supervisor, RecoversAnUnfinishedDispenseBeforeTheNextRequest) {
+  Rig rig(2000, 3.0, 23, "recover.sqlite");
+  gs::DispenseRecord crashed;
+  crashed.cell = "simulated";
+  crashed.material = "silica_sand";
+  crashed.strategy = "gpr";
+  crashed.target_mg = 80;
+  const auto crashed_id = rig.store.begin_dispense(crashed);
+  rig.cell.put_in_scoop(35.0);  // what the crash left in the scoop
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({50.0, gsv::Strategy::gpr});
+  EXPECT_EQ(rig.cell.empties, 1);
+  EXPECT_EQ(rig.store.dispense(crashed_id)->state, gs::DispenseState::recovered);
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  EXPECT_NEAR(*r.true_dispensed_mg, 50.0, 1.0);  // the leftover 35 mg went back, not along
+  EXPECT_TRUE(rig.store.unfinished_dispenses().empty());
+}
+
+TEST(Supervisor, JsonHasTheIssuesKeys) {
+  Rig rig(2000, 3.0, 29, "json.sqlite");
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({70.0, gsv::Strategy::gpr});
+  const auto j = nlohmann::json::parse(gsv::to_json(r));
+  for (const char* key : {"target_mg", "dispensed_mg", "true_dispensed_mg", "error_mg",
+                          "within_tolerance", "case", "strategy", "t_o_s", "t_p_s", "t_s_s",
+                          "t_d_s", "t_t_s", "scoops", "pile_strokes", "bulk_pours", "shakes"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_DOUBLE_EQ(j["target_mg"].get<double>(), 70.0);
+  EXPECT_EQ(j["strategy"], "gpr");
+  EXPECT_EQ(j["case"], "edge");
+  EXPECT_DOUBLE_EQ(j["dispensed_mg"].get<double>(), r.dispensed_mg);
+  EXPECT_EQ(j["shakes"].get<int>(), r.shakes);
+}
