@@ -1,4 +1,4 @@
 granular_add_gtest(test_supervisor
-  SOURCES test_supervisor.cpp test_decisions.cpp test_cell_config.cpp
-  LIBS granular::supervisor granular::store nlohmann_json::nlohmann_json
+  SOURCES test_supervisor.cpp test_decisions.cpp test_cell_config.cpp test_commands.cpp
+  LIBS granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
   LABELS unit)

@@ -1,0 +1,18 @@
+#pragma once
+// The supervisor's CLI commands:
+//   granular dispense --target MG [--cell FILE] [--strategy gpr|baseline|oracle]
+//                     [--container MG] [--material NAME|FILE] [--seed N] [--store FILE] [--json]
+//   granular status [--cell FILE]
+//   granular train --trials N [--cell FILE] [--material NAME|FILE] [--seed N] [--store FILE]
+//   granular store export --csv [--table trials|dispenses] [--store FILE] [--out FILE]
+// Bad input throws granular::UsageError (exit 2); a cell fault granular::CellFault (exit 1).
+#include <CLI/CLI.hpp>
+
+#include "granular/supervisor/session.hpp"
+
+namespace granular::supervisor {
+
+/// Registers the commands on `app`. `backends` supplies the cells and the models.
+void add_supervisor_commands(CLI::App& app, CellBackends backends);
+
+}  // namespace granular::supervisor

@@ -1,0 +1,64 @@
+#pragma once
+// A connection to a cell (simulated in-process, the HIL rig, or a real cell), the models
+// fitted from the store, and how the CLI obtains both. The CLI's composition root
+// (host/cli/src/main.cpp) supplies the backends: hil/cell the simulated one, host/supervisor
+// the hardware one, host/gpr-backed models.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "granular/common/clock.hpp"
+#include "granular/store/store.hpp"
+#include "granular/supervisor/cell_config.hpp"
+#include "granular/supervisor/ports.hpp"
+
+namespace granular::supervisor {
+
+class CellSession {
+ public:
+  virtual ~CellSession() = default;
+  /// The clock everything of this cell runs on (virtual for the in-process cell).
+  virtual Clock& clock() = 0;
+  /// The cell's configuration as in force (the simulated cell fills in the material preset).
+  [[nodiscard]] virtual const CellConfig& config() const = 0;
+  /// Scale, robot and perception (and the truth probe on the simulated cell). Valid while
+  /// the session lives. The models are not part of a session.
+  virtual CellPorts ports() = 0;
+  /// Status lines for `granular status`: connection, firmware and protocol version, scale
+  /// reading, robot state. Throws CellFault if the cell does not answer.
+  virtual std::vector<std::pair<std::string, std::string>> status() = 0;
+};
+
+/// Options of the simulated cell (the CLI's --container, --material, --seed).
+struct SimulatedCellOptions {
+  double container_mg = 2000.0;  ///< material in the source container at the start
+  std::string material;          ///< preset name or YAML file; empty: the cell file's material
+  std::uint64_t seed = 1;
+};
+
+/// The scoop and pour models of one cell and material.
+class ModelSet {
+ public:
+  virtual ~ModelSet() = default;
+  virtual ScoopModel& scoop() = 0;
+  virtual PourModel& pour() = 0;
+  /// Refits both models (hyperparameters included) to all of the store's trials of the
+  /// cell and material. Models with too few trials stay not ready.
+  virtual void refit(const store::TrialStore& store, const std::string& cell,
+                     const std::string& material) = 0;
+};
+
+struct CellBackends {
+  /// Opens the in-process simulated cell. Throws UsageError for bad options.
+  std::function<std::unique_ptr<CellSession>(const CellConfig&, const SimulatedCellOptions&)>
+      open_simulated;
+  /// Connects to a hardware cell (or the HIL rig). Empty when this build has no drivers.
+  std::function<std::unique_ptr<CellSession>(const CellConfig&)> open_hardware;
+  /// Builds the models of a cell and material from the store (fitted, or not ready).
+  std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)> make_models;
+};
+
+}  // namespace granular::supervisor

@@ -1,0 +1,91 @@
+#include "granular/supervisor/trainer.hpp"
+
+#include <stdexcept>
+
+namespace granular::supervisor {
+
+using store::TrialKind;
+
+Trainer::Trainer(Clock& clock, CellConfig cell, CellPorts ports, store::TrialStore& store,
+                 SupervisorSettings settings)
+    : clock_(clock), cell_(std::move(cell)), ports_(ports), store_(store), settings_(settings) {
+  if (!ports_.scale || !ports_.robot || !ports_.perception)
+    throw std::invalid_argument("Trainer: scale, robot and perception ports are required");
+}
+
+void Trainer::record(TrialKind kind, double started_s, std::map<std::string, double> inputs,
+                     std::map<std::string, double> outcome) {
+  store::TrialRecord t;
+  t.kind = kind;
+  t.cell = cell_.name;
+  t.material = cell_.material.name;
+  t.training = true;
+  t.started_s = started_s;
+  t.duration_s = clock_.now_s() - started_s;
+  t.inputs = std::move(inputs);
+  t.outcome = std::move(outcome);
+  store_.add_trial(t);
+  ++added_;
+}
+
+int Trainer::run_cycle(std::mt19937_64& rng) {
+  const int before = added_;
+  ScalePort& scale = *ports_.scale;
+  RobotPort& robot = *ports_.robot;
+  robot.go_home();
+  const double container_mg = scale.settled_mass_mg();
+  SceneAssessment scene = ports_.perception->assess(container_mg);
+
+  std::uniform_int_distribution<int> stroke_count(0, std::max(0, cell_.limits.max_pile_strokes / 2));
+  const int strokes = stroke_count(rng);
+  for (int i = 0; i < strokes && !scene.strokes.empty(); ++i) {
+    const double started = clock_.now_s();
+    const double score_before = scene.score;
+    robot.stroke(scene.strokes.front());
+    scene = ports_.perception->assess(container_mg);
+    record(TrialKind::stroke, started, {{"score_before", score_before}, {"container_mg", container_mg}},
+           {{"score_after", scene.score}});
+  }
+
+  double started = clock_.now_s();
+  robot.scoop(scene.scoop_path);
+  double inscoop = container_mg - scale.settled_mass_mg();
+  record(TrialKind::scoop, started,
+         {{"score", scene.score}, {"container_mg", container_mg}, {"inscoop_before_mg", 0.0}},
+         {{"scooped_mg", inscoop}});
+
+  scale.start_vibration(settings_.consolidate_duty, settings_.consolidate_duration);
+  robot.hold(settings_.consolidate_duration);
+
+  if (inscoop > 1.0) {
+    std::uniform_real_distribution<double> angle(settings_.pour_angle_min_deg, settings_.pour_angle_max_deg);
+    std::uniform_real_distribution<double> accel(settings_.pour_accel_min, settings_.pour_accel_max);
+    const PourParams p{angle(rng), accel(rng)};
+    started = clock_.now_s();
+    robot.pour(p);
+    const double after = container_mg - scale.settled_mass_mg();
+    record(TrialKind::pour, started,
+           {{"angle_deg", p.angle_deg}, {"accel_factor", p.accel_factor}, {"inscoop_mg", inscoop}},
+           {{"poured_mg", inscoop - after}});
+    inscoop = after;
+  }
+  std::uniform_real_distribution<double> tilt(settings_.shake_tilt_start_deg - 6.0,
+                                              settings_.shake_tilt_start_deg + 10.0);
+  for (int i = 0; i < 2 && inscoop > 1.0; ++i) {
+    const double tilt_deg = tilt(rng);
+    started = clock_.now_s();
+    scale.start_vibration(settings_.shake_duty, settings_.shake_hold);
+    robot.tilt_and_hold(tilt_deg, settings_.shake_hold);
+    const double after = container_mg - scale.settled_mass_mg();
+    record(TrialKind::shake, started,
+           {{"tilt_deg", tilt_deg}, {"duty", settings_.shake_duty},
+            {"duration_ms", std::chrono::duration<double, std::milli>(settings_.shake_hold).count()},
+            {"inscoop_mg", inscoop}},
+           {{"removed_mg", inscoop - after}});
+    inscoop = after;
+  }
+  robot.empty_into_source();
+  return added_ - before;
+}
+
+}  // namespace granular::supervisor

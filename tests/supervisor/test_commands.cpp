@@ -1,0 +1,182 @@
+// The CLI commands with fake backends: every error path, and the JSON of a dispense.
+#include <gtest/gtest.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "fake_cell.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/supervisor/commands.hpp"
+
+namespace gsv = granular::supervisor;
+namespace fs = std::filesystem;
+
+namespace {
+
+class FakeSession : public gsv::CellSession {
+ public:
+  FakeSession(const gsv::CellConfig& c, double source_mg, unsigned seed)
+      : config_(c), cell_(clock_, source_mg, 2.0, seed) {}
+  granular::Clock& clock() override { return clock_; }
+  const gsv::CellConfig& config() const override { return config_; }
+  gsv::CellPorts ports() override {
+    gsv::CellPorts p = cell_.ports();
+    if (!config_.simulated()) p.truth = nullptr;
+    return p;
+  }
+  std::vector<std::pair<std::string, std::string>> status() override {
+    return {{"scale", fmt::format("{:.1f} mg", cell_.in_source_mg())}};
+  }
+
+ private:
+  gsv::CellConfig config_;
+  granular::VirtualClock clock_;
+  fake::FakeCell cell_;
+};
+
+class FakeModels : public gsv::ModelSet {
+ public:
+  explicit FakeModels(bool ready) { scoop_.is_ready = ready; }
+  gsv::ScoopModel& scoop() override { return scoop_; }
+  gsv::PourModel& pour() override { return pour_; }
+  void refit(const granular::store::TrialStore& store, const std::string& cell,
+             const std::string& material) override {
+    scoop_.is_ready = store.trial_count(granular::store::TrialKind::scoop, cell, material) >= 3;
+  }
+  fake::FakeScoopModel scoop_;
+  fake::FakePourModel pour_;
+};
+
+struct Cli {
+  Cli() {
+    store = (fs::temp_directory_path() / ("granular-cli-" + std::to_string(::getpid()) + "-" +
+                                          std::to_string(counter++) + ".sqlite"))
+                .string();
+    b.open_simulated = [this](const gsv::CellConfig& c, const gsv::SimulatedCellOptions& o) {
+      if (o.material == "unobtainium") throw granular::UsageError("unknown material unobtainium");
+      last_options = o;
+      return std::make_unique<FakeSession>(c, o.container_mg, static_cast<unsigned>(o.seed));
+    };
+    b.make_models = [this](const granular::store::TrialStore& s, const gsv::CellConfig& c) {
+      auto m = std::make_unique<FakeModels>(false);
+      m->refit(s, c.name, c.material.name);
+      return m;
+    };
+  }
+  /// Runs the command line; returns stdout.
+  std::string run(std::vector<std::string> args) {
+    std::vector<const char*> argv{"granular"};
+    for (auto& a : args) argv.push_back(a.c_str());
+    // A fresh program per command line, as in a process.
+    CLI::App app{"granular"};
+    gsv::add_supervisor_commands(app, b);
+    testing::internal::CaptureStdout();
+    try {
+      app.parse(static_cast<int>(argv.size()), const_cast<char**>(argv.data()));
+    } catch (...) {
+      testing::internal::GetCapturedStdout();
+      throw;
+    }
+    return testing::internal::GetCapturedStdout();
+  }
+  gsv::CellBackends b;
+  std::string store;
+  gsv::SimulatedCellOptions last_options;
+  static inline int counter = 0;
+};
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("granular-cli-" + std::to_string(::getpid()) + "-" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+}  // namespace
+
+TEST(Commands, DispenseTrainsOnFirstUseThenPrintsTheJsonResult) {
+  Cli cli;
+  const std::string out = cli.run({"dispense", "--target", "55", "--container", "1800", "--seed",
+                                   "4", "--store", cli.store, "--json", "--train-trials", "5"});
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_DOUBLE_EQ(j["target_mg"].get<double>(), 55.0);
+  EXPECT_TRUE(j["within_tolerance"].get<bool>());
+  EXPECT_EQ(j["strategy"], "gpr");
+  EXPECT_EQ(j["case"], "edge");
+  EXPECT_NEAR(j["true_dispensed_mg"].get<double>(), 55.0, 1.0);
+  EXPECT_DOUBLE_EQ(cli.last_options.container_mg, 1800.0);
+  EXPECT_EQ(cli.last_options.seed, 4u);
+  granular::store::TrialStore s(cli.store);
+  EXPECT_GE(s.trial_count(granular::store::TrialKind::scoop, "simulated", "silica_sand"), 5u);
+  ASSERT_EQ(s.dispenses().size(), 1u);
+}
+
+TEST(Commands, DispenseErrorPaths) {
+  Cli cli;
+  EXPECT_THROW(cli.run({"dispense"}), CLI::RequiredError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "abc"}), CLI::ParseError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "10", "--store", cli.store}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "250", "--store", cli.store}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--strategy", "magic", "--store", cli.store}),
+               granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--container", "-3", "--store", cli.store}),
+               granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--material", "unobtainium", "--store", cli.store}),
+               granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "200", "--container", "350", "--strategy", "baseline",
+                        "--store", cli.store}),
+               granular::UsageError);  // more than the source holds minus the reserve
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", "/nonexistent.yaml"}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--store", "/proc/forbidden/x.sqlite"}),
+               granular::UsageError);
+  const std::string bad_store = write_file("bad.sqlite", std::string(200, 'x'));
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--store", bad_store}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--train-trials", "0", "--store", cli.store}),
+               granular::UsageError);
+
+  gsv::CellConfig hw = gsv::builtin_simulated_cell();
+  hw.kind = "hardware";
+  hw.name = "lab";
+  const std::string hw_file = write_file("hw.yaml", gsv::to_yaml(hw));
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", hw_file, "--seed", "3"}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", hw_file, "--strategy", "oracle"}),
+               granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", hw_file, "--store", cli.store}),
+               granular::CellFault);  // no hardware drivers in these backends
+  const std::string broken = write_file("broken.yaml", gsv::to_yaml(hw) + "speed: 3\n");
+  try {
+    cli.run({"dispense", "--target", "50", "--cell", broken});
+    FAIL();
+  } catch (const granular::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key speed"), std::string::npos);
+  }
+}
+
+TEST(Commands, BaselineAndTheStoreExport) {
+  Cli cli;
+  const std::string text = cli.run({"dispense", "--target", "30", "--strategy", "baseline",
+                                    "--store", cli.store});
+  EXPECT_NE(text.find("strategy baseline"), std::string::npos) << text;
+  EXPECT_NE(text.find("within tolerance"), std::string::npos) << text;
+  const std::string csv = cli.run({"store", "export", "--csv", "--store", cli.store});
+  EXPECT_EQ(csv.rfind("id,dispense_id,kind,", 0), 0u) << csv;
+  EXPECT_NE(csv.find(",shake,"), std::string::npos);
+  const std::string d = cli.run({"store", "export", "--csv", "--table", "dispenses", "--store", cli.store});
+  EXPECT_NE(d.find(",baseline,30,"), std::string::npos) << d;
+  EXPECT_THROW(cli.run({"store", "export", "--store", cli.store}), granular::UsageError);
+  EXPECT_THROW(cli.run({"store", "export", "--csv", "--table", "x", "--store", cli.store}), granular::UsageError);
+  EXPECT_THROW(cli.run({"store", "export", "--csv", "--store", "/nonexistent/s.sqlite"}), granular::UsageError);
+}
+
+TEST(Commands, StatusAndTrain) {
+  Cli cli;
+  const std::string status = cli.run({"status", "--container", "1234"});
+  EXPECT_NE(status.find("cell: simulated (simulated)"), std::string::npos) << status;
+  EXPECT_NE(status.find("scale: 1234.0 mg"), std::string::npos) << status;
+  const std::string trained = cli.run({"train", "--trials", "4", "--store", cli.store});
+  EXPECT_NE(trained.find("4 scoop"), std::string::npos) << trained;
+  EXPECT_NE(trained.find("models ready"), std::string::npos) << trained;
+  EXPECT_THROW(cli.run({"train", "--trials", "-1", "--store", cli.store}), granular::UsageError);
+}
