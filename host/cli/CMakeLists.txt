@@ -4,5 +4,6 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/granular/cli
 add_executable(granular src/main.cpp)
 target_include_directories(granular PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(granular PRIVATE granular::common granular::protocol CLI11::CLI11 fmt::fmt)
+target_link_libraries(granular PRIVATE granular::gpr)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 granular_warnings(granular)

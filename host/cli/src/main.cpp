@@ -8,6 +8,7 @@
 
 #include "granular/cli/version.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/gpr/cli.hpp"
 #include "granular/protocol/version.hpp"
 
 namespace {
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
       "file every command runs on the built-in simulated cell."};
   app.set_version_flag("--version", version_text(), "Print the product and protocol versions");
   app.require_subcommand(0, 1);
+  granular::gpr::add_gpr_commands(app);
 
   try {
     app.parse(argc, argv);

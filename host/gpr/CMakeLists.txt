@@ -1,0 +1,28 @@
+# host/gpr: Gaussian-process regression of scooping and pouring outcomes, the hyperparameter
+# fit, the inverse solver, model files and the `granular model` commands.
+# The top-level find_package(NLopt) may resolve to Debian's C config (NLopt::nlopt) before
+# the C++ one; either library provides what nlopt.hpp calls.
+if(TARGET NLopt::nlopt_cxx)
+  set(GRANULAR_GPR_NLOPT NLopt::nlopt_cxx)
+else()
+  set(GRANULAR_GPR_NLOPT NLopt::nlopt)
+endif()
+add_library(granular_gpr STATIC
+  src/kernel.cpp
+  src/mean_function.cpp
+  src/training_data.cpp
+  src/nlopt_seam.cpp
+  src/likelihood.cpp
+  src/fit.cpp
+  src/gp_model.cpp
+  src/inverse_solver.cpp
+  src/model_file.cpp
+  src/csv.cpp
+  src/cli.cpp)
+add_library(granular::gpr ALIAS granular_gpr)
+target_include_directories(granular_gpr PUBLIC include)
+target_link_libraries(granular_gpr
+  PUBLIC granular::common Eigen3::Eigen nlohmann_json::nlohmann_json ${GRANULAR_GPR_NLOPT}
+  PRIVATE CLI11::CLI11 fmt::fmt)
+target_compile_features(granular_gpr PUBLIC cxx_std_20)
+granular_warnings(granular_gpr)
