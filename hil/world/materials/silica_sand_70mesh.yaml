@@ -12,18 +12,18 @@ grain_mass_mg: 0.015           # mg: one 70 mesh grain (0.01-0.02 mg); quantum o
 # --- the blade against the material ---
 blade_clearance_mm: 0.15       # mm: the blade rides this high above the floor and leaves what is below
 side_spill_fraction: 0.05      # -: share of the swept material spilled past the two ends of the blade
-capture_max_fraction: 0.29     # -: best share of the on-blade material kept when the scoop lifts
-capture_thin_layer_mm: 0.06    # mm: kept share *= 1 - exp(-t / this), t = mean thickness swept onto the blade
+capture_max_fraction: 0.31     # -: best share of the on-blade material kept when the scoop lifts
+capture_thin_layer_mm: 0.045   # mm: kept share *= 1 - exp(-t / this), t = mean thickness swept onto the blade
 capture_optimal_pitch_deg: 25.0  # deg: scoop pitch (lip down) at which the kept share is best
 capture_pitch_width_deg: 50.0    # deg: kept share *= 1 - ((pitch - optimum) / this)^2, floored at 0
 capture_speed_ref_mm_per_s: 80.0 # mm/s: kept share *= 1 / (1 + (v / this)^2), v the mean blade speed
 capture_noise_cv: 0.25         # -: coefficient of variation of the (log-normal) noise on the kept mass
 
 # --- flow out of a tilted scoop ---
-onset_empty_deg: 35.0          # deg: tilt at which a nearly empty scoop starts to pour
-onset_full_deg: 20.0           # deg: tilt at which a full scoop starts to pour (linear in fill between)
-flow_rate_per_s: 0.017         # 1/(s deg^p): rate = this * m * (tilt - onset)^p * accel and vibration factors
-flow_exponent: 0.8             # -: p, how steeply the rate grows with the excess tilt
+onset_empty_deg: 30.0          # deg: tilt at which a nearly empty scoop starts to pour
+onset_full_deg: 16.0           # deg: tilt at which a full scoop starts to pour (linear in fill between)
+flow_rate_per_s: 0.03          # 1/(s deg^p): rate = this * m * (tilt - onset)^p * accel and vibration factors
+flow_exponent: 0.6             # -: p, how steeply the rate grows with the excess tilt
 flow_accel_gain_per_deg_per_s2: 0.002  # s^2/deg: rate factor (1 + this * |angular acceleration|)
 retention_full_tilt_deg: 35.0  # deg: up to this tilt the scoop can hold its full capacity
 retention_zero_tilt_deg: 80.0  # deg: from this tilt it holds nothing (linear in between)

@@ -88,6 +88,8 @@ std::vector<CalibrationRow> run_calibration(const CalibrationOptions& o) {
                   seeds([&](std::uint64_t s) { return trial_straight_scoop(o.cell, 1000.0, s); })});
   rows.push_back({"straight scoop from 3000 mg (even layer)", "120-140 mg (Table 1)", 120.0, 140.0,
                   seeds([&](std::uint64_t s) { return trial_straight_scoop(o.cell, 3000.0, s); })});
+  rows.push_back({"straight scoop from 2000 mg (no pile, reference)", "(between the two above)", 8.0, 140.0,
+                  seeds([&](std::uint64_t s) { return trial_straight_scoop(o.cell, 2000.0, s); })});
   rows.push_back({"scoop from 2000 mg after 2 pile strokes", "about 120 mg possible (Fig. 7)", 90.0, 150.0,
                   seeds([&](std::uint64_t s) { return trial_scoop_after_piles(o.cell, 2000.0, 2, s); })});
   for (double tilt : {30.0, 37.5, 45.0}) {
@@ -114,9 +116,9 @@ std::vector<CalibrationRow> run_calibration(const CalibrationOptions& o) {
 }
 
 std::string format_calibration(const std::vector<CalibrationRow>& rows) {
-  std::string out = fmt::format("{:<46} {:<32} {}\n", "observation", "paper", "simulated: mean +- sd [min, max] (n)");
+  std::string out = fmt::format("{:<50} {:<32} {}\n", "observation", "paper", "simulated: mean +- sd [min, max] (n)");
   for (const auto& r : rows)
-    out += fmt::format("{:<46} {:<32} {:.1f} +- {:.1f} [{:.1f}, {:.1f}] ({})\n", r.observation, r.paper, r.mean_mg(),
+    out += fmt::format("{:<50} {:<32} {:.1f} +- {:.1f} [{:.1f}, {:.1f}] ({})\n", r.observation, r.paper, r.mean_mg(),
                        r.sd_mg(), r.min_mg(), r.max_mg(), r.trials_mg.size());
   return out;
 }

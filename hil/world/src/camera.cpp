@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace granular::world {
@@ -14,52 +15,97 @@ void CameraConfig::validate() const {
   if (!(noise_sd >= 0.0)) throw std::invalid_argument("CameraConfig: noise_sd must be >= 0");
 }
 
-cv::Mat render_height_field_bgr(const HeightField& field, const MaterialPreset& material,
-                                const CameraConfig& cam, std::uint64_t noise_seed) {
+namespace {
+constexpr float kFloorBgr[3] = {45.0f, 40.0f, 38.0f};
+constexpr float kTableBgr[3] = {112.0f, 110.0f, 104.0f};
+constexpr float kRimLevel = 150.0f;
+}  // namespace
+
+CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& material, const CameraConfig& cam)
+    : material_(material), camera_(cam) {
   cam.validate();
+  cells_ = field.cells_per_side();
   const double mm_per_px = field.radius_mm() / cam.inner_radius_px;
-  const double floor_bgr[3] = {45.0, 40.0, 38.0};
-  const double table_bgr[3] = {112.0, 110.0, 104.0};
-  const double rim_level = 150.0;
-  cv::Mat img(cam.height_px, cam.width_px, CV_8UC3);
-  std::mt19937_64 rng(noise_seed ^ 0xca3e4aull);
-  std::normal_distribution<double> noise(0.0, cam.noise_sd);
-  const double lx = -0.6, ly = 0.6;  // light from the upper left (container frame)
+  pixel_cell_.assign(static_cast<std::size_t>(cam.width_px) * static_cast<std::size_t>(cam.height_px), -1);
+  background_ = cv::Mat(cam.height_px, cam.width_px, CV_32FC3);
+  light_ = cv::Mat(cam.height_px, cam.width_px, CV_32FC1);
   for (int v = 0; v < cam.height_px; ++v) {
-    auto* row = img.ptr<cv::Vec3b>(v);
+    auto* bg = background_.ptr<cv::Vec3f>(v);
+    auto* li = light_.ptr<float>(v);
     for (int u = 0; u < cam.width_px; ++u) {
       const double du = u - cam.centre_u_px, dv = v - cam.centre_v_px;
       const double r_px = std::hypot(du, dv);
-      const double light = 1.0 + cam.gradient * (-(du / cam.width_px) - 0.5 * (dv / cam.height_px));
-      double bgr[3];
+      li[u] = static_cast<float>(1.0 + cam.gradient * (-(du / cam.width_px) - 0.5 * (dv / cam.height_px)));
       if (r_px <= cam.inner_radius_px) {
-        const double x = du * mm_per_px, y = -dv * mm_per_px;
-        const double h = field.height_at_mm(x, y);
-        const double alpha = 1.0 - std::exp(-h / material.camera_h0_mm);
-        // Slope shading from central differences of the field (one cell apart).
-        const double c = field.cell_mm();
-        const double gx = (field.height_at_mm(x + c, y) - field.height_at_mm(x - c, y)) / (2 * c);
-        const double gy = (field.height_at_mm(x, y + c) - field.height_at_mm(x, y - c)) / (2 * c);
-        const double shade = std::clamp(1.0 + 0.35 * (lx * gx + ly * gy) * alpha, 0.7, 1.3);
-        const double thick = 0.85 + 0.15 * std::min(1.0, h / 2.0);
-        for (int k = 0; k < 3; ++k)
-          bgr[k] = (alpha * material.colour_bgr[static_cast<std::size_t>(k)] * thick * shade +
-                    (1.0 - alpha) * floor_bgr[k]);
+        const auto c = field.cell_at(du * mm_per_px, -dv * mm_per_px);
+        // Floor pixels whose point falls in an edge cell outside the field: bare floor.
+        pixel_cell_[static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width_px) + static_cast<std::size_t>(u)] =
+            c ? *c : -2;
+        bg[u] = cv::Vec3f(kFloorBgr[0], kFloorBgr[1], kFloorBgr[2]);
       } else if (r_px <= cam.inner_radius_px + cam.rim_width_px) {
-        // Rim with a glare towards the light.
-        const double glare = std::max(0.0, (-du + dv * -1.0) / (r_px * std::numbers::sqrt2));
-        const double level = rim_level + 60.0 * std::pow(glare, 8.0);
-        bgr[0] = bgr[1] = bgr[2] = level;
+        // The rim, with a glare on the side toward the light (upper left).
+        const double glare = std::max(0.0, (-du - dv) / (r_px * std::numbers::sqrt2));
+        const auto level = static_cast<float>(kRimLevel + 60.0 * std::pow(glare, 8.0));
+        bg[u] = cv::Vec3f(level, level, level);
       } else {
-        for (int k = 0; k < 3; ++k) bgr[k] = table_bgr[k];
-      }
-      for (int k = 0; k < 3; ++k) {
-        const double val = bgr[k] * light + (cam.noise_sd > 0.0 ? noise(rng) : 0.0);
-        row[u][k] = static_cast<std::uint8_t>(std::clamp(std::lround(val), 0L, 255L));
+        bg[u] = cv::Vec3f(kTableBgr[0], kTableBgr[1], kTableBgr[2]);
       }
     }
   }
-  return img;
+}
+
+cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_seed) const {
+  if (field.cells_per_side() != cells_) throw std::invalid_argument("CameraRenderer: field geometry changed");
+  // Colour of every cell: coverage alpha, thickness brightness, slope shading.
+  const int n = cells_;
+  const double cell = field.cell_mm();
+  std::vector<cv::Vec3f> colour(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  auto h_at = [&](int ix, int iy) {
+    ix = std::clamp(ix, 0, n - 1);
+    iy = std::clamp(iy, 0, n - 1);
+    return field.inside(ix, iy) ? field.height_mm(field.index(ix, iy)) : 0.0;
+  };
+  const double lx = -0.6, ly = 0.6;  // light from the upper left (container frame)
+  for (int iy = 0; iy < n; ++iy)
+    for (int ix = 0; ix < n; ++ix) {
+      if (!field.inside(ix, iy)) continue;
+      const double h = field.height_mm(field.index(ix, iy));
+      const double alpha = 1.0 - std::exp(-h / material_.camera_h0_mm);
+      const double gx = (h_at(ix + 1, iy) - h_at(ix - 1, iy)) / (2 * cell);
+      const double gy = (h_at(ix, iy + 1) - h_at(ix, iy - 1)) / (2 * cell);
+      const double shade = std::clamp(1.0 + 0.35 * (lx * gx + ly * gy) * alpha, 0.7, 1.3);
+      const double thick = 0.85 + 0.15 * std::min(1.0, h / 2.0);
+      cv::Vec3f c;
+      for (int k = 0; k < 3; ++k)
+        c[k] = static_cast<float>(alpha * material_.colour_bgr[static_cast<std::size_t>(k)] * thick * shade +
+                                  (1.0 - alpha) * kFloorBgr[k]);
+      colour[static_cast<std::size_t>(field.index(ix, iy))] = c;
+    }
+  cv::Mat img(camera_.height_px, camera_.width_px, CV_32FC3);
+  for (int v = 0; v < camera_.height_px; ++v) {
+    const auto* bg = background_.ptr<cv::Vec3f>(v);
+    const auto* li = light_.ptr<float>(v);
+    auto* out = img.ptr<cv::Vec3f>(v);
+    const int* pc = pixel_cell_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(camera_.width_px);
+    for (int u = 0; u < camera_.width_px; ++u) {
+      const cv::Vec3f& base = pc[u] >= 0 ? colour[static_cast<std::size_t>(pc[u])] : bg[u];
+      out[u] = base * li[u];
+    }
+  }
+  if (camera_.noise_sd > 0.0) {
+    cv::Mat noise(img.size(), CV_32FC3);
+    cv::RNG rng(noise_seed ^ 0xca3e4aull);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, camera_.noise_sd);
+    img += noise;
+  }
+  cv::Mat bgr;
+  img.convertTo(bgr, CV_8UC3);  // rounds and saturates to 0..255
+  return bgr;
+}
+
+cv::Mat render_height_field_bgr(const HeightField& field, const MaterialPreset& material, const CameraConfig& camera,
+                                std::uint64_t noise_seed) {
+  return CameraRenderer(field, material, camera).render(field, noise_seed);
 }
 
 }  // namespace granular::world

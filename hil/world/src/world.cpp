@@ -79,6 +79,7 @@ World::World(const WorldConfig& config, std::uint64_t seed)
              config.material.repose_angle_deg),
       contents_(config.material, config.scoop.capacity_mm3 * config.material.bulk_density_mg_per_mm3),
       scale_(config.scale, split_seed(seed, 1), config.scale.container_mass_mg),
+      camera_(field_, config.material, config.camera),
       rng_(split_seed(seed, 2)),
       coupling_rng_(split_seed(seed, 3)),
       layout_(config.initial_layout) {
@@ -172,6 +173,7 @@ void World::sweep(const Lip& lip, double dt_s, double pitch_deg) {
   const int x0 = std::max(0, field_.column_of(min_x)), x1 = std::min(n - 1, field_.column_of(max_x));
   const int y0 = std::max(0, field_.row_of(min_y)), y1 = std::min(n - 1, field_.row_of(max_y));
   MassQuanta swept = 0;
+  double depth_weighted_mg_mm = 0.0;  // sum of removed mass * depth of the cut layer
   for (int iy = y0; iy <= y1; ++iy)
     for (int ix = x0; ix <= x1; ++ix) {
       if (!field_.inside(ix, iy)) continue;
@@ -184,7 +186,10 @@ void World::sweep(const Lip& lip, double dt_s, double pitch_deg) {
       const double cut = std::max(clearance, lip.a.z() + s * (lip.b.z() - lip.a.z()));
       const MassQuanta keep = field_.quanta_for_height(cut);
       if (field_.quanta(idx) > keep) {
-        swept += field_.remove(idx, field_.quanta(idx) - keep);
+        const double depth_mm = field_.height_mm(idx) - cut;
+        const MassQuanta r = field_.remove(idx, field_.quanta(idx) - keep);
+        swept += r;
+        depth_weighted_mg_mm += to_mg(r) * depth_mm;
       }
     }
   if (swept == 0) return;
@@ -220,8 +225,7 @@ void World::sweep(const Lip& lip, double dt_s, double pitch_deg) {
     blade_pitch_sum_ += w * pitch_deg;
     blade_speed_sum_ += w * speed;
     blade_weight_ += w;
-    // Swept area: blade width times the distance moved.
-    blade_area_mm2_ += share * config_.scoop.floor_width_mm * move.norm();
+    blade_depth_sum_ += share * depth_weighted_mg_mm;
   }
 }
 
@@ -241,7 +245,8 @@ void World::release_fronts(const Lip& lip, double dt_s) {
     const MaterialPreset& m = config_.material;
     const double pitch = blade_pitch_sum_ / blade_weight_;
     const double speed_mean = blade_speed_sum_ / blade_weight_;
-    const double thickness_mm = to_mg(blade_q_) / m.bulk_density_mg_per_mm3 / std::max(blade_area_mm2_, config_.scoop.floor_width_mm * field_.cell_mm());
+    // How thick the layer was that the blade cut (mass-weighted): thin layers slide off.
+    const double thickness_mm = blade_depth_sum_ / blade_weight_;
     const double pitch_term = std::max(0.0, 1.0 - std::pow((pitch - m.capture_optimal_pitch_deg) / m.capture_pitch_width_deg, 2));
     const double speed_term = 1.0 / (1.0 + std::pow(speed_mean / m.capture_speed_ref_mm_per_s, 2));
     const double thin_term = 1.0 - std::exp(-thickness_mm / m.capture_thin_layer_mm);
@@ -252,7 +257,7 @@ void World::release_fronts(const Lip& lip, double dt_s) {
     // What slid off falls back just in front of and under the lip.
     deposit_ahead(blade_q_ - kept, lip, last_dir_, -1.5, 1.5);
     blade_q_ = 0;
-    blade_pitch_sum_ = blade_speed_sum_ = blade_weight_ = blade_area_mm2_ = 0.0;
+    blade_pitch_sum_ = blade_speed_sum_ = blade_weight_ = blade_depth_sum_ = 0.0;
   }
 }
 
@@ -306,8 +311,7 @@ void World::land(MassQuanta q, const Eigen::Vector3d& lip_base) {
 std::int32_t World::scale_adc_counts(Nanoseconds now) { return scale_.sample_counts(now); }
 
 cv::Mat World::render_camera_bgr(Nanoseconds now) const {
-  return render_height_field_bgr(field_, config_.material, config_.camera,
-                                 split_seed(seed_, 5) ^ static_cast<std::uint64_t>(now.count()));
+  return camera_.render(field_, split_seed(seed_, 5) ^ static_cast<std::uint64_t>(now.count()));
 }
 
 double World::mass_in_source_mg() const { return to_mg(field_.total_quanta() + plow_q_); }

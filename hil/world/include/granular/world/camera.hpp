@@ -8,6 +8,7 @@
 // The scoop is not drawn (images are taken with the scoop away from the container).
 #include <cstdint>
 #include <random>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -29,7 +30,27 @@ struct CameraConfig {
   void validate() const;
 };
 
-/// Renders one frame. `noise_seed` seeds the pixel noise. Does not change the field.
+/// Renders frames of one container geometry fast: the pixel-to-cell map and the static
+/// background (rim, table, lighting) are computed once at construction.
+class CameraRenderer {
+ public:
+  /// `field` gives the geometry only (radius, cells). Throws std::invalid_argument for a
+  /// bad camera config.
+  CameraRenderer(const HeightField& field, const MaterialPreset& material, const CameraConfig& camera);
+  /// One frame of `field` (same geometry as at construction). `noise_seed` seeds the pixel
+  /// noise, so the same field and seed give the same image.
+  [[nodiscard]] cv::Mat render(const HeightField& field, std::uint64_t noise_seed) const;
+
+ private:
+  MaterialPreset material_;
+  CameraConfig camera_;
+  int cells_ = 0;
+  std::vector<int> pixel_cell_;  // cell under each pixel, -1 outside the floor
+  cv::Mat background_;           // CV_32FC3, lit rim and table (floor pixels unused)
+  cv::Mat light_;                // CV_32FC1, the lighting gradient
+};
+
+/// Renders one frame (builds a CameraRenderer each time; use the class for many frames).
 cv::Mat render_height_field_bgr(const HeightField& field, const MaterialPreset& material,
                                 const CameraConfig& camera, std::uint64_t noise_seed);
 
