@@ -12,9 +12,38 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "granular/can/socketcan_errors.hpp"
 #include "granular/common/errors.hpp"
 
 namespace granular::can {
+
+void apply_error_frame(BusStatus& status, std::uint32_t can_id, const std::uint8_t data[8]) {
+  ++status.error_frames;
+  if (can_id & CAN_ERR_BUSOFF) {
+    status.state = BusState::bus_off;
+    status.last_error = "bus-off";
+  }
+  if (can_id & CAN_ERR_RESTARTED) {
+    status.state = BusState::active;
+    status.last_error = "controller restarted after bus-off";
+  }
+  if (can_id & CAN_ERR_CRTL) {
+    const unsigned char c = data[1];
+    if (c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE | CAN_ERR_CRTL_RX_WARNING |
+             CAN_ERR_CRTL_TX_WARNING)) {
+      if (status.state == BusState::active) status.state = BusState::error_passive;
+      status.last_error = "controller error-passive/warning";
+    }
+    if (c & CAN_ERR_CRTL_ACTIVE) status.state = BusState::active;
+    if (c & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) {
+      ++status.frames_dropped;
+      status.last_error = "controller buffer overflow";
+    }
+  }
+  if (can_id & CAN_ERR_ACK) status.last_error = "no ACK on transmission (no other node?)";
+  if (can_id & CAN_ERR_TX_TIMEOUT) status.last_error = "transmit timeout";
+  if (can_id & (CAN_ERR_PROT | CAN_ERR_BUSERROR)) status.last_error = "protocol / bus error";
+}
 
 SocketCanBus::SocketCanBus(const std::string& interface) : interface_(interface) {
   if (interface.empty() || interface.size() >= IFNAMSIZ)
@@ -81,34 +110,6 @@ bool SocketCanBus::send(const protocol::CanFrame& frame) {
   return true;
 }
 
-void SocketCanBus::handle_error_frame(unsigned can_id, const unsigned char* data) {
-  ++status_.error_frames;
-  if (can_id & CAN_ERR_BUSOFF) {
-    status_.state = BusState::bus_off;
-    status_.last_error = "bus-off";
-  }
-  if (can_id & CAN_ERR_RESTARTED) {
-    status_.state = BusState::active;
-    status_.last_error = "controller restarted after bus-off";
-  }
-  if (can_id & CAN_ERR_CRTL) {
-    const unsigned char c = data[1];
-    if (c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE | CAN_ERR_CRTL_RX_WARNING |
-             CAN_ERR_CRTL_TX_WARNING)) {
-      if (status_.state == BusState::active) status_.state = BusState::error_passive;
-      status_.last_error = "controller error-passive/warning";
-    }
-    if (c & CAN_ERR_CRTL_ACTIVE) status_.state = BusState::active;
-    if (c & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) {
-      ++status_.frames_dropped;
-      status_.last_error = "controller buffer overflow";
-    }
-  }
-  if (can_id & CAN_ERR_ACK) status_.last_error = "no ACK on transmission (no other node?)";
-  if (can_id & CAN_ERR_TX_TIMEOUT) status_.last_error = "transmit timeout";
-  if (can_id & (CAN_ERR_PROT | CAN_ERR_BUSERROR)) status_.last_error = "protocol / bus error";
-}
-
 std::optional<protocol::CanFrame> SocketCanBus::receive() {
   for (;;) {
     can_frame in{};
@@ -125,7 +126,7 @@ std::optional<protocol::CanFrame> SocketCanBus::receive() {
       continue;
     }
     if (in.can_id & CAN_ERR_FLAG) {
-      handle_error_frame(in.can_id, in.data);
+      apply_error_frame(status_, in.can_id, in.data);
       continue;
     }
     if ((in.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) || in.len > CAN_MAX_DLEN) {
@@ -137,9 +138,6 @@ std::optional<protocol::CanFrame> SocketCanBus::receive() {
     frame.length = in.len;
     std::memcpy(frame.data, in.data, in.len);
     ++status_.frames_received;
-    // A frame received means the controller works again after a transient error.
-    if (status_.state == BusState::error_passive && status_.error_frames == 0)
-      status_.state = BusState::active;
     return frame;
   }
 }

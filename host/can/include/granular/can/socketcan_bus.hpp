@@ -26,7 +26,6 @@ class SocketCanBus final : public CanBus {
   [[nodiscard]] std::string name() const override { return "socketcan:" + interface_; }
 
  private:
-  void handle_error_frame(unsigned can_id, const unsigned char* data);
   int fd_ = -1;
   std::string interface_;
   BusStatus status_;
