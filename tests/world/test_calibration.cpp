@@ -2,6 +2,9 @@
 // (within a factor of about two of the paper's ranges). The printed table: world_calibrate.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "granular/world/calibrate.hpp"
 
 namespace gw = granular::world;
@@ -27,6 +30,20 @@ TEST(Calibration, ScoopingMatchesThePaperToTheRightOrder) {
   EXPECT_GT(piles_2000, 60.0);  // paper: about 120 mg possible after pile building
   EXPECT_LT(piles_2000, 300.0);
   EXPECT_GT(piles_2000, 1.3 * from_2000);  // building piles pays
+}
+
+TEST(Calibration, ScoopingNoiseIsOfThePapersOrder) {
+  // Multiplicative noise of CV 20-30 % on the kept share (the paper's GPR band of 25-40 mg
+  // at ~130 mg); the layer itself is the same for every seed.
+  const auto cell = gw::WorldConfig::defaults();
+  std::vector<double> v;
+  for (std::uint64_t s = 300; s < 308; ++s) v.push_back(gw::trial_straight_scoop(cell, 3000.0, s));
+  double m = 0, q = 0;
+  for (double x : v) m += x / static_cast<double>(v.size());
+  for (double x : v) q += (x - m) * (x - m) / static_cast<double>(v.size() - 1);
+  const double cv = std::sqrt(q) / m;
+  EXPECT_GT(cv, 0.08);
+  EXPECT_LT(cv, 0.5);
 }
 
 TEST(Calibration, BulkPourMatchesThePaperToTheRightOrder) {

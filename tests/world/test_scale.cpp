@@ -69,3 +69,50 @@ TEST(WorldScale, MeasuresTheSourceContainerOnly) {
   tool.hold(3.0);
   EXPECT_NEAR(read_mg(tool.now()), 3000.0 - scooped, 0.3);
 }
+
+TEST(WorldScale, FallingGrainsKickThePanAndMotionNearbyShakesIt) {
+  auto c = gw::WorldConfig::defaults();
+  c.initial_mass_mg = 8000.0;
+  c.scale.noise_sd_mg = 0.0;
+  c.scale.drift_sd_mg = 0.0;
+  gw::World w(c, 5);
+  const auto park = gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
+  gw::ScriptedTool tool(w, park);
+  gw::scoop_stroke(tool, c, {0.5, 0.0}, {30.5, 0.0});
+  tool.move_to(park, 1.0);
+  tool.hold(4.0);
+  const double in_scoop = w.mass_in_scoop_mg();
+  ASSERT_GT(in_scoop, 100.0);
+  // Quiet: the pan sits at its load.
+  const double before = w.scale().displacement_mg();
+  EXPECT_NEAR(before, c.scale.container_mass_mg + w.mass_in_source_mg(), 0.05);
+  // Dump it back from 60 mm: the impulses push the pan beyond the final load for a while.
+  double peak = -1e9;
+  const auto dump_end = tool.now() + 2s;
+  tool.tilt_to(110.0, 1000.0);
+  while (tool.now() < dump_end) {
+    tool.hold(0.004);
+    peak = std::max(peak, w.scale().displacement_mg());
+  }
+  const double final_load = c.scale.container_mass_mg + 8000.0;
+  EXPECT_NEAR(w.mass_in_source_mg(), 8000.0, 1e-9);
+  EXPECT_GT(peak, final_load + 1.0);
+  tool.hold(3.0);
+  EXPECT_NEAR(w.scale().displacement_mg(), final_load, 0.1);
+
+  // Fast motion right over the pan disturbs the reading; the same pan at rest does not.
+  auto spread = [&](bool move) {
+    double lo = 1e12, hi = -1e12;
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::Vector3d d(move ? (i % 2 ? 30.0 : -30.0) : 0.0, 0, 0);
+      tool.move_to(gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60) + d, 0, 0, c.scoop), 0.1);
+      lo = std::min(lo, w.scale().displacement_mg());
+      hi = std::max(hi, w.scale().displacement_mg());
+    }
+    return hi - lo;
+  };
+  tool.tilt_to(0.0, 1000.0);
+  tool.hold(3.0);
+  EXPECT_LT(spread(false), 0.01);
+  EXPECT_GT(spread(true), 0.01);
+}

@@ -88,6 +88,7 @@ void HeightField::add(int idx, MassQuanta q) {
     throw std::invalid_argument("HeightField::add: cell outside the container");
   if (q == 0) return;
   q_[static_cast<std::size_t>(idx)] += q;
+  max_bound_q_ = std::max(max_bound_q_, q_[static_cast<std::size_t>(idx)]);
   total_ += q;
   max_dirty_ = true;
   mark_with_neighbours(idx);
@@ -109,6 +110,7 @@ double HeightField::max_height_mm() const {
     MassQuanta m = 0;
     for (MassQuanta v : q_) m = std::max(m, v);
     max_height_cache_ = static_cast<double>(m) * mm_per_quantum_;
+    max_bound_q_ = m;
     max_dirty_ = false;
   }
   return max_height_cache_;

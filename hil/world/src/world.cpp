@@ -79,7 +79,6 @@ World::World(const WorldConfig& config, std::uint64_t seed)
              config.material.repose_angle_deg),
       contents_(config.material, config.scoop.capacity_mm3 * config.material.bulk_density_mg_per_mm3),
       scale_(config.scale, split_seed(seed, 1), config.scale.container_mass_mg),
-      camera_(field_, config.material, config.camera),
       rng_(split_seed(seed, 2)),
       coupling_rng_(split_seed(seed, 3)),
       layout_(config.initial_layout) {
@@ -134,7 +133,7 @@ void World::step(Nanoseconds now, const Eigen::Isometry3d& pose, double drive) {
   const double z_low = std::min(lip.a.z(), lip.b.z());
   const double reach = field_.radius_mm() + config_.scoop.floor_width_mm;
   const Eigen::Vector3d mid = 0.5 * (lip.a + lip.b);
-  if (z_low < field_.max_height_mm() + 0.05 && std::hypot(mid.x(), mid.y()) < reach) sweep(lip, dt, tilt);
+  if (z_low < field_.max_height_bound_mm() + 0.05 && std::hypot(mid.x(), mid.y()) < reach) sweep(lip, dt, tilt);
   release_fronts(lip, dt);
 
   // The scoop's contents.
@@ -311,7 +310,8 @@ void World::land(MassQuanta q, const Eigen::Vector3d& lip_base) {
 std::int32_t World::scale_adc_counts(Nanoseconds now) { return scale_.sample_counts(now); }
 
 cv::Mat World::render_camera_bgr(Nanoseconds now) const {
-  return camera_.render(field_, split_seed(seed_, 5) ^ static_cast<std::uint64_t>(now.count()));
+  if (!camera_) camera_ = std::make_unique<CameraRenderer>(field_, config_.material, config_.camera);
+  return camera_->render(field_, split_seed(seed_, 5) ^ static_cast<std::uint64_t>(now.count()));
 }
 
 double World::mass_in_source_mg() const { return to_mg(field_.total_quanta() + plow_q_); }

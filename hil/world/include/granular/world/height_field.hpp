@@ -59,6 +59,9 @@ class HeightField {
   [[nodiscard]] double total_mass_mg() const { return to_mg(total_); }
   /// Highest material surface in the container (cached; O(cells) after a change).
   [[nodiscard]] double max_height_mm() const;
+  /// An upper bound of max_height_mm() in O(1): raised by add(), never lowered by
+  /// remove() or relax() until max_height_mm() is called.
+  [[nodiscard]] double max_height_bound_mm() const { return static_cast<double>(max_bound_q_) * mm_per_quantum_; }
 
   /// Sandpile relaxation: wherever the height difference between two neighbouring cells
   /// (8-neighbourhood, distance cell or cell*sqrt(2)) exceeds tan(repose) * distance,
@@ -88,6 +91,7 @@ class HeightField {
   MassQuanta total_ = 0;
   mutable bool max_dirty_ = true;
   mutable double max_height_cache_ = 0.0;
+  mutable MassQuanta max_bound_q_ = 0;
 };
 
 }  // namespace granular::world

@@ -10,6 +10,7 @@
 // oracle (the evaluation's independent referee) only; nothing on the planner's side may
 // call them.
 #include <cstdint>
+#include <memory>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -116,7 +117,7 @@ class World {
   HeightField field_;
   ScoopContents contents_;
   ScaleModel scale_;
-  CameraRenderer camera_;
+  mutable std::unique_ptr<CameraRenderer> camera_;  // built at the first frame
   std::mt19937_64 rng_, coupling_rng_;
   InitialLayout layout_;
   MassQuanta initial_q_ = 0, target_q_ = 0, lost_q_ = 0;
