@@ -9,6 +9,7 @@
 #include "granular/cli/version.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/gpr/cli.hpp"
+#include "granular/motion/cli.hpp"
 #include "granular/protocol/version.hpp"
 
 namespace {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", version_text(), "Print the product and protocol versions");
   app.require_subcommand(0, 1);
   granular::gpr::add_gpr_commands(app);
+  granular::motion::add_motion_commands(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,78 @@
+# Motion primitives of the dispensing method: the speeds and heights a careful operator
+# allows next to a 0.1 mg balance. Loaded at start by granular::motion::PrimitiveSettings.
+# Units are in the key names (deg, mm, s). Positions of the containers come from the cell
+# configuration (docs/conventions.md defaults), not from here.
+
+scoop:                      # the scoop frame's geometry (origin: centre of the floor)
+  floor_length_mm: 30       # lip at +15 mm
+  floor_width_mm: 18
+  wall_height_mm: 8
+
+# What the controller permits: every planned trajectory is checked against these (finite
+# differences at 4 ms). Speeds: ABB datasheet. Accelerations/jerks are not published; these
+# are what the wrist needs for the fine-tune shake (a 2 deg, 3 Hz tilt) with margin.
+robot_limits:
+  max_speed_deg_per_s:  [250, 250, 250, 320, 320, 420]
+  max_accel_deg_per_s2: [1500, 1500, 1500, 2500, 2500, 3000]
+  max_jerk_deg_per_s3:  [60000, 60000, 60000, 100000, 100000, 120000]
+
+# Joint moves (travel between containers, home) are timed with these: about a fifth of the
+# datasheet speeds, gentle accelerations so the table and the scale are not shaken.
+move_limits:
+  max_speed_deg_per_s:  [45, 45, 45, 60, 60, 80]
+  max_accel_deg_per_s2: [60, 60, 60, 90, 90, 120]
+  max_jerk_deg_per_s3:  [400, 400, 400, 600, 600, 800]
+
+# Straight moves of the scoop outside the containers.
+tool_free_space:
+  max_speed_mm_per_s: 60
+  max_accel_mm_per_s2: 150
+  max_jerk_mm_per_s3: 1000
+  max_angular_speed_deg_per_s: 45
+  max_angular_accel_deg_per_s2: 120
+  max_angular_jerk_deg_per_s3: 800
+
+# Straight moves into, out of and inside a container (lifting a full scoop).
+tool_in_container:
+  max_speed_mm_per_s: 15
+  max_accel_mm_per_s2: 40
+  max_jerk_mm_per_s3: 300
+  max_angular_speed_deg_per_s: 20
+  max_angular_accel_deg_per_s2: 60
+  max_angular_jerk_deg_per_s3: 400
+
+heights:
+  hover_height_mm: 45        # scoop floor above the source floor when hovering (rim: 30)
+  transfer_clearance_mm: 40  # above the highest rim while travelling between containers
+  home_height_mm: 80         # scoop floor above the source floor at home
+  lip_clearance_mm: 0.15     # blade above the container floor while scraping/scooping
+  wall_clearance_mm: 1.0     # scoop body to the container's inner wall
+
+pour:                        # bulk pour over the source (the GPR's parameters)
+  min_angle_deg: 30          # the paper's bounds on the pour "joint angle" (tilt)
+  max_angle_deg: 80
+  max_tilt_speed_deg_per_s: 90
+  max_tilt_accel_deg_per_s2: 600   # times the acceleration factor (0.1..1)
+  max_tilt_jerk_deg_per_s3: 6000   # times the acceleration factor
+  hold_s: 1.0                # hold at the angle before returning level
+  yaw_deg: -90               # lip direction (base frame) for pour and shake: sideways keeps
+                             # the wrist (axis 5) far from its singularity and limits
+  return_accel_factor: 0.3   # returning level (and every other tilt) uses this factor
+
+shake:                       # fine-tune shake limits
+  max_amplitude_deg: 8
+  max_frequency_hz: 6
+  max_count: 50
+
+empty:                       # emptying into the target container
+  tilt_deg: 115              # 25 deg past vertical: axis 5 reaches its 120 deg limit near 119
+  yaw_deg: -90               # lip direction over the target (best reach there)
+  hold_s: 2.0
+  height_above_rim_mm: 30
+
+level:
+  hold_s: 1.0                # default hold of level_and_hold (scale settling)
+
+demonstrations:              # CSV of timestamped scoop poses, relative to this file
+  scoop: demos/scoop.csv
+  scrape: demos/scrape.csv
