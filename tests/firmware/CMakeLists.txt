@@ -8,7 +8,8 @@ set(GRANULAR_FIRMWARE_TESTS
   test_settled_estimator
   test_pulse_engine
   test_calibration_store
-  test_application)
+  test_application
+  test_can_node)
 
 if(CMAKE_CROSSCOMPILING)
   foreach(test IN LISTS GRANULAR_FIRMWARE_TESTS)

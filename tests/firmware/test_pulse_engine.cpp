@@ -137,7 +137,7 @@ FW_TEST(PulseEngine, ThermalBudgetRefusesCommandsThatWouldExceedIt) {
   engine.update(600'000);  // 0.27 of the budget spent
   FW_EXPECT_NEAR(engine.window_energy_duty_us(), 0.9 * 300'000, 1.0);
   // Now 0.6 continuous for 0.5 s (0.3 s-equivalent) does not fit on top: refused.
-  FW_EXPECT_EQ(engine.start_continuous(0.6F, 500'000, 600'000), PulseResult::thermal_budget);
+  FW_EXPECT_EQ(engine.start_continuous(0.6F, 500'000, 600'000), PulseResult::thermal_busy);
   // Once the window has passed, it fits.
   engine.update(1'700'000);
   FW_EXPECT_NEAR(engine.window_energy_duty_us(), 0.0, 1.0);

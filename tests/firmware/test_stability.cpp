@@ -128,7 +128,7 @@ FW_TEST(StabilityDetector, ThresholdsAreConfigurableAndValidated) {
   FW_EXPECT_FALSE(detector.configure(StabilityConfig{200, 0.02F, NAN}));
   FW_EXPECT_FALSE(detector.configure(StabilityConfig{2000, 0.02F, 0.2F}));
   // A looser threshold accepts the 0.1 mg noise that the default refuses.
-  FW_ASSERT_TRUE(detector.configure(StabilityConfig{500, 0.3F, 1.0F}));
+  FW_ASSERT_TRUE(detector.configure(StabilityConfig{500, 0.3F, 1.0F, 2.0F, 0}));
   FW_EXPECT_EQ(detector.config().window_ms, 500);
   Noise noise{5};
   for (int i = 0; i < 2000; ++i) detector.update(static_cast<float>(0.1 * noise.next()));

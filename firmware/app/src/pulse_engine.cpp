@@ -83,8 +83,9 @@ PulseResult PulseEngine::check_thermal(float command_window_energy, std::uint64_
   account(now_us);
   const float budget =
       limits_.max_average_duty * static_cast<float>(limits_.thermal_window_us);
+  if (command_window_energy > budget) return PulseResult::thermal_budget;
   // What runs now is replaced, so only energy already spent counts.
-  if (window_energy_duty_us() + command_window_energy > budget) return PulseResult::thermal_budget;
+  if (window_energy_duty_us() + command_window_energy > budget) return PulseResult::thermal_busy;
   return PulseResult::ok;
 }
 
@@ -102,6 +103,9 @@ PulseResult PulseEngine::start_train(const PulseTrain& train, std::uint64_t now_
   if (train.count == 0 || train.count > limits_.max_pulse_count) {
     return PulseResult::count_out_of_range;
   }
+  if (!std::isfinite(train.duty_decay) || train.duty_decay < 0.0F || train.duty_decay > 1.0F) {
+    return PulseResult::duty_out_of_range;
+  }
   // Worst window: one starting at a pulse's rising edge.
   const std::uint64_t window = limits_.thermal_window_us;
   const std::uint64_t period = std::uint64_t{train.on_time_us} + train.off_time_us;
@@ -112,11 +116,13 @@ PulseResult PulseEngine::start_train(const PulseTrain& train, std::uint64_t now_
     partial = 0;
   }
   if (partial > train.on_time_us) partial = train.on_time_us;
+  // (With a duty decay the first window is the worst; the full duty is an upper bound.)
   const float on_us_in_window = static_cast<float>(full * train.on_time_us + partial);
   if (const PulseResult r = check_thermal(train.duty * on_us_in_window, now_us);
       r != PulseResult::ok) {
     return r;
   }
+  pulse_duty_ = train.duty;
   train_ = train;
   start_us_ = now_us;
   pulse_index_ = 0;
@@ -128,7 +134,15 @@ PulseResult PulseEngine::start_train(const PulseTrain& train, std::uint64_t now_
 }
 
 PulseResult PulseEngine::start_taps(float duty, std::uint16_t count, std::uint64_t now_us) {
-  return start_train(PulseTrain{duty, kTapOnTimeUs, kTapOffTimeUs, count}, now_us);
+  return start_train(PulseTrain{duty, kTapOnTimeUs, kTapOffTimeUs, count, 0.0F}, now_us);
+}
+
+PulseResult PulseEngine::start_taps(float duty, std::uint16_t count, std::uint32_t on_time_us,
+                                    std::uint32_t period_us, float duty_decay,
+                                    std::uint64_t now_us) {
+  if (period_us <= on_time_us) return PulseResult::off_time_out_of_range;
+  return start_train(PulseTrain{duty, on_time_us, period_us - on_time_us, count, duty_decay},
+                     now_us);
 }
 
 PulseResult PulseEngine::start_continuous(float duty, std::uint32_t timeout_us,
@@ -193,7 +207,8 @@ void PulseEngine::update(std::uint64_t now_us) {
       ++pulse_index_;
       in_on_phase_ = true;
       ++pulses_started_;
-      set_output(train_.duty);
+      pulse_duty_ *= 1.0F - train_.duty_decay;
+      set_output(pulse_duty_);
     }
   }
   account(now_us);

@@ -82,6 +82,7 @@ ScaleReading ScalePipeline::reading() const {
 CalibrationResult ScalePipeline::tare() {
   if (!stability_.stable()) return CalibrationResult::not_stable;
   tare_mg_ = low_pass_.output();
+  tared_ = true;
   return CalibrationResult::ok;
 }
 
@@ -91,6 +92,7 @@ CalibrationResult ScalePipeline::zero() {
   const float counts_above_offset = low_pass_.output() / c.gain_mg_per_count;
   c.offset_counts += static_cast<std::int32_t>(std::lround(counts_above_offset));
   tare_mg_ = 0.0F;
+  tared_ = false;
   set_calibration(c);
   return CalibrationResult::ok;
 }
@@ -107,6 +109,7 @@ CalibrationResult ScalePipeline::calibrate_span(float reference_mg) {
     return CalibrationResult::invalid_argument;
   }
   tare_mg_ = 0.0F;
+  tared_ = false;
   set_calibration(c);
   return CalibrationResult::ok;
 }

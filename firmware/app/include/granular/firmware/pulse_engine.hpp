@@ -37,6 +37,9 @@ struct PulseTrain {
   std::uint32_t on_time_us = 0;   ///< 100 .. max_on_time_us, multiple of 100
   std::uint32_t off_time_us = 0;  ///< 0 .. max_off_time_us, multiple of 100
   std::uint16_t count = 0;        ///< 1 .. max_pulse_count
+  /// Each pulse's duty is the previous one's times (1 - duty_decay); 0 <= duty_decay <= 1.
+  /// The finger-tap pattern uses it (taps of decaying strength).
+  float duty_decay = 0.0F;
 };
 
 enum class PulseResult : std::uint8_t {
@@ -46,11 +49,12 @@ enum class PulseResult : std::uint8_t {
   off_time_out_of_range,
   count_out_of_range,
   timeout_out_of_range,  ///< continuous: timeout 0 or > max_continuous_us
-  thermal_budget,        ///< the command alone (or with what ran recently) exceeds the budget
+  thermal_budget,        ///< the command alone exceeds the thermal budget
+  thermal_busy,          ///< it would fit alone, not on top of what ran in the last window
   inhibited,             ///< the failsafe is latched: motor commands refused until cleared
 };
 
-/// The finger-tap pattern: short firm taps, as a finger tapping the scoop's handle.
+/// The default finger-tap pattern: short firm taps, as a finger tapping the scoop.
 inline constexpr std::uint32_t kTapOnTimeUs = 8'000;
 inline constexpr std::uint32_t kTapOffTimeUs = 72'000;
 
@@ -69,6 +73,10 @@ class PulseEngine {
   PulseResult start_train(const PulseTrain& train, std::uint64_t now_us);
   /// Starts `count` finger taps of the given duty (kTapOnTimeUs on, kTapOffTimeUs off).
   PulseResult start_taps(float duty, std::uint16_t count, std::uint64_t now_us);
+  /// Finger taps with their own timing: `count` taps of on_time_us every period_us
+  /// (start to start, period > on time), each duty_decay weaker than the one before.
+  PulseResult start_taps(float duty, std::uint16_t count, std::uint32_t on_time_us,
+                         std::uint32_t period_us, float duty_decay, std::uint64_t now_us);
   /// Runs the motor at `duty` until now + timeout_us (obligatory) or stop().
   PulseResult start_continuous(float duty, std::uint32_t timeout_us, std::uint64_t now_us);
   /// Immediate stop: the PWM output is set to 0 inside this call.
@@ -107,6 +115,7 @@ class PulseEngine {
   PulseTrain train_{};
   std::uint64_t start_us_ = 0;
   std::uint32_t pulse_index_ = 0;
+  float pulse_duty_ = 0.0F;
   bool in_on_phase_ = false;
   std::uint64_t continuous_end_us_ = 0;
   float output_duty_ = 0.0F;

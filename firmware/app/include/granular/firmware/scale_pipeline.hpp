@@ -51,6 +51,16 @@ class ScalePipeline {
   void process(std::int32_t raw_counts);
   [[nodiscard]] ScaleReading reading() const;
   [[nodiscard]] float gross_filtered_mg() const { return low_pass_.output(); }
+  /// The low-passed reading expressed in ADC counts (for the two-point calibration).
+  [[nodiscard]] float filtered_counts() const {
+    return low_pass_.output() / calibration_.gain_mg_per_count +
+           static_cast<float>(calibration_.offset_counts);
+  }
+  [[nodiscard]] bool tared() const { return tared_; }
+  /// True when the settled estimator has a fit since its last restart (it may not have
+  /// converged yet), and that fit's estimate (net mg).
+  [[nodiscard]] bool settled_has_fit() const { return settled_.has_fit(); }
+  [[nodiscard]] float settled_estimate_net_mg() const { return settled_.estimate_mg() - tare_mg_; }
 
   /// Sets the persistent calibration (restarts the filters); false if !calibration.valid().
   bool set_calibration(const Calibration& calibration);
@@ -78,6 +88,7 @@ class ScalePipeline {
   StabilityDetector stability_{};
   SettledEstimator settled_{};
   float tare_mg_ = 0.0F;
+  bool tared_ = false;
   std::uint32_t spikes_rejected_ = 0;
   std::uint32_t samples_ = 0;
 };

@@ -56,6 +56,8 @@ class SettledEstimator {
   [[nodiscard]] bool valid() const { return valid_; }
   /// Estimated resting value (gross mg); the last sample's value while there is no fit.
   [[nodiscard]] float estimate_mg() const { return estimate_mg_; }
+  /// True when a fit exists since the last restart (enough samples to solve it).
+  [[nodiscard]] bool has_fit() const { return started_ && have_theta_; }
   [[nodiscard]] float standard_error_mg() const { return standard_error_mg_; }
   /// Samples since the last restart (saturates).
   [[nodiscard]] std::uint32_t samples_since_restart() const { return samples_; }
