@@ -5,6 +5,7 @@
 #   boards/stm32g474, boards/qemu_mps2   cross build only
 add_subdirectory(app)
 if(CMAKE_CROSSCOMPILING)
+  enable_testing()  # the top level enables it only after this folder; the QEMU tests are here
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/stm32g474/CMakeLists.txt)
     add_subdirectory(boards/stm32g474)
   endif()

@@ -167,7 +167,7 @@ FW_TEST(CanNode, TwoPointCalibrationOverCan) {
   SimulatedBoard board(pan, kNode);
   auto ack_of = [&](auto command) {
     p::CanFrame f;
-    p::encode(command, kNode, f);
+    if (p::encode(command, kNode, f) != p::Result::ok) return p::Ack{};
     board.deliver(f);
     for (int i = 0; i < 3000; ++i) {
       board.run_until(board.now_us() + 1'000);
