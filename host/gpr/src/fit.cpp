@@ -124,7 +124,7 @@ Single fit_structure(const ModelStructure& s, const ReplicateGroups& g, const Fi
   for (auto& x0 : starts) {
     for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = std::clamp(x0[i], box.lower[i], box.upper[i]);
     nlopt::opt opt = make_lbfgs(box.lower, box.upper, o.xtol_rel, o.max_evaluations_per_start,
-                                o.vector_storage);
+                                o.vector_storage, o.ftol_rel);
     const OptimiseOutcome out = run_minimisation(opt, negative_lml, x0);
     best.evaluations += out.evaluations;
     if (-out.value > best.lml) {

@@ -55,6 +55,11 @@ class Problem {
     return last_;
   }
   double residual(const std::vector<double>& u) { return at(u).mean_mg - target_; }
+  // The residual without gradients (cheaper), for scanning.
+  double scan_residual(const std::vector<double>& u) {
+    ++evaluations;
+    return model_.predict(inputs(u), false).mean_mg - target_;
+  }
   void residual_gradient(const std::vector<double>& u, std::vector<double>& g) {
     const Prediction& p = at(u);
     for (std::size_t i = 0; i < dim(); ++i) g[i] = p.dmean_dx[free_[i]] * width(i);
@@ -212,9 +217,9 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
   // 1. Scan, project onto the constraint, find the closest reachable outcome.
   std::vector<std::vector<double>> pts = scan_points(k);
   std::vector<std::pair<double, std::vector<double>>> scored;
-  for (auto& u : pts) scored.emplace_back(std::abs(problem.residual(u)), u);
+  for (auto& u : pts) scored.emplace_back(std::abs(problem.scan_residual(u)), u);
   std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  const std::size_t n_project = std::min(scored.size(), static_cast<std::size_t>(4 * request.starts));
+  const std::size_t n_project = std::min(scored.size(), static_cast<std::size_t>(2 * request.starts));
   std::vector<std::vector<double>> feasible_points;
   std::vector<double> closest = scored.front().second;
   double closest_abs = scored.front().first;
@@ -290,13 +295,13 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
       return v;
     };
     for (const auto& start : feasible_points) {
-      nlopt::opt local = make_lbfgs(lo, hi, 1e-10, 200);
+      nlopt::opt local = make_lbfgs(lo, hi, 1e-8, 100);
       nlopt::opt auglag(nlopt::AUGLAG, static_cast<unsigned>(k));
       auglag.set_lower_bounds(lo);
       auglag.set_upper_bounds(hi);
       auglag.set_local_optimizer(local);
-      auglag.set_xtol_rel(1e-9);
-      auglag.set_maxeval(800);
+      auglag.set_xtol_rel(1e-8);
+      auglag.set_maxeval(300);
       auglag.add_equality_constraint(&constraint_trampoline, &problem, 1e-2 * request.constraint_tolerance_mg);
       const OptimiseOutcome a = run_minimisation(auglag, std_objective, start, feasible);
       consider(a.x, "auglag+lbfgs", a.value);
@@ -304,8 +309,8 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
         nlopt::opt slsqp(nlopt::LD_SLSQP, static_cast<unsigned>(k));
         slsqp.set_lower_bounds(lo);
         slsqp.set_upper_bounds(hi);
-        slsqp.set_xtol_rel(1e-9);
-        slsqp.set_maxeval(200);
+        slsqp.set_xtol_rel(1e-8);
+        slsqp.set_maxeval(100);
         slsqp.add_equality_constraint(&constraint_trampoline, &problem, 1e-2 * request.constraint_tolerance_mg);
         const OptimiseOutcome s = run_minimisation(slsqp, std_objective, start, feasible);
         consider(s.x, "slsqp", s.value);

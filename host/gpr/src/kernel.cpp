@@ -29,4 +29,10 @@ double kernel_profile_dr2(KernelKind kind, double r2) {
   return -(5.0 / 6.0) * (1.0 + sr) * std::exp(-sr);
 }
 
+double kernel_profile_dr2_from_value(KernelKind kind, double r2, double profile) {
+  if (kind == KernelKind::kSquaredExponential) return -0.5 * profile;
+  const double sr = std::sqrt(5.0 * r2);
+  return -(5.0 / 6.0) * (1.0 + sr) * profile / (1.0 + sr + 5.0 * r2 / 3.0);
+}
+
 }  // namespace granular::gpr

@@ -85,8 +85,10 @@ double covariance(const ModelStructure& s, const Hyperparameters& h,
   return h.signal_variance * kernel_profile(s.kernel, scaled_r2(a, b, inv_ell2));
 }
 
-Factorisation factorise(const ModelStructure& s, const Hyperparameters& h,
-                        const ReplicateGroups& groups) {
+namespace {
+// Factorises and leaves the noise-free covariance (lower part) in `k`.
+Factorisation factorise_keeping_kernel(const ModelStructure& s, const Hyperparameters& h,
+                                       const ReplicateGroups& groups, Eigen::MatrixXd& k) {
   const Eigen::Index m = groups.x.rows();
   const Eigen::VectorXd inv_ell2 = h.length_scales.array().square().inverse();
   Factorisation f;
@@ -100,18 +102,18 @@ Factorisation factorise(const ModelStructure& s, const Hyperparameters& h,
     f.noise_diag[i] = f.group_noise[i] / groups.count[i];
     f.residual[i] = groups.mean[i] - s.mean.value(span_of(xrow), span_of(h.mean_parameters));
   }
-  Eigen::MatrixXd k(m, m);
+  k.resize(m, m);
   for (Eigen::Index j = 0; j < m; ++j) {
     for (Eigen::Index i = j; i < m; ++i) {
       k(i, j) = h.signal_variance *
                 kernel_profile(s.kernel, scaled_r2(groups.x.row(i), groups.x.row(j), inv_ell2));
     }
-    k(j, j) += f.noise_diag[j];
   }
-  const double mean_diag = k.diagonal().mean();
+  const double mean_diag = k.diagonal().mean() + f.noise_diag.mean();
   double jitter = 0.0;
   for (int attempt = 0; attempt < 8; ++attempt) {
     f.lower = k;
+    f.lower.diagonal() += f.noise_diag;
     if (jitter > 0.0) f.lower.diagonal().array() += jitter;
     Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(f.lower);
     if (llt.info() == Eigen::Success) {
@@ -123,6 +125,13 @@ Factorisation factorise(const ModelStructure& s, const Hyperparameters& h,
   }
   throw NumericalError("covariance not positive definite even with jitter " +
                        std::to_string(jitter / 10.0));
+}
+}  // namespace
+
+Factorisation factorise(const ModelStructure& s, const Hyperparameters& h,
+                        const ReplicateGroups& groups) {
+  Eigen::MatrixXd k;
+  return factorise_keeping_kernel(s, h, groups, k);
 }
 
 double log_marginal_likelihood(const Factorisation& f, const ReplicateGroups& groups) {
@@ -144,7 +153,8 @@ double log_marginal_likelihood(const ModelStructure& s, const ReplicateGroups& g
   const std::size_t d = static_cast<std::size_t>(groups.x.cols());
   const auto di = static_cast<Eigen::Index>(d);
   const Hyperparameters h = unpack(s, d, theta);
-  const Factorisation f = factorise(s, h, groups);
+  Eigen::MatrixXd kernel;
+  const Factorisation f = factorise_keeping_kernel(s, h, groups, kernel);
   const double lml = log_marginal_likelihood(f, groups);
   if (grad == nullptr) return lml;
 
@@ -172,8 +182,10 @@ double log_marginal_likelihood(const ModelStructure& s, const ReplicateGroups& g
         acc[0] += w * h.signal_variance;
         continue;
       }
-      acc[0] += w * h.signal_variance * kernel_profile(s.kernel, r2);
-      const double kp = w * h.signal_variance * kernel_profile_dr2(s.kernel, r2) * -2.0;
+      const double kij = kernel(i, j);
+      acc[0] += w * kij;
+      const double kp = w * h.signal_variance *
+                        kernel_profile_dr2_from_value(s.kernel, r2, kij / h.signal_variance) * -2.0;
       for (Eigen::Index c = 0; c < di; ++c) {
         const double e = x[c * m + i] - x[c * m + j];
         acc[static_cast<std::size_t>(c) + 1] += kp * e * e * inv_ell2[c];

@@ -92,12 +92,13 @@ OptimiseOutcome run_minimisation(nlopt::opt& opt, const Objective& objective,
 }
 
 nlopt::opt make_lbfgs(const std::vector<double>& lower, const std::vector<double>& upper,
-                      double xtol_rel, int max_evaluations, unsigned vector_storage) {
+                      double xtol_rel, int max_evaluations, unsigned vector_storage,
+                      double ftol_rel) {
   nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(lower.size()));
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
   opt.set_xtol_rel(xtol_rel);
-  opt.set_ftol_rel(1e-12);
+  opt.set_ftol_rel(ftol_rel);
   opt.set_maxeval(max_evaluations);
   opt.set_vector_storage(vector_storage);
   return opt;

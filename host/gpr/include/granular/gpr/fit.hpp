@@ -26,6 +26,7 @@ struct FitOptions {
   int starts = 6;                       ///< optimisations from spread points (>= 1)
   int max_evaluations_per_start = 300;
   double xtol_rel = 1e-7;
+  double ftol_rel = 1e-9;               ///< relative change of the LML that ends a start
   unsigned vector_storage = 10;         ///< L-BFGS memory (NLopt's default is huge)
   NoiseChoice noise = NoiseChoice::kAuto;
   HyperparameterBounds bounds{};

@@ -36,7 +36,7 @@ struct InverseRequest {
   InverseObjective objective = InverseObjective::kMinimiseStd;
   double tolerance_mg = 1.0;              ///< half-width for the probability objective
   double constraint_tolerance_mg = 0.01;  ///< |mean - target| that counts as reached
-  int starts = 6;                         ///< local optimisations per optimiser
+  int starts = 4;                         ///< local optimisations per optimiser
   bool cross_check_slsqp = true;
 };
 

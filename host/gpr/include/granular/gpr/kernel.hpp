@@ -26,4 +26,7 @@ double kernel_profile(KernelKind kind, double r2);
 /// d profile / d r2 at r2 >= 0 (finite at r2 = 0 for both kernels).
 double kernel_profile_dr2(KernelKind kind, double r2);
 
+/// The same derivative from an already computed profile value (no exponential).
+double kernel_profile_dr2_from_value(KernelKind kind, double r2, double profile);
+
 }  // namespace granular::gpr

@@ -38,6 +38,7 @@ OptimiseOutcome run_minimisation(nlopt::opt& opt, const Objective& objective,
 /// A configured LD_LBFGS with small vector storage (NLopt's default allocates tens of MB
 /// per optimisation), the given bounds and relative tolerances.
 nlopt::opt make_lbfgs(const std::vector<double>& lower, const std::vector<double>& upper,
-                      double xtol_rel, int max_evaluations, unsigned vector_storage = 10);
+                      double xtol_rel, int max_evaluations, unsigned vector_storage = 10,
+                      double ftol_rel = 1e-12);
 
 }  // namespace granular::gpr

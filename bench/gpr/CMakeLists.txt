@@ -1,0 +1,1 @@
+granular_add_benchmark(bench_gpr SOURCES bench_gpr.cpp LIBS granular::gpr)
