@@ -51,7 +51,7 @@ TEST(Calibration, BulkPourMatchesThePaperToTheRightOrder) {
   for (double tilt : {37.5, 45.0}) {
     double in = 0, out = 0;
     for (std::uint64_t s = 200; s < 203; ++s) {
-      const auto [i, o] = gw::trial_pour(cell, tilt, 300.0, s);
+      const auto [i, o] = gw::trial_pour(cell, tilt, 240.0, s);
       in += i / 3;
       out += o / 3;
     }
@@ -60,5 +60,5 @@ TEST(Calibration, BulkPourMatchesThePaperToTheRightOrder) {
     EXPECT_GT(out, 20.0) << tilt;  // paper 45-120 mg at a moderate angle
     EXPECT_LT(out, 240.0) << tilt;
   }
-  EXPECT_EQ(gw::trial_pour(cell, 15.0, 300.0, 1).second, 0.0);
+  EXPECT_EQ(gw::trial_pour(cell, 15.0, 240.0, 1).second, 0.0);
 }

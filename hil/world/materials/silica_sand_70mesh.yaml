@@ -22,7 +22,7 @@ capture_noise_cv: 0.25         # -: coefficient of variation of the (log-normal)
 # --- flow out of a tilted scoop ---
 onset_empty_deg: 30.0          # deg: tilt at which a nearly empty scoop starts to pour
 onset_full_deg: 16.0           # deg: tilt at which a full scoop starts to pour (linear in fill between)
-flow_rate_per_s: 0.03          # 1/(s deg^p): rate = this * m * (tilt - onset)^p * accel and vibration factors
+flow_rate_per_s: 0.016         # 1/(s deg^p): rate = this * m * (tilt - onset)^p * accel and vibration factors
 flow_exponent: 0.6             # -: p, how steeply the rate grows with the excess tilt
 flow_accel_gain_per_deg_per_s2: 0.002  # s^2/deg: rate factor (1 + this * |angular acceleration|)
 retention_full_tilt_deg: 35.0  # deg: up to this tilt the scoop can hold its full capacity

@@ -94,9 +94,9 @@ std::vector<CalibrationRow> run_calibration(const CalibrationOptions& o) {
                   seeds([&](std::uint64_t s) { return trial_scoop_after_piles(o.cell, 2000.0, 2, s); })});
   for (double tilt : {30.0, 37.5, 45.0}) {
     CalibrationRow in{fmt::format("in scoop before the pour (from 8000 mg)"), "420-660 mg (Table 2)", 420.0, 660.0, {}};
-    CalibrationRow out{fmt::format("bulk pour at {:.1f} deg tilt, 300 deg/s^2", tilt), "45-120 mg (Table 2)", 45.0, 120.0, {}};
+    CalibrationRow out{fmt::format("bulk pour at {:.1f} deg tilt, 240 deg/s^2, 1 s", tilt), "45-120 mg (Table 2)", 45.0, 120.0, {}};
     for (int i = 0; i < o.trials; ++i) {
-      const auto [m_in, m_out] = trial_pour(o.cell, tilt, 300.0, o.seed + static_cast<std::uint64_t>(i));
+      const auto [m_in, m_out] = trial_pour(o.cell, tilt, 240.0, o.seed + static_cast<std::uint64_t>(i));
       in.trials_mg.push_back(m_in);
       out.trials_mg.push_back(m_out);
     }
@@ -106,8 +106,8 @@ std::vector<CalibrationRow> run_calibration(const CalibrationOptions& o) {
   CalibrationRow below{"pour at 15 deg (below onset)", "nothing (< 30 deg)", 0.0, 0.0, {}};
   CalibrationRow above{"share poured at 85 deg (far above), %", "all (> 80 deg)", 100.0, 100.0, {}};
   for (int i = 0; i < o.trials; ++i) {
-    below.trials_mg.push_back(trial_pour(o.cell, 15.0, 300.0, o.seed + static_cast<std::uint64_t>(i)).second);
-    const auto [m_in, m_out] = trial_pour(o.cell, 85.0, 300.0, o.seed + static_cast<std::uint64_t>(i));
+    below.trials_mg.push_back(trial_pour(o.cell, 15.0, 240.0, o.seed + static_cast<std::uint64_t>(i)).second);
+    const auto [m_in, m_out] = trial_pour(o.cell, 85.0, 240.0, o.seed + static_cast<std::uint64_t>(i));
     above.trials_mg.push_back(m_in > 0 ? 100.0 * m_out / m_in : 0.0);
   }
   rows.push_back(below);

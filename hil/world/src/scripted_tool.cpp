@@ -50,19 +50,26 @@ void ScriptedTool::move_to(const Eigen::Isometry3d& target, double duration_s, d
   }
 }
 
-void ScriptedTool::tilt_to(double tilt_deg, double accel, double drive) {
-  if (!(accel > 0.0)) throw std::invalid_argument("ScriptedTool::tilt_to: acceleration must be > 0");
+void ScriptedTool::tilt_to(double tilt_deg, double accel, double drive, double max_speed) {
+  if (!(accel > 0.0) || !(max_speed > 0.0))
+    throw std::invalid_argument("ScriptedTool::tilt_to: acceleration and speed must be > 0");
   const Eigen::Vector3d ex = pose_.linear().col(0), ez = pose_.linear().col(2);
   const double current = std::atan2(-ex.z(), ez.z()) / kRad;
-  const double delta = tilt_deg - current;
-  const double total_s = 2.0 * std::sqrt(std::abs(delta) / accel);
+  const double delta = tilt_deg - current, dist = std::abs(delta);
+  // Trapezoidal (or triangular) speed profile.
+  const double v_peak = std::min(max_speed, std::sqrt(dist * accel));
+  const double t_acc = v_peak / accel, d_acc = 0.5 * accel * t_acc * t_acc;
+  const double t_cruise = v_peak > 0 ? (dist - 2 * d_acc) / v_peak : 0.0;
+  const double total_s = 2 * t_acc + t_cruise;
   const Eigen::Isometry3d from = pose_;
   const double period_s = std::chrono::duration<double>(period_).count();
   const int steps = std::max(1, static_cast<int>(std::ceil(total_s / period_s)));
   for (int i = 1; i <= steps; ++i) {
-    const double t = total_s * i / steps, half = total_s / 2.0;
-    const double angle = t <= half ? 0.5 * accel * t * t
-                                   : std::abs(delta) - 0.5 * accel * (total_s - t) * (total_s - t);
+    const double t = total_s * i / steps;
+    double angle;
+    if (t < t_acc) angle = 0.5 * accel * t * t;
+    else if (t < t_acc + t_cruise) angle = d_acc + v_peak * (t - t_acc);
+    else angle = dist - 0.5 * accel * (total_s - t) * (total_s - t);
     Eigen::Isometry3d p = from;
     p.linear() = from.linear() * Eigen::AngleAxisd(std::copysign(angle, delta) * kRad, Eigen::Vector3d::UnitY());
     tick(p, drive);
@@ -106,7 +113,8 @@ void pile_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vecto
   tool.move_to(scoop_pose_with_lip_at(in_base(cell, end, 20.0), heading, plough, g), 0.5);
 }
 
-void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_deg, double accel, double hold_s) {
+void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_deg, double accel, double hold_s,
+                      double return_accel_deg_per_s2) {
   const Eigen::Vector3d above = cell.target.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, cell.target.wall_height_mm + 15.0);
   const Eigen::Vector3d src = cell.source.floor_centre_in_base_mm;
   const double heading = std::atan2(above.y() - src.y(), above.x() - src.x()) * 180.0 / std::numbers::pi;
@@ -114,7 +122,7 @@ void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_d
   tool.hold(0.2);
   tool.tilt_to(tilt_deg, accel);
   tool.hold(hold_s);
-  tool.tilt_to(0.0, accel);
+  tool.tilt_to(0.0, return_accel_deg_per_s2);
   tool.hold(0.5);
 }
 

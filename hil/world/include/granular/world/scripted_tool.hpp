@@ -26,8 +26,9 @@ class ScriptedTool {
   /// linear, orientation by slerp.
   void move_to(const Eigen::Isometry3d& pose, double duration_s, double drive_0_1 = 0.0);
   /// Rotates about the scoop frame's +y (the tilt axis) to the absolute tilt `tilt_deg`
-  /// with a bang-bang profile of angular acceleration accel_deg_per_s2 (> 0).
-  void tilt_to(double tilt_deg, double accel_deg_per_s2, double drive_0_1 = 0.0);
+  /// with a trapezoidal speed profile: angular acceleration accel_deg_per_s2 (> 0), speed
+  /// at most max_speed_deg_per_s (> 0; 90 as host/motion's pour).
+  void tilt_to(double tilt_deg, double accel_deg_per_s2, double drive_0_1 = 0.0, double max_speed_deg_per_s = 90.0);
   /// Holds the pose for duration_s.
   void hold(double duration_s, double drive_0_1 = 0.0);
 
@@ -55,8 +56,9 @@ void scoop_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vect
 void pile_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vector2d& start,
                  const Eigen::Vector2d& end, double speed_mm_per_s = 20.0);
 /// Carries the (level) scoop to above the target container, tilts to tilt_deg at
-/// accel_deg_per_s2, holds hold_s, returns level at the same acceleration, waits 0.5 s.
+/// accel_deg_per_s2, holds hold_s, returns level at return_accel_deg_per_s2, waits 0.5 s.
+/// The defaults time it like host/motion's bulk pour (hold 1 s, return at 0.3 x 600).
 void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_deg,
-                      double accel_deg_per_s2, double hold_s = 0.3);
+                      double accel_deg_per_s2, double hold_s = 1.0, double return_accel_deg_per_s2 = 180.0);
 
 }  // namespace granular::world
