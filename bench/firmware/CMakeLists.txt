@@ -1,0 +1,1 @@
+granular_add_benchmark(bench_firmware SOURCES bench_firmware.cpp LIBS granular::firmware_sim)
