@@ -31,3 +31,14 @@ function(granular_add_qemu_test name)
   set_tests_properties(firmware_target_${name} PROPERTIES LABELS firmware-target TIMEOUT 240
                        FAIL_REGULAR_EXPRESSION "FAILED")
 endfunction()
+
+# The pipeline's instruction count per ADC sample (a benchmark, not a test).
+add_executable(bench_pipeline_target bench_pipeline_target.cpp $<TARGET_OBJECTS:granular_qemu_startup>)
+target_link_libraries(bench_pipeline_target PRIVATE granular_firmware_sim_target granular::firmware_app m)
+target_link_options(bench_pipeline_target PRIVATE -T${GRANULAR_QEMU_LINKER_SCRIPT} --specs=rdimon.specs
+                    -nostartfiles -Wl,--no-warn-rwx-segments)
+set_target_properties(bench_pipeline_target PROPERTIES SUFFIX .elf)
+add_custom_target(bench_pipeline_target_run
+  COMMAND ${GRANULAR_QEMU_ARM} -M mps2-an386 -nographic -monitor none -icount shift=0
+          -semihosting-config enable=on,target=native -kernel $<TARGET_FILE:bench_pipeline_target>
+  DEPENDS bench_pipeline_target USES_TERMINAL)
