@@ -1,0 +1,93 @@
+#pragma once
+// The host's EGM client: streams a JointTrajectory to the robot, one reference per robot
+// packet (the robot sets the 4 ms pace), and blocks until the robot has followed it.
+//
+// While waiting it calls Clock::wait_for_activity, so on a VirtualClock the simulated
+// controller (a periodic activity) runs in between and the whole exchange is
+// deterministic; on a SteadyClock it polls the socket.
+#include <chrono>
+#include <cstdint>
+#include <optional>
+
+#include "granular/common/clock.hpp"
+#include "granular/egm/protocol.hpp"
+#include "granular/egm/transport.hpp"
+#include "granular/motion/trajectory.hpp"
+
+namespace granular::egm {
+
+struct EgmClientConfig {
+  /// Accept packets only from this address (nullopt: lock on to the first sender).
+  std::optional<Endpoint> robot;
+  /// No valid robot packet for this long during a motion: the motion fails.
+  Nanoseconds feedback_timeout{std::chrono::milliseconds(200)};
+  /// Waiting for the first packet of a motion at most this long.
+  Nanoseconds start_timeout{std::chrono::seconds(2)};
+  /// The trajectory must start within this of the robot's feedback.
+  double start_tolerance_deg = 0.5;
+  /// A reference further than this from the feedback (any joint) is refused: not sent,
+  /// the motion fails.
+  double max_reference_deviation_deg = 10.0;
+  /// After the last reference: done when the feedback is within this of it ...
+  double final_tolerance_deg = 0.05;
+  /// ... within this long, else the motion fails.
+  Nanoseconds settle_timeout{std::chrono::seconds(2)};
+};
+
+/// Counters since construction.
+struct EgmClientStats {
+  std::uint64_t replies = 0;
+  std::uint64_t foreign_packets = 0;  // from an unexpected address: ignored
+  std::uint64_t bad_packets = 0;      // not an EgmRobot with 6 joints: ignored
+  std::uint64_t duplicates = 0, stale = 0, skipped = 0;  // skipped: older packets of a burst
+  std::uint64_t lost = 0;             // gaps in the robot's seqno
+};
+
+struct ExecuteResult {
+  std::size_t references_sent = 0;
+  Nanoseconds elapsed{0};
+  double final_error_deg = 0;  // max |feedback - last sample| at the end
+  JointsDeg final_feedback_deg{};
+};
+
+class EgmClient {
+ public:
+  /// Precondition: clock and transport outlive the client.
+  EgmClient(Clock& clock, EgmTransport& transport, EgmClientConfig config = {});
+
+  /// Streams `t` and returns when the robot has followed it. Throws granular::CellFault:
+  /// no packet within start_timeout / feedback_timeout; motors off; EGM (MCI) not running
+  /// or in error; RAPID stopped; the robot restarted its session during the motion; the
+  /// trajectory does not start at the robot's position; a reference too far from the
+  /// feedback; no convergence within settle_timeout. Throws std::invalid_argument for an
+  /// empty trajectory or one whose period is not 4 ms.
+  ExecuteResult execute(const motion::JointTrajectory& t);
+
+  /// The last valid feedback received (nullopt before any).
+  [[nodiscard]] std::optional<JointsDeg> last_feedback() const { return last_feedback_; }
+  /// Waits (up to `timeout`) for a robot packet and returns its feedback, replying with
+  /// the feedback itself (hold still). Throws CellFault on timeout or a robot not ready.
+  JointsDeg read_feedback(Nanoseconds timeout = std::chrono::seconds(2));
+  [[nodiscard]] const EgmClientStats& stats() const { return stats_; }
+
+ private:
+  struct Packet {
+    RobotStatus status;
+    PacketKind kind;
+    Endpoint from;
+  };
+  /// Drains the transport; returns the newest valid packet, if any.
+  std::optional<Packet> poll();
+  void require_ready(const RobotStatus& s) const;
+  void reply(const Endpoint& to, const JointsDeg& q);
+
+  Clock& clock_;
+  EgmTransport& transport_;
+  EgmClientConfig config_;
+  SensorSequencer sequencer_;
+  std::optional<Endpoint> robot_;
+  std::optional<JointsDeg> last_feedback_;
+  EgmClientStats stats_;
+};
+
+}  // namespace granular::egm

@@ -1,0 +1,135 @@
+#include "granular/egm/client.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "granular/common/errors.hpp"
+
+namespace granular::egm {
+
+EgmClient::EgmClient(Clock& clock, EgmTransport& transport, EgmClientConfig config)
+    : clock_(clock), transport_(transport), config_(std::move(config)), robot_(config_.robot) {}
+
+std::optional<EgmClient::Packet> EgmClient::poll() {
+  std::optional<Packet> newest;
+  while (auto d = transport_.receive()) {
+    if (robot_ && !(d->from == *robot_)) {
+      ++stats_.foreign_packets;
+      continue;
+    }
+    auto s = parse_robot(d->bytes);
+    if (!s) {
+      ++stats_.bad_packets;
+      continue;
+    }
+    if (!robot_) robot_ = d->from;
+    const PacketKind kind = sequencer_.classify(s->seqno);
+    if (kind == PacketKind::kDuplicate) {
+      ++stats_.duplicates;
+      continue;
+    }
+    if (kind == PacketKind::kStale) {
+      ++stats_.stale;
+      continue;
+    }
+    if (newest) ++stats_.skipped;
+    // A new session anywhere in the burst stays visible to the caller.
+    const PacketKind k = (newest && newest->kind == PacketKind::kNewSession) ? PacketKind::kNewSession : kind;
+    newest = Packet{*s, k, d->from};
+  }
+  stats_.lost = sequencer_.lost();
+  if (newest) last_feedback_ = newest->status.feedback_deg;
+  return newest;
+}
+
+void EgmClient::require_ready(const RobotStatus& s) const {
+  if (!s.motors_on) throw CellFault("EGM: the robot's motors are off");
+  if (!s.rapid_running) throw CellFault("EGM: the robot's RAPID program is stopped");
+  if (s.mci_error) throw CellFault("EGM: the robot reports an EGM error (session ended)");
+  if (!s.mci_running) throw CellFault("EGM: EGM is not running on the robot");
+}
+
+void EgmClient::reply(const Endpoint& to, const JointsDeg& q) {
+  const auto ms = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(clock_.now()).count());
+  const std::string bytes = make_sensor(sequencer_.next_reply_seqno(), ms, q).SerializeAsString();
+  transport_.send(bytes, to);
+  ++stats_.replies;
+}
+
+JointsDeg EgmClient::read_feedback(Nanoseconds timeout) {
+  const Nanoseconds deadline = clock_.now() + timeout;
+  while (clock_.now() < deadline) {
+    if (auto p = poll()) {
+      require_ready(p->status);
+      reply(p->from, p->status.feedback_deg);
+      return p->status.feedback_deg;
+    }
+    clock_.wait_for_activity(deadline);
+  }
+  throw CellFault(fmt::format("EGM: no packet from the robot within {} ms",
+                              std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count()));
+}
+
+ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
+  if (t.empty()) throw std::invalid_argument("EGM execute: empty trajectory");
+  if (t.period() != motion::kEgmPeriod) throw std::invalid_argument("EGM execute: trajectory period is not 4 ms");
+  const Nanoseconds start = clock_.now();
+  ExecuteResult r;
+  std::size_t next = 0;  // next sample to send
+  bool first = true;
+  Nanoseconds last_packet = start;
+  std::optional<Nanoseconds> all_sent_at;
+  for (;;) {
+    if (auto p = poll()) {
+      const Nanoseconds now = clock_.now();
+      last_packet = now;
+      require_ready(p->status);
+      const JointsDeg& fb = p->status.feedback_deg;
+      if (first) {
+        const double d = motion::max_joint_distance_deg(fb, t.front());
+        if (d > config_.start_tolerance_deg)
+          throw CellFault(fmt::format("EGM: the trajectory starts {:.3f} deg from the robot's position", d));
+        first = false;
+        if (p->kind == PacketKind::kNewSession) {
+          reply(p->from, fb);  // a session starts from the robot's own feedback
+          ++r.references_sent;
+          next = 1;
+          continue;
+        }
+      } else if (p->kind == PacketKind::kNewSession) {
+        throw CellFault("EGM: the robot restarted its session during the motion (comm timeout or error)");
+      }
+      const JointsDeg& ref = t.samples()[std::min(next, t.size() - 1)];
+      const double dev = motion::max_joint_distance_deg(ref, fb);
+      if (dev > config_.max_reference_deviation_deg)
+        throw CellFault(fmt::format("EGM: refused a reference {:.2f} deg from the feedback (bound {:.2f} deg)", dev,
+                                    config_.max_reference_deviation_deg));
+      reply(p->from, ref);
+      ++r.references_sent;
+      if (next < t.size()) ++next;
+      if (next >= t.size() && !all_sent_at) all_sent_at = now;
+      if (all_sent_at) {
+        r.final_error_deg = motion::max_joint_distance_deg(fb, t.back());
+        if (r.final_error_deg <= config_.final_tolerance_deg) {
+          r.final_feedback_deg = fb;
+          r.elapsed = now - start;
+          return r;
+        }
+        if (now - *all_sent_at > config_.settle_timeout)
+          throw CellFault(fmt::format("EGM: the robot did not reach the end of the trajectory ({:.3f} deg off)",
+                                      r.final_error_deg));
+      }
+    }
+    const Nanoseconds now = clock_.now();
+    const Nanoseconds limit = first ? start + config_.start_timeout : last_packet + config_.feedback_timeout;
+    if (now >= limit)
+      throw CellFault(first ? "EGM: no packet from the robot at the start of a motion"
+                            : fmt::format("EGM: robot feedback stopped for {} ms during a motion",
+                                          std::chrono::duration_cast<std::chrono::milliseconds>(now - last_packet).count()));
+    clock_.wait_for_activity(limit);
+  }
+}
+
+}  // namespace granular::egm

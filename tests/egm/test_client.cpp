@@ -1,0 +1,231 @@
+// The EGM client against the simulated controller (a scripted, deterministic robot peer):
+// in memory on a VirtualClock and over loopback UDP, with loss, duplication, reordering, a
+// stopped robot, motors off, an EGM error, foreign senders, and recorded packets.
+#include <gtest/gtest.h>
+
+#include "faulty_transport.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/egm/client.hpp"
+#include "granular/motion/trajectory.hpp"
+#include "granular/robot_sim/simulated_controller.hpp"
+
+using namespace granular;
+using namespace granular::egm;
+using motion::JointsDeg;
+
+namespace {
+const Endpoint kHost{"host", 6510}, kRobot{"robot", 6511};
+const JointsDeg kStart{0, 0, 0, 0, 60, 0};
+
+motion::JointTrajectory move(const JointsDeg& a, const JointsDeg& b) {
+  motion::JointLimits careful;
+  careful.max_speed_deg_per_s = {40, 40, 40, 60, 60, 80};
+  careful.max_accel_deg_per_s2 = {50, 50, 50, 64, 64, 84};
+  careful.max_jerk_deg_per_s3 = {400, 400, 400, 600, 600, 800};
+  return motion::TrajectoryPlanner(motion::Irb120(), careful, motion::ToolLimits{}).joint_move(a, b);
+}
+
+double max_step(const std::vector<std::string>& sent) {
+  double worst = 0;
+  std::optional<JointsDeg> prev;
+  for (const auto& b : sent) {
+    abb::egm::EgmSensor s;
+    if (!s.ParseFromString(b)) continue;
+    JointsDeg q{};
+    for (int i = 0; i < 6; ++i) q[static_cast<std::size_t>(i)] = s.planned().joints().joints(i);
+    if (prev) worst = std::max(worst, motion::max_joint_distance_deg(q, *prev));
+    prev = q;
+  }
+  return worst;
+}
+
+struct Cell {
+  VirtualClock clock;
+  InMemoryNetwork net;
+  std::unique_ptr<EgmTransport> host = net.endpoint(kHost), robot = net.endpoint(kRobot);
+};
+}  // namespace
+
+TEST(EgmClient, FollowsATrajectoryInMemory) {
+  Cell c;
+  robot_sim::SimulatedController sim(c.clock, *c.robot, kHost);
+  sim.start();
+  test::RecordingTransport rec(*c.host);
+  EgmClient client(c.clock, rec, {.robot = kRobot});
+  const auto t = move(kStart, {10, -5, 8, 0, 50, 20});
+  const ExecuteResult r = client.execute(t);
+  EXPECT_LE(r.final_error_deg, 0.05);
+  EXPECT_LT(motion::max_joint_distance_deg(sim.joints_deg(), t.back()), 0.05);
+  EXPECT_GE(r.references_sent, t.size());
+  // Robot-paced: one reply per robot packet, every 4 ms of virtual time.
+  EXPECT_NEAR(std::chrono::duration<double>(r.elapsed).count(), 0.004 * static_cast<double>(r.references_sent), 0.02);
+  EXPECT_EQ(client.stats().replies, rec.sent.size());
+  // The first reply of the session is the robot's feedback; seqnos count from 0.
+  abb::egm::EgmSensor first;
+  ASSERT_TRUE(first.ParseFromString(rec.sent.front()));
+  EXPECT_EQ(first.header().seqno(), 0U);
+  EXPECT_EQ(first.planned().joints().joints(4), kStart[4]);
+  // A second motion continues from where the first ended.
+  EXPECT_NO_THROW(client.execute(move(t.back(), kStart)));
+}
+
+TEST(EgmClient, LossDuplicationAndReorderingNeverMakeAJump) {
+  Cell c;
+  test::FaultyTransport lossy(*c.robot, 7, 5, 11);  // the robot's packets to the host
+  robot_sim::SimulatedController sim(c.clock, lossy, kHost);
+  sim.start();
+  test::RecordingTransport rec(*c.host);
+  EgmClient client(c.clock, rec, {.robot = kRobot});
+  const auto t = move(kStart, {20, 10, -10, 30, 40, -30});
+  double traj_step = 0;
+  for (std::size_t k = 1; k < t.size(); ++k) traj_step = std::max(traj_step, motion::max_joint_distance_deg(t.samples()[k], t.samples()[k - 1]));
+  const ExecuteResult r = client.execute(t);
+  EXPECT_LE(r.final_error_deg, 0.05);
+  EXPECT_GT(client.stats().duplicates, 0U);
+  EXPECT_GT(client.stats().stale, 0U);
+  EXPECT_GT(client.stats().lost, 0U);
+  EXPECT_LE(max_step(rec.sent), traj_step + 1e-9);  // never more than one sample ahead
+}
+
+TEST(EgmClient, AStoppedRobotFailsTheMotion) {
+  Cell c;
+  robot_sim::SimulatedController sim(c.clock, *c.robot, kHost);
+  sim.start();
+  EgmClientConfig cfg{.robot = kRobot};
+  cfg.feedback_timeout = std::chrono::milliseconds(100);
+  EgmClient client(c.clock, *c.host, cfg);
+  // The robot stops sending half-way (RAPID stopped).
+  c.clock.schedule_periodic("stop robot", std::chrono::seconds(10), [&](Nanoseconds) { sim.set_rapid_running(false); },
+                            std::chrono::milliseconds(300));
+  const Nanoseconds t0 = c.clock.now();
+  try {
+    client.execute(move(kStart, {40, 0, 0, 0, 60, 0}));
+    FAIL() << "no error";
+  } catch (const CellFault& e) {
+    EXPECT_NE(std::string(e.what()).find("feedback stopped"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(c.clock.now() - t0, std::chrono::milliseconds(500));
+  // With no robot at all the start times out (does not wait for ever).
+  Cell quiet;
+  EgmClient lonely(quiet.clock, *quiet.host, {.robot = kRobot});
+  EXPECT_THROW(lonely.execute(move(kStart, kStart)), CellFault);
+}
+
+TEST(EgmClient, MotorsOffAndEgmErrorsAreErrors) {
+  Cell c;
+  robot_sim::SimulatedController sim(c.clock, *c.robot, kHost);
+  sim.start();
+  EgmClient client(c.clock, *c.host, {.robot = kRobot});
+  sim.set_motors_on(false);
+  try {
+    client.execute(move(kStart, {5, 0, 0, 0, 60, 0}));
+    FAIL();
+  } catch (const CellFault& e) {
+    EXPECT_NE(std::string(e.what()).find("motors are off"), std::string::npos);
+  }
+  sim.set_motors_on(true);
+  // A reference outside the controller's limits: the controller ends the session with an
+  // error and the client reports it.
+  Cell d;
+  robot_sim::SimulatedControllerConfig narrow;
+  narrow.limits.max_deg[0] = 5;
+  robot_sim::SimulatedController strict(d.clock, *d.robot, kHost, narrow);
+  strict.start();
+  EgmClient c2(d.clock, *d.host, {.robot = kRobot});
+  try {
+    c2.execute(move(kStart, {10, 0, 0, 0, 60, 0}));
+    FAIL();
+  } catch (const CellFault& e) {
+    EXPECT_NE(std::string(e.what()).find("EGM error"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(strict.mci_state(), robot_sim::SimulatedController::Mci::kError);
+  EXPECT_NE(strict.last_error().find("joint 1"), std::string::npos);
+}
+
+TEST(EgmClient, RefusesReferencesFarFromTheFeedbackAndWrongStarts) {
+  Cell c;
+  robot_sim::SimulatedController sim(c.clock, *c.robot, kHost);
+  sim.start();
+  EgmClientConfig cfg{.robot = kRobot};
+  cfg.max_reference_deviation_deg = 0.2;  // tighter than the servo lag of a real move
+  EgmClient client(c.clock, *c.host, cfg);
+  try {
+    client.execute(move(kStart, {30, 0, 0, 0, 60, 0}));
+    FAIL();
+  } catch (const CellFault& e) {
+    EXPECT_NE(std::string(e.what()).find("refused"), std::string::npos) << e.what();
+  }
+  EgmClient c2(c.clock, *c.host, {.robot = kRobot});
+  const JointsDeg here = c2.read_feedback();
+  JointsDeg elsewhere = here;
+  elsewhere[0] += 5;
+  EXPECT_THROW(c2.execute(move(elsewhere, here)), CellFault);
+}
+
+TEST(EgmClient, IgnoresAndCountsPacketsFromUnexpectedAddresses) {
+  Cell c;
+  robot_sim::SimulatedController sim(c.clock, *c.robot, kHost);
+  sim.start();
+  auto intruder = c.net.endpoint({"intruder", 9999});
+  robot_sim::SimulatedControllerConfig wrong;
+  wrong.initial_joints_deg = {50, 0, 0, 0, 60, 0};
+  robot_sim::SimulatedController fake(c.clock, *intruder, kHost, wrong);
+  fake.start();
+  EgmClient client(c.clock, *c.host, {.robot = kRobot});
+  const auto r = client.execute(move(kStart, {10, 0, 0, 0, 60, 0}));
+  EXPECT_LE(r.final_error_deg, 0.05);
+  EXPECT_GT(client.stats().foreign_packets, 100U);
+}
+
+TEST(EgmClient, RecordedPacketsDriveTheProtocol) {
+  // A recorded robot session fed straight into the host's endpoint; the replies are checked.
+  VirtualClock clock;
+  InMemoryNetwork net;
+  auto host = net.endpoint(kHost);
+  auto robot = net.endpoint(kRobot);
+  std::vector<std::string> recording;
+  for (std::uint32_t k = 0; k < 400; ++k) {
+    RobotMessage m;
+    m.seqno = k;
+    m.tm_ms = 4 * k;
+    m.joints_deg = kStart;
+    recording.push_back(make_robot(m).SerializeAsString());
+  }
+  std::size_t played = 0;
+  clock.schedule_periodic("replay", std::chrono::milliseconds(4), [&](Nanoseconds) {
+    if (played < recording.size()) robot->send(recording[played++], kHost);
+  });
+  EgmClientConfig cfg{.robot = kRobot};
+  cfg.settle_timeout = std::chrono::milliseconds(200);
+  EgmClient client(clock, *host, cfg);
+  const auto t = move(kStart, {0.5, 0, 0, 0, 60, 0});
+  // The "robot" never moves: the motion must fail to converge, after streaming all samples.
+  EXPECT_THROW(client.execute(t), CellFault);
+  std::vector<JointsDeg> replies;
+  while (auto d = robot->receive()) {
+    abb::egm::EgmSensor s;
+    ASSERT_TRUE(s.ParseFromString(d->bytes));
+    EXPECT_EQ(s.header().seqno(), replies.size());
+    JointsDeg q{};
+    for (int i = 0; i < 6; ++i) q[static_cast<std::size_t>(i)] = s.planned().joints().joints(i);
+    replies.push_back(q);
+  }
+  ASSERT_GT(replies.size(), t.size());
+  EXPECT_EQ(replies[0], kStart);  // session start: the robot's own feedback
+  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_EQ(replies[k], t.samples()[k]);
+}
+
+TEST(EgmClient, OverLoopbackUdpWithLoss) {
+  SteadyClock clock;
+  UdpTransport host("127.0.0.1", 0);
+  UdpTransport robot_socket("127.0.0.1", 0);
+  test::FaultyTransport robot(robot_socket, 9, 13, 17);
+  robot_sim::SimulatedController sim(clock, robot, host.local());
+  sim.start();
+  EgmClient client(clock, host, {.robot = robot_socket.local()});
+  const auto t = move(kStart, {3, 2, -2, 0, 58, 5});
+  const auto r = client.execute(t);
+  EXPECT_LE(r.final_error_deg, 0.05);
+  EXPECT_GT(client.stats().lost, 0U);
+  EXPECT_LT(motion::max_joint_distance_deg(sim.joints_deg(), t.back()), 0.06);
+}
