@@ -1,0 +1,1 @@
+granular_add_benchmark(bench_motion SOURCES bench_motion.cpp LIBS granular::motion)
