@@ -7,4 +7,5 @@ target_link_libraries(granular PRIVATE granular::common granular::protocol CLI11
 target_link_libraries(granular PRIVATE granular::gpr)
 target_link_libraries(granular PRIVATE granular::motion)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(granular PRIVATE granular::perception)
 granular_warnings(granular)

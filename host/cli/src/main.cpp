@@ -10,6 +10,7 @@
 #include "granular/common/errors.hpp"
 #include "granular/gpr/cli.hpp"
 #include "granular/motion/cli.hpp"
+#include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 
 namespace {
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   granular::gpr::add_gpr_commands(app);
   granular::motion::add_motion_commands(app);
+  granular::perception::add_perception_commands(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,87 @@
+// The camera and material sections of a cell file.
+#include "granular/perception/cell_config.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "granular/common/errors.hpp"
+
+namespace granular::perception {
+namespace {
+
+[[noreturn]] void fail(const std::filesystem::path& file, const std::string& what) {
+  throw UsageError(fmt::format("cell file {}: {}", file.string(), what));
+}
+
+void reject_unknown_keys(const std::filesystem::path& file, const YAML::Node& section,
+                         const std::string& name, const std::set<std::string>& allowed) {
+  if (!section.IsMap()) fail(file, fmt::format("section '{}' must be a mapping", name));
+  for (const auto& entry : section) {
+    const auto key = entry.first.as<std::string>();
+    if (!allowed.contains(key)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(file, fmt::format("unknown key '{}' in section '{}' (allowed: {})", key, name, list));
+    }
+  }
+}
+
+double positive_number(const std::filesystem::path& file, const YAML::Node& node, const std::string& key) {
+  double value = 0.0;
+  try {
+    value = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(file, fmt::format("'{}' must be a number", key));
+  }
+  if (!std::isfinite(value) || value <= 0.0) fail(file, fmt::format("'{}' must be > 0 (got {})", key, value));
+  return value;
+}
+
+}  // namespace
+
+PerceptionCellConfig load_perception_config(const std::filesystem::path& cell_file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(cell_file.string());
+  } catch (const YAML::BadFile&) {
+    fail(cell_file, "cannot be read");
+  } catch (const YAML::Exception& e) {
+    fail(cell_file, fmt::format("not valid YAML: {}", e.what()));
+  }
+  PerceptionCellConfig config;
+  if (!root || root.IsNull()) return config;
+  if (!root.IsMap()) fail(cell_file, "the top level must be a mapping");
+
+  if (const YAML::Node camera = root["camera"]) {
+    reject_unknown_keys(cell_file, camera, "camera", {"centre_px", "radius_px", "mm_per_px"});
+    for (const char* key : {"centre_px", "radius_px", "mm_per_px"}) {
+      if (!camera[key]) fail(cell_file, fmt::format("section 'camera' lacks '{}'", key));
+    }
+    const YAML::Node centre = camera["centre_px"];
+    if (!centre.IsSequence() || centre.size() != 2) fail(cell_file, "'centre_px' must be [u, v]");
+    Calibration c;
+    try {
+      c.centre_px = {centre[0].as<double>(), centre[1].as<double>()};
+    } catch (const YAML::Exception&) {
+      fail(cell_file, "'centre_px' must be two numbers [u, v]");
+    }
+    if (!std::isfinite(c.centre_px.x) || !std::isfinite(c.centre_px.y)) fail(cell_file, "'centre_px' must be finite");
+    c.radius_px = positive_number(cell_file, camera["radius_px"], "radius_px");
+    c.mm_per_px = positive_number(cell_file, camera["mm_per_px"], "mm_per_px");
+    c.source = CalibrationSource::given;
+    config.camera = c;
+  }
+  if (const YAML::Node material = root["material"]) {
+    reject_unknown_keys(cell_file, material, "material", {"density_mg_per_mm3"});
+    if (material["density_mg_per_mm3"]) {
+      config.density_mg_per_mm3 = positive_number(cell_file, material["density_mg_per_mm3"], "density_mg_per_mm3");
+    }
+  }
+  return config;
+}
+
+}  // namespace granular::perception
