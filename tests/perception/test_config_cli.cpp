@@ -54,6 +54,22 @@ TEST(CellConfig, ReadsCameraAndMaterialAndIgnoresOtherSections) {
   EXPECT_EQ(config.density_mg_per_mm3, 1.2);
 }
 
+TEST(CellConfig, ReadsTheSupervisorsCameraSchema) {
+  // host/supervisor's cell file: container_centre_px, no radius (it follows from the
+  // source container's diameter), device and image size.
+  const auto file = write_file("cell_supervisor.yaml",
+                               "source: {floor_centre_in_base_mm: [400, 0, 100], inner_diameter_mm: 60, wall_height_mm: 30}\n"
+                               "material: {name: silica_sand, density_mg_per_mm3: 1.5}\n"
+                               "camera: {device: sim, width_px: 640, height_px: 480, container_centre_px: [320, 240], "
+                               "mm_per_px: 0.15}\n");
+  const auto config = gp::load_perception_config(file);
+  ASSERT_TRUE(config.camera.has_value());
+  EXPECT_EQ(config.camera->centre_px, cv::Point2d(320, 240));
+  EXPECT_NEAR(config.camera->radius_px, 200.0, 1e-9);
+  EXPECT_EQ(config.inner_diameter_mm, 60.0);
+  EXPECT_EQ(config.density_mg_per_mm3, 1.5);
+}
+
 TEST(CellConfig, UnknownMissingAndBadValuesAreNamed) {
   EXPECT_NE(usage_error_of(write_file("cell_unknown.yaml",
                                       "camera: {centre_px: [1, 2], radius_px: 3, mm_per_px: 0.1, focus: 2}\n"))

@@ -56,27 +56,39 @@ PerceptionCellConfig load_perception_config(const std::filesystem::path& cell_fi
   if (!root || root.IsNull()) return config;
   if (!root.IsMap()) fail(cell_file, "the top level must be a mapping");
 
+  if (const YAML::Node source = root["source"]; source && source.IsMap() && source["inner_diameter_mm"]) {
+    config.inner_diameter_mm = positive_number(cell_file, source["inner_diameter_mm"], "source.inner_diameter_mm");
+  }
   if (const YAML::Node camera = root["camera"]) {
-    reject_unknown_keys(cell_file, camera, "camera", {"centre_px", "radius_px", "mm_per_px"});
-    for (const char* key : {"centre_px", "radius_px", "mm_per_px"}) {
+    reject_unknown_keys(cell_file, camera, "camera",
+                        {"centre_px", "container_centre_px", "radius_px", "mm_per_px", "device", "width_px",
+                         "height_px"});
+    if (camera["centre_px"] && camera["container_centre_px"]) {
+      fail(cell_file, "section 'camera' has both 'centre_px' and 'container_centre_px'");
+    }
+    const char* centre_key = camera["container_centre_px"] ? "container_centre_px" : "centre_px";
+    for (const char* key : {centre_key, "mm_per_px"}) {
       if (!camera[key]) fail(cell_file, fmt::format("section 'camera' lacks '{}'", key));
     }
-    const YAML::Node centre = camera["centre_px"];
-    if (!centre.IsSequence() || centre.size() != 2) fail(cell_file, "'centre_px' must be [u, v]");
+    const YAML::Node centre = camera[centre_key];
+    if (!centre.IsSequence() || centre.size() != 2) fail(cell_file, fmt::format("'{}' must be [u, v]", centre_key));
     Calibration c;
     try {
       c.centre_px = {centre[0].as<double>(), centre[1].as<double>()};
     } catch (const YAML::Exception&) {
-      fail(cell_file, "'centre_px' must be two numbers [u, v]");
+      fail(cell_file, fmt::format("'{}' must be two numbers [u, v]", centre_key));
     }
-    if (!std::isfinite(c.centre_px.x) || !std::isfinite(c.centre_px.y)) fail(cell_file, "'centre_px' must be finite");
-    c.radius_px = positive_number(cell_file, camera["radius_px"], "radius_px");
+    if (!std::isfinite(c.centre_px.x) || !std::isfinite(c.centre_px.y)) {
+      fail(cell_file, fmt::format("'{}' must be finite", centre_key));
+    }
     c.mm_per_px = positive_number(cell_file, camera["mm_per_px"], "mm_per_px");
+    c.radius_px = camera["radius_px"] ? positive_number(cell_file, camera["radius_px"], "radius_px")
+                                      : config.inner_diameter_mm.value_or(65.0) / 2.0 / c.mm_per_px;
     c.source = CalibrationSource::given;
     config.camera = c;
   }
   if (const YAML::Node material = root["material"]) {
-    reject_unknown_keys(cell_file, material, "material", {"density_mg_per_mm3"});
+    reject_unknown_keys(cell_file, material, "material", {"density_mg_per_mm3", "name"});
     if (material["density_mg_per_mm3"]) {
       config.density_mg_per_mm3 = positive_number(cell_file, material["density_mg_per_mm3"], "density_mg_per_mm3");
     }

@@ -38,7 +38,8 @@ void run_perceive(const PerceiveArgs& args) {
   if (args.mass_mg < 0.0) throw UsageError("--mass must be >= 0");
   FileCamera camera(args.image);
   const cv::Mat image = camera.capture();
-  const Calibration calibration = config.camera ? *config.camera : detect_container(image);
+  const Calibration calibration = config.camera ? *config.camera
+                                  : detect_container(image, DetectionOptions{config.inner_diameter_mm.value_or(65.0)});
   const Analysis analysis = analyse(image, args.mass_mg, density, calibration);
   const std::string report = args.json ? format_json(analysis) + "\n" : format_text(analysis);
   std::fputs(report.c_str(), stdout);

@@ -1,8 +1,10 @@
 #pragma once
 // The perception sections of a cell file (YAML). The supervisor owns the whole cell-file
-// format; perception reads only these two sections and ignores the others:
-//   camera:   { centre_px: [u, v], radius_px: R, mm_per_px: S }
-//   material: { density_mg_per_mm3: D }
+// format (host/supervisor cell_config.hpp); perception reads only these and ignores the rest:
+//   camera:   { centre_px: [u, v] (or container_centre_px), radius_px: R (optional),
+//               mm_per_px: S, device / width_px / height_px (the supervisor's, not used here) }
+//   material: { density_mg_per_mm3: D, name: N (not used here) }
+//   source:   { inner_diameter_mm: D } (only this key is read; the section is the supervisor's)
 #include <filesystem>
 #include <optional>
 
@@ -13,9 +15,12 @@ namespace granular::perception {
 struct PerceptionCellConfig {
   std::optional<Calibration> camera;  ///< present if the file has a camera section
   std::optional<double> density_mg_per_mm3;
+  std::optional<double> inner_diameter_mm;  ///< source.inner_diameter_mm, if present
 };
 
-/// Reads the camera and material sections. A camera section must hold all three keys.
+/// Reads the camera and material sections. A camera section needs a centre and mm_per_px;
+/// without radius_px the radius is inner_diameter_mm / 2 / mm_per_px (source section, else
+/// the default 65 mm).
 /// Throws granular::UsageError naming the file and the problem: unreadable file, bad YAML,
 /// an unknown key in either section (the message names the key), a missing key, a value
 /// of the wrong type or out of range.
