@@ -79,7 +79,7 @@ TEST(CellConfig, BadValuesAreNamed) {
                                         "  inner_diameter_mm: -65\n")),
             "cell file c.yaml: source.inner_diameter_mm must be > 0");
   EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  node_id: 1\n"), "  node_id: 300\n")),
-            "cell file c.yaml: can.node_id must be in 1..127");
+            "cell file c.yaml: can.node_id must be in 0..15");
   EXPECT_EQ(error_of(std::regex_replace(full, std::regex("kind: simulated"), "kind: dream")),
             "cell file c.yaml: kind must be simulated or hardware, not dream");
   EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  egm_port: 6510"), "  egm_port: many")),

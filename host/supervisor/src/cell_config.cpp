@@ -152,7 +152,7 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
   {
     MapReader m = top.map("can");
     c.can.interface = m.text("interface");
-    c.can.node_id = m.integer("node_id", 1, 127);
+    c.can.node_id = m.integer("node_id", 0, 15);
     m.finish();
   }
   {

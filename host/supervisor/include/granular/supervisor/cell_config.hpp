@@ -29,7 +29,7 @@ struct ScooperConfig {
 
 struct CanConfig {
   std::string interface;  ///< bus URI: mem:NAME, udp:127.0.0.1:PORT_BASE, socketcan:can0
-  int node_id = 0;        ///< the end-effector board's node id, 1..127
+  int node_id = 0;        ///< the end-effector board's node id, 0..15 (protocol kMaxNodeId)
 };
 
 struct RobotConfig {
@@ -77,7 +77,7 @@ struct CellConfig {
 [[nodiscard]] CellConfig builtin_simulated_cell();
 
 /// Parses a cell file's text. Every key of the schema is required and no other key is
-/// allowed; values are checked (positive sizes, node id 1..127, port 1..65535, a target
+/// allowed; values are checked (positive sizes, node id 0..15, port 1..65535, a target
 /// range inside 0..1000 mg, tolerance > 0). `origin` names the file in messages.
 /// Throws granular::UsageError naming the file and the key (e.g. "cell file c.yaml: missing
 /// key limits.reserve_mg", "...: unknown key camera.fps", "...: source.inner_diameter_mm must
