@@ -109,7 +109,7 @@ TEST(Commands, DispenseTrainsOnFirstUseThenPrintsTheJsonResult) {
   EXPECT_DOUBLE_EQ(cli.last_options.container_mg, 1800.0);
   EXPECT_EQ(cli.last_options.seed, 4u);
   granular::store::TrialStore s(cli.store);
-  EXPECT_GE(s.trial_count(granular::store::TrialKind::scoop, "simulated", "silica_sand"), 5u);
+  EXPECT_GE(s.trial_count(granular::store::TrialKind::scoop, "simulated", "silica_sand_70mesh"), 5u);
   ASSERT_EQ(s.dispenses().size(), 1u);
 }
 

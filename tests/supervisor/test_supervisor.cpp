@@ -185,7 +185,7 @@ TEST(Supervisor, RecoversAnUnfinishedDispenseBeforeTheNextRequest) {
   Rig rig(2000, 3.0, 23, "recover.sqlite");
   gs::DispenseRecord crashed;
   crashed.cell = "simulated";
-  crashed.material = "silica_sand";
+  crashed.material = "silica_sand_70mesh";
   crashed.strategy = "gpr";
   crashed.target_mg = 80;
   const auto crashed_id = rig.store.begin_dispense(crashed);

@@ -109,7 +109,7 @@ CellConfig builtin_simulated_cell() {
   c.kind = "simulated";
   c.source = {{400.0, 0.0, 100.0}, 65.0, 30.0};
   c.target = {{300.0, 220.0, 100.0}, 50.0, 40.0};
-  c.material = {"silica_sand", 1.5};
+  c.material = {"silica_sand_70mesh", 1.5};
   c.scooper = {30.0, 18.0, 8.0, 140.0, 800.0};
   c.can = {"mem:cell", 1};
   c.robot = {"127.0.0.1", 6510};

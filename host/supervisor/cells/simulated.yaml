@@ -1,0 +1,42 @@
+# The built-in simulated cell, written out (granular uses it when no --cell is given).
+# Every key is required; an unknown key is an error. Units are in the names.
+name: simulated              # models and trials are kept per cell name and material
+kind: simulated              # simulated: the in-process cell; hardware: CAN/EGM/camera below
+source:                      # the source container, on the scale
+  floor_centre_in_base_mm: [400, 0, 100]   # centre of its inner floor, robot base frame
+  inner_diameter_mm: 65
+  wall_height_mm: 30
+target:                      # the target container, off the scale
+  floor_centre_in_base_mm: [300, 220, 100]
+  inner_diameter_mm: 50
+  wall_height_mm: 40
+material:
+  name: silica_sand_70mesh   # simulated cell: the world's preset; hardware: a label
+  density_mg_per_mm3: 1.5    # bulk density, for perception's mass map
+scooper:
+  floor_length_mm: 30
+  floor_width_mm: 18
+  wall_height_mm: 8
+  tcp_offset_mm: 140         # tool0 z to the scoop floor centre
+  capacity_mg: 800
+can:
+  interface: "mem:cell"      # mem:NAME | udp:127.0.0.1:PORT_BASE | socketcan:can0
+  node_id: 1                 # the end-effector board, 0..15
+robot:
+  address: "127.0.0.1"       # the IRC5 (EGM over UDP)
+  egm_port: 6510             # the UDP port the host listens on
+camera:
+  device: "sim"              # sim | a V4L2 device such as /dev/video0 | a folder of PNGs
+  width_px: 640
+  height_px: 480
+  container_centre_px: [320, 240]
+  mm_per_px: 0.1625
+limits:
+  min_target_mg: 20
+  max_target_mg: 200
+  edge_case_below_mg: 3000   # below this source mass: edge case (pile building)
+  reserve_mg: 300            # the source must hold target + reserve
+  max_scoops: 8              # per dispense, then a cell fault
+  max_pile_strokes: 12       # per scoop
+  max_shakes: 400            # per dispense, then a cell fault
+tolerance_mg: 1              # +/- around the target
