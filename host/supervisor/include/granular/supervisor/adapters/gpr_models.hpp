@@ -1,0 +1,70 @@
+#pragma once
+// The scoop and pour models of host/gpr behind the supervisor's ScoopModel / PourModel,
+// fitted from the trial store. A model is ready once the store has at least
+// `min_trials` of its kind for the cell and material.
+#include <memory>
+#include <optional>
+
+#include "granular/gpr/gp_model.hpp"
+#include "granular/supervisor/session.hpp"
+
+namespace granular::supervisor {
+
+struct GprModelSettings {
+  std::size_t min_trials = 8;
+  int fit_starts = 3;        ///< hyperparameter fit restarts
+  int inverse_starts = 2;    ///< local optimisations of the inverse solver
+  /// Online updates refit the hyperparameters after this many new trials (0: never).
+  std::size_t refit_every = 25;
+};
+
+class GprScoopModel final : public ScoopModel {
+ public:
+  explicit GprScoopModel(GprModelSettings settings = {}) : settings_(settings) {}
+  [[nodiscard]] bool ready() const override { return model_.has_value(); }
+  /// Precondition: ready().
+  [[nodiscard]] Prediction predict(double score, double container_mg) const override;
+  /// The min-std inverse with container_mg fixed; the closest reachable score otherwise.
+  [[nodiscard]] double score_for(double desired_mg, double container_mg) const override;
+  void add(double score, double container_mg, double scooped_mg) override;
+  /// Fits to the store's scoop trials; stays not ready with fewer than min_trials.
+  void refit(const store::TrialStore& store, const std::string& cell, const std::string& material);
+
+ private:
+  GprModelSettings settings_;
+  std::optional<gpr::GpModel> model_;
+};
+
+class GprPourModel final : public PourModel {
+ public:
+  explicit GprPourModel(GprModelSettings settings = {}) : settings_(settings) {}
+  [[nodiscard]] bool ready() const override { return model_.has_value(); }
+  [[nodiscard]] Prediction predict(const PourParams& params, double inscoop_mg) const override;
+  /// The min-std inverse with inscoop_mg fixed, angle 30-80 deg, accel within the trials.
+  [[nodiscard]] PourParams params_for(double desired_pour_mg, double inscoop_mg) const override;
+  void add(const PourParams& params, double inscoop_mg, double poured_mg) override;
+  void refit(const store::TrialStore& store, const std::string& cell, const std::string& material);
+
+ private:
+  GprModelSettings settings_;
+  std::optional<gpr::GpModel> model_;
+};
+
+/// Both models, fitted from the store.
+class GprModelSet final : public ModelSet {
+ public:
+  explicit GprModelSet(GprModelSettings settings = {}) : scoop_(settings), pour_(settings) {}
+  ScoopModel& scoop() override { return scoop_; }
+  PourModel& pour() override { return pour_; }
+  void refit(const store::TrialStore& store, const std::string& cell,
+             const std::string& material) override;
+
+ private:
+  GprScoopModel scoop_;
+  GprPourModel pour_;
+};
+
+/// CellBackends::make_models for GPR models: a GprModelSet fitted to the store.
+std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const CellConfig& cell);
+
+}  // namespace granular::supervisor

@@ -1,0 +1,108 @@
+#include "granular/supervisor/adapters/gpr_models.hpp"
+
+#include <cmath>
+
+#include "granular/gpr/inverse_solver.hpp"
+
+namespace granular::supervisor {
+
+namespace {
+
+std::vector<gpr::Trial> trials_of(const store::TrialStore& store, store::TrialKind kind,
+                                  const std::string& cell, const std::string& material) {
+  std::vector<gpr::Trial> out;
+  for (const auto& t : store.trials(kind, cell, material)) {
+    gpr::Trial g;
+    if (kind == store::TrialKind::scoop) {
+      g.inputs = {t.inputs.at("score"), t.inputs.at("container_mg")};
+      g.outcome_mg = t.outcome.at("scooped_mg");
+    } else {
+      g.inputs = {t.inputs.at("angle_deg"), t.inputs.at("accel_factor"), t.inputs.at("inscoop_mg")};
+      g.outcome_mg = t.outcome.at("poured_mg");
+    }
+    bool finite = std::isfinite(g.outcome_mg);
+    for (double x : g.inputs) finite = finite && std::isfinite(x);
+    if (finite) out.push_back(std::move(g));
+  }
+  return out;
+}
+
+std::optional<gpr::GpModel> fit(const char* kind, std::vector<gpr::Trial> trials,
+                                const GprModelSettings& s) {
+  if (trials.size() < std::max<std::size_t>(2, s.min_trials)) return std::nullopt;
+  gpr::FitOptions options;
+  options.starts = s.fit_starts;
+  gpr::GpModel model = gpr::GpModel::fit(gpr::spec_for_kind(kind), std::move(trials),
+                                         gpr::ModelChoices{}, options);
+  if (s.refit_every > 0) {
+    gpr::FitOptions refit;
+    refit.starts = 1;
+    model.set_refit_schedule(s.refit_every, refit);
+  }
+  return model;
+}
+
+Prediction to_prediction(const gpr::Prediction& p) { return {p.mean_mg, p.std_mg}; }
+
+}  // namespace
+
+Prediction GprScoopModel::predict(double score, double container_mg) const {
+  const double x[] = {score, container_mg};
+  return to_prediction(model_->predict(x));
+}
+
+double GprScoopModel::score_for(double desired_mg, double container_mg) const {
+  gpr::InverseRequest r;
+  r.target_mg = desired_mg;
+  r.fixed = {{"container_mg", container_mg}};
+  r.starts = settings_.inverse_starts;
+  r.cross_check_slsqp = false;
+  return gpr::solve_inverse(*model_, r).inputs.at(0);
+}
+
+void GprScoopModel::add(double score, double container_mg, double scooped_mg) {
+  if (model_) model_->add_trial(gpr::Trial{{score, container_mg}, scooped_mg});
+}
+
+void GprScoopModel::refit(const store::TrialStore& store, const std::string& cell,
+                          const std::string& material) {
+  model_ = fit("scoop", trials_of(store, store::TrialKind::scoop, cell, material), settings_);
+}
+
+Prediction GprPourModel::predict(const PourParams& p, double inscoop_mg) const {
+  const double x[] = {p.angle_deg, p.accel_factor, inscoop_mg};
+  return to_prediction(model_->predict(x));
+}
+
+PourParams GprPourModel::params_for(double desired_pour_mg, double inscoop_mg) const {
+  gpr::InverseRequest r;
+  r.target_mg = desired_pour_mg;
+  r.fixed = {{"inscoop_mg", inscoop_mg}};
+  r.starts = settings_.inverse_starts;
+  r.cross_check_slsqp = false;
+  const gpr::InverseResult result = gpr::solve_inverse(*model_, r);
+  return PourParams{result.inputs.at(0), result.inputs.at(1)};
+}
+
+void GprPourModel::add(const PourParams& p, double inscoop_mg, double poured_mg) {
+  if (model_) model_->add_trial(gpr::Trial{{p.angle_deg, p.accel_factor, inscoop_mg}, poured_mg});
+}
+
+void GprPourModel::refit(const store::TrialStore& store, const std::string& cell,
+                         const std::string& material) {
+  model_ = fit("pour", trials_of(store, store::TrialKind::pour, cell, material), settings_);
+}
+
+void GprModelSet::refit(const store::TrialStore& store, const std::string& cell,
+                        const std::string& material) {
+  scoop_.refit(store, cell, material);
+  pour_.refit(store, cell, material);
+}
+
+std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const CellConfig& cell) {
+  auto models = std::make_unique<GprModelSet>();
+  models->refit(store, cell.name, cell.material.name);
+  return models;
+}
+
+}  // namespace granular::supervisor
