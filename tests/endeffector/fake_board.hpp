@@ -75,7 +75,7 @@ class FakeBoard {
     }
     if (silent) return;
     const bool heartbeat_live = last_heartbeat_at >= Nanoseconds{0} &&
-                                now - last_heartbeat_at <= 300ms && actuators_enable;
+                                now - last_heartbeat_at <= std::chrono::milliseconds(p::kHostHeartbeatTimeoutMs) && actuators_enable;
     if (state == p::NodeState::operational && !heartbeat_live) state = p::NodeState::failsafe;
     if (tick_ % 100 == 0) {
       p::BoardHeartbeat hb;

@@ -185,8 +185,8 @@ TEST(EndEffectorClient, TelemetryKeepsFlowingWhileTheOwnerSleeps) {
   unsigned frames = 0;
   rig.client.on_telemetry([&](const Telemetry&) { ++frames; });
   rig.clock.sleep_for(1s);  // the heartbeat activity drains the bus
-  EXPECT_GE(frames, 45u);
-  EXPECT_LE(frames, 51u);
+  EXPECT_GE(frames, 95u);  // 100 Hz, the protocol's default telemetry rate
+  EXPECT_LE(frames, 101u);
 }
 
 TEST(EndEffectorClient, FilterConfigurationRoundTrips) {

@@ -5,8 +5,7 @@
 namespace granular::protocol {
 
 /// Bit rates the protocol is designed for (sample point 87.5 %). The whole frame budget
-/// (telemetry + settled + heartbeats at their default rates) is below 10 % bus load at
-/// 500 kbit/s.
+/// (telemetry + settled at 100 Hz, heartbeats at 10 Hz) is about 6 % bus load at 500 kbit/s.
 inline constexpr std::uint32_t kBitRateDefault_bit_per_s = 500'000;
 inline constexpr std::uint32_t kBitRateFast_bit_per_s = 1'000'000;
 
@@ -21,7 +20,7 @@ inline constexpr std::uint8_t kDefaultNodeId = 1;
 /// an enabling host heartbeat for kHostHeartbeatTimeoutMs stops every actuator, enters
 /// failsafe and sends an emergency frame (heartbeat_lost).
 inline constexpr std::uint32_t kHostHeartbeatPeriodMs = 100;
-inline constexpr std::uint32_t kHostHeartbeatTimeoutMs = 300;
+inline constexpr std::uint32_t kHostHeartbeatTimeoutMs = 200;
 /// The board sends its heartbeat every kBoardHeartbeatPeriodMs; the host declares the
 /// board lost after kBoardHeartbeatTimeoutMs without one.
 inline constexpr std::uint32_t kBoardHeartbeatPeriodMs = 100;
@@ -38,7 +37,8 @@ inline constexpr std::uint16_t kMaxContinuousTimeoutMs = 60'000;
 inline constexpr std::uint16_t kMaxRawSamples = 1024;
 /// Filter window limits (samples at the 1 kHz ADC rate).
 inline constexpr std::uint16_t kMaxFilterWindowSamples = 1000;
-/// Telemetry period limits.
+/// Telemetry period: default (100 Hz) and limits.
+inline constexpr std::uint8_t kDefaultTelemetryPeriodMs = 10;
 inline constexpr std::uint8_t kMinTelemetryPeriodMs = 5;
 inline constexpr std::uint8_t kMaxTelemetryPeriodMs = 250;
 /// Two-point calibration reference mass limit (1000 g).

@@ -130,7 +130,7 @@ struct FilterConfigMessage {
   std::uint16_t window_samples = 100;
   std::uint16_t stable_band_ug = 500;
   std::uint16_t stable_hold_ms = 200;
-  std::uint8_t telemetry_period_ms = 20;
+  std::uint8_t telemetry_period_ms = kDefaultTelemetryPeriodMs;
   static constexpr auto fields() {
     return std::tuple{&FilterConfigMessage::sequence, &FilterConfigMessage::window_samples,
                       &FilterConfigMessage::stable_band_ug,

@@ -115,7 +115,7 @@ struct FilterSettings {
   std::uint16_t window_samples = 100;      ///< 1..1000 ADC samples (1 kHz)
   double stable_band_mg = 0.5;             ///< 0.001..65.535 mg
   std::uint16_t stable_hold_ms = 200;      ///< 0..65535 ms
-  std::uint8_t telemetry_period_ms = 20;   ///< 5..250 ms
+  std::uint8_t telemetry_period_ms = 10;   ///< 5..250 ms (protocol default 10 = 100 Hz)
 };
 
 struct PulseTrain {
@@ -170,7 +170,7 @@ class EndEffectorClient {
   void set_actuators_enabled(bool enabled);
   void set_host_state(protocol::HostState state);
   /// Starts / stops the periodic heartbeat (connect() starts it). Stopping it makes the
-  /// board fail safe after 300 ms.
+  /// board fail safe after kHostHeartbeatTimeoutMs (200 ms).
   void start_heartbeat();
   void stop_heartbeat();
 
