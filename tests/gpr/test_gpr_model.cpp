@@ -13,6 +13,7 @@
 #include "granular/gpr/csv.hpp"
 #include "granular/gpr/gp_model.hpp"
 #include "granular/gpr/model_file.hpp"
+#include "granular/gpr/nlopt_seam.hpp"
 #include "synthetic.hpp"
 
 namespace granular::gpr {
@@ -252,6 +253,32 @@ TEST(Csv, ReadsColumnsByNameAndNamesErrors) {
   EXPECT_EQ(error("angle_deg,inscoop_mg,accel,poured_mg\n1,2,3,4\n1,2,x3,4\n"),
             "bad.csv line 3: column 'accel': 'x3' is not a number");
   EXPECT_EQ(error("angle_deg,inscoop_mg,accel,poured_mg\n1,2\n"), "bad.csv line 2: column 'accel': missing value");
+}
+
+TEST(NloptSeam, AFailureInsideTheOptimiserKeepsTheBestPoint) {
+  // The objective gives up like NLopt's line search does ("nlopt failure" thrown out of
+  // optimize()): the seam reports it as text and returns the best point evaluated.
+  int calls = 0;
+  double lowest = 1e300;
+  const Objective f = [&](const std::vector<double>& x, std::vector<double>& g) {
+    if (++calls > 2) throw std::runtime_error("nlopt failure");
+    if (!g.empty()) g[0] = 2.0 * (x[0] - 1.0);
+    lowest = std::min(lowest, (x[0] - 1.0) * (x[0] - 1.0));
+    return (x[0] - 1.0) * (x[0] - 1.0);
+  };
+  nlopt::opt opt = make_lbfgs({-10.0}, {10.0}, 1e-12, 1000);
+  const OptimiseOutcome out = run_minimisation(opt, f, {7.0});
+  EXPECT_EQ(out.nlopt_code, -1);
+  EXPECT_NE(out.termination.find("nlopt failure"), std::string::npos) << out.termination;
+  EXPECT_EQ(out.evaluations, 2);
+  EXPECT_DOUBLE_EQ(out.value, lowest);  // the best of the points evaluated
+  EXPECT_DOUBLE_EQ(out.value, (out.x[0] - 1.0) * (out.x[0] - 1.0));
+  // A normal run converges and says so.
+  calls = -1000;
+  nlopt::opt opt2 = make_lbfgs({-10.0}, {10.0}, 1e-10, 1000);
+  const OptimiseOutcome ok = run_minimisation(opt2, f, {7.0});
+  EXPECT_TRUE(ok.ok()) << ok.termination;
+  EXPECT_NEAR(ok.x[0], 1.0, 1e-6);
 }
 
 TEST(Errors, BadTrialsAreRefused) {
