@@ -1,0 +1,3 @@
+# HIL rig tests (label hil): processes, launcher, the host against the rig across processes.
+granular_add_gtest(test_rig_child_process SOURCES test_child_process.cpp
+                   LIBS granular::rig_launch LABELS hil TIMEOUT 60)
