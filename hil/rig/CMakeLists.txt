@@ -4,10 +4,30 @@
 add_library(granular_rig_launch
   src/child_process.cpp
   src/endpoints.cpp
-  src/launcher.cpp
-  src/camera_folder.cpp)
+  src/launcher.cpp)
 add_library(granular::rig_launch ALIAS granular_rig_launch)
 target_include_directories(granular_rig_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(granular_rig_launch PUBLIC granular::common granular::opencv_core
-                      PRIVATE granular::opencv_imgcodecs yaml-cpp fmt::fmt)
+target_link_libraries(granular_rig_launch PUBLIC granular::common PRIVATE yaml-cpp)
 granular_warnings(granular_rig_launch)
+
+# The physics link between the rig's processes (shared memory; see world_link.hpp).
+add_library(granular_rig_link src/world_link.cpp)
+add_library(granular::rig_link ALIAS granular_rig_link)
+target_include_directories(granular_rig_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_rig_link PUBLIC granular::common)
+granular_warnings(granular_rig_link)
+
+# The camera's frame folder (PNG via imgcodecs; kept out of the launcher so that programs for
+# the VM need no imgcodecs and its 180 MB of shared libraries).
+add_library(granular_rig_camera src/camera_folder.cpp)
+add_library(granular::rig_camera ALIAS granular_rig_camera)
+target_include_directories(granular_rig_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_rig_camera PUBLIC granular::opencv_core
+                      PRIVATE granular::opencv_imgcodecs fmt::fmt)
+granular_warnings(granular_rig_camera)
+
+# `granular rig up|down` for host/cli.
+add_library(granular_rig_cli src/commands.cpp)
+add_library(granular::rig_cli ALIAS granular_rig_cli)
+target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch CLI11::CLI11 PRIVATE fmt::fmt)
+granular_warnings(granular_rig_cli)

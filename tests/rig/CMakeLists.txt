@@ -1,3 +1,5 @@
 # HIL rig tests (label hil): processes, launcher, the host against the rig across processes.
 granular_add_gtest(test_rig_child_process SOURCES test_child_process.cpp
                    LIBS granular::rig_launch LABELS hil TIMEOUT 60)
+granular_add_gtest(test_rig_world_link SOURCES test_world_link.cpp
+                   LIBS granular::rig_link LABELS hil TIMEOUT 60)

@@ -94,16 +94,17 @@ Rig Rig::start(const RigSettings& s) {
   Rig rig;
   rig.detached_ = s.detach;
   rig.log_file_ = dir / "rig.log";
-  rig.cell_file_ = s.cell_file.empty() ? dir / "hil.yaml" : std::filesystem::absolute(s.cell_file);
 
   std::vector<std::string> argv = {program.string(),
                                    "--can", can,
                                    "--node-id", std::to_string(s.node_id),
                                    "--egm-host-port", std::to_string(egm_port),
-                                   "--camera-dir", (dir / "camera").string(),
-                                   "--camera-period-s", std::to_string(s.camera_period_s),
                                    "--seed", std::to_string(s.seed),
                                    "--ready-file", ready.string()};
+  if (s.camera) {
+    argv.insert(argv.end(), {"--camera-dir", (dir / "camera").string(), "--camera-period-s",
+                             std::to_string(s.camera_period_s)});
+  }
   if (!s.material.empty()) {
     argv.push_back("--material");
     argv.push_back(s.material);
@@ -134,7 +135,6 @@ Rig Rig::start(const RigSettings& s) {
     clock.sleep_for(std::chrono::milliseconds(10));
   }
   rig.endpoints_ = read_endpoints(ready);
-  write_cell_file(rig.cell_file_, rig.endpoints_);
   if (s.detach) rig.process_->release();
   return rig;
 }
@@ -166,17 +166,6 @@ bool stop_detached_rig(const std::filesystem::path& dir, std::chrono::millisecon
   std::error_code ec;
   std::filesystem::remove(ready, ec);
   return true;
-}
-
-void write_cell_file(const std::filesystem::path& path, const RigEndpoints& e) {
-  // TODO(rig): follow host/supervisor's cell file schema once it lands.
-  std::ofstream f(path, std::ios::trunc);
-  f << "# Cell file for the HIL rig (written by granular rig up). Point granular at it:\n"
-    << "#   granular status --cell " << path.string() << "\n"
-    << "can:\n  bus: " << e.can_uri << "\n  node_id: " << static_cast<int>(e.node_id) << "\n"
-    << "egm:\n  host_port: " << e.egm_host_port << "\n  robot_port: " << e.egm_robot_port << "\n"
-    << "camera:\n  folder: " << e.camera_dir.string() << "\n";
-  if (!f) throw std::runtime_error("cannot write cell file " + path.string());
 }
 
 }  // namespace granular::rig

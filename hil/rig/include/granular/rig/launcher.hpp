@@ -1,7 +1,7 @@
 #pragma once
-// The rig launcher: starts the rig process (granular-rig), waits until it serves, writes the
-// cell file the host should use, and stops everything cleanly. `granular rig up` and the HIL
-// tests use it.
+// The rig launcher: starts the rig process (granular-rig), waits until it serves and stops
+// everything cleanly. `granular rig up` and the HIL tests use it; the host's cell file for
+// the rig is written by cell_file.hpp (a separate library: the launcher needs no host code).
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -15,11 +15,9 @@
 namespace granular::rig {
 
 struct RigSettings {
-  /// Working folder: the rig's log (rig.log), ready file (endpoints.yaml), camera frames
-  /// (camera/) and, unless cell_file says otherwise, the cell file (hil.yaml). Created.
+  /// Working folder: the rig's log (rig.log), ready file (endpoints.yaml) and camera frames
+  /// (camera/). Created.
   std::filesystem::path dir = "hil-rig";
-  /// Cell file to write; empty: dir / "hil.yaml".
-  std::filesystem::path cell_file;
   /// The rig executable; empty: find_rig_program().
   std::filesystem::path program;
   /// CAN transport: "udp" (user-space bus on loopback, free ports chosen), a full host/can
@@ -33,8 +31,9 @@ struct RigSettings {
   std::string material;
   /// Material initially in the source container; <= 0: the world's default.
   double initial_mass_mg = 0.0;
-  /// Seconds between camera frames.
+  /// Seconds between camera frames; camera = false runs the rig without a camera.
   double camera_period_s = 0.5;
+  bool camera = true;
   /// Run the rig in its own session so it outlives the launcher (`granular rig up --detach`);
   /// stop it with stop_detached_rig(). Otherwise the rig dies with the launching thread.
   bool detach = false;
@@ -44,8 +43,8 @@ struct RigSettings {
 
 class Rig {
  public:
-  /// Starts the rig with `settings` and returns once it serves (its ready file exists) and
-  /// the cell file is written. Throws granular::UsageError for bad settings and
+  /// Starts the rig with `settings` and returns once it serves (its ready file exists).
+  /// Throws granular::UsageError for bad settings and
   /// granular::CellFault when the rig exits or does not get ready within start_timeout
   /// (the message has the tail of its log).
   static Rig start(const RigSettings& settings);
@@ -56,7 +55,6 @@ class Rig {
   ~Rig();
 
   [[nodiscard]] const RigEndpoints& endpoints() const { return endpoints_; }
-  [[nodiscard]] const std::filesystem::path& cell_file() const { return cell_file_; }
   [[nodiscard]] const std::filesystem::path& log_file() const { return log_file_; }
   [[nodiscard]] pid_t pid() const { return endpoints_.pid; }
   /// True while the rig process runs.
@@ -69,7 +67,6 @@ class Rig {
   Rig() = default;
   std::optional<ChildProcess> process_;
   RigEndpoints endpoints_;
-  std::filesystem::path cell_file_;
   std::filesystem::path log_file_;
   bool detached_ = false;
 };
@@ -86,9 +83,5 @@ bool stop_detached_rig(const std::filesystem::path& dir,
 /// `count` consecutive UDP ports on 127.0.0.1 that were free when probed (first of them).
 /// Throws granular::CellFault when none are found.
 [[nodiscard]] std::uint16_t find_free_udp_ports(unsigned count);
-
-/// Writes the host's cell file for a rig's endpoints (the supervisor's cell file format:
-/// see host/supervisor). Throws std::runtime_error when it cannot be written.
-void write_cell_file(const std::filesystem::path& path, const RigEndpoints& e);
 
 }  // namespace granular::rig
