@@ -31,3 +31,21 @@ add_library(granular_rig_cli src/commands.cpp)
 add_library(granular::rig_cli ALIAS granular_rig_cli)
 target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch CLI11::CLI11 PRIVATE fmt::fmt)
 granular_warnings(granular_rig_cli)
+
+# The rig's processes, one executable each, next to `granular` (the launcher finds them
+# there). Each is built once the components it runs have landed.
+function(granular_rig_program role)
+  add_executable(granular-rig-${role} src/${role}_main.cpp)
+  target_link_libraries(granular-rig-${role} PRIVATE granular::rig_launch granular::rig_link
+                        CLI11::CLI11 fmt::fmt ${ARGN})
+  set_target_properties(granular-rig-${role} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  granular_warnings(granular-rig-${role})
+endfunction()
+
+if(TARGET granular::world)
+  granular_rig_program(world granular::world)
+endif()
+if(TARGET granular::firmware_sim AND TARGET granular::can)
+  granular_rig_program(mcu granular::firmware_sim granular::can)
+endif()
+granular_rig_program(camera granular::rig_camera granular::opencv_core)

@@ -5,13 +5,11 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <array>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
-#include <vector>
 
 #include "granular/common/clock.hpp"
 #include "granular/common/errors.hpp"
@@ -29,7 +27,7 @@ std::string tail_of(const std::filesystem::path& file, std::size_t max_chars = 2
 }
 
 bool udp_port_free(std::uint16_t port) {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return false;
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -38,6 +36,13 @@ bool udp_port_free(std::uint16_t port) {
   const bool ok = bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
   close(fd);
   return ok;
+}
+
+std::string number(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
 }
 
 }  // namespace
@@ -55,116 +60,142 @@ std::uint16_t find_free_udp_ports(unsigned count) {
   throw CellFault("no free UDP ports on 127.0.0.1 for the rig");
 }
 
-std::filesystem::path find_rig_program() {
-  if (const char* env = std::getenv("GRANULAR_RIG_PROGRAM"); env != nullptr && *env != '\0') {
-    std::filesystem::path p(env);
-    if (!std::filesystem::exists(p)) throw UsageError("GRANULAR_RIG_PROGRAM=" + p.string() + " does not exist");
-    return p;
+std::filesystem::path find_rig_programs() {
+  std::filesystem::path dir;
+  if (const char* env = std::getenv("GRANULAR_RIG_PROGRAMS"); env != nullptr && *env != '\0') {
+    dir = env;
+  } else {
+    std::error_code ec;
+    dir = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
   }
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto p = self.parent_path() / "granular-rig";
-    if (std::filesystem::exists(p)) return p;
+  if (!std::filesystem::exists(dir / "granular-rig-world")) {
+    throw UsageError("cannot find the rig programs (granular-rig-world) in " + dir.string() +
+                     " (build them, or set GRANULAR_RIG_PROGRAMS)");
   }
-  throw UsageError("cannot find the granular-rig program next to " + self.string() +
-                   " (build it, or set GRANULAR_RIG_PROGRAM)");
+  return dir;
 }
+
+std::filesystem::path Rig::log_file(const std::string& role) const { return dir_ / (role + ".log"); }
 
 Rig Rig::start(const RigSettings& s) {
   if (s.dir.empty()) throw UsageError("rig: empty working folder");
-  if (s.node_id > 15) throw UsageError("rig: node id must be 0..15");
-  if (!(s.camera_period_s > 0.0)) throw UsageError("rig: camera period must be > 0 s");
+  if (s.node_id < 1 || s.node_id > 15) throw UsageError("rig: node id must be 1..15");
+  if (s.camera && !(s.camera_period_s > 0.0)) throw UsageError("rig: camera period must be > 0 s");
   std::error_code ec;
-  std::filesystem::create_directories(s.dir / "camera", ec);
-  if (ec) throw UsageError("rig: cannot create " + (s.dir / "camera").string() + ": " + ec.message());
-  const auto dir = std::filesystem::absolute(s.dir);
-  const auto program = s.program.empty() ? find_rig_program() : s.program;
+  std::filesystem::create_directories(s.dir, ec);
+  if (ec) throw UsageError("rig: cannot create " + s.dir.string() + ": " + ec.message());
+  const auto programs = s.programs_dir.empty() ? find_rig_programs() : s.programs_dir;
 
+  Rig rig;
+  rig.dir_ = std::filesystem::absolute(s.dir);
+  const auto& dir = rig.dir_;
   std::string can = s.can;
-  if (can == "udp") can = "udp:127.0.0.1:" + std::to_string(find_free_udp_ports(8));
+  if (can == "udp") can = "udp:127.0.0.1:" + std::to_string(find_free_udp_ports(16));
   if (can.rfind("udp:", 0) != 0 && can.rfind("socketcan:", 0) != 0) {
     throw UsageError("rig: CAN transport must be udp, udp:HOST:PORT_BASE or socketcan:IFACE, not '" + can + "'");
   }
-  std::uint16_t egm_port = s.egm_host_port;
-  if (egm_port == 0) egm_port = find_free_udp_ports(2);
+  const auto link = dir / "world.link";
+  std::filesystem::remove(link, ec);
+  std::filesystem::remove(dir / "endpoints.yaml", ec);
 
-  const auto ready = dir / "endpoints.yaml";
-  std::filesystem::remove(ready, ec);
-  Rig rig;
-  rig.detached_ = s.detach;
-  rig.log_file_ = dir / "rig.log";
-
-  std::vector<std::string> argv = {program.string(),
-                                   "--can", can,
-                                   "--node-id", std::to_string(s.node_id),
-                                   "--egm-host-port", std::to_string(egm_port),
-                                   "--seed", std::to_string(s.seed),
-                                   "--ready-file", ready.string()};
-  if (s.camera) {
-    argv.insert(argv.end(), {"--camera-dir", (dir / "camera").string(), "--camera-period-s",
-                             std::to_string(s.camera_period_s)});
-  }
-  if (!s.material.empty()) {
-    argv.push_back("--material");
-    argv.push_back(s.material);
-  }
-  if (s.initial_mass_mg > 0.0) {
-    argv.push_back("--initial-mass-mg");
-    argv.push_back(std::to_string(s.initial_mass_mg));
-  }
-  ChildOptions opt;
-  opt.die_with_parent = !s.detach;
-  opt.new_session = s.detach;
-  opt.log_path = rig.log_file_.string();
-  rig.process_.emplace(argv, opt);
-
-  SteadyClock clock;
-  const auto deadline = clock.now() + s.start_timeout;
-  while (!std::filesystem::exists(ready)) {
-    if (!rig.process_->running()) {
-      throw CellFault("rig exited during start (status " +
-                      std::to_string(rig.process_->exit_status().value_or(-1)) + "); its log:\n" +
-                      tail_of(rig.log_file_));
+  // Starts one role and waits for its ready file.
+  auto launch = [&](const std::string& role, std::vector<std::string> args) {
+    const auto ready = dir / (role + ".ready");
+    std::filesystem::remove(ready, ec);
+    args.insert(args.begin(), (programs / ("granular-rig-" + role)).string());
+    args.insert(args.end(), {"--link", link.string(), "--ready-file", ready.string()});
+    ChildOptions opt;
+    opt.log_path = rig.log_file(role).string();
+    rig.processes_.emplace_back(role, ChildProcess(args, opt));
+    ChildProcess& p = rig.processes_.back().second;
+    SteadyClock clock;
+    const auto deadline = clock.now() + s.start_timeout;
+    while (!std::filesystem::exists(ready)) {
+      if (!p.running()) {
+        throw CellFault("rig: " + role + " process exited during start (status " +
+                        std::to_string(p.exit_status().value_or(-1)) + "); its log:\n" +
+                        tail_of(rig.log_file(role)));
+      }
+      if (clock.now() > deadline) {
+        throw CellFault("rig: " + role + " process not ready within " +
+                        std::to_string(s.start_timeout.count()) + " ms; its log:\n" +
+                        tail_of(rig.log_file(role)));
+      }
+      clock.sleep_for(std::chrono::milliseconds(5));
     }
-    if (clock.now() > deadline) {
-      rig.process_->terminate();
-      throw CellFault("rig did not get ready within " + std::to_string(s.start_timeout.count()) +
-                      " ms; its log:\n" + tail_of(rig.log_file_));
+    rig.endpoints_.pids[role] = p.pid();
+    return read_ready_file(ready);
+  };
+
+  try {
+    std::vector<std::string> world_args = {"--seed", std::to_string(s.seed)};
+    if (!s.material.empty()) world_args.insert(world_args.end(), {"--material", s.material});
+    if (s.initial_mass_mg > 0.0) world_args.insert(world_args.end(), {"--initial-mass-mg", number(s.initial_mass_mg)});
+    auto world = launch("world", world_args);
+    rig.endpoints_.material = world["material"];
+    rig.endpoints_.initial_mass_mg = std::stod(world["initial_mass_mg"]);
+
+    launch("mcu", {"--can", can, "--node-id", std::to_string(s.node_id)});
+    rig.endpoints_.can_uri = can;
+    rig.endpoints_.node_id = s.node_id;
+
+    if (s.robot) {
+      const std::uint16_t egm = s.egm_host_port != 0 ? s.egm_host_port : find_free_udp_ports(2);
+      launch("robot", {"--egm-host-port", std::to_string(egm)});
+      rig.endpoints_.egm_host_port = egm;
     }
-    clock.sleep_for(std::chrono::milliseconds(10));
+    if (s.camera) {
+      const auto camera_dir = dir / "camera";
+      launch("camera", {"--dir", camera_dir.string(), "--period-s", number(s.camera_period_s)});
+      rig.endpoints_.camera_dir = camera_dir;
+    }
+    rig.endpoints_.launcher_pid = getpid();
+    write_endpoints(dir / "endpoints.yaml", rig.endpoints_);
+  } catch (...) {
+    rig.stop();
+    throw;
   }
-  rig.endpoints_ = read_endpoints(ready);
-  if (s.detach) rig.process_->release();
   return rig;
 }
 
-Rig::~Rig() {
-  if (process_ && !detached_) stop();
+Rig::~Rig() { stop(); }
+
+std::string Rig::exited_process() {
+  for (auto& [role, p] : processes_) {
+    if (!p.running()) return role;
+  }
+  return {};
 }
 
-bool Rig::running() { return process_ && process_->running(); }
-
-int Rig::stop(std::chrono::milliseconds grace) {
-  if (!process_) return -1;
-  const int status = process_->terminate(grace);
-  return status;
+std::map<std::string, int> Rig::stop(std::chrono::milliseconds grace) {
+  for (auto it = processes_.rbegin(); it != processes_.rend(); ++it) {
+    statuses_[it->first] = it->second.terminate(grace);
+  }
+  processes_.clear();
+  std::error_code ec;
+  if (!dir_.empty()) std::filesystem::remove(dir_ / "endpoints.yaml", ec);
+  return statuses_;
 }
 
-bool stop_detached_rig(const std::filesystem::path& dir, std::chrono::milliseconds grace) {
-  const auto ready = dir / "endpoints.yaml";
-  if (!std::filesystem::exists(ready)) return false;
-  const RigEndpoints e = read_endpoints(ready);
-  if (e.pid <= 0 || !process_group_alive(e.pid)) return false;
-  kill(-e.pid, SIGTERM);
+bool stop_rig_in(const std::filesystem::path& dir, std::chrono::milliseconds grace) {
+  const auto file = dir / "endpoints.yaml";
+  if (!std::filesystem::exists(file)) return false;
+  const RigEndpoints e = read_endpoints(file);
+  auto any_alive = [&] {
+    if (e.launcher_pid > 0 && kill(e.launcher_pid, 0) == 0) return true;
+    for (const auto& [role, pid] : e.pids)
+      if (process_group_alive(pid)) return true;
+    return false;
+  };
+  if (!any_alive()) return false;
+  if (e.launcher_pid > 0) kill(e.launcher_pid, SIGTERM);
   SteadyClock clock;
   const auto deadline = clock.now() + grace;
-  while (process_group_alive(e.pid) && clock.now() < deadline) {
-    clock.sleep_for(std::chrono::milliseconds(10));
-  }
-  if (process_group_alive(e.pid)) kill(-e.pid, SIGKILL);
+  while (any_alive() && clock.now() < deadline) clock.sleep_for(std::chrono::milliseconds(10));
+  if (e.launcher_pid > 0) kill(e.launcher_pid, SIGKILL);
+  for (const auto& [role, pid] : e.pids) kill(-pid, SIGKILL);
   std::error_code ec;
-  std::filesystem::remove(ready, ec);
+  std::filesystem::remove(file, ec);
   return true;
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // What a running rig serves, and how the host reaches it: the same transports a real cell
-// uses (a CAN bus, EGM over UDP, a camera image folder). The rig writes this to its ready
-// file once every endpoint is bound; the launcher reads it and writes the host's cell file.
+// uses (a CAN bus, EGM over UDP, a camera image folder). The launcher writes this to
+// DIR/endpoints.yaml once every rig process serves; `granular rig down` and the cell-file
+// writer read it.
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <sys/types.h>
 
@@ -16,14 +18,17 @@ struct RigEndpoints {
   /// CAN node id of the simulated board.
   std::uint8_t node_id = 1;
   /// The host (EGM sensor) must bind this UDP port on 127.0.0.1: the simulated controller
-  /// sends its EgmRobot packets there and takes the host's replies from it.
+  /// sends its EgmRobot packets there and takes the host's replies from it. 0: no robot.
   std::uint16_t egm_host_port = 0;
-  /// The simulated controller's own UDP port (source of its packets).
-  std::uint16_t egm_robot_port = 0;
-  /// Folder the simulated camera writes its frames to (see camera_folder.hpp).
+  /// Folder the simulated camera writes its PNG frames to; empty: no camera.
   std::filesystem::path camera_dir;
-  /// Pid (and process group) of the rig process.
-  pid_t pid = 0;
+  /// Material preset and initial mass in the source container of the world.
+  std::string material;
+  double initial_mass_mg = 0.0;
+  /// Pid of the launcher that supervises the rig (SIGTERM to it stops the rig).
+  pid_t launcher_pid = 0;
+  /// Pid of each rig process by role: world, mcu, robot, camera.
+  std::map<std::string, pid_t> pids;
 };
 
 /// Writes `e` as YAML to `path` atomically (a temporary file renamed into place).
@@ -32,5 +37,10 @@ void write_endpoints(const std::filesystem::path& path, const RigEndpoints& e);
 /// Reads a file written by write_endpoints(). Throws std::runtime_error when it is missing
 /// or malformed.
 [[nodiscard]] RigEndpoints read_endpoints(const std::filesystem::path& path);
+
+/// A rig process's ready file: flat `key: value` YAML that the process writes atomically
+/// once it serves (write_ready_file) and the launcher reads (read_ready_file).
+void write_ready_file(const std::filesystem::path& path, const std::map<std::string, std::string>& values);
+[[nodiscard]] std::map<std::string, std::string> read_ready_file(const std::filesystem::path& path);
 
 }  // namespace granular::rig

@@ -1,11 +1,20 @@
 #pragma once
-// The rig launcher: starts the rig process (granular-rig), waits until it serves and stops
-// everything cleanly. `granular rig up` and the HIL tests use it; the host's cell file for
-// the rig is written by cell_file.hpp (a separate library: the launcher needs no host code).
+// The rig launcher: starts the rig's processes, waits until each serves, and stops them all
+// cleanly. `granular rig up` and the HIL tests use it; the host's cell file for the rig is
+// written by cell_file.hpp (a separate library: the launcher needs no host code).
+//
+// The processes (each its own executable, next to `granular`):
+//   granular-rig-world   owns the World (material, scale pan, camera rendering), steps it in
+//                        real time and serves the physics link (world_link.hpp)
+//   granular-rig-mcu     the firmware application on the simulated board, on a CAN bus
+//   granular-rig-robot   the simulated IRB120 controller, EGM over UDP on loopback
+//   granular-rig-camera  writes the world's camera images as PNG frames into a folder
+// Each runs in its own process group and dies with the thread that started it
+// (PR_SET_PDEATHSIG), so no rig process outlives a failed or killed test or launcher.
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
-#include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,70 +24,71 @@
 namespace granular::rig {
 
 struct RigSettings {
-  /// Working folder: the rig's log (rig.log), ready file (endpoints.yaml) and camera frames
-  /// (camera/). Created.
+  /// Working folder: logs (<role>.log), ready files, the physics link, the endpoints file
+  /// (endpoints.yaml) and camera frames (camera/). Created.
   std::filesystem::path dir = "hil-rig";
-  /// The rig executable; empty: find_rig_program().
-  std::filesystem::path program;
-  /// CAN transport: "udp" (user-space bus on loopback, free ports chosen), a full host/can
-  /// URI ("udp:127.0.0.1:PORT_BASE", "socketcan:vcan0").
+  /// Folder of the rig executables; empty: find_rig_programs().
+  std::filesystem::path programs_dir;
+  /// CAN transport: "udp" (user-space bus on loopback, free ports chosen), or a full
+  /// host/can URI ("udp:127.0.0.1:PORT_BASE", "socketcan:vcan0").
   std::string can = "udp";
   std::uint8_t node_id = 1;
-  /// UDP port the host binds for EGM; 0: a free one is chosen.
+  /// Run the simulated controller; UDP port the host binds for EGM (0: a free one).
+  bool robot = true;
   std::uint16_t egm_host_port = 0;
-  /// World seed and material preset name (empty: the world's default preset).
+  /// Run the camera; seconds between frames.
+  bool camera = true;
+  double camera_period_s = 0.5;
+  /// World seed, material preset name (empty: the world's default preset) and material
+  /// initially in the source container (<= 0: the world's default).
   std::uint64_t seed = 1;
   std::string material;
-  /// Material initially in the source container; <= 0: the world's default.
   double initial_mass_mg = 0.0;
-  /// Seconds between camera frames; camera = false runs the rig without a camera.
-  double camera_period_s = 0.5;
-  bool camera = true;
-  /// Run the rig in its own session so it outlives the launcher (`granular rig up --detach`);
-  /// stop it with stop_detached_rig(). Otherwise the rig dies with the launching thread.
-  bool detach = false;
-  /// How long to wait for the rig to report that it serves.
+  /// How long to wait for each process to report that it serves.
   std::chrono::milliseconds start_timeout{15000};
 };
 
 class Rig {
  public:
-  /// Starts the rig with `settings` and returns once it serves (its ready file exists).
-  /// Throws granular::UsageError for bad settings and
-  /// granular::CellFault when the rig exits or does not get ready within start_timeout
-  /// (the message has the tail of its log).
+  /// Starts the rig's processes and returns once all serve; writes dir/endpoints.yaml.
+  /// Throws granular::UsageError for bad settings and granular::CellFault when a process
+  /// exits or does not get ready within start_timeout (the message has the tail of its
+  /// log); whatever had started is stopped again.
   static Rig start(const RigSettings& settings);
 
   Rig(Rig&&) noexcept = default;
   Rig& operator=(Rig&&) noexcept = default;
-  /// Stops the rig (stop()) unless it was started detached.
+  /// Stops every rig process (stop()).
   ~Rig();
 
   [[nodiscard]] const RigEndpoints& endpoints() const { return endpoints_; }
-  [[nodiscard]] const std::filesystem::path& log_file() const { return log_file_; }
-  [[nodiscard]] pid_t pid() const { return endpoints_.pid; }
-  /// True while the rig process runs.
-  [[nodiscard]] bool running();
-  /// SIGTERM to the rig's process group, SIGKILL after `grace`; returns the exit status
-  /// (0 for a clean stop). Idempotent.
-  int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+  [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
+  /// The log file of a role ("world", "mcu", "robot", "camera").
+  [[nodiscard]] std::filesystem::path log_file(const std::string& role) const;
+  /// Empty while every process runs, else the role of one that exited.
+  [[nodiscard]] std::string exited_process();
+  [[nodiscard]] bool running() { return exited_process().empty(); }
+  /// Stops the processes (camera, robot, MCU, then the world): SIGTERM to each group, SIGKILL
+  /// after `grace`. Returns the exit status of each by role (0 for a clean stop). Idempotent.
+  std::map<std::string, int> stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
 
  private:
   Rig() = default;
-  std::optional<ChildProcess> process_;
+  std::vector<std::pair<std::string, ChildProcess>> processes_;
+  std::map<std::string, int> statuses_;
   RigEndpoints endpoints_;
-  std::filesystem::path log_file_;
-  bool detached_ = false;
+  std::filesystem::path dir_;
 };
 
-/// The granular-rig executable: $GRANULAR_RIG_PROGRAM if set, else granular-rig next to the
-/// running executable. Throws granular::UsageError when it does not exist.
-[[nodiscard]] std::filesystem::path find_rig_program();
+/// The folder of the rig executables: $GRANULAR_RIG_PROGRAMS if set, else the folder of the
+/// running executable. Throws granular::UsageError when granular-rig-world is not there.
+[[nodiscard]] std::filesystem::path find_rig_programs();
 
-/// Stops a rig started with detach: reads dir/endpoints.yaml, SIGTERMs its process group,
-/// SIGKILLs after `grace`. Returns false when no rig from that folder is running.
-bool stop_detached_rig(const std::filesystem::path& dir,
-                       std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+/// Stops a rig whose launcher runs in the background (`granular rig up --detach`): reads
+/// dir/endpoints.yaml, SIGTERMs the launcher (which stops its processes), then SIGKILLs any
+/// rig process left after `grace`. Returns false when no rig from that folder is running.
+bool stop_rig_in(const std::filesystem::path& dir,
+                 std::chrono::milliseconds grace = std::chrono::milliseconds(5000));
 
 /// `count` consecutive UDP ports on 127.0.0.1 that were free when probed (first of them).
 /// Throws granular::CellFault when none are found.

@@ -1,0 +1,86 @@
+// granular-rig-mcu: the rig's simulated MCU process. The real firmware application on the
+// simulated board, in real time, on a CAN bus chosen by URI (udp:... here, socketcan:vcan0
+// in the VM); its ADC samples the world's scale pan and its PWM drives the world's motor,
+// both over the physics link.
+#include <CLI/CLI.hpp>
+
+#include <memory>
+
+#include "granular/can/bus_factory.hpp"
+#include "granular/firmware/sim/simulated_board.hpp"
+#include "granular/rig/endpoints.hpp"
+#include "granular/rig/world_link.hpp"
+#include "process_main.hpp"
+
+namespace {
+
+/// The board's ADC: the world's scale sample at the same instant (board time mapped onto
+/// world time), held when the world has none newer.
+class LinkAdc final : public granular::firmware::sim::AdcSampleSource {
+ public:
+  LinkAdc(const granular::rig::WorldLink& link, const granular::rig::WorldTime& time,
+          granular::Nanoseconds board_epoch)
+      : link_(link), time_(time), board_epoch_(board_epoch) {}
+  std::int32_t sample_counts(std::uint64_t t_us) override {
+    const auto local = board_epoch_ + std::chrono::microseconds(t_us);
+    if (const auto c = link_.adc_counts_at(time_.to_world(local))) last_ = *c;
+    return last_;
+  }
+
+ private:
+  const granular::rig::WorldLink& link_;
+  const granular::rig::WorldTime& time_;
+  granular::Nanoseconds board_epoch_;
+  std::int32_t last_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace granular;
+  return rig::detail::run_process("granular-rig-mcu", [&] {
+    CLI::App app{"granular-rig-mcu: the HIL rig's simulated MCU (started by granular rig up)"};
+    std::string link_path, ready_path, can_uri;
+    int node_id = 1;
+    app.add_option("--link", link_path, "Physics link file of the world")->required();
+    app.add_option("--ready-file", ready_path, "Written once the board serves")->required();
+    app.add_option("--can", can_uri, "CAN bus URI (udp:127.0.0.1:PORT_BASE, socketcan:vcan0)")->required();
+    app.add_option("--node-id", node_id, "Board node id")->check(CLI::Range(1, 15));
+    CLI11_PARSE(app, argc, argv);
+    rig::detail::install_stop_signals();
+
+    SteadyClock clock;
+    auto link = rig::WorldLink::open(link_path, clock);
+    rig::WorldTime world_time(link, clock);
+    auto bus = can::open_bus(can_uri);
+    const Nanoseconds board_epoch = clock.now();
+    LinkAdc adc(link, world_time, board_epoch);
+    firmware::sim::SimulatedBoard board(adc, static_cast<std::uint8_t>(node_id));
+
+    std::uint64_t frames_in = 0, frames_out = 0, send_failures = 0;
+    clock.schedule_periodic("mcu.board", std::chrono::milliseconds(1), [&](Nanoseconds now) {
+      const auto board_us = static_cast<std::uint64_t>(
+          std::chrono::duration_cast<std::chrono::microseconds>(now - board_epoch).count());
+      board.run_until(board_us);
+      while (auto frame = bus->receive()) {
+        board.deliver(*frame);
+        ++frames_in;
+      }
+      protocol::CanFrame out;
+      while (board.pop_transmit(out)) {
+        if (bus->send(out)) ++frames_out; else ++send_failures;
+      }
+      link.publish_vibration_duty(board.pwm_duty());
+    });
+    clock.schedule_periodic("mcu.log", std::chrono::seconds(5), [&](Nanoseconds) {
+      std::fprintf(stderr, "mcu frames in %llu out %llu send failures %llu bus %s\n",
+                   static_cast<unsigned long long>(frames_in), static_cast<unsigned long long>(frames_out),
+                   static_cast<unsigned long long>(send_failures), can::to_string(bus->status().state));
+    });
+    rig::write_ready_file(ready_path, {{"can", can_uri}, {"node_id", std::to_string(node_id)}});
+    std::fprintf(stderr, "mcu serving on %s as node %d\n", can_uri.c_str(), node_id);
+    rig::detail::serve_until_stopped(clock);
+    std::fprintf(stderr, "mcu stopping\n");
+    return 0;
+  });
+}

@@ -1,0 +1,89 @@
+#pragma once
+// Helpers of the rig tests: a fresh rig folder per test, a CAN bus monitor that decodes
+// frames with the shared codec, and waiting with a deadline on a real clock.
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granular/can/bus_factory.hpp"
+#include "granular/common/clock.hpp"
+#include "granular/protocol/codec.hpp"
+#include "granular/rig/launcher.hpp"
+
+namespace granular::rig::test {
+
+/// A fresh folder under the build tree for one test's rig.
+inline std::filesystem::path rig_dir(const std::string& name) {
+  const auto dir = std::filesystem::path(GRANULAR_BINARY_DIR) / "test-rigs" /
+                   (name + "-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+/// Settings for a test rig: the programs of this build, $GRANULAR_RIG_TEST_CAN as the bus
+/// (default udp; the VM test sets socketcan:vcan0), camera and robot as asked.
+inline RigSettings test_settings(const std::string& name, bool robot, bool camera) {
+  RigSettings s;
+  s.dir = rig_dir(name);
+  if (const char* p = std::getenv("GRANULAR_RIG_PROGRAMS"); p == nullptr || *p == '\0') {
+    s.programs_dir = std::filesystem::path(GRANULAR_BINARY_DIR) / "bin";
+  }
+  if (const char* can = std::getenv("GRANULAR_RIG_TEST_CAN"); can != nullptr && *can != '\0') s.can = can;
+  s.robot = robot;
+  s.camera = camera;
+  s.camera_period_s = 0.2;
+  s.seed = 7;
+  return s;
+}
+
+/// Waits until pred() holds, running `clock`'s activities; false at the deadline.
+inline bool wait_until(Clock& clock, std::chrono::milliseconds timeout, const std::function<bool()>& pred) {
+  const auto deadline = clock.now() + timeout;
+  while (!pred()) {
+    if (clock.now() > deadline) return false;
+    clock.wait_for_activity(clock.now() + std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+/// A member of the rig's CAN bus that records every frame, decoded.
+class BusMonitor {
+ public:
+  explicit BusMonitor(const std::string& uri) : bus_(can::open_bus(uri)) {}
+  can::CanBus& bus() { return *bus_; }
+  /// Reads every waiting frame into the record.
+  void poll() {
+    while (auto f = bus_->receive()) frames_.push_back(*f);
+  }
+  /// Decoded messages of type M received so far (from any node).
+  template <typename M>
+  std::vector<M> all() {
+    poll();
+    std::vector<M> out;
+    for (const auto& f : frames_) {
+      M m{};
+      if (protocol::decode(f, m) == protocol::Result::ok) out.push_back(m);
+    }
+    return out;
+  }
+  void clear() { poll(); frames_.clear(); }
+  const std::vector<protocol::CanFrame>& frames() { poll(); return frames_; }
+  template <typename M>
+  bool send(const M& m, std::uint8_t node) {
+    protocol::CanFrame f;
+    return protocol::encode(m, node, f) == protocol::Result::ok && bus_->send(f);
+  }
+
+ private:
+  std::unique_ptr<can::CanBus> bus_;
+  std::vector<protocol::CanFrame> frames_;
+};
+
+}  // namespace granular::rig::test
