@@ -27,9 +27,10 @@ target_link_libraries(granular_rig_camera PUBLIC granular::opencv_core
 granular_warnings(granular_rig_camera)
 
 # `granular rig up|down` for host/cli.
-add_library(granular_rig_cli src/commands.cpp)
+add_library(granular_rig_cli src/commands.cpp src/cell_file.cpp)
 add_library(granular::rig_cli ALIAS granular_rig_cli)
-target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch CLI11::CLI11 PRIVATE fmt::fmt)
+target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch granular::supervisor CLI11::CLI11
+                      PRIVATE fmt::fmt)
 granular_warnings(granular_rig_cli)
 
 # The rig's processes, one executable each, next to `granular` (the launcher finds them
@@ -49,3 +50,10 @@ if(TARGET granular::firmware_sim AND TARGET granular::can)
   granular_rig_program(mcu granular::firmware_sim granular::can)
 endif()
 granular_rig_program(camera granular::rig_camera granular::opencv_core)
+
+# `granular rig up` starts these programs: build them with granular.
+foreach(role world mcu robot camera)
+  if(TARGET granular-rig-${role})
+    add_dependencies(granular granular-rig-${role})
+  endif()
+endforeach()

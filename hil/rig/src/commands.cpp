@@ -2,12 +2,15 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <cstdio>
+#include <memory>
 
 #include "granular/common/clock.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"
 
 namespace granular::rig {
@@ -16,32 +19,92 @@ namespace {
 volatile std::sig_atomic_t g_stop_requested = 0;
 void on_stop_signal(int) { g_stop_requested = 1; }
 
-void rig_up(const RigSettings& settings) {
-  Rig rig = Rig::start(settings);
-  const auto& e = rig.endpoints();
-  std::printf("rig serving (pid %d)\n  CAN   %s node %d\n  EGM   host listens on 127.0.0.1:%u\n"
-              "  camera %s\n  log   %s\ncell file: %s\n",
-              static_cast<int>(e.pid), e.can_uri.c_str(), e.node_id, e.egm_host_port,
-              e.camera_dir.c_str(), rig.log_file().c_str(), rig.cell_file().c_str());
-  if (settings.detach) {
-    std::printf("detached; stop it with: granular rig down --dir %s\n", settings.dir.c_str());
-    return;
+struct UpOptions {
+  RigSettings settings;
+  std::filesystem::path cell_file;
+  bool detach = false;
+};
+
+std::filesystem::path cell_path(const UpOptions& o) {
+  return o.cell_file.empty() ? std::filesystem::absolute(o.settings.dir) / "hil.yaml"
+                             : std::filesystem::absolute(o.cell_file);
+}
+
+void print_rig(const RigEndpoints& e, const std::filesystem::path& dir, const std::filesystem::path& cell) {
+  std::printf("rig serving from %s\n  CAN     %s, board node %d\n", dir.c_str(), e.can_uri.c_str(), e.node_id);
+  if (e.egm_host_port != 0) std::printf("  EGM     the host listens on 127.0.0.1:%u\n", e.egm_host_port);
+  if (!e.camera_dir.empty()) std::printf("  camera  %s\n", e.camera_dir.c_str());
+  std::printf("  world   %s, %.1f mg in the source container\n", e.material.c_str(), e.initial_mass_mg);
+  for (const auto& [role, pid] : e.pids) std::printf("  %-7s pid %d, log %s/%s.log\n", role.c_str(), static_cast<int>(pid), dir.c_str(), role.c_str());
+  std::printf("cell file: %s\n", cell.c_str());
+}
+
+/// `granular rig up --detach`: runs `granular rig up` (without --detach) in its own session
+/// as the rig's supervisor, waits until it serves, and returns.
+void rig_up_detached(const UpOptions& o, const std::vector<std::string>& original_args) {
+  const auto dir = std::filesystem::absolute(o.settings.dir);
+  std::filesystem::create_directories(dir);
+  const auto endpoints = dir / "endpoints.yaml";
+  if (rig_running_in(dir)) {
+    throw UsageError(fmt::format("a rig already runs in {}; stop it first: granular rig down --dir {}",
+                                 dir.string(), dir.string()));
   }
-  std::printf("try: granular status --cell %s   (Ctrl-C stops the rig)\n", rig.cell_file().c_str());
-  std::fflush(stdout);
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw CellFault("cannot find the granular program to detach: " + ec.message());
+  std::vector<std::string> argv = {self.string()};
+  argv.insert(argv.end(), original_args.begin(), original_args.end());
+  ChildOptions opt;
+  opt.die_with_parent = false;
+  opt.new_session = true;
+  opt.log_path = (dir / "launcher.log").string();
+  ChildProcess launcher(argv, opt);
+  const auto cell = cell_path(o);
+  SteadyClock clock;
+  const auto deadline = clock.now() + o.settings.start_timeout * 4;
+  while (!std::filesystem::exists(endpoints) || !std::filesystem::exists(cell)) {
+    if (!launcher.running()) {
+      throw CellFault(fmt::format("the rig did not start; see {}", (dir / "launcher.log").string()));
+    }
+    if (clock.now() > deadline) {
+      launcher.terminate();
+      throw CellFault(fmt::format("the rig did not get ready; see {}", (dir / "launcher.log").string()));
+    }
+    clock.sleep_for(std::chrono::milliseconds(20));
+  }
+  print_rig(read_endpoints(endpoints), dir, cell);
+  std::printf("detached (launcher pid %d); stop it with: granular rig down --dir %s\n", launcher.pid(), dir.c_str());
+  launcher.release();
+}
+
+void rig_up(const UpOptions& o) {
+  // Signals first: a SIGTERM during start must still stop what has started.
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGHUP, &sa, nullptr);
+  Rig rig = Rig::start(o.settings);
+  const auto cell = cell_path(o);
+  if (rig.endpoints().egm_host_port != 0) write_cell_file(cell, rig.endpoints());
+  print_rig(rig.endpoints(), rig.dir(), cell);
+  std::printf("try: granular status --cell %s   (Ctrl-C stops the rig)\n", cell.c_str());
+  std::fflush(stdout);
   SteadyClock clock;
-  while (g_stop_requested == 0 && rig.running()) clock.sleep_for(std::chrono::milliseconds(50));
-  if (!rig.running()) {
-    throw CellFault(fmt::format("the rig stopped by itself; see {}", rig.log_file().string()));
+  std::string exited;
+  while (g_stop_requested == 0 && (exited = rig.exited_process()).empty()) {
+    clock.sleep_for(std::chrono::milliseconds(50));
   }
-  const int status = rig.stop();
-  std::printf("rig stopped (status %d)\n", status);
+  const auto statuses = rig.stop();
+  std::error_code ec;
+  std::filesystem::remove(cell, ec);
+  if (!exited.empty()) {
+    throw CellFault(fmt::format("the rig's {} process stopped by itself (status {}); see {}", exited,
+                                statuses.count(exited) ? statuses.at(exited) : -1,
+                                rig.log_file(exited).string()));
+  }
+  std::printf("rig stopped\n");
 }
 
 }  // namespace
@@ -51,34 +114,46 @@ void add_rig_commands(CLI::App& app) {
                                         "over CAN, EGM/UDP and a camera folder");
   rig->require_subcommand(1);
 
-  auto settings = std::make_shared<RigSettings>();
+  auto o = std::make_shared<UpOptions>();
+  auto& s = o->settings;
   auto* up = rig->add_subcommand("up", "Start the rig, write its cell file, serve until Ctrl-C");
-  up->add_option("--dir", settings->dir, "Working folder (log, camera frames, cell file)")
-      ->capture_default_str();
-  up->add_option("--cell", settings->cell_file, "Cell file to write (default DIR/hil.yaml)");
-  up->add_option("--can", settings->can,
+  up->add_option("--dir", s.dir, "Working folder (logs, camera frames, cell file)")->capture_default_str();
+  up->add_option("--cell", o->cell_file, "Cell file to write (default DIR/hil.yaml)");
+  up->add_option("--can", s.can,
                  "CAN transport: udp (free loopback ports), udp:127.0.0.1:PORT_BASE, socketcan:IFACE")
       ->capture_default_str();
-  up->add_option("--node-id", settings->node_id, "Board node id")->check(CLI::Range(1, 15))
+  up->add_option("--node-id", s.node_id, "Board node id")->check(CLI::Range(1, 15))->capture_default_str();
+  up->add_option("--egm-port", s.egm_host_port, "UDP port the host listens on for EGM (0: a free one)")
       ->capture_default_str();
-  up->add_option("--egm-port", settings->egm_host_port, "UDP port the host listens on for EGM (0: free)")
-      ->capture_default_str();
-  up->add_option("--seed", settings->seed, "World seed")->capture_default_str();
-  up->add_option("--material", settings->material, "Material preset of the world");
-  up->add_option("--mass-mg", settings->initial_mass_mg, "Material initially in the source container")
+  up->add_option("--seed", s.seed, "World seed")->capture_default_str();
+  up->add_option("--material", s.material, "Material preset of the world (hil/world/materials)");
+  up->add_option("--mass-mg", s.initial_mass_mg, "Material initially in the source container")
       ->check(CLI::PositiveNumber);
-  up->add_option("--camera-period-s", settings->camera_period_s, "Seconds between camera frames")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  up->add_flag("--detach", settings->detach, "Leave the rig running in the background");
-  up->callback([settings] { rig_up(*settings); });
+  up->add_option("--camera-period-s", s.camera_period_s, "Seconds between camera frames")
+      ->check(CLI::Range(0.02, 60.0))->capture_default_str();
+  up->add_flag("--detach", o->detach, "Leave the rig running in the background (stop: granular rig down)");
+  up->callback([o] {
+    if (o->detach) {
+      // Rebuild the command line from the parsed options.
+      std::vector<std::string> args = {"rig", "up", "--dir", std::filesystem::absolute(o->settings.dir).string(),
+              "--can", o->settings.can, "--node-id", std::to_string(o->settings.node_id),
+              "--egm-port", std::to_string(o->settings.egm_host_port),
+              "--seed", std::to_string(o->settings.seed),
+              "--camera-period-s", fmt::format("{}", o->settings.camera_period_s)};
+      if (!o->cell_file.empty()) args.insert(args.end(), {"--cell", std::filesystem::absolute(o->cell_file).string()});
+      if (!o->settings.material.empty()) args.insert(args.end(), {"--material", o->settings.material});
+      if (o->settings.initial_mass_mg > 0) args.insert(args.end(), {"--mass-mg", fmt::format("{}", o->settings.initial_mass_mg)});
+      rig_up_detached(*o, args);
+    } else {
+      rig_up(*o);
+    }
+  });
 
   auto dir = std::make_shared<std::filesystem::path>("hil-rig");
   auto* down = rig->add_subcommand("down", "Stop a rig started with --detach");
   down->add_option("--dir", *dir, "The rig's working folder")->capture_default_str();
   down->callback([dir] {
-    if (!stop_detached_rig(*dir)) {
-      throw UsageError(fmt::format("no running rig in {}", dir->string()));
-    }
+    if (!stop_rig_in(*dir)) throw UsageError(fmt::format("no running rig in {}", dir->string()));
     std::printf("rig in %s stopped\n", dir->c_str());
   });
 }

@@ -31,6 +31,9 @@ void write_endpoints(const std::filesystem::path& path, const RigEndpoints& e) {
   out << YAML::Key << "camera_dir" << YAML::Value << e.camera_dir.string();
   out << YAML::Key << "material" << YAML::Value << e.material;
   out << YAML::Key << "initial_mass_mg" << YAML::Value << e.initial_mass_mg;
+  out << YAML::Key << "world" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : e.world_facts) out << YAML::Key << k << YAML::Value << v;
+  out << YAML::EndMap;
   out << YAML::Key << "launcher_pid" << YAML::Value << static_cast<long>(e.launcher_pid);
   out << YAML::Key << "pids" << YAML::Value << YAML::BeginMap;
   for (const auto& [role, pid] : e.pids) out << YAML::Key << role << YAML::Value << static_cast<long>(pid);
@@ -51,6 +54,7 @@ RigEndpoints read_endpoints(const std::filesystem::path& path) {
     e.material = n["material"].as<std::string>();
     e.initial_mass_mg = n["initial_mass_mg"].as<double>();
     e.launcher_pid = static_cast<pid_t>(n["launcher_pid"].as<long>());
+    for (const auto& kv : n["world"]) e.world_facts[kv.first.as<std::string>()] = kv.second.as<double>();
     for (const auto& kv : n["pids"]) e.pids[kv.first.as<std::string>()] = static_cast<pid_t>(kv.second.as<long>());
     return e;
   } catch (const YAML::Exception& ex) {

@@ -133,7 +133,10 @@ Rig Rig::start(const RigSettings& s) {
     if (s.initial_mass_mg > 0.0) world_args.insert(world_args.end(), {"--initial-mass-mg", number(s.initial_mass_mg)});
     auto world = launch("world", world_args);
     rig.endpoints_.material = world["material"];
-    rig.endpoints_.initial_mass_mg = std::stod(world["initial_mass_mg"]);
+    for (const auto& [k, v] : world) {
+      if (k != "material") rig.endpoints_.world_facts[k] = std::stod(v);
+    }
+    rig.endpoints_.initial_mass_mg = rig.endpoints_.world_facts.at("initial_mass_mg");
 
     launch("mcu", {"--can", can, "--node-id", std::to_string(s.node_id)});
     rig.endpoints_.can_uri = can;
@@ -177,21 +180,34 @@ std::map<std::string, int> Rig::stop(std::chrono::milliseconds grace) {
   return statuses_;
 }
 
+namespace {
+bool any_alive(const RigEndpoints& e) {
+  if (e.launcher_pid > 0 && kill(e.launcher_pid, 0) == 0) return true;
+  for (const auto& [role, pid] : e.pids)
+    if (process_group_alive(pid)) return true;
+  return false;
+}
+}  // namespace
+
+bool rig_running_in(const std::filesystem::path& dir) {
+  const auto file = dir / "endpoints.yaml";
+  if (!std::filesystem::exists(file)) return false;
+  try {
+    return any_alive(read_endpoints(file));
+  } catch (const std::runtime_error&) {
+    return false;
+  }
+}
+
 bool stop_rig_in(const std::filesystem::path& dir, std::chrono::milliseconds grace) {
   const auto file = dir / "endpoints.yaml";
   if (!std::filesystem::exists(file)) return false;
   const RigEndpoints e = read_endpoints(file);
-  auto any_alive = [&] {
-    if (e.launcher_pid > 0 && kill(e.launcher_pid, 0) == 0) return true;
-    for (const auto& [role, pid] : e.pids)
-      if (process_group_alive(pid)) return true;
-    return false;
-  };
-  if (!any_alive()) return false;
+  if (!any_alive(e)) return false;
   if (e.launcher_pid > 0) kill(e.launcher_pid, SIGTERM);
   SteadyClock clock;
   const auto deadline = clock.now() + grace;
-  while (any_alive() && clock.now() < deadline) clock.sleep_for(std::chrono::milliseconds(10));
+  while (any_alive(e) && clock.now() < deadline) clock.sleep_for(std::chrono::milliseconds(10));
   if (e.launcher_pid > 0) kill(e.launcher_pid, SIGKILL);
   for (const auto& [role, pid] : e.pids) kill(-pid, SIGKILL);
   std::error_code ec;

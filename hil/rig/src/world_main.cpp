@@ -81,8 +81,28 @@ int main(int argc, char** argv) {
     });
     // The first ADC sample and world time exist before anyone is told the world serves.
     clock.sleep_for(std::chrono::milliseconds(3));
-    rig::write_ready_file(ready_path, {{"material", config.material.name},
-                                       {"initial_mass_mg", fmt::format("{}", w.initial_mass_mg())}});
+    const auto& cam = config.camera;
+    auto num = [](double v) { return fmt::format("{}", v); };
+    rig::write_ready_file(ready_path, {
+        {"material", config.material.name},
+        {"initial_mass_mg", num(w.initial_mass_mg())},
+        {"density_mg_per_mm3", num(config.material.bulk_density_mg_per_mm3)},
+        {"source_x_mm", num(config.source.floor_centre_in_base_mm.x())},
+        {"source_y_mm", num(config.source.floor_centre_in_base_mm.y())},
+        {"source_z_mm", num(config.source.floor_centre_in_base_mm.z())},
+        {"source_diameter_mm", num(config.source.inner_diameter_mm)},
+        {"source_wall_mm", num(config.source.wall_height_mm)},
+        {"target_x_mm", num(config.target.floor_centre_in_base_mm.x())},
+        {"target_y_mm", num(config.target.floor_centre_in_base_mm.y())},
+        {"target_z_mm", num(config.target.floor_centre_in_base_mm.z())},
+        {"target_diameter_mm", num(config.target.inner_diameter_mm)},
+        {"target_wall_mm", num(config.target.wall_height_mm)},
+        {"camera_width_px", num(cam.width_px)},
+        {"camera_height_px", num(cam.height_px)},
+        {"camera_centre_u_px", num(cam.centre_u_px)},
+        {"camera_centre_v_px", num(cam.centre_v_px)},
+        {"camera_mm_per_px", num(config.source.inner_diameter_mm / 2.0 / cam.inner_radius_px)},
+    });
     std::fprintf(stderr, "world serving: material %s, %.1f mg, seed %llu\n", config.material.name.c_str(),
                  w.initial_mass_mg(), static_cast<unsigned long long>(seed));
     rig::detail::serve_until_stopped(clock);

@@ -12,6 +12,7 @@
 #include "granular/motion/cli.hpp"
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
+#include "granular/rig/commands.hpp"
 
 namespace {
 
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   granular::gpr::add_gpr_commands(app);
   granular::motion::add_motion_commands(app);
   granular::perception::add_perception_commands(app);
+  granular::rig::add_rig_commands(app);
 
   try {
     app.parse(argc, argv);

@@ -25,6 +25,11 @@ struct RigEndpoints {
   /// Material preset and initial mass in the source container of the world.
   std::string material;
   double initial_mass_mg = 0.0;
+  /// What a person would measure on a real cell for its cell file, as the world process
+  /// reports it: density_mg_per_mm3, source_x_mm/_y_mm/_z_mm, source_diameter_mm,
+  /// source_wall_mm, target_* likewise, camera_width_px, camera_height_px,
+  /// camera_centre_u_px, camera_centre_v_px, camera_mm_per_px.
+  std::map<std::string, double> world_facts;
   /// Pid of the launcher that supervises the rig (SIGTERM to it stops the rig).
   pid_t launcher_pid = 0;
   /// Pid of each rig process by role: world, mcu, robot, camera.

@@ -90,6 +90,9 @@ class Rig {
 bool stop_rig_in(const std::filesystem::path& dir,
                  std::chrono::milliseconds grace = std::chrono::milliseconds(5000));
 
+/// True when dir/endpoints.yaml names a launcher or rig process that still runs.
+[[nodiscard]] bool rig_running_in(const std::filesystem::path& dir);
+
 /// `count` consecutive UDP ports on 127.0.0.1 that were free when probed (first of them).
 /// Throws granular::CellFault when none are found.
 [[nodiscard]] std::uint16_t find_free_udp_ports(unsigned count);
