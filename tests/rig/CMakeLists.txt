@@ -3,3 +3,9 @@ granular_add_gtest(test_rig_child_process SOURCES test_child_process.cpp
                    LIBS granular::rig_launch LABELS hil TIMEOUT 60)
 granular_add_gtest(test_rig_world_link SOURCES test_world_link.cpp
                    LIBS granular::rig_link LABELS hil TIMEOUT 60)
+if(TARGET granular-rig-world AND TARGET granular-rig-mcu)
+  granular_add_gtest(test_rig_board SOURCES test_rig_board.cpp
+                     LIBS granular::rig_launch granular::rig_link granular::can granular::protocol
+                     LABELS hil TIMEOUT 60)
+  add_dependencies(test_rig_board granular-rig-world granular-rig-mcu)
+endif()
