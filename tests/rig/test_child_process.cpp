@@ -87,7 +87,8 @@ TEST(ChildProcess, ChildDiesWhenItsOwnerIsKilled) {
   if (launcher == 0) {
     close(fds[0]);
     try {
-      ChildProcess child({"/bin/sh", "-c", "sleep 60"});
+      // The rig's processes are direct children (PR_SET_PDEATHSIG reaches only those).
+      ChildProcess child({"/bin/sleep", "60"});
       const pid_t pid = child.pid();
       (void)!write(fds[1], &pid, sizeof pid);
       child.release();  // no cleanup from here: only the kernel can stop it now

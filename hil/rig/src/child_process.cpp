@@ -10,6 +10,10 @@
 #include <system_error>
 #include <unistd.h>
 #include <utility>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "granular/common/clock.hpp"
 
@@ -149,7 +153,25 @@ pid_t ChildProcess::release() { return std::exchange(pid_, -1); }
 
 bool process_group_alive(pid_t pgid) {
   if (pgid <= 0) return false;
-  return kill(-pgid, 0) == 0 || errno == EPERM;
+  if (kill(-pgid, 0) != 0 && errno != EPERM) return false;
+  // kill() also succeeds for zombies (dead, not yet reaped, e.g. by a PID 1 that reaps
+  // slowly): look for a member that is not a zombie.
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc", ec)) {
+    const auto name = entry.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(entry.path() / "stat");
+    std::string stat;
+    if (!std::getline(f, stat)) continue;
+    const auto close_paren = stat.rfind(')');
+    if (close_paren == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close_paren + 1));
+    char state = 0;
+    long ppid = 0, pgrp = 0;
+    rest >> state >> ppid >> pgrp;
+    if (pgrp == pgid && state != 'Z' && state != 'X') return true;
+  }
+  return false;
 }
 
 }  // namespace granular::rig

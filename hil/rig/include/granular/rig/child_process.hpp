@@ -6,8 +6,9 @@
 //   group, so anything the child starts goes too.
 // - With die_with_parent (the default) the child gets PR_SET_PDEATHSIG(SIGKILL): when the
 //   thread that started it dies (a crashed test, a killed launcher), the kernel kills it.
-//   (Linux delivers it when the *thread* that forked exits: start children from a thread
-//   that lives as long as they should.)
+//   (Linux delivers it when the *thread* that forked exits, and only to the direct child,
+//   not to processes the child forks: start children from a thread that lives as long as
+//   they should; the rig's processes start no children of their own.)
 // - The destructor terminates the group (SIGTERM, then SIGKILL after the grace period).
 #include <chrono>
 #include <optional>
@@ -57,7 +58,7 @@ class ChildProcess {
   std::optional<int> status_;
 };
 
-/// True when some process is still a member of process group `pgid`.
+/// True when a live (non-zombie) process is still a member of process group `pgid`.
 [[nodiscard]] bool process_group_alive(pid_t pgid);
 
 }  // namespace granular::rig
