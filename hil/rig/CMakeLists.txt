@@ -49,6 +49,9 @@ endif()
 if(TARGET granular::firmware_sim AND TARGET granular::can)
   granular_rig_program(mcu granular::firmware_sim granular::can)
 endif()
+if(TARGET granular::robot_sim)
+  granular_rig_program(robot granular::robot_sim)
+endif()
 granular_rig_program(camera granular::rig_camera granular::opencv_core)
 
 # `granular rig up` starts these programs: build them with granular.
