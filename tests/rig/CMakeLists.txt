@@ -6,6 +6,7 @@ granular_add_gtest(test_rig_world_link SOURCES test_world_link.cpp
 if(TARGET granular-rig-world AND TARGET granular-rig-mcu)
   granular_add_gtest(test_rig_board SOURCES test_rig_board.cpp
                      LIBS granular::rig_launch granular::rig_link granular::can granular::protocol
+                          granular::endeffector
                      LABELS hil TIMEOUT 60)
   add_dependencies(test_rig_board granular-rig-world granular-rig-mcu)
 endif()

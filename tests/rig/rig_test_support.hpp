@@ -18,10 +18,13 @@
 
 namespace granular::rig::test {
 
-/// A fresh folder under the build tree for one test's rig.
+/// A fresh folder for one test's rig: under $GRANULAR_RIG_TEST_DIR if set (the VM), else
+/// under the build tree.
 inline std::filesystem::path rig_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(GRANULAR_BINARY_DIR) / "test-rigs" /
-                   (name + "-" + std::to_string(getpid()));
+  const char* base = std::getenv("GRANULAR_RIG_TEST_DIR");
+  const auto root = (base != nullptr && *base != '\0') ? std::filesystem::path(base)
+                                                      : std::filesystem::path(GRANULAR_BINARY_DIR) / "test-rigs";
+  const auto dir = root / (name + "-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

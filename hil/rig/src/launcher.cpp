@@ -138,7 +138,13 @@ Rig Rig::start(const RigSettings& s) {
     }
     rig.endpoints_.initial_mass_mg = rig.endpoints_.world_facts.at("initial_mass_mg");
 
-    launch("mcu", {"--can", can, "--node-id", std::to_string(s.node_id)});
+    // The board comes calibrated for its pan, as from the factory.
+    const auto& wf = rig.endpoints_.world_facts;
+    launch("mcu", {"--can", can, "--node-id", std::to_string(s.node_id),
+                   "--calibration-offset-counts", number(wf.at("scale_offset_counts")),
+                   "--calibration-gain-mg-per-count", number(1.0 / wf.at("scale_gain_counts_per_mg")),
+                   "--pan-natural-hz", number(wf.at("scale_natural_hz")),
+                   "--pan-damping", number(wf.at("scale_damping"))});
     rig.endpoints_.can_uri = can;
     rig.endpoints_.node_id = s.node_id;
 

@@ -4,9 +4,14 @@
 // both over the physics link.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 
 #include "granular/can/bus_factory.hpp"
+#include "granular/firmware/calibration_store.hpp"
 #include "granular/firmware/sim/simulated_board.hpp"
 #include "granular/rig/endpoints.hpp"
 #include "granular/rig/world_link.hpp"
@@ -46,7 +51,20 @@ int main(int argc, char** argv) {
     app.add_option("--ready-file", ready_path, "Written once the board serves")->required();
     app.add_option("--can", can_uri, "CAN bus URI (udp:127.0.0.1:PORT_BASE, socketcan:vcan0)")->required();
     app.add_option("--node-id", node_id, "Board node id")->check(CLI::Range(1, 15));
+    int board_serial = 1;
+    app.add_option("--serial", board_serial, "Board serial number reported in Identity")->check(CLI::Range(0, 4095));
+    // The board's factory calibration for the pan it sits on (the launcher passes what the
+    // world reports); without it the board boots uncalibrated (calibration_invalid).
+    std::optional<double> offset_counts, gain_mg_per_count, pan_hz, pan_damping;
+    app.add_option("--calibration-offset-counts", offset_counts, "Calibrated zero of the pan, ADC counts");
+    app.add_option("--calibration-gain-mg-per-count", gain_mg_per_count, "Calibrated gain, mg per ADC count")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--pan-natural-hz", pan_hz, "Identified natural frequency of the pan")->check(CLI::PositiveNumber);
+    app.add_option("--pan-damping", pan_damping, "Identified damping ratio of the pan")->check(CLI::PositiveNumber);
     CLI11_PARSE(app, argc, argv);
+    if (offset_counts.has_value() != gain_mg_per_count.has_value()) {
+      throw std::invalid_argument("--calibration-offset-counts and --calibration-gain-mg-per-count go together");
+    }
     rig::detail::install_stop_signals();
 
     SteadyClock clock;
@@ -55,7 +73,25 @@ int main(int argc, char** argv) {
     auto bus = can::open_bus(can_uri);
     const Nanoseconds board_epoch = clock.now();
     LinkAdc adc(link, world_time, board_epoch);
-    firmware::sim::SimulatedBoard board(adc, static_cast<std::uint8_t>(node_id));
+    firmware::sim::SimulatedBoardOptions options;
+    options.application.board_kind = protocol::BoardKind::simulated;
+    options.application.board_serial = static_cast<std::uint16_t>(board_serial);
+    firmware::sim::SimulatedBoard board(adc, static_cast<std::uint8_t>(node_id), options);
+    if (offset_counts) {
+      firmware::PersistentCalibration cal;
+      cal.scale.offset_counts = static_cast<std::int32_t>(std::lround(*offset_counts));
+      cal.scale.gain_mg_per_count = static_cast<float>(*gain_mg_per_count);
+      if (pan_hz) cal.pan_natural_hz = static_cast<float>(*pan_hz);
+      if (pan_damping) cal.pan_damping = static_cast<float>(*pan_damping);
+      std::uint8_t page[firmware::kCalibrationPageBytes];
+      firmware::encode_calibration(cal, page);
+      auto& flash = board.flash_page();
+      std::fill(flash.begin(), flash.end(), std::uint8_t{0xFF});
+      std::copy(std::begin(page), std::end(page), flash.begin());
+      board.reset(firmware::ResetCause::power_on);  // boots again and loads the page
+      std::fprintf(stderr, "mcu calibrated: offset %d counts, gain %g mg/count\n", cal.scale.offset_counts,
+                   static_cast<double>(cal.scale.gain_mg_per_count));
+    }
 
     std::uint64_t frames_in = 0, frames_out = 0, send_failures = 0;
     clock.schedule_periodic("mcu.board", std::chrono::milliseconds(1), [&](Nanoseconds now) {

@@ -101,6 +101,10 @@ int main(int argc, char** argv) {
         {"camera_height_px", num(cam.height_px)},
         {"camera_centre_u_px", num(cam.centre_u_px)},
         {"camera_centre_v_px", num(cam.centre_v_px)},
+        {"scale_offset_counts", num(config.scale.offset_counts)},
+        {"scale_gain_counts_per_mg", num(config.scale.gain_counts_per_mg)},
+        {"scale_natural_hz", num(config.scale.natural_frequency_hz)},
+        {"scale_damping", num(config.scale.damping_ratio)},
         {"camera_mm_per_px", num(config.source.inner_diameter_mm / 2.0 / cam.inner_radius_px)},
     });
     std::fprintf(stderr, "world serving: material %s, %.1f mg, seed %llu\n", config.material.name.c_str(),
