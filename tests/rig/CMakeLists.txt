@@ -10,3 +10,10 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu)
                      LABELS hil TIMEOUT 60)
   add_dependencies(test_rig_board granular-rig-world granular-rig-mcu)
 endif()
+if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig-robot)
+  granular_add_gtest(test_rig_full SOURCES test_rig_full.cpp
+                     LIBS granular::rig_launch granular::rig_cli granular::can granular::egm
+                          granular::perception granular::supervisor
+                     LABELS hil TIMEOUT 60)
+  add_dependencies(test_rig_full granular-rig-world granular-rig-mcu granular-rig-robot granular-rig-camera)
+endif()
