@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 
 #include "granular/common/errors.hpp"
 #include "granular/endeffector/end_effector_client.hpp"
@@ -142,8 +143,10 @@ TEST(Rig, HeartbeatFailsafeTripsWhenTheHostGoesSilent) {
   auto link = WorldLink::open(rig.dir() / "world.link", clock);
 
   // The host's heartbeat enables the actuators; continuous vibration with a long timeout.
+  Nanoseconds last_heartbeat{0};
   const auto hb_id = clock.schedule_periodic("host.heartbeat", 100ms, [&](Nanoseconds now) {
     bus.send(enabling_heartbeat(now), e.node_id);
+    last_heartbeat = now;
   });
   ASSERT_TRUE(wait_until(clock, 2000ms, [&] {
     const auto hbs = bus.all<BoardHeartbeat>();
@@ -164,16 +167,19 @@ TEST(Rig, HeartbeatFailsafeTripsWhenTheHostGoesSilent) {
   // The host goes silent.
   bus.clear();
   clock.cancel(hb_id);
-  const auto silent_at = clock.now();
+  const auto silent_at = last_heartbeat;
   ASSERT_TRUE(wait_until(clock, 2000ms, [&] {
     for (const auto& em : bus.all<Emergency>())
       if (em.error_code == ErrorCode::heartbeat_lost) return true;
     return false;
   })) << "no Emergency heartbeat_lost after the host went silent";
   const double tripped_after_ms = std::chrono::duration<double, std::milli>(clock.now() - silent_at).count();
-  EXPECT_GE(tripped_after_ms, 100.0);
+  // Measured from the last heartbeat sent: the board's timeout, give or take delivery and
+  // the rig's 1 ms loop (wide upper margin for a loaded machine or the VM).
+  EXPECT_GE(tripped_after_ms, protocol::kHostHeartbeatTimeoutMs - 30.0);
   EXPECT_LE(tripped_after_ms, protocol::kHostHeartbeatTimeoutMs + 400.0);
   RecordProperty("failsafe_trip_ms", std::to_string(tripped_after_ms));
+  std::printf("failsafe tripped %.1f ms after the last host heartbeat\n", tripped_after_ms);
   // The motor is off in the world, and the board says failsafe.
   EXPECT_TRUE(wait_until(clock, 500ms, [&] { return link.vibration_duty() == 0.0; }));
   ASSERT_TRUE(wait_until(clock, 1000ms, [&] {
