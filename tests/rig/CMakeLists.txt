@@ -17,3 +17,9 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
                      LABELS hil TIMEOUT 60)
   add_dependencies(test_rig_full granular-rig-world granular-rig-mcu granular-rig-robot granular-rig-camera)
 endif()
+if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig-robot)
+  granular_add_gtest(test_rig_cli SOURCES test_rig_cli.cpp
+                     LIBS granular::rig_launch granular::rig_link granular::can nlohmann_json::nlohmann_json
+                     LABELS hil TIMEOUT 300)
+  add_dependencies(test_rig_cli granular)
+endif()

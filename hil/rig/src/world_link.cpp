@@ -29,6 +29,8 @@ struct WorldLinkShared {
   std::atomic<std::uint32_t> pose_published;
   // Vibration duty (double bits).
   std::atomic<std::uint64_t> duty_bits;
+  // Truth (double bits): source, scoop, target, lost.
+  std::atomic<std::uint64_t> truth_bits[4];
   // Camera: requests counted by the camera, frames counted by the world; image (seqlock).
   std::atomic<std::uint64_t> frames_requested;
   std::atomic<std::uint64_t> frames_published;
@@ -68,6 +70,7 @@ WorldLink WorldLink::create(const std::filesystem::path& path) {
   // The file is zero-filled: construct the atomics in place (zero is every field's start).
   new (shared) WorldLinkShared{};
   shared->duty_bits.store(std::bit_cast<std::uint64_t>(0.0));
+  for (auto& b : shared->truth_bits) b.store(std::bit_cast<std::uint64_t>(0.0));
   shared->version.store(kWorldLinkVersion);
   shared->magic.store(kWorldLinkMagic, std::memory_order_release);
   // Publish under the final name only when complete.
@@ -97,7 +100,7 @@ WorldLink WorldLink::open(const std::filesystem::path& path, Clock& clock, Nanos
   if (shared->magic.load(std::memory_order_acquire) != kWorldLinkMagic ||
       shared->version.load() != kWorldLinkVersion) {
     munmap(shared, mapped);
-    throw std::runtime_error("world link: " + path.string() + " is not a version 1 world link");
+    throw std::runtime_error("world link: " + path.string() + " is not a world link of this version");
   }
   return WorldLink(shared, mapped);
 }
@@ -185,6 +188,17 @@ void WorldLink::publish_vibration_duty(double duty_0_1) {
 
 double WorldLink::vibration_duty() const {
   return std::bit_cast<double>(shared_->duty_bits.load(std::memory_order_acquire));
+}
+
+void WorldLink::publish_truth(const Truth& t) {
+  const double v[4] = {t.in_source_mg, t.in_scoop_mg, t.in_target_mg, t.lost_mg};
+  for (std::size_t i = 0; i < 4; ++i) shared_->truth_bits[i].store(std::bit_cast<std::uint64_t>(v[i]), std::memory_order_release);
+}
+
+WorldLink::Truth WorldLink::truth() const {
+  double v[4];
+  for (std::size_t i = 0; i < 4; ++i) v[i] = std::bit_cast<double>(shared_->truth_bits[i].load(std::memory_order_acquire));
+  return Truth{v[0], v[1], v[2], v[3]};
 }
 
 std::uint64_t WorldLink::request_frame() {

@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
       if (!std::isfinite(duty)) duty = 0.0;
       w.step(now, pose, std::clamp(duty, 0.0, 1.0));
       ++steps;
+      if (steps % 25 == 0) {  // every 100 ms: truth for tests and the oracle
+        link.publish_truth({w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg()});
+      }
     });
     clock.schedule_periodic("world.adc", std::chrono::milliseconds(1), [&](Nanoseconds now) {
       link.publish_adc_sample(now, w.scale_adc_counts(now));
@@ -79,6 +82,7 @@ int main(int argc, char** argv) {
                    std::chrono::duration<double>(now).count(), static_cast<unsigned long long>(steps),
                    w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg());
     });
+    link.publish_truth({w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg()});
     // The first ADC sample and world time exist before anyone is told the world serves.
     clock.sleep_for(std::chrono::milliseconds(3));
     const auto& cam = config.camera;

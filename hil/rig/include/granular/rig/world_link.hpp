@@ -8,6 +8,9 @@
 //   world          -> MCU   : the load cell's raw ADC counts, one sample per millisecond
 //   world          -> camera: a rendered BGR image of the source container, on request
 //
+// Plus the world's truth (mass in source, scoop, target, lost) for tests and the oracle
+// only, like World's truth accessors.
+//
 // The host never uses this link: it reaches the devices only over CAN, EGM/UDP and the
 // camera folder. Every field is a lock-free std::atomic (the creator constructs them in the
 // mapping); a multi-word value (pose, image) is published under a sequence counter (seqlock:
@@ -29,7 +32,7 @@
 namespace granular::rig {
 
 inline constexpr std::uint32_t kWorldLinkMagic = 0x4752'4C4BU;  // "GRLK"
-inline constexpr std::uint32_t kWorldLinkVersion = 1;
+inline constexpr std::uint32_t kWorldLinkVersion = 2;
 inline constexpr std::size_t kAdcRingSamples = 4096;  ///< 4 s of 1 kHz samples
 inline constexpr int kMaxImageWidthPx = 1280;
 inline constexpr int kMaxImageHeightPx = 960;
@@ -73,6 +76,12 @@ class WorldLink {
   /// std::invalid_argument when it exceeds kMaxImageWidthPx x kMaxImageHeightPx.
   void publish_image(int width_px, int height_px, const std::uint8_t* bgr, Nanoseconds t);
 
+  /// The world's truth (tests and the oracle only).
+  struct Truth {
+    double in_source_mg = 0, in_scoop_mg = 0, in_target_mg = 0, lost_mg = 0;
+  };
+  void publish_truth(const Truth& t);
+
   // ----- robot side
   void publish_scoop_pose(const PoseInBase& pose);
   // ----- MCU side
@@ -91,6 +100,8 @@ class WorldLink {
   [[nodiscard]] PoseInBase scoop_pose() const;
   [[nodiscard]] bool scoop_pose_published() const;
   [[nodiscard]] double vibration_duty() const;
+  /// The truth last published (tests and the oracle only; never the host's decisions).
+  [[nodiscard]] Truth truth() const;
   /// Copies frame number >= `min_frame` if published: image bytes (BGR rows), size, time.
   /// Returns false if that frame is not there yet (or was overwritten while copying).
   bool read_image(std::uint64_t min_frame, std::vector<std::uint8_t>& bgr, int& width_px,
