@@ -6,6 +6,7 @@ target_include_directories(granular PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generate
 target_link_libraries(granular PRIVATE granular::common granular::protocol CLI11::CLI11 fmt::fmt)
 target_link_libraries(granular PRIVATE granular::gpr)
 target_link_libraries(granular PRIVATE granular::motion)
+target_link_libraries(granular PRIVATE granular::eval granular::supervisor)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(granular PRIVATE granular::perception)
 granular_warnings(granular)

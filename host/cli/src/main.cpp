@@ -8,11 +8,13 @@
 
 #include "granular/cli/version.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/eval/commands.hpp"
 #include "granular/gpr/cli.hpp"
 #include "granular/motion/cli.hpp"
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
+#include "granular/supervisor/adapters/gpr_models.hpp"
 
 namespace {
 
@@ -35,6 +37,11 @@ int main(int argc, char** argv) {
   granular::motion::add_motion_commands(app);
   granular::perception::add_perception_commands(app);
   granular::rig::add_rig_commands(app);
+  // The cell backends: the GPR models; the in-process simulated cell (open_simulated) comes
+  // from hil/cell.
+  granular::supervisor::CellBackends cell_backends;
+  cell_backends.make_models = granular::supervisor::make_gpr_models;
+  granular::eval::add_eval_commands(app, cell_backends);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,51 @@
+#pragma once
+// Bench suites: the dispensing requests `granular bench` runs.
+//
+// A suite is a list of requests (target mass, source container mass, world seed). It comes
+// from a CSV file with the header `target_mg,container_mg,seed` (columns in any order, extra
+// columns ignored, blank lines and lines starting with '#' skipped), from the paper's
+// Table 3 (`paper`), or is drawn at random (`random:N[:SEED]`).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace granular::eval {
+
+struct BenchRequest {
+  int index = 0;                ///< 1-based position in the suite ("case" of Table 3)
+  double target_mg = 0.0;       ///< mass to dispense
+  double container_mg = 0.0;    ///< material in the source container at the start
+  std::uint64_t seed = 1;       ///< the simulated world's seed
+};
+
+/// The ten requests of the paper's Table 3 (targets and container masses as in
+/// /work/shared/data/paper_table3_dispense.csv), seeds 1..10.
+[[nodiscard]] std::vector<BenchRequest> paper_suite();
+
+/// The paper's measured results for the paper suite, same order as paper_suite().
+struct PaperResult {
+  double result_mg, t_o_s, t_p_s, t_s_s, t_d_s;
+};
+[[nodiscard]] const std::vector<PaperResult>& paper_results();
+
+/// `n` requests drawn with `seed`: targets uniform 20-200 mg, containers uniform
+/// 1000-3000 mg, and one in five a regular case (container 3000-3500 mg). Reproducible.
+/// Throws granular::UsageError unless 1 <= n <= 100000.
+[[nodiscard]] std::vector<BenchRequest> random_suite(int n, std::uint64_t seed);
+
+/// Parses suite CSV text. `origin` names the file in messages. Throws granular::UsageError
+/// naming the file, line and column: missing header column, a value that is not a number,
+/// not finite, not > 0, a seed that is not a non-negative integer, a row with too few
+/// fields, or no request at all.
+[[nodiscard]] std::vector<BenchRequest> parse_suite_csv(const std::string& text,
+                                                        const std::string& origin);
+
+/// `paper`, `random:N[:SEED]` or the path of a CSV file. Throws granular::UsageError for a
+/// file that cannot be read or parsed, or a malformed random spec.
+[[nodiscard]] std::vector<BenchRequest> load_suite(const std::string& spec);
+
+/// The suite as CSV (header target_mg,container_mg,seed); parse_suite_csv reads it back.
+[[nodiscard]] std::string to_csv(const std::vector<BenchRequest>& suite);
+
+}  // namespace granular::eval

@@ -1,0 +1,172 @@
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+#include "granular/common/errors.hpp"
+#include "granular/eval/report.hpp"
+
+namespace granular::eval {
+
+namespace {
+
+using store::TrialKind;
+using store::TrialRecord;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double value(const std::map<std::string, double>& m, const char* key) {
+  const auto it = m.find(key);
+  return it == m.end() ? kNaN : it->second;
+}
+
+struct Split {
+  std::vector<TrialRecord> train, test;
+};
+
+Split split(std::vector<TrialRecord> all, std::string& note, const char* kind) {
+  Split s;
+  for (auto& t : all) (t.training ? s.train : s.test).push_back(std::move(t));
+  if (s.test.size() < 5 && s.train.size() >= 8) {
+    const std::size_t keep = s.train.size() * 3 / 4;
+    s.test.assign(s.train.begin() + static_cast<std::ptrdiff_t>(keep), s.train.end());
+    s.train.resize(keep);
+    note += fmt::format("{}: the last quarter of the training trials ({}); ", kind, s.test.size());
+  } else {
+    note += fmt::format("{}: the {} trials of the bench's dispenses; ", kind, s.test.size());
+  }
+  return s;
+}
+
+/// A store file in the temp directory that is removed with its WAL when done.
+class ScratchStore {
+ public:
+  ScratchStore() {
+    static std::atomic<int> counter{0};
+    path_ = std::filesystem::temp_directory_path() /
+            fmt::format("granular-eval-{}-{}.sqlite", ::getpid(), counter++);
+    remove();
+    store_ = std::make_unique<store::TrialStore>(path_);
+  }
+  ~ScratchStore() {
+    store_.reset();
+    remove();
+  }
+  ScratchStore(const ScratchStore&) = delete;
+  ScratchStore& operator=(const ScratchStore&) = delete;
+  store::TrialStore& get() { return *store_; }
+
+ private:
+  void remove() {
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+      std::filesystem::remove(path_.string() + suffix, ec);
+  }
+  std::filesystem::path path_;
+  std::unique_ptr<store::TrialStore> store_;
+};
+
+std::unique_ptr<supervisor::ModelSet> fit(const std::vector<TrialRecord>& scoop, std::size_t n_scoop,
+                                          const std::vector<TrialRecord>& pour, std::size_t n_pour,
+                                          const supervisor::CellConfig& cell, const MakeModels& make) {
+  ScratchStore scratch;
+  for (std::size_t i = 0; i < n_scoop && i < scoop.size(); ++i) {
+    TrialRecord t = scoop[i];
+    t.dispense_id.reset();
+    scratch.get().add_trial(t);
+  }
+  for (std::size_t i = 0; i < n_pour && i < pour.size(); ++i) {
+    TrialRecord t = pour[i];
+    t.dispense_id.reset();
+    scratch.get().add_trial(t);
+  }
+  auto models = make(scratch.get(), cell);
+  models->refit(scratch.get(), cell.name, cell.material.name);
+  return models;
+}
+
+std::vector<ModelPoint> predict_scoop(supervisor::ModelSet& models, const std::vector<TrialRecord>& test) {
+  std::vector<ModelPoint> out;
+  if (!models.scoop().ready()) return out;
+  for (const auto& t : test) {
+    const double score = value(t.inputs, "score"), container = value(t.inputs, "container_mg");
+    const double actual = value(t.outcome, "scooped_mg");
+    if (!std::isfinite(score) || !std::isfinite(container) || !std::isfinite(actual)) continue;
+    const auto p = models.scoop().predict(score, container);
+    out.push_back({actual, p.mean_mg, p.sd_mg});
+  }
+  return out;
+}
+
+std::vector<ModelPoint> predict_pour(supervisor::ModelSet& models, const std::vector<TrialRecord>& test) {
+  std::vector<ModelPoint> out;
+  if (!models.pour().ready()) return out;
+  for (const auto& t : test) {
+    const supervisor::PourParams params{value(t.inputs, "angle_deg"), value(t.inputs, "accel_factor")};
+    const double inscoop = value(t.inputs, "inscoop_mg"), actual = value(t.outcome, "poured_mg");
+    if (!std::isfinite(params.angle_deg) || !std::isfinite(params.accel_factor) ||
+        !std::isfinite(inscoop) || !std::isfinite(actual))
+      continue;
+    const auto p = models.pour().predict(params, inscoop);
+    out.push_back({actual, p.mean_mg, p.sd_mg});
+  }
+  return out;
+}
+
+double rmse(const std::vector<ModelPoint>& points) {
+  if (points.empty()) return kNaN;
+  double s = 0;
+  for (const auto& p : points) s += (p.predicted_mg - p.actual_mg) * (p.predicted_mg - p.actual_mg);
+  return std::sqrt(s / static_cast<double>(points.size()));
+}
+
+double mean_sd(const std::vector<ModelPoint>& points) {
+  if (points.empty()) return kNaN;
+  double s = 0;
+  for (const auto& p : points) s += p.sd_mg;
+  return s / static_cast<double>(points.size());
+}
+
+}  // namespace
+
+ModelEvaluation evaluate_models(const store::TrialStore& store, const supervisor::CellConfig& cell,
+                                const MakeModels& make_models) {
+  ModelEvaluation ev;
+  if (!make_models) return ev;
+  const auto& material = cell.material.name;
+  Split scoop = split(store.trials(TrialKind::scoop, cell.name, material), ev.held_out, "scoop");
+  Split pour = split(store.trials(TrialKind::pour, cell.name, material), ev.held_out, "pour");
+  if (scoop.train.empty() && pour.train.empty()) return ev;
+  {
+    auto models = fit(scoop.train, scoop.train.size(), pour.train, pour.train.size(), cell, make_models);
+    ev.scoop = predict_scoop(*models, scoop.test);
+    ev.pour = predict_pour(*models, pour.test);
+    ev.scoop_training = static_cast<int>(scoop.train.size());
+    ev.pour_training = static_cast<int>(pour.train.size());
+  }
+  const std::size_t most = std::max(scoop.train.size(), pour.train.size());
+  std::vector<std::size_t> sizes{10, 20, 40};
+  for (std::size_t n = 60; n < most; n += n < 200 ? 20 : 100) sizes.push_back(n);
+  sizes.push_back(most);
+  std::size_t previous = 0;
+  for (std::size_t n : sizes) {
+    if (n > most || n <= previous) continue;
+    previous = n;
+    auto models = fit(scoop.train, n, pour.train, n, cell, make_models);
+    LearningPoint lp;
+    lp.training_trials = static_cast<int>(n);
+    const auto s = predict_scoop(*models, scoop.test);
+    const auto p = predict_pour(*models, pour.test);
+    lp.scoop_rmse_mg = rmse(s);
+    lp.pour_rmse_mg = rmse(p);
+    lp.scoop_mean_sd_mg = mean_sd(s);
+    lp.pour_mean_sd_mg = mean_sd(p);
+    ev.curve.push_back(lp);
+  }
+  return ev;
+}
+
+}  // namespace granular::eval

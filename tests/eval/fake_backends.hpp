@@ -1,0 +1,84 @@
+#pragma once
+// CellBackends for the eval tests: the supervisor's small stand-in cell (tests/supervisor/
+// fake_cell.hpp) behind a CellSession, and models that know its physics. Records what the
+// bench asked of the backends so tests can check the fresh-world-per-request contract.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "fake_cell.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/supervisor/session.hpp"
+
+namespace evalfake {
+
+namespace gsv = granular::supervisor;
+
+class FakeSession : public gsv::CellSession {
+ public:
+  FakeSession(const gsv::CellConfig& c, double source_mg, unsigned seed)
+      : config_(c), cell_(clock_, source_mg, 2.0, seed) {}
+  granular::Clock& clock() override { return clock_; }
+  const gsv::CellConfig& config() const override { return config_; }
+  gsv::CellPorts ports() override { return cell_.ports(); }
+  std::vector<std::pair<std::string, std::string>> status() override { return {}; }
+
+ private:
+  gsv::CellConfig config_;
+  granular::VirtualClock clock_;
+  fake::FakeCell cell_;
+};
+
+class FakeModels : public gsv::ModelSet {
+ public:
+  gsv::ScoopModel& scoop() override { return scoop_; }
+  gsv::PourModel& pour() override { return pour_; }
+  void refit(const granular::store::TrialStore& store, const std::string& cell,
+             const std::string& material) override {
+    scoop_.is_ready = store.trial_count(granular::store::TrialKind::scoop, cell, material) >= 3;
+    ++refits;
+  }
+  fake::FakeScoopModel scoop_;
+  fake::FakePourModel pour_;
+  int refits = 0;
+};
+
+struct Backends {
+  Backends() {
+    b.open_simulated = [this](const gsv::CellConfig& c, const gsv::SimulatedCellOptions& o) {
+      if (o.material == "unobtainium") throw granular::UsageError("unknown material unobtainium");
+      opened.push_back(o);
+      return std::make_unique<FakeSession>(c, o.container_mg, static_cast<unsigned>(o.seed));
+    };
+    b.make_models = [this](const granular::store::TrialStore& s, const gsv::CellConfig& c) {
+      auto m = std::make_unique<FakeModels>();
+      m->refit(s, c.name, c.material.name);
+      ++models_made;
+      return m;
+    };
+  }
+  gsv::CellBackends b;
+  std::vector<gsv::SimulatedCellOptions> opened;
+  int models_made = 0;
+};
+
+/// A path in the temp directory unique to this process and call; removed (with the WAL
+/// files of a store) when the object goes.
+struct TempPath {
+  explicit TempPath(const std::string& name) {
+    static int counter = 0;
+    path = std::filesystem::temp_directory_path() /
+           fmt::format("granular-eval-test-{}-{}-{}", ::getpid(), counter++, name);
+  }
+  ~TempPath() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+    for (const char* s : {"-wal", "-shm", "-journal"}) std::filesystem::remove(path.string() + s, ec);
+  }
+  std::filesystem::path path;
+};
+
+}  // namespace evalfake

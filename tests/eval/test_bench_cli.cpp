@@ -1,0 +1,108 @@
+// `granular bench` through CLI11 with fake backends: output, --json, --out, error paths.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "fake_backends.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/eval/commands.hpp"
+
+using evalfake::Backends;
+using evalfake::TempPath;
+
+namespace {
+
+struct Cli {
+  Backends fake;
+  std::string run(std::vector<std::string> args) {
+    std::vector<const char*> argv{"granular"};
+    for (auto& a : args) argv.push_back(a.c_str());
+    CLI::App app{"granular"};
+    granular::eval::add_eval_commands(app, fake.b);
+    testing::internal::CaptureStdout();
+    try {
+      app.parse(static_cast<int>(argv.size()), const_cast<char**>(argv.data()));
+    } catch (...) {
+      testing::internal::GetCapturedStdout();
+      throw;
+    }
+    return testing::internal::GetCapturedStdout();
+  }
+  std::string error_of(std::vector<std::string> args) {
+    try {
+      run(std::move(args));
+    } catch (const granular::UsageError& e) {
+      return e.what();
+    }
+    return "(no UsageError)";
+  }
+};
+
+std::string write(const TempPath& p, const std::string& text) {
+  std::ofstream(p.path) << text;
+  return p.path.string();
+}
+
+}  // namespace
+
+TEST(BenchCli, PaperSuiteJsonWithEveryStrategy) {
+  Cli cli;
+  TempPath store("store.sqlite");
+  const auto out = cli.run({"bench", "--suite", "paper", "--strategy", "gpr,baseline,oracle", "--json",
+                            "--store", store.path.string(), "--train-trials", "6"});
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["requests"].size(), 30u);
+  EXPECT_TRUE(j["strategies"].contains("oracle"));
+  EXPECT_TRUE(j["improvement_vs_baseline"].is_number());
+  EXPECT_TRUE(j["ratio_to_oracle"].is_number());
+  // A fresh world per run: the training cycles, one probe, then 30 dispenses.
+  ASSERT_GE(cli.fake.opened.size(), 30u);
+  const auto& last = cli.fake.opened.back();
+  EXPECT_DOUBLE_EQ(last.container_mg, 3004);  // request 10 of Table 3
+  EXPECT_EQ(last.seed, 10u);
+}
+
+TEST(BenchCli, CsvSuiteSeedsAndTextTables) {
+  Cli cli;
+  TempPath suite("suite.csv"), store("store.sqlite");
+  write(suite, "target_mg,container_mg,seed\n40,2000,5\n120,3000,6\n");
+  const auto out = cli.run({"bench", "--suite", suite.path.string(), "--strategy", "baseline",
+                            "--seeds", "3", "--store", store.path.string()});
+  EXPECT_NE(out.find("baseline"), std::string::npos);
+  EXPECT_NE(out.find("mean t_o"), std::string::npos);
+  EXPECT_EQ(cli.fake.opened.size(), 1u + 6u);  // the probe + 2 requests x 3 seeds
+  EXPECT_EQ(cli.fake.opened[1].seed, 5u);
+  EXPECT_EQ(cli.fake.opened[2].seed, 5u + 1000003u);
+  EXPECT_EQ(cli.fake.models_made, 0);  // baseline only: no models, no training
+}
+
+TEST(BenchCli, OutWritesTheReportAndTheStoreBesideIt) {
+  Cli cli;
+  TempPath dir("out");
+  const auto out = cli.run({"bench", "--suite", "random:3:2", "--out", dir.path.string(), "--train-trials", "10"});
+  EXPECT_NE(out.find("report.html"), std::string::npos);
+  for (const char* f : {"report.html", "bench.json", "suite.csv", "bench-store.sqlite"})
+    EXPECT_TRUE(std::filesystem::exists(dir.path / f)) << f;
+}
+
+TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
+  Cli cli;
+  TempPath suite("bad.csv"), store("store.sqlite"), cell("hw.yaml");
+  EXPECT_THROW(cli.run({"bench"}), CLI::RequiredError);
+  EXPECT_THROW(cli.run({"bench", "--suite", "paper", "--seeds", "x"}), CLI::ParseError);
+  write(suite, "target_mg,container_mg,seed\n40,lots,5\n");
+  EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()}).find("line 2 column 2 (container_mg)"), std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--strategy", "gpr,fast"}).find("fast"), std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--seeds", "0"}).find("--seeds 0"), std::string::npos);
+  write(suite, "target_mg,container_mg,seed\n400,2000,5\n");
+  EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()}).find("request 1: target 400 mg is outside"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--material", "unobtainium", "--store", store.path.string()})
+                .find("unobtainium"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--cell", "/nonexistent.yaml"}).find("/nonexistent.yaml"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(store.path));  // nothing written for refused input
+}
