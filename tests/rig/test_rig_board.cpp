@@ -105,11 +105,11 @@ TEST(Rig, TheHostsClientConnectsTaresAndDrivesTheMotor) {
   EXPECT_EQ(id.board_kind, protocol::BoardKind::simulated);
   EXPECT_EQ(id.protocol_major, protocol::kProtocolVersionMajor);
 
-  // The board comes calibrated for its pan: the untared reading is the world's load on the
-  // pan, the empty source container (the world's default, 12000 mg) and its material.
+  // The board comes commissioned for its pan (zeroed with the empty source container on it):
+  // the untared reading is the material in the source container.
   ASSERT_TRUE(wait_until(clock, 3000ms, [&] { auto t = client.latest_telemetry(); return t && t->stable; }));
   const double gross_mg = client.latest_telemetry()->mass_mg;
-  EXPECT_NEAR(gross_mg, 12000.0 + e.initial_mass_mg, 5.0);
+  EXPECT_NEAR(gross_mg, e.initial_mass_mg, 2.0);
   const auto status = client.board_status();
   ASSERT_TRUE(status.has_value());
   EXPECT_TRUE(status->calibrated);

@@ -98,6 +98,9 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   const auto cell = (dir_ / "hil.yaml").string();
 
   const RunResult status = granular({"status", "--cell", cell}, dir_ / "status.log", 30000ms);
+  if (status.output.find("no drivers for a hardware cell") != std::string::npos) {
+    GTEST_SKIP() << "this build of granular cannot open a hardware cell: " << status.output;
+  }
   ASSERT_EQ(status.status, 0) << status.output;
   std::printf("granular status against the rig:\n%s", status.output.c_str());
 

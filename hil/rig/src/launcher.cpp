@@ -138,10 +138,12 @@ Rig Rig::start(const RigSettings& s) {
     }
     rig.endpoints_.initial_mass_mg = rig.endpoints_.world_facts.at("initial_mass_mg");
 
-    // The board comes calibrated for its pan, as from the factory.
+    // The board comes commissioned for its pan, as installed in a cell: zeroed with the empty
+    // source container on the pan (as hil/cell's board), gain and pan dynamics identified.
     const auto& wf = rig.endpoints_.world_facts;
+    const double zero_counts = wf.at("scale_offset_counts") + wf.at("scale_gain_counts_per_mg") * wf.at("scale_container_mass_mg");
     launch("mcu", {"--can", can, "--node-id", std::to_string(s.node_id),
-                   "--calibration-offset-counts", number(wf.at("scale_offset_counts")),
+                   "--calibration-offset-counts", number(zero_counts),
                    "--calibration-gain-mg-per-count", number(1.0 / wf.at("scale_gain_counts_per_mg")),
                    "--pan-natural-hz", number(wf.at("scale_natural_hz")),
                    "--pan-damping", number(wf.at("scale_damping"))});

@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
         {"camera_centre_v_px", num(cam.centre_v_px)},
         {"scale_offset_counts", num(config.scale.offset_counts)},
         {"scale_gain_counts_per_mg", num(config.scale.gain_counts_per_mg)},
+        {"scale_container_mass_mg", num(config.scale.container_mass_mg)},
         {"scale_natural_hz", num(config.scale.natural_frequency_hz)},
         {"scale_damping", num(config.scale.damping_ratio)},
         {"camera_mm_per_px", num(config.source.inner_diameter_mm / 2.0 / cam.inner_radius_px)},
