@@ -1,0 +1,8 @@
+# The reliability suite (CTest label `reliability`): faults on the links and the process,
+# bad input everywhere. Each test runs well under a minute.
+if(TARGET granular::firmware_sim)
+  granular_add_gtest(test_reliability_can
+    SOURCES test_can_faults.cpp
+    LIBS granular::endeffector granular::can granular::firmware_sim
+    LABELS reliability TIMEOUT 120)
+endif()
