@@ -45,7 +45,7 @@ CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& m
       } else if (r_px <= cam.inner_radius_px + cam.rim_width_px) {
         // The rim, with a glare on the side toward the light (upper left).
         const double glare = std::max(0.0, (-du - dv) / (r_px * std::numbers::sqrt2));
-        const auto level = static_cast<float>(kRimLevel + 60.0 * std::pow(glare, 8.0));
+        const auto level = static_cast<float>(static_cast<double>(kRimLevel) + 60.0 * std::pow(glare, 8.0));
         bg[u] = cv::Vec3f(level, level, level);
       } else {
         bg[u] = cv::Vec3f(kTableBgr[0], kTableBgr[1], kTableBgr[2]);
@@ -78,7 +78,7 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
       cv::Vec3f c;
       for (int k = 0; k < 3; ++k)
         c[k] = static_cast<float>(alpha * material_.colour_bgr[static_cast<std::size_t>(k)] * thick * shade +
-                                  (1.0 - alpha) * kFloorBgr[k]);
+                                  (1.0 - alpha) * static_cast<double>(kFloorBgr[k]));
       colour[static_cast<std::size_t>(field.index(ix, iy))] = c;
     }
   cv::Mat img(camera_.height_px, camera_.width_px, CV_32FC3);
