@@ -6,3 +6,8 @@ if(TARGET granular::firmware_sim)
     LIBS granular::endeffector granular::can granular::firmware_sim
     LABELS reliability TIMEOUT 120)
 endif()
+
+granular_add_gtest(test_reliability_egm
+  SOURCES test_egm_faults.cpp
+  LIBS granular::egm granular::robot_sim granular::motion
+  LABELS reliability TIMEOUT 120)
