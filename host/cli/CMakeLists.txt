@@ -11,3 +11,4 @@ set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 target_link_libraries(granular PRIVATE granular::perception)
 granular_warnings(granular)
 target_link_libraries(granular PRIVATE granular::rig_cli)
+target_link_libraries(granular PRIVATE granular::cell granular::supervisor)

@@ -15,6 +15,8 @@
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
 #include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/cell/simulated_cell.hpp"
+#include "granular/supervisor/commands.hpp"
 
 namespace {
 
@@ -37,11 +39,10 @@ int main(int argc, char** argv) {
   granular::motion::add_motion_commands(app);
   granular::perception::add_perception_commands(app);
   granular::rig::add_rig_commands(app);
-  // The cell backends: the GPR models; the in-process simulated cell (open_simulated) comes
-  // from hil/cell.
-  granular::supervisor::CellBackends cell_backends;
-  cell_backends.make_models = granular::supervisor::make_gpr_models;
+  // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
+  const granular::supervisor::CellBackends cell_backends = granular::cell::cell_backends();
   granular::eval::add_eval_commands(app, cell_backends);
+  granular::supervisor::add_supervisor_commands(app, cell_backends);
 
   try {
     app.parse(argc, argv);

@@ -12,8 +12,8 @@ void require(const endeffector::CommandResult& r, const char* what) {
 }
 }  // namespace
 
-BoardScale::BoardScale(EndEffectorClient& client, BoardScaleSettings settings)
-    : client_(client), settings_(settings) {
+BoardScale::BoardScale(Clock& clock, EndEffectorClient& client, BoardScaleSettings settings)
+    : clock_(clock), client_(client), settings_(settings) {
   endeffector::FilterSettings f;
   f.window_samples = settings_.window_samples;
   f.stable_band_mg = settings_.stable_band_mg;
@@ -36,7 +36,15 @@ double BoardScale::settled_mass_mg() {
 void BoardScale::tare() { require(client_.tare(), "tare"); }
 
 void BoardScale::start_vibration(double duty_0_1, Nanoseconds duration) {
-  require(client_.vibrate_continuous(duty_0_1, duration), "starting the vibration motor");
+  for (int attempt = 0;; ++attempt) {
+    const endeffector::CommandResult r = client_.vibrate_continuous(duty_0_1, duration);
+    if (r.status == endeffector::CommandStatus::rejected && r.board_result == protocol::Result::busy && attempt < 20) {
+      clock_.sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    require(r, "starting the vibration motor");
+    return;
+  }
 }
 
 void BoardScale::stop_vibration() { require(client_.stop_vibration(), "stopping the vibration motor"); }

@@ -266,7 +266,15 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       run.timer.enter(Phase::pile);
       const double started = clock_.now_s();
       const double before = run.scene->score;
-      ports_.robot->stroke(run.scene->strokes.front());
+      try {
+        ports_.robot->stroke(run.scene->strokes.front());
+      } catch (const PlanningRefused& e) {
+        // This stroke cannot be reached: try the next candidate; nothing moved.
+        run.say(std::string("pile stroke skipped: ") + e.what());
+        run.scene->strokes.erase(run.scene->strokes.begin());
+        ++without_gain;
+        continue;
+      }
       run.scene = ports_.perception->assess(container_mg);
       record(run, TrialKind::stroke, started, {{"score_before", before}, {"container_mg", container_mg}},
              {{"score_after", run.scene->score}});

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "granular/common/clock.hpp"
+#include "granular/common/errors.hpp"
 
 namespace granular::supervisor {
 
@@ -51,6 +52,13 @@ class ScalePort {
   /// stops the motor itself. Throws CellFault if the board refuses.
   virtual void start_vibration(double duty_0_1, Nanoseconds duration) = 0;
   virtual void stop_vibration() = 0;
+};
+
+/// A motion the robot cannot plan (unreachable, would touch a container): nothing moved.
+/// The supervisor may choose another stroke; elsewhere it is a cell fault.
+class PlanningRefused : public CellFault {
+ public:
+  using CellFault::CellFault;
 };
 
 /// The robot with the scoop, driven by motion primitives planned in the container frame.

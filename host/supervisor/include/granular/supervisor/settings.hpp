@@ -9,12 +9,12 @@ namespace granular::supervisor {
 
 struct SupervisorSettings {
   // Consolidation ("finger tapping"): vibrate with the scoop level before the adjustment.
-  double consolidate_duty = 0.5;
+  double consolidate_duty = 0.4;  ///< the board's thermal limit: average duty <= 0.5 over 1 s
   Nanoseconds consolidate_duration = std::chrono::milliseconds(1500);
 
   // Fine tuning: a shake tilts the scoop over the source to the tuner's tilt and holds it
   // while the motor vibrates. The tilt adapts to the material by scale feedback.
-  double shake_duty = 0.7;
+  double shake_duty = 0.45;
   Nanoseconds shake_hold = std::chrono::milliseconds(600);
   double shake_tilt_start_deg = 22.0;  ///< first tilt on a fresh store
   double shake_tilt_min_deg = 8.0;

@@ -26,17 +26,20 @@ class BoardScale final : public ScalePort {
  public:
   /// `client` must be connected. Configures the board's filter and enables the actuators.
   /// Throws CellFault if the board refuses either.
-  BoardScale(EndEffectorClient& client, BoardScaleSettings settings = {});
+  BoardScale(Clock& clock, EndEffectorClient& client, BoardScaleSettings settings = {});
   /// Waits for a stable telemetry frame received after the call. Throws CellFault on
   /// timeout, an overload or an ADC fault.
   double settled_mass_mg() override;
   /// The board's tare. Throws CellFault if refused or unanswered.
   void tare() override;
-  /// Continuous vibration with the board's own timeout. Throws CellFault if refused.
+  /// Continuous vibration with the board's own timeout. A `busy` answer (the motor's thermal
+  /// window is still full) is retried every 100 ms for up to 2 s. Throws CellFault if
+  /// refused otherwise or still busy.
   void start_vibration(double duty_0_1, Nanoseconds duration) override;
   void stop_vibration() override;
 
  private:
+  Clock& clock_;
   EndEffectorClient& client_;
   BoardScaleSettings settings_;
 };

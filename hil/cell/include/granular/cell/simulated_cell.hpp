@@ -1,0 +1,51 @@
+#pragma once
+// The in-process simulated cell: the world, the firmware application on the simulated board,
+// the simulated IRB120 controller and the camera, all on one VirtualClock, connected to the
+// host side's real code through in-memory transports:
+//
+//   EndEffectorClient --InMemoryBus-- SimulatedBoard (ADC <- world scale pan, PWM -> world)
+//   EGM client + motion primitives --in-memory EGM-- SimulatedController (joints -> FK * TCP
+//                                                                          -> world.step)
+//   perception <- Camera <- world.render_camera_bgr
+//
+// The host code above the transports (the supervisor's ports) is the same code that talks
+// to a real cell. Deterministic for a seed. Single-threaded: everything runs inside the
+// clock's sleeps and waits (periodic activities: controller and world every 4 ms, board
+// every 1 ms).
+#include <memory>
+
+#include "granular/common/clock.hpp"
+#include "granular/supervisor/session.hpp"
+#include "granular/world/world.hpp"
+
+namespace granular::cell {
+
+class SimulatedCell final : public supervisor::CellSession {
+ public:
+  /// Builds the world from the cell's geometry, `options.material` (a preset name or file;
+  /// empty: the cell file's material), `options.container_mg` spread by a seeded layout,
+  /// and connects everything (the board is zeroed with the empty container, as at
+  /// installation; the host connects to it and the robot goes to its start pose).
+  /// Throws granular::UsageError for an unknown material or bad options, CellFault if a
+  /// component fails to come up.
+  SimulatedCell(const supervisor::CellConfig& config, const supervisor::SimulatedCellOptions& options);
+  ~SimulatedCell() override;
+
+  Clock& clock() override;
+  [[nodiscard]] const supervisor::CellConfig& config() const override;
+  supervisor::CellPorts ports() override;
+  std::vector<std::pair<std::string, std::string>> status() override;
+
+  /// The world, for tests and benchmarks that check results against its truth.
+  [[nodiscard]] const world::World& world() const;
+
+ private:
+  struct Parts;
+  std::unique_ptr<Parts> parts_;
+};
+
+/// The backends of the `granular` CLI: the simulated cell, the GPR models, and the hardware
+/// cell (CAN, EGM over UDP, camera) built from the same host-side adapters.
+[[nodiscard]] supervisor::CellBackends cell_backends();
+
+}  // namespace granular::cell

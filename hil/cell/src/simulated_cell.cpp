@@ -1,0 +1,234 @@
+#include "granular/cell/simulated_cell.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "granular/can/in_memory_bus.hpp"
+#include "granular/cell/world_links.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/endeffector/end_effector_client.hpp"
+#include "granular/firmware/calibration_store.hpp"
+#include "granular/firmware/sim/simulated_board.hpp"
+#include "granular/egm/client.hpp"
+#include "granular/egm/transport.hpp"
+#include "granular/motion/primitives.hpp"
+#include "granular/perception/camera.hpp"
+#include "granular/robot_sim/simulated_controller.hpp"
+#include "granular/supervisor/adapters/board_scale.hpp"
+#include "granular/supervisor/adapters/camera_perception.hpp"
+#include "granular/supervisor/adapters/egm_robot.hpp"
+#include "granular/supervisor/adapters/gpr_models.hpp"
+
+namespace granular::cell {
+
+using namespace std::chrono_literals;
+
+namespace {
+
+world::WorldConfig world_config(const supervisor::CellConfig& cell, const world::MaterialPreset& material,
+                                double container_mg, world::InitialLayout layout) {
+  world::WorldConfig w = world::WorldConfig::defaults();
+  w.material = material;
+  auto container = [](const supervisor::ContainerGeometry& g) {
+    return world::ContainerGeometry{
+        Eigen::Vector3d(g.floor_centre_in_base_mm[0], g.floor_centre_in_base_mm[1], g.floor_centre_in_base_mm[2]),
+        g.inner_diameter_mm, g.wall_height_mm};
+  };
+  w.source = container(cell.source);
+  w.target = container(cell.target);
+  w.scoop.floor_length_mm = cell.scooper.floor_length_mm;
+  w.scoop.floor_width_mm = cell.scooper.floor_width_mm;
+  w.scoop.wall_height_mm = cell.scooper.wall_height_mm;
+  w.scoop.capacity_mm3 = cell.scooper.capacity_mg / material.bulk_density_mg_per_mm3;
+  w.initial_layout = layout;
+  w.initial_mass_mg = container_mg;
+  w.camera.width_px = cell.camera.width_px;
+  w.camera.height_px = cell.camera.height_px;
+  w.camera.centre_u_px = cell.camera.container_centre_px[0];
+  w.camera.centre_v_px = cell.camera.container_centre_px[1];
+  w.camera.inner_radius_px = 0.5 * cell.source.inner_diameter_mm / cell.camera.mm_per_px;
+  return w;
+}
+
+world::MaterialPreset load_material(const std::string& name) {
+  try {
+    return world::load_material_preset(name);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(fmt::format("material {}: {}", name, e.what()));
+  }
+}
+
+motion::Primitives make_primitives(const supervisor::CellConfig& c) {
+  motion::CellGeometry g;
+  auto container = [](const supervisor::ContainerGeometry& k) {
+    return motion::Container{Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
+                                             k.floor_centre_in_base_mm[2]),
+                             k.inner_diameter_mm, k.wall_height_mm};
+  };
+  g.source = container(c.source);
+  g.target = container(c.target);
+  return motion::Primitives(g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
+}
+
+/// The simulated camera: renders the world at the clock's time.
+class WorldCamera final : public perception::Camera {
+ public:
+  WorldCamera(const world::World& world, const Clock& clock) : world_(world), clock_(clock) {}
+  cv::Mat capture() override { return world_.render_camera_bgr(clock_.now()); }
+
+ private:
+  const world::World& world_;
+  const Clock& clock_;
+};
+
+const egm::Endpoint kHostEgm{"host", 6510};
+const egm::Endpoint kRobotEgm{"robot", 6511};
+
+}  // namespace
+
+struct SimulatedCell::Parts {
+  Parts(const supervisor::CellConfig& c, const world::WorldConfig& wc, std::uint64_t seed)
+      : config(c),
+        world(wc, seed),
+        adc(world),
+        hub(can::InMemoryHub::create("cell")),
+        board_bus(hub->endpoint()),
+        host_bus(hub->endpoint()),
+        board(adc, static_cast<std::uint8_t>(c.can.node_id)),
+        client(clock, *host_bus, static_cast<std::uint8_t>(c.can.node_id)),
+        truth(world),
+        primitives(make_primitives(c)),
+        robot_egm(network.endpoint(kRobotEgm)),
+        host_egm(network.endpoint(kHostEgm)),
+        controller(clock, *robot_egm, kHostEgm, controller_config(primitives)),
+        egm_client(clock, *host_egm, egm::EgmClientConfig{kRobotEgm}),
+        camera(world, clock),
+        perception(camera, c) {}
+
+  static robot_sim::SimulatedControllerConfig controller_config(const motion::Primitives& p) {
+    robot_sim::SimulatedControllerConfig cfg;
+    cfg.initial_joints_deg = p.home_joints();
+    return cfg;
+  }
+
+  supervisor::CellConfig config;
+  VirtualClock clock;
+  world::World world;
+  WorldScaleAdc adc;
+  std::shared_ptr<can::InMemoryHub> hub;
+  std::unique_ptr<can::InMemoryBus> board_bus, host_bus;
+  firmware::sim::SimulatedBoard board;
+  endeffector::EndEffectorClient client;
+  std::optional<supervisor::BoardScale> scale;
+  WorldTruth truth;
+  motion::Primitives primitives;
+  egm::InMemoryNetwork network;
+  std::unique_ptr<egm::EgmTransport> robot_egm, host_egm;
+  robot_sim::SimulatedController controller;
+  egm::EgmClient egm_client;
+  std::optional<supervisor::EgmRobot> robot;
+  WorldCamera camera;
+  supervisor::CameraPerception perception;
+
+  /// Installation: the board zeroed with the empty source container on the pan (the
+  /// calibration page a commissioning engineer would have written), the pan's dynamics.
+  void commission_board() {
+    const world::ScaleConfig& s = world.config().scale;
+    firmware::PersistentCalibration cal;
+    cal.scale.offset_counts = static_cast<std::int32_t>(std::lround(s.offset_counts + s.gain_counts_per_mg * s.container_mass_mg));
+    cal.scale.gain_mg_per_count = static_cast<float>(1.0 / s.gain_counts_per_mg);
+    cal.pan_natural_hz = static_cast<float>(s.natural_frequency_hz);
+    cal.pan_damping = static_cast<float>(s.damping_ratio);
+    std::uint8_t page[firmware::kCalibrationPageBytes];
+    firmware::encode_calibration(cal, page);
+    std::copy(std::begin(page), std::end(page), board.flash_page().begin());
+    board.reset(firmware::ResetCause::power_on);
+  }
+
+  void run_board(Nanoseconds now) {
+    while (auto f = board_bus->receive()) board.deliver(*f);
+    board.run_until(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(now).count()));
+    protocol::CanFrame out{};
+    while (board.pop_transmit(out)) board_bus->send(out);
+  }
+
+  void step_world(Nanoseconds now) {
+    world.step(now, primitives.robot().scoop_pose_in_base(controller.joints_deg()),
+               static_cast<double>(board.pwm_duty()));
+  }
+};
+
+SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
+                             const supervisor::SimulatedCellOptions& options) {
+  if (!config.simulated()) throw UsageError("cell " + config.name + " is not a simulated cell");
+  if (!(options.container_mg > 0)) throw UsageError("the source must hold some material (--container > 0)");
+  const world::MaterialPreset material =
+      load_material(options.material.empty() ? config.material.name : options.material);
+  supervisor::CellConfig effective = config;
+  effective.material.name = material.name;
+  effective.material.density_mg_per_mm3 = material.bulk_density_mg_per_mm3;
+  world::WorldConfig wc = world_config(effective, material, options.container_mg, world::InitialLayout::random);
+  try {
+    wc.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("simulated cell: ") + e.what());
+  }
+  parts_ = std::make_unique<Parts>(effective, wc, options.seed);
+  Parts& p = *parts_;
+  p.commission_board();
+  // Order of the activities at one instant: the controller moves the joints, the world
+  // follows the scoop, the board samples the pan.
+  p.controller.start();
+  p.clock.schedule_periodic("world", 4ms, [&p](Nanoseconds now) { p.step_world(now); });
+  p.clock.schedule_periodic("board", 1ms, [&p](Nanoseconds now) { p.run_board(now); });
+  p.clock.sleep_for(50ms);  // the board boots
+  p.client.connect();
+  p.scale.emplace(p.clock, p.client);
+  p.robot.emplace(p.egm_client, p.primitives);
+}
+
+SimulatedCell::~SimulatedCell() = default;
+
+Clock& SimulatedCell::clock() { return parts_->clock; }
+const supervisor::CellConfig& SimulatedCell::config() const { return parts_->config; }
+const world::World& SimulatedCell::world() const { return parts_->world; }
+
+supervisor::CellPorts SimulatedCell::ports() {
+  supervisor::CellPorts p;
+  p.scale = &*parts_->scale;
+  p.robot = &*parts_->robot;
+  p.perception = &parts_->perception;
+  p.truth = &parts_->truth;
+  return p;
+}
+
+std::vector<std::pair<std::string, std::string>> SimulatedCell::status() {
+  std::vector<std::pair<std::string, std::string>> lines;
+  Parts& p = *parts_;
+  const auto& id = p.client.identity();
+  lines.emplace_back("connection", fmt::format("in-process simulated cell, board node {} on {}", p.config.can.node_id, p.host_bus->name()));
+  if (id)
+    lines.emplace_back("firmware", fmt::format("{}.{}.{}, protocol {}.{}", id->firmware_major, id->firmware_minor,
+                                               id->firmware_patch, id->protocol_major, id->protocol_minor));
+  lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
+  const auto q = p.controller.joints_deg();
+  lines.emplace_back("robot", fmt::format("simulated IRB120, motors {}, joints ({:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
+                                          p.controller.motors_on() ? "on" : "off", q[0], q[1], q[2], q[3], q[4], q[5]));
+  lines.emplace_back("material", fmt::format("{} ({} mg/mm^3)", p.config.material.name, p.config.material.density_mg_per_mm3));
+  return lines;
+}
+
+}  // namespace granular::cell
+
+namespace granular::cell {
+
+supervisor::CellBackends cell_backends() {
+  supervisor::CellBackends b;
+  b.open_simulated = [](const supervisor::CellConfig& c, const supervisor::SimulatedCellOptions& o)
+      -> std::unique_ptr<supervisor::CellSession> { return std::make_unique<SimulatedCell>(c, o); };
+  b.make_models = supervisor::make_gpr_models;
+  return b;
+}
+
+}  // namespace granular::cell

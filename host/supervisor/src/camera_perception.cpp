@@ -1,0 +1,31 @@
+#include "granular/supervisor/adapters/camera_perception.hpp"
+
+#include "granular/common/errors.hpp"
+
+namespace granular::supervisor {
+
+CameraPerception::CameraPerception(perception::Camera& camera, const CellConfig& cell)
+    : camera_(camera), density_mg_per_mm3_(cell.material.density_mg_per_mm3) {
+  calibration_.centre_px = {cell.camera.container_centre_px[0], cell.camera.container_centre_px[1]};
+  calibration_.mm_per_px = cell.camera.mm_per_px;
+  calibration_.radius_px = 0.5 * cell.source.inner_diameter_mm / cell.camera.mm_per_px;
+}
+
+SceneAssessment CameraPerception::assess(double source_mass_mg) {
+  perception::Analysis a;
+  try {
+    a = perception::analyse(camera_.capture(), std::max(0.0, source_mass_mg), density_mg_per_mm3_, calibration_);
+  } catch (const std::exception& e) {
+    throw CellFault(std::string("perception: ") + e.what());
+  }
+  SceneAssessment s;
+  s.score = a.score.score;
+  s.covered_fraction = a.covered_fraction;
+  s.scoop_path = {{a.paths.scoop.from_mm.x, a.paths.scoop.from_mm.y}, {a.paths.scoop.to_mm.x, a.paths.scoop.to_mm.y}};
+  for (const auto& st : a.paths.strokes)
+    if (st.path.length_mm() >= 2.0)
+      s.strokes.push_back({{st.path.from_mm.x, st.path.from_mm.y}, {st.path.to_mm.x, st.path.to_mm.y}});
+  return s;
+}
+
+}  // namespace granular::supervisor
