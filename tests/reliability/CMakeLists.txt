@@ -11,3 +11,11 @@ granular_add_gtest(test_reliability_egm
   SOURCES test_egm_faults.cpp
   LIBS granular::egm granular::robot_sim granular::motion
   LABELS reliability TIMEOUT 120)
+
+if(TARGET granular::firmware_sim)
+  granular_add_gtest(test_reliability_bad_input
+    SOURCES test_bad_input.cpp
+    LIBS granular::endeffector granular::can granular::firmware_sim fmt::fmt
+    LABELS reliability TIMEOUT 120)
+  add_dependencies(test_reliability_bad_input granular)
+endif()
