@@ -48,8 +48,7 @@ endif()
 
 # Host dependencies, all from Debian packages (see .ci/install-deps).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-# Debian installs two NLoptConfig.cmake files; the C++ one (NLopt::nlopt_cxx) is wanted.
-find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
+find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx)
 find_package(Protobuf REQUIRED)
 find_package(GranularOpenCV REQUIRED)
 find_package(SQLite3 REQUIRED)

@@ -1,7 +1,12 @@
 # host/gpr: Gaussian-process regression of scooping and pouring outcomes, the hyperparameter
 # fit, the inverse solver, model files and the `granular model` commands.
-# NLopt's C++ build (Debian's libnlopt-cxx-dev), found at the top level.
-set(GRANULAR_GPR_NLOPT NLopt::nlopt_cxx)
+# The top-level find_package(NLopt) may resolve to Debian's C config (NLopt::nlopt) before
+# the C++ one; either library provides what nlopt.hpp calls.
+if(TARGET NLopt::nlopt_cxx)
+  set(GRANULAR_GPR_NLOPT NLopt::nlopt_cxx)
+else()
+  set(GRANULAR_GPR_NLOPT NLopt::nlopt)
+endif()
 add_library(granular_gpr STATIC
   src/kernel.cpp
   src/mean_function.cpp
