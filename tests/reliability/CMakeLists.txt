@@ -19,3 +19,12 @@ if(TARGET granular::firmware_sim)
     LABELS reliability TIMEOUT 120)
   add_dependencies(test_reliability_bad_input granular)
 endif()
+
+# kill -9 of the `granular` binary mid-dispense, then recovery on the in-process cell.
+if(TARGET granular::cell)
+  granular_add_gtest(test_reliability_crash
+    SOURCES test_crash_recovery.cpp
+    LIBS granular::cell granular::supervisor granular::store fmt::fmt
+    LABELS reliability TIMEOUT 120)
+  add_dependencies(test_reliability_crash granular)
+endif()

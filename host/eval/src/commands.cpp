@@ -93,8 +93,9 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
     bar.update(done, total, fmt::format("training {} / {}", runner.cell().name, runner.cell().material.name));
   });
   bar.finish();
-  if (runner.trained_cycles() > 0 && !tty)
-    std::fprintf(stderr, "granular bench: trained %d cycles first\n", runner.trained_cycles());
+  if (runner.trained_cycles() > 0)
+    std::fprintf(stderr, "granular bench: trained %d cycles first (%d ended in a cell fault)\n",
+                 runner.trained_cycles(), runner.failed_cycles());
 
   BenchReport report = run_bench(runner, suite, options, [&](int done, int total, const BenchRow& next) {
     bar.update(done, total, fmt::format("request {} ({} mg from {} mg) {}", next.request.index,

@@ -49,10 +49,20 @@ void SimulatedRunner::prepare(const std::vector<Strategy>& strategies,
   std::mt19937_64 rng(options_.train_seed * 7919 + 17);
   std::uniform_real_distribution<double> mass(1000.0, 3500.0);
   const int n = options_.train_trials;
+  std::string last_fault;
   for (int i = 0; i < n; ++i) {
     auto session = open(backends_, options_, mass(rng), options_.train_seed * 100003 + static_cast<std::uint64_t>(i));
     supervisor::Trainer trainer(session->clock(), session->config(), session->ports(), store_);
-    trainer.run_cycle(rng);
+    try {
+      trainer.run_cycle(rng);
+    } catch (const CellFault& e) {
+      // The trials of the cycle up to the fault are committed and stay useful; the next
+      // cycle gets a fresh world.
+      ++failed_cycles_;
+      last_fault = e.what();
+      if (failed_cycles_ > n / 2)
+        throw CellFault(fmt::format("training: {} of {} cycles failed, the last: {}", failed_cycles_, i + 1, last_fault));
+    }
     ++trained_cycles_;
     if (progress) progress(i + 1, n);
   }

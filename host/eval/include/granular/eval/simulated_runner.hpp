@@ -35,7 +35,9 @@ class SimulatedRunner final : public RequestRunner {
   /// Builds the models when a strategy needs them (gpr, oracle); if they are not ready,
   /// first collects `train_trials` training cycles, each on a fresh world with a random
   /// source mass of 1000-3500 mg, then refits. `progress(done, total)` after each cycle.
-  /// Throws CellFault if training fails or the models are still not ready after it.
+  /// A cycle that ends in a CellFault keeps the trials it committed and is counted in
+  /// failed_cycles(). Throws CellFault if more than half the cycles fail or the models are
+  /// still not ready after training.
   void prepare(const std::vector<Strategy>& strategies,
                const std::function<void(int done, int total)>& progress = {});
 
@@ -49,6 +51,8 @@ class SimulatedRunner final : public RequestRunner {
   [[nodiscard]] const supervisor::CellBackends& backends() const { return backends_; }
   /// Training cycles run by prepare() (0 when the store already had models).
   [[nodiscard]] int trained_cycles() const { return trained_cycles_; }
+  /// Training cycles that ended in a CellFault.
+  [[nodiscard]] int failed_cycles() const { return failed_cycles_; }
 
  private:
   static std::unique_ptr<supervisor::CellSession> open(const supervisor::CellBackends& backends,
@@ -62,6 +66,7 @@ class SimulatedRunner final : public RequestRunner {
   store::TrialStore store_;
   std::unique_ptr<supervisor::ModelSet> models_;
   int trained_cycles_ = 0;
+  int failed_cycles_ = 0;
 };
 
 }  // namespace granular::eval
