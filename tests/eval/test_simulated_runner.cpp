@@ -84,3 +84,76 @@ TEST(SimulatedRunner, RefusesHardwareCellsMissingBackendsAndBadMaterial) {
   o.train_trials = 0;
   EXPECT_THROW(SimulatedRunner(fake.b, o), granular::UsageError);
 }
+
+namespace {
+
+/// A robot that faults on every scoop: training cycles on it end in a CellFault.
+class FaultyRobot : public granular::supervisor::RobotPort {
+ public:
+  explicit FaultyRobot(granular::supervisor::RobotPort& inner) : inner_(inner) {}
+  void go_home() override { inner_.go_home(); }
+  void stroke(const granular::supervisor::Stroke& s) override { inner_.stroke(s); }
+  void scoop(const granular::supervisor::ScoopPath&) override {
+    throw granular::CellFault("robot: cannot plan the scoop");
+  }
+  void pour(const granular::supervisor::PourParams& p) override { inner_.pour(p); }
+  void tilt_and_hold(double t, granular::Nanoseconds h) override { inner_.tilt_and_hold(t, h); }
+  void hold(granular::Nanoseconds h) override { inner_.hold(h); }
+  void transfer_to_target() override { inner_.transfer_to_target(); }
+  void empty_into_source() override { inner_.empty_into_source(); }
+
+ private:
+  granular::supervisor::RobotPort& inner_;
+};
+
+class SometimesFaultySession : public granular::supervisor::CellSession {
+ public:
+  SometimesFaultySession(std::unique_ptr<granular::supervisor::CellSession> inner, bool faulty)
+      : inner_(std::move(inner)), robot_(*inner_->ports().robot), faulty_(faulty) {}
+  granular::Clock& clock() override { return inner_->clock(); }
+  const granular::supervisor::CellConfig& config() const override { return inner_->config(); }
+  granular::supervisor::CellPorts ports() override {
+    auto p = inner_->ports();
+    if (faulty_) p.robot = &robot_;
+    return p;
+  }
+  std::vector<std::pair<std::string, std::string>> status() override { return {}; }
+
+ private:
+  std::unique_ptr<granular::supervisor::CellSession> inner_;
+  FaultyRobot robot_;
+  bool faulty_;
+};
+
+}  // namespace
+
+TEST(SimulatedRunner, TrainingCyclesThatFaultAreSkippedUntilTooManyFail) {
+  for (const int faulty_every : {3, 1}) {
+    Backends fake;
+    auto inner = fake.b.open_simulated;
+    int opened = 0;
+    fake.b.open_simulated = [&, inner](const granular::supervisor::CellConfig& c,
+                                       const granular::supervisor::SimulatedCellOptions& o)
+        -> std::unique_ptr<granular::supervisor::CellSession> {
+      const bool faulty = opened++ > 0 && opened % faulty_every == 0;  // the probe is fine
+      return std::make_unique<SometimesFaultySession>(inner(c, o), faulty);
+    };
+    TempPath store("store.sqlite");
+    SimulatedRunnerOptions o;
+    o.store_path = store.path;
+    o.train_trials = 9;
+    SimulatedRunner runner(fake.b, o);
+    if (faulty_every == 3) {
+      runner.prepare({Strategy::gpr});
+      EXPECT_EQ(runner.trained_cycles(), 9);
+      EXPECT_EQ(runner.failed_cycles(), 3);
+    } else {
+      try {
+        runner.prepare({Strategy::gpr});
+        FAIL() << "every cycle faulted and training went on";
+      } catch (const granular::CellFault& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot plan the scoop"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
