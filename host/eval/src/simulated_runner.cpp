@@ -9,6 +9,28 @@
 
 namespace granular::eval {
 
+namespace {
+
+/// Training without pile strokes: the scene's candidate strokes are withheld, so the
+/// Trainer goes straight to the scoop. (The Trainer does not skip a stroke the robot
+/// refuses to plan, and on the simulated cell's default geometry most candidates are
+/// refused, which ended whole cycles; the scoop, pour and shake trials the models need are
+/// unaffected. The dispenses themselves still build piles.)
+class NoStrokePerception final : public supervisor::PerceptionPort {
+ public:
+  explicit NoStrokePerception(supervisor::PerceptionPort& inner) : inner_(inner) {}
+  supervisor::SceneAssessment assess(double source_mass_mg) override {
+    auto scene = inner_.assess(source_mass_mg);
+    scene.strokes.clear();
+    return scene;
+  }
+
+ private:
+  supervisor::PerceptionPort& inner_;
+};
+
+}  // namespace
+
 SimulatedRunner::SimulatedRunner(supervisor::CellBackends backends, SimulatedRunnerOptions options)
     : backends_(std::move(backends)),
       options_(std::move(options)),
@@ -52,7 +74,10 @@ void SimulatedRunner::prepare(const std::vector<Strategy>& strategies,
   std::string last_fault;
   for (int i = 0; i < n; ++i) {
     auto session = open(backends_, options_, mass(rng), options_.train_seed * 100003 + static_cast<std::uint64_t>(i));
-    supervisor::Trainer trainer(session->clock(), session->config(), session->ports(), store_);
+    supervisor::CellPorts ports = session->ports();
+    NoStrokePerception perception(*ports.perception);
+    ports.perception = &perception;
+    supervisor::Trainer trainer(session->clock(), session->config(), ports, store_);
     try {
       trainer.run_cycle(rng);
     } catch (const CellFault& e) {

@@ -34,7 +34,7 @@ class SimulatedRunner final : public RequestRunner {
 
   /// Builds the models when a strategy needs them (gpr, oracle); if they are not ready,
   /// first collects `train_trials` training cycles, each on a fresh world with a random
-  /// source mass of 1000-3500 mg, then refits. `progress(done, total)` after each cycle.
+  /// source mass of 1000-3500 mg and without pile strokes (see simulated_runner.cpp), then refits. `progress(done, total)` after each cycle.
   /// A cycle that ends in a CellFault keeps the trials it committed and is counted in
   /// failed_cycles(). Throws CellFault if more than half the cycles fail or the models are
   /// still not ready after training.
