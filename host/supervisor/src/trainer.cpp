@@ -41,7 +41,12 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   for (int i = 0; i < strokes && !scene.strokes.empty(); ++i) {
     const double started = clock_.now_s();
     const double score_before = scene.score;
-    robot.stroke(scene.strokes.front());
+    try {
+      robot.stroke(scene.strokes.front());
+    } catch (const PlanningRefused&) {
+      scene.strokes.erase(scene.strokes.begin());  // unreachable: nothing moved
+      continue;
+    }
     scene = ports_.perception->assess(container_mg);
     record(TrialKind::stroke, started, {{"score_before", score_before}, {"container_mg", container_mg}},
            {{"score_after", scene.score}});

@@ -1,0 +1,2 @@
+granular_add_benchmark(bench_strategies SOURCES bench_strategies.cpp
+  LIBS granular::cell granular::supervisor granular::store fmt::fmt)
