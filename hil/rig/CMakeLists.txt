@@ -33,6 +33,20 @@ target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch granular::sup
                       PRIVATE fmt::fmt)
 granular_warnings(granular_rig_cli)
 
+# The hardware cell (CellSession over CAN, EGM/UDP and a camera device) for `granular
+# status|dispense --cell FILE` with a hardware cell file such as the rig's hil.yaml. Built
+# once the supervisor's port adapters it composes exist.
+set(_adapters ${PROJECT_SOURCE_DIR}/host/supervisor/include/granular/supervisor/adapters)
+if(EXISTS ${_adapters}/egm_robot.hpp AND EXISTS ${_adapters}/camera_perception.hpp)
+  add_library(granular_rig_hardware src/hardware_cell.cpp)
+  add_library(granular::rig_hardware ALIAS granular_rig_hardware)
+  target_include_directories(granular_rig_hardware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(granular_rig_hardware PUBLIC granular::supervisor
+                        PRIVATE granular::can granular::endeffector granular::egm granular::motion
+                                granular::perception fmt::fmt)
+  granular_warnings(granular_rig_hardware)
+endif()
+
 # The rig's processes, one executable each, next to `granular` (the launcher finds them
 # there). Each is built once the components it runs have landed.
 function(granular_rig_program role)

@@ -23,3 +23,9 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
                      LABELS hil TIMEOUT 300)
   add_dependencies(test_rig_cli granular)
 endif()
+if(TARGET granular::rig_hardware AND TARGET granular-rig-robot)
+  granular_add_gtest(test_rig_hardware_cell SOURCES test_rig_hardware_cell.cpp
+                     LIBS granular::rig_hardware granular::rig_cli granular::rig_link granular::can
+                     LABELS hil TIMEOUT 120)
+  add_dependencies(test_rig_hardware_cell granular-rig-world granular-rig-mcu granular-rig-robot granular-rig-camera)
+endif()

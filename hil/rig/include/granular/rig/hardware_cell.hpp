@@ -1,0 +1,38 @@
+#pragma once
+// The hardware cell: a CellSession that reaches a cell only over its cell file's transports
+// (the board on the CAN bus URI, the robot over EGM/UDP, the camera from its device), in
+// real time. The HIL rig's cell file (kind "hardware") and a real cell's are opened alike:
+// `granular status|dispense --cell hil.yaml` use it when the CLI has no other hardware
+// backend (with_hardware_cell()).
+#include <memory>
+
+#include "granular/supervisor/cell_config.hpp"
+#include "granular/supervisor/session.hpp"
+
+namespace granular::rig {
+
+class HardwareCell final : public supervisor::CellSession {
+ public:
+  /// Opens the CAN bus (config.can.interface) and connects to the board (identity and
+  /// protocol check, heartbeat with the actuators enabled), binds the EGM port
+  /// (config.robot.egm_port on all addresses) and reads the robot's feedback, and opens the
+  /// camera: a folder or image file (FileCamera), else a V4L2 device. Throws
+  /// granular::UsageError for a simulated cell file and granular::CellFault when the board
+  /// or the robot does not answer (within 2 s) or a transport cannot be opened.
+  explicit HardwareCell(const supervisor::CellConfig& config);
+  ~HardwareCell() override;
+
+  Clock& clock() override;
+  [[nodiscard]] const supervisor::CellConfig& config() const override;
+  supervisor::CellPorts ports() override;
+  std::vector<std::pair<std::string, std::string>> status() override;
+
+ private:
+  struct Parts;
+  std::unique_ptr<Parts> parts_;
+};
+
+/// `backends` with open_hardware set to HardwareCell when it has none.
+[[nodiscard]] supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends);
+
+}  // namespace granular::rig

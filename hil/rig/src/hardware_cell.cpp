@@ -1,0 +1,130 @@
+#include "granular/rig/hardware_cell.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <optional>
+
+#include "granular/can/bus_factory.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/egm/client.hpp"
+#include "granular/egm/transport.hpp"
+#include "granular/endeffector/end_effector_client.hpp"
+#include "granular/motion/primitives.hpp"
+#include "granular/perception/camera.hpp"
+#include "granular/supervisor/adapters/board_scale.hpp"
+#include "granular/supervisor/adapters/camera_perception.hpp"
+#include "granular/supervisor/adapters/egm_robot.hpp"
+
+namespace granular::rig {
+namespace {
+
+motion::Primitives make_primitives(const supervisor::CellConfig& c) {
+  auto container = [](const supervisor::ContainerGeometry& k) {
+    return motion::Container{Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
+                                             k.floor_centre_in_base_mm[2]),
+                             k.inner_diameter_mm, k.wall_height_mm};
+  };
+  motion::CellGeometry g;
+  g.source = container(c.source);
+  g.target = container(c.target);
+  return motion::Primitives(g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
+}
+
+std::unique_ptr<perception::Camera> open_camera(const supervisor::CameraConfig& c) {
+  if (c.device == "sim") throw UsageError("camera device \"sim\" exists only in the simulated cell");
+  if (std::filesystem::exists(c.device) && !c.device.starts_with("/dev/")) {
+    return std::make_unique<perception::FileCamera>(c.device);
+  }
+  return std::make_unique<perception::V4l2Camera>(c.device, c.width_px, c.height_px);
+}
+
+}  // namespace
+
+struct HardwareCell::Parts {
+  explicit Parts(const supervisor::CellConfig& c)
+      : config(c),
+        bus(can::open_bus(c.can.interface)),
+        client(clock, *bus, static_cast<std::uint8_t>(c.can.node_id)),
+        primitives(make_primitives(c)),
+        egm_transport("0.0.0.0", static_cast<std::uint16_t>(c.robot.egm_port)),
+        egm_client(clock, egm_transport),
+        camera(open_camera(c.camera)),
+        perception(*camera, c) {}
+
+  supervisor::CellConfig config;
+  SteadyClock clock;
+  std::unique_ptr<can::CanBus> bus;
+  endeffector::EndEffectorClient client;
+  std::optional<supervisor::BoardScale> scale;
+  motion::Primitives primitives;
+  egm::UdpTransport egm_transport;
+  egm::EgmClient egm_client;
+  std::optional<supervisor::EgmRobot> robot;
+  std::unique_ptr<perception::Camera> camera;
+  supervisor::CameraPerception perception;
+};
+
+HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
+  if (config.simulated()) throw UsageError("cell " + config.name + " is a simulated cell, not hardware");
+  try {
+    parts_ = std::make_unique<Parts>(config);
+  } catch (const std::system_error& e) {
+    throw CellFault(fmt::format("cell {}: {}", config.name, e.what()));
+  }
+  Parts& p = *parts_;
+  p.client.connect();
+  p.client.set_actuators_enabled(true);
+  p.scale.emplace(p.clock, p.client);
+  p.robot.emplace(p.egm_client, p.primitives);
+}
+
+HardwareCell::~HardwareCell() {
+  if (parts_) {
+    parts_->client.set_actuators_enabled(false);
+    parts_->client.stop_heartbeat();
+  }
+}
+
+Clock& HardwareCell::clock() { return parts_->clock; }
+const supervisor::CellConfig& HardwareCell::config() const { return parts_->config; }
+
+supervisor::CellPorts HardwareCell::ports() {
+  supervisor::CellPorts ports;
+  ports.scale = &*parts_->scale;
+  ports.robot = &*parts_->robot;
+  ports.perception = &parts_->perception;
+  return ports;  // no truth probe: a hardware cell has no oracle
+}
+
+std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
+  Parts& p = *parts_;
+  std::vector<std::pair<std::string, std::string>> lines;
+  lines.emplace_back("connection", fmt::format("hardware cell {}, board node {} on {}", p.config.name,
+                                               p.config.can.node_id, p.bus->name()));
+  if (const auto& id = p.client.identity()) {
+    lines.emplace_back("firmware", fmt::format("{}.{}.{} on a {} board, protocol {}.{}", id->firmware_major,
+                                               id->firmware_minor, id->firmware_patch,
+                                               protocol::to_string(id->board_kind), id->protocol_major,
+                                               id->protocol_minor));
+  }
+  lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
+  const auto q = p.egm_client.read_feedback();
+  lines.emplace_back("robot", fmt::format("EGM on port {}, joints ({:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
+                                          p.config.robot.egm_port, q[0], q[1], q[2], q[3], q[4], q[5]));
+  const cv::Mat image = p.camera->capture();
+  lines.emplace_back("camera", fmt::format("{} ({}x{})", p.config.camera.device, image.cols, image.rows));
+  lines.emplace_back("material", fmt::format("{} ({} mg/mm^3)", p.config.material.name, p.config.material.density_mg_per_mm3));
+  return lines;
+}
+
+supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends) {
+  if (!backends.open_hardware) {
+    backends.open_hardware = [](const supervisor::CellConfig& c) -> std::unique_ptr<supervisor::CellSession> {
+      return std::make_unique<HardwareCell>(c);
+    };
+  }
+  return backends;
+}
+
+}  // namespace granular::rig
