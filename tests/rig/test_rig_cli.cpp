@@ -108,9 +108,10 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   SteadyClock clock;
   auto link = WorldLink::open(dir_ / "world.link", clock);
   const double target_before = link.truth().in_target_mg;
-  const RunResult d = granular({"dispense", "--cell", cell, "--target", "20", "--store", (dir_ / "store.sqlite").string(),
-                          "--json"},
-                         dir_ / "dispense.log", 240000ms);
+  // The baseline strategy needs no trained models (gpr would first collect training trials).
+  const RunResult d = granular({"dispense", "--cell", cell, "--target", "20", "--strategy", "baseline", "--store",
+                                (dir_ / "store.sqlite").string(), "--json"},
+                               dir_ / "dispense.log", 240000ms);
   ASSERT_EQ(d.status, 0) << d.output;
   clock.sleep_for(300ms);  // the truth is published every 100 ms
   const double delivered_mg = link.truth().in_target_mg - target_before;
@@ -118,6 +119,11 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
               d.output.c_str());
   EXPECT_GT(delivered_mg, 10.0) << "material must have reached the target container";
   EXPECT_LT(delivered_mg, 40.0);
+  // What the host measured over CAN agrees with the world's truth.
+  const auto json_start = d.output.rfind("{\"target_mg\"");
+  ASSERT_NE(json_start, std::string::npos) << d.output;
+  const auto result = nlohmann::json::parse(d.output.substr(json_start, d.output.find('\n', json_start) - json_start));
+  EXPECT_NEAR(result.at("dispensed_mg").get<double>(), delivered_mg, 0.5);
 }
 
 }  // namespace

@@ -3,6 +3,10 @@
 // the material, robot motion over EGM and a camera image.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <map>
+
 #include "granular/rig/cell_file.hpp"
 #include "granular/rig/hardware_cell.hpp"
 #include "granular/rig/launcher.hpp"

@@ -125,6 +125,9 @@ void add_rig_commands(CLI::App& app) {
   up->add_option("--node-id", s.node_id, "Board node id")->check(CLI::Range(1, 15))->capture_default_str();
   up->add_option("--egm-port", s.egm_host_port, "UDP port the host listens on for EGM (0: a free one)")
       ->capture_default_str();
+  up->add_option("--egm-comm-timeout-s", s.egm_comm_timeout_s,
+                 "The simulated controller's EGM comm timeout (RAPID \\CommTimeout)")
+      ->check(CLI::Range(0.1, 60.0))->capture_default_str();
   up->add_option("--seed", s.seed, "World seed")->capture_default_str();
   up->add_option("--material", s.material, "Material preset of the world (hil/world/materials)");
   up->add_option("--mass-mg", s.initial_mass_mg, "Material initially in the source container")
@@ -139,6 +142,7 @@ void add_rig_commands(CLI::App& app) {
               "--can", o->settings.can, "--node-id", std::to_string(o->settings.node_id),
               "--egm-port", std::to_string(o->settings.egm_host_port),
               "--seed", std::to_string(o->settings.seed),
+              "--egm-comm-timeout-s", fmt::format("{}", o->settings.egm_comm_timeout_s),
               "--camera-period-s", fmt::format("{}", o->settings.camera_period_s)};
       if (!o->cell_file.empty()) args.insert(args.end(), {"--cell", std::filesystem::absolute(o->cell_file).string()});
       if (!o->settings.material.empty()) args.insert(args.end(), {"--material", o->settings.material});

@@ -152,7 +152,7 @@ Rig Rig::start(const RigSettings& s) {
 
     if (s.robot) {
       const std::uint16_t egm = s.egm_host_port != 0 ? s.egm_host_port : find_free_udp_ports(2);
-      launch("robot", {"--egm-host-port", std::to_string(egm)});
+      launch("robot", {"--egm-host-port", std::to_string(egm), "--comm-timeout-s", number(s.egm_comm_timeout_s)});
       rig.endpoints_.egm_host_port = egm;
     }
     if (s.camera) {

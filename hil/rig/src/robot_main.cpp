@@ -23,13 +23,19 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 65535));
     app.add_option("--egm-robot-port", robot_port, "The controller's own UDP port (0: any free one)")
         ->check(CLI::Range(0, 65535));
+    double comm_timeout_s = 1.0;
+    app.add_option("--comm-timeout-s", comm_timeout_s,
+                   "EGM communication timeout (RAPID's \\CommTimeout; ABB's default 1 s)")->check(CLI::Range(0.1, 60.0));
     CLI11_PARSE(app, argc, argv);
     rig::detail::install_stop_signals();
 
     SteadyClock clock;
     auto link = rig::WorldLink::open(link_path, clock);
     egm::UdpTransport transport("127.0.0.1", static_cast<std::uint16_t>(robot_port));
-    robot_sim::SimulatedController controller(clock, transport, egm::Endpoint{"127.0.0.1", static_cast<std::uint16_t>(host_port)});
+    robot_sim::SimulatedControllerConfig config;
+    config.comm_timeout = Nanoseconds{static_cast<std::int64_t>(comm_timeout_s * 1e9)};
+    robot_sim::SimulatedController controller(clock, transport, egm::Endpoint{"127.0.0.1", static_cast<std::uint16_t>(host_port)},
+                                              config);
     const motion::Irb120 arm;
 
     auto publish_pose = [&] {

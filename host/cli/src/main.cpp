@@ -14,6 +14,7 @@
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
+#include "granular/rig/hardware_cell.hpp"
 #include "granular/supervisor/adapters/gpr_models.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/supervisor/commands.hpp"
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
   granular::perception::add_perception_commands(app);
   granular::rig::add_rig_commands(app);
   // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
-  const granular::supervisor::CellBackends cell_backends = granular::cell::cell_backends();
+  const granular::supervisor::CellBackends cell_backends =
+      granular::rig::with_hardware_cell(granular::cell::cell_backends());
   granular::eval::add_eval_commands(app, cell_backends);
   granular::supervisor::add_supervisor_commands(app, cell_backends);
 
