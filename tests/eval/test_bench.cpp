@@ -155,6 +155,9 @@ TEST(Bench, TextShowsRowsSummaryAndImprovement) {
   EXPECT_NE(t.find("improvement of gpr over baseline"), std::string::npos);
   EXPECT_NE(t.find("58.5 %"), std::string::npos) << t;  // 31 / 53
   EXPECT_NE(t.find("NO"), std::string::npos);           // the gpr miss of request 2
+  // Request 3's baseline failed: paired on requests 1 and 2, gpr 21.5 s, baseline 53 s.
+  EXPECT_NE(t.find("paired on the 2 runs both completed: gpr mean t_o 21.5 s, baseline 53.0 s, improvement 59.4 %"),
+            std::string::npos) << t;
 }
 
 TEST(Bench, RejectsBadOptions) {

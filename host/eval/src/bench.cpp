@@ -244,6 +244,29 @@ std::string to_text(const BenchReport& report) {
                        100.0 * *report.improvement_vs_baseline);
   if (report.ratio_to_oracle)
     out += fmt::format("gpr / oracle (mean t_o): {:.2f}\n", *report.ratio_to_oracle);
+  // The means above are over each strategy's completed runs; when runs failed, the same
+  // comparison on the requests both completed is the fairer one.
+  for (Strategy other : {Strategy::baseline, Strategy::oracle}) {
+    if (!report.summary.count(Strategy::gpr) || !report.summary.count(other)) continue;
+    std::map<std::pair<int, std::uint64_t>, std::pair<double, double>> paired;
+    std::map<std::pair<int, std::uint64_t>, int> seen;
+    for (const auto& row : report.rows) {
+      if (!row.completed || (row.strategy != Strategy::gpr && row.strategy != other)) continue;
+      auto& p = paired[{row.request.index, row.seed}];
+      (row.strategy == Strategy::gpr ? p.first : p.second) = row.result.t_o_s;
+      ++seen[{row.request.index, row.seed}];
+    }
+    double g = 0, o = 0;
+    int n = 0;
+    for (const auto& [key, times] : paired)
+      if (seen[key] == 2) g += times.first, o += times.second, ++n;
+    if (n > 0 && o > 0)
+      out += other == Strategy::baseline
+                 ? fmt::format("paired on the {} runs both completed: gpr mean t_o {:.1f} s, baseline {:.1f} s, improvement {:.1f} %\n",
+                               n, g / n, o / n, 100.0 * (o - g) / o)
+                 : fmt::format("paired on the {} runs both completed: gpr mean t_o {:.1f} s, oracle {:.1f} s, gpr / oracle {:.2f}\n",
+                               n, g / n, o / n, g / o);
+  }
   return out;
 }
 
