@@ -1,6 +1,7 @@
 // The report: model evaluation on a store, the HTML with its figures, atomic writes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -59,11 +60,18 @@ TEST(ModelEvaluation, HoldsOutTheBenchTrialsAndBuildsALearningCurve) {
     EXPECT_GE(p.actual_mg, 0);
   }
   ASSERT_FALSE(ev.curve.empty());
-  EXPECT_EQ(ev.curve.front().training_trials, 10);
+  EXPECT_EQ(ev.curve.front().training_trials, 8);
   for (std::size_t i = 1; i < ev.curve.size(); ++i)
     EXPECT_GT(ev.curve[i].training_trials, ev.curve[i - 1].training_trials);
-  EXPECT_EQ(ev.curve.back().training_trials, std::max(ev.scoop_training, ev.pour_training));
+  // The curve's pool: the first three quarters of all the store's scoop (or pour) trials.
+  const auto all_scoops = bench.runner->store().trials(granular::store::TrialKind::scoop,
+                                                       bench.runner->cell().name,
+                                                       bench.runner->cell().material.name);
+  const std::size_t pool = all_scoops.size() - all_scoops.size() / 4;
+  EXPECT_GE(static_cast<std::size_t>(ev.curve.back().training_trials), pool);
+  for (const auto& p : ev.curve) EXPECT_TRUE(std::isfinite(p.scoop_rmse_mg)) << p.training_trials;
   EXPECT_FALSE(ev.held_out.empty());
+  EXPECT_FALSE(ev.curve_held_out.empty());
 }
 
 TEST(ModelEvaluation, EmptyStoreGivesAnEmptyEvaluation) {

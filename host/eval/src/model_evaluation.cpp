@@ -147,19 +147,34 @@ ModelEvaluation evaluate_models(const store::TrialStore& store, const supervisor
     ev.scoop_training = static_cast<int>(scoop.train.size());
     ev.pour_training = static_cast<int>(pour.train.size());
   }
-  const std::size_t most = std::max(scoop.train.size(), pour.train.size());
-  std::vector<std::size_t> sizes{10, 20, 40};
+  // The learning curve: every trial of the store in the order recorded (training first,
+  // then the dispenses' trials, as the models saw them online); the last quarter is held
+  // out and models are fitted to the first N of the rest.
+  auto all_scoop = store.trials(TrialKind::scoop, cell.name, material);
+  auto all_pour = store.trials(TrialKind::pour, cell.name, material);
+  const auto hold_out = [](std::vector<TrialRecord>& pool) {
+    const std::size_t keep = pool.size() - pool.size() / 4;
+    std::vector<TrialRecord> test(pool.begin() + static_cast<std::ptrdiff_t>(keep), pool.end());
+    pool.resize(keep);
+    return test;
+  };
+  const auto scoop_test = hold_out(all_scoop);
+  const auto pour_test = hold_out(all_pour);
+  ev.curve_held_out = fmt::format("the last quarter of the store's trials ({} scoop, {} pour)",
+                                  scoop_test.size(), pour_test.size());
+  const std::size_t most = std::max(all_scoop.size(), all_pour.size());
+  std::vector<std::size_t> sizes{8, 10, 15, 20, 30, 40};
   for (std::size_t n = 60; n < most; n += n < 200 ? 20 : 100) sizes.push_back(n);
   sizes.push_back(most);
   std::size_t previous = 0;
   for (std::size_t n : sizes) {
     if (n > most || n <= previous) continue;
     previous = n;
-    auto models = fit(scoop.train, n, pour.train, n, cell, make_models);
+    auto models = fit(all_scoop, n, all_pour, n, cell, make_models);
     LearningPoint lp;
     lp.training_trials = static_cast<int>(n);
-    const auto s = predict_scoop(*models, scoop.test);
-    const auto p = predict_pour(*models, pour.test);
+    const auto s = predict_scoop(*models, scoop_test);
+    const auto p = predict_pour(*models, pour_test);
     lp.scoop_rmse_mg = rmse(s);
     lp.pour_rmse_mg = rmse(p);
     lp.scoop_mean_sd_mg = mean_sd(s);

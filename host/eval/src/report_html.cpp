@@ -140,7 +140,7 @@ std::string learning_curve(const ModelEvaluation& ev) {
     pour.y.push_back(p.pour_rmse_mg);
   }
   svg::Axes a{"learning-curve", "Learning curve: held-out error against training trials",
-              "training trials (of each kind)", "RMSE (mg)", 560, 380};
+              "trials fitted (of each kind)", "RMSE (mg)", 560, 380};
   return svg::lines(a, {scoop, pour});
 }
 
@@ -185,7 +185,8 @@ std::string render_report_html(const BenchReport& r, const ModelEvaluation& ev, 
   h += "<figure>" + fig10(ev.pour, "fig10-pour", "Bulk pouring: predicted vs actual") +
        "<figcaption>" + model_stats(ev.pour) + "</figcaption></figure>\n";
   h += "<h2>Learning curve</h2>\n<figure>" + learning_curve(ev) +
-       "<figcaption>Error on the held-out trials of models fitted to the first N training trials.</figcaption></figure>\n";
+       "<figcaption>Error on " + svg::escape(ev.curve_held_out) +
+       " of models fitted to the first N trials recorded before them.</figcaption></figure>\n";
   h += "<h2>Table 3: time breakdown per request</h2>\n" + table3(r, in.paper_suite);
   h += "</body></html>\n";
   return h;

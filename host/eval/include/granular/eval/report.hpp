@@ -19,8 +19,8 @@ struct ModelPoint {
   double actual_mg = 0, predicted_mg = 0, sd_mg = 0;
 };
 
-/// Root-mean-square error of the predictions on the held-out trials, model fitted to the
-/// first `training_trials` training trials of each kind. NaN when the model was not ready.
+/// Root-mean-square error of the predictions on the curve's held-out trials, models fitted
+/// to the first `training_trials` trials of each kind. NaN when the model was not ready.
 struct LearningPoint {
   int training_trials = 0;
   double scoop_rmse_mg = 0, pour_rmse_mg = 0;
@@ -31,7 +31,8 @@ struct ModelEvaluation {
   std::vector<ModelPoint> scoop, pour;   ///< Fig. 10: every held-out trial
   std::vector<LearningPoint> curve;      ///< the learning curve, increasing training_trials
   int scoop_training = 0, pour_training = 0;  ///< training trials the Fig. 10 models used
-  std::string held_out;                  ///< how the held-out set was chosen (for the caption)
+  std::string held_out;                  ///< how Fig. 10's held-out set was chosen (caption)
+  std::string curve_held_out;            ///< the learning curve's held-out set (caption)
 };
 
 using MakeModels = std::function<std::unique_ptr<supervisor::ModelSet>(
@@ -42,7 +43,8 @@ using MakeModels = std::function<std::unique_ptr<supervisor::ModelSet>(
 /// trials of the bench's dispenses (training = false), or the last quarter of the training
 /// trials if there are fewer than 5 of a kind. Models are built with `make_models` on a
 /// temporary store holding only the training subset (so nothing is written to `store`).
-/// The learning curve refits at 10, 20, 40, 60, 80, ... up to all the training trials.
+/// The learning curve takes every trial of the store in the order recorded, holds out the
+/// last quarter and refits to the first 8, 10, 15, 20, 30, 40, 60, 80, ... of the rest.
 /// Returns an empty evaluation if there are no training trials. Throws CellFault if the
 /// temporary store cannot be made.
 [[nodiscard]] ModelEvaluation evaluate_models(const store::TrialStore& store,
