@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <memory>
 #include <string>
 
 #include "granular/cli/version.hpp"
@@ -18,6 +19,7 @@
 #include "granular/supervisor/adapters/gpr_models.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/supervisor/commands.hpp"
+#include "granular/world/calibrate.hpp"
 
 namespace {
 
@@ -25,6 +27,23 @@ std::string version_text() {
   return fmt::format("granular {} (CAN protocol {}.{})", granular::cli::kProductVersion,
                      granular::protocol::kProtocolVersionMajor,
                      granular::protocol::kProtocolVersionMinor);
+}
+
+/// `granular sim calibrate`: simulated trials on the default (silica sand) world beside the
+/// paper's figures (design/world-model.md, "Calibration targets").
+void add_sim_commands(CLI::App& app) {
+  CLI::App* sim = app.add_subcommand("sim", "The simulated world: calibration against the paper");
+  sim->require_subcommand(1);
+  CLI::App* calibrate = sim->add_subcommand(
+      "calibrate", "Run simulated scoops and pours on the silica preset and print them beside the paper's figures");
+  auto options = std::make_shared<granular::world::CalibrationOptions>();
+  calibrate->add_option("--trials", options->trials, "Trials per observation (default 8)")
+      ->check(CLI::Range(1, 1000));
+  calibrate->add_option("--seed", options->seed, "First world seed (default 1)");
+  calibrate->callback([options] {
+    const auto rows = granular::world::run_calibration(*options);
+    std::fputs(granular::world::format_calibration(rows).c_str(), stdout);
+  });
 }
 
 }  // namespace
@@ -40,6 +59,7 @@ int main(int argc, char** argv) {
   granular::motion::add_motion_commands(app);
   granular::perception::add_perception_commands(app);
   granular::rig::add_rig_commands(app);
+  add_sim_commands(app);
   // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
   const granular::supervisor::CellBackends cell_backends =
       granular::rig::with_hardware_cell(granular::cell::cell_backends());
