@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <mutex>
 #include <stdexcept>
 
 namespace granular::motion {
@@ -73,14 +74,47 @@ Dmp Dmp::fit(const Demonstration& demo, DmpParameters params) {
   return d;
 }
 
-double Dmp::forcing(std::size_t dim, double x) const {
-  double num = 0, den = 1e-12;
-  for (Eigen::Index i = 0; i < centres_.size(); ++i) {
-    const double psi = std::exp(-widths_[i] * (x - centres_[i]) * (x - centres_[i]));
-    num += psi * weights_(static_cast<Eigen::Index>(dim), i);
+namespace {
+// exp(a) is exactly +0 in double precision for every a below this (the smallest subnormal
+// is exp(-744.44)); a basis function this far from x contributes nothing and is skipped,
+// which also avoids libm's slow underflow path.
+constexpr double kExpUnderflowArg = -746.0;
+}  // namespace
+
+void Dmp::forcing_all(double x, double* f) const {
+  const Eigen::Index nb = centres_.size(), dims = weights_.rows();
+  double den = 1e-12;
+  for (Eigen::Index d = 0; d < dims; ++d) f[d] = 0;
+  for (Eigen::Index i = 0; i < nb; ++i) {
+    const double a = -widths_[i] * (x - centres_[i]) * (x - centres_[i]);
+    if (a < kExpUnderflowArg) continue;  // psi_i == 0 exactly
+    const double psi = std::exp(a);
+    for (Eigen::Index d = 0; d < dims; ++d) f[d] += psi * weights_(d, i);
     den += psi;
   }
-  return x * num / den;
+  for (Eigen::Index d = 0; d < dims; ++d) f[d] = x * f[d] / den;
+}
+
+std::shared_ptr<const Dmp::ForcingTable> Dmp::forcing_table(double tau, double h, std::size_t steps) const {
+  std::lock_guard<std::mutex> lock(cache_->mutex);
+  for (const auto& t : cache_->tables)
+    if (t->tau == tau && t->h == h && t->steps >= steps) return t;
+  // The canonical system x(t) does not depend on start, goal or scale: integrate it exactly
+  // as the rollout used to (x += h * dx) and keep f(x) at every step.
+  auto t = std::make_shared<ForcingTable>();
+  t->tau = tau;
+  t->h = h;
+  t->steps = steps;
+  const auto dims = static_cast<std::size_t>(weights_.rows());
+  t->f.resize(steps * dims);
+  double x = 1.0;
+  for (std::size_t k = 0; k < steps; ++k) {
+    forcing_all(x, t->f.data() + k * dims);
+    x += h * (-p_.alpha_x * x / tau);
+  }
+  if (cache_->tables.size() >= kMaxForcingTables) cache_->tables.erase(cache_->tables.begin());
+  cache_->tables.push_back(t);
+  return t;
 }
 
 std::vector<Eigen::VectorXd> Dmp::rollout(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, double duration_s,
@@ -98,19 +132,22 @@ std::vector<Eigen::VectorXd> Dmp::rollout(const Eigen::VectorXd& start, const Ei
   const auto samples = static_cast<std::size_t>(std::ceil(duration_s / sample_period_s - 1e-9));
   const double step_count_per_sample = std::ceil(sample_period_s / p_.integration_step_s);
   const double h = sample_period_s / step_count_per_sample;
+  const int steps_per_sample = static_cast<int>(step_count_per_sample);
+  const std::shared_ptr<const ForcingTable> table = forcing_table(tau, h, samples * static_cast<std::size_t>(steps_per_sample));
+  const double* f = table->f.data();
+  const auto ud = static_cast<std::size_t>(dims);
   Eigen::VectorXd y = start, z = Eigen::VectorXd::Zero(dims);
-  double x = 1.0;
   std::vector<Eigen::VectorXd> out;
   out.reserve(samples + 1);
   out.push_back(y);
+  std::size_t step = 0;
   for (std::size_t k = 0; k < samples; ++k) {
-    for (int j = 0; j < static_cast<int>(step_count_per_sample); ++j) {
+    for (int j = 0; j < steps_per_sample; ++j, ++step) {
       for (Eigen::Index i = 0; i < dims; ++i) {
-        const double dz = (alpha * (beta * (goal[i] - y[i]) - z[i]) + s[i] * forcing(static_cast<std::size_t>(i), x)) / tau;
+        const double dz = (alpha * (beta * (goal[i] - y[i]) - z[i]) + s[i] * f[step * ud + static_cast<std::size_t>(i)]) / tau;
         z[i] += h * dz;
         y[i] += h * z[i] / tau;
       }
-      x += h * (-p_.alpha_x * x / tau);
     }
     out.push_back(y);
   }

@@ -11,6 +11,8 @@
 // a dimension whose start and goal coincide, like the pitch of a scoop stroke).
 #include <Eigen/Core>
 
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,12 +54,32 @@ class Dmp {
                                                      const std::optional<Eigen::VectorXd>& forcing_scale = {}) const;
 
  private:
-  [[nodiscard]] double forcing(std::size_t dim, double x) const;
+  /// f(x) of every dimension into f[0..dims).
+  void forcing_all(double x, double* f) const;
+
+  /// f(x(t_k)) for every integration step k of a rollout of duration tau with step h
+  /// (x(t) is the canonical system, the same for every start, goal and scale), row-major
+  /// steps x dims. Rollouts of the same duration (every stroke of a primitive at its
+  /// demonstrated duration) share one table instead of re-evaluating the 150 basis
+  /// functions at every 0.5 ms step.
+  struct ForcingTable {
+    double tau = 0, h = 0;
+    std::size_t steps = 0;
+    std::vector<double> f;
+  };
+  struct ForcingCache {
+    std::mutex mutex;
+    std::vector<std::shared_ptr<const ForcingTable>> tables;  // newest last
+  };
+  static constexpr std::size_t kMaxForcingTables = 8;
+  [[nodiscard]] std::shared_ptr<const ForcingTable> forcing_table(double tau, double h, std::size_t steps) const;
   DmpParameters p_;
   double tau_ = 1;
   Eigen::VectorXd y0_, g_;
   Eigen::VectorXd centres_, widths_;
   Eigen::MatrixXd weights_;  // dims x basis
+  // Shared by copies of this Dmp (same weights); thread-safe.
+  std::shared_ptr<ForcingCache> cache_ = std::make_shared<ForcingCache>();
 };
 
 }  // namespace granular::motion
