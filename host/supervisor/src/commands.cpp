@@ -127,7 +127,7 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
   if (d.train_trials < 1) throw UsageError("--train-trials must be at least 1");
   store::TrialStore store = open_store(o);
   std::unique_ptr<CellSession> session = open_session(backends, config, o);
-  const CellConfig& cell = session->config();
+  const CellConfig cell = session->config();  // a copy: session is replaced after training
   const bool show = interactive() && !d.json;
 
   std::unique_ptr<ModelSet> models;
