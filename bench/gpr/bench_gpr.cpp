@@ -1,9 +1,15 @@
-// GPR benchmarks: fit with restarts (n = 100, 1000, 5000), predict mean + std per point
+// GPR benchmarks: fit with restarts (n = 100, 1000, 5000), one likelihood + gradient
+// evaluation (n = 100, 1000, 5000), predict mean + std per point
 // (n = 100, 1000), one inverse solve (n = 100, 1000), one online add (n = 1000); then the
 // same operations in scikit-learn on the same data (bench/gpr/sklearn_bench.py, Debian's
 // /usr/bin/python3) in the same run, printed as ratios.
 //
-//   build/host/bench/bench_gpr [--skip-5000] [--fit-evals-5000=N] [benchmark flags]
+//   taskset -c 0 build/host/bench/bench_gpr [--skip-5000] [--starts-5000=N] [--evals-5000=N]
+//                                           [--no-sklearn] [benchmark flags]
+//
+// Both sides are timed in wall and CPU time (on a shared machine the CPU time is the fairer
+// one; under `taskset -c 0` both run single-threaded on the same core, OpenBLAS included).
+// Only the operations selected by --benchmark_filter are run in scikit-learn too.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -64,22 +70,29 @@ ModelChoices sklearn_equivalent() {
   return c;
 }
 
-GpModel fixed_model(int n) {
-  const auto& trials = setup().data.at(n);
-  ModelStructure st;
+Hyperparameters fixed_hyperparameters() {
   Hyperparameters h;
   h.signal_variance = 1.0;
   h.length_scales = Eigen::Vector3d(0.8, 1.5, 1.5);
   h.noise_variance = 0.01;
+  return h;
+}
+
+GpModel fixed_model(int n) {
+  const auto& trials = setup().data.at(n);
+  ModelStructure st;
+  const Hyperparameters h = fixed_hyperparameters();
   return GpModel::from_parts(spec_for_kind("pour"), st, Scaling::from_trials(trials, true), h, trials);
 }
 
 class Capture : public benchmark::ConsoleReporter {
  public:
-  std::map<std::string, double> seconds;
+  std::map<std::string, double> seconds, cpu_seconds;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& r : runs) {
-      seconds[r.run_name.function_name] = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
+      const double unit = benchmark::GetTimeUnitMultiplier(r.time_unit);
+      seconds[r.run_name.function_name] = r.GetAdjustedRealTime() / unit;
+      cpu_seconds[r.run_name.function_name] = r.GetAdjustedCPUTime() / unit;
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -110,14 +123,18 @@ std::string run_python(const nlohmann::json& plan) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool skip_5000 = false;
-  int evals_5000 = 3;
+  bool skip_5000 = false, no_sklearn = false;
+  int evals_5000 = 30, starts_5000 = 1;
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--skip-5000") == 0) {
       skip_5000 = true;
-    } else if (std::strncmp(argv[i], "--fit-evals-5000=", 17) == 0) {
-      evals_5000 = std::atoi(argv[i] + 17);
+    } else if (std::strcmp(argv[i], "--no-sklearn") == 0) {
+      no_sklearn = true;
+    } else if (std::strncmp(argv[i], "--evals-5000=", 13) == 0) {
+      evals_5000 = std::atoi(argv[i] + 13);
+    } else if (std::strncmp(argv[i], "--starts-5000=", 14) == 0) {
+      starts_5000 = std::atoi(argv[i] + 14);
     } else {
       args.push_back(argv[i]);
     }
@@ -128,8 +145,8 @@ int main(int argc, char** argv) {
   Setup& s = setup();
   s.dir = std::filesystem::temp_directory_path() / ("bench_gpr_" + std::to_string(::getpid()));
   std::filesystem::create_directories(s.dir);
-  s.fits = {{100, 4, 300}, {1000, 4, 30}};
-  if (!skip_5000) s.fits.push_back({5000, 2, evals_5000});
+  s.fits = {{100, 4, 300}, {1000, 4, 300}};
+  if (!skip_5000) s.fits.push_back({5000, starts_5000, evals_5000});
   for (int n : {100, 1000, 5000}) {
     if (n == 5000 && skip_5000) continue;
     s.data[n] = pour_data(n, 42U + static_cast<unsigned>(n));
@@ -156,6 +173,27 @@ int main(int argc, char** argv) {
         benchmark::DoNotOptimize(m);
       }
     })->Unit(benchmark::kMillisecond)->Iterations(f.n == 100 ? 5 : 1)->UseRealTime();
+  }
+  for (int n : {100, 1000, 5000}) {
+    if (n == 5000 && skip_5000) continue;
+    // One log marginal likelihood + gradient evaluation (the fit's unit of work) at the
+    // fixed hyperparameters of fixed_model(), scikit-learn's kernel theta ordering.
+    auto* b = benchmark::RegisterBenchmark(fmt::format("lml_gradient/n={}", n).c_str(), [n](benchmark::State& st) {
+      const auto& trials = setup().data.at(n);
+      const Scaling scaling = Scaling::from_trials(trials, true);
+      const ReplicateGroups groups = ReplicateGroups::from_trials(trials, scaling);
+      const ModelStructure structure;
+      const Eigen::VectorXd theta = pack(structure, fixed_hyperparameters());
+      LikelihoodWorkspace ws;
+      Eigen::VectorXd grad;
+      for (auto _ : st) {
+        setup().lml[fmt::format("lml_gradient/n={}", n)] =
+            log_marginal_likelihood(structure, groups, theta, &grad, ws);
+        benchmark::DoNotOptimize(grad.data());
+      }
+    });
+    b->Unit(benchmark::kMillisecond)->UseRealTime();
+    if (n == 5000) b->Iterations(1);
   }
   for (int n : {100, 1000}) {
     benchmark::RegisterBenchmark(fmt::format("predict_per_point/n={}", n).c_str(), [n](benchmark::State& st) {
@@ -185,22 +223,37 @@ int main(int argc, char** argv) {
 
   Capture capture;
   benchmark::RunSpecifiedBenchmarks(&capture);
+  if (no_sklearn) {
+    for (const auto& [name, lml] : s.lml) std::printf("%s: lml %.4f, %d evaluations\n", name.c_str(), lml, s.evals[name]);
+    std::filesystem::remove_all(s.dir);
+    return 0;
+  }
 
-  // The same operations in scikit-learn.
-  nlohmann::json ops = nlohmann::json::array();
+  // The same operations in scikit-learn: those that ran here.
+  nlohmann::json all = nlohmann::json::array();
   for (const FitPlan f : s.fits) {
-    ops.push_back({{"name", fmt::format("fit/n={}/starts={}/evals<={}", f.n, f.starts, f.max_evals)}, {"kind", "fit"},
+    all.push_back({{"name", fmt::format("fit/n={}/starts={}/evals<={}", f.n, f.starts, f.max_evals)}, {"kind", "fit"},
                    {"data", s.csv[f.n]}, {"starts", f.starts}, {"maxeval", f.max_evals}});
   }
   const InverseRequest r = inverse_request();
+  for (int n : {100, 1000, 5000}) {
+    if (s.data.count(n) == 0) continue;
+    all.push_back({{"name", fmt::format("lml_gradient/n={}", n)}, {"kind", "lml"}, {"data", s.csv[n]},
+                   {"theta", {0.0, std::log(0.8), std::log(1.5), std::log(1.5), std::log(0.01)}},
+                   {"reps", n == 100 ? 200 : n == 1000 ? 5 : 1}});
+  }
   for (int n : {100, 1000}) {
-    ops.push_back({{"name", fmt::format("predict_per_point/n={}", n)}, {"kind", "predict"}, {"data", s.csv[n]},
+    all.push_back({{"name", fmt::format("predict_per_point/n={}", n)}, {"kind", "predict"}, {"data", s.csv[n]},
                    {"points", s.points}, {"reps", n == 100 ? 50 : 5}});
-    ops.push_back({{"name", fmt::format("inverse/n={}", n)}, {"kind", "inverse"}, {"data", s.csv[n]},
+    all.push_back({{"name", fmt::format("inverse/n={}", n)}, {"kind", "inverse"}, {"data", s.csv[n]},
                    {"target", kInverseTarget}, {"inscoop", kInscoop}, {"lower", {30.0, 0.2}},
                    {"upper", {80.0, 1.0}}, {"starts", r.starts}});
   }
-  ops.push_back({{"name", "online_add/n=1000"}, {"kind", "add"}, {"data", s.csv[1000]}});
+  all.push_back({{"name", "online_add/n=1000"}, {"kind", "add"}, {"data", s.csv[1000]}});
+  nlohmann::json ops = nlohmann::json::array();
+  for (const auto& op : all) {
+    if (capture.seconds.count(op["name"].get<std::string>())) ops.push_back(op);
+  }
   std::fprintf(stderr, "running the same operations in scikit-learn ...\n");
   const std::string text = run_python({{"ops", ops}});
   nlohmann::json sk;
@@ -210,20 +263,34 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "scikit-learn side failed: %s\n", text.c_str());
     return 1;
   }
-  std::printf("\n%-34s %14s %14s %10s\n", "operation", "ours", "scikit-learn", "sk/ours");
+  auto fmt_time = [](double t) {
+    return !std::isfinite(t) ? std::string("-")
+           : t < 1e-3        ? fmt::format("{:.2f} us", t * 1e6)
+           : t < 1.0         ? fmt::format("{:.2f} ms", t * 1e3)
+                             : fmt::format("{:.2f} s", t);
+  };
+  std::printf("\n%-30s %11s %11s %11s %11s %9s %9s\n", "operation", "ours wall", "ours CPU", "sk wall",
+              "sk CPU", "sk/ours", "sk/ours");
+  std::printf("%-30s %11s %11s %11s %11s %9s %9s\n", "", "", "", "", "", "(wall)", "(CPU)");
   for (const auto& op : ops) {
     const std::string name = op["name"];
-    double ours = capture.seconds.count(name) ? capture.seconds[name] : std::nan("");
-    double theirs = sk.contains(name) ? sk[name].get<double>() : std::nan("");
-    if (name.rfind("predict_per_point", 0) == 0) ours /= 100.0;
-    auto fmt_time = [](double t) {
-      return t < 1e-3 ? fmt::format("{:.2f} us", t * 1e6) : t < 1.0 ? fmt::format("{:.2f} ms", t * 1e3)
-                                                                     : fmt::format("{:.2f} s", t);
-    };
-    std::printf("%-34s %14s %14s %9.1fx\n", name.c_str(), fmt_time(ours).c_str(), fmt_time(theirs).c_str(), theirs / ours);
+    double ours = capture.seconds[name], ours_cpu = capture.cpu_seconds[name];
+    const double theirs = sk.contains(name) ? sk[name].get<double>() : std::nan("");
+    const double theirs_cpu = sk.contains(name + "/cpu") ? sk[name + "/cpu"].get<double>() : std::nan("");
+    if (name.rfind("predict_per_point", 0) == 0) {
+      ours /= 100.0;
+      ours_cpu /= 100.0;
+    }
+    std::printf("%-30s %11s %11s %11s %11s %8.1fx %8.1fx\n", name.c_str(), fmt_time(ours).c_str(),
+                fmt_time(ours_cpu).c_str(), fmt_time(theirs).c_str(), fmt_time(theirs_cpu).c_str(),
+                theirs / ours, theirs_cpu / ours_cpu);
     if (sk.contains(name + "/lml")) {
-      std::printf("%-34s %14.3f %14.3f %10s\n", "  log marginal likelihood", s.lml[name], sk[name + "/lml"].get<double>(), "");
-      std::printf("%-34s %14d %14d %10s\n", "  likelihood evaluations", s.evals[name], sk[name + "/evals"].get<int>(), "");
+      std::printf("%-30s %11.3f %11s %11.3f\n", "  log marginal likelihood", s.lml[name], "",
+                  sk[name + "/lml"].get<double>());
+    }
+    if (sk.contains(name + "/evals")) {
+      std::printf("%-30s %11d %11s %11d\n", "  likelihood evaluations", s.evals[name], "",
+                  sk[name + "/evals"].get<int>());
     }
   }
   std::filesystem::remove_all(s.dir);

@@ -4,7 +4,7 @@
 argv[1]: JSON plan written by bench_gpr: data files and the operations to time, with the
 same kernel (C * RBF(ARD) + White, normalize_y), the same number of optimisations and the
 same evaluation cap per optimisation as the C++ side. Prints one JSON object: seconds per
-operation, keyed like the C++ benchmarks.
+operation, keyed like the C++ benchmarks (wall clock; "/cpu": process CPU time, all threads).
 """
 import json
 import sys
@@ -60,31 +60,43 @@ def main():
         name = op["name"]
         if op["kind"] == "fit":
             EVALS[0] = 0
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             gp, _, _ = fitted(X, y, op["starts"], op["maxeval"])
             out[name + "/evals"] = EVALS[0]
             out[name] = time.perf_counter() - t0
+            out[name + "/cpu"] = time.process_time() - c0
             out[name + "/lml"] = float(gp.log_marginal_likelihood_value_)
             continue
         gp = GaussianProcessRegressor(kernel(3), normalize_y=True, optimizer=None)
         m, s = scaled(X)
         gp.fit((X - m) / s, y)
-        if op["kind"] == "predict":
+        if op["kind"] == "lml":
+            theta = np.array(op["theta"])
+            reps = op["reps"]
+            t0, c0 = time.perf_counter(), time.process_time()
+            for _ in range(reps):
+                v, _ = gp.log_marginal_likelihood(theta, eval_gradient=True)
+            out[name] = (time.perf_counter() - t0) / reps
+            out[name + "/cpu"] = (time.process_time() - c0) / reps
+            out[name + "/lml"] = float(v)
+        elif op["kind"] == "predict":
             P = (np.array(op["points"]) - m) / s
             reps = op.get("reps", 20)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             for _ in range(reps):
                 gp.predict(P, return_std=True)
             out[name] = (time.perf_counter() - t0) / (reps * len(P))
+            out[name + "/cpu"] = (time.process_time() - c0) / (reps * len(P))
         elif op["kind"] == "add":
             # scikit-learn has no incremental update: adding a trial is a refit at fixed
             # hyperparameters (optimizer=None) on n + 1 trials.
             Xa = np.vstack([X, X[:1] + 0.01])
             ya = np.append(y, y[0])
             g2 = GaussianProcessRegressor(gp.kernel_, normalize_y=True, optimizer=None)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             g2.fit((Xa - m) / s, ya)
             out[name] = time.perf_counter() - t0
+            out[name + "/cpu"] = time.process_time() - c0
         elif op["kind"] == "inverse":
             # The paper's inverse problem with SciPy on sklearn's predictions: SLSQP from
             # the same number of starts, min std s.t. mean = target, angle 30-80, accel bounds.
@@ -96,7 +108,7 @@ def main():
                 mu, sd = gp.predict((x - m) / s, return_std=True)
                 return mu[0], sd[0]
 
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             best = None
             for k in range(op["starts"]):
                 u0 = np.array([(k + 0.5) / op["starts"], 0.5])
@@ -105,6 +117,7 @@ def main():
                 if r.success and (best is None or r.fun < best.fun):
                     best = r
             out[name] = time.perf_counter() - t0
+            out[name + "/cpu"] = time.process_time() - c0
     print(json.dumps(out))
 
 

@@ -26,3 +26,15 @@ target_link_libraries(granular_gpr
   PRIVATE CLI11::CLI11 fmt::fmt)
 target_compile_features(granular_gpr PUBLIC cxx_std_20)
 granular_warnings(granular_gpr)
+# Dense linear algebra of the likelihood (Cholesky, inverse from the factor) through LAPACK
+# where Debian provides it: liblapack.so.3 is the reference LAPACK, or OpenBLAS's when
+# libopenblas0-pthread is installed (.ci/install-deps), the same library numpy/scipy use.
+# Without it the same operations run in Eigen.
+find_library(GRANULAR_GPR_LAPACK NAMES lapack liblapack.so.3)
+if(GRANULAR_GPR_LAPACK)
+  target_compile_definitions(granular_gpr PRIVATE GRANULAR_GPR_HAVE_LAPACK)
+  target_link_libraries(granular_gpr PRIVATE ${GRANULAR_GPR_LAPACK})
+endif()
+# Eigen's bounds assertions off inside this library (the presets keep NDEBUG undefined):
+# they cost a branch per element access in the likelihood loops. Layout is unaffected.
+target_compile_definitions(granular_gpr PRIVATE EIGEN_NO_DEBUG)

@@ -106,12 +106,26 @@ Single fit_structure(const ModelStructure& s, const ReplicateGroups& g, const Fi
   }
   starts.resize(static_cast<std::size_t>(std::max(o.starts, 1)));
 
+  const double o_join = o.join_distance;
+  // One workspace for every evaluation of every start: no m x m allocation per evaluation.
+  LikelihoodWorkspace workspace;
+  Eigen::VectorXd theta, gr;
+  // Optima of earlier starts that converged; a later start reaching one stops there.
+  std::vector<std::vector<double>> optima;
+  bool joined = false;
   const Objective negative_lml = [&](const std::vector<double>& x, std::vector<double>& grad) {
-    const Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
-    Eigen::VectorXd gr;
+    for (const auto& known : optima) {
+      double dist = 0.0;
+      for (std::size_t i = 0; i < x.size(); ++i) dist = std::max(dist, std::abs(x[i] - known[i]));
+      if (dist < o_join) {
+        joined = true;
+        throw nlopt::forced_stop();  // caught by the seam; this start's best point is kept
+      }
+    }
+    theta = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
     double v;
     try {
-      v = log_marginal_likelihood(s, g, theta, grad.empty() ? nullptr : &gr);
+      v = log_marginal_likelihood(s, g, theta, grad.empty() ? nullptr : &gr, workspace);
     } catch (const NumericalError&) {
       std::fill(grad.begin(), grad.end(), 0.0);
       return 1e300;
@@ -125,7 +139,11 @@ Single fit_structure(const ModelStructure& s, const ReplicateGroups& g, const Fi
     for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = std::clamp(x0[i], box.lower[i], box.upper[i]);
     nlopt::opt opt = make_lbfgs(box.lower, box.upper, o.xtol_rel, o.max_evaluations_per_start,
                                 o.vector_storage, o.ftol_rel);
-    const OptimiseOutcome out = run_minimisation(opt, negative_lml, x0);
+    joined = false;
+    OptimiseOutcome out = run_minimisation(opt, negative_lml, x0);
+    if (joined) out.termination = "stopped: joined the optimum of an earlier start";
+    const int c = out.nlopt_code;
+    if (!joined && ((c >= 1 && c <= 4) || c == -1 || c == -4)) optima.push_back(out.x);
     best.evaluations += out.evaluations;
     if (-out.value > best.lml) {
       best.lml = -out.value;

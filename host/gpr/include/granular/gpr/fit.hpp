@@ -25,8 +25,16 @@ enum class NoiseChoice { kAuto, kHomoscedastic, kHeteroscedastic };
 struct FitOptions {
   int starts = 6;                       ///< optimisations from spread points (>= 1)
   int max_evaluations_per_start = 300;
+  /// Stopping tolerances of each start (NLopt): relative change of the packed parameters
+  /// and of the LML between iterations. 1e-6 in the LML is 1e-4 at LML 100 and 2e-3 at
+  /// LML 2000, far below what changes a prediction; tests check the result against
+  /// scikit-learn's optimum (ours >= theirs - 1e-3).
   double xtol_rel = 1e-7;
-  double ftol_rel = 1e-9;               ///< relative change of the LML that ends a start
+  double ftol_rel = 1e-6;
+  /// A start that comes within this distance (max-norm, packed parameters, i.e. ~1 % in
+  /// every scale) of the optimum an earlier start converged to stops there: it would only
+  /// find that optimum again. 0 runs every start to its own convergence.
+  double join_distance = 1e-2;
   unsigned vector_storage = 10;         ///< L-BFGS memory (NLopt's default is huge)
   NoiseChoice noise = NoiseChoice::kAuto;
   HyperparameterBounds bounds{};

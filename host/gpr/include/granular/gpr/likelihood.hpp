@@ -81,9 +81,27 @@ Factorisation factorise(const ModelStructure& s, const Hyperparameters& h,
 /// Log marginal likelihood of all trials from a factorisation. O(m^2).
 double log_marginal_likelihood(const Factorisation& f, const ReplicateGroups& groups);
 
+/// Buffers reused across likelihood evaluations (the optimiser's objective), so that an
+/// evaluation allocates nothing once the sizes are known. One m x m matrix (factor.lower):
+/// its lower part holds the Cholesky factor and then (K + D)^-1, its strict upper part the
+/// kernel values; the rest is O(m d).
+struct LikelihoodWorkspace {
+  Factorisation factor;
+  Eigen::VectorXd xrow, dnoise, inv_ell2;
+  Eigen::ArrayXXd e2;                       ///< per column: squared scaled differences
+  Eigen::ArrayXd r2, profile, sr, w;        ///< per column scratch
+};
+
 /// Log marginal likelihood at packed theta and, if grad is non-null, its gradient with
-/// respect to theta. O(m^3 + m^2 d). Throws NumericalError like factorise().
+/// respect to theta. The gradient uses (K + D)^-1 from the Cholesky factor (LAPACK dpotri,
+/// or Eigen where LAPACK is absent): 0.5 tr((alpha alpha^T - (K + D)^-1) dK/dtheta) summed
+/// over the lower triangle without forming products. About m^3 flops + O(m^2 d).
+/// Throws NumericalError like factorise().
 double log_marginal_likelihood(const ModelStructure& s, const ReplicateGroups& groups,
                                const Eigen::VectorXd& theta, Eigen::VectorXd* grad);
+/// The same, reusing `workspace` (pass the same one for every evaluation on these groups).
+double log_marginal_likelihood(const ModelStructure& s, const ReplicateGroups& groups,
+                               const Eigen::VectorXd& theta, Eigen::VectorXd* grad,
+                               LikelihoodWorkspace& workspace);
 
 }  // namespace granular::gpr
