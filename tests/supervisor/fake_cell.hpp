@@ -4,6 +4,7 @@
 // decisions: scoops scale with score and container mass, pours with angle, shakes with tilt.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "granular/supervisor/ports.hpp"
@@ -37,10 +38,13 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   // RobotPort
   void go_home() override { move(2s); }
   void stroke(const gsv::Stroke&) override {
+    inscoop_at_strokes.push_back(scoop_);
     move(4s);
     score_ = std::min(6.0, score_ + 0.7);
   }
-  void scoop(const gsv::ScoopPath&) override {
+  void scoop(const gsv::ScoopPath& path) override {
+    if (refuse_scoop && refuse_scoop(path)) throw gsv::PlanningRefused("fake: cannot plan this scoop");
+    scoop_paths.push_back(path);
     move(6s);
     std::lognormal_distribution<double> factor(0.0, scoop_cv);
     const double amount = std::min(source_, scoop_mean_mg(score_, source_) * factor(rng_));
@@ -104,6 +108,9 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   }
 
   int motions = 0, tares = 0, vibrations = 0, empties = 0, assessments = 0;
+  std::vector<gsv::ScoopPath> scoop_paths;  ///< every scoop executed
+  std::vector<double> inscoop_at_strokes;   ///< what the scoop held at each pile stroke
+  std::function<bool(const gsv::ScoopPath&)> refuse_scoop;  ///< true: PlanningRefused
   double max_tilt_seen = 0;
   double scoop_cv = 0.2, pour_sd = 1.5, pour_bias = 1.0, onset_deg = 20.0;
   void put_in_scoop(double mg) {

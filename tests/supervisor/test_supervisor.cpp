@@ -167,6 +167,37 @@ TEST(Supervisor, UndershootIsRecoveredByScoopingAgainNeverReportedAsSuccess) {
   EXPECT_NEAR(*r.true_dispensed_mg, 40.0, 1.0);
 }
 
+TEST(Supervisor, RepeatedScoopsTakeFreshBandsAndPassOverPathsTheArmCannotPlan) {
+  // A spread-out source (regular case, no piles): every scoop takes little and perception
+  // keeps pointing at the same band; each further scoop must go elsewhere, skipping the
+  // directions the arm refuses.
+  Rig rig(3500, 0.6, 29, "bands.sqlite");
+  rig.cell.refuse_scoop = [](const gsv::ScoopPath& p) { return p.end.y_mm > 5.0; };
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({60.0, gsv::Strategy::baseline});
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  const auto& paths = rig.cell.scoop_paths;
+  ASSERT_GE(paths.size(), 3u);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    EXPECT_LE(paths[i].end.y_mm, 5.0) << i;  // refused paths never ran
+    EXPECT_NEAR(std::hypot(paths[i].end.x_mm, paths[i].end.y_mm), 25.0, 1e-9);  // perception's path, turned
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_GT(std::hypot(paths[i].end.x_mm - paths[j].end.x_mm, paths[i].end.y_mm - paths[j].end.y_mm), 8.0)
+          << "scoops " << j << " and " << i << " took the same band";
+  }
+}
+
+TEST(Supervisor, PileStrokesOnlyWithAnEmptyScoop) {
+  // A pile stroke tilts the scoop and would pour back what an earlier scoop took.
+  Rig rig(1500, 0.6, 31, "pile-empty.sqlite");
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({120.0, gsv::Strategy::baseline});
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  ASSERT_GE(r.scoops, 2);
+  ASSERT_FALSE(rig.cell.inscoop_at_strokes.empty());
+  for (double mg : rig.cell.inscoop_at_strokes) EXPECT_EQ(mg, 0.0);
+}
+
 TEST(Supervisor, GivesUpWithACellFaultAndRecordsTheFailure) {
   Rig rig(2500, 3.0, 19, "giveup.sqlite");
   rig.cell.onset_deg = 200.0;  // nothing ever falls when shaking

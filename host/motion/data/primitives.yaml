@@ -48,6 +48,21 @@ heights:
   lip_clearance_mm: 0.15     # blade above the container floor while scraping/scooping
   wall_clearance_mm: 1.0     # scoop body to the container's inner wall
 
+pile_stroke:                 # how a pile-building stroke (Primitives::pile_stroke) is realised
+  # The blade rides the floor heel first and pushes a front of material ahead of it. The
+  # world (and sand) respond to the blade's path, its height and heel-first motion, not to
+  # the pitch, so the pitch is free: steep first (the shortest scoop footprint, so the stroke
+  # ends nearest the wall). Steep strokes with the lip toward the robot base pass the wrist
+  # singularity (axis 5 at 0) and with the lip away from it axis 5's limit; turning the scoop
+  # about the vertical (yaw offset from heel first; the blade then sweeps a band
+  # cos(offset) x its width) keeps the wrist clear. Candidates are tried in this order.
+  pitches_deg: [65, 50]
+  yaw_offsets_deg: [0, 20, 40, 60]   # magnitudes; the side away from the arm's plane first
+  reach_fractions: [1.0, 0.7, 0.45]  # of the stroke, from its start, if the full one fails
+  turns_deg: [30, 60]                # last resort: the stroke turned about its end point
+  max_radius_mm: 11                  # blade ends at most this far from the centre (scoop body vs wall)
+  min_length_mm: 5                   # shorter strokes are not worth a motion
+
 pour:                        # bulk pour over the source (the GPR's parameters)
   min_angle_deg: 30          # the paper's bounds on the pour "joint angle" (tilt)
   max_angle_deg: 80

@@ -108,7 +108,8 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
 }
 
 std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                                     double pitch_deg, double duration_s, double min_lip_z_mm) const {
+                                                     double pitch_deg, double duration_s, double min_lip_z_mm,
+                                                     double extra_yaw_deg) const {
   const Eigen::Vector2d d = end_mm - start_mm;
   const double length = d.norm();
   if (!(length >= 1.0)) throw UsageError(fmt::format("stroke shorter than 1 mm ({:.3f} mm)", length));
@@ -127,7 +128,7 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
   }
   const auto rows = dmp_.rollout(y0, g, tau, std::chrono::duration<double>(kEgmPeriod).count(), scale);
   const Eigen::Rotation2Dd to_container(dir_deg * kDeg);
-  const double yaw = dir_deg + yaw_offset_deg_;
+  const double yaw = dir_deg + yaw_offset_deg_ + extra_yaw_deg;
   std::vector<Eigen::Isometry3d> out;
   out.reserve(rows.size());
   // Contact: inside the demonstrated contact window the blade height error of the fit is
@@ -249,9 +250,9 @@ JointTrajectory Primitives::approach(const JointsDeg& from, const Eigen::Vector2
 
 JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                    const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s,
-                                   const char* what) const {
+                                   const char* what, double extra_yaw_deg) const {
   const std::vector<Eigen::Isometry3d> poses =
-      prim.plan(start_mm, end_mm, pitch_deg, duration_s, settings_.lip_clearance_mm);
+      prim.plan(start_mm, end_mm, pitch_deg, duration_s, settings_.lip_clearance_mm, extra_yaw_deg);
   for (const auto& p : poses) check_container_clearance(p, what);
   JointTrajectory out = travel(from, source_to_base(poses.front()));
   const double dt = std::chrono::duration<double>(kEgmPeriod).count();
@@ -274,15 +275,78 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
 }
 
 JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                   double pitch_deg, double duration_s) const {
+                                   double pitch_deg, double duration_s, double yaw_offset_deg) const {
   require(pitch_deg >= 10 && pitch_deg <= 70, fmt::format("scrape: pitch {} deg outside 10..70", pitch_deg));
-  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg, duration_s, "scrape");
+  require(std::abs(yaw_offset_deg) <= 60, fmt::format("scrape: yaw offset {} deg outside -60..60", yaw_offset_deg));
+  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg, duration_s, "scrape", yaw_offset_deg);
+}
+
+PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
+                                      const Eigen::Vector2d& end_mm) const {
+  const PrimitiveSettings& s = settings_;
+  auto clamp_radius = [&](Eigen::Vector2d p) {
+    const double r = p.norm();
+    return r > s.pile_max_radius_mm ? Eigen::Vector2d(p * (s.pile_max_radius_mm / r)) : p;
+  };
+  const Eigen::Vector2d a = clamp_radius(start_mm), b = clamp_radius(end_mm);
+  require((b - a).norm() >= s.pile_min_length_mm,
+          fmt::format("pile stroke: ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm is shorter than {} mm within radius {} mm",
+                      start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), s.pile_min_length_mm, s.pile_max_radius_mm));
+  // Which way to turn the scoop first: away from the arm's vertical plane through the
+  // source (where the lip points along the arm, the wrist meets its singularity or limit).
+  const double arm_deg = std::atan2(cell_.source.floor_centre_in_base_mm.y(), cell_.source.floor_centre_in_base_mm.x()) / kDeg;
+  PileStrokePlan plan;
+  std::string last_error = "no candidate";
+  auto attempt = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, double turn) -> bool {
+    const Eigen::Vector2d d = p1 - p0;
+    if (d.norm() < s.pile_min_length_mm) return false;
+    const double lip_deg = std::atan2(d.y(), d.x()) / kDeg + scrape_->yaw_offset_deg();
+    double rel = wrap_deg(lip_deg - arm_deg);  // lip relative to the arm's plane
+    if (rel > 90) rel -= 180;
+    if (rel <= -90) rel += 180;
+    const double side = rel >= 0 ? 1.0 : -1.0;
+    std::vector<double> yaws;
+    for (double m : s.pile_yaw_offsets_deg) yaws.push_back(side * m);
+    for (double m : s.pile_yaw_offsets_deg)
+      if (m > 0) yaws.push_back(-side * m);
+    for (double yaw : yaws)
+      for (double pitch : s.pile_pitches_deg) {
+        ++plan.attempts;
+        try {
+          plan.trajectory = scrape(from, p0, p1, pitch, 0, yaw);
+        } catch (const PlanningError& e) {
+          last_error = e.what();
+          continue;
+        }
+        plan.start_mm = p0;
+        plan.end_mm = p1;
+        plan.pitch_deg = pitch;
+        plan.yaw_offset_deg = yaw;
+        plan.turn_deg = turn;
+        return true;
+      }
+    return false;
+  };
+  std::vector<double> turns{0.0};
+  for (double t : s.pile_turns_deg)
+    if (t > 0) {
+      turns.push_back(t);
+      turns.push_back(-t);
+    }
+  for (double turn : turns) {
+    // The start swung about the end point (the pile's place stays), kept inside the radius.
+    const Eigen::Vector2d p0 = clamp_radius(b + Eigen::Rotation2Dd(turn * kDeg) * (a - b));
+    for (double f : s.pile_reach_fractions)
+      if (attempt(p0, p0 + f * (b - p0), turn)) return plan;
+  }
+  throw PlanningError(fmt::format("pile stroke ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm: none of {} candidates plans; last: {}",
+                                  start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), plan.attempts, last_error));
 }
 
 JointTrajectory Primitives::scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
                                   double pitch_deg, double duration_s) const {
   require(pitch_deg >= 5 && pitch_deg <= 60, fmt::format("scoop: pitch {} deg outside 5..60", pitch_deg));
-  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg, duration_s, "scoop");
+  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg, duration_s, "scoop", 0.0);
 }
 
 JointTrajectory Primitives::level_and_hold(const JointsDeg& from, double hold_s) const {

@@ -88,6 +88,32 @@ PrimitiveSettings PrimitiveSettings::load(const std::filesystem::path& file) {
   s.home_height_mm = number(h, "home_height_mm", 0, 400);
   s.lip_clearance_mm = number(h, "lip_clearance_mm", 0.05, 5);
   s.wall_clearance_mm = number(h, "wall_clearance_mm", 0, 10);
+  const YAML::Node ps = y["pile_stroke"];
+  if (!ps) throw UsageError("primitives settings: missing section 'pile_stroke'");
+  auto list = [&](const char* key, double lo, double hi) {
+    const YAML::Node l = ps[key];
+    if (!l || !l.IsSequence() || l.size() == 0 || l.size() > 8)
+      throw UsageError(fmt::format("primitives settings: 'pile_stroke.{}' must be a list of 1..8 numbers", key));
+    std::vector<double> out;
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      double v = 0;
+      try {
+        v = l[i].as<double>();
+      } catch (const YAML::Exception&) {
+        throw UsageError(fmt::format("primitives settings: 'pile_stroke.{}'[{}] is not a number", key, i));
+      }
+      if (!(v >= lo && v <= hi))
+        throw UsageError(fmt::format("primitives settings: 'pile_stroke.{}'[{}] = {} outside [{}, {}]", key, i, v, lo, hi));
+      out.push_back(v);
+    }
+    return out;
+  };
+  s.pile_pitches_deg = list("pitches_deg", 10, 70);
+  s.pile_yaw_offsets_deg = list("yaw_offsets_deg", 0, 60);
+  s.pile_reach_fractions = list("reach_fractions", 0.1, 1);
+  s.pile_turns_deg = list("turns_deg", 0, 90);
+  s.pile_max_radius_mm = number(ps, "max_radius_mm", 1, 100);
+  s.pile_min_length_mm = number(ps, "min_length_mm", 1, 50);
   const YAML::Node p = y["pour"];
   if (!p) throw UsageError("primitives settings: missing section 'pour'");
   s.pour_max_tilt_speed_deg_per_s = number(p, "max_tilt_speed_deg_per_s", 1, 400);

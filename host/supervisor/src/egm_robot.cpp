@@ -63,17 +63,10 @@ motion::JointTrajectory plan_stroke(const std::function<motion::JointTrajectory(
 void EgmRobot::go_home() { run("move home", [&] { return primitives_.home(q_); }); }
 
 void EgmRobot::stroke(const Stroke& s) {
+  // host/motion chooses a plannable heel-first plough along the stroke (pitch, the scoop's
+  // yaw about the vertical, reach); PlanningRefused only if no candidate plans.
   run("pile stroke", [&] {
-    // Steep first (a plough); shallower pitches where the arm cannot keep its configuration.
-    for (double pitch : {settings_.scrape_pitch_deg, 55.0, 40.0}) {
-      try {
-        return plan_stroke([&](Eigen::Vector2d a, Eigen::Vector2d b) { return primitives_.scrape(q_, a, b, pitch); },
-                           {s.from.x_mm, s.from.y_mm}, {s.to.x_mm, s.to.y_mm});
-      } catch (const std::exception&) {
-        if (pitch == 40.0) throw;
-      }
-    }
-    return motion::JointTrajectory{};
+    return primitives_.pile_stroke(q_, {s.from.x_mm, s.from.y_mm}, {s.to.x_mm, s.to.y_mm}).trajectory;
   });
 }
 

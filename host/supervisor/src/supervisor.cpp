@@ -29,6 +29,7 @@ struct Supervisor::Run {
   double stop_mg = 0.0;       ///< at or under this fine tuning stops
   bool allow_pile = false;
   std::optional<SceneAssessment> scene;  ///< the latest view, if still current
+  std::vector<ScoopPath> scooped;         ///< the paths scooped so far (bands taken)
   std::vector<store::TrialRecord> trials;
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
@@ -260,8 +261,11 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
         score_needed = std::numeric_limits<double>::infinity();
       }
     }
+    // A pile stroke tilts the scoop to its scraping pitch, which would pour back whatever
+    // an earlier scoop holds: pile only with an empty scoop, later scoops go straight in.
+    const bool scoop_empty = run.inscoop_mg < 0.5 * tol;
     int strokes = 0, without_gain = 0;
-    while (allow_pile && run.scene->score < score_needed && strokes < cell_.limits.max_pile_strokes &&
+    while (allow_pile && scoop_empty && run.scene->score < score_needed && strokes < cell_.limits.max_pile_strokes &&
            without_gain < settings_.pile_patience && !run.scene->strokes.empty()) {
       run.timer.enter(Phase::pile);
       const double started = clock_.now_s();
@@ -287,7 +291,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     run.timer.enter(Phase::scoop);
     const double started = clock_.now_s();
     const double before_mg = run.inscoop_mg;
-    ports_.robot->scoop(run.scene->scoop_path);
+    scoop_fresh_band(run);
     run.inscoop_mg = measure_inscoop_mg(run);
     ++r.scoops;
     record(run, TrialKind::scoop, started,
@@ -296,6 +300,47 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     run.scene.reset();  // the scoop changed the material
     run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
   }
+}
+
+namespace {
+ScoopPath rotated(const ScoopPath& p, double deg) {
+  const double a = deg * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
+  auto r = [&](const PointMm& q) { return PointMm{c * q.x_mm - sn * q.y_mm, sn * q.x_mm + c * q.y_mm}; };
+  return {r(p.start), r(p.end)};
+}
+double distance_mm(const PointMm& a, const PointMm& b) { return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm); }
+}  // namespace
+
+void Supervisor::scoop_fresh_band(Run& run) {
+  // Perception aims at the main centroid. When the material is spread evenly that stays
+  // where it was, and scooping the same band again takes only what slid back in: then
+  // the path is turned about the container's centre (golden-angle steps, so the bands
+  // spread around the floor) to material no scoop has taken yet. Turned paths the arm
+  // cannot plan are passed over; perception's own path is the last resort.
+  const ScoopPath& seen = run.scene->scoop_path;
+  auto taken = [&](const ScoopPath& p) {
+    for (const ScoopPath& q : run.scooped)
+      if (distance_mm(p.start, q.start) < settings_.scoop_band_start_mm && distance_mm(p.end, q.end) < settings_.scoop_band_end_mm)
+        return true;
+    return false;
+  };
+  if (taken(seen)) {
+    for (int k = 1; k <= settings_.scoop_band_tries; ++k) {
+      const ScoopPath p = rotated(seen, 137.508 * k);
+      if (taken(p)) continue;
+      try {
+        ports_.robot->scoop(p);
+      } catch (const PlanningRefused& e) {
+        run.say(std::string("turned scoop path passed over: ") + e.what());
+        continue;
+      }
+      run.say(fmt::format("scooped a fresh band: path turned by {:.0f} deg", std::fmod(137.508 * k, 360.0)));
+      run.scooped.push_back(p);
+      return;
+    }
+  }
+  ports_.robot->scoop(seen);
+  run.scooped.push_back(seen);
 }
 
 void Supervisor::consolidate(Run& run) {

@@ -71,6 +71,11 @@ struct PrimitiveSettings {
   int shake_max_count = 50;
   double empty_tilt_deg = 115, empty_yaw_deg = -90, empty_hold_s = 2.0, empty_height_above_rim_mm = 30;
   double level_hold_s = 1.0;
+  // pile_stroke(): candidate pitches, yaw offset magnitudes (from heel first), reach
+  // fractions, turns about the end point, the largest blade radius, the shortest stroke.
+  std::vector<double> pile_pitches_deg{65, 50}, pile_yaw_offsets_deg{0, 20, 40, 60},
+      pile_reach_fractions{1.0, 0.7, 0.45}, pile_turns_deg{30, 60};
+  double pile_max_radius_mm = 16, pile_min_length_mm = 5;
   std::filesystem::path scoop_demo, scrape_demo;  // absolute after loading
 
   /// Loads and validates a settings file; relative demo paths are taken relative to it.
@@ -105,9 +110,12 @@ class StrokePrimitive {
   /// reproduced with its own start/end/pitch/duration. The blade is never below
   /// `min_lip_z_mm` above the floor, and rides exactly at it while the demonstration was in
   /// contact (the demonstrated floor contact is a constraint, not something to approximate).
-  /// Throws UsageError for a stroke shorter than 1 mm.
+  /// `extra_yaw_deg` turns the scoop about the vertical through the lip's centre, on top of
+  /// the demonstrated yaw relative to the stroke direction (the blade's centre still follows
+  /// the same floor path). Throws UsageError for a stroke shorter than 1 mm.
   [[nodiscard]] std::vector<Eigen::Isometry3d> plan(const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                                    double pitch_deg, double duration_s, double min_lip_z_mm) const;
+                                                    double pitch_deg, double duration_s, double min_lip_z_mm,
+                                                    double extra_yaw_deg = 0.0) const;
 
   [[nodiscard]] double demo_duration_s() const { return dmp_.demo_duration_s(); }
   [[nodiscard]] double demo_pitch_deg() const { return demo_pitch_deg_; }
@@ -130,6 +138,16 @@ struct ShakeParams {
   double frequency_hz = 3;
   int count = 5;              // full cycles
   double base_tilt_deg = 20;  // oscillation centre
+};
+
+/// A pile-building stroke as Primitives::pile_stroke() realised it.
+struct PileStrokePlan {
+  JointTrajectory trajectory;
+  Eigen::Vector2d start_mm{0, 0}, end_mm{0, 0};  ///< the blade centre's floor path (source frame)
+  double pitch_deg = 0;
+  double yaw_offset_deg = 0;  ///< scoop turned about the vertical from heel first
+  double turn_deg = 0;        ///< stroke direction turned about the requested end point
+  int attempts = 0;           ///< candidates planned until this one
 };
 
 class Primitives {
@@ -162,9 +180,23 @@ class Primitives {
   [[nodiscard]] JointTrajectory approach(const JointsDeg& from, const Eigen::Vector2d& point_mm = {0, 0},
                                          double yaw_deg = 0) const;
   /// Pile-building stroke: the blade touches down at start_mm, rides lip_clearance_mm
-  /// above the floor at pitch_deg (10..70) to end_mm, lifts back to hover height.
+  /// above the floor at pitch_deg (10..70) to end_mm, lifts back to hover height. The
+  /// scoop's yaw is the demonstration's (heel first) turned by yaw_offset_deg (-60..60).
   [[nodiscard]] JointTrajectory scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
-                                       const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s = 0) const;
+                                       const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s = 0,
+                                       double yaw_offset_deg = 0) const;
+  /// A pile-building stroke the arm can execute that pushes material from start_mm toward
+  /// end_mm (perception's stroke, source frame). Both ends are first pulled radially to
+  /// pile_max_radius_mm. Candidates, in order, until one plans: each reach fraction (the
+  /// end pulled back toward the start), each yaw offset (the side that turns the lip away
+  /// from the arm's vertical plane through the source first, then the other) and each
+  /// pitch; then the same with the stroke turned about its end point by +/- each turn.
+  /// Physically every candidate is a heel-first plough along (part of) the requested
+  /// segment; the turned ones sweep a neighbouring segment. Throws PlanningError (naming
+  /// the last reason) when no candidate plans, UsageError for a stroke shorter than
+  /// pile_min_length_mm after clamping.
+  [[nodiscard]] PileStrokePlan pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
+                                           const Eigen::Vector2d& end_mm) const;
   /// Scoop (Fig. 6): approach, scrape along the bottom from start_mm to end_mm at
   /// pitch_deg (5..60), lift level to hover height.
   [[nodiscard]] JointTrajectory scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm,
@@ -191,7 +223,7 @@ class Primitives {
   [[nodiscard]] JointTrajectory travel(const JointsDeg& from, const Eigen::Isometry3d& goal_in_base) const;
   [[nodiscard]] JointTrajectory stroke(const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                        const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s,
-                                       const char* what) const;
+                                       const char* what, double extra_yaw_deg) const;
   [[nodiscard]] JointTrajectory tilt_about_y(const JointsDeg& from, double to_tilt_deg, double speed, double accel,
                                              double jerk) const;
   [[nodiscard]] Eigen::Isometry3d level_pose_in_base(const Eigen::Vector3d& origin_in_base, double yaw_deg) const;

@@ -34,6 +34,11 @@ struct SupervisorSettings {
   // strokes in a row.
   double pile_min_improvement = 0.02;
   int pile_patience = 2;
+  // Repeated scoops: a path whose start and end lie within these of a path already scooped
+  // in this dispense takes a band already taken; up to `scoop_band_tries` turned paths.
+  double scoop_band_start_mm = 4.0;
+  double scoop_band_end_mm = 8.0;
+  int scoop_band_tries = 8;
 
   // Priors of the expected-time model (replaced by the store's measurements as they come).
   double prior_stroke_s = 5.0;

@@ -80,6 +80,9 @@ class Supervisor {
   void record(Run& run, store::TrialKind kind, double started_s,
               std::map<std::string, double> inputs, std::map<std::string, double> outcome);
   void pile_and_scoop(Run& run, bool allow_pile);
+  /// Scoops along perception's path, or, if a scoop of this dispense already took that
+  /// band, along the path turned about the centre to an untaken band (see supervisor.cpp).
+  void scoop_fresh_band(Run& run);
   void consolidate(Run& run);
   void adjust(Run& run);
   void transfer(Run& run);

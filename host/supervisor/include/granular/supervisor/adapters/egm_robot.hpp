@@ -10,7 +10,6 @@
 namespace granular::supervisor {
 
 struct EgmRobotSettings {
-  double scrape_pitch_deg = 65.0;  ///< pile strokes: steep, so the blade pushes a front
   double scoop_pitch_deg = 25.0;   ///< scooping pitch (the world's best capture)
   double shake_amplitude_deg = 1.0;
   double shake_frequency_hz = 3.0;
