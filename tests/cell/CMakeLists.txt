@@ -1,5 +1,23 @@
 granular_add_gtest(test_cell TIMEOUT 600 SOURCES test_simulated_cell.cpp
   LIBS granular::cell granular::supervisor granular::world LABELS unit)
-# The dispensing grid on the in-process cell (minutes): label slow.
-granular_add_gtest(test_cell_grid TIMEOUT 1200 SOURCES test_dispense_grid.cpp
-  LIBS granular::cell granular::supervisor granular::world LABELS slow)
+
+# The dispensing grid on the in-process cell (minutes): label slow. The models are trained
+# once, by `granular train`, into a store file (the CTest fixture cell_grid_store); every
+# grid case (one process each) copies that store and dispenses on its own world. Run alone
+# (without the fixture's file) the grid trains its own store first.
+set(GRANULAR_GRID_STORE ${CMAKE_CURRENT_BINARY_DIR}/grid-store.sqlite)
+add_test(NAME CellGrid.TrainSharedStore
+  COMMAND sh -c "rm -f \"$1\" \"$1-wal\" \"$1-shm\" && \"$0\" train --trials 24 --seed 5 --store \"$1\""
+          $<TARGET_FILE:granular> ${GRANULAR_GRID_STORE})
+set_tests_properties(CellGrid.TrainSharedStore PROPERTIES FIXTURES_SETUP cell_grid_store LABELS slow TIMEOUT 1200)
+
+add_executable(test_cell_grid test_dispense_grid.cpp)
+target_link_libraries(test_cell_grid PRIVATE granular::cell granular::supervisor granular::world GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_cell_grid PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_compile_options(test_cell_grid PRIVATE -UNDEBUG)
+granular_warnings(test_cell_grid)
+gtest_discover_tests(test_cell_grid
+  PROPERTIES LABELS slow TIMEOUT 1200 FIXTURES_REQUIRED cell_grid_store
+             ENVIRONMENT "GRANULAR_GRID_STORE=${GRANULAR_GRID_STORE}"
+  DISCOVERY_TIMEOUT 60)

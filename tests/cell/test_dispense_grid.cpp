@@ -1,16 +1,23 @@
 // The whole loop on the in-process cell: a grid of targets x source masses (edge cases
-// 1000-3000 mg and a regular case above 3000 mg) x seeds, gpr after a short training, every
-// result within +/-1 mg by the world's truth.
+// 1000-3000 mg and a regular case above 3000 mg) x seeds, gpr with the models of a shared
+// training store (tests/cell/CMakeLists.txt), every result within +/-1 mg by the world's
+// truth.
 //
-// KNOWN FAILURE, left out of the grid below: 120 mg and 200 mg from 1000 mg (seeds 2, 3)
-// give up after 8 scoops (about 70 mg gathered): perception's pile strokes mostly cannot be
-// planned by host/motion (IK configuration switch along the scrape), so no pile is built.
-// Likewise 200 mg from 2000 mg (seed 2): on the clean-clone CI run of 2026-12-13 it gave up
-// after 8 scoops with 157.9 mg in the scoop. These are open defects of issue 9 (see the
-// closing note), not expected behaviour; put them back in the grid once pile strokes plan.
+// Pile strokes now all plan (host/motion's pile_stroke) and repeated scoops take fresh
+// bands, which put 120 mg from 1000 mg (seed 2) and 200 mg from 2000 mg (seed 2) back in
+// the grid.
+//
+// KNOWN FAILURE, still out of the grid: 200 mg from 1000 mg, and 120 mg from 1000 mg with
+// seed 3. The material is a layer about 0.2 mm thick on average; the blade leaves the
+// world's 0.15 mm, so only 25 % (seed 3) to 60 % (seed 2) of the mass can be moved at all,
+// perception's score stays at full coverage whatever the strokes gather, and a scoop of a
+// thin layer keeps little. Measured (gpr, the shared 24-cycle store, 12 scoops allowed):
+// 200 mg from 1000 mg seed 2 gives up with 133.3 mg; 120 mg from 1000 mg seed 3 with
+// 20.1 mg. An open defect of issue 9.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
@@ -34,15 +41,21 @@ class DispenseGrid : public testing::TestWithParam<GridCase> {
   static void SetUpTestSuite() {
     path_ = fs::temp_directory_path() / ("granular-grid-" + std::to_string(::getpid()) + ".sqlite");
     fs::remove(path_);
+    // The fixture's store (trained once by `granular train` for all cases), copied: each
+    // case's dispense adds its own trials.
+    const char* shared = std::getenv("GRANULAR_GRID_STORE");
+    if (shared != nullptr && fs::exists(shared)) fs::copy_file(shared, path_);
     store_ = new granular::store::TrialStore(path_);
-    std::mt19937_64 rng(5);
-    std::uniform_real_distribution<double> mass(1000.0, 3500.0);
-    for (int i = 0; i < 12; ++i) {
-      gsv::SimulatedCellOptions o;
-      o.container_mg = mass(rng);
-      o.seed = 500 + static_cast<std::uint64_t>(i);
-      granular::cell::SimulatedCell c(gsv::builtin_simulated_cell(), o);
-      gsv::Trainer(c.clock(), c.config(), c.ports(), *store_).run_cycle(rng);
+    if (shared == nullptr || !fs::exists(shared)) {
+      std::mt19937_64 rng(5);
+      std::uniform_real_distribution<double> mass(1000.0, 3500.0);
+      for (int i = 0; i < 12; ++i) {
+        gsv::SimulatedCellOptions o;
+        o.container_mg = mass(rng);
+        o.seed = 500 + static_cast<std::uint64_t>(i);
+        granular::cell::SimulatedCell c(gsv::builtin_simulated_cell(), o);
+        gsv::Trainer(c.clock(), c.config(), c.ports(), *store_).run_cycle(rng);
+      }
     }
     models_ = gsv::make_gpr_models(*store_, gsv::builtin_simulated_cell()).release();
   }
@@ -80,5 +93,6 @@ TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
 
 INSTANTIATE_TEST_SUITE_P(
     TargetsSourcesSeeds, DispenseGrid,
-    testing::Values(GridCase{20, 1000, 1}, GridCase{50, 2000, 1}, GridCase{30, 3000, 3},
-                    GridCase{150, 3000, 1}, GridCase{80, 4500, 2}, GridCase{200, 4500, 3}));
+    testing::Values(GridCase{20, 1000, 1}, GridCase{120, 1000, 2}, GridCase{50, 2000, 1},
+                    GridCase{200, 2000, 2}, GridCase{30, 3000, 3}, GridCase{150, 3000, 1},
+                    GridCase{80, 4500, 2}, GridCase{200, 4500, 3}));
