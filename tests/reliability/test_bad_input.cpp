@@ -109,14 +109,30 @@ TEST(BadInput, ModelFiles) {
 
 TEST(BadInput, StoreFiles) {
   Dir d;
-  if (granular_cli("--help").out.find("\n  store ") == std::string::npos)
-    GTEST_SKIP() << "this build's granular has no `store` command (host/supervisor's commands not wired)";
+  // The command must exist: a build without it fails here rather than skipping.
+  ASSERT_NE(granular_cli("--help").out.find("\n  store "), std::string::npos) << "granular has no `store` command";
   const CliRun r = granular_cli(fmt::format("store export --csv --store {}", d.file("s.sqlite", "garbage, not a database")));
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("s.sqlite"), std::string::npos) << r.out;
   std::ifstream still(d.path / "s.sqlite");
   std::string content((std::istreambuf_iterator<char>(still)), std::istreambuf_iterator<char>());
   EXPECT_EQ(content, "garbage, not a database") << "a refused file must be left as it was";
+
+  // A truncated database (a valid SQLite header, then nothing): refused, left as it was.
+  const std::string truncated = std::string("SQLite format 3\0", 16) + std::string("\x10\x00\x01\x01", 4) + std::string(200, '\0');
+  const std::string t = d.file("t.sqlite", truncated);
+  const CliRun rt = granular_cli(fmt::format("store export --csv --store {}", t));
+  EXPECT_EQ(rt.exit_code, 2) << rt.out;
+  EXPECT_NE(rt.out.find("t.sqlite"), std::string::npos) << rt.out;
+  std::ifstream tin(t, std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(tin)), std::istreambuf_iterator<char>()), truncated);
+
+  // A store that does not exist: refused, and not created by an export.
+  const fs::path none = d.path / "none.sqlite";
+  const CliRun rn = granular_cli(fmt::format("store export --csv --store {}", none.string()));
+  EXPECT_EQ(rn.exit_code, 2) << rn.out;
+  EXPECT_NE(rn.out.find("none.sqlite"), std::string::npos) << rn.out;
+  EXPECT_FALSE(fs::exists(none)) << "exporting must not create a store";
 }
 
 namespace {
