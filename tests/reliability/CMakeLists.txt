@@ -28,3 +28,39 @@ if(TARGET granular::cell)
     LABELS reliability TIMEOUT 120)
   add_dependencies(test_reliability_crash granular)
 endif()
+
+# The EGM session on the HIL rig across processes: the keepalive between motions, and a
+# host that truly stops (SIGSTOP) losing its session to the controller's 1 s comm timeout.
+if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig-robot)
+  add_executable(reliability_egm_hold_host egm_hold_host.cpp)
+  target_link_libraries(reliability_egm_hold_host PRIVATE granular::egm granular::motion)
+  granular_warnings(reliability_egm_hold_host)
+  granular_add_gtest(test_reliability_rig_egm
+    SOURCES test_rig_egm.cpp
+    LIBS granular::rig_launch granular::rig_link
+    LABELS reliability hil TIMEOUT 120)
+  target_compile_definitions(test_reliability_rig_egm PRIVATE
+    HOLD_HOST_PROGRAM="$<TARGET_FILE:reliability_egm_hold_host>")
+  add_dependencies(test_reliability_rig_egm reliability_egm_hold_host granular-rig-world granular-rig-mcu
+                   granular-rig-robot)
+endif()
+
+# Faults on the host's links during whole gpr dispenses on the in-process cell. The models
+# come from one trained store (fixture `reliability_models`: DispenseFaultsSetup trains it,
+# about a minute), shared read-only by the dispense tests (each well under a minute).
+if(TARGET granular::cell)
+  add_executable(test_reliability_dispense_faults test_dispense_faults.cpp)
+  target_link_libraries(test_reliability_dispense_faults PRIVATE granular::cell granular::supervisor
+                        granular::store granular::can granular::egm GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_reliability_dispense_faults PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_compile_options(test_reliability_dispense_faults PRIVATE -UNDEBUG)
+  granular_warnings(test_reliability_dispense_faults)
+  add_test(NAME reliability_models COMMAND test_reliability_dispense_faults
+           --gtest_filter=DispenseFaultsSetup.TrainTheModels)
+  set_tests_properties(reliability_models PROPERTIES LABELS reliability TIMEOUT 600
+                       FIXTURES_SETUP reliability_models)
+  gtest_discover_tests(test_reliability_dispense_faults TEST_FILTER "DispenseFaults.*"
+                       PROPERTIES LABELS reliability TIMEOUT 120 FIXTURES_REQUIRED reliability_models
+                       DISCOVERY_TIMEOUT 60)
+endif()

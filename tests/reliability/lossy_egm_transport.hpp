@@ -29,12 +29,14 @@ class LossyEgmTransport final : public granular::egm::EgmTransport {
     return std::nullopt;
   }
   [[nodiscard]] granular::egm::Endpoint local() const override { return inner_.local(); }
+  /// Changes the fraction lost from now on (0..1).
+  void set_loss(double loss) { loss_ = loss; }
   void inject(std::string bytes, granular::egm::Endpoint from) { injected_.push_back({std::move(bytes), std::move(from)}); }
   std::uint64_t dropped = 0;
 
  private:
   bool lost() {
-    if (std::uniform_real_distribution<double>(0, 1)(rng_) >= loss_) return false;
+    if (loss_ <= 0 || std::uniform_real_distribution<double>(0, 1)(rng_) >= loss_) return false;
     ++dropped;
     return true;
   }

@@ -88,21 +88,23 @@ const egm::Endpoint kRobotEgm{"robot", 6511};
 }  // namespace
 
 struct SimulatedCell::Parts {
-  Parts(const supervisor::CellConfig& c, const world::WorldConfig& wc, std::uint64_t seed)
+  Parts(const supervisor::CellConfig& c, const world::WorldConfig& wc, std::uint64_t seed, const LinkFaults& faults)
       : config(c),
         world(wc, seed),
         adc(world),
         hub(can::InMemoryHub::create("cell")),
         board_bus(hub->endpoint()),
         host_bus(hub->endpoint()),
+        host_can(faults.wrap_host_can ? faults.wrap_host_can(*host_bus, clock) : nullptr),
         board(adc, static_cast<std::uint8_t>(c.can.node_id)),
-        client(clock, *host_bus, static_cast<std::uint8_t>(c.can.node_id)),
+        client(clock, host_can ? *host_can : *host_bus, static_cast<std::uint8_t>(c.can.node_id)),
         truth(world),
         primitives(make_primitives(c)),
         robot_egm(network.endpoint(kRobotEgm)),
         host_egm(network.endpoint(kHostEgm)),
+        host_egm_link(faults.wrap_host_egm ? faults.wrap_host_egm(*host_egm, clock) : nullptr),
         controller(clock, *robot_egm, kHostEgm, controller_config(primitives)),
-        egm_client(clock, *host_egm, egm::EgmClientConfig{kRobotEgm}),
+        egm_client(clock, host_egm_link ? *host_egm_link : *host_egm, egm::EgmClientConfig{kRobotEgm}),
         camera(world, clock),
         perception(camera, c) {}
 
@@ -118,6 +120,7 @@ struct SimulatedCell::Parts {
   WorldScaleAdc adc;
   std::shared_ptr<can::InMemoryHub> hub;
   std::unique_ptr<can::InMemoryBus> board_bus, host_bus;
+  std::unique_ptr<can::CanBus> host_can;  // a fault decorator around host_bus, if any
   firmware::sim::SimulatedBoard board;
   endeffector::EndEffectorClient client;
   std::optional<supervisor::BoardScale> scale;
@@ -125,6 +128,7 @@ struct SimulatedCell::Parts {
   motion::Primitives primitives;
   egm::InMemoryNetwork network;
   std::unique_ptr<egm::EgmTransport> robot_egm, host_egm;
+  std::unique_ptr<egm::EgmTransport> host_egm_link;  // a fault decorator around host_egm, if any
   robot_sim::SimulatedController controller;
   egm::EgmClient egm_client;
   std::optional<supervisor::EgmRobot> robot;
@@ -160,7 +164,7 @@ struct SimulatedCell::Parts {
 };
 
 SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
-                             const supervisor::SimulatedCellOptions& options) {
+                             const supervisor::SimulatedCellOptions& options, const LinkFaults& faults) {
   if (!config.simulated()) throw UsageError("cell " + config.name + " is not a simulated cell");
   if (!(options.container_mg > 0)) throw UsageError("the source must hold some material (--container > 0)");
   const world::MaterialPreset material =
@@ -174,7 +178,7 @@ SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("simulated cell: ") + e.what());
   }
-  parts_ = std::make_unique<Parts>(effective, wc, options.seed);
+  parts_ = std::make_unique<Parts>(effective, wc, options.seed, faults);
   Parts& p = *parts_;
   p.commission_board();
   // Order of the activities at one instant: the controller moves the joints, the world
@@ -193,6 +197,9 @@ SimulatedCell::~SimulatedCell() = default;
 Clock& SimulatedCell::clock() { return parts_->clock; }
 const supervisor::CellConfig& SimulatedCell::config() const { return parts_->config; }
 const world::World& SimulatedCell::world() const { return parts_->world; }
+double SimulatedCell::vibration_duty() const { return static_cast<double>(parts_->board.pwm_duty()); }
+std::array<double, 6> SimulatedCell::robot_joints_deg() const { return parts_->controller.joints_deg(); }
+std::uint64_t SimulatedCell::robot_comm_timeouts() const { return parts_->controller.comm_timeouts(); }
 
 supervisor::CellPorts SimulatedCell::ports() {
   supervisor::CellPorts p;

@@ -51,6 +51,21 @@ int main(int argc, char** argv) {
     controller.start();
     clock.schedule_periodic("robot.pose", std::chrono::milliseconds(4), [&](Nanoseconds) { publish_pose(); },
                             std::chrono::milliseconds(1));
+    // Session events as they happen (an operator's and the reliability tests' view of the
+    // controller's state): every comm timeout and session start, at most one line per cycle.
+    std::uint64_t logged_timeouts = 0, logged_sessions = 0;
+    clock.schedule_periodic("robot.events", std::chrono::milliseconds(4), [&](Nanoseconds now) {
+      if (controller.comm_timeouts() != logged_timeouts) {
+        logged_timeouts = controller.comm_timeouts();
+        std::fprintf(stderr, "robot at %.3f s: comm timeout %llu: %s\n", std::chrono::duration<double>(now).count(),
+                     static_cast<unsigned long long>(logged_timeouts), controller.last_error().c_str());
+      }
+      if (controller.sessions_started() != logged_sessions) {
+        logged_sessions = controller.sessions_started();
+        std::fprintf(stderr, "robot at %.3f s: EGM session %llu started\n", std::chrono::duration<double>(now).count(),
+                     static_cast<unsigned long long>(logged_sessions));
+      }
+    }, std::chrono::milliseconds(2));
     clock.schedule_periodic("robot.log", std::chrono::seconds(5), [&](Nanoseconds) {
       const auto q = controller.joints_deg();
       std::fprintf(stderr, "robot joints %.1f %.1f %.1f %.1f %.1f %.1f deg, sessions %llu, references %llu, "

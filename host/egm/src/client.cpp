@@ -9,8 +9,54 @@
 
 namespace granular::egm {
 
+namespace {
+/// Marks the client busy (execute / read_feedback own the packets) for a scope.
+class BusyScope {
+ public:
+  explicit BusyScope(bool& flag) : flag_(flag), before_(flag) { flag_ = true; }
+  ~BusyScope() { flag_ = before_; }
+  BusyScope(const BusyScope&) = delete;
+  BusyScope& operator=(const BusyScope&) = delete;
+
+ private:
+  bool& flag_;
+  bool before_;
+};
+}  // namespace
+
 EgmClient::EgmClient(Clock& clock, EgmTransport& transport, EgmClientConfig config)
     : clock_(clock), transport_(transport), config_(std::move(config)), robot_(config_.robot) {}
+
+EgmClient::~EgmClient() { stop_keepalive(); }
+
+void EgmClient::start_keepalive(Nanoseconds period) {
+  if (period <= Nanoseconds{0}) throw std::invalid_argument("EGM keepalive: period must be > 0");
+  if (keepalive_) return;
+  keepalive_ = clock_.schedule_periodic("egm.keepalive", period, [this](Nanoseconds) { keepalive_tick(); });
+}
+
+void EgmClient::stop_keepalive() {
+  if (keepalive_) clock_.cancel(*keepalive_);
+  keepalive_.reset();
+}
+
+const JointsDeg& EgmClient::hold_for(const Packet& p) {
+  if (!hold_ || p.kind == PacketKind::kNewSession) hold_ = p.status.feedback_deg;
+  return *hold_;
+}
+
+void EgmClient::keepalive_tick() {
+  if (busy_) return;
+  const auto p = poll();
+  if (!p) return;
+  const JointsDeg hold = hold_for(*p);
+  if (motion::max_joint_distance_deg(hold, p->status.feedback_deg) > config_.max_reference_deviation_deg) {
+    ++stats_.keepalive_refused;
+    return;
+  }
+  reply(p->from, hold);
+  ++stats_.keepalive_replies;
+}
 
 std::optional<EgmClient::Packet> EgmClient::poll() {
   std::optional<Packet> newest;
@@ -26,6 +72,7 @@ std::optional<EgmClient::Packet> EgmClient::poll() {
     }
     if (!robot_) robot_ = d->from;
     const PacketKind kind = sequencer_.classify(s->seqno);
+    if (kind == PacketKind::kNewSession) ++stats_.sessions;
     if (kind == PacketKind::kDuplicate) {
       ++stats_.duplicates;
       continue;
@@ -55,15 +102,17 @@ void EgmClient::reply(const Endpoint& to, const JointsDeg& q) {
   const auto ms = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(clock_.now()).count());
   const std::string bytes = make_sensor(sequencer_.next_reply_seqno(), ms, q).SerializeAsString();
   transport_.send(bytes, to);
+  hold_ = q;  // what the robot now aims at: the keepalive holds it
   ++stats_.replies;
 }
 
 JointsDeg EgmClient::read_feedback(Nanoseconds timeout) {
+  const BusyScope busy(busy_);
   const Nanoseconds deadline = clock_.now() + timeout;
   while (clock_.now() < deadline) {
     if (auto p = poll()) {
       require_ready(p->status);
-      reply(p->from, p->status.feedback_deg);
+      reply(p->from, hold_for(*p));
       return p->status.feedback_deg;
     }
     clock_.wait_for_activity(deadline);
@@ -75,6 +124,7 @@ JointsDeg EgmClient::read_feedback(Nanoseconds timeout) {
 ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
   if (t.empty()) throw std::invalid_argument("EGM execute: empty trajectory");
   if (t.period() != motion::kEgmPeriod) throw std::invalid_argument("EGM execute: trajectory period is not 4 ms");
+  const BusyScope busy(busy_);
   const Nanoseconds start = clock_.now();
   ExecuteResult r;
   std::size_t next = 0;  // next sample to send

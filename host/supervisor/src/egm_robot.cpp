@@ -16,6 +16,11 @@ EgmRobot::EgmRobot(egm::EgmClient& client, const motion::Primitives& primitives,
   } catch (const std::exception& e) {
     throw CellFault(std::string("robot: no EGM feedback: ") + e.what());
   }
+  if (settings_.keepalive_period > Nanoseconds{0}) client_.start_keepalive(settings_.keepalive_period);
+}
+
+EgmRobot::~EgmRobot() {
+  if (settings_.keepalive_period > Nanoseconds{0}) client_.stop_keepalive();
 }
 
 void EgmRobot::run(const char* what, const std::function<motion::JointTrajectory()>& plan) {
@@ -33,8 +38,10 @@ void EgmRobot::run(const char* what, const std::function<motion::JointTrajectory
     q_ = t.back();
     (void)r;
   } catch (const CellFault&) {
+    if (const auto h = client_.hold_reference()) q_ = *h;
     throw;
   } catch (const std::exception& e) {
+    if (const auto h = client_.hold_reference()) q_ = *h;
     throw CellFault(fmt::format("robot: the {} failed: {}", what, e.what()));
   }
 }

@@ -12,13 +12,28 @@
 // to a real cell. Deterministic for a seed. Single-threaded: everything runs inside the
 // clock's sleeps and waits (periodic activities: controller and world every 4 ms, board
 // every 1 ms).
+#include <array>
+#include <cstdint>
+#include <functional>
 #include <memory>
 
+#include "granular/can/can_bus.hpp"
 #include "granular/common/clock.hpp"
+#include "granular/egm/transport.hpp"
 #include "granular/supervisor/session.hpp"
 #include "granular/world/world.hpp"
 
 namespace granular::cell {
+
+/// Fault injection on the host's links, for the reliability tests: each hook (if set) gets
+/// the host's end of a link and returns what the host side uses instead (a decorator that
+/// drops, corrupts, delays ... frames or datagrams). Only the links change: the world, the
+/// board and the controller are untouched (the honesty rule). Hooks run once, in the
+/// constructor; the cell owns what they return; `clock` is the cell's clock.
+struct LinkFaults {
+  std::function<std::unique_ptr<can::CanBus>(can::CanBus& host_bus, Clock& clock)> wrap_host_can;
+  std::function<std::unique_ptr<egm::EgmTransport>(egm::EgmTransport& host_egm, Clock& clock)> wrap_host_egm;
+};
 
 class SimulatedCell final : public supervisor::CellSession {
  public:
@@ -28,7 +43,8 @@ class SimulatedCell final : public supervisor::CellSession {
   /// installation; the host connects to it and the robot goes to its start pose).
   /// Throws granular::UsageError for an unknown material or bad options, CellFault if a
   /// component fails to come up.
-  SimulatedCell(const supervisor::CellConfig& config, const supervisor::SimulatedCellOptions& options);
+  SimulatedCell(const supervisor::CellConfig& config, const supervisor::SimulatedCellOptions& options,
+                const LinkFaults& faults = {});
   ~SimulatedCell() override;
 
   Clock& clock() override;
@@ -38,6 +54,12 @@ class SimulatedCell final : public supervisor::CellSession {
 
   /// The world, for tests and benchmarks that check results against its truth.
   [[nodiscard]] const world::World& world() const;
+  /// Device truth for the reliability tests (what a probe on the real cell would show):
+  /// the vibration motor's PWM duty the board drives now (0: stopped), the simulated
+  /// controller's joints and how many EGM comm timeouts it has had.
+  [[nodiscard]] double vibration_duty() const;
+  [[nodiscard]] std::array<double, 6> robot_joints_deg() const;
+  [[nodiscard]] std::uint64_t robot_comm_timeouts() const;
 
  private:
   struct Parts;

@@ -36,11 +36,10 @@ struct RigSettings {
   /// Run the simulated controller; UDP port the host binds for EGM (0: a free one).
   bool robot = true;
   std::uint16_t egm_host_port = 0;
-  /// The controller's EGM communication timeout (RAPID's \CommTimeout). ABB's default is 1 s;
-  /// the rig's program uses 10 s because the host sends no EGM replies while it waits for
-  /// the scale or the camera between motions, and with 1 s a session restart can fall into
-  /// the next motion (seen in a real-time dispense).
-  double egm_comm_timeout_s = 10.0;
+  /// The controller's EGM communication timeout (RAPID's \CommTimeout): ABB's default 1 s.
+  /// The host's EGM keepalive answers every robot packet between motions, so a session
+  /// ends only when the host really stops replying.
+  double egm_comm_timeout_s = 1.0;
   /// Run the camera; seconds between frames.
   bool camera = true;
   double camera_period_s = 0.5;

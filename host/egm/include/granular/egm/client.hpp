@@ -5,6 +5,14 @@
 // While waiting it calls Clock::wait_for_activity, so on a VirtualClock the simulated
 // controller (a periodic activity) runs in between and the whole exchange is
 // deterministic; on a SteadyClock it polls the socket.
+//
+// Between motions a real controller still needs one reply per packet, or its session ends
+// after \CommTimeout (about 1 s; ../shared/reference/egm.md). start_keepalive() schedules a
+// periodic activity on the same clock that answers every robot packet while no motion
+// runs, with a hold reference: the last reference the client sent (the end of the last
+// motion), never the lagging feedback. Like the board's heartbeat it runs inside the
+// owner's sleeps and waits (the scale, the camera, a VirtualClock's simulation), so a host
+// that hangs stops replying and the controller's timeout sees it.
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -41,6 +49,9 @@ struct EgmClientStats {
   std::uint64_t bad_packets = 0;      // not an EgmRobot with 6 joints: ignored
   std::uint64_t duplicates = 0, stale = 0, skipped = 0;  // skipped: older packets of a burst
   std::uint64_t lost = 0;             // gaps in the robot's seqno
+  std::uint64_t sessions = 0;         // robot sessions seen start (seqno back to 0)
+  std::uint64_t keepalive_replies = 0;  // hold references sent between motions
+  std::uint64_t keepalive_refused = 0;  // hold reference too far from the feedback: not sent
 };
 
 struct ExecuteResult {
@@ -66,9 +77,32 @@ class EgmClient {
   /// The last valid feedback received (nullopt before any).
   [[nodiscard]] std::optional<JointsDeg> last_feedback() const { return last_feedback_; }
   /// Waits (up to `timeout`) for a robot packet and returns its feedback, replying with
-  /// the feedback itself (hold still). Throws CellFault on timeout or a robot not ready.
+  /// the hold reference (see hold_reference(); the feedback itself before any motion or at
+  /// a session start). Throws CellFault on timeout or a robot not ready.
   JointsDeg read_feedback(Nanoseconds timeout = std::chrono::seconds(2));
   [[nodiscard]] const EgmClientStats& stats() const { return stats_; }
+
+  /// Keeps the robot's EGM session alive between motions: every `period` (default 2 ms,
+  /// under half the robot's 4 ms cycle, so each packet is answered before the next cycle),
+  /// while neither execute() nor read_feedback() runs, drains the robot's packets and
+  /// replies once to the newest with the hold reference. At a session start (seqno 0,
+  /// e.g. after the host was silent for longer than the robot's timeout) the hold
+  /// reference becomes the robot's own feedback. A hold reference further than
+  /// max_reference_deviation_deg from the feedback is not sent (counted in
+  /// keepalive_refused; the next execute() fails on its start check). A robot that is not
+  /// ready is still answered; the next execute() reports it. Idempotent. Throws
+  /// std::invalid_argument unless period > 0.
+  void start_keepalive(Nanoseconds period = std::chrono::milliseconds(2));
+  /// Cancels the keepalive activity (idempotent); the destructor does it too.
+  void stop_keepalive();
+  [[nodiscard]] bool keepalive_running() const { return keepalive_.has_value(); }
+  /// What the client answers between motions: the last reference sent (or the feedback
+  /// adopted at a session start); nullopt before the first packet.
+  [[nodiscard]] std::optional<JointsDeg> hold_reference() const { return hold_; }
+
+  ~EgmClient();
+  EgmClient(const EgmClient&) = delete;
+  EgmClient& operator=(const EgmClient&) = delete;
 
  private:
   struct Packet {
@@ -80,6 +114,10 @@ class EgmClient {
   std::optional<Packet> poll();
   void require_ready(const RobotStatus& s) const;
   void reply(const Endpoint& to, const JointsDeg& q);
+  /// The hold reference for packet `p` (adopts the feedback at a session start or before
+  /// any reference was sent).
+  const JointsDeg& hold_for(const Packet& p);
+  void keepalive_tick();
 
   Clock& clock_;
   EgmTransport& transport_;
@@ -87,6 +125,9 @@ class EgmClient {
   SensorSequencer sequencer_;
   std::optional<Endpoint> robot_;
   std::optional<JointsDeg> last_feedback_;
+  std::optional<JointsDeg> hold_;
+  std::optional<Clock::ActivityId> keepalive_;
+  bool busy_ = false;  // execute() or read_feedback() owns the packets
   EgmClientStats stats_;
 };
 

@@ -2,7 +2,9 @@
 // RobotPort over the EGM client and host/motion's primitives: each port call plans one
 // primitive from the joints the robot is at and streams it with EgmClient::execute (paced
 // by the robot's packets). The same adapter drives the in-process simulated controller, the
-// HIL rig's and a real IRC5.
+// HIL rig's and a real IRC5. Between calls the client's keepalive answers the robot's
+// packets with a hold reference (the end of the last motion), so the robot's EGM session
+// survives the waits for the scale and the camera.
 #include "granular/egm/client.hpp"
 #include "granular/motion/primitives.hpp"
 #include "granular/supervisor/ports.hpp"
@@ -14,12 +16,20 @@ struct EgmRobotSettings {
   double shake_amplitude_deg = 1.0;
   double shake_frequency_hz = 3.0;
   double empty_angle_deg = 80.0;   ///< crash recovery: pour everything back into the source
+  /// The EGM keepalive's period between motions (EgmClient::start_keepalive); 0: none.
+  Nanoseconds keepalive_period{std::chrono::milliseconds(2)};
 };
 
 class EgmRobot final : public RobotPort {
  public:
-  /// Reads the robot's joints (Throws CellFault if no feedback arrives).
+  /// Reads the robot's joints (Throws CellFault if no feedback arrives) and starts the
+  /// client's keepalive (settings.keepalive_period). Precondition: client and primitives
+  /// outlive the adapter.
   EgmRobot(egm::EgmClient& client, const motion::Primitives& primitives, EgmRobotSettings settings = {});
+  /// Stops the keepalive: the robot's session then ends after its comm timeout.
+  ~EgmRobot() override;
+  EgmRobot(const EgmRobot&) = delete;
+  EgmRobot& operator=(const EgmRobot&) = delete;
   void go_home() override;
   void stroke(const Stroke& stroke) override;
   void scoop(const ScoopPath& path) override;
@@ -31,7 +41,9 @@ class EgmRobot final : public RobotPort {
   [[nodiscard]] const motion::JointsDeg& joints() const { return q_; }
 
  private:
-  /// Streams `t`; planning and EGM errors become CellFault naming `what`.
+  /// Streams `t`; planning and EGM errors become CellFault naming `what`. After a failed
+  /// motion the joints the next plan starts from are the hold reference the robot was
+  /// left converging to.
   void run(const char* what, const std::function<motion::JointTrajectory()>& plan);
   egm::EgmClient& client_;
   const motion::Primitives& primitives_;
