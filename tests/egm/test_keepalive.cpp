@@ -4,6 +4,9 @@
 // reply per packet), it stays quiet during a motion, and without it the session really ends.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
+
 #include "faulty_transport.hpp"
 #include "granular/egm/client.hpp"
 #include "granular/motion/trajectory.hpp"
@@ -133,4 +136,32 @@ TEST(EgmKeepalive, OverLoopbackUdpOnASteadyClockTheSessionSurvivesThreeSeconds) 
   client.execute(move(kA, kB));
   EXPECT_EQ(client.stats().sessions, 1u);
   EXPECT_LT(motion::max_joint_distance_deg(sim.joints_deg(), kB), 0.06);
+}
+
+TEST(EgmKeepalive, ThreadModeSurvivesAHostBusyForSecondsWithoutItsClock) {
+  // The controller in real time on its own thread, as the rig's robot process.
+  UdpTransport host("127.0.0.1", 0);
+  robot_sim::UdpRobotSimulator sim({"127.0.0.1", 0}, host.local());  // comm timeout 1 s
+  std::atomic<bool> stop{false};
+  std::thread robot([&] { sim.run(stop); });
+  SteadyClock clock;
+  EgmClient client(clock, host, {.robot = sim.local()});
+  client.read_feedback();
+  client.start_keepalive(2ms, EgmClient::KeepaliveMode::thread);
+  EXPECT_TRUE(client.keepalive_running());
+  client.execute(move(kStart, kA));
+  // The host computes for 2.5 s (a motion plan) without calling its clock: only the
+  // keepalive thread answers the robot.
+  SteadyClock elsewhere;
+  elsewhere.sleep_for(2500ms);
+  client.execute(move(kA, kB));
+  const auto stats = client.stats();
+  client.stop_keepalive();
+  EXPECT_FALSE(client.keepalive_running());
+  stop = true;
+  robot.join();
+  EXPECT_EQ(sim.controller().comm_timeouts(), 0u) << sim.controller().last_error();
+  EXPECT_EQ(stats.sessions, 1u);
+  EXPECT_GT(stats.keepalive_replies, 500u);  // about 625 robot cycles in 2.5 s
+  EXPECT_LT(motion::max_joint_distance_deg(sim.controller().joints_deg(), kB), 0.06);
 }

@@ -58,7 +58,8 @@ if(TARGET granular::cell)
   granular_warnings(test_reliability_dispense_faults)
   add_test(NAME reliability_models COMMAND test_reliability_dispense_faults
            --gtest_filter=DispenseFaultsSetup.TrainTheModels)
-  set_tests_properties(reliability_models PROPERTIES LABELS reliability TIMEOUT 600
+  # RUN_SERIAL: a minute of full CPU must not starve the real-time rig tests running beside it.
+  set_tests_properties(reliability_models PROPERTIES LABELS reliability TIMEOUT 600 RUN_SERIAL TRUE
                        FIXTURES_SETUP reliability_models)
   gtest_discover_tests(test_reliability_dispense_faults TEST_FILTER "DispenseFaults.*"
                        PROPERTIES LABELS reliability TIMEOUT 120 FIXTURES_REQUIRED reliability_models

@@ -1,7 +1,7 @@
 // reliability_egm_hold_host: a minimal EGM host process for the rig tests. Binds
 // 127.0.0.1:PORT, takes the robot's feedback, starts the keepalive, moves joint 1 by
-// DELTA degrees, prints "moved" and then only holds the session (waiting in the clock, as
-// a host waiting for the scale does) until it is stopped or killed. A test SIGSTOPs it to
+// DELTA degrees, prints "moved" and then only holds the session (the keepalive on its own
+// thread, as on a real cell; the main thread waits in its clock) until stopped or killed. A test SIGSTOPs it to
 // see what a host that truly stops replying does to the robot's session.
 #include <cstdio>
 #include <cstdlib>
@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     egm::UdpTransport transport("127.0.0.1", port);
     egm::EgmClient client(clock, transport);
     const motion::JointsDeg start = client.read_feedback(std::chrono::seconds(5));
-    client.start_keepalive();
+    client.start_keepalive(std::chrono::milliseconds(2), egm::EgmClient::KeepaliveMode::thread);
     motion::JointsDeg goal = start;
     goal[0] += delta_deg;
     const auto t = motion::TrajectoryPlanner(motion::Irb120(), motion::JointLimits{}, motion::ToolLimits{})

@@ -76,7 +76,11 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
   p.client.connect();
   p.client.set_actuators_enabled(true);
   p.scale.emplace(p.clock, p.client);
-  p.robot.emplace(p.egm_client, p.primitives);
+  // Real time: the keepalive answers the robot on its own thread, also while the host plans
+  // a motion for seconds (a real IRC5 ends the session after 1 s without replies).
+  supervisor::EgmRobotSettings robot_settings;
+  robot_settings.keepalive_mode = egm::EgmClient::KeepaliveMode::thread;
+  p.robot.emplace(p.egm_client, p.primitives, robot_settings);
 }
 
 HardwareCell::~HardwareCell() {

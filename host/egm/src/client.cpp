@@ -9,35 +9,61 @@
 
 namespace granular::egm {
 
-namespace {
 /// Marks the client busy (execute / read_feedback own the packets) for a scope.
-class BusyScope {
+class EgmClient::BusyScope {
  public:
-  explicit BusyScope(bool& flag) : flag_(flag), before_(flag) { flag_ = true; }
-  ~BusyScope() { flag_ = before_; }
+  explicit BusyScope(EgmClient& c) : c_(c) {
+    const std::lock_guard<std::mutex> lock(c_.mutex_);
+    before_ = c_.busy_;
+    c_.busy_ = true;
+  }
+  ~BusyScope() {
+    const std::lock_guard<std::mutex> lock(c_.mutex_);
+    c_.busy_ = before_;
+  }
   BusyScope(const BusyScope&) = delete;
   BusyScope& operator=(const BusyScope&) = delete;
 
  private:
-  bool& flag_;
-  bool before_;
+  EgmClient& c_;
+  bool before_ = false;
 };
-}  // namespace
 
 EgmClient::EgmClient(Clock& clock, EgmTransport& transport, EgmClientConfig config)
     : clock_(clock), transport_(transport), config_(std::move(config)), robot_(config_.robot) {}
 
 EgmClient::~EgmClient() { stop_keepalive(); }
 
-void EgmClient::start_keepalive(Nanoseconds period) {
+void EgmClient::start_keepalive(Nanoseconds period, KeepaliveMode mode) {
   if (period <= Nanoseconds{0}) throw std::invalid_argument("EGM keepalive: period must be > 0");
-  if (keepalive_) return;
-  keepalive_ = clock_.schedule_periodic("egm.keepalive", period, [this](Nanoseconds) { keepalive_tick(); });
+  if (keepalive_running()) return;
+  if (mode == KeepaliveMode::cooperative) {
+    keepalive_ = clock_.schedule_periodic("egm.keepalive", period, [this](Nanoseconds) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      keepalive_tick();
+    });
+    return;
+  }
+  keepalive_stop_ = false;
+  keepalive_thread_ = std::thread([this, period] {
+    SteadyClock own;
+    while (!keepalive_stop_.load()) {
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        keepalive_tick();
+      }
+      own.sleep_for(period);
+    }
+  });
 }
 
 void EgmClient::stop_keepalive() {
   if (keepalive_) clock_.cancel(*keepalive_);
   keepalive_.reset();
+  if (keepalive_thread_.joinable()) {
+    keepalive_stop_ = true;
+    keepalive_thread_.join();
+  }
 }
 
 const JointsDeg& EgmClient::hold_for(const Packet& p) {
@@ -107,7 +133,7 @@ void EgmClient::reply(const Endpoint& to, const JointsDeg& q) {
 }
 
 JointsDeg EgmClient::read_feedback(Nanoseconds timeout) {
-  const BusyScope busy(busy_);
+  const BusyScope busy(*this);
   const Nanoseconds deadline = clock_.now() + timeout;
   while (clock_.now() < deadline) {
     if (auto p = poll()) {
@@ -124,7 +150,7 @@ JointsDeg EgmClient::read_feedback(Nanoseconds timeout) {
 ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
   if (t.empty()) throw std::invalid_argument("EGM execute: empty trajectory");
   if (t.period() != motion::kEgmPeriod) throw std::invalid_argument("EGM execute: trajectory period is not 4 ms");
-  const BusyScope busy(busy_);
+  const BusyScope busy(*this);
   const Nanoseconds start = clock_.now();
   ExecuteResult r;
   std::size_t next = 0;  // next sample to send

@@ -16,7 +16,7 @@ EgmRobot::EgmRobot(egm::EgmClient& client, const motion::Primitives& primitives,
   } catch (const std::exception& e) {
     throw CellFault(std::string("robot: no EGM feedback: ") + e.what());
   }
-  if (settings_.keepalive_period > Nanoseconds{0}) client_.start_keepalive(settings_.keepalive_period);
+  if (settings_.keepalive_period > Nanoseconds{0}) client_.start_keepalive(settings_.keepalive_period, settings_.keepalive_mode);
 }
 
 EgmRobot::~EgmRobot() {

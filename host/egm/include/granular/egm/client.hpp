@@ -10,12 +10,21 @@
 // after \CommTimeout (about 1 s; ../shared/reference/egm.md). start_keepalive() schedules a
 // periodic activity on the same clock that answers every robot packet while no motion
 // runs, with a hold reference: the last reference the client sent (the end of the last
-// motion), never the lagging feedback. Like the board's heartbeat it runs inside the
-// owner's sleeps and waits (the scale, the camera, a VirtualClock's simulation), so a host
-// that hangs stops replying and the controller's timeout sees it.
+// motion), never the lagging feedback. Two modes:
+//  - cooperative (the in-process cell, any Clock): like the board's heartbeat it runs
+//    inside the owner's sleeps and waits (the scale, the camera, a VirtualClock's
+//    simulation), so a host that hangs stops replying and the controller's timeout sees it;
+//  - thread (real cells and the rig, real time): a thread of the client answers on its own
+//    SteadyClock, so long computations of the host (motion planning of several seconds)
+//    cannot end the session; a hung host then leaves the robot holding still, and the
+//    board's heartbeat failsafe still stops the motor. A process that stops (SIGSTOP,
+//    crash) stops replying, and the controller times out.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "granular/common/clock.hpp"
 #include "granular/egm/protocol.hpp"
@@ -75,15 +84,25 @@ class EgmClient {
   ExecuteResult execute(const motion::JointTrajectory& t);
 
   /// The last valid feedback received (nullopt before any).
-  [[nodiscard]] std::optional<JointsDeg> last_feedback() const { return last_feedback_; }
+  [[nodiscard]] std::optional<JointsDeg> last_feedback() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return last_feedback_;
+  }
   /// Waits (up to `timeout`) for a robot packet and returns its feedback, replying with
   /// the hold reference (see hold_reference(); the feedback itself before any motion or at
   /// a session start). Throws CellFault on timeout or a robot not ready.
   JointsDeg read_feedback(Nanoseconds timeout = std::chrono::seconds(2));
-  [[nodiscard]] const EgmClientStats& stats() const { return stats_; }
+  /// A snapshot of the counters.
+  [[nodiscard]] EgmClientStats stats() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return stats_;
+  }
 
+  enum class KeepaliveMode { cooperative, thread };
   /// Keeps the robot's EGM session alive between motions: every `period` (default 2 ms,
   /// under half the robot's 4 ms cycle, so each packet is answered before the next cycle),
+  /// as a periodic activity of the client's clock (cooperative) or on a thread of its own
+  /// (thread: only for a real-time clock and a thread-safe transport such as UdpTransport),
   /// while neither execute() nor read_feedback() runs, drains the robot's packets and
   /// replies once to the newest with the hold reference. At a session start (seqno 0,
   /// e.g. after the host was silent for longer than the robot's timeout) the hold
@@ -91,14 +110,19 @@ class EgmClient {
   /// max_reference_deviation_deg from the feedback is not sent (counted in
   /// keepalive_refused; the next execute() fails on its start check). A robot that is not
   /// ready is still answered; the next execute() reports it. Idempotent. Throws
-  /// std::invalid_argument unless period > 0.
-  void start_keepalive(Nanoseconds period = std::chrono::milliseconds(2));
+  /// std::invalid_argument unless period > 0. Calls from other threads than the owner's are
+  /// not supported (the keepalive thread only takes the packets while the owner does not).
+  void start_keepalive(Nanoseconds period = std::chrono::milliseconds(2),
+                       KeepaliveMode mode = KeepaliveMode::cooperative);
   /// Cancels the keepalive activity (idempotent); the destructor does it too.
   void stop_keepalive();
-  [[nodiscard]] bool keepalive_running() const { return keepalive_.has_value(); }
+  [[nodiscard]] bool keepalive_running() const { return keepalive_.has_value() || keepalive_thread_.joinable(); }
   /// What the client answers between motions: the last reference sent (or the feedback
   /// adopted at a session start); nullopt before the first packet.
-  [[nodiscard]] std::optional<JointsDeg> hold_reference() const { return hold_; }
+  [[nodiscard]] std::optional<JointsDeg> hold_reference() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return hold_;
+  }
 
   ~EgmClient();
   EgmClient(const EgmClient&) = delete;
@@ -117,7 +141,9 @@ class EgmClient {
   /// The hold reference for packet `p` (adopts the feedback at a session start or before
   /// any reference was sent).
   const JointsDeg& hold_for(const Packet& p);
+  /// One keepalive step (with mutex_ held: the owner is not using the packets).
   void keepalive_tick();
+  class BusyScope;
 
   Clock& clock_;
   EgmTransport& transport_;
@@ -127,6 +153,12 @@ class EgmClient {
   std::optional<JointsDeg> last_feedback_;
   std::optional<JointsDeg> hold_;
   std::optional<Clock::ActivityId> keepalive_;
+  std::thread keepalive_thread_;
+  std::atomic<bool> keepalive_stop_{false};
+  // Guards busy_ and, against the keepalive thread, everything poll()/reply() touch while
+  // the owner is not busy. execute()/read_feedback() set busy_ under it and then work
+  // without it: the thread leaves the packets alone while busy_.
+  mutable std::mutex mutex_;
   bool busy_ = false;  // execute() or read_feedback() owns the packets
   EgmClientStats stats_;
 };

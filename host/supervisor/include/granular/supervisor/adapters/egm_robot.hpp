@@ -18,6 +18,9 @@ struct EgmRobotSettings {
   double empty_angle_deg = 80.0;   ///< crash recovery: pour everything back into the source
   /// The EGM keepalive's period between motions (EgmClient::start_keepalive); 0: none.
   Nanoseconds keepalive_period{std::chrono::milliseconds(2)};
+  /// Cooperative (the clock's activity: the in-process cell) or a thread of the client
+  /// (real time: real cells and the rig, where planning a motion can take seconds).
+  egm::EgmClient::KeepaliveMode keepalive_mode = egm::EgmClient::KeepaliveMode::cooperative;
 };
 
 class EgmRobot final : public RobotPort {
