@@ -1,14 +1,17 @@
 // GPR benchmarks: fit with restarts (n = 100, 1000, 5000), one likelihood + gradient
-// evaluation (n = 100, 1000, 5000), predict mean + std per point
+// evaluation (n = 100, 1000, 5000), predict mean + std per point (one call per point, and
+// batches of 100)
 // (n = 100, 1000), one inverse solve (n = 100, 1000), one online add (n = 1000); then the
 // same operations in scikit-learn on the same data (bench/gpr/sklearn_bench.py, Debian's
 // /usr/bin/python3) in the same run, printed as ratios.
 //
-//   taskset -c 0 build/host/bench/bench_gpr [--skip-5000] [--starts-5000=N] [--evals-5000=N]
-//                                           [--no-sklearn] [benchmark flags]
+//   OPENBLAS_NUM_THREADS=1 taskset -c 0 build/host/bench/bench_gpr [--skip-5000]
+//       [--starts-5000=N] [--evals-5000=N] [--no-sklearn] [benchmark flags]
 //
-// Both sides are timed in wall and CPU time (on a shared machine the CPU time is the fairer
-// one; under `taskset -c 0` both run single-threaded on the same core, OpenBLAS included).
+// Both sides are timed in wall and process CPU time (all threads; on a shared machine the
+// CPU time is the fairer one). With OPENBLAS_NUM_THREADS=1 and `taskset -c 0` both run
+// single-threaded on the same core (the Python child inherits both); without the variable
+// OpenBLAS starts one thread per core on both sides, which spin on a single core.
 // Only the operations selected by --benchmark_filter are run in scikit-learn too.
 #include <benchmark/benchmark.h>
 
@@ -124,7 +127,7 @@ std::string run_python(const nlohmann::json& plan) {
 
 int main(int argc, char** argv) {
   bool skip_5000 = false, no_sklearn = false;
-  int evals_5000 = 30, starts_5000 = 1;
+  int evals_5000 = 10, starts_5000 = 1;  // n = 5000: one optimisation of <= 10 evaluations
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--skip-5000") == 0) {
@@ -172,7 +175,7 @@ int main(int argc, char** argv) {
         setup().evals[name] = m.fit_report().evaluations;
         benchmark::DoNotOptimize(m);
       }
-    })->Unit(benchmark::kMillisecond)->Iterations(f.n == 100 ? 5 : 1)->UseRealTime();
+    })->Unit(benchmark::kMillisecond)->Iterations(f.n == 100 ? 5 : 1)->UseRealTime()->MeasureProcessCPUTime();
   }
   for (int n : {100, 1000, 5000}) {
     if (n == 5000 && skip_5000) continue;
@@ -192,7 +195,7 @@ int main(int argc, char** argv) {
         benchmark::DoNotOptimize(grad.data());
       }
     });
-    b->Unit(benchmark::kMillisecond)->UseRealTime();
+    b->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
     if (n == 5000) b->Iterations(1);
   }
   for (int n : {100, 1000}) {
@@ -202,12 +205,17 @@ int main(int argc, char** argv) {
         for (const auto& x : setup().points) benchmark::DoNotOptimize(m.predict(x));
       }
       st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * 100);
-    })->Unit(benchmark::kMicrosecond)->UseRealTime();
+    })->Unit(benchmark::kMicrosecond)->UseRealTime()->MeasureProcessCPUTime();
+    benchmark::RegisterBenchmark(fmt::format("predict_batch_per_point/n={}", n).c_str(), [n](benchmark::State& st) {
+      const GpModel m = fixed_model(n);
+      for (auto _ : st) benchmark::DoNotOptimize(m.predict_batch(setup().points));
+      st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * 100);
+    })->Unit(benchmark::kMicrosecond)->UseRealTime()->MeasureProcessCPUTime();
     benchmark::RegisterBenchmark(fmt::format("inverse/n={}", n).c_str(), [n](benchmark::State& st) {
       const GpModel m = fixed_model(n);
       const InverseRequest r = inverse_request();
       for (auto _ : st) benchmark::DoNotOptimize(solve_inverse(m, r));
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
+    })->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
   }
   benchmark::RegisterBenchmark("online_add/n=1000", [](benchmark::State& st) {
     const GpModel base = fixed_model(1000);
@@ -219,7 +227,7 @@ int main(int argc, char** argv) {
       m.add_trial(t);
       benchmark::DoNotOptimize(m);
     }
-  })->Unit(benchmark::kMicrosecond)->UseRealTime();
+  })->Unit(benchmark::kMicrosecond)->UseRealTime()->MeasureProcessCPUTime();
 
   Capture capture;
   benchmark::RunSpecifiedBenchmarks(&capture);
@@ -244,7 +252,9 @@ int main(int argc, char** argv) {
   }
   for (int n : {100, 1000}) {
     all.push_back({{"name", fmt::format("predict_per_point/n={}", n)}, {"kind", "predict"}, {"data", s.csv[n]},
-                   {"points", s.points}, {"reps", n == 100 ? 50 : 5}});
+                   {"points", s.points}, {"reps", n == 100 ? 5 : 2}, {"single", true}});
+    all.push_back({{"name", fmt::format("predict_batch_per_point/n={}", n)}, {"kind", "predict"}, {"data", s.csv[n]},
+                   {"points", s.points}, {"reps", n == 100 ? 50 : 5}, {"single", false}});
     all.push_back({{"name", fmt::format("inverse/n={}", n)}, {"kind", "inverse"}, {"data", s.csv[n]},
                    {"target", kInverseTarget}, {"inscoop", kInscoop}, {"lower", {30.0, 0.2}},
                    {"upper", {80.0, 1.0}}, {"starts", r.starts}});
@@ -277,7 +287,7 @@ int main(int argc, char** argv) {
     double ours = capture.seconds[name], ours_cpu = capture.cpu_seconds[name];
     const double theirs = sk.contains(name) ? sk[name].get<double>() : std::nan("");
     const double theirs_cpu = sk.contains(name + "/cpu") ? sk[name + "/cpu"].get<double>() : std::nan("");
-    if (name.rfind("predict_per_point", 0) == 0) {
+    if (name.rfind("predict_", 0) == 0) {
       ours /= 100.0;
       ours_cpu /= 100.0;
     }

@@ -84,7 +84,11 @@ def main():
             reps = op.get("reps", 20)
             t0, c0 = time.perf_counter(), time.process_time()
             for _ in range(reps):
-                gp.predict(P, return_std=True)
+                if op.get("single"):  # one call per point, like GpModel::predict
+                    for k in range(len(P)):
+                        gp.predict(P[k:k + 1], return_std=True)
+                else:  # all points in one call, like GpModel::predict_batch
+                    gp.predict(P, return_std=True)
             out[name] = (time.perf_counter() - t0) / (reps * len(P))
             out[name + "/cpu"] = (time.process_time() - c0) / (reps * len(P))
         elif op["kind"] == "add":

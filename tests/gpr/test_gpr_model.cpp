@@ -91,6 +91,34 @@ TEST(Prediction, GradientsMatchFiniteDifferences) {
   }
 }
 
+TEST(Prediction, BatchEqualsPointByPoint) {
+  // Matern, sigmoid mean, heteroscedastic noise; 300 points cross the 128-point blocks.
+  const auto trials = testing::scoop_trials(20, 2, 6, true);
+  const ModelStructure s = structure(KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kLogLinear);
+  Hyperparameters h;
+  h.signal_variance = 0.7;
+  h.length_scales = Eigen::Vector2d(0.6, 1.3);
+  h.noise_variance = 0.03;
+  h.noise_slopes = Eigen::Vector2d(-0.2, 0.5);
+  h.mean_parameters = Eigen::Vector3d(1.5, 2.0, -0.1);
+  const GpModel m = GpModel::from_parts(spec_for_kind("scoop"), s, Scaling::from_trials(trials, false), h, trials);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> score(0.0, 6.0), container(500.0, 3500.0);
+  std::vector<std::vector<double>> points;
+  for (int i = 0; i < 300; ++i) points.push_back({score(rng), container(rng)});
+  const std::vector<Prediction> batch = m.predict_batch(points);
+  ASSERT_EQ(batch.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Prediction p = m.predict(points[i]);
+    EXPECT_NEAR(batch[i].mean_mg, p.mean_mg, 1e-9 * std::max(1.0, std::abs(p.mean_mg))) << i;
+    EXPECT_NEAR(batch[i].std_mg, p.std_mg, 1e-9 * std::max(1.0, p.std_mg)) << i;
+    EXPECT_NEAR(batch[i].latent_std_mg, p.latent_std_mg, 1e-9 * std::max(1.0, p.latent_std_mg)) << i;
+    EXPECT_NEAR(batch[i].noise_std_mg, p.noise_std_mg, 1e-12 * std::max(1.0, p.noise_std_mg)) << i;
+  }
+  EXPECT_TRUE(m.predict_batch({}).empty());
+  EXPECT_THROW(m.predict_batch({{1.0}}), UsageError);
+}
+
 TEST(Prediction, RectifiedMomentsAreThoseOfMaxZeroY) {
   // Against a direct numerical integration of max(0, y), y ~ N(mu, s^2).
   for (const auto& [mu, s] : {std::pair{3.0, 2.0}, {-1.0, 2.0}, {0.0, 5.0}, {50.0, 3.0}}) {

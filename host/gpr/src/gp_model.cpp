@@ -166,14 +166,8 @@ Prediction GpModel::predict(std::span<const double> inputs, bool with_gradients)
   const double noise_s = hyper_.noise_variance_at(xs);
 
   const double ys = scaling_.y_scale, ys2 = ys * ys;
-  Prediction p;
-  p.gaussian_mean_mg = scaling_.y_offset + ys * mu_s;
-  p.latent_std_mg = ys * std::sqrt(var_s);
-  p.noise_std_mg = ys * std::sqrt(noise_s);
-  p.gaussian_std_mg = std::sqrt(ys2 * (var_s + noise_s));
-  const RectifiedMoments r = rectified_moments(p.gaussian_mean_mg, p.gaussian_std_mg);
-  p.mean_mg = r.mean;
-  p.std_mg = r.std;
+  RectifiedMoments r;
+  Prediction p = physical_prediction(mu_s, var_s, noise_s, r);
   if (!with_gradients) return p;
 
   const Eigen::VectorXd w = factor_.lower.triangularView<Eigen::Lower>().transpose().solve(v);
@@ -199,12 +193,60 @@ Prediction GpModel::predict(std::span<const double> inputs, bool with_gradients)
   return p;
 }
 
+Prediction GpModel::physical_prediction(double mu_s, double var_s, double noise_s,
+                                        RectifiedMoments& r) const {
+  const double ys = scaling_.y_scale, ys2 = ys * ys;
+  Prediction p;
+  p.gaussian_mean_mg = scaling_.y_offset + ys * mu_s;
+  p.latent_std_mg = ys * std::sqrt(var_s);
+  p.noise_std_mg = ys * std::sqrt(noise_s);
+  p.gaussian_std_mg = std::sqrt(ys2 * (var_s + noise_s));
+  r = rectified_moments(p.gaussian_mean_mg, p.gaussian_std_mg);
+  p.mean_mg = r.mean;
+  p.std_mg = r.std;
+  return p;
+}
+
 std::vector<Prediction> GpModel::predict_batch(const std::vector<std::vector<double>>& inputs) const {
-  std::vector<Prediction> out;
-  out.reserve(inputs.size());
   for (const auto& x : inputs) {
     if (x.size() != spec_.input_count()) throw UsageError("predict_batch: wrong input count");
-    out.push_back(predict(x));
+  }
+  const Eigen::Index d = groups_.x.cols(), m = groups_.x.rows();
+  const Eigen::VectorXd inv_ell2 = hyper_.length_scales.array().square().inverse();
+  const double sf2 = hyper_.signal_variance;
+  const auto mean_params = span_of(hyper_.mean_parameters);
+  std::vector<Prediction> out;
+  out.reserve(inputs.size());
+  // Blocks of points: k* for the block as columns, one triangular solve for all of them.
+  constexpr std::size_t kBlock = 128;
+  Eigen::MatrixXd xs(d, static_cast<Eigen::Index>(std::min(kBlock, inputs.size())));
+  Eigen::MatrixXd kstar;
+  for (std::size_t first = 0; first < inputs.size(); first += kBlock) {
+    const auto count = static_cast<Eigen::Index>(std::min(kBlock, inputs.size() - first));
+    kstar.resize(m, count);
+    for (Eigen::Index b = 0; b < count; ++b) {
+      const auto& in = inputs[first + static_cast<std::size_t>(b)];
+      for (Eigen::Index j = 0; j < d; ++j) {
+        xs(j, b) = (in[static_cast<std::size_t>(j)] - scaling_.x_offset[j]) / scaling_.x_scale[j];
+      }
+      for (Eigen::Index i = 0; i < m; ++i) {
+        double r2 = 0.0;
+        for (Eigen::Index j = 0; j < d; ++j) {
+          const double e = xs(j, b) - groups_.x(i, j);
+          r2 += e * e * inv_ell2[j];
+        }
+        kstar(i, b) = sf2 * kernel_profile(structure_.kernel, r2);
+      }
+    }
+    const Eigen::VectorXd mu = kstar.transpose() * factor_.alpha;
+    factor_.lower.triangularView<Eigen::Lower>().solveInPlace(kstar);
+    for (Eigen::Index b = 0; b < count; ++b) {
+      const Eigen::VectorXd x = xs.col(b);
+      const double mu_s = structure_.mean.value(span_of(x), mean_params) + mu[b];
+      const double var_s = std::max(sf2 - kstar.col(b).squaredNorm(), 0.0);
+      RectifiedMoments r;
+      out.push_back(physical_prediction(mu_s, var_s, hyper_.noise_variance_at(x), r));
+    }
   }
   return out;
 }

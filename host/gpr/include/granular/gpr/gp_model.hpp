@@ -40,6 +40,8 @@ struct Prediction {
   std::vector<double> dgaussian_mean_dx, dgaussian_std_dx;  ///< of the Gaussian's
 };
 
+struct RectifiedMoments;
+
 class GpModel {
  public:
   /// Fits a model to trials: scaling from the data, replicates collapsed, hyperparameters
@@ -58,7 +60,9 @@ class GpModel {
   /// Mean and SD at physical inputs (spec order). O(m d + m^2/2), gradients O(m^2) more.
   /// Precondition: inputs.size() == spec().input_count().
   Prediction predict(std::span<const double> inputs, bool with_gradients = false) const;
-  /// predict() for each row.
+  /// predict() without gradients for each row, batched: the covariances of up to 128 points
+  /// at a time go through one triangular solve (much faster per point than predict() for
+  /// large m). Throws granular::UsageError if a row has the wrong input count.
   std::vector<Prediction> predict_batch(const std::vector<std::vector<double>>& inputs) const;
 
   /// Adds a trial without refitting: extends the Cholesky factor by one row (new input) or
@@ -90,6 +94,9 @@ class GpModel {
   GpModel() = default;
   void refactorise();
   void update_alpha();
+  // Physical-unit prediction from the scaled latent mean/variance and noise variance; the
+  // rectified moments (with their derivatives) into r.
+  Prediction physical_prediction(double mu_s, double var_s, double noise_s, RectifiedMoments& r) const;
 
   ModelSpec spec_;
   ModelStructure structure_;
