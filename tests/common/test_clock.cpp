@@ -77,3 +77,28 @@ TEST(VirtualClock, ActivityThatSleepsDoesNotReenter) {
   clock.sleep_until(20ms);
   EXPECT_EQ(inner, 20);
 }
+
+TEST(VirtualClock, CountsRunsAndTimesActivitiesOnlyWhenAsked) {
+  VirtualClock clock;
+  volatile double sink = 0;
+  clock.schedule_periodic("fast", 1ms, [&](Nanoseconds) {});
+  const auto busy = clock.schedule_periodic("busy", 5ms, [&](Nanoseconds) {
+    for (int i = 0; i < 200000; ++i) sink = sink + 1.0;
+  });
+  clock.sleep_until(10ms);  // fast at 0..10 ms, busy at 0, 5, 10 ms
+  auto stats = clock.activity_stats();
+  ASSERT_EQ(stats.size(), 2u);
+  EXPECT_EQ(stats[0].name, "fast");
+  EXPECT_EQ(stats[0].runs, 11u);
+  EXPECT_EQ(stats[1].runs, 3u);
+  EXPECT_EQ(stats[1].wall, Nanoseconds{0});  // timing is off by default
+  clock.set_activity_timing(true);
+  clock.sleep_until(20ms);
+  clock.cancel(busy);
+  clock.sleep_until(30ms);
+  stats = clock.activity_stats();
+  ASSERT_EQ(stats.size(), 2u);  // a cancelled activity keeps its row
+  EXPECT_EQ(stats[0].runs, 31u);
+  EXPECT_EQ(stats[1].runs, 5u);
+  EXPECT_GT(stats[1].wall, Nanoseconds{0});
+}

@@ -35,6 +35,8 @@ bool Clock::run_next_due(Nanoseconds limit) {
   // Copy: the activity may schedule new activities, which can reallocate entries_.
   Activity activity = entries_[best].activity;
   running_activity_ = true;
+  ++entries_[best].runs;
+  const auto wall0 = timing_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   try {
     activity(now());
   } catch (...) {
@@ -42,13 +44,14 @@ bool Clock::run_next_due(Nanoseconds limit) {
     throw;
   }
   running_activity_ = false;
+  if (timing_) entries_[best].wall += std::chrono::steady_clock::now() - wall0;
   return true;
 }
 
 Clock::ActivityId Clock::schedule_periodic(std::string name, Nanoseconds period,
                                            Activity activity, Nanoseconds phase) {
   if (period <= Nanoseconds{0}) throw std::invalid_argument("Clock: period must be > 0");
-  entries_.push_back(Entry{std::move(name), period, now() + phase, std::move(activity), true});
+  entries_.push_back(Entry{std::move(name), period, now() + phase, std::move(activity), true, 0, Nanoseconds{0}});
   return entries_.size() - 1;
 }
 
@@ -66,6 +69,13 @@ Nanoseconds Clock::next_due() const {
 std::size_t Clock::activity_count() const {
   return static_cast<std::size_t>(
       std::count_if(entries_.begin(), entries_.end(), [](const Entry& e) { return e.active; }));
+}
+
+std::vector<Clock::ActivityStats> Clock::activity_stats() const {
+  std::vector<ActivityStats> out;
+  out.reserve(entries_.size());
+  for (const Entry& e : entries_) out.push_back(ActivityStats{e.name, e.runs, e.wall});
+  return out;
 }
 
 SteadyClock::SteadyClock() : epoch_(std::chrono::steady_clock::now()) {}

@@ -13,6 +13,7 @@
 // stops its heartbeat, which is exactly what the board's failsafe must see.
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -55,6 +56,19 @@ class Clock {
   [[nodiscard]] Nanoseconds next_due() const;
   [[nodiscard]] std::size_t activity_count() const;
 
+  /// What the activities cost, for benchmarks that split a simulation's wall time between
+  /// the simulated devices (the activities) and the code that waits on them.
+  struct ActivityStats {
+    std::string name;
+    std::uint64_t runs = 0;       ///< times the activity ran
+    Nanoseconds wall{0};          ///< wall time spent inside it (only while timing is on)
+  };
+  /// Measures the wall time of every activity run from now on (two steady-clock reads per
+  /// run; off by default).
+  void set_activity_timing(bool on) { timing_ = on; }
+  /// One row per activity ever scheduled (cancelled ones included), in scheduling order.
+  [[nodiscard]] std::vector<ActivityStats> activity_stats() const;
+
  protected:
   /// Moves time forward to t (virtual) or blocks until t (real). Called with t > now().
   virtual void advance_to(Nanoseconds t) = 0;
@@ -68,11 +82,14 @@ class Clock {
     Nanoseconds next;
     Activity activity;
     bool active;
+    std::uint64_t runs = 0;
+    Nanoseconds wall{0};
   };
   /// Runs the earliest activity due at or before `limit`; false when there is none.
   bool run_next_due(Nanoseconds limit);
   std::vector<Entry> entries_;
   bool running_activity_ = false;
+  bool timing_ = false;
 };
 
 /// Monotonic wall-clock time (std::chrono::steady_clock) from construction.
