@@ -36,6 +36,15 @@ HeightField::HeightField(double radius_mm, double cell_mm, double density_mg_per
     for (int ix = 0; ix < n_; ++ix)
       inside_[static_cast<std::size_t>(index(ix, iy))] =
           std::hypot(cell_x_mm(ix), cell_y_mm(iy)) <= radius_mm ? 1 : 0;
+  // Which of the 8 neighbours (the order relax() uses) exist and are inside.
+  static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  neighbours_.assign(cells, 0);
+  for (int iy = 0; iy < n_; ++iy)
+    for (int ix = 0; ix < n_; ++ix)
+      for (int k = 0; k < 8; ++k)
+        if (in_grid(ix + kDx[k], iy + kDy[k]) && inside(ix + kDx[k], iy + kDy[k]))
+          neighbours_[static_cast<std::size_t>(index(ix, iy))] |= static_cast<std::uint8_t>(1u << k);
 }
 
 int HeightField::column_of(double x_mm) const {
@@ -59,14 +68,6 @@ double HeightField::height_at_mm(double x_mm, double y_mm) const {
 MassQuanta HeightField::quanta_for_height(double h_mm) const {
   if (h_mm <= 0.0) return 0;
   return static_cast<MassQuanta>(h_mm / mm_per_quantum_);
-}
-
-void HeightField::mark(int idx) {
-  auto& f = queued_[static_cast<std::size_t>(idx)];
-  if (f == 0) {
-    f = 1;
-    work_.push_back(idx);
-  }
 }
 
 void HeightField::mark_with_neighbours(int idx) {
@@ -121,28 +122,30 @@ double HeightField::slope_tolerance() const {
 }
 
 std::size_t HeightField::relax() {
-  static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  // Neighbour k of cell i is i + offset[k] where bit k of neighbours_[i] is set (in the
+  // grid and inside the container): no divisions or bounds checks in the inner loop. The
+  // visiting order and every transfer are those of the plain version (same results).
+  const int offset[8] = {1, -1, n_, -n_, n_ + 1, -n_ + 1, n_ - 1, -n_ - 1};
+  MassQuanta* const q = q_.data();
+  const std::uint8_t* const nbmask = neighbours_.data();
   std::size_t visits = 0;
-  std::vector<int> current;
   while (!work_.empty()) {
-    current.swap(work_);
+    current_.swap(work_);
     work_.clear();
-    for (int i : current) queued_[static_cast<std::size_t>(i)] = 0;
-    for (int i : current) {
+    for (int i : current_) queued_[static_cast<std::size_t>(i)] = 0;
+    for (int i : current_) {
       ++visits;
-      const int ix = i % n_, iy = i / n_;
-      MassQuanta excess[8] = {};
-      int nb[8] = {};
-      int count = 0;
-      const MassQuanta qi = q_[static_cast<std::size_t>(i)];
+      const MassQuanta qi = q[i];
       if (qi == 0) continue;
+      const unsigned mask = nbmask[i];
+      MassQuanta excess[8];
+      int nb[8];
+      int count = 0;
       for (int k = 0; k < 8; ++k) {
-        const int jx = ix + kDx[k], jy = iy + kDy[k];
-        if (!in_grid(jx, jy) || !inside(jx, jy)) continue;
-        const int j = index(jx, jy);
+        if ((mask & (1u << k)) == 0) continue;
+        const int j = i + offset[k];
         const MassQuanta limit = k < 4 ? max_diff_orth_ : max_diff_diag_;
-        const MassQuanta e = qi - q_[static_cast<std::size_t>(j)] - limit;
+        const MassQuanta e = qi - q[j] - limit;
         if (e > tolerance_q_) {
           excess[count] = e;
           nb[count] = j;
@@ -154,17 +157,14 @@ std::size_t HeightField::relax() {
       // not over-drawn: t_j = e_j / (count + 1).
       for (int c = 0; c < count; ++c) {
         const MassQuanta t = excess[c] / (count + 1);
-        q_[static_cast<std::size_t>(i)] -= t;
-        q_[static_cast<std::size_t>(nb[c])] += t;
+        q[i] -= t;
+        q[nb[c]] += t;
         mark(nb[c]);
       }
       mark(i);
       // Uphill neighbours may now be too steep towards i.
-      for (int k = 0; k < 8; ++k) {
-        const int jx = ix + kDx[k], jy = iy + kDy[k];
-        if (!in_grid(jx, jy) || !inside(jx, jy)) continue;
-        mark(index(jx, jy));
-      }
+      for (int k = 0; k < 8; ++k)
+        if ((mask & (1u << k)) != 0) mark(i + offset[k]);
       max_dirty_ = true;
     }
   }

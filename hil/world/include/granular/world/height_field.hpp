@@ -78,7 +78,13 @@ class HeightField {
   void mark_all();
 
  private:
-  void mark(int idx);
+  void mark(int idx) {
+    auto& f = queued_[static_cast<std::size_t>(idx)];
+    if (f == 0) {
+      f = 1;
+      work_.push_back(idx);
+    }
+  }
   void mark_with_neighbours(int idx);
   int n_;
   double radius_mm_, cell_mm_, half_extent_mm_, repose_deg_;
@@ -87,7 +93,8 @@ class HeightField {
   std::vector<MassQuanta> q_;
   std::vector<std::uint8_t> inside_;
   std::vector<std::uint8_t> queued_;
-  std::vector<int> work_;
+  std::vector<std::uint8_t> neighbours_;  // bit k: neighbour k (relax()'s order) exists
+  std::vector<int> work_, current_;
   MassQuanta total_ = 0;
   mutable bool max_dirty_ = true;
   mutable double max_height_cache_ = 0.0;
