@@ -45,16 +45,18 @@ root="$work/root"
 cp "$busybox" "$root/bin/busybox"
 cp "$kernel"/modules/{can-dev,can,can-raw,vcan}.ko "$root/modules/"
 
-# Copies a program and the shared libraries ldd names (at the same absolute paths).
+# Copies a program and the shared libraries ldd names (at the same absolute paths), without
+# their debug sections: the initramfs lives in the VM's RAM, and the RelWithDebInfo host
+# binary alone is ~90 MB with them (it no longer unpacked into 256 MiB).
 install_program() {
   local src=$1 dest=$2
-  cp "$src" "$root$dest"
+  strip --strip-debug -o "$root$dest" "$src" 2>/dev/null || cp "$src" "$root$dest"
   chmod +x "$root$dest"
   local lib
   for lib in $(ldd "$src" 2>/dev/null | awk '/=> \// {print $3} /^\t\/[^ ]+/ {print $1}'); do
     if [[ ! -e "$root$lib" ]]; then
       mkdir -p "$root$(dirname "$lib")"
-      cp -L "$lib" "$root$lib"
+      strip --strip-debug -o "$root$lib" "$(readlink -f "$lib")" 2>/dev/null || cp -L "$lib" "$root$lib"
     fi
   done
 }
