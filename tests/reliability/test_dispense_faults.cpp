@@ -224,6 +224,7 @@ TEST(DispenseFaults, FivePercentDroppedCanFrames) {
   const Outcome o = dispense_under(f);
   ASSERT_NE(o.can, nullptr);
   EXPECT_GT(o.can->dropped, 10u) << "the fault was not exercised";
+  EXPECT_TRUE(o.succeeded) << "a lost command or Ack is re-sent: " << o.message;
 }
 
 TEST(DispenseFaults, TruncatedCanFrames) {
@@ -232,6 +233,9 @@ TEST(DispenseFaults, TruncatedCanFrames) {
   const Outcome o = dispense_under(f);
   ASSERT_NE(o.can, nullptr);
   EXPECT_GT(o.can->truncated, 10u);
+  // The board refuses a damaged command (wrong_length); BoardScale re-sends it, so 5 % of
+  // damaged frames cost time, not the dispense.
+  EXPECT_TRUE(o.succeeded) << o.message;
 }
 
 TEST(DispenseFaults, DuplicatedCanFrames) {

@@ -10,7 +10,28 @@ namespace {
 void require(const endeffector::CommandResult& r, const char* what) {
   if (!r.ok()) throw CellFault(fmt::format("{}: {}", what, r.message));
 }
+
+/// A failure the link caused, not the board's judgement: the frame or its Ack was lost, the
+/// bus refused it for a moment, or it arrived damaged (the board saw a wrong length or an
+/// unknown identifier, which the host never sends on purpose).
+bool transient(const endeffector::CommandResult& r) {
+  using endeffector::CommandStatus;
+  if (r.status == CommandStatus::timeout || r.status == CommandStatus::send_failed) return true;
+  return r.status == CommandStatus::rejected &&
+         (r.board_result == protocol::Result::wrong_length ||
+          r.board_result == protocol::Result::unknown_id);
+}
 }  // namespace
+
+template <typename Send>
+endeffector::CommandResult BoardScale::with_retries(Send&& send) {
+  for (int attempt = 0;; ++attempt) {
+    endeffector::CommandResult r = send();
+    if (r.ok() || !transient(r) || attempt >= settings_.command_retries) return r;
+    ++transient_retries_;
+    clock_.sleep_for(settings_.retry_backoff);
+  }
+}
 
 BoardScale::BoardScale(Clock& clock, EndEffectorClient& client, BoardScaleSettings settings)
     : clock_(clock), client_(client), settings_(settings) {
@@ -33,11 +54,14 @@ double BoardScale::settled_mass_mg() {
   return t->mass_mg;
 }
 
-void BoardScale::tare() { require(client_.tare(), "tare"); }
+void BoardScale::tare() {
+  require(with_retries([&] { return client_.tare(); }), "tare");
+}
 
 void BoardScale::start_vibration(double duty_0_1, Nanoseconds duration) {
   for (int attempt = 0;; ++attempt) {
-    const endeffector::CommandResult r = client_.vibrate_continuous(duty_0_1, duration);
+    const endeffector::CommandResult r =
+        with_retries([&] { return client_.vibrate_continuous(duty_0_1, duration); });
     if (r.status == endeffector::CommandStatus::rejected && r.board_result == protocol::Result::busy && attempt < 20) {
       clock_.sleep_for(std::chrono::milliseconds(100));
       continue;
@@ -47,6 +71,8 @@ void BoardScale::start_vibration(double duty_0_1, Nanoseconds duration) {
   }
 }
 
-void BoardScale::stop_vibration() { require(client_.stop_vibration(), "stopping the vibration motor"); }
+void BoardScale::stop_vibration() {
+  require(with_retries([&] { return client_.stop_vibration(); }), "stopping the vibration motor");
+}
 
 }  // namespace granular::supervisor
