@@ -22,6 +22,9 @@ supervisor::CellConfig rig_cell_config(const RigEndpoints& e) {
   c.can.node_id = e.node_id;
   c.robot.address = "127.0.0.1";
   c.robot.egm_port = e.egm_host_port;
+  // The rig's controller is a process on a shared machine: a host-side feedback timeout of
+  // its own comm timeout, not the 200 ms a real IRC5 warrants (see hil/rig/README.md).
+  c.robot.feedback_timeout_ms = 1000;
   if (!e.camera_dir.empty()) c.camera.device = e.camera_dir.string();
   c.camera.width_px = static_cast<int>(w.at("camera_width_px"));
   c.camera.height_px = static_cast<int>(w.at("camera_height_px"));

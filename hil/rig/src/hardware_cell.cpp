@@ -39,6 +39,12 @@ std::unique_ptr<perception::Camera> open_camera(const supervisor::CameraConfig& 
   return std::make_unique<perception::V4l2Camera>(c.device, c.width_px, c.height_px);
 }
 
+egm::EgmClientConfig egm_config(const supervisor::CellConfig& c) {
+  egm::EgmClientConfig e;
+  e.feedback_timeout = std::chrono::milliseconds(c.robot.feedback_timeout_ms);
+  return e;
+}
+
 }  // namespace
 
 struct HardwareCell::Parts {
@@ -48,7 +54,7 @@ struct HardwareCell::Parts {
         client(clock, *bus, static_cast<std::uint8_t>(c.can.node_id)),
         primitives(make_primitives(c)),
         egm_transport("0.0.0.0", static_cast<std::uint16_t>(c.robot.egm_port)),
-        egm_client(clock, egm_transport),
+        egm_client(clock, egm_transport, egm_config(c)),
         camera(open_camera(c.camera)),
         perception(*camera, c) {}
 

@@ -25,6 +25,7 @@ can:
 robot:
   address: "127.0.0.1"       # the IRC5 (EGM over UDP)
   egm_port: 6510             # the UDP port the host listens on
+  feedback_timeout_ms: 200    # optional (default 200): a motion fails after this long without feedback
 camera:
   device: "sim"              # sim | a V4L2 device such as /dev/video0 | a folder of PNGs
   width_px: 640

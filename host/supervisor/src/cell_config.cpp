@@ -32,6 +32,11 @@ class MapReader {
     return child;
   }
   MapReader map(const std::string& key) { return MapReader(get(key), key_path(key), origin_); }
+  /// Whether an optional key is present (a key with a default).
+  bool has(const std::string& key) const {
+    const YAML::Node child = node_[key];
+    return child.IsDefined() && !child.IsNull();
+  }
   double number(const std::string& key) {
     YAML::Node n = get(key);
     try {
@@ -159,6 +164,8 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
     MapReader m = top.map("robot");
     c.robot.address = m.text("address");
     c.robot.egm_port = m.integer("egm_port", 1, 65535);
+    if (m.has("feedback_timeout_ms"))
+      c.robot.feedback_timeout_ms = m.integer("feedback_timeout_ms", 20, 10000);
     m.finish();
   }
   {
@@ -218,7 +225,8 @@ std::string to_yaml(const CellConfig& c) {
       c.scooper.floor_length_mm, c.scooper.floor_width_mm, c.scooper.wall_height_mm,
       c.scooper.tcp_offset_mm, c.scooper.capacity_mg);
   out += fmt::format("can:\n  interface: \"{}\"\n  node_id: {}\n", c.can.interface, c.can.node_id);
-  out += fmt::format("robot:\n  address: \"{}\"\n  egm_port: {}\n", c.robot.address, c.robot.egm_port);
+  out += fmt::format("robot:\n  address: \"{}\"\n  egm_port: {}\n  feedback_timeout_ms: {}\n", c.robot.address,
+                     c.robot.egm_port, c.robot.feedback_timeout_ms);
   out += fmt::format(
       "camera:\n  device: \"{}\"\n  width_px: {}\n  height_px: {}\n  container_centre_px: {}\n  "
       "mm_per_px: {}\n",

@@ -35,6 +35,11 @@ struct CanConfig {
 struct RobotConfig {
   std::string address;  ///< the IRC5's address for EGM (UDP)
   int egm_port = 0;     ///< the UDP port the host listens on for EGM, 1..65535
+  /// Optional (default 200, 20..10000): a motion fails when the robot's EGM feedback stops
+  /// for longer than this. An IRC5 sends every 4 ms, so 200 ms is 50 lost packets; the HIL
+  /// rig, whose simulated controller is a process that a loaded machine can starve, uses
+  /// its controller's comm timeout (1000).
+  int feedback_timeout_ms = 200;
 };
 
 struct CameraConfig {
