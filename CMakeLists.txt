@@ -42,7 +42,11 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GRANULAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(GRANULAR_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -fno-sanitize=vptr: the firmware application and the simulated board are built without
+  # RTTI (freestanding rules), and UBSan's vptr check needs RTTI on both sides; it reported
+  # SimulatedBoard::Pwm "invalid vptr" when hil/cell (with RTTI) read the board's PWM.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
