@@ -2,13 +2,24 @@
 # serving the simulated board on a CAN bus, the simulated controller over EGM/UDP and the
 # camera as an image folder; the launcher (`granular rig up|down`) and process control.
 add_library(granular_rig_launch
+  src/can_fault_plan.cpp
   src/child_process.cpp
   src/endpoints.cpp
   src/launcher.cpp)
 add_library(granular::rig_launch ALIAS granular_rig_launch)
 target_include_directories(granular_rig_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(granular_rig_launch PUBLIC granular::common PRIVATE yaml-cpp)
+target_link_libraries(granular_rig_launch PUBLIC granular::common PRIVATE yaml-cpp CLI11::CLI11)
 granular_warnings(granular_rig_launch)
+
+# The CAN fault model (FaultyCanBus): the MCU process's --can-* faults and the reliability
+# tests' in-process faults.
+if(TARGET granular::can)
+  add_library(granular_rig_faults src/faulty_can_bus.cpp)
+  add_library(granular::rig_faults ALIAS granular_rig_faults)
+  target_include_directories(granular_rig_faults PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(granular_rig_faults PUBLIC granular::can granular::common)
+  granular_warnings(granular_rig_faults)
+endif()
 
 # The physics link between the rig's processes (shared memory; see world_link.hpp).
 add_library(granular_rig_link src/world_link.cpp)
@@ -61,7 +72,7 @@ if(TARGET granular::world)
   granular_rig_program(world granular::world)
 endif()
 if(TARGET granular::firmware_sim AND TARGET granular::can)
-  granular_rig_program(mcu granular::firmware_sim granular::can)
+  granular_rig_program(mcu granular::firmware_sim granular::can granular::rig_faults)
 endif()
 if(TARGET granular::robot_sim)
   granular_rig_program(robot granular::robot_sim)

@@ -3,7 +3,7 @@
 if(TARGET granular::firmware_sim)
   granular_add_gtest(test_reliability_can
     SOURCES test_can_faults.cpp
-    LIBS granular::endeffector granular::can granular::firmware_sim
+    LIBS granular::endeffector granular::can granular::firmware_sim granular::rig_faults
     LABELS reliability TIMEOUT 120)
 endif()
 
@@ -51,7 +51,8 @@ endif()
 if(TARGET granular::cell)
   add_executable(test_reliability_dispense_faults test_dispense_faults.cpp)
   target_link_libraries(test_reliability_dispense_faults PRIVATE granular::cell granular::supervisor
-                        granular::store granular::can granular::egm GTest::gtest GTest::gtest_main)
+                        granular::store granular::can granular::egm granular::rig_faults
+                        GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_reliability_dispense_faults PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(test_reliability_dispense_faults PRIVATE -UNDEBUG)
@@ -64,4 +65,28 @@ if(TARGET granular::cell)
   gtest_discover_tests(test_reliability_dispense_faults TEST_FILTER "DispenseFaults.*"
                        PROPERTIES LABELS reliability TIMEOUT 120 FIXTURES_REQUIRED reliability_models
                        DISCOVERY_TIMEOUT 60)
+endif()
+
+# CAN faults on the HIL rig across processes: the MCU process damages the frames on its end
+# of the bus during a real `granular dispense` (with one 1 s bus-off), and a host SIGKILLed
+# while the motor runs. The dispense uses the `reliability_models` store (its training
+# trials recorded again under the rig's cell name). About 1-2 min.
+if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig-robot AND TARGET granular::cell)
+  add_executable(reliability_can_vibrate_host can_vibrate_host.cpp)
+  target_link_libraries(reliability_can_vibrate_host PRIVATE granular::endeffector granular::can)
+  granular_warnings(reliability_can_vibrate_host)
+  add_executable(test_reliability_rig_can test_rig_can_faults.cpp)
+  target_link_libraries(test_reliability_rig_can PRIVATE granular::rig_launch granular::rig_link granular::rig_cli
+                        granular::store nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_compile_options(test_reliability_rig_can PRIVATE -UNDEBUG)
+  granular_warnings(test_reliability_rig_can)
+  gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.ADispense*"
+                       PROPERTIES LABELS "reliability;hil" TIMEOUT 400 FIXTURES_REQUIRED reliability_models
+                       DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.AHost*"
+                       PROPERTIES LABELS "reliability;hil" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+  target_compile_definitions(test_reliability_rig_can PRIVATE GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    VIBRATE_HOST_PROGRAM="$<TARGET_FILE:reliability_can_vibrate_host>")
+  add_dependencies(test_reliability_rig_can reliability_can_vibrate_host granular granular-rig-world
+                   granular-rig-mcu granular-rig-robot granular-rig-camera)
 endif()

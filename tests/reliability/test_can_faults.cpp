@@ -5,12 +5,12 @@
 // must stop when the host goes silent.
 #include <gtest/gtest.h>
 
-#include "faulty_can_bus.hpp"
 #include "granular/can/in_memory_bus.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/endeffector/end_effector_client.hpp"
 #include "granular/firmware/sim/pan_model.hpp"
 #include "granular/firmware/sim/simulated_board.hpp"
+#include "granular/rig/faulty_can_bus.hpp"
 
 namespace {
 
@@ -18,7 +18,7 @@ namespace p = granular::protocol;
 using namespace std::chrono_literals;
 using granular::Nanoseconds;
 using granular::endeffector::CommandStatus;
-using reliability::FaultyCanBus;
+using granular::rig::FaultyCanBus;
 
 struct Rig {
   explicit Rig(std::uint64_t seed) : faulty(*host_bus, clock, seed) {

@@ -19,9 +19,9 @@
 #include <filesystem>
 #include <random>
 
-#include "faulty_can_bus.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/rig/faulty_can_bus.hpp"
 #include "granular/store/store.hpp"
 #include "granular/supervisor/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
@@ -85,7 +85,7 @@ struct TestStore {
 };
 
 struct Faults {
-  reliability::CanFaults can;                 ///< from the start of the dispense
+  granular::rig::CanFaults can;                 ///< from the start of the dispense
   double egm_loss = 0.0;                      ///< both directions
   Nanoseconds bus_off_at{0}, bus_off_for{0};  ///< after the dispense started; 0: none
 };
@@ -93,7 +93,7 @@ struct Faults {
 struct Outcome {
   bool succeeded = false;
   std::string message;
-  reliability::FaultyCanBus* can = nullptr;
+  granular::rig::FaultyCanBus* can = nullptr;
   reliability::LossyEgmTransport* egm = nullptr;
   std::uint64_t robot_comm_timeouts = 0;
   int bus_off_ms = 0;  ///< how long the host's controller was bus-off
@@ -109,7 +109,7 @@ Outcome dispense_under(const Faults& faults) {
   Outcome out;
   granular::cell::LinkFaults hooks;
   hooks.wrap_host_can = [&](granular::can::CanBus& bus, granular::Clock& clock) -> std::unique_ptr<granular::can::CanBus> {
-    auto f = std::make_unique<reliability::FaultyCanBus>(bus, clock, 77);
+    auto f = std::make_unique<granular::rig::FaultyCanBus>(bus, clock, 77);
     out.can = f.get();
     return f;
   };

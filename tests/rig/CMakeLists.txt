@@ -29,3 +29,7 @@ if(TARGET granular::rig_hardware AND TARGET granular-rig-robot)
                      LABELS hil TIMEOUT 120)
   add_dependencies(test_rig_hardware_cell granular-rig-world granular-rig-mcu granular-rig-robot granular-rig-camera)
 endif()
+if(TARGET granular::rig_faults)
+  granular_add_gtest(test_rig_can_fault_plan SOURCES test_can_fault_plan.cpp
+                     LIBS granular::rig_launch granular::rig_faults CLI11::CLI11 LABELS hil unit TIMEOUT 60)
+endif()

@@ -10,6 +10,7 @@
 
 #include "granular/common/clock.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/rig/can_fault_plan.hpp"
 #include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"
 
@@ -37,6 +38,13 @@ void print_rig(const RigEndpoints& e, const std::filesystem::path& dir, const st
   std::printf("  world   %s, %.1f mg in the source container\n", e.material.c_str(), e.initial_mass_mg);
   for (const auto& [role, pid] : e.pids) std::printf("  %-7s pid %d, log %s/%s.log\n", role.c_str(), static_cast<int>(pid), dir.c_str(), role.c_str());
   std::printf("cell file: %s\n", cell.c_str());
+}
+
+void print_faults(const CanFaultPlan& plan, const std::filesystem::path& dir) {
+  if (!plan.any()) return;
+  std::string text;
+  for (const auto& a : plan.to_args()) text += " " + a;
+  std::printf("  faults  the MCU damages CAN frames:%s (counts in %s/mcu.log)\n", text.c_str(), dir.c_str());
 }
 
 /// `granular rig up --detach`: runs `granular rig up` (without --detach) in its own session
@@ -73,6 +81,7 @@ void rig_up_detached(const UpOptions& o, const std::vector<std::string>& origina
     clock.sleep_for(std::chrono::milliseconds(20));
   }
   print_rig(read_endpoints(endpoints), dir, cell);
+  print_faults(o.settings.can_faults, dir);
   std::printf("detached (launcher pid %d); stop it with: granular rig down --dir %s\n", launcher.pid(), dir.c_str());
   launcher.release();
 }
@@ -89,6 +98,7 @@ void rig_up(const UpOptions& o) {
   const auto cell = cell_path(o);
   if (rig.endpoints().egm_host_port != 0) write_cell_file(cell, rig.endpoints());
   print_rig(rig.endpoints(), rig.dir(), cell);
+  print_faults(o.settings.can_faults, rig.dir());
   std::printf("try: granular status --cell %s   (Ctrl-C stops the rig)\n", cell.c_str());
   std::fflush(stdout);
   SteadyClock clock;
@@ -134,8 +144,10 @@ void add_rig_commands(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   up->add_option("--camera-period-s", s.camera_period_s, "Seconds between camera frames")
       ->check(CLI::Range(0.02, 60.0))->capture_default_str();
+  add_can_fault_options(*up, s.can_faults);
   up->add_flag("--detach", o->detach, "Leave the rig running in the background (stop: granular rig down)");
   up->callback([o] {
+    o->settings.can_faults.validate();
     if (o->detach) {
       // Rebuild the command line from the parsed options.
       std::vector<std::string> args = {"rig", "up", "--dir", std::filesystem::absolute(o->settings.dir).string(),
@@ -147,6 +159,8 @@ void add_rig_commands(CLI::App& app) {
       if (!o->cell_file.empty()) args.insert(args.end(), {"--cell", std::filesystem::absolute(o->cell_file).string()});
       if (!o->settings.material.empty()) args.insert(args.end(), {"--material", o->settings.material});
       if (o->settings.initial_mass_mg > 0) args.insert(args.end(), {"--mass-mg", fmt::format("{}", o->settings.initial_mass_mg)});
+      const auto faults = o->settings.can_faults.to_args();
+      args.insert(args.end(), faults.begin(), faults.end());
       rig_up_detached(*o, args);
     } else {
       rig_up(*o);

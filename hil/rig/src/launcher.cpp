@@ -81,6 +81,7 @@ Rig Rig::start(const RigSettings& s) {
   if (s.dir.empty()) throw UsageError("rig: empty working folder");
   if (s.node_id < 1 || s.node_id > 15) throw UsageError("rig: node id must be 1..15");
   if (s.camera && !(s.camera_period_s > 0.0)) throw UsageError("rig: camera period must be > 0 s");
+  s.can_faults.validate();
   std::error_code ec;
   std::filesystem::create_directories(s.dir, ec);
   if (ec) throw UsageError("rig: cannot create " + s.dir.string() + ": " + ec.message());
@@ -142,11 +143,14 @@ Rig Rig::start(const RigSettings& s) {
     // source container on the pan (as hil/cell's board), gain and pan dynamics identified.
     const auto& wf = rig.endpoints_.world_facts;
     const double zero_counts = wf.at("scale_offset_counts") + wf.at("scale_gain_counts_per_mg") * wf.at("scale_container_mass_mg");
-    launch("mcu", {"--can", can, "--node-id", std::to_string(s.node_id),
+    std::vector<std::string> mcu_args = {"--can", can, "--node-id", std::to_string(s.node_id),
                    "--calibration-offset-counts", number(zero_counts),
                    "--calibration-gain-mg-per-count", number(1.0 / wf.at("scale_gain_counts_per_mg")),
                    "--pan-natural-hz", number(wf.at("scale_natural_hz")),
-                   "--pan-damping", number(wf.at("scale_damping"))});
+                   "--pan-damping", number(wf.at("scale_damping"))};
+    const auto fault_args = s.can_faults.to_args();
+    mcu_args.insert(mcu_args.end(), fault_args.begin(), fault_args.end());
+    launch("mcu", mcu_args);
     rig.endpoints_.can_uri = can;
     rig.endpoints_.node_id = s.node_id;
 

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "granular/rig/can_fault_plan.hpp"
 #include "granular/rig/child_process.hpp"
 #include "granular/rig/endpoints.hpp"
 
@@ -33,6 +34,8 @@ struct RigSettings {
   /// host/can URI ("udp:127.0.0.1:PORT_BASE", "socketcan:vcan0").
   std::string can = "udp";
   std::uint8_t node_id = 1;
+  /// CAN faults the MCU process injects on its endpoint of the bus (none by default).
+  CanFaultPlan can_faults;
   /// Run the simulated controller; UDP port the host binds for EGM (0: a free one).
   bool robot = true;
   std::uint16_t egm_host_port = 0;
