@@ -79,9 +79,31 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
     throw CellFault(fmt::format("cell {}: {}", config.name, e.what()));
   }
   Parts& p = *parts_;
-  p.client.connect();
+  // A lost or damaged IdentityRequest or Identity is a timeout: ask again, as for any
+  // command the link lost (BoardScale re-sends those). A board that answers with another
+  // protocol version is refused at once.
+  for (int attempt = 1;; ++attempt) {
+    try {
+      p.client.connect();
+      break;
+    } catch (const CellFault& e) {
+      if (p.client.identity() || attempt == kConnectAttempts) {
+        if (p.client.identity()) throw;
+        throw CellFault(fmt::format("{} ({} attempts)", e.what(), kConnectAttempts));
+      }
+    }
+  }
   p.client.set_actuators_enabled(true);
-  p.scale.emplace(p.clock, p.client);
+  // BoardScale configures the board's filter as it is made, with no retry of its own: a
+  // lost report or Ack there is the link's fault too, so make it again.
+  for (int attempt = 1;; ++attempt) {
+    try {
+      p.scale.emplace(p.clock, p.client);
+      break;
+    } catch (const CellFault&) {
+      if (attempt == kConnectAttempts) throw;
+    }
+  }
   // Real time: the keepalive answers the robot on its own thread, also while the host plans
   // a motion for seconds (a real IRC5 ends the session after 1 s without replies).
   supervisor::EgmRobotSettings robot_settings;
