@@ -19,6 +19,7 @@
 #include <random>
 #include <string>
 
+#include "bench_training.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/supervisor/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
@@ -78,25 +79,19 @@ int main(int argc, char** argv) {
   Totals training;
   {
     granular::store::TrialStore store(trained);
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> mass(1000.0, 3500.0);
-    for (int i = 0; i < cycles; ++i) {
-      gsv::SimulatedCellOptions o;
-      o.container_mg = mass(rng);
-      o.seed = 1000 + static_cast<std::uint64_t>(i);
-      granular::cell::SimulatedCell c(cell, o);
+    granular::bench::train_bench_store(cell, store, cycles, [&](int i, granular::cell::SimulatedCell& c, auto&& run) {
       c.clock().set_activity_timing(true);
       const double sim0 = c.clock().now_s(), cpu0 = cpu_s();
       const auto wall0 = WallClock::now();
       try {
-        gsv::Trainer(c.clock(), c.config(), c.ports(), store).run_cycle(rng);
+        run();
       } catch (const std::exception& e) {
         ++training.failed;
         std::printf("training cycle %d failed: %s\n", i, e.what());
       }
       training.add(c.clock().now_s() - sim0, seconds(WallClock::now() - wall0), cpu_s() - cpu0,
                    c.clock().activity_stats());
-    }
+    });
   }
   std::printf("in-process cell, %d training cycles then gpr dispenses of 60 mg, seeds 1..%d\n", cycles, seeds);
   std::printf("%-8s %7s %4s %8s %8s %8s %9s %9s %8s\n", "case", "source", "seed", "sim_s", "wall_s", "cpu_s",

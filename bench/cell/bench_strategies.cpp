@@ -13,6 +13,7 @@
 #include <random>
 #include <string>
 
+#include "bench_training.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/supervisor/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
@@ -32,15 +33,7 @@ int main(int argc, char** argv) {
   const fs::path trained = dir / "trained.sqlite";
   {
     granular::store::TrialStore store(trained);
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> mass(1000.0, 3500.0);
-    for (int i = 0; i < cycles; ++i) {
-      gsv::SimulatedCellOptions o;
-      o.container_mg = mass(rng);
-      o.seed = 1000 + static_cast<std::uint64_t>(i);
-      granular::cell::SimulatedCell c(cell, o);
-      gsv::Trainer(c.clock(), c.config(), c.ports(), store).run_cycle(rng);
-    }
+    granular::bench::train_bench_store(cell, store, cycles, [](int, granular::cell::SimulatedCell&, auto&& run) { run(); });
   }
   std::printf("trained on %d randomised cycles\n", cycles);
   std::printf("%-9s %6s %7s %6s %8s %8s %9s\n", "strategy", "target", "source", "seed", "t_o_s", "err_mg", "wall/min");
