@@ -16,7 +16,6 @@
 #include <ctime>
 #include <filesystem>
 #include <map>
-#include <random>
 #include <string>
 
 #include "bench_training.hpp"
