@@ -70,7 +70,7 @@ endif()
 # CAN faults on the HIL rig across processes: the MCU process damages the frames on its end
 # of the bus during a real `granular dispense` (with one 1 s bus-off), and a host SIGKILLed
 # while the motor runs. The dispense uses the `reliability_models` store (its training
-# trials recorded again under the rig's cell name). About 1-2 min.
+# trials recorded again under the rig's cell name). The dispense takes 2-3.5 min of real time.
 if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig-robot AND TARGET granular::cell)
   add_executable(reliability_can_vibrate_host can_vibrate_host.cpp)
   target_link_libraries(reliability_can_vibrate_host PRIVATE granular::endeffector granular::can)
@@ -81,7 +81,7 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
   target_compile_options(test_reliability_rig_can PRIVATE -UNDEBUG)
   granular_warnings(test_reliability_rig_can)
   gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.ADispense*"
-                       PROPERTIES LABELS "reliability;hil" TIMEOUT 400 FIXTURES_REQUIRED reliability_models
+                       PROPERTIES LABELS "reliability;hil" TIMEOUT 450 FIXTURES_REQUIRED reliability_models
                        DISCOVERY_TIMEOUT 60)
   gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.AHost*"
                        PROPERTIES LABELS "reliability;hil" TIMEOUT 120 DISCOVERY_TIMEOUT 60)

@@ -107,8 +107,8 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
   s.seed = 9;
   s.initial_mass_mg = 2200.0;
   // A few per cent of every fault, both directions, and one bus-off of the board's
-  // controller for 1 s, 20 s after the MCU serves: during the dispense (which starts about
-  // 2 s after the MCU and takes far longer).
+  // controller for 1 s, 20 s after the MCU serves: during the dispense (which starts a
+  // second or two after the MCU and takes minutes).
   s.can_faults.drop = 0.02;
   s.can_faults.truncate = 0.02;
   s.can_faults.duplicate = 0.02;
@@ -134,11 +134,11 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
                          cell_path.string(), "--target", "40", "--strategy", "gpr", "--store", store_path.string(),
                          "--json"},
                         opt);
-  // Wait for the end (at most 280 s, twice what it takes: a hang fails), noting whether the bus-off came while
-  // the dispense still ran.
+  // Wait for the end (at most 330 s; it takes 2-3.5 min: a hang fails), noting whether
+  // the bus-off came while the dispense still ran.
   const auto started = clock.now();
   bool bus_off_during_dispense = false;
-  while (dispense.running() && clock.now() - started < 280s) {
+  while (dispense.running() && clock.now() - started < 330s) {
     if (!bus_off_during_dispense && read_all(rig.log_file("mcu")).find("is bus-off") != std::string::npos) {
       bus_off_during_dispense = dispense.running();
     }

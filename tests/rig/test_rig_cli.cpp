@@ -89,6 +89,17 @@ TEST_F(RigCli, UpDetachedServesUntilDownAndLeavesNothing) {
       << "rig down without a rig is a usage error";
 }
 
+TEST_F(RigCli, BadCanFaultOptionsAreRefusedByNameAndNothingStarts) {
+  const RunResult drop = granular({"rig", "up", "--detach", "--dir", dir_.string(), "--can-drop", "2"}, dir_ / "bad1.log");
+  EXPECT_EQ(drop.status, 2) << drop.output;
+  EXPECT_NE(drop.output.find("--can-drop must be a probability in [0, 1], not 2"), std::string::npos) << drop.output;
+  const RunResult delay = granular({"rig", "up", "--dir", dir_.string(), "--can-delay", "0.1"}, dir_ / "bad2.log");
+  EXPECT_EQ(delay.status, 2) << delay.output;
+  EXPECT_NE(delay.output.find("--can-delay needs --can-delay-ms"), std::string::npos) << delay.output;
+  EXPECT_FALSE(rig_running_in(dir_));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "endpoints.yaml"));
+}
+
 TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   if (!has_command("dispense", dir_) || !has_command("status", dir_)) {
     GTEST_SKIP() << "this build of granular has no status/dispense commands";
