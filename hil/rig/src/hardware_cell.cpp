@@ -100,8 +100,8 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
     try {
       p.scale.emplace(p.clock, p.client);
       break;
-    } catch (const CellFault&) {
-      if (attempt == kConnectAttempts) throw;
+    } catch (const CellFault& e) {
+      if (attempt == kConnectAttempts) throw CellFault(fmt::format("{} ({} attempts)", e.what(), kConnectAttempts));
     }
   }
   // Real time: the keepalive answers the robot on its own thread, also while the host plans

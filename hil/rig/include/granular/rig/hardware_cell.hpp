@@ -13,7 +13,7 @@ namespace granular::rig {
 
 class HardwareCell final : public supervisor::CellSession {
  public:
-  static constexpr int kConnectAttempts = 3;
+  static constexpr int kConnectAttempts = 5;
   /// Opens the CAN bus (config.can.interface) and connects to the board (identity and
   /// protocol check, heartbeat with the actuators enabled), binds the EGM port
   /// (config.robot.egm_port on all addresses) and reads the robot's feedback, and opens the
