@@ -70,7 +70,8 @@ endif()
 # CAN faults on the HIL rig across processes: the MCU process damages the frames on its end
 # of the bus during a real `granular dispense` (with one 1 s bus-off), and a host SIGKILLed
 # while the motor runs. The dispense uses the `reliability_models` store (its training
-# trials recorded again under the rig's cell name). The dispense takes 2-3.5 min of real time.
+# trials recorded again under the rig's cell name). The dispense takes 2-3.5 min of real time;
+# it never runs beside RigCli's rig dispense (RESOURCE_LOCK, tests/rig/CMakeLists.txt).
 if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig-robot AND TARGET granular::cell)
   add_executable(reliability_can_vibrate_host can_vibrate_host.cpp)
   target_link_libraries(reliability_can_vibrate_host PRIVATE granular::endeffector granular::can)
@@ -82,6 +83,7 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
   granular_warnings(test_reliability_rig_can)
   gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.ADispense*"
                        PROPERTIES LABELS "reliability;hil" TIMEOUT 450 FIXTURES_REQUIRED reliability_models
+                                  RESOURCE_LOCK granular_rig_dispense
                        DISCOVERY_TIMEOUT 60)
   gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.AHost*"
                        PROPERTIES LABELS "reliability;hil" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
