@@ -117,13 +117,6 @@ void Supervisor::record(Run& run, TrialKind kind, double started_s,
   t.outcome = std::move(outcome);
   t.id = store_.add_trial(t);
   timing_.observe(t);
-  // Online update, at once: the next decision of this dispense already uses this outcome
-  // (a pour model that undershot its aim once corrects the next aim).
-  if (t.kind == TrialKind::scoop && ports_.scoop_model)
-    ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"), t.outcome.at("scooped_mg"));
-  if (t.kind == TrialKind::pour && ports_.pour_model)
-    ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")},
-                           t.inputs.at("inscoop_mg"), t.outcome.at("poured_mg"));
   run.trials.push_back(std::move(t));
 }
 
@@ -225,6 +218,15 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     throw;
   }
 
+  // Online update: the models take this dispense's trials.
+  for (const auto& t : run.trials) {
+    if (t.kind == TrialKind::scoop && ports_.scoop_model)
+      ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"),
+                              t.outcome.at("scooped_mg"));
+    if (t.kind == TrialKind::pour && ports_.pour_model)
+      ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")},
+                             t.inputs.at("inscoop_mg"), t.outcome.at("poured_mg"));
+  }
   return r;
 }
 

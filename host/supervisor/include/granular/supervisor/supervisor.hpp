@@ -1,7 +1,7 @@
 #pragma once
 // The dispensing supervisor: the paper's method end to end (Fig. 4): assessment, pile
 // building, scooping, consolidation, bulk pouring, fine tuning, transfer; every trial
-// committed to the store before the next action; online model updates after each scoop and pour;
+// committed to the store before the next action; online model updates after each dispense;
 // recovery from a dispense a crash left unfinished.
 #include <functional>
 #include <optional>
@@ -67,7 +67,7 @@ class Supervisor {
   /// Runs one dispense. Refuses (UsageError, before anything moves) as check_request does,
   /// and if unfinished dispenses have not been recovered. Throws CellFault on a cell fault
   /// or when the limits (scoops, shakes) run out; the store then holds the dispense as
-  /// failed. The models take each scoop and pour trial as soon as it is recorded (online update).
+  /// failed. After a successful dispense the models take its trials (online update).
   DispenseResult dispense(const DispenseRequest& request, const ProgressSink& progress = {});
 
   [[nodiscard]] const TimingModel& timing() const { return timing_; }
