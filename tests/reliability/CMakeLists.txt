@@ -81,12 +81,16 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
                         granular::store nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_options(test_reliability_rig_can PRIVATE -UNDEBUG)
   granular_warnings(test_reliability_rig_can)
-  gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.ADispense*"
-                       PROPERTIES LABELS "reliability;hil" TIMEOUT 450 FIXTURES_REQUIRED reliability_models
-                                  RESOURCE_LOCK granular_rig_dispense
-                       DISCOVERY_TIMEOUT 60)
-  gtest_discover_tests(test_reliability_rig_can TEST_FILTER "RigCanFaults.AHost*"
-                       PROPERTIES LABELS "reliability;hil" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+  # Registered with add_test, not gtest_discover_tests: the latter flattens a list-valued
+  # property (LABELS "reliability;hil") into the property/value pairs, which silently lost
+  # FIXTURES_REQUIRED and RESOURCE_LOCK (the dispense then ran before its fixture in CI).
+  set(rig_dispense RigCanFaults.ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFailsSafely)
+  set(rig_killed RigCanFaults.AHostKilledWhileTheMotorRunsTheFirmwareFailsafeStopsIt)
+  add_test(NAME ${rig_dispense} COMMAND test_reliability_rig_can --gtest_filter=${rig_dispense})
+  set_tests_properties(${rig_dispense} PROPERTIES LABELS "reliability;hil" TIMEOUT 450
+                       FIXTURES_REQUIRED reliability_models RESOURCE_LOCK granular_rig_dispense)
+  add_test(NAME ${rig_killed} COMMAND test_reliability_rig_can --gtest_filter=${rig_killed})
+  set_tests_properties(${rig_killed} PROPERTIES LABELS "reliability;hil" TIMEOUT 120)
   target_compile_definitions(test_reliability_rig_can PRIVATE GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}"
     VIBRATE_HOST_PROGRAM="$<TARGET_FILE:reliability_can_vibrate_host>")
   add_dependencies(test_reliability_rig_can reliability_can_vibrate_host granular granular-rig-world
