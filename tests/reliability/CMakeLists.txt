@@ -88,7 +88,8 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
   set(rig_killed RigCanFaults.AHostKilledWhileTheMotorRunsTheFirmwareFailsafeStopsIt)
   add_test(NAME ${rig_dispense} COMMAND test_reliability_rig_can --gtest_filter=${rig_dispense})
   set_tests_properties(${rig_dispense} PROPERTIES LABELS "reliability;hil" TIMEOUT 450
-                       FIXTURES_REQUIRED reliability_models RESOURCE_LOCK granular_rig_dispense)
+                       FIXTURES_REQUIRED reliability_models RESOURCE_LOCK granular_rig_dispense
+                       RUN_SERIAL TRUE)  # real time: the machine to itself, as RigCli's (tests/rig)
   add_test(NAME ${rig_killed} COMMAND test_reliability_rig_can --gtest_filter=${rig_killed})
   set_tests_properties(${rig_killed} PROPERTIES LABELS "reliability;hil" TIMEOUT 120)
   target_compile_definitions(test_reliability_rig_can PRIVATE GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}"

@@ -18,16 +18,19 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
   add_dependencies(test_rig_full granular-rig-world granular-rig-mcu granular-rig-robot granular-rig-camera)
 endif()
 if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig-robot)
-  # RESOURCE_LOCK: its real-time dispense and RigCanFaults' (tests/reliability) do not run
-  # side by side; two rigs and two hosts at once on a 2-core machine starved a motion once
-  # ("EGM: refused a reference 10.31 deg from the feedback").
+  # RUN_SERIAL: its real-time dispense (five processes on their own clocks) gets the
+  # machine to itself. Beside another test under ctest -j2 on a 2-core machine (a QEMU boot
+  # of the vm tests, the other rig dispense) a motion was starved twice in clean-clone CI
+  # runs ("EGM: robot feedback stopped for 1000 ms during a motion") and once in a helper's
+  # run ("EGM: refused a reference 10.31 deg from the feedback"). RESOURCE_LOCK is kept for
+  # the same reason against RigCanFaults' dispense (tests/reliability).
   add_executable(test_rig_cli test_rig_cli.cpp)
   target_link_libraries(test_rig_cli PRIVATE granular::rig_launch granular::rig_link granular::can
                         nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_rig_cli PRIVATE GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(test_rig_cli PRIVATE -UNDEBUG)
   granular_warnings(test_rig_cli)
-  gtest_discover_tests(test_rig_cli PROPERTIES LABELS hil TIMEOUT 300 RESOURCE_LOCK granular_rig_dispense
+  gtest_discover_tests(test_rig_cli PROPERTIES LABELS hil TIMEOUT 300 RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE
                        DISCOVERY_TIMEOUT 60)
   add_dependencies(test_rig_cli granular)
 endif()
