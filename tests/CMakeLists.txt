@@ -17,8 +17,17 @@ function(granular_add_gtest name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
-                       DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} DISCOVERY_TIMEOUT 60
+                       TEST_LIST ${name}_TESTS)
+  # The labels are set by a script of our own that CTest runs after the discovered tests'
+  # file: gtest_discover_tests flattens a list-valued property into its PROPERTIES pairs,
+  # so "LABELS hil unit" would keep only "hil".
+  set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${labels_script}
+       "foreach(test IN LISTS ${name}_TESTS)\n"
+       "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${ARG_LABELS}\")\n"
+       "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
 set(GRANULAR_TEST_COMPONENTS common protocol firmware can endeffector gpr motion egm perception

@@ -44,8 +44,9 @@ TEST(EndEffectorClient, ConnectReadsIdentityAndStartsTheHeartbeat) {
   EXPECT_EQ(id.board_serial, 321);
   const unsigned before = rig.board.host_heartbeats;
   rig.clock.sleep_for(1s);
-  EXPECT_GE(rig.board.host_heartbeats - before, 9u);
-  EXPECT_LE(rig.board.host_heartbeats - before, 11u);
+  constexpr unsigned per_second = 1000U / p::kHostHeartbeatPeriodMs;
+  EXPECT_GE(rig.board.host_heartbeats - before, per_second - 1U);
+  EXPECT_LE(rig.board.host_heartbeats - before, per_second + 1U);
   EXPECT_FALSE(rig.board.actuators_enable) << "actuators stay disabled until asked";
   EXPECT_TRUE(rig.client.board_alive());
 }

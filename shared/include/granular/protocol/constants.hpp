@@ -18,8 +18,9 @@ inline constexpr std::uint8_t kDefaultNodeId = 1;
 
 /// The host sends its heartbeat every kHostHeartbeatPeriodMs. A board that has not received
 /// an enabling host heartbeat for kHostHeartbeatTimeoutMs stops every actuator, enters
-/// failsafe and sends an emergency frame (heartbeat_lost).
-inline constexpr std::uint32_t kHostHeartbeatPeriodMs = 100;
+/// failsafe and sends an emergency frame (heartbeat_lost). The period is a quarter of the
+/// timeout, so three heartbeats in a row may be lost on the bus before the board trips.
+inline constexpr std::uint32_t kHostHeartbeatPeriodMs = 50;
 inline constexpr std::uint32_t kHostHeartbeatTimeoutMs = 200;
 /// The board sends its heartbeat every kBoardHeartbeatPeriodMs; the host declares the
 /// board lost after kBoardHeartbeatTimeoutMs without one.
