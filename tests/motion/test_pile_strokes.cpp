@@ -47,7 +47,7 @@ void expect_plough(const PileStrokePlan& plan, const Eigen::Vector2d& from, cons
   const auto& s = prims().settings();
   EXPECT_NO_THROW(prims().planner().check(plan.trajectory));
   for (const auto& q : plan.trajectory.samples()) ASSERT_TRUE(prims().robot().limits().within(q, 1e-9));
-  EXPECT_LE(plan.start_mm.norm(), s.pile_max_radius_mm + 1e-9);
+  EXPECT_LE(plan.start_mm.norm(), s.pile_start_max_radius_mm + 1e-9);
   EXPECT_LE(plan.end_mm.norm(), s.pile_max_radius_mm + 1e-9);
   EXPECT_GE((plan.end_mm - plan.start_mm).norm(), s.pile_min_length_mm);
   EXPECT_EQ(plan.turn_deg, 0.0);

@@ -125,7 +125,7 @@ TEST(Paths, StrokesStayOnTheUsableFloorAndGatherMostMassFirst) {
   EXPECT_LE(static_cast<int>(p.strokes.size()), 8);
   double previous = 1e18;
   for (const auto& s : p.strokes) {
-    EXPECT_LE(cv::norm(s.path.from_mm), p.usable_radius_mm + 1e-9);
+    EXPECT_LE(cv::norm(s.path.from_mm), p.stroke_start_radius_mm + 1e-9);  // reaches toward the wall
     EXPECT_LE(cv::norm(s.path.to_mm), p.usable_radius_mm + 1e-9);
     EXPECT_EQ(s.path.to_mm, p.wall_point_mm);
     EXPECT_GE(s.path.length_mm(), 5.0);

@@ -173,7 +173,9 @@ TEST(Supervisor, RepeatedScoopsTakeFreshBandsAndPassOverPathsTheArmCannotPlan) {
   // directions the arm refuses.
   Rig rig(3500, 0.6, 29, "bands.sqlite");
   rig.cell.refuse_scoop = [](const gsv::ScoopPath& p) { return p.end.y_mm > 5.0; };
-  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  gsv::SupervisorSettings settings;
+  settings.scoop_band_min_gain_mg = 1e6;  // every scoop here counts as having emptied its band
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store, settings);
   const auto r = sv.dispense({60.0, gsv::Strategy::baseline});
   EXPECT_TRUE(r.within_tolerance) << r.message;
   const auto& paths = rig.cell.scoop_paths;

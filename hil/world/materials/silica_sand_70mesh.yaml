@@ -10,10 +10,11 @@ repose_angle_deg: 32.0         # deg: steepest stable slope of the height field
 grain_mass_mg: 0.015           # mg: one 70 mesh grain (0.01-0.02 mg); quantum of flow out of the scoop
 
 # --- the blade against the material ---
-blade_clearance_mm: 0.15       # mm: the blade rides this high above the floor and leaves what is below
+grain_diameter_mm: 0.21         # mm: grain size (70 mesh: 0.21 mm); the lip cuts this far below its edge
+floor_film_mm: 0.01             # mm: the film a blade dragged along the floor leaves (cut = max(this, lip height - grain))
 side_spill_fraction: 0.05      # -: share of the swept material spilled past the two ends of the blade
-capture_max_fraction: 0.31     # -: best share of the on-blade material kept when the scoop lifts
-capture_thin_layer_mm: 0.045   # mm: kept share *= 1 - exp(-t / this), t = mean thickness swept onto the blade
+capture_max_fraction: 0.30     # -: best share of the on-blade material kept when the scoop lifts
+capture_thin_layer_mm: 0.4     # mm: kept share *= t^3 / (t^3 + this^3), t = on-blade volume / area swept onto the blade
 capture_optimal_pitch_deg: 25.0  # deg: scoop pitch (lip down) at which the kept share is best
 capture_pitch_width_deg: 50.0    # deg: kept share *= 1 - ((pitch - optimum) / this)^2, floored at 0
 capture_speed_ref_mm_per_s: 80.0 # mm/s: kept share *= 1 / (1 + (v / this)^2), v the mean blade speed

@@ -34,7 +34,9 @@ void MaterialPreset::validate() const {
   require(finite_pos(bulk_density_mg_per_mm3), "bulk_density_mg_per_mm3 must be > 0");
   require(repose_angle_deg > 5.0 && repose_angle_deg < 70.0, "repose_angle_deg must be in (5, 70)");
   require(finite_pos(grain_mass_mg) && grain_mass_mg < 10.0, "grain_mass_mg must be in (0, 10)");
-  require(blade_clearance_mm >= 0.0 && blade_clearance_mm < 2.0, "blade_clearance_mm must be in [0, 2)");
+  require(std::isfinite(grain_diameter_mm) && grain_diameter_mm >= 0.0 && grain_diameter_mm < 5.0,
+          "grain_diameter_mm must be in [0, 5)");
+  require(std::isfinite(floor_film_mm) && floor_film_mm >= 0.0 && floor_film_mm < 2.0, "floor_film_mm must be in [0, 2)");
   require(frac(side_spill_fraction), "side_spill_fraction must be in [0, 1]");
   require(frac(capture_max_fraction), "capture_max_fraction must be in [0, 1]");
   require(finite_pos(capture_thin_layer_mm), "capture_thin_layer_mm must be > 0");
@@ -77,7 +79,8 @@ MaterialPreset load_material_preset_file(const std::string& path) {
   m.bulk_density_mg_per_mm3 = get(root, path, "bulk_density_mg_per_mm3");
   m.repose_angle_deg = get(root, path, "repose_angle_deg");
   m.grain_mass_mg = get(root, path, "grain_mass_mg");
-  m.blade_clearance_mm = get(root, path, "blade_clearance_mm");
+  m.grain_diameter_mm = get(root, path, "grain_diameter_mm");
+  m.floor_film_mm = get(root, path, "floor_film_mm");
   m.side_spill_fraction = get(root, path, "side_spill_fraction");
   m.capture_max_fraction = get(root, path, "capture_max_fraction");
   m.capture_thin_layer_mm = get(root, path, "capture_thin_layer_mm");

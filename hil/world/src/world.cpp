@@ -133,7 +133,7 @@ void World::step(Nanoseconds now, const Eigen::Isometry3d& pose, double drive) {
   const double z_low = std::min(lip.a.z(), lip.b.z());
   const double reach = field_.radius_mm() + config_.scoop.floor_width_mm;
   const Eigen::Vector3d mid = 0.5 * (lip.a + lip.b);
-  if (z_low < field_.max_height_bound_mm() + 0.05 && std::hypot(mid.x(), mid.y()) < reach) sweep(lip, dt, tilt);
+  if (z_low - config_.material.grain_diameter_mm < field_.max_height_bound_mm() + 0.05 && std::hypot(mid.x(), mid.y()) < reach) sweep(lip, dt, tilt);
   release_fronts(lip, dt);
 
   // The scoop's contents.
@@ -165,14 +165,13 @@ void World::sweep(const Lip& lip, double dt_s, double pitch_deg) {
   const Eigen::Vector2d a = lip.a.head<2>(), b = lip.b.head<2>();
   const Eigen::Vector2d pa = last_lip_.a.head<2>(), pb = last_lip_.b.head<2>();
   const double cell = field_.cell_mm();
-  const double clearance = config_.material.blade_clearance_mm;
+  const double film = config_.material.floor_film_mm, grain = config_.material.grain_diameter_mm;
   const double min_x = std::min({a.x(), b.x(), pa.x(), pb.x()}) - cell, max_x = std::max({a.x(), b.x(), pa.x(), pb.x()}) + cell;
   const double min_y = std::min({a.y(), b.y(), pa.y(), pb.y()}) - cell, max_y = std::max({a.y(), b.y(), pa.y(), pb.y()}) + cell;
   const int n = field_.cells_per_side();
   const int x0 = std::max(0, field_.column_of(min_x)), x1 = std::min(n - 1, field_.column_of(max_x));
   const int y0 = std::max(0, field_.row_of(min_y)), y1 = std::min(n - 1, field_.row_of(max_y));
   MassQuanta swept = 0;
-  double depth_weighted_mg_mm = 0.0;  // sum of removed mass * depth of the cut layer
   for (int iy = y0; iy <= y1; ++iy)
     for (int ix = x0; ix <= x1; ++ix) {
       if (!field_.inside(ix, iy)) continue;
@@ -182,13 +181,11 @@ void World::sweep(const Lip& lip, double dt_s, double pitch_deg) {
       const auto [s, dist] = project(p, a, b);
       const bool covered = dist <= 0.5 * cell || in_triangle(p, pa, pb, b) || in_triangle(p, pa, b, a);
       if (!covered) continue;
-      const double cut = std::max(clearance, lip.a.z() + s * (lip.b.z() - lip.a.z()));
+      const double cut = std::max(film, lip.a.z() + s * (lip.b.z() - lip.a.z()) - grain);
       const MassQuanta keep = field_.quanta_for_height(cut);
       if (field_.quanta(idx) > keep) {
-        const double depth_mm = field_.height_mm(idx) - cut;
         const MassQuanta r = field_.remove(idx, field_.quanta(idx) - keep);
         swept += r;
-        depth_weighted_mg_mm += to_mg(r) * depth_mm;
       }
     }
   if (swept == 0) return;
@@ -224,7 +221,7 @@ void World::sweep(const Lip& lip, double dt_s, double pitch_deg) {
     blade_pitch_sum_ += w * pitch_deg;
     blade_speed_sum_ += w * speed;
     blade_weight_ += w;
-    blade_depth_sum_ += share * depth_weighted_mg_mm;
+    blade_area_mm2_ += share * move.norm() * (b - a).norm();  // the area it came from
   }
 }
 
@@ -234,7 +231,7 @@ void World::release_fronts(const Lip& lip, double dt_s) {
   const Eigen::Vector3d last_mid = 0.5 * (last_lip_.a + last_lip_.b);
   const double speed = (mid - last_mid).head<2>().norm() / dt_s;
   stopped_s_ = speed < kStopSpeedMmPerS ? stopped_s_ + dt_s : 0.0;
-  const double surface = std::max(field_.height_at_mm(mid.x(), mid.y()), config_.material.blade_clearance_mm);
+  const double surface = std::max(field_.height_at_mm(mid.x(), mid.y()), config_.material.floor_film_mm);
   const bool lifted = std::min(lip.a.z(), lip.b.z()) > surface + kLiftReleaseMm;
   if (plow_q_ > 0 && (lifted || stopped_s_ >= kStopTimeS)) {
     deposit_ahead(plow_q_, lip, last_dir_, 0.0, 2.5);
@@ -244,11 +241,14 @@ void World::release_fronts(const Lip& lip, double dt_s) {
     const MaterialPreset& m = config_.material;
     const double pitch = blade_pitch_sum_ / blade_weight_;
     const double speed_mean = blade_speed_sum_ / blade_weight_;
-    // How thick the layer was that the blade cut (mass-weighted): thin layers slide off.
-    const double thickness_mm = blade_depth_sum_ / blade_weight_;
+    // How thick the layer was that the blade cut (its on-blade volume over the area swept
+    // onto it, at least a cell's strip): thin layers slide off.
+    const double area_mm2 = std::max(blade_area_mm2_, field_.cell_mm() * config_.scoop.floor_width_mm);
+    const double thickness_mm = blade_weight_ / m.bulk_density_mg_per_mm3 / area_mm2;
     const double pitch_term = std::max(0.0, 1.0 - std::pow((pitch - m.capture_optimal_pitch_deg) / m.capture_pitch_width_deg, 2));
     const double speed_term = 1.0 / (1.0 + std::pow(speed_mean / m.capture_speed_ref_mm_per_s, 2));
-    const double thin_term = 1.0 - std::exp(-thickness_mm / m.capture_thin_layer_mm);
+    const double t3 = thickness_mm * thickness_mm * thickness_mm;
+    const double thin_term = t3 / (t3 + m.capture_thin_layer_mm * m.capture_thin_layer_mm * m.capture_thin_layer_mm);
     const double fraction = std::clamp(m.capture_max_fraction * pitch_term * speed_term * thin_term *
                                            lognormal_factor(m.capture_noise_cv, rng_),
                                        0.0, 1.0);
@@ -256,7 +256,7 @@ void World::release_fronts(const Lip& lip, double dt_s) {
     // What slid off falls back just in front of and under the lip.
     deposit_ahead(blade_q_ - kept, lip, last_dir_, -1.5, 1.5);
     blade_q_ = 0;
-    blade_pitch_sum_ = blade_speed_sum_ = blade_weight_ = blade_depth_sum_ = 0.0;
+    blade_pitch_sum_ = blade_speed_sum_ = blade_weight_ = blade_area_mm2_ = 0.0;
   }
 }
 

@@ -58,9 +58,11 @@ pile_stroke:                 # how a pile-building stroke (Primitives::pile_stro
   # cos(offset) x its width) keeps the wrist clear. Candidates are tried in this order.
   pitches_deg: [65, 50]
   yaw_offsets_deg: [0, 20, 40, 60]   # magnitudes; the side away from the arm's plane first
-  reach_fractions: [1.0, 0.7, 0.45]  # of the stroke, from its start, if the full one fails
+  reach_fractions: [1.0, 0.85, 0.7, 0.55, 0.4]  # of the stroke, from its start, if the full one fails
   turns_deg: [30, 60]                # last resort: the stroke turned about its end point
-  max_radius_mm: 11                  # blade ends at most this far from the centre (scoop body vs wall)
+  max_radius_mm: 20                  # the end (the pile's place) pulled radially inside this
+  start_max_radius_mm: 21            # the start pulled inside this: the blade reaches the
+                                     # material by the wall (the wall check refuses the rest)
   min_length_mm: 5                   # shorter strokes are not worth a motion
 
 pour:                        # bulk pour over the source (the GPR's parameters)

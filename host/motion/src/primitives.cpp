@@ -284,11 +284,11 @@ JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d&
 PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                       const Eigen::Vector2d& end_mm) const {
   const PrimitiveSettings& s = settings_;
-  auto clamp_radius = [&](Eigen::Vector2d p) {
+  auto clamp_radius = [&](Eigen::Vector2d p, double max_r) {
     const double r = p.norm();
-    return r > s.pile_max_radius_mm ? Eigen::Vector2d(p * (s.pile_max_radius_mm / r)) : p;
+    return r > max_r ? Eigen::Vector2d(p * (max_r / r)) : p;
   };
-  const Eigen::Vector2d a = clamp_radius(start_mm), b = clamp_radius(end_mm);
+  const Eigen::Vector2d a = clamp_radius(start_mm, s.pile_start_max_radius_mm), b = clamp_radius(end_mm, s.pile_max_radius_mm);
   require((b - a).norm() >= s.pile_min_length_mm,
           fmt::format("pile stroke: ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm is shorter than {} mm within radius {} mm",
                       start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), s.pile_min_length_mm, s.pile_max_radius_mm));
@@ -335,7 +335,7 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
     }
   for (double turn : turns) {
     // The start swung about the end point (the pile's place stays), kept inside the radius.
-    const Eigen::Vector2d p0 = clamp_radius(b + Eigen::Rotation2Dd(turn * kDeg) * (a - b));
+    const Eigen::Vector2d p0 = clamp_radius(b + Eigen::Rotation2Dd(turn * kDeg) * (a - b), s.pile_start_max_radius_mm);
     for (double f : s.pile_reach_fractions)
       if (attempt(p0, p0 + f * (b - p0), turn)) return plan;
   }

@@ -113,6 +113,7 @@ PrimitiveSettings PrimitiveSettings::load(const std::filesystem::path& file) {
   s.pile_reach_fractions = list("reach_fractions", 0.1, 1);
   s.pile_turns_deg = list("turns_deg", 0, 90);
   s.pile_max_radius_mm = number(ps, "max_radius_mm", 1, 100);
+  s.pile_start_max_radius_mm = number(ps, "start_max_radius_mm", 1, 100);
   s.pile_min_length_mm = number(ps, "min_length_mm", 1, 50);
   const YAML::Node p = y["pour"];
   if (!p) throw UsageError("primitives settings: missing section 'pour'");

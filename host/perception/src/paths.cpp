@@ -82,7 +82,7 @@ double Segment::length_mm() const { return cv::norm(to_mm - from_mm); }
 
 Paths plan_paths(const MassMap& mass_map, const Clustering& clustering, const Calibration& calibration,
                  const PathOptions& options) {
-  if (!(options.scoop_width_mm > 0.0) || options.wall_margin_mm < 0.0 ||
+  if (!(options.scoop_width_mm > 0.0) || options.wall_margin_mm < 0.0 || options.stroke_wall_margin_mm < 0.0 ||
       !(options.min_scoop_length_mm > 0.0) || options.min_stroke_length_mm < 0.0 ||
       options.max_strokes < 0 || options.min_gain_fraction < 0.0 || options.max_candidates < 1) {
     throw UsageError("path planning: options out of range");
@@ -107,8 +107,10 @@ Paths plan_paths(const MassMap& mass_map, const Clustering& clustering, const Ca
   if (mass_map.total_mass_mg <= 0.0 || options.max_strokes == 0) return out;
   std::vector<MassCell> cells = coarse_cells(mass_map, calibration);
   std::vector<Segment> candidates;
+  const double stroke_start_radius = std::max(usable, calibration.radius_mm() - options.stroke_wall_margin_mm);
+  out.stroke_start_radius_mm = stroke_start_radius;
   for (const auto& p : contour_candidates(clustering, options.max_candidates)) {
-    const Segment s{clamp_to_disk(p, usable), out.wall_point_mm};
+    const Segment s{clamp_to_disk(p, stroke_start_radius), out.wall_point_mm};
     if (s.length_mm() >= options.min_stroke_length_mm) candidates.push_back(s);
   }
   // Each candidate's band (cells within half the scoop width of its segment), once.

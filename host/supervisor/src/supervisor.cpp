@@ -30,6 +30,7 @@ struct Supervisor::Run {
   bool allow_pile = false;
   std::optional<SceneAssessment> scene;  ///< the latest view, if still current
   std::vector<ScoopPath> scooped;         ///< the paths scooped so far (bands taken)
+  std::vector<double> scooped_gain_mg;    ///< what each of them gained
   std::vector<store::TrialRecord> trials;
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
@@ -293,6 +294,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     const double before_mg = run.inscoop_mg;
     scoop_fresh_band(run);
     run.inscoop_mg = measure_inscoop_mg(run);
+    run.scooped_gain_mg.push_back(run.inscoop_mg - before_mg);
     ++r.scoops;
     record(run, TrialKind::scoop, started,
            {{"score", run.scene->score}, {"container_mg", container_mg}, {"inscoop_before_mg", before_mg}},
@@ -313,15 +315,18 @@ double distance_mm(const PointMm& a, const PointMm& b) { return std::hypot(a.x_m
 
 void Supervisor::scoop_fresh_band(Run& run) {
   // Perception aims at the main centroid. When the material is spread evenly that stays
-  // where it was, and scooping the same band again takes only what slid back in: then
-  // the path is turned about the container's centre (golden-angle steps, so the bands
+  // where it was, and scooping the same band again takes only what slid back in (an
+  // earlier scoop there gained little): then the path is turned about the container's centre (golden-angle steps, so the bands
   // spread around the floor) to material no scoop has taken yet. Turned paths the arm
   // cannot plan are passed over; perception's own path is the last resort.
   const ScoopPath& seen = run.scene->scoop_path;
   auto taken = [&](const ScoopPath& p) {
-    for (const ScoopPath& q : run.scooped)
-      if (distance_mm(p.start, q.start) < settings_.scoop_band_start_mm && distance_mm(p.end, q.end) < settings_.scoop_band_end_mm)
+    for (std::size_t i = 0; i < run.scooped.size() && i < run.scooped_gain_mg.size(); ++i) {
+      const ScoopPath& q = run.scooped[i];
+      if (distance_mm(p.start, q.start) < settings_.scoop_band_start_mm && distance_mm(p.end, q.end) < settings_.scoop_band_end_mm &&
+          run.scooped_gain_mg[i] < settings_.scoop_band_min_gain_mg)
         return true;
+    }
     return false;
   };
   if (taken(seen)) {

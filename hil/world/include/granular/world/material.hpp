@@ -18,10 +18,14 @@ struct MaterialPreset {
   double grain_mass_mg = 0.015;          ///< one grain: the quantum of flow out of the scoop
 
   // The blade against the material.
-  double blade_clearance_mm = 0.15;        ///< the blade leaves material below this height
+  // The lip cuts a grain's size below its edge (a grain reaching above the edge is dragged),
+  // never below the film a blade leaves on the floor: cut height = max(floor_film_mm,
+  // lip height - grain_diameter_mm).
+  double grain_diameter_mm = 0.21;         ///< typical grain (or clump) size
+  double floor_film_mm = 0.01;             ///< what a blade dragged along the floor leaves
   double side_spill_fraction = 0.05;       ///< share of swept material spilled past the blade ends
-  double capture_max_fraction = 0.4;       ///< best share of on-blade material kept at lift-off
-  double capture_thin_layer_mm = 0.035;    ///< thickness scale below which material slides off
+  double capture_max_fraction = 0.3;       ///< best share of on-blade material kept at lift-off
+  double capture_thin_layer_mm = 0.4;      ///< kept share *= t^3 / (t^3 + this^3), t = on-blade volume / swept area: thin layers slide off
   double capture_optimal_pitch_deg = 25.0; ///< pitch at which capture is best
   double capture_pitch_width_deg = 50.0;   ///< capture falls to zero this far from the optimum
   double capture_speed_ref_mm_per_s = 80.0;///< capture halves at this blade speed

@@ -125,7 +125,7 @@ class World {
   // The material the blade carries: on it (to be kept or dropped at lift-off) and pushed
   // ahead of it (left as a pile when the blade stops or lifts).
   MassQuanta blade_q_ = 0, plow_q_ = 0;
-  double blade_pitch_sum_ = 0.0, blade_speed_sum_ = 0.0, blade_weight_ = 0.0, blade_depth_sum_ = 0.0;
+  double blade_pitch_sum_ = 0.0, blade_speed_sum_ = 0.0, blade_weight_ = 0.0, blade_area_mm2_ = 0.0;
   double stopped_s_ = 0.0;
   Eigen::Vector2d last_dir_{1.0, 0.0};
 

@@ -75,7 +75,7 @@ struct PrimitiveSettings {
   // fractions, turns about the end point, the largest blade radius, the shortest stroke.
   std::vector<double> pile_pitches_deg{65, 50}, pile_yaw_offsets_deg{0, 20, 40, 60},
       pile_reach_fractions{1.0, 0.7, 0.45}, pile_turns_deg{30, 60};
-  double pile_max_radius_mm = 16, pile_min_length_mm = 5;
+  double pile_max_radius_mm = 16, pile_start_max_radius_mm = 28, pile_min_length_mm = 5;
   std::filesystem::path scoop_demo, scrape_demo;  // absolute after loading
 
   /// Loads and validates a settings file; relative demo paths are taken relative to it.
@@ -186,8 +186,9 @@ class Primitives {
                                        const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s = 0,
                                        double yaw_offset_deg = 0) const;
   /// A pile-building stroke the arm can execute that pushes material from start_mm toward
-  /// end_mm (perception's stroke, source frame). Both ends are first pulled radially to
-  /// pile_max_radius_mm. Candidates, in order, until one plans: each reach fraction (the
+  /// end_mm (perception's stroke, source frame). The start is first pulled radially to
+  /// pile_start_max_radius_mm, the end to pile_max_radius_mm (where the pile forms; the
+  /// scoop body leads there, heel first, so it must stay clear of the wall). Candidates, in order, until one plans: each reach fraction (the
   /// end pulled back toward the start), each yaw offset (the side that turns the lip away
   /// from the arm's vertical plane through the source first, then the other) and each
   /// pitch; then the same with the stroke turned about its end point by +/- each turn.

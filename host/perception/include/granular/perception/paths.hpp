@@ -14,6 +14,9 @@ struct PathOptions {
   double scoop_width_mm = 18.0;
   /// Clearance kept from the wall on top of half the scoop's width.
   double wall_margin_mm = 3.0;
+  /// Pile-building strokes start within this of the wall (the blade, tangential there,
+  /// reaches the material by the wall; the scooping path keeps wall_margin + width / 2).
+  double stroke_wall_margin_mm = 4.0;
   /// The scooping path is at least this long (its start moves inward if the centroid is
   /// already at the wall).
   double min_scoop_length_mm = 10.0;
@@ -43,6 +46,9 @@ struct Paths {
   /// Usable floor radius: floor radius - wall_margin - scoop_width / 2. Every path point
   /// is at most this far from the centre.
   double usable_radius_mm = 0.0;
+  /// Strokes start at most this far from the centre (radius - stroke_wall_margin_mm, at
+  /// least usable_radius_mm).
+  double stroke_start_radius_mm = 0.0;
   cv::Point2d wall_point_mm;  ///< the usable-floor point nearest the main centroid
   Segment scoop;              ///< from the main centroid (clamped) to the wall point
   std::vector<Stroke> strokes;  ///< in execution order: most mass first
@@ -53,7 +59,7 @@ struct Paths {
 /// the main centroid meets the usable floor circle (if the centroid is within 1 mm of the
 /// centre the ray points along +x). The scooping path runs from the main centroid (moved
 /// inward along the ray if closer to W than min_scoop_length_mm) to W. Pile-building
-/// strokes start at contour points of the clusters (projected into the usable disk) and end
+/// strokes start at contour points of the clusters (projected into the disk stroke_wall_margin_mm inside the wall) and end
 /// at W; they are chosen greedily, each the candidate whose swept band (scoop width about
 /// the segment) covers the most mass not yet covered, until max_strokes or the gain falls
 /// below min_gain_fraction of the mass: the most mass with the fewest strokes. The usable

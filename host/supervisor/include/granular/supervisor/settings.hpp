@@ -35,9 +35,12 @@ struct SupervisorSettings {
   double pile_min_improvement = 0.02;
   int pile_patience = 2;
   // Repeated scoops: a path whose start and end lie within these of a path already scooped
-  // in this dispense takes a band already taken; up to `scoop_band_tries` turned paths.
+  // in this dispense, by a scoop that gained under `scoop_band_min_gain_mg`, takes a band
+  // already emptied; up to `scoop_band_tries` turned paths. A band that gave more (a pile,
+  // and what slid off the blade at the lift, left at the path's end) is scooped again.
   double scoop_band_start_mm = 4.0;
   double scoop_band_end_mm = 8.0;
+  double scoop_band_min_gain_mg = 1.0;
   int scoop_band_tries = 8;
 
   // Priors of the expected-time model (replaced by the store's measurements as they come).
