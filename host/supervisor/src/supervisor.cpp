@@ -31,6 +31,7 @@ struct Supervisor::Run {
   std::optional<SceneAssessment> scene;  ///< the latest view, if still current
   std::vector<ScoopPath> scooped;         ///< the paths scooped so far (bands taken)
   std::vector<double> scooped_gain_mg;    ///< what each of them gained
+  int pile_restarts = 0;                  ///< scoops emptied back to build the pile again
   std::vector<store::TrialRecord> trials;
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
@@ -301,6 +302,21 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
            {{"scooped_mg", run.inscoop_mg - before_mg}});
     run.scene.reset();  // the scoop changed the material
     run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
+    const double gain_mg = run.inscoop_mg - before_mg, missing_mg = run.request.target_mg - run.inscoop_mg;
+    if (allow_pile && run.inscoop_mg < run.low_mg && before_mg > 0.5 * tol &&
+        gain_mg < settings_.pile_restart_gain_share * missing_mg && run.pile_restarts < settings_.max_pile_restarts &&
+        r.scoops < cell_.limits.max_scoops) {
+      // Stalled: put it back and gather again (strokes need an empty scoop).
+      run.timer.enter(Phase::pile);
+      ports_.robot->empty_into_source();
+      ++run.pile_restarts;
+      run.inscoop_mg = measure_inscoop_mg(run);
+      run.scooped.clear();
+      run.scooped_gain_mg.clear();
+      run.say(fmt::format("scoops stalled ({:.1f} mg gained, {:.1f} mg missing): emptied back onto "
+                          "the source to build the pile again ({:.2f} mg left in the scoop)",
+                          gain_mg, missing_mg, run.inscoop_mg));
+    }
   }
 }
 

@@ -41,6 +41,12 @@ struct SupervisorSettings {
   double scoop_band_start_mm = 4.0;
   double scoop_band_end_mm = 8.0;
   double scoop_band_min_gain_mg = 1.0;
+  // A thin source stalls: after the first scoop the strokes cannot run (they would pour the
+  // scoop out) and later scoops take little. When an edge-case scoop after the first gains
+  // under `pile_restart_gain_share` of what is still missing, the scoop is emptied back onto
+  // the source, so that strokes can gather again; at most `max_pile_restarts` times.
+  double pile_restart_gain_share = 0.25;
+  int max_pile_restarts = 2;
   int scoop_band_tries = 8;
 
   // Priors of the expected-time model (replaced by the store's measurements as they come).
