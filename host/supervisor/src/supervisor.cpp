@@ -1,5 +1,7 @@
 #include "granular/supervisor/supervisor.hpp"
 
+#include <algorithm>
+#include <optional>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -32,6 +34,7 @@ struct Supervisor::Run {
   std::vector<ScoopPath> scooped;         ///< the paths scooped so far (bands taken)
   std::vector<double> scooped_gain_mg;    ///< what each of them gained
   int pile_restarts = 0;                  ///< scoops emptied back to build the pile again
+  std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
   std::vector<store::TrialRecord> trials;
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
@@ -93,6 +96,32 @@ double Supervisor::check_request(const DispenseRequest& request) {
                                  "({:.1f} mg - {} mg)",
                                  request.target_mg, source_mg, limits.reserve_mg));
   return source_mg;
+}
+
+SceneAssessment Supervisor::assess(Run& run, double container_mg) {
+  // Perception aims its strokes and the scoop at the wall point nearest the material's main
+  // centroid. A stroke moves that centroid (the band it cleared), and the next view would
+  // gather toward another wall point, dragging the pile just built away: so the first view
+  // of a dispense fixes the point, and later strokes and scoops end there.
+  SceneAssessment s = ports_.perception->assess(container_mg);
+  if (!run.pile_point) {
+    run.pile_point = s.scoop_path.end;
+    return s;
+  }
+  const PointMm w = *run.pile_point;
+  for (Stroke& st : s.strokes) st.to = w;
+  s.strokes.erase(std::remove_if(s.strokes.begin(), s.strokes.end(),
+                                 [&](const Stroke& st) {
+                                   return std::hypot(st.to.x_mm - st.from.x_mm, st.to.y_mm - st.from.y_mm) < settings_.pinned_min_path_mm;
+                                 }),
+                  s.strokes.end());
+  s.scoop_path.end = w;
+  const double dx = w.x_mm - s.scoop_path.start.x_mm, dy = w.y_mm - s.scoop_path.start.y_mm;
+  if (std::hypot(dx, dy) < settings_.pinned_min_path_mm) {
+    const double r = std::max(1e-9, std::hypot(w.x_mm, w.y_mm));
+    s.scoop_path.start = {w.x_mm - w.x_mm / r * settings_.pinned_min_path_mm, w.y_mm - w.y_mm / r * settings_.pinned_min_path_mm};
+  }
+  return s;
 }
 
 double Supervisor::measure_source_mg(const Run& run) {
@@ -193,7 +222,7 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
   try {
     run.timer.enter(Phase::scoop);
     ports_.robot->go_home();
-    run.scene = ports_.perception->assess(source_mg);
+    run.scene = assess(run, source_mg);
     bool edge = source_mg < limits.edge_case_below_mg;
     if (!edge && ports_.scoop_model && ports_.scoop_model->ready()) {
       const Prediction here = ports_.scoop_model->predict(run.scene->score, source_mg);
@@ -243,7 +272,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     run.timer.enter(Phase::scoop);
     const double container_mg =
         r.scoops == 0 ? r.source_mg : measure_source_mg(run);
-    if (!run.scene) run.scene = ports_.perception->assess(container_mg);
+    if (!run.scene) run.scene = assess(run, container_mg);
     const double needed_mg = run.request.target_mg - run.inscoop_mg;
 
     // How gathered must the material be? baseline: as gathered as strokes make it;
@@ -281,7 +310,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
         ++without_gain;
         continue;
       }
-      run.scene = ports_.perception->assess(container_mg);
+      run.scene = assess(run, container_mg);
       record(run, TrialKind::stroke, started, {{"score_before", before}, {"container_mg", container_mg}},
              {{"score_after", run.scene->score}});
       ++strokes;

@@ -46,6 +46,9 @@ struct SupervisorSettings {
   // under `pile_restart_gain_share` of what is still missing, the scoop is emptied back onto
   // the source, so that strokes can gather again; at most `max_pile_restarts` times.
   double pile_restart_gain_share = 0.25;
+  // Paths ending at the dispense's fixed pile point shorter than this are dropped (strokes)
+  // or started further inward (the scoop), mm.
+  double pinned_min_path_mm = 10.0;
   int max_pile_restarts = 2;
   int scoop_band_tries = 8;
 

@@ -75,6 +75,7 @@ class Supervisor {
 
  private:
   struct Run;
+  SceneAssessment assess(Run& run, double container_mg);
   double measure_source_mg(const Run& run);
   double measure_inscoop_mg(const Run& run);
   void record(Run& run, store::TrialKind kind, double started_s,
