@@ -214,8 +214,15 @@ JointTrajectory Primitives::travel(const JointsDeg& from, const Eigen::Isometry3
       std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) + settings_.transfer_clearance_mm;
   const double low_z = cell_.source.rim_z_in_base_mm() + 5.0;
   const double horizontal = (goal.translation() - cur.translation()).head<2>().norm();
-  if (cur.translation().z() >= low_z && goal.translation().z() >= low_z && horizontal <= 80.0)
-    return planner_.linear_move(from, goal);
+  if (cur.translation().z() >= low_z && goal.translation().z() >= low_z && horizontal <= 80.0) {
+    // A short move above the rim: straight. If the straight line cannot be followed (a big
+    // turn of the scoop about the vertical can take the wrist through a configuration
+    // change), go the long way below: up to the transfer height, a joint move, down.
+    try {
+      return planner_.linear_move(from, goal);
+    } catch (const PlanningError&) {
+    }
+  }
   JointTrajectory out(kEgmPeriod, {from});
   JointsDeg q = from;
   if (cur.translation().z() < transfer_z - 1e-6) {

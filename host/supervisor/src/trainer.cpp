@@ -65,9 +65,23 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   if (inscoop > 1.0) {
     std::uniform_real_distribution<double> angle(settings_.pour_angle_min_deg, settings_.pour_angle_max_deg);
     std::uniform_real_distribution<double> accel(settings_.pour_accel_min, settings_.pour_accel_max);
-    const PourParams p{angle(rng), accel(rng)};
-    started = clock_.now_s();
-    robot.pour(p);
+    // A pour the robot cannot plan from where this scoop ended (its wrist would change
+    // configuration on the way) moved nothing: draw other parameters, at most 4 times.
+    PourParams p{};
+    bool poured = false;
+    for (int attempt = 0; attempt < 4 && !poured; ++attempt) {
+      p = PourParams{angle(rng), accel(rng)};
+      started = clock_.now_s();
+      try {
+        robot.pour(p);
+        poured = true;
+      } catch (const PlanningRefused&) {
+      }
+    }
+    if (!poured) {
+      robot.empty_into_source();
+      return added_ - before;
+    }
     const double after = container_mg - scale.settled_mass_mg();
     record(TrialKind::pour, started,
            {{"angle_deg", p.angle_deg}, {"accel_factor", p.accel_factor}, {"inscoop_mg", inscoop}},

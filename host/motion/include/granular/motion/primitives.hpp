@@ -220,7 +220,9 @@ class Primitives {
   void check_container_clearance(const Eigen::Isometry3d& scoop_in_source, const char* what) const;
 
  private:
-  /// Safe travel from `from` to a base-frame scoop pose; returns the trajectory.
+  /// Safe travel from `from` to a base-frame scoop pose; returns the trajectory. Above the
+  /// rims and within 80 mm: a straight move if it can be followed, else (and otherwise) up
+  /// to the transfer height, a joint move, and straight down.
   [[nodiscard]] JointTrajectory travel(const JointsDeg& from, const Eigen::Isometry3d& goal_in_base) const;
   [[nodiscard]] JointTrajectory stroke(const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                        const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s,
