@@ -3,17 +3,9 @@
 // training store (tests/cell/CMakeLists.txt), every result within +/-1 mg by the world's
 // truth.
 //
-// Pile strokes now all plan (host/motion's pile_stroke) and repeated scoops take fresh
-// bands, which put 120 mg from 1000 mg (seed 2) and 200 mg from 2000 mg (seed 2) back in
-// the grid.
-//
-// KNOWN FAILURE, still out of the grid: 200 mg from 1000 mg, and 120 mg from 1000 mg with
-// seed 3. The material is a layer about 0.2 mm thick on average; the blade leaves the
-// world's 0.15 mm, so only 25 % (seed 3) to 60 % (seed 2) of the mass can be moved at all,
-// perception's score stays at full coverage whatever the strokes gather, and a scoop of a
-// thin layer keeps little. Measured (gpr, the shared 24-cycle store, 12 scoops allowed):
-// 200 mg from 1000 mg seed 2 gives up with 133.3 mg; 120 mg from 1000 mg seed 3 with
-// 20.1 mg. An open defect of issue 9.
+// The two thin-source cases (200 mg and 120 mg from 1000 mg, a layer about 0.2 mm thick)
+// are in: the blade cuts to a grain above the floor, strokes gather toward one pile point
+// fixed by the first view and end short of it, and the scoop ends there.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -93,6 +85,7 @@ TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
 
 INSTANTIATE_TEST_SUITE_P(
     TargetsSourcesSeeds, DispenseGrid,
-    testing::Values(GridCase{20, 1000, 1}, GridCase{120, 1000, 2}, GridCase{50, 2000, 1},
+    testing::Values(GridCase{20, 1000, 1}, GridCase{120, 1000, 2}, GridCase{120, 1000, 3},
+                    GridCase{200, 1000, 2}, GridCase{50, 2000, 1},
                     GridCase{200, 2000, 2}, GridCase{30, 3000, 3}, GridCase{150, 3000, 1},
                     GridCase{80, 4500, 2}, GridCase{200, 4500, 3}));

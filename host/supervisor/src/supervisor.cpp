@@ -104,12 +104,14 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
   // gather toward another wall point, dragging the pile just built away: so the first view
   // of a dispense fixes the point, and later strokes and scoops end there.
   SceneAssessment s = ports_.perception->assess(container_mg);
-  if (!run.pile_point) {
-    run.pile_point = s.scoop_path.end;
-    return s;
-  }
+  if (!run.pile_point) run.pile_point = s.scoop_path.end;
   const PointMm w = *run.pile_point;
-  for (Stroke& st : s.strokes) st.to = w;
+  const double short_mm = settings_.pile_stroke_short_mm;
+  for (Stroke& st : s.strokes) {
+    const double dx = w.x_mm - st.from.x_mm, dy = w.y_mm - st.from.y_mm, len = std::hypot(dx, dy);
+    const double k = len > short_mm ? (len - short_mm) / len : 0.0;
+    st.to = {st.from.x_mm + k * dx, st.from.y_mm + k * dy};
+  }
   s.strokes.erase(std::remove_if(s.strokes.begin(), s.strokes.end(),
                                  [&](const Stroke& st) {
                                    return std::hypot(st.to.x_mm - st.from.x_mm, st.to.y_mm - st.from.y_mm) < settings_.pinned_min_path_mm;

@@ -49,6 +49,10 @@ struct SupervisorSettings {
   // Paths ending at the dispense's fixed pile point shorter than this are dropped (strokes)
   // or started further inward (the scoop), mm.
   double pinned_min_path_mm = 10.0;
+  // Strokes end this far short of the pile point (along the stroke): the blade drops what it
+  // pushed just ahead of where it stops, so a stroke ending at the point would leave the pile
+  // beyond the scoop's reach (the scoop ends at the point too).
+  double pile_stroke_short_mm = 4.0;
   int max_pile_restarts = 2;
   int scoop_band_tries = 8;
 
