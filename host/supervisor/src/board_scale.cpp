@@ -59,10 +59,29 @@ void BoardScale::tare() {
 }
 
 void BoardScale::start_vibration(double duty_0_1, Nanoseconds duration) {
-  for (int attempt = 0;; ++attempt) {
-    const endeffector::CommandResult r =
-        with_retries([&] { return client_.vibrate_continuous(duty_0_1, duration); });
-    if (r.status == endeffector::CommandStatus::rejected && r.board_result == protocol::Result::busy && attempt < 20) {
+  // A start whose Ack was lost (timeout) may have started the motor: the re-sent start then
+  // finds the board running that command and answers busy. So a busy answer after a lost
+  // Ack stops the motor first and starts again (the duration counts from the new start).
+  bool maybe_running = false;
+  int transient_attempts = 0, busy_attempts = 0;
+  for (;;) {
+    const endeffector::CommandResult r = client_.vibrate_continuous(duty_0_1, duration);
+    if (r.ok()) return;
+    if (transient(r) && transient_attempts < settings_.command_retries) {
+      ++transient_attempts;
+      ++transient_retries_;
+      if (r.status == endeffector::CommandStatus::timeout) maybe_running = true;
+      clock_.sleep_for(settings_.retry_backoff);
+      continue;
+    }
+    const bool busy = r.status == endeffector::CommandStatus::rejected && r.board_result == protocol::Result::busy;
+    if (busy && maybe_running) {
+      stop_vibration();
+      maybe_running = false;
+      continue;
+    }
+    if (busy && busy_attempts < 20) {
+      ++busy_attempts;
       clock_.sleep_for(std::chrono::milliseconds(100));
       continue;
     }

@@ -41,8 +41,9 @@ class BoardScale final : public ScalePort {
   /// The board's tare. Throws CellFault if refused, or still unanswered after the retries.
   void tare() override;
   /// Continuous vibration with the board's own timeout. A `busy` answer (the motor's thermal
-  /// window is still full) is retried every 100 ms for up to 2 s. Throws CellFault if
-  /// refused otherwise or still busy.
+  /// window is still full) is retried every 100 ms for up to 2 s; a `busy` answer to a start
+  /// re-sent after a lost Ack (the first start may be running) stops the motor and starts
+  /// again. Throws CellFault if refused otherwise or still busy.
   void start_vibration(double duty_0_1, Nanoseconds duration) override;
   void stop_vibration() override;
   /// How many commands were re-sent because the link failed them (for logs and tests).
