@@ -58,7 +58,7 @@ class RigCli : public ::testing::Test {
   }
   RunResult up() {
     return granular({"rig", "up", "--detach", "--dir", dir_.string(), "--camera-period-s", "0.2",
-                     "--mass-mg", "1500", "--seed", "3"},
+                     "--mass-mg", "3500", "--seed", "3"},
                     dir_ / "up.log");
   }
   std::filesystem::path dir_;
@@ -72,7 +72,7 @@ TEST_F(RigCli, UpDetachedServesUntilDownAndLeavesNothing) {
   const RigEndpoints e = read_endpoints(dir_ / "endpoints.yaml");
   ASSERT_EQ(e.pids.size(), 4U);
   for (const auto& [role, pid] : e.pids) EXPECT_TRUE(process_group_alive(pid)) << role;
-  EXPECT_DOUBLE_EQ(e.initial_mass_mg, 1500.0);
+  EXPECT_DOUBLE_EQ(e.initial_mass_mg, 3500.0);
 
   // A second rig in the same folder is refused while the first runs.
   EXPECT_EQ(up().status, 2);
@@ -120,7 +120,9 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   auto link = WorldLink::open(dir_ / "world.link", clock);
   const double target_before = link.truth().in_target_mg;
   // The baseline strategy needs no trained models (gpr would first collect training trials).
-  const RunResult d = granular({"dispense", "--cell", cell, "--target", "20", "--strategy", "baseline", "--store",
+  // A regular case (3500 mg, no pile strokes): baseline shakes 40 mg from one scoop in about
+  // 2 min of real time (from a 1500 mg edge case it builds the pile first: over 4 min).
+  const RunResult d = granular({"dispense", "--cell", cell, "--target", "40", "--strategy", "baseline", "--store",
                                 (dir_ / "store.sqlite").string(), "--json"},
                                dir_ / "dispense.log", 240000ms);
   ASSERT_EQ(d.status, 0) << d.output;
@@ -128,8 +130,8 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   const double delivered_mg = link.truth().in_target_mg - target_before;
   std::printf("dispense against the rig: world truth %.2f mg in the target; output:\n%s\n", delivered_mg,
               d.output.c_str());
-  EXPECT_GT(delivered_mg, 10.0) << "material must have reached the target container";
-  EXPECT_LT(delivered_mg, 40.0);
+  EXPECT_GT(delivered_mg, 30.0) << "material must have reached the target container";
+  EXPECT_LT(delivered_mg, 50.0);
   // What the host measured over CAN agrees with the world's truth.
   const auto json_start = d.output.rfind("{\"target_mg\"");
   ASSERT_NE(json_start, std::string::npos) << d.output;
