@@ -334,9 +334,11 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     run.scene.reset();  // the scoop changed the material
     run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
     const double gain_mg = run.inscoop_mg - before_mg, missing_mg = run.request.target_mg - run.inscoop_mg;
-    if (allow_pile && run.inscoop_mg < run.low_mg && before_mg > 0.5 * tol &&
-        gain_mg < settings_.pile_restart_gain_share * missing_mg && run.pile_restarts < settings_.max_pile_restarts &&
-        r.scoops < cell_.limits.max_scoops) {
+    // Stalled: at this scoop's gain the scoops left cannot make up what is missing, and less
+    // than half the target is in the scoop (more is not worth throwing back).
+    const int scoops_left = cell_.limits.max_scoops - r.scoops;
+    if (allow_pile && run.inscoop_mg < 0.5 * run.request.target_mg && before_mg > 0.5 * tol && scoops_left >= 3 &&
+        gain_mg * scoops_left < missing_mg && run.pile_restarts < settings_.max_pile_restarts) {
       // Stalled: put it back and gather again (strokes need an empty scoop).
       run.timer.enter(Phase::pile);
       ports_.robot->empty_into_source();
@@ -365,7 +367,10 @@ void Supervisor::scoop_fresh_band(Run& run) {
   // where it was, and scooping the same band again takes only what slid back in (an
   // earlier scoop there gained little): then the path is turned about the container's centre (golden-angle steps, so the bands
   // spread around the floor) to material no scoop has taken yet. Turned paths the arm
-  // cannot plan are passed over; perception's own path is the last resort.
+  // cannot plan are passed over. Then perception's own path; if the arm cannot plan that
+  // one (the scoop's body would touch the wall: a path that meets the wall at a slant), the
+  // same length straight in towards its end (radial, the body clear of the wall), then the
+  // turned paths not tried yet. The last refusal is the dispense's.
   const ScoopPath& seen = run.scene->scoop_path;
   auto taken = [&](const ScoopPath& p) {
     for (std::size_t i = 0; i < run.scooped.size() && i < run.scooped_gain_mg.size(); ++i) {
@@ -376,23 +381,42 @@ void Supervisor::scoop_fresh_band(Run& run) {
     }
     return false;
   };
-  if (taken(seen)) {
+  auto attempt = [&](const ScoopPath& p) {
+    try {
+      ports_.robot->scoop(p);
+    } catch (const PlanningRefused& e) {
+      run.say(std::string("scoop path passed over: ") + e.what());
+      return false;
+    }
+    run.scooped.push_back(p);
+    return true;
+  };
+  const bool seen_taken = taken(seen);
+  if (seen_taken) {
     for (int k = 1; k <= settings_.scoop_band_tries; ++k) {
       const ScoopPath p = rotated(seen, 137.508 * k);
       if (taken(p)) continue;
-      try {
-        ports_.robot->scoop(p);
-      } catch (const PlanningRefused& e) {
-        run.say(std::string("turned scoop path passed over: ") + e.what());
-        continue;
+      if (attempt(p)) {
+        run.say(fmt::format("scooped a fresh band: path turned by {:.0f} deg", std::fmod(137.508 * k, 360.0)));
+        return;
       }
-      run.say(fmt::format("scooped a fresh band: path turned by {:.0f} deg", std::fmod(137.508 * k, 360.0)));
-      run.scooped.push_back(p);
-      return;
     }
   }
-  ports_.robot->scoop(seen);
-  run.scooped.push_back(seen);
+  if (attempt(seen)) return;
+  std::vector<ScoopPath> fallbacks;
+  const double end_r = std::hypot(seen.end.x_mm, seen.end.y_mm);
+  if (end_r > 1e-6) {
+    const double len = std::max(settings_.pinned_min_path_mm, distance_mm(seen.start, seen.end));
+    const double k = std::max(0.0, end_r - len) / end_r;
+    fallbacks.push_back({{k * seen.end.x_mm, k * seen.end.y_mm}, seen.end});
+  }
+  if (!seen_taken)
+    for (int k = 1; k <= settings_.scoop_band_tries; ++k) fallbacks.push_back(rotated(seen, 137.508 * k));
+  for (std::size_t i = 0; i + 1 < fallbacks.size(); ++i)
+    if (attempt(fallbacks[i])) return;
+  const ScoopPath last = fallbacks.empty() ? seen : fallbacks.back();
+  ports_.robot->scoop(last);  // throws PlanningRefused if this one cannot be planned either
+  run.scooped.push_back(last);
 }
 
 void Supervisor::consolidate(Run& run) {

@@ -43,9 +43,10 @@ struct SupervisorSettings {
   double scoop_band_min_gain_mg = 1.0;
   // A thin source stalls: after the first scoop the strokes cannot run (they would pour the
   // scoop out) and later scoops take little. When an edge-case scoop after the first gains
-  // under `pile_restart_gain_share` of what is still missing, the scoop is emptied back onto
-  // the source, so that strokes can gather again; at most `max_pile_restarts` times.
-  double pile_restart_gain_share = 0.25;
+  // so little that the scoops left (limits.max_scoops) at that gain cannot make up what is
+  // missing (and the scoop holds under half the target, at least 3 scoops left), the scoop
+  // is emptied back onto the source, so that strokes can gather again;
+  // at most `max_pile_restarts` times.
   // Paths ending at the dispense's fixed pile point shorter than this are dropped (strokes)
   // or started further inward (the scoop), mm.
   double pinned_min_path_mm = 10.0;
