@@ -293,6 +293,8 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       } else {
         score_needed = std::numeric_limits<double>::infinity();
       }
+      // After a stall the model's score was not enough here: gather as far as strokes can.
+      if (run.pile_restarts > 0) score_needed = std::numeric_limits<double>::infinity();
     }
     // A pile stroke tilts the scoop to its scraping pitch, which would pour back whatever
     // an earlier scoop holds: pile only with an empty scoop, later scoops go straight in.
