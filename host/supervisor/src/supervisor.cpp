@@ -1,11 +1,10 @@
 #include "granular/supervisor/supervisor.hpp"
 
-#include <algorithm>
-#include <optional>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "granular/common/errors.hpp"
