@@ -219,3 +219,24 @@ TEST(PrimitiveSettings, BadValuesNameTheKey) {
   }
   EXPECT_THROW((void)PrimitiveSettings::load(dir / "missing.yaml"), granular::UsageError);
 }
+
+TEST(Primitives, StrokesTakeTheConfiguredDurationUnlessOneIsGiven) {
+  // data/primitives.yaml names how long a replayed scoop and scrape take; a caller's own
+  // duration wins. The stroke is the part between its ":stroke" and ":lifted" marks.
+  auto stroke_s = [](const JointTrajectory& t, const std::string& prefix) {
+    std::size_t from = 0, to = 0;
+    for (const auto& m : t.marks()) {
+      if (m.name == prefix + ":stroke") from = m.index;
+      if (m.name == prefix + ":lifted") to = m.index;
+    }
+    return static_cast<double>(to - from) * 0.004;
+  };
+  const auto& s = prims().settings();
+  ASSERT_GT(s.scoop_duration_s, 0.0);
+  ASSERT_GT(s.scrape_duration_s, 0.0);
+  const JointsDeg from = prims().approach(prims().home_joints()).back();
+  const auto& demo = prims().scoop_demo();
+  EXPECT_NEAR(stroke_s(prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 25), "scoop"), s.scoop_duration_s, 0.0081);
+  EXPECT_NEAR(stroke_s(prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 25, 5.0), "scoop"), 5.0, 0.0081);
+  EXPECT_NEAR(stroke_s(prims().scrape(from, {20, 8}, {-6, 2}, 45), "scrape"), s.scrape_duration_s, 0.0081);
+}

@@ -16,30 +16,33 @@ robot_limits:
   max_accel_deg_per_s2: [1500, 1500, 1500, 2500, 2500, 3000]
   max_jerk_deg_per_s3:  [60000, 60000, 60000, 100000, 100000, 120000]
 
-# Joint moves (travel between containers, home) are timed with these: about a fifth of the
-# datasheet speeds, gentle accelerations so the table and the scale are not shaken.
+# Joint moves (travel between containers, home) are timed with these: about a third of the
+# datasheet speeds, accelerations an eighth of the controller's, so the table and the scale
+# are not shaken (the simulated world couples the scoop's acceleration near the scale into
+# the reading; the settle criterion waits it out). Halved at first (a fifth of the speeds):
+# every dispense then spent most of its time travelling (a scoop 9.9 s, the paper's 3-8 s).
 move_limits:
-  max_speed_deg_per_s:  [45, 45, 45, 60, 60, 80]
-  max_accel_deg_per_s2: [60, 60, 60, 90, 90, 120]
-  max_jerk_deg_per_s3:  [400, 400, 400, 600, 600, 800]
+  max_speed_deg_per_s:  [90, 90, 90, 120, 120, 160]
+  max_accel_deg_per_s2: [180, 180, 180, 270, 270, 360]
+  max_jerk_deg_per_s3:  [1600, 1600, 1600, 2400, 2400, 3200]
 
 # Straight moves of the scoop outside the containers.
 tool_free_space:
-  max_speed_mm_per_s: 60
-  max_accel_mm_per_s2: 150
-  max_jerk_mm_per_s3: 1000
-  max_angular_speed_deg_per_s: 45
-  max_angular_accel_deg_per_s2: 120
-  max_angular_jerk_deg_per_s3: 800
+  max_speed_mm_per_s: 150
+  max_accel_mm_per_s2: 500
+  max_jerk_mm_per_s3: 4000
+  max_angular_speed_deg_per_s: 90
+  max_angular_accel_deg_per_s2: 360
+  max_angular_jerk_deg_per_s3: 3000
 
 # Straight moves into, out of and inside a container (lifting a full scoop).
 tool_in_container:
-  max_speed_mm_per_s: 15
-  max_accel_mm_per_s2: 40
-  max_jerk_mm_per_s3: 300
-  max_angular_speed_deg_per_s: 20
-  max_angular_accel_deg_per_s2: 60
-  max_angular_jerk_deg_per_s3: 400
+  max_speed_mm_per_s: 30
+  max_accel_mm_per_s2: 120
+  max_jerk_mm_per_s3: 1000
+  max_angular_speed_deg_per_s: 40
+  max_angular_accel_deg_per_s2: 150
+  max_angular_jerk_deg_per_s3: 1200
 
 heights:
   hover_height_mm: 45        # scoop floor above the source floor when hovering (rim: 30)
@@ -93,3 +96,10 @@ level:
 demonstrations:              # CSV of timestamped scoop poses, relative to this file
   scoop: demos/scoop.csv
   scrape: demos/scrape.csv
+  # How long the replayed strokes take (the demonstrations' own: scoop 7.5 s, scrape 8.5 s).
+  # A scoop in 3 s keeps what the slow one keeps (its blade stays under the capture speed
+  # the world's presets name). A scrape faster than about 6 s leaves the pushed front
+  # behind: at 3.5 s a stroke from 1200 mg pushed 88 mg instead of 381 mg and the piles
+  # never grew (75 mg from 1202 mg gave up after 20 scoops).
+  scoop_duration_s: 3.0
+  scrape_duration_s: 6.0

@@ -285,7 +285,8 @@ JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d&
                                    double pitch_deg, double duration_s, double yaw_offset_deg) const {
   require(pitch_deg >= 10 && pitch_deg <= 70, fmt::format("scrape: pitch {} deg outside 10..70", pitch_deg));
   require(std::abs(yaw_offset_deg) <= 60, fmt::format("scrape: yaw offset {} deg outside -60..60", yaw_offset_deg));
-  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg, duration_s, "scrape", yaw_offset_deg);
+  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg, duration_s > 0 ? duration_s : settings_.scrape_duration_s,
+                "scrape", yaw_offset_deg);
 }
 
 PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
@@ -353,7 +354,8 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
 JointTrajectory Primitives::scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
                                   double pitch_deg, double duration_s) const {
   require(pitch_deg >= 5 && pitch_deg <= 60, fmt::format("scoop: pitch {} deg outside 5..60", pitch_deg));
-  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg, duration_s, "scoop", 0.0);
+  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg, duration_s > 0 ? duration_s : settings_.scoop_duration_s,
+                "scoop", 0.0);
 }
 
 JointTrajectory Primitives::level_and_hold(const JointsDeg& from, double hold_s) const {

@@ -142,6 +142,8 @@ PrimitiveSettings PrimitiveSettings::load(const std::filesystem::path& file) {
   const auto dir = file.parent_path();
   s.scoop_demo = dir / d["scoop"].as<std::string>();
   s.scrape_demo = dir / d["scrape"].as<std::string>();
+  if (d["scoop_duration_s"]) s.scoop_duration_s = number(d, "scoop_duration_s", 0.5, 60);
+  if (d["scrape_duration_s"]) s.scrape_duration_s = number(d, "scrape_duration_s", 0.5, 60);
   return s;
 }
 

@@ -77,6 +77,9 @@ struct PrimitiveSettings {
       pile_reach_fractions{1.0, 0.7, 0.45}, pile_turns_deg{30, 60};
   double pile_max_radius_mm = 16, pile_start_max_radius_mm = 28, pile_min_length_mm = 5;
   std::filesystem::path scoop_demo, scrape_demo;  // absolute after loading
+  // How long a scoop and a scrape (pile stroke) take when the caller gives no duration; 0:
+  // the demonstration's own duration. The DMP replays the demonstrated shape in this time.
+  double scoop_duration_s = 0, scrape_duration_s = 0;
 
   /// Loads and validates a settings file; relative demo paths are taken relative to it.
   /// Throws granular::UsageError naming the key for a missing/invalid value.
