@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <vector>
 
 #include "granular/supervisor/ports.hpp"
 
@@ -153,10 +154,12 @@ class FakePourModel : public gsv::PourModel {
   }
   gsv::PourParams params_for(double desired_mg, double inscoop_mg) const override {
     const double fraction = std::clamp(desired_mg / std::max(inscoop_mg, 1e-9) / 0.5, 0.0, 1.0);
+    known_at_plan.push_back(added);
     return {30.0 + 50.0 * fraction, 0.5};
   }
   void add(const gsv::PourParams&, double, double) override { ++added; }
   int added = 0;
+  mutable std::vector<int> known_at_plan;  ///< how many pours the model had taken at each plan
 };
 
 }  // namespace fake

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -165,6 +166,15 @@ TEST(Supervisor, UndershootIsRecoveredByScoopingAgainNeverReportedAsSuccess) {
   EXPECT_GE(r.scoops, 2);
   EXPECT_TRUE(r.within_tolerance) << r.message;
   EXPECT_NEAR(*r.true_dispensed_mg, 40.0, 1.0);
+  // Each pour was planned on a model that had taken every earlier pour of this dispense
+  // (not only at its end): the plans saw 0, 1, ... pours, never fewer than were made.
+  const auto& known = rig.pour_model.known_at_plan;
+  ASSERT_GE(r.bulk_pours, 2);
+  ASSERT_FALSE(known.empty());
+  EXPECT_EQ(known.front(), 0);
+  EXPECT_TRUE(std::is_sorted(known.begin(), known.end()));
+  EXPECT_GE(known.back(), r.bulk_pours - 1);
+  EXPECT_EQ(rig.pour_model.added, r.bulk_pours);
 }
 
 TEST(Supervisor, RepeatedScoopsTakeFreshBandsAndPassOverPathsTheArmCannotPlan) {

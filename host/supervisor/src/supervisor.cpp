@@ -149,6 +149,14 @@ void Supervisor::record(Run& run, TrialKind kind, double started_s,
   t.outcome = std::move(outcome);
   t.id = store_.add_trial(t);
   timing_.observe(t);
+  // Online update: the models take each scoop and pour as it happens, so the next plan of
+  // this same dispense already knows it (a pour that moved far more than predicted is not
+  // repeated on the same belief).
+  if (t.kind == TrialKind::scoop && ports_.scoop_model)
+    ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"), t.outcome.at("scooped_mg"));
+  if (t.kind == TrialKind::pour && ports_.pour_model)
+    ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")}, t.inputs.at("inscoop_mg"),
+                           t.outcome.at("poured_mg"));
   run.trials.push_back(std::move(t));
 }
 
@@ -250,15 +258,6 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     throw;
   }
 
-  // Online update: the models take this dispense's trials.
-  for (const auto& t : run.trials) {
-    if (t.kind == TrialKind::scoop && ports_.scoop_model)
-      ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"),
-                              t.outcome.at("scooped_mg"));
-    if (t.kind == TrialKind::pour && ports_.pour_model)
-      ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")},
-                             t.inputs.at("inscoop_mg"), t.outcome.at("poured_mg"));
-  }
   return r;
 }
 
