@@ -40,7 +40,9 @@ BoardScale::BoardScale(Clock& clock, EndEffectorClient& client, BoardScaleSettin
   f.stable_band_mg = settings_.stable_band_mg;
   f.stable_hold_ms = settings_.stable_hold_ms;
   f.telemetry_period_ms = 20;
-  require(client_.set_filter_config(f).result, "configuring the scale filter");
+  // Re-sent like every command when the link loses or damages it (a lost frame at start-up
+  // otherwise failed the whole connection).
+  require(with_retries([&] { return client_.set_filter_config(f).result; }), "configuring the scale filter");
   client_.set_actuators_enabled(true);
 }
 

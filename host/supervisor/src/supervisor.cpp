@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -30,8 +31,11 @@ struct Supervisor::Run {
   double stop_mg = 0.0;       ///< at or under this fine tuning stops
   bool allow_pile = false;
   std::optional<SceneAssessment> scene;  ///< the latest view, if still current
-  std::vector<ScoopPath> scooped;         ///< the paths scooped so far (bands taken)
-  std::vector<double> scooped_gain_mg;    ///< what each of them gained
+  struct Band {
+    ScoopPath path;
+    double gain_mg = std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
+  };
+  std::vector<Band> scooped;              ///< the paths scooped so far (bands taken)
   int pile_restarts = 0;                  ///< scoops emptied back to build the pile again
   std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
   std::vector<store::TrialRecord> trials;
@@ -326,7 +330,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     const double before_mg = run.inscoop_mg;
     scoop_fresh_band(run);
     run.inscoop_mg = measure_inscoop_mg(run);
-    run.scooped_gain_mg.push_back(run.inscoop_mg - before_mg);
+    if (!run.scooped.empty()) run.scooped.back().gain_mg = run.inscoop_mg - before_mg;
     ++r.scoops;
     record(run, TrialKind::scoop, started,
            {{"score", run.scene->score}, {"container_mg", container_mg}, {"inscoop_before_mg", before_mg}},
@@ -345,7 +349,6 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       ++run.pile_restarts;
       run.inscoop_mg = measure_inscoop_mg(run);
       run.scooped.clear();
-      run.scooped_gain_mg.clear();
       run.say(fmt::format("scoops stalled ({:.1f} mg gained, {:.1f} mg missing): emptied back onto "
                           "the source to build the pile again ({:.2f} mg left in the scoop)",
                           gain_mg, missing_mg, run.inscoop_mg));
@@ -373,10 +376,10 @@ void Supervisor::scoop_fresh_band(Run& run) {
   // turned paths not tried yet. The last refusal is the dispense's.
   const ScoopPath& seen = run.scene->scoop_path;
   auto taken = [&](const ScoopPath& p) {
-    for (std::size_t i = 0; i < run.scooped.size() && i < run.scooped_gain_mg.size(); ++i) {
-      const ScoopPath& q = run.scooped[i];
+    for (const Run::Band& band : run.scooped) {
+      const ScoopPath& q = band.path;
       if (distance_mm(p.start, q.start) < settings_.scoop_band_start_mm && distance_mm(p.end, q.end) < settings_.scoop_band_end_mm &&
-          run.scooped_gain_mg[i] < settings_.scoop_band_min_gain_mg)
+          band.gain_mg < settings_.scoop_band_min_gain_mg)
         return true;
     }
     return false;
@@ -388,7 +391,7 @@ void Supervisor::scoop_fresh_band(Run& run) {
       run.say(std::string("scoop path passed over: ") + e.what());
       return false;
     }
-    run.scooped.push_back(p);
+    run.scooped.push_back({p});
     return true;
   };
   const bool seen_taken = taken(seen);
@@ -416,7 +419,7 @@ void Supervisor::scoop_fresh_band(Run& run) {
     if (attempt(fallbacks[i])) return;
   const ScoopPath last = fallbacks.empty() ? seen : fallbacks.back();
   ports_.robot->scoop(last);  // throws PlanningRefused if this one cannot be planned either
-  run.scooped.push_back(last);
+  run.scooped.push_back({last});
 }
 
 void Supervisor::consolidate(Run& run) {
