@@ -19,8 +19,8 @@ robot_limits:
 # Joint moves (travel between containers, home) are timed with these: about a third of the
 # datasheet speeds, accelerations an eighth of the controller's, so the table and the scale
 # are not shaken (the simulated world couples the scoop's acceleration near the scale into
-# the reading; the settle criterion waits it out). Halved at first (a fifth of the speeds):
-# every dispense then spent most of its time travelling (a scoop 9.9 s, the paper's 3-8 s).
+# the reading; the settle criterion waits it out). At a fifth of the speeds, as before,
+# every dispense spent most of its time travelling (a scoop 9.9 s, the paper's 3-8 s).
 move_limits:
   max_speed_deg_per_s:  [90, 90, 90, 120, 120, 160]
   max_accel_deg_per_s2: [180, 180, 180, 270, 270, 360]
@@ -97,8 +97,8 @@ demonstrations:              # CSV of timestamped scoop poses, relative to this 
   scoop: demos/scoop.csv
   scrape: demos/scrape.csv
   # How long the replayed strokes take (the demonstrations' own: scoop 7.5 s, scrape 8.5 s).
-  # A scoop in 3 s keeps what the slow one keeps (its blade stays under the capture speed
-  # the world's presets name). A scrape faster than about 6 s leaves the pushed front
+  # A scoop in 3 s kept what the 7.5 s one kept (six simulated seeds from 3500 mg, within
+  # noise). A scrape faster than about 6 s left the simulated world's pushed front
   # behind: at 3.5 s a stroke from 1200 mg pushed 88 mg instead of 381 mg and the piles
   # never grew (75 mg from 1202 mg gave up after 20 scoops).
   scoop_duration_s: 3.0

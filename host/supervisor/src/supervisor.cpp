@@ -38,7 +38,6 @@ struct Supervisor::Run {
   std::vector<Band> scooped;              ///< the paths scooped so far (bands taken)
   int pile_restarts = 0;                  ///< scoops emptied back to build the pile again
   std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
-  std::vector<store::TrialRecord> trials;
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
   void say(const std::string& line) const {
@@ -161,7 +160,6 @@ void Supervisor::record(Run& run, TrialKind kind, double started_s,
   if (t.kind == TrialKind::pour && ports_.pour_model)
     ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")}, t.inputs.at("inscoop_mg"),
                            t.outcome.at("poured_mg"));
-  run.trials.push_back(std::move(t));
 }
 
 double Supervisor::start_tilt_deg() const {
