@@ -43,12 +43,14 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
     move(4s);
     score_ = std::min(6.0, score_ + 0.7);
   }
-  void scoop(const gsv::ScoopPath& path) override {
+  void scoop(const gsv::ScoopPath& path, gsv::ScoopLoad load) override {
+    scoop_loads.push_back(load);
     if (refuse_scoop && refuse_scoop(path)) throw gsv::PlanningRefused("fake: cannot plan this scoop");
     scoop_paths.push_back(path);
     move(6s);
     std::lognormal_distribution<double> factor(0.0, scoop_cv);
-    const double amount = std::min(source_, scoop_mean_mg(score_, source_) * factor(rng_));
+    const double share = scoop_ > 0.0 ? rescoop_factor : 1.0;
+    const double amount = std::min(source_, share * scoop_mean_mg(score_, source_) * factor(rng_));
     source_ -= amount;
     scoop_ += amount;
     score_ = std::max(0.5, score_ - 1.0);
@@ -72,6 +74,7 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   void hold(Nanoseconds d) override { move(d); }
   void transfer_to_target() override {
     move(5s);
+    ++transfers;
     target_ += scoop_;
     scoop_ = 0;
   }
@@ -108,11 +111,13 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
     return p;
   }
 
-  int motions = 0, tares = 0, vibrations = 0, empties = 0, assessments = 0;
+  int motions = 0, tares = 0, vibrations = 0, empties = 0, assessments = 0, transfers = 0;
   std::vector<gsv::ScoopPath> scoop_paths;  ///< every scoop executed
+  std::vector<gsv::ScoopLoad> scoop_loads;  ///< what the scoop held as each scoop went in
   std::vector<double> inscoop_at_strokes;   ///< what the scoop held at each pile stroke
   std::function<bool(const gsv::ScoopPath&)> refuse_scoop;  ///< true: PlanningRefused
   double max_tilt_seen = 0;
+  double rescoop_factor = 1.0;  ///< what a scoop into a part-full scoop takes, relative
   double scoop_cv = 0.2, pour_sd = 1.5, pour_bias = 1.0, onset_deg = 20.0;
   void put_in_scoop(double mg) {
     source_ -= mg;

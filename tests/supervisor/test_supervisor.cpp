@@ -210,6 +210,26 @@ TEST(Supervisor, PileStrokesOnlyWithAnEmptyScoop) {
   for (double mg : rig.cell.inscoop_at_strokes) EXPECT_EQ(mg, 0.0);
 }
 
+TEST(Supervisor, AStalledThinSourceIsDeliveredInPortions) {
+  // Re-scoops into a part-full scoop take little (a thin layer) and strokes need an empty
+  // scoop: the supervisor empties what it holds into the target as a portion, gathers again
+  // and owes only the rest. The result counts every portion; re-scoops dive shallower.
+  Rig rig(1500, 0.6, 37, "portions.sqlite");
+  rig.cell.rescoop_factor = 0.02;
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({150.0, gsv::Strategy::baseline});
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  EXPECT_GE(r.portions, 1);
+  EXPECT_EQ(rig.cell.transfers, r.portions + 1);
+  ASSERT_TRUE(r.true_dispensed_mg.has_value());
+  EXPECT_NEAR(*r.true_dispensed_mg, 150.0, 1.0);
+  EXPECT_NEAR(r.dispensed_mg, *r.true_dispensed_mg, 0.2);
+  for (double mg : rig.cell.inscoop_at_strokes) EXPECT_EQ(mg, 0.0);
+  ASSERT_EQ(rig.cell.scoop_loads.size(), static_cast<std::size_t>(r.scoops));
+  EXPECT_EQ(rig.cell.scoop_loads.front(), gsv::ScoopLoad::empty);
+  EXPECT_NE(std::count(rig.cell.scoop_loads.begin(), rig.cell.scoop_loads.end(), gsv::ScoopLoad::holding), 0);
+}
+
 TEST(Supervisor, GivesUpWithACellFaultAndRecordsTheFailure) {
   Rig rig(2500, 3.0, 19, "giveup.sqlite");
   rig.cell.onset_deg = 200.0;  // nothing ever falls when shaking

@@ -37,7 +37,7 @@ limits:
   max_target_mg: 200
   edge_case_below_mg: 3000   # below this source mass: edge case (pile building)
   reserve_mg: 300            # the source must hold target + reserve
-  max_scoops: 20             # per dispense, then a cell fault (later scoops take fresh bands)
+  max_scoops: 30             # per dispense, then a cell fault (later scoops take fresh bands)
   max_pile_strokes: 12       # per scoop
   max_shakes: 400            # per dispense, then a cell fault
 tolerance_mg: 1              # +/- around the target

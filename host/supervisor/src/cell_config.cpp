@@ -119,7 +119,7 @@ CellConfig builtin_simulated_cell() {
   c.can = {"mem:cell", 1};
   c.robot = {"127.0.0.1", 6510};
   c.camera = {"sim", 640, 480, {320.0, 240.0}, 32.5 / 200.0};
-  c.limits = {20.0, 200.0, 3000.0, 300.0, 20, 12, 400};
+  c.limits = {20.0, 200.0, 3000.0, 300.0, 30, 12, 400};
   c.tolerance_mg = 1.0;
   return c;
 }

@@ -110,9 +110,10 @@ void print_summary(const DispenseResult& r) {
   std::printf("  t_o %.1f s = pile building t_p %.1f s + scooping t_s %.1f s + adjusting t_d %.1f s;"
               " transfer t_t %.1f s\n",
               r.t_o_s, r.t_p_s, r.t_s_s, r.t_d_s, r.t_t_s);
-  std::printf("  %d scoop(s), %d pile stroke(s), %d bulk pour(s), %d shake(s)%s\n", r.scoops,
+  std::printf("  %d scoop(s), %d pile stroke(s), %d bulk pour(s), %d shake(s)%s%s\n", r.scoops,
               r.pile_strokes, r.bulk_pours, r.shakes,
-              r.undershoots ? fmt::format(", {} undershoot(s) recovered", r.undershoots).c_str() : "");
+              r.undershoots ? fmt::format(", {} undershoot(s) recovered", r.undershoots).c_str() : "",
+              r.portions ? fmt::format(", delivered in {} portions", r.portions + 1).c_str() : "");
   if (!r.message.empty()) std::printf("  %s\n", r.message.c_str());
 }
 

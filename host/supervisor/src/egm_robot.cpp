@@ -77,9 +77,10 @@ void EgmRobot::stroke(const Stroke& s) {
   });
 }
 
-void EgmRobot::scoop(const ScoopPath& p) {
+void EgmRobot::scoop(const ScoopPath& p, ScoopLoad load) {
+  const double pitch_deg = load == ScoopLoad::holding ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
   run("scoop", [&] {
-    return plan_stroke([&](Eigen::Vector2d a, Eigen::Vector2d b) { return primitives_.scoop(q_, a, b, settings_.scoop_pitch_deg); },
+    return plan_stroke([&](Eigen::Vector2d a, Eigen::Vector2d b) { return primitives_.scoop(q_, a, b, pitch_deg); },
                        {p.start.x_mm, p.start.y_mm}, {p.end.x_mm, p.end.y_mm});
   });
 }

@@ -25,6 +25,7 @@ std::string to_json(const DispenseResult& r) {
   j["bulk_pours"] = r.bulk_pours;
   j["shakes"] = r.shakes;
   j["undershoots"] = r.undershoots;
+  j["portions"] = r.portions;
   j["source_mg"] = r.source_mg;
   j["transfer_check_mg"] = r.transfer_check_mg;
   j["dispense_id"] = r.dispense_id;

@@ -26,6 +26,7 @@ struct Supervisor::Run {
   PhaseTimer timer;
   FineTuner tuner;
   double reference_mg = 0.0;  ///< settled source mass before the first scoop
+  double delivered_mg = 0.0;  ///< portions emptied into the target so far (by the scale)
   double inscoop_mg = 0.0;    ///< the latest measurement of what the scoop holds
   double low_mg = 0.0;        ///< under this the scoop holds too little (re-scoop)
   double stop_mg = 0.0;       ///< at or under this fine tuning stops
@@ -36,10 +37,12 @@ struct Supervisor::Run {
     double gain_mg = std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
   };
   std::vector<Band> scooped;              ///< the paths scooped so far (bands taken)
-  int pile_restarts = 0;                  ///< scoops emptied back to build the pile again
+  std::optional<double> target_truth_before_mg;  ///< the target container before (simulation)
   std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
+  /// What the scoop must still bring: the target less the portions delivered.
+  [[nodiscard]] double owed_mg() const { return request.target_mg - delivered_mg; }
   void say(const std::string& line) const {
     if (progress) progress(line);
   }
@@ -135,7 +138,7 @@ double Supervisor::measure_source_mg(const Run& run) {
 
 double Supervisor::measure_inscoop_mg(const Run& run) {
   if (run.request.strategy == Strategy::oracle) return ports_.truth->in_scoop_mg();
-  return run.reference_mg - ports_.scale->settled_mass_mg();
+  return run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
 }
 
 void Supervisor::record(Run& run, TrialKind kind, double started_s,
@@ -186,6 +189,7 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
   Run run(clock_, request, settings_, start_tilt_deg());
   run.progress = progress;
   run.reference_mg = source_mg;
+  if (ports_.truth) run.target_truth_before_mg = ports_.truth->in_target_mg();
   run.low_mg = request.target_mg - 0.8 * cell_.tolerance_mg;
   run.stop_mg = request.target_mg + settings_.stop_above_fraction * cell_.tolerance_mg;
   DispenseResult& r = run.result;
@@ -270,12 +274,12 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     if (r.scoops >= cell_.limits.max_scoops)
       throw CellFault(fmt::format("gave up after {} scoops with {:.1f} mg in the scoop "
                                   "(target {} mg)",
-                                  r.scoops, run.inscoop_mg, run.request.target_mg));
+                                  r.scoops, run.inscoop_mg + run.delivered_mg, run.request.target_mg));
     run.timer.enter(Phase::scoop);
     const double container_mg =
         r.scoops == 0 ? r.source_mg : measure_source_mg(run);
     if (!run.scene) run.scene = assess(run, container_mg);
-    const double needed_mg = run.request.target_mg - run.inscoop_mg;
+    const double needed_mg = run.owed_mg() - run.inscoop_mg;
 
     // How gathered must the material be? baseline: as gathered as strokes make it;
     // gpr/oracle: the score the scoop model's inverse gives for the expected-time margin.
@@ -294,7 +298,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
         score_needed = std::numeric_limits<double>::infinity();
       }
       // After a stall the model's score was not enough here: gather as far as strokes can.
-      if (run.pile_restarts > 0) score_needed = std::numeric_limits<double>::infinity();
+      if (r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
     }
     // A pile stroke tilts the scoop to its scraping pitch, which would pour back whatever
     // an earlier scoop holds: pile only with an empty scoop, later scoops go straight in.
@@ -335,21 +339,32 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
            {{"scooped_mg", run.inscoop_mg - before_mg}});
     run.scene.reset();  // the scoop changed the material
     run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
-    const double gain_mg = run.inscoop_mg - before_mg, missing_mg = run.request.target_mg - run.inscoop_mg;
-    // Stalled: at this scoop's gain the scoops left cannot make up what is missing, and less
-    // than half the target is in the scoop (more is not worth throwing back).
+    const double missing_mg = run.owed_mg() - run.inscoop_mg;
+    // Stalled: at the recent re-scoops' average gain since the pile was built, the scoops
+    // left cannot make up what is missing. The average of a few, not the last gain: a thin
+    // layer's gains scatter (2-15 mg) and one poor dive proves nothing.
     const int scoops_left = cell_.limits.max_scoops - r.scoops;
-    if (allow_pile && run.inscoop_mg < 0.5 * run.request.target_mg && before_mg > 0.5 * tol && scoops_left >= 3 &&
-        gain_mg * scoops_left < missing_mg && run.pile_restarts < settings_.max_pile_restarts) {
-      // Stalled: put it back and gather again (strokes need an empty scoop).
-      run.timer.enter(Phase::pile);
-      ports_.robot->empty_into_source();
-      ++run.pile_restarts;
+    const int window = std::min<int>(settings_.portion_window, static_cast<int>(run.scooped.size()) - 1);
+    double recent_gain_mg = 0.0;
+    for (int i = 0; i < window; ++i) recent_gain_mg += run.scooped[run.scooped.size() - 1 - i].gain_mg;
+    if (window > 0) recent_gain_mg /= window;
+    if (allow_pile && window == settings_.portion_window && run.inscoop_mg > 0.5 * tol && missing_mg > tol &&
+        scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg && r.portions < settings_.max_portions) {
+      // Strokes need an empty scoop: deliver what it holds as a portion, then gather again
+      // for the rest. The portion is what the source lost so far, weighed after the
+      // transfer (what fell back into the source on the way is not counted). Its motion
+      // counts as scooping time: t_o is not to look shorter for it.
+      ports_.robot->transfer_to_target();
+      const double portion_mg = run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
+      run.delivered_mg += portion_mg;
+      run.low_mg -= portion_mg;
+      run.stop_mg -= portion_mg;
+      ++r.portions;
       run.inscoop_mg = measure_inscoop_mg(run);
       run.scooped.clear();
-      run.say(fmt::format("scoops stalled ({:.1f} mg gained, {:.1f} mg missing): emptied back onto "
-                          "the source to build the pile again ({:.2f} mg left in the scoop)",
-                          gain_mg, missing_mg, run.inscoop_mg));
+      run.say(fmt::format("scoops stalled ({:.1f} mg a re-scoop, {:.1f} mg missing): emptied {:.2f} mg "
+                          "into the target as portion {}, {:.2f} mg still owed",
+                          recent_gain_mg, missing_mg, portion_mg, r.portions, run.owed_mg()));
     }
   }
 }
@@ -382,9 +397,10 @@ void Supervisor::scoop_fresh_band(Run& run) {
     }
     return false;
   };
+  const ScoopLoad load = run.inscoop_mg > 0.5 * cell_.tolerance_mg ? ScoopLoad::holding : ScoopLoad::empty;
   auto attempt = [&](const ScoopPath& p) {
     try {
-      ports_.robot->scoop(p);
+      ports_.robot->scoop(p, load);
     } catch (const PlanningRefused& e) {
       run.say(std::string("scoop path passed over: ") + e.what());
       return false;
@@ -416,7 +432,7 @@ void Supervisor::scoop_fresh_band(Run& run) {
   for (std::size_t i = 0; i + 1 < fallbacks.size(); ++i)
     if (attempt(fallbacks[i])) return;
   const ScoopPath last = fallbacks.empty() ? seen : fallbacks.back();
-  ports_.robot->scoop(last);  // throws PlanningRefused if this one cannot be planned either
+  ports_.robot->scoop(last, load);  // throws PlanningRefused if this one cannot be planned either
   run.scooped.push_back({last});
 }
 
@@ -441,7 +457,7 @@ void Supervisor::adjust(Run& run) {
       pours_since_scoop = 0;
       continue;
     }
-    const double excess = run.inscoop_mg - run.request.target_mg;
+    const double excess = run.inscoop_mg - run.owed_mg();
     if (run.inscoop_mg <= run.stop_mg) break;
 
     if (run.uses_models() && pours_since_scoop < 2) {
@@ -470,7 +486,7 @@ void Supervisor::adjust(Run& run) {
     if (r.shakes >= cell_.limits.max_shakes)
       throw CellFault(fmt::format("gave up after {} shakes with {:.2f} mg in the scoop (target "
                                   "{} mg)",
-                                  r.shakes, run.inscoop_mg, run.request.target_mg));
+                                  r.shakes, run.inscoop_mg, run.owed_mg()));
     const ShakeCommand cmd = run.tuner.next(excess);
     const double started = clock_.now_s();
     const double before = run.inscoop_mg;
@@ -494,12 +510,12 @@ void Supervisor::transfer(Run& run) {
   DispenseResult& r = run.result;
   const double tol = cell_.tolerance_mg;
   run.timer.enter(Phase::transfer);
-  // The result is the settled in-scoop amount by the scale, for every strategy.
+  // The result is the settled in-scoop amount by the scale, for every strategy (with the
+  // portions already delivered: all the source lost).
   r.dispensed_mg = run.reference_mg - ports_.scale->settled_mass_mg();
-  const double target_before = ports_.truth ? ports_.truth->in_target_mg() : 0.0;
   ports_.robot->transfer_to_target();
   r.transfer_check_mg = run.reference_mg - ports_.scale->settled_mass_mg();
-  if (ports_.truth) r.true_dispensed_mg = ports_.truth->in_target_mg() - target_before;
+  if (run.target_truth_before_mg) r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
   r.error_mg = r.dispensed_mg - run.request.target_mg;
   r.within_tolerance = std::abs(r.error_mg) <= tol;
   if (std::abs(r.transfer_check_mg - r.dispensed_mg) > 0.5 * tol) {

@@ -42,11 +42,13 @@ struct SupervisorSettings {
   double scoop_band_end_mm = 8.0;
   double scoop_band_min_gain_mg = 1.0;
   // A thin source stalls: after the first scoop the strokes cannot run (they would pour the
-  // scoop out) and later scoops take little. When an edge-case scoop after the first gains
-  // so little that the scoops left (limits.max_scoops) at that gain cannot make up what is
-  // missing (and the scoop holds under half the target, at least 3 scoops left), the scoop
-  // is emptied back onto the source, so that strokes can gather again;
-  // at most `max_pile_restarts` times.
+  // scoop out) and later scoops take little. When the last `portion_window` scoops after
+  // the first (since the pile was last built) gain on average so little that the scoops
+  // left (limits.max_scoops) at that gain cannot make up what is missing, what the scoop
+  // holds is emptied into the target as a portion (weighed: the source's loss so far) and
+  // strokes gather for the rest; at most `max_portions` portions a dispense.
+  int portion_window = 3;
+  int max_portions = 3;
   // Paths ending at the dispense's fixed pile point shorter than this are dropped (strokes)
   // or started further inward (the scoop), mm.
   double pinned_min_path_mm = 10.0;
@@ -54,7 +56,6 @@ struct SupervisorSettings {
   // pushed just ahead of where it stops, so a stroke ending at the point would leave the pile
   // beyond the scoop's reach (the scoop ends at the point too).
   double pile_stroke_short_mm = 4.0;
-  int max_pile_restarts = 2;
   int scoop_band_tries = 8;
 
   // Priors of the expected-time model (replaced by the store's measurements as they come).

@@ -39,6 +39,7 @@ struct DispenseResult {
   Strategy strategy = Strategy::gpr;
   double t_p_s = 0, t_s_s = 0, t_d_s = 0, t_t_s = 0, t_o_s = 0;
   int scoops = 0, pile_strokes = 0, bulk_pours = 0, shakes = 0, undershoots = 0;
+  int portions = 0;     ///< stalled scoops emptied into the target before the last one
   std::string message;  ///< empty on success; otherwise what went wrong
 };
 
