@@ -193,6 +193,7 @@ std::string to_json(const BenchReport& report) {
       o["pile_strokes"] = r.pile_strokes;
       o["bulk_pours"] = r.bulk_pours;
       o["shakes"] = r.shakes;
+      o["portions"] = r.portions;
     }
     o["wall_s"] = number(row.wall_s);
     rows.push_back(o);
