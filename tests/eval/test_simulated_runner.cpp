@@ -93,7 +93,7 @@ class FaultyRobot : public granular::supervisor::RobotPort {
   explicit FaultyRobot(granular::supervisor::RobotPort& inner) : inner_(inner) {}
   void go_home() override { inner_.go_home(); }
   void stroke(const granular::supervisor::Stroke& s) override { inner_.stroke(s); }
-  void scoop(const granular::supervisor::ScoopPath&, granular::supervisor::ScoopLoad) override {
+  void scoop(const granular::supervisor::ScoopPath&, granular::supervisor::ScoopDive) override {
     throw granular::CellFault("robot: cannot plan the scoop");
   }
   void pour(const granular::supervisor::PourParams& p) override { inner_.pour(p); }

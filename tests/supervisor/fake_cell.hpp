@@ -43,8 +43,8 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
     move(4s);
     score_ = std::min(6.0, score_ + 0.7);
   }
-  void scoop(const gsv::ScoopPath& path, gsv::ScoopLoad load) override {
-    scoop_loads.push_back(load);
+  void scoop(const gsv::ScoopPath& path, gsv::ScoopDive dive) override {
+    scoop_dives.push_back(dive);
     if (refuse_scoop && refuse_scoop(path)) throw gsv::PlanningRefused("fake: cannot plan this scoop");
     scoop_paths.push_back(path);
     move(6s);
@@ -113,7 +113,7 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
 
   int motions = 0, tares = 0, vibrations = 0, empties = 0, assessments = 0, transfers = 0;
   std::vector<gsv::ScoopPath> scoop_paths;  ///< every scoop executed
-  std::vector<gsv::ScoopLoad> scoop_loads;  ///< what the scoop held as each scoop went in
+  std::vector<gsv::ScoopDive> scoop_dives;  ///< how each scoop dived
   std::vector<double> inscoop_at_strokes;   ///< what the scoop held at each pile stroke
   std::function<bool(const gsv::ScoopPath&)> refuse_scoop;  ///< true: PlanningRefused
   double max_tilt_seen = 0;

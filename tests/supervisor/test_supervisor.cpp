@@ -225,9 +225,9 @@ TEST(Supervisor, AStalledThinSourceIsDeliveredInPortions) {
   EXPECT_NEAR(*r.true_dispensed_mg, 150.0, 1.0);
   EXPECT_NEAR(r.dispensed_mg, *r.true_dispensed_mg, 0.2);
   for (double mg : rig.cell.inscoop_at_strokes) EXPECT_EQ(mg, 0.0);
-  ASSERT_EQ(rig.cell.scoop_loads.size(), static_cast<std::size_t>(r.scoops));
-  EXPECT_EQ(rig.cell.scoop_loads.front(), gsv::ScoopLoad::empty);
-  EXPECT_NE(std::count(rig.cell.scoop_loads.begin(), rig.cell.scoop_loads.end(), gsv::ScoopLoad::holding), 0);
+  ASSERT_EQ(rig.cell.scoop_dives.size(), static_cast<std::size_t>(r.scoops));
+  EXPECT_EQ(rig.cell.scoop_dives.front(), gsv::ScoopDive::capture);
+  EXPECT_NE(std::count(rig.cell.scoop_dives.begin(), rig.cell.scoop_dives.end(), gsv::ScoopDive::keep_load), 0);
 }
 
 TEST(Supervisor, GivesUpWithACellFaultAndRecordsTheFailure) {

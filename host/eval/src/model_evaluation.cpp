@@ -92,6 +92,7 @@ std::vector<ModelPoint> predict_scoop(supervisor::ModelSet& models, const std::v
   std::vector<ModelPoint> out;
   if (!models.scoop().ready()) return out;
   for (const auto& t : test) {
+    if (!store::is_scoop_into_empty(t)) continue;  // what the model predicts (records.hpp)
     const double score = value(t.inputs, "score"), container = value(t.inputs, "container_mg");
     const double actual = value(t.outcome, "scooped_mg");
     if (!std::isfinite(score) || !std::isfinite(container) || !std::isfinite(actual)) continue;

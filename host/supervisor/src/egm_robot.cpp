@@ -77,8 +77,8 @@ void EgmRobot::stroke(const Stroke& s) {
   });
 }
 
-void EgmRobot::scoop(const ScoopPath& p, ScoopLoad load) {
-  const double pitch_deg = load == ScoopLoad::holding ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
+void EgmRobot::scoop(const ScoopPath& p, ScoopDive dive) {
+  const double pitch_deg = dive == ScoopDive::keep_load ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
   run("scoop", [&] {
     return plan_stroke([&](Eigen::Vector2d a, Eigen::Vector2d b) { return primitives_.scoop(q_, a, b, pitch_deg); },
                        {p.start.x_mm, p.start.y_mm}, {p.end.x_mm, p.end.y_mm});

@@ -12,6 +12,7 @@ std::vector<gpr::Trial> trials_of(const store::TrialStore& store, store::TrialKi
                                   const std::string& cell, const std::string& material) {
   std::vector<gpr::Trial> out;
   for (const auto& t : store.trials(kind, cell, material)) {
+    if (kind == store::TrialKind::scoop && !store::is_scoop_into_empty(t)) continue;
     gpr::Trial g;
     if (kind == store::TrialKind::scoop) {
       g.inputs = {t.inputs.at("score"), t.inputs.at("container_mg")};

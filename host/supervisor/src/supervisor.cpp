@@ -37,6 +37,7 @@ struct Supervisor::Run {
     double gain_mg = std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
   };
   std::vector<Band> scooped;              ///< the paths scooped so far (bands taken)
+  int pile_restarts = 0;                  ///< scoops emptied back to build the pile again
   std::optional<double> target_truth_before_mg;  ///< the target container before (simulation)
   std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
   ProgressSink progress;
@@ -158,7 +159,7 @@ void Supervisor::record(Run& run, TrialKind kind, double started_s,
   // Online update: the models take each scoop and pour as it happens, so the next plan of
   // this same dispense already knows it (a pour that moved far more than predicted is not
   // repeated on the same belief).
-  if (t.kind == TrialKind::scoop && ports_.scoop_model)
+  if (t.kind == TrialKind::scoop && ports_.scoop_model && store::is_scoop_into_empty(t))
     ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"), t.outcome.at("scooped_mg"));
   if (t.kind == TrialKind::pour && ports_.pour_model)
     ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")}, t.inputs.at("inscoop_mg"),
@@ -298,7 +299,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
         score_needed = std::numeric_limits<double>::infinity();
       }
       // After a stall the model's score was not enough here: gather as far as strokes can.
-      if (r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
+      if (run.pile_restarts > 0 || r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
     }
     // A pile stroke tilts the scoop to its scraping pitch, which would pour back whatever
     // an earlier scoop holds: pile only with an empty scoop, later scoops go straight in.
@@ -348,8 +349,22 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     double recent_gain_mg = 0.0;
     for (int i = 0; i < window; ++i) recent_gain_mg += run.scooped[run.scooped.size() - 1 - i].gain_mg;
     if (window > 0) recent_gain_mg /= window;
-    if (allow_pile && window == settings_.portion_window && run.inscoop_mg > 0.5 * tol && missing_mg > tol &&
-        scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg && r.portions < settings_.max_portions) {
+    const double gain_mg = run.inscoop_mg - before_mg;
+    if (allow_pile && run.inscoop_mg < 0.5 * run.owed_mg() && before_mg > 0.5 * tol && scoops_left >= 3 &&
+        gain_mg * scoops_left < missing_mg && run.pile_restarts < settings_.max_pile_restarts) {
+      // Under half of what is owed: put it back and gather again (strokes need an empty
+      // scoop).
+      run.timer.enter(Phase::pile);
+      ports_.robot->empty_into_source();
+      ++run.pile_restarts;
+      run.inscoop_mg = measure_inscoop_mg(run);
+      run.scooped.clear();
+      run.say(fmt::format("scoops stalled ({:.1f} mg gained, {:.1f} mg missing): emptied back onto "
+                          "the source to build the pile again ({:.2f} mg left in the scoop)",
+                          gain_mg, missing_mg, run.inscoop_mg));
+    } else if (allow_pile && window == settings_.portion_window && run.inscoop_mg >= 0.5 * run.owed_mg() &&
+               missing_mg > tol && scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg &&
+               r.portions < settings_.max_portions) {
       // Strokes need an empty scoop: deliver what it holds as a portion, then gather again
       // for the rest. The portion is what the source lost so far, weighed after the
       // transfer (what fell back into the source on the way is not counted). Its motion
@@ -397,10 +412,15 @@ void Supervisor::scoop_fresh_band(Run& run) {
     }
     return false;
   };
-  const ScoopLoad load = run.inscoop_mg > 0.5 * cell_.tolerance_mg ? ScoopLoad::holding : ScoopLoad::empty;
+  // A part-full scoop gathering toward a target still far off dives shallower, so that it
+  // keeps its load; a top-up (an undershoot by a few mg) dives as usual: it wants a little.
+  const bool part_full = run.inscoop_mg > 0.5 * cell_.tolerance_mg;
+  const ScoopDive dive = part_full && run.owed_mg() - run.inscoop_mg > settings_.keep_load_above_mg
+                             ? ScoopDive::keep_load
+                             : ScoopDive::capture;
   auto attempt = [&](const ScoopPath& p) {
     try {
-      ports_.robot->scoop(p, load);
+      ports_.robot->scoop(p, dive);
     } catch (const PlanningRefused& e) {
       run.say(std::string("scoop path passed over: ") + e.what());
       return false;
@@ -432,7 +452,7 @@ void Supervisor::scoop_fresh_band(Run& run) {
   for (std::size_t i = 0; i + 1 < fallbacks.size(); ++i)
     if (attempt(fallbacks[i])) return;
   const ScoopPath last = fallbacks.empty() ? seen : fallbacks.back();
-  ports_.robot->scoop(last, load);  // throws PlanningRefused if this one cannot be planned either
+  ports_.robot->scoop(last, dive);  // throws PlanningRefused if this one cannot be planned either
   run.scooped.push_back({last});
 }
 

@@ -53,7 +53,7 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   }
 
   double started = clock_.now_s();
-  robot.scoop(scene.scoop_path, ScoopLoad::empty);
+  robot.scoop(scene.scoop_path, ScoopDive::capture);
   double inscoop = container_mg - scale.settled_mass_mg();
   record(TrialKind::scoop, started,
          {{"score", scene.score}, {"container_mg", container_mg}, {"inscoop_before_mg", 0.0}},

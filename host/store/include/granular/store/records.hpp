@@ -34,6 +34,16 @@ struct TrialRecord {
   std::map<std::string, double> outcome;
 };
 
+/// A scoop trial into an empty scoop: what the scoop model predicts from the pile score.
+/// A re-scoop's gain into a part-full scoop is another process (the load spills, the dive
+/// is shallower) and stays out of it. Scoop trials without `inscoop_before_mg` count as
+/// into an empty scoop (training trials always are).
+[[nodiscard]] inline bool is_scoop_into_empty(const TrialRecord& t) {
+  if (t.kind != TrialKind::scoop) return false;
+  const auto it = t.inputs.find("inscoop_before_mg");
+  return it == t.inputs.end() || it->second < 0.5;
+}
+
 /// The state of a dispense in the store.
 enum class DispenseState { running, succeeded, failed, recovered };
 [[nodiscard]] const char* to_string(DispenseState state);

@@ -61,9 +61,10 @@ class PlanningRefused : public CellFault {
   using CellFault::CellFault;
 };
 
-/// What the scoop holds when it goes in: a scoop that already holds material dives
-/// shallower, so the dive does not pour out what it carries.
-enum class ScoopLoad { empty, holding };
+/// How a scoop dives: at the pitch that captures most (`capture`), or shallower so that a
+/// part-full scoop does not pour out the load it carries (`keep_load`: a thin source's
+/// re-scoops gathering toward the target; it takes more than a capture dive would keep).
+enum class ScoopDive { capture, keep_load };
 
 /// The robot with the scoop, driven by motion primitives planned in the container frame.
 /// Every primitive ends with the scoop level at the home pose above the source container
@@ -76,7 +77,7 @@ class RobotPort {
   /// One pile-building scrape along `stroke`.
   virtual void stroke(const Stroke& stroke) = 0;
   /// Scoops along `path` and lifts the scoop level above the source.
-  virtual void scoop(const ScoopPath& path, ScoopLoad load) = 0;
+  virtual void scoop(const ScoopPath& path, ScoopDive dive) = 0;
   /// Bulk pour over the source: tilts to params.angle_deg with params.accel_factor and back.
   virtual void pour(const PourParams& params) = 0;
   /// Fine-tuning shake over the source: tilts to `tilt_deg`, holds for `hold` (the caller

@@ -13,7 +13,7 @@ namespace granular::supervisor {
 
 struct EgmRobotSettings {
   double scoop_pitch_deg = 25.0;   ///< scooping pitch (the world's best capture)
-  /// Scooping pitch when the scoop already holds material (ScoopLoad::holding). Its
+  /// Scooping pitch of ScoopDive::keep_load (a part-full scoop gathering more). Its
   /// contents start to pour at a lower tilt the more it holds (silica: from 30 deg empty to
   /// 16 deg full), so at 25 deg a part-full scoop poured out about what each dive took and
   /// a thin source's re-scoops stalled near 150 mg; at 15 deg they keep gaining.
@@ -40,7 +40,7 @@ class EgmRobot final : public RobotPort {
   EgmRobot& operator=(const EgmRobot&) = delete;
   void go_home() override;
   void stroke(const Stroke& stroke) override;
-  void scoop(const ScoopPath& path, ScoopLoad load) override;
+  void scoop(const ScoopPath& path, ScoopDive dive) override;
   void pour(const PourParams& params) override;
   void tilt_and_hold(double tilt_deg, Nanoseconds hold) override;
   void hold(Nanoseconds hold) override;
