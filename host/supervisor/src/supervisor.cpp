@@ -37,7 +37,6 @@ struct Supervisor::Run {
     double gain_mg = std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
   };
   std::vector<Band> scooped;              ///< the paths scooped so far (bands taken)
-  int pile_restarts = 0;                  ///< scoops emptied back to build the pile again
   std::optional<double> target_truth_before_mg;  ///< the target container before (simulation)
   std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
   ProgressSink progress;
@@ -299,7 +298,7 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
         score_needed = std::numeric_limits<double>::infinity();
       }
       // After a stall the model's score was not enough here: gather as far as strokes can.
-      if (run.pile_restarts > 0 || r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
+      if (r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
     }
     // A pile stroke tilts the scoop to its scraping pitch, which would pour back whatever
     // an earlier scoop holds: pile only with an empty scoop, later scoops go straight in.
@@ -347,24 +346,10 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     const int scoops_left = cell_.limits.max_scoops - r.scoops;
     const int window = std::min<int>(settings_.portion_window, static_cast<int>(run.scooped.size()) - 1);
     double recent_gain_mg = 0.0;
-    for (int i = 0; i < window; ++i) recent_gain_mg += run.scooped[run.scooped.size() - 1 - i].gain_mg;
+    for (int i = 0; i < window; ++i) recent_gain_mg += run.scooped[run.scooped.size() - 1 - static_cast<std::size_t>(i)].gain_mg;
     if (window > 0) recent_gain_mg /= window;
-    const double gain_mg = run.inscoop_mg - before_mg;
-    if (allow_pile && run.inscoop_mg < 0.5 * run.owed_mg() && before_mg > 0.5 * tol && scoops_left >= 3 &&
-        gain_mg * scoops_left < missing_mg && run.pile_restarts < settings_.max_pile_restarts) {
-      // Under half of what is owed: put it back and gather again (strokes need an empty
-      // scoop).
-      run.timer.enter(Phase::pile);
-      ports_.robot->empty_into_source();
-      ++run.pile_restarts;
-      run.inscoop_mg = measure_inscoop_mg(run);
-      run.scooped.clear();
-      run.say(fmt::format("scoops stalled ({:.1f} mg gained, {:.1f} mg missing): emptied back onto "
-                          "the source to build the pile again ({:.2f} mg left in the scoop)",
-                          gain_mg, missing_mg, run.inscoop_mg));
-    } else if (allow_pile && window == settings_.portion_window && run.inscoop_mg >= 0.5 * run.owed_mg() &&
-               missing_mg > tol && scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg &&
-               r.portions < settings_.max_portions) {
+    if (allow_pile && window == settings_.portion_window && run.inscoop_mg > 0.5 * tol && missing_mg > tol &&
+        scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg && r.portions < settings_.max_portions) {
       // Strokes need an empty scoop: deliver what it holds as a portion, then gather again
       // for the rest. The portion is what the source lost so far, weighed after the
       // transfer (what fell back into the source on the way is not counted). Its motion

@@ -42,17 +42,14 @@ struct SupervisorSettings {
   double scoop_band_end_mm = 8.0;
   double scoop_band_min_gain_mg = 1.0;
   // A thin source stalls: after the first scoop the strokes cannot run (they would pour the
-  // scoop out) and later scoops take little.
-  // - Under half of what is owed: when a re-scoop gains so little that the scoops left
-  //   (limits.max_scoops) at that gain cannot make up what is missing (at least 3 left), the
-  //   scoop is emptied back onto the source and strokes gather again; at most
-  //   `max_pile_restarts` times.
-  // - From half on (throwing it back would waste the most): when the last `portion_window`
-  //   re-scoops since the pile was built gain on average so little that the scoops left
-  //   cannot make up what is missing, what the scoop holds is emptied into the target as a
-  //   portion (weighed: the source's loss after the transfer) and strokes gather for the
-  //   rest; at most `max_portions` portions a dispense.
-  int max_pile_restarts = 2;
+  // scoop out) and later scoops take little. When the last `portion_window` scoops after
+  // the first (since the pile was last built) gain on average so little that the scoops
+  // left (limits.max_scoops) at that gain cannot make up what is missing, what the scoop
+  // holds is emptied into the target as a portion (weighed: the source's loss after the
+  // transfer) and strokes gather for the rest; at most `max_portions` portions a dispense.
+  // (Emptying it back onto the source instead, the rule before, threw away what it had
+  // gathered; under half the target it measured slower on the paper suite, 292.8 s
+  // against 182.7 s for 60 mg from 1020 mg.)
   int portion_window = 3;
   // A part-full scoop dives with ScoopDive::keep_load while more than this is missing, mg
   // (a top-up after an undershoot dives as usual: at the shallow pitch it took 15-40 mg
