@@ -1,6 +1,7 @@
 // Segmentation and mass map against generated images of known ground truth.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "granular/perception/analysis.hpp"
@@ -109,6 +110,37 @@ TEST(MassMap, IntensityModelPutsMoreMassWhereTheLayerLooksThicker) {
   std::printf("mass centroid error: uniform height %.2f mm, intensity-to-thickness %.2f mm\n", err_uniform,
               err_intensity);
   EXPECT_LT(err_intensity, err_uniform);
+}
+
+TEST(MassMap, APatchOnAThinLayerOverTheWholeFloorStillDrawsThePath) {
+  // A thin layer (0.04 mm) over all the floor and a thick patch: no bare floor is in view to
+  // fit the floor's brightness to, so the uniform-height map is flat and its centroid sits
+  // at the centre (any wall point as good as another). The intensity model, against the
+  // darkest part of the floor, still sees the patch as thicker: the path leads toward it.
+  Scene scene;
+  scene.shadow = false;
+  scene.gradient = 0.1;
+  const cv::Point2d patch{-10, 12};
+  scene.shapes = {{Kind::rectangle, {0, 0}, 0, {40, 40}, 0.04}, {Kind::disk, patch, 7.0, {}, 1.0}};
+  const auto cal = calibration_of(scene);
+  const auto truth = scene.truth();
+  ASSERT_GT(truth.covered_fraction, 0.999);
+  const double mass = truth.volume_mm3 * 1.5;
+  gp::AnalysisOptions uniform, intensity;
+  intensity.mass_map.model = gp::MassModel::intensity_thickness;
+  const cv::Mat image = scene.render();
+  const auto a = gp::analyse(image, mass, 1.5, cal, uniform);
+  const auto b = gp::analyse(image, mass, 1.5, cal, intensity);
+  EXPECT_GT(b.covered_fraction, 0.99) << "the thin layer is material";
+  EXPECT_NEAR(b.mass_map.total_mass_mg, mass, 1e-3 * mass);
+  const double err_uniform = cv::norm(a.clustering.mass_centroid_mm - truth.centroid_mm);
+  const double err_intensity = cv::norm(b.clustering.mass_centroid_mm - truth.centroid_mm);
+  std::printf("mass centroid error: uniform height %.2f mm, intensity-to-thickness %.2f mm\n", err_uniform,
+              err_intensity);
+  EXPECT_LT(err_intensity, 0.5 * err_uniform);
+  const cv::Point2d wall = b.paths.wall_point_mm;
+  const double angle_deg = std::acos(wall.dot(patch) / (cv::norm(wall) * cv::norm(patch))) * 180.0 / CV_PI;
+  EXPECT_LT(angle_deg, 15.0) << "wall point (" << wall.x << ", " << wall.y << ") mm";
 }
 
 TEST(Centroid, MainAndMassCentroidWithinOneMillimetre) {

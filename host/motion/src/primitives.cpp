@@ -8,6 +8,12 @@
 
 namespace granular::motion {
 namespace {
+
+// A stroke or scoop that breaks the rate limits is replayed this much slower, up to this
+// factor of its own duration.
+constexpr double kStrokeSlowdown = 1.25;
+constexpr double kStrokeMaxSlowdown = 2.0;
+
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
@@ -257,7 +263,8 @@ JointTrajectory Primitives::approach(const JointsDeg& from, const Eigen::Vector2
 
 JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                    const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s,
-                                   const char* what, double extra_yaw_deg) const {
+                                   const char* what, double extra_yaw_deg, double base_duration_s) const {
+  if (base_duration_s <= 0.0) base_duration_s = duration_s;
   const std::vector<Eigen::Isometry3d> poses =
       prim.plan(start_mm, end_mm, pitch_deg, duration_s, settings_.lip_clearance_mm, extra_yaw_deg);
   for (const auto& p : poses) check_container_clearance(p, what);
@@ -269,7 +276,15 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
     return source_to_base(poses[k]);
   };
   out.mark(std::string(what) + ":stroke");
-  out.append(planner_.tool_path(out.back(), pose_at, total));
+  try {
+    out.append(planner_.tool_path(out.back(), pose_at, total));
+  } catch (const RateLimitError&) {
+    // Some directions (toward the robot's base) turn the wrist fast at the demonstration's
+    // pace: replay slower, up to twice the duration, before the path is refused.
+    if (duration_s * kStrokeSlowdown > kStrokeMaxSlowdown * base_duration_s) throw;
+    return stroke(prim, from, start_mm, end_mm, pitch_deg, duration_s * kStrokeSlowdown, what, extra_yaw_deg,
+                  base_duration_s);
+  }
   out.mark(std::string(what) + ":lifted");
   // Up to hover height, level, over the end of the stroke.
   Eigen::Isometry3d last = poses.back();

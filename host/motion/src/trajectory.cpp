@@ -229,7 +229,7 @@ void TrajectoryPlanner::check(const JointTrajectory& t) const {
                                       static_cast<double>(k) * period_s(t.period())));
   const RateReport r = measure_rates(t, lim);
   if (r.worst_speed_ratio > 1.0 + 1e-9 || r.worst_accel_ratio > 1.05 || r.worst_jerk_ratio > 1.05)
-    throw PlanningError(fmt::format(
+    throw RateLimitError(fmt::format(
         "trajectory exceeds the robot's rate limits: speed x{:.3f}, acceleration x{:.3f}, jerk x{:.3f} of the limit",
         r.worst_speed_ratio, r.worst_accel_ratio, r.worst_jerk_ratio));
 }

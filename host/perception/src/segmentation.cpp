@@ -266,11 +266,38 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
   cv::bitwise_xor(holes, kept_holes, holes);  // the small holes only
   cv::bitwise_or(material, holes, material);
 
+  // No floor in view to fit (material everywhere, a thin layer under patches or streaks):
+  // the brightness ratio is taken against the darkest part of the floor instead, the
+  // thinnest layer there is. Patches then still look thicker than the layer around them.
+  bool have_reference = have_surface;
+  if (!have_surface) {
+    std::vector<double> levels;
+    for (int r = 0; r < roi.height; r += kSampleStep) {
+      const auto* f = floor.ptr<unsigned char>(r);
+      const auto* s = smooth.ptr<cv::Vec3b>(r);
+      for (int c = 0; c < roi.width; c += kSampleStep) {
+        if (f[c] != 0) levels.push_back((static_cast<double>(s[c][0]) + s[c][1] + s[c][2]) / 3.0);
+      }
+    }
+    const double reference = quantile_of(levels, 0.05);
+    if (reference >= 1.0) {
+      have_reference = true;
+      for (int r = 0; r < roi.height; ++r) {
+        const auto* f = floor.ptr<unsigned char>(r);
+        const auto* s = smooth.ptr<cv::Vec3b>(r);
+        auto* q = ratio.ptr<float>(r);
+        for (int c = 0; c < roi.width; ++c) {
+          if (f[c] != 0) q[c] = static_cast<float>((static_cast<double>(s[c][0]) + s[c][1] + s[c][2]) / 3.0 / reference);
+        }
+      }
+    }
+  }
+
   // Coverage estimate for the intensity model: brightness ratio between floor (1) and the
-  // material's 95th percentile; without a floor surface every material pixel counts as 1.
+  // material's 95th percentile; without any reference every material pixel counts as 1.
   cv::Mat coverage = cv::Mat::zeros(roi.size(), CV_32F);
   double full_ratio = 0.0;
-  if (have_surface) {
+  if (have_reference) {
     std::vector<double> ratios;
     for (int r = 0; r < roi.height; r += kSampleStep) {
       const auto* m = material.ptr<unsigned char>(r);
@@ -279,7 +306,9 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
         if (m[c] != 0) ratios.push_back(q[c]);
       }
     }
-    full_ratio = quantile_of(ratios, 0.95);
+    // Against the darkest part the thin layer is most of the material: the thick part
+    // (the patches) may be only a few percent of it.
+    full_ratio = quantile_of(ratios, have_surface ? 0.95 : 0.99);
   }
   for (int r = 0; r < roi.height; ++r) {
     const auto* m = material.ptr<unsigned char>(r);

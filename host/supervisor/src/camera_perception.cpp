@@ -14,7 +14,9 @@ CameraPerception::CameraPerception(perception::Camera& camera, const CellConfig&
 SceneAssessment CameraPerception::assess(double source_mass_mg) {
   perception::Analysis a;
   try {
-    a = perception::analyse(camera_.capture(), std::max(0.0, source_mass_mg), density_mg_per_mm3_, calibration_);
+    perception::AnalysisOptions options;
+    options.mass_map.model = perception::MassModel::intensity_thickness;
+    a = perception::analyse(camera_.capture(), std::max(0.0, source_mass_mg), density_mg_per_mm3_, calibration_, options);
   } catch (const std::exception& e) {
     throw CellFault(std::string("perception: ") + e.what());
   }

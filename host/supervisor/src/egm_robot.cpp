@@ -80,8 +80,23 @@ void EgmRobot::stroke(const Stroke& s) {
 void EgmRobot::scoop(const ScoopPath& p, ScoopDive dive) {
   const double pitch_deg = dive == ScoopDive::keep_load ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
   run("scoop", [&] {
-    return plan_stroke([&](Eigen::Vector2d a, Eigen::Vector2d b) { return primitives_.scoop(q_, a, b, pitch_deg); },
-                       {p.start.x_mm, p.start.y_mm}, {p.end.x_mm, p.end.y_mm});
+    auto plan = [&](Eigen::Vector2d a, Eigen::Vector2d b) { return primitives_.scoop(q_, a, b, pitch_deg); };
+    const Eigen::Vector2d a{p.start.x_mm, p.start.y_mm}, b{p.end.x_mm, p.end.y_mm};
+    try {
+      return plan_stroke(plan, a, b);
+    } catch (const motion::RateLimitError&) {
+      // Toward the arm's base the lip points along the arm and the wrist turns fast even
+      // at a slower replay: the same path turned a little about the container's centre
+      // (the nearest wall points on either side) before the scoop is refused.
+      for (const double turn_deg : settings_.scoop_turns_deg) {
+        const Eigen::Rotation2Dd turn(turn_deg * 3.14159265358979323846 / 180.0);
+        try {
+          return plan_stroke(plan, turn * a, turn * b);
+        } catch (const motion::RateLimitError&) {
+        }
+      }
+      throw;
+    }
   });
 }
 

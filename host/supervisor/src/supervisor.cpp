@@ -369,6 +369,14 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
   }
 }
 
+ScoopPath radial_path(const ScoopPath& path, double min_length_mm) {
+  const double end_r = std::hypot(path.end.x_mm, path.end.y_mm);
+  if (end_r <= 1e-6) return path;
+  const double len = std::max(min_length_mm, std::hypot(path.end.x_mm - path.start.x_mm, path.end.y_mm - path.start.y_mm));
+  const double k = std::max(0.0, end_r - len) / end_r;
+  return {{k * path.end.x_mm, k * path.end.y_mm}, path.end};
+}
+
 namespace {
 ScoopPath rotated(const ScoopPath& p, double deg) {
   const double a = deg * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
@@ -426,12 +434,7 @@ void Supervisor::scoop_fresh_band(Run& run) {
   }
   if (attempt(seen)) return;
   std::vector<ScoopPath> fallbacks;
-  const double end_r = std::hypot(seen.end.x_mm, seen.end.y_mm);
-  if (end_r > 1e-6) {
-    const double len = std::max(settings_.pinned_min_path_mm, distance_mm(seen.start, seen.end));
-    const double k = std::max(0.0, end_r - len) / end_r;
-    fallbacks.push_back({{k * seen.end.x_mm, k * seen.end.y_mm}, seen.end});
-  }
+  if (std::hypot(seen.end.x_mm, seen.end.y_mm) > 1e-6) fallbacks.push_back(radial_path(seen, settings_.pinned_min_path_mm));
   if (!seen_taken)
     for (int k = 1; k <= settings_.scoop_band_tries; ++k) fallbacks.push_back(rotated(seen, 137.508 * k));
   for (std::size_t i = 0; i + 1 < fallbacks.size(); ++i)

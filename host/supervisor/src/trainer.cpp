@@ -53,7 +53,13 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   }
 
   double started = clock_.now_s();
-  robot.scoop(scene.scoop_path, ScoopDive::capture);
+  try {
+    robot.scoop(scene.scoop_path, ScoopDive::capture);
+  } catch (const PlanningRefused&) {
+    // A path that meets the wall at a slant: the same end straight in, as the supervisor
+    // does (if that is refused too, the cycle ends in a cell fault; nothing moved).
+    robot.scoop(radial_path(scene.scoop_path, settings_.pinned_min_path_mm), ScoopDive::capture);
+  }
   double inscoop = container_mg - scale.settled_mass_mg();
   record(TrialKind::scoop, started,
          {{"score", scene.score}, {"container_mg", container_mg}, {"inscoop_before_mg", 0.0}},

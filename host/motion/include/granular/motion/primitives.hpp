@@ -229,7 +229,7 @@ class Primitives {
   [[nodiscard]] JointTrajectory travel(const JointsDeg& from, const Eigen::Isometry3d& goal_in_base) const;
   [[nodiscard]] JointTrajectory stroke(const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                        const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s,
-                                       const char* what, double extra_yaw_deg) const;
+                                       const char* what, double extra_yaw_deg, double base_duration_s = 0.0) const;
   [[nodiscard]] JointTrajectory tilt_about_y(const JointsDeg& from, double to_tilt_deg, double speed, double accel,
                                              double jerk) const;
   [[nodiscard]] Eigen::Isometry3d level_pose_in_base(const Eigen::Vector3d& origin_in_base, double yaw_deg) const;

@@ -32,6 +32,13 @@ class PlanningError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The path is reachable but breaks the robot's velocity, acceleration or jerk limits at its
+/// timing: a slower replay of it may hold them.
+class RateLimitError : public PlanningError {
+ public:
+  using PlanningError::PlanningError;
+};
+
 /// A named instant inside a trajectory (e.g. "hold" of a pour), for the supervisor and logs.
 struct TrajectoryMark {
   std::string name;

@@ -5,6 +5,8 @@
 // HIL rig's and a real IRC5. Between calls the client's keepalive answers the robot's
 // packets with a hold reference (the end of the last motion), so the robot's EGM session
 // survives the waits for the scale and the camera.
+#include <vector>
+
 #include "granular/egm/client.hpp"
 #include "granular/motion/primitives.hpp"
 #include "granular/supervisor/ports.hpp"
@@ -18,6 +20,9 @@ struct EgmRobotSettings {
   /// 16 deg full), so at 25 deg a part-full scoop poured out about what each dive took and
   /// a thin source's re-scoops stalled near 150 mg; at 15 deg they keep gaining.
   double rescoop_pitch_deg = 15.0;
+  /// A scoop path the arm cannot follow within its rate limits is tried turned by these
+  /// angles about the container's centre (deg, in this order) before it is refused.
+  std::vector<double> scoop_turns_deg{12.0, -12.0, 24.0, -24.0};
   double shake_amplitude_deg = 1.0;
   double shake_frequency_hz = 3.0;
   double empty_angle_deg = 80.0;   ///< crash recovery: pour everything back into the source
