@@ -1,6 +1,9 @@
 // The decisions on their own: bulk pour or not, the scoop's aim, the fine tuner, phase times.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+
 #include "fake_cell.hpp"
 #include "granular/supervisor/expected_time.hpp"
 #include "granular/supervisor/fine_tuner.hpp"
@@ -55,6 +58,35 @@ TEST(TimingModel, LearnsMeansFromTrialsAndKeepsPriorsOtherwise) {
   EXPECT_DOUBLE_EQ(t.pile_s(100, 4), 4 * 5.0);
 }
 
+TEST(TimingModel, LearnsTheReScoopGainAndThePourMissesOfDispenses) {
+  gsv::SupervisorSettings s;
+  gsv::TimingModel t{s};
+  EXPECT_DOUBLE_EQ(t.rescoop_fraction, s.prior_rescoop_fraction);
+  EXPECT_DOUBLE_EQ(t.pour_relative_sd, s.prior_pour_relative_sd);
+  auto in_dispense = [](gs::TrialRecord r, std::int64_t id) {
+    r.dispense_id = id;
+    return r;
+  };
+  // Dispense 1: first scoop 40 mg, two re-scoops of 10 mg; a training re-scoop (no
+  // dispense) and dispense 2's re-scoop without a first scoop of its own are not counted.
+  t.learn({},
+          {in_dispense(trial(gs::TrialKind::scoop, 6, {{"inscoop_before_mg", 0.0}}, {{"scooped_mg", 40.0}}), 1),
+           in_dispense(trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 40.0}}, {{"scooped_mg", 10.0}}), 1),
+           in_dispense(trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 50.0}}, {{"scooped_mg", 10.0}}), 1),
+           trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 30.0}}, {{"scooped_mg", 30.0}}),
+           in_dispense(trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 30.0}}, {{"scooped_mg", 30.0}}), 2)},
+          {in_dispense(trial(gs::TrialKind::pour, 5, {{"predicted_mg", 100.0}}, {{"poured_mg", 105.0}}), 1),
+           trial(gs::TrialKind::pour, 5, {}, {{"poured_mg", 50.0}})},
+          {});
+  const double w = s.prior_rescoop_weight;
+  EXPECT_NEAR(t.rescoop_fraction, (w * s.prior_rescoop_fraction + 0.25 + 0.25) / (w + 2), 1e-12);
+  const double pw = s.prior_pour_relative_weight, p0 = s.prior_pour_relative_sd;
+  EXPECT_NEAR(t.pour_relative_sd, std::sqrt((pw * p0 * p0 + 0.05 * 0.05) / (pw + 1)), 1e-12);
+  // The spread a pour is planned with: the larger of the model's and the measured misses.
+  EXPECT_NEAR(t.pour_sd_mg({50.0, 1.0}, 100.0), t.pour_relative_sd * 100.0, 1e-12);
+  EXPECT_DOUBLE_EQ(t.pour_sd_mg({50.0, 9.0}, 100.0), 9.0);
+}
+
 TEST(BulkPour, SmallExcessIsShakenLargeExcessIsPouredShortOfTheTarget) {
   fake::FakePourModel pour;
   const gsv::SupervisorSettings s;
@@ -95,14 +127,29 @@ TEST(BulkPour, PaperThresholdsDecideWhileTimesAreUnmeasured) {
 TEST(ScoopPlan, BuildsAPileWhenTheMaterialIsSpreadAndAimsAboveTheTarget) {
   fake::FakeScoopModel scoop;
   const auto timing = measured_timing(3.0, 0.3);
-  const auto plan = gsv::plan_scoop(60.0, 1500.0, 1.0, 1.0, true, 12, scoop, timing);
-  EXPECT_GT(plan.score_needed, 1.0);
+  // Score 0.5 at 1500 mg scoops ~6 mg: 60 mg as it is would take some twenty scoops.
+  const auto plan = gsv::plan_scoop(60.0, 1500.0, 0.5, 1.0, true, 12, scoop, timing);
+  EXPECT_GT(plan.score_needed, 0.5);
   EXPECT_GT(plan.desired_mg, 61.0);
   EXPECT_GT(plan.predicted.mean_mg, 60.0);
   EXPECT_NEAR(plan.predicted.mean_mg, fake::scoop_mean_mg(plan.score_needed, 1500.0), 1e-9);
   // Regular case: the score stays.
-  const auto regular = gsv::plan_scoop(60.0, 1500.0, 1.0, 1.0, false, 12, scoop, timing);
-  EXPECT_DOUBLE_EQ(regular.score_needed, 1.0);
+  const auto regular = gsv::plan_scoop(60.0, 1500.0, 0.5, 1.0, false, 12, scoop, timing);
+  EXPECT_DOUBLE_EQ(regular.score_needed, 0.5);
+}
+
+TEST(ScoopPlan, ScoopsTheViewAsItIsWhenAFewScoopsAreQuickerThanStrokes) {
+  fake::FakeScoopModel scoop;
+  const auto timing = measured_timing(3.0, 0.3);
+  // Score 3 at 1500 mg scoops ~38 mg: two re-scoops at half that (the prior) make 60 mg
+  // sooner (3 x 8 s) than the six strokes to score 4.8 (30 s) and a scoop.
+  const auto plan = gsv::plan_scoop(60.0, 1500.0, 3.0, 1.0, true, 12, scoop, timing);
+  EXPECT_DOUBLE_EQ(plan.score_needed, 3.0);
+  EXPECT_NEAR(plan.predicted.mean_mg, fake::scoop_mean_mg(3.0, 1500.0), 1e-9);
+  // Where re-scoops have gained next to nothing, the same view gets a pile first.
+  gsv::TimingModel poor = timing;
+  poor.rescoop_fraction = 0.05;
+  EXPECT_GT(gsv::plan_scoop(60.0, 1500.0, 3.0, 1.0, true, 12, scoop, poor).score_needed, 3.0);
 }
 
 TEST(FineTuner, TiltsFurtherWhenNothingFallsAndBacksOffWhenTooMuchDoes) {

@@ -44,7 +44,7 @@ struct Rig {
 }  // namespace
 
 TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
-  Rig rig(1500, 1.0, 7, "edge.sqlite");
+  Rig rig(1500, 0.5, 7, "edge.sqlite");
   gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
   const gsv::DispenseResult r = sv.dispense({60.0, gsv::Strategy::gpr});
   EXPECT_EQ(r.dispense_case, gsv::DispenseCase::edge);
@@ -53,7 +53,7 @@ TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
   ASSERT_TRUE(r.true_dispensed_mg.has_value());
   EXPECT_NEAR(*r.true_dispensed_mg, 60.0, 1.0);
   EXPECT_GE(r.scoops, 1);
-  EXPECT_GE(r.pile_strokes, 1);  // score 1 at 1500 mg scoops ~13 mg: a pile is needed
+  EXPECT_GE(r.pile_strokes, 1);  // score 0.5 at 1500 mg scoops ~6 mg: a pile is quicker
   EXPECT_NEAR(r.t_o_s, r.t_p_s + r.t_s_s + r.t_d_s, 1e-9);
   EXPECT_GT(r.t_p_s, 0);
   EXPECT_GT(r.t_s_s, 0);
@@ -62,11 +62,12 @@ TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
   EXPECT_NEAR(r.t_o_s + r.t_t_s, rig.clock.now_s() - 1.5, 1e-6);  // minus the first reading
 
   const auto trials = rig.store.all_trials();
-  int scoops = 0, strokes = 0, pours = 0, shakes = 0;
+  int scoops = 0, scoops_into_empty = 0, strokes = 0, pours = 0, shakes = 0;
   for (const auto& t : trials) {
     EXPECT_EQ(t.dispense_id, r.dispense_id);
     EXPECT_GT(t.duration_s, 0);
     scoops += t.kind == gs::TrialKind::scoop;
+    scoops_into_empty += gs::is_scoop_into_empty(t);
     strokes += t.kind == gs::TrialKind::stroke;
     pours += t.kind == gs::TrialKind::pour;
     shakes += t.kind == gs::TrialKind::shake;
@@ -82,7 +83,8 @@ TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
   EXPECT_DOUBLE_EQ(stored->t_o_s, r.t_o_s);
   EXPECT_EQ(stored->case_kind, "edge");
   // Online update: the models took this dispense's scoops and pours.
-  EXPECT_EQ(rig.scoop_model.added, r.scoops);
+  EXPECT_EQ(rig.scoop_model.added, scoops_into_empty);
+  EXPECT_GE(scoops_into_empty, 1);
   EXPECT_EQ(rig.pour_model.added, r.bulk_pours);
 }
 

@@ -32,6 +32,8 @@ TimingModel::TimingModel(const SupervisorSettings& s)
       removed_per_shake_mg(s.prior_removed_per_shake_mg),
       score_gain_per_stroke(s.prior_score_gain_per_stroke),
       pour_residual_sd_mg(s.prior_pour_residual_sd_mg),
+      pour_relative_sd(s.prior_pour_relative_sd),
+      rescoop_fraction(s.prior_rescoop_fraction),
       settings_(s) {}
 
 void TimingModel::learn(const std::vector<store::TrialRecord>& strokes,
@@ -55,14 +57,38 @@ void TimingModel::observe(const store::TrialRecord& t) {
       score_gain_per_stroke = std::max(0.01, gain_sum_ / ++gains_seen_);
       break;
     }
-    case store::TrialKind::scoop:
+    case store::TrialKind::scoop: {
       scoop_sum_ += t.duration_s;
       scoop_s = scoop_sum_ / ++scoops_seen_;
+      const double scooped = value_or(t.outcome, "scooped_mg", 0);
+      if (!t.dispense_id) break;
+      if (store::is_scoop_into_empty(t)) {
+        first_scoop_dispense_ = t.dispense_id;
+        first_scoop_mg_ = scooped;
+      } else if (first_scoop_dispense_ == t.dispense_id && first_scoop_mg_ >= 1.0) {
+        rescoop_fraction_sum_ += std::clamp(scooped / first_scoop_mg_, 0.0, 2.0);
+        ++rescoops_seen_;
+        const double w = settings_.prior_rescoop_weight;
+        rescoop_fraction = (w * settings_.prior_rescoop_fraction + rescoop_fraction_sum_) / (w + rescoops_seen_);
+      }
       break;
-    case store::TrialKind::pour:
+    }
+    case store::TrialKind::pour: {
       pour_sum_ += t.duration_s;
       pour_s = pour_sum_ / ++pours_seen_;
+      const auto predicted = t.inputs.find("predicted_mg");
+      const auto poured = t.outcome.find("poured_mg");
+      if (predicted != t.inputs.end() && poured != t.outcome.end()) {
+        const double miss = (poured->second - predicted->second) / std::max(5.0, predicted->second);
+        pour_miss_square_sum_ += miss * miss;
+        ++pour_misses_seen_;
+        const double w = settings_.prior_pour_relative_weight;
+        pour_relative_sd = std::sqrt((w * settings_.prior_pour_relative_sd * settings_.prior_pour_relative_sd +
+                                      pour_miss_square_sum_) /
+                                     (w + pour_misses_seen_));
+      }
       break;
+    }
     case store::TrialKind::shake:
       shake_sum_ += t.duration_s;
       removed_sum_ += std::max(0.0, value_or(t.outcome, "removed_mg", 0));
@@ -85,6 +111,10 @@ double TimingModel::pile_s(double score_gain, int max_strokes) const {
   const double strokes = std::min(static_cast<double>(max_strokes),
                                   std::ceil(score_gain / score_gain_per_stroke));
   return strokes * stroke_s;
+}
+
+double TimingModel::pour_sd_mg(const Prediction& predicted, double desired_mg) const {
+  return std::max({predicted.sd_mg, pour_relative_sd * desired_mg, 0.05});
 }
 
 double TimingModel::adjust_estimate_s(double excess_mg, double tolerance_mg) const {
@@ -131,12 +161,12 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
       if (desired < 0.5) break;
       p = pour_model->params_for(desired, inscoop_mg);
       pred = pour_model->predict(p, inscoop_mg);
-      desired = excess_mg - settings.stop_above_fraction * tolerance_mg - z * std::max(pred.sd_mg, 0.05);
+      desired = excess_mg - settings.stop_above_fraction * tolerance_mg - z * timing.pour_sd_mg(pred, desired);
     }
     if (desired < 0.5) continue;
     p = pour_model->params_for(desired, inscoop_mg);
     pred = pour_model->predict(p, inscoop_mg);
-    const double sd = std::max(pred.sd_mg, 0.05);
+    const double sd = timing.pour_sd_mg(pred, desired);
     double expected = 0.0;
     for (double node : kNormalNodes) {
       const double poured = std::max(0.0, pred.mean_mg + node * sd);
@@ -157,26 +187,37 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
   return d;
 }
 
+// Re-scoops counted at most in a plan's expected time (a cell's max_scoops is about this).
+constexpr double kMaxRescoops = 30.0;
+
 ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score,
                      double tolerance_mg, bool allow_pile, int max_strokes,
                      const ScoopModel& scoop_model, const TimingModel& timing) {
   ScoopPlan best;
   best.expected_s = std::numeric_limits<double>::infinity();
   const Prediction here = scoop_model.predict(current_score, container_mg);
-  for (double margin_sd : {0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0}) {
-    const double desired = target_mg + tolerance_mg + margin_sd * std::max(here.sd_mg, 1.0);
-    double score = current_score;
-    if (allow_pile) score = std::max(current_score, scoop_model.score_for(desired, container_mg));
-    const Prediction pred = scoop_model.predict(score, container_mg);
+  // The candidates: scooping the view as it is (a scoop that comes out short is followed by
+  // another: often quicker than strokes when the view already holds a pile), then the
+  // scores the inverse gives for aims a growing margin above the target.
+  std::vector<double> margins_sd{-1.0};
+  if (allow_pile) margins_sd.insert(margins_sd.end(), {0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0});
+  for (double margin_sd : margins_sd) {
+    const bool as_is = margin_sd < 0.0;
+    const double desired = as_is ? here.mean_mg : target_mg + tolerance_mg + margin_sd * std::max(here.sd_mg, 1.0);
+    const double score = as_is ? current_score : std::max(current_score, scoop_model.score_for(desired, container_mg));
+    const Prediction pred = as_is ? here : scoop_model.predict(score, container_mg);
     const double sd = std::max(pred.sd_mg, 0.05);
     double expected = timing.pile_s(score - current_score, max_strokes) + timing.scoop_s;
     double after = 0.0;
     for (double node : kNormalNodes) {
       const double scooped = std::max(0.0, pred.mean_mg + node * sd);
       if (scooped < target_mg - tolerance_mg) {
-        // Scoop again from the pile, then adjust what the two scoops hold together.
-        after += timing.scoop_s +
-                 timing.adjust_estimate_s(std::max(0.0, scooped + pred.mean_mg - target_mg), tolerance_mg);
+        // Scoop again (each time about the predicted mean) until the target is reached, then
+        // adjust what the scoops hold together.
+        const double gain = std::max(timing.rescoop_fraction * pred.mean_mg, 1.0);
+        const double rescoops = std::min(kMaxRescoops, std::ceil((target_mg - tolerance_mg - scooped) / gain));
+        after += rescoops * timing.scoop_s +
+                 timing.adjust_estimate_s(std::max(0.0, scooped + rescoops * gain - target_mg), tolerance_mg);
       } else {
         after += timing.adjust_estimate_s(scooped - target_mg, tolerance_mg);
       }
@@ -188,7 +229,6 @@ ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score
       best.predicted = pred;
       best.expected_s = expected;
     }
-    if (!allow_pile) break;
   }
   return best;
 }

@@ -480,7 +480,7 @@ void Supervisor::adjust(Run& run) {
         ++pours_since_scoop;
         record(run, TrialKind::pour, started,
                {{"angle_deg", d.params.angle_deg}, {"accel_factor", d.params.accel_factor},
-                {"inscoop_mg", before}},
+                {"inscoop_mg", before}, {"predicted_mg", d.predicted.mean_mg}},
                {{"poured_mg", before - run.inscoop_mg}});
         run.say(fmt::format("bulk pour {}: aimed {:.1f} mg (predicted {:.1f} +/- {:.1f}), "
                             "poured {:.2f} mg, {:.2f} mg left",

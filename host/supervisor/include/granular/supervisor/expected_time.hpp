@@ -4,6 +4,8 @@
 //
 // Times and rates come from the store's trials of this cell and material (durations include
 // the scale waits that measured them); until there are any, the settings' priors are used.
+#include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "granular/store/records.hpp"
@@ -36,6 +38,18 @@ class TimingModel {
   double removed_per_shake_mg;
   double score_gain_per_stroke;
   double pour_residual_sd_mg;
+  /// RMS of (poured - predicted) / predicted over the dispenses' bulk pours (their trials
+  /// carry `predicted_mg`), with the settings' prior: the pour model's own sd has come out
+  /// about half the misses of big pours (5 mg on 95 mg), and a pour that takes too much
+  /// costs a re-scoop.
+  double pour_relative_sd;
+  /// Mean gain of a re-scoop (a scoop into a part-full scoop) over the first scoop of its
+  /// dispense, with the settings' prior: a plan that scoops the view as it is counts its
+  /// re-scoops at this fraction of the predicted scoop.
+  double rescoop_fraction;
+  /// The spread to plan a pour of `desired_mg` with: the model's sd, or the misses measured
+  /// relative to the pour, whichever is larger.
+  [[nodiscard]] double pour_sd_mg(const Prediction& predicted, double desired_mg) const;
   /// True once the store has measured pours and shakes (the fallback thresholds apply until
   /// then).
   [[nodiscard]] bool measured() const { return pours_seen_ > 0 && shakes_seen_ > 0; }
@@ -44,6 +58,12 @@ class TimingModel {
   int strokes_seen_ = 0, scoops_seen_ = 0, pours_seen_ = 0, shakes_seen_ = 0, gains_seen_ = 0;
   double stroke_sum_ = 0, scoop_sum_ = 0, pour_sum_ = 0, shake_sum_ = 0, removed_sum_ = 0,
          gain_sum_ = 0;
+  int pour_misses_seen_ = 0;
+  double pour_miss_square_sum_ = 0;
+  int rescoops_seen_ = 0;
+  double rescoop_fraction_sum_ = 0;
+  std::optional<std::int64_t> first_scoop_dispense_;
+  double first_scoop_mg_ = 0;
   SupervisorSettings settings_;
 };
 

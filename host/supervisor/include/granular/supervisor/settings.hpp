@@ -73,6 +73,14 @@ struct SupervisorSettings {
   double prior_removed_per_shake_mg = 0.3;
   double prior_score_gain_per_stroke = 0.3;
   double prior_pour_residual_sd_mg = 3.0;
+  /// A bulk pour's miss relative to what it was predicted to pour (RMS), before any pour of
+  /// a dispense measured it, and how many pours that prior weighs.
+  double prior_pour_relative_sd = 0.04;
+  double prior_pour_relative_weight = 4.0;
+  /// What a scoop into a part-full scoop gains, as a fraction of the first scoop of its
+  /// dispense, before the store measured it, and how many re-scoops that prior weighs.
+  double prior_rescoop_fraction = 0.5;
+  double prior_rescoop_weight = 4.0;
 
   // Training (`granular train`): random bulk-pour parameters are drawn from these bounds.
   double pour_angle_min_deg = 30.0;
