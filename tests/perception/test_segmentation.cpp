@@ -22,6 +22,31 @@ gp::Calibration calibration_of(const Scene& s) {
   return c;
 }
 
+// The same rendered scene analysed with uniform height and with intensity-to-thickness, and
+// each one's mass-centroid error against the scene's truth.
+struct BothModels {
+  gp::Analysis uniform, intensity;
+  double err_uniform = 0, err_intensity = 0;
+};
+
+BothModels analyse_with_both_models(const Scene& scene) {
+  const auto cal = calibration_of(scene);
+  const auto truth = scene.truth();
+  const double mass = truth.volume_mm3 * 1.5;
+  gp::AnalysisOptions intensity;
+  intensity.mass_map.model = gp::MassModel::intensity_thickness;
+  const cv::Mat image = scene.render();
+  BothModels b;
+  b.uniform = gp::analyse(image, mass, 1.5, cal, gp::AnalysisOptions{});
+  b.intensity = gp::analyse(image, mass, 1.5, cal, intensity);
+  EXPECT_NEAR(b.intensity.mass_map.total_mass_mg, mass, 1e-3 * mass);
+  b.err_uniform = cv::norm(b.uniform.clustering.mass_centroid_mm - truth.centroid_mm);
+  b.err_intensity = cv::norm(b.intensity.clustering.mass_centroid_mm - truth.centroid_mm);
+  std::printf("mass centroid error: uniform height %.2f mm, intensity-to-thickness %.2f mm\n", b.err_uniform,
+              b.err_intensity);
+  return b;
+}
+
 struct Case {
   const char* name;
   std::vector<Shape> shapes;
@@ -96,20 +121,8 @@ TEST(MassMap, IntensityModelPutsMoreMassWhereTheLayerLooksThicker) {
   // near the thick disk; uniform height pulls it toward the thin layer's area.
   Scene scene;
   scene.shapes = {{Kind::disk, {12, 0}, 6.0, {}, 1.0}, {Kind::rectangle, {-12, 0}, 0, {8, 8}, 0.05}};
-  const auto cal = calibration_of(scene);
-  const auto truth = scene.truth();
-  const double mass = truth.volume_mm3 * 1.5;
-  gp::AnalysisOptions uniform, intensity;
-  intensity.mass_map.model = gp::MassModel::intensity_thickness;
-  const cv::Mat image = scene.render();
-  const auto a = gp::analyse(image, mass, 1.5, cal, uniform);
-  const auto b = gp::analyse(image, mass, 1.5, cal, intensity);
-  EXPECT_NEAR(b.mass_map.total_mass_mg, mass, 1e-3 * mass);
-  const double err_uniform = cv::norm(a.clustering.mass_centroid_mm - truth.centroid_mm);
-  const double err_intensity = cv::norm(b.clustering.mass_centroid_mm - truth.centroid_mm);
-  std::printf("mass centroid error: uniform height %.2f mm, intensity-to-thickness %.2f mm\n", err_uniform,
-              err_intensity);
-  EXPECT_LT(err_intensity, err_uniform);
+  const auto both = analyse_with_both_models(scene);
+  EXPECT_LT(both.err_intensity, both.err_uniform);
 }
 
 TEST(MassMap, APatchOnAThinLayerOverTheWholeFloorStillDrawsThePath) {
@@ -122,23 +135,11 @@ TEST(MassMap, APatchOnAThinLayerOverTheWholeFloorStillDrawsThePath) {
   scene.gradient = 0.1;
   const cv::Point2d patch{-10, 12};
   scene.shapes = {{Kind::rectangle, {0, 0}, 0, {40, 40}, 0.04}, {Kind::disk, patch, 7.0, {}, 1.0}};
-  const auto cal = calibration_of(scene);
-  const auto truth = scene.truth();
-  ASSERT_GT(truth.covered_fraction, 0.999);
-  const double mass = truth.volume_mm3 * 1.5;
-  gp::AnalysisOptions uniform, intensity;
-  intensity.mass_map.model = gp::MassModel::intensity_thickness;
-  const cv::Mat image = scene.render();
-  const auto a = gp::analyse(image, mass, 1.5, cal, uniform);
-  const auto b = gp::analyse(image, mass, 1.5, cal, intensity);
-  EXPECT_GT(b.covered_fraction, 0.99) << "the thin layer is material";
-  EXPECT_NEAR(b.mass_map.total_mass_mg, mass, 1e-3 * mass);
-  const double err_uniform = cv::norm(a.clustering.mass_centroid_mm - truth.centroid_mm);
-  const double err_intensity = cv::norm(b.clustering.mass_centroid_mm - truth.centroid_mm);
-  std::printf("mass centroid error: uniform height %.2f mm, intensity-to-thickness %.2f mm\n", err_uniform,
-              err_intensity);
-  EXPECT_LT(err_intensity, 0.5 * err_uniform);
-  const cv::Point2d wall = b.paths.wall_point_mm;
+  ASSERT_GT(scene.truth().covered_fraction, 0.999);
+  const auto both = analyse_with_both_models(scene);
+  EXPECT_GT(both.intensity.covered_fraction, 0.99) << "the thin layer is material";
+  EXPECT_LT(both.err_intensity, 0.5 * both.err_uniform);
+  const cv::Point2d wall = both.intensity.paths.wall_point_mm;
   const double angle_deg = std::acos(wall.dot(patch) / (cv::norm(wall) * cv::norm(patch))) * 180.0 / CV_PI;
   EXPECT_LT(angle_deg, 15.0) << "wall point (" << wall.x << ", " << wall.y << ") mm";
 }
