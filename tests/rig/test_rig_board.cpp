@@ -110,6 +110,9 @@ TEST(Rig, TheHostsClientConnectsTaresAndDrivesTheMotor) {
   ASSERT_TRUE(wait_until(clock, 3000ms, [&] { auto t = client.latest_telemetry(); return t && t->stable; }));
   const double gross_mg = client.latest_telemetry()->mass_mg;
   EXPECT_NEAR(gross_mg, e.initial_mass_mg, 2.0);
+  // The board's status comes on its own period, not with every reading: wait for one (in a
+  // loaded VM the first may come after the readings have settled).
+  ASSERT_TRUE(wait_until(clock, 3000ms, [&] { return client.board_status().has_value(); }));
   const auto status = client.board_status();
   ASSERT_TRUE(status.has_value());
   EXPECT_TRUE(status->calibrated);
