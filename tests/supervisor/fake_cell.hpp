@@ -38,8 +38,9 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
 
   // RobotPort
   void go_home() override { move(2s); }
-  void stroke(const gsv::Stroke&) override {
+  void stroke(const gsv::Stroke& st) override {
     inscoop_at_strokes.push_back(scoop_);
+    stroke_ends.push_back(st.to);
     move(4s);
     score_ = std::min(6.0, score_ + 0.7);
   }
@@ -75,6 +76,7 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   void transfer_to_target() override {
     move(5s);
     ++transfers;
+    if (wall_point_turns_at_transfer) wall_point_ = {-wall_point_.y_mm, wall_point_.x_mm};
     target_ += scoop_;
     scoop_ = 0;
   }
@@ -92,8 +94,9 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
     gsv::SceneAssessment s;
     s.score = score_;
     s.covered_fraction = 0.5;
-    s.scoop_path = {{0, 0}, {25, 0}};
-    s.strokes = {{{-20, 5}, {25, 0}}};
+    // The wall point nearest the material's main centroid ends the path and the strokes.
+    s.scoop_path = {{0, 0}, wall_point_};
+    s.strokes = {{{-0.8 * wall_point_.x_mm + 0.2 * wall_point_.y_mm, -0.8 * wall_point_.y_mm + 0.2 * wall_point_.x_mm}, wall_point_}};
     return s;
   }
 
@@ -115,6 +118,10 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   std::vector<gsv::ScoopPath> scoop_paths;  ///< every scoop executed
   std::vector<gsv::ScoopDive> scoop_dives;  ///< how each scoop dived
   std::vector<double> inscoop_at_strokes;   ///< what the scoop held at each pile stroke
+  std::vector<gsv::PointMm> stroke_ends;    ///< where each pile stroke ended
+  /// Each transfer turns the wall point perception sees by 90 degrees (what is left lies
+  /// elsewhere: the scoops took the material near the old one).
+  bool wall_point_turns_at_transfer = false;
   std::function<bool(const gsv::ScoopPath&)> refuse_scoop;  ///< true: PlanningRefused
   double max_tilt_seen = 0;
   double rescoop_factor = 1.0;  ///< what a scoop into a part-full scoop takes, relative
@@ -131,6 +138,7 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   }
   granular::VirtualClock& clock_;
   double source_, score_, scoop_ = 0, target_ = 0;
+  gsv::PointMm wall_point_{25, 0};
   std::mt19937 rng_;
   std::normal_distribution<double> noise_{0.0, 0.02};
 };

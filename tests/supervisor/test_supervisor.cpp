@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -230,6 +231,54 @@ TEST(Supervisor, AStalledThinSourceIsDeliveredInPortions) {
   ASSERT_EQ(rig.cell.scoop_dives.size(), static_cast<std::size_t>(r.scoops));
   EXPECT_EQ(rig.cell.scoop_dives.front(), gsv::ScoopDive::capture);
   EXPECT_NE(std::count(rig.cell.scoop_dives.begin(), rig.cell.scoop_dives.end(), gsv::ScoopDive::keep_load), 0);
+}
+
+TEST(Supervisor, AfterAPortionStrokesGatherTowardWhereTheRestLies) {
+  // The scoops took the material near the dispense's pile point; after a portion the next
+  // view's wall point (nearest where the rest lies) is where strokes and scoops end.
+  Rig rig(1500, 0.6, 37, "portions-repile.sqlite");
+  rig.cell.rescoop_factor = 0.02;
+  rig.cell.wall_point_turns_at_transfer = true;
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({150.0, gsv::Strategy::baseline});
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  ASSERT_GE(r.portions, 1);
+  ASSERT_FALSE(rig.cell.scoop_paths.empty());
+  ASSERT_FALSE(rig.cell.stroke_ends.empty());
+  // The first scoop and first stroke end at (25, 0); the last scoop after the portions at
+  // the turned point, and so does the last stroke (short of it along the stroke).
+  EXPECT_NEAR(rig.cell.scoop_paths.front().end.x_mm, 25.0, 1e-9);
+  const gsv::PointMm last_end = rig.cell.scoop_paths.back().end;
+  EXPECT_GT(std::hypot(last_end.x_mm - 25.0, last_end.y_mm), 20.0)
+      << "the scoops after a portion still end at the first pile point";
+  const gsv::PointMm last_stroke = rig.cell.stroke_ends.back();
+  EXPECT_LT(std::hypot(last_stroke.x_mm - last_end.x_mm, last_stroke.y_mm - last_end.y_mm), 6.0);
+}
+
+TEST(Supervisor, AFaultAfterPortionsRecordsWhatTheTargetHolds) {
+  // The scoops stall, portions go into the target, then the scoop limit ends the dispense:
+  // the failure's record says what the portions delivered (the target holds it), not 0.
+  Rig rig(1500, 0.6, 37, "portions-fault.sqlite");
+  rig.cell.rescoop_factor = 0.02;
+  gsv::CellConfig cell = gsv::builtin_simulated_cell();
+  cell.limits.max_scoops = 8;
+  gsv::Supervisor sv(rig.clock, cell, rig.ports(), rig.store);
+  std::string message;
+  try {
+    (void)sv.dispense({190.0, gsv::Strategy::baseline});
+    FAIL() << "expected a cell fault";
+  } catch (const granular::CellFault& e) {
+    message = e.what();
+  }
+  ASSERT_GE(rig.cell.transfers, 1) << message;
+  const auto all = rig.store.dispenses();
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].state, gs::DispenseState::failed);
+  EXPECT_GT(all[0].dispensed_mg, 1.0);
+  EXPECT_NEAR(all[0].dispensed_mg, rig.cell.in_target_mg(), 0.2);
+  ASSERT_TRUE(all[0].true_dispensed_mg.has_value());
+  EXPECT_NEAR(*all[0].true_dispensed_mg, rig.cell.in_target_mg(), 1e-9);
+  EXPECT_NE(message.find("delivered in"), std::string::npos) << message;
 }
 
 TEST(Supervisor, GivesUpWithACellFaultAndRecordsTheFailure) {

@@ -31,6 +31,7 @@ struct Supervisor::Run {
   double low_mg = 0.0;        ///< under this the scoop holds too little (re-scoop)
   double stop_mg = 0.0;       ///< at or under this fine tuning stops
   bool allow_pile = false;
+  bool transferring = false;  ///< the final transfer has begun (the result is measured there)
   std::optional<SceneAssessment> scene;  ///< the latest view, if still current
   struct Band {
     ScoopPath path;
@@ -260,6 +261,16 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
       ports_.scale->stop_vibration();
     } catch (const std::exception&) {
     }
+    // A fault before the final transfer: the target holds the portions delivered (weighed
+    // as the source's loss at each), not nothing; what the scoop still holds is not in it.
+    if (!run.transferring) {
+      r.dispensed_mg = run.delivered_mg;
+      r.error_mg = r.dispensed_mg - request.target_mg;
+      try {
+        if (run.target_truth_before_mg) r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
+      } catch (const std::exception&) {
+      }
+    }
     finish(store::DispenseState::failed);
     throw;
   }
@@ -272,9 +283,9 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
   const double tol = cell_.tolerance_mg;
   while (run.inscoop_mg < run.low_mg) {
     if (r.scoops >= cell_.limits.max_scoops)
-      throw CellFault(fmt::format("gave up after {} scoops with {:.1f} mg in the scoop "
-                                  "(target {} mg)",
-                                  r.scoops, run.inscoop_mg + run.delivered_mg, run.request.target_mg));
+      throw CellFault(fmt::format("gave up after {} scoops with {:.1f} mg in the scoop and {:.1f} mg "
+                                  "delivered in {} portion(s) (target {} mg)",
+                                  r.scoops, run.inscoop_mg, run.delivered_mg, r.portions, run.request.target_mg));
     run.timer.enter(Phase::scoop);
     const double container_mg =
         r.scoops == 0 ? r.source_mg : measure_source_mg(run);
@@ -362,6 +373,10 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       ++r.portions;
       run.inscoop_mg = measure_inscoop_mg(run);
       run.scooped.clear();
+      // The scoops took the material near the pile point: the next view gathers toward the
+      // wall point nearest where the rest now lies.
+      run.pile_point.reset();
+      run.scene.reset();
       run.say(fmt::format("scoops stalled ({:.1f} mg a re-scoop, {:.1f} mg missing): emptied {:.2f} mg "
                           "into the target as portion {}, {:.2f} mg still owed",
                           recent_gain_mg, missing_mg, portion_mg, r.portions, run.owed_mg()));
@@ -518,6 +533,7 @@ void Supervisor::transfer(Run& run) {
   DispenseResult& r = run.result;
   const double tol = cell_.tolerance_mg;
   run.timer.enter(Phase::transfer);
+  run.transferring = true;
   // The result is the settled in-scoop amount by the scale, for every strategy (with the
   // portions already delivered: all the source lost).
   r.dispensed_mg = run.reference_mg - ports_.scale->settled_mass_mg();
