@@ -13,6 +13,7 @@ function(granular_add_gtest name)
                                              GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # Tests always build with assertions on.
   target_compile_options(${name} PRIVATE -UNDEBUG)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   granular_warnings(${name})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "common/scratch.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/common/errors.hpp"
 
@@ -30,9 +31,7 @@ TEST(SimulatedCell, RefusesAnUnknownMaterial) {
 
 namespace {
 std::filesystem::path temp_store(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() / ("granular-cell-" + std::to_string(::getpid()) + "-" + name);
-  std::filesystem::remove(p);
-  return p;
+  return granular::testing::scratch_file(name);
 }
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/scratch.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/store/store.hpp"
 
@@ -14,13 +15,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp_store(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("granular-store-test-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  fs::path p = dir / name;
-  fs::remove(p);
-  fs::remove(p.string() + "-wal");
-  fs::remove(p.string() + "-shm");
-  return p;
+  return granular::testing::scratch_file(name);
 }
 
 gs::TrialRecord scoop_trial(double score, double scooped) {

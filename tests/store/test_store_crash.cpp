@@ -9,15 +9,15 @@
 #include <set>
 #include <string>
 
+#include "common/scratch.hpp"
 #include "granular/store/store.hpp"
 
 namespace gs = granular::store;
 namespace fs = std::filesystem;
 
 TEST(TrialStoreCrash, KillNineLosesNoCommittedTrialAndLeavesTheDispenseRunning) {
-  fs::path p = fs::temp_directory_path() / ("granular-crash-" + std::to_string(::getpid()) + ".sqlite");
-  fs::remove(p);
-  fs::remove(p.string() + "-wal");
+  // The child is killed (SIGKILL) or leaves by _exit: only this process removes the scratch.
+  const fs::path p = granular::testing::scratch_file("crash.sqlite");
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0);
   const pid_t child = ::fork();

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/scratch.hpp"
 #include "fake_cell.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/commands.hpp"
@@ -52,9 +53,7 @@ class FakeModels : public gsv::ModelSet {
 
 struct Cli {
   Cli() {
-    store = (fs::temp_directory_path() / ("granular-cli-" + std::to_string(::getpid()) + "-" +
-                                          std::to_string(counter++) + ".sqlite"))
-                .string();
+    store = granular::testing::scratch_file("cli-" + std::to_string(counter++) + ".sqlite").string();
     b.open_simulated = [this](const gsv::CellConfig& c, const gsv::SimulatedCellOptions& o) {
       if (o.material == "unobtainium") throw granular::UsageError("unknown material unobtainium");
       last_options = o;
@@ -89,7 +88,7 @@ struct Cli {
 };
 
 std::string write_file(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("granular-cli-" + std::to_string(::getpid()) + "-" + name);
+  const fs::path p = granular::testing::scratch_file(name);
   std::ofstream(p) << text;
   return p.string();
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <random>
 
+#include "common/scratch.hpp"
 #include "fake_cell.hpp"
 #include "granular/supervisor/adapters/gpr_models.hpp"
 
@@ -14,8 +15,7 @@ namespace gs = granular::store;
 namespace fs = std::filesystem;
 
 TEST(GprModels, FitFromTheStoreAndInvert) {
-  const fs::path p = fs::temp_directory_path() / ("granular-gprm-" + std::to_string(::getpid()) + ".sqlite");
-  fs::remove(p);
+  const fs::path p = granular::testing::scratch_file("gprm.sqlite");
   gs::TrialStore store(p);
   gsv::GprModelSet models;
   models.refit(store, "c", "m");

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "common/scratch.hpp"
 #include "fake_cell.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/supervisor.hpp"
@@ -18,11 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_store(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("granular-sv-" + std::to_string(::getpid()) + "-" + name);
-  fs::remove(p);
-  fs::remove(p.string() + "-wal");
-  fs::remove(p.string() + "-shm");
-  return p;
+  return granular::testing::scratch_file(name);
 }
 
 struct Rig {
