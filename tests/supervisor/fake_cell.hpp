@@ -41,6 +41,7 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   void stroke(const gsv::Stroke& st) override {
     inscoop_at_strokes.push_back(scoop_);
     stroke_ends.push_back(st.to);
+    strokes_made.push_back(st);
     move(4s);
     score_ = std::min(6.0, score_ + 0.7);
   }
@@ -96,7 +97,16 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
     s.covered_fraction = 0.5;
     // The wall point nearest the material's main centroid ends the path and the strokes.
     s.scoop_path = {{0, 0}, wall_point_};
-    s.strokes = {{{-0.8 * wall_point_.x_mm + 0.2 * wall_point_.y_mm, -0.8 * wall_point_.y_mm + 0.2 * wall_point_.x_mm}, wall_point_}};
+    // Strokes from eight places around the floor toward it (the clusters' places shift a
+    // little with each scoop); or the same single stroke every time.
+    if (one_stroke_only) {
+      s.strokes = {{{-0.8 * wall_point_.x_mm + 0.2 * wall_point_.y_mm, -0.8 * wall_point_.y_mm + 0.2 * wall_point_.x_mm}, wall_point_}};
+    } else {
+      for (int k = 0; k < 8; ++k) {
+        const double a = (45.0 * k + 20.0 * static_cast<double>(scoop_paths.size())) * 3.14159265358979323846 / 180.0;
+        s.strokes.push_back({{-22.0 * std::cos(a), -22.0 * std::sin(a)}, wall_point_});
+      }
+    }
     return s;
   }
 
@@ -122,6 +132,9 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   /// Each transfer turns the wall point perception sees by 90 degrees (what is left lies
   /// elsewhere: the scoops took the material near the old one).
   bool wall_point_turns_at_transfer = false;
+  /// Perception proposes one and the same stroke every time (a cluster that stays put).
+  bool one_stroke_only = false;
+  std::vector<gsv::Stroke> strokes_made;    ///< every pile stroke, as commanded
   std::function<bool(const gsv::ScoopPath&)> refuse_scoop;  ///< true: PlanningRefused
   double max_tilt_seen = 0;
   double rescoop_factor = 1.0;  ///< what a scoop into a part-full scoop takes, relative

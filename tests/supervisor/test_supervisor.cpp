@@ -178,10 +178,11 @@ TEST(Supervisor, UndershootIsRecoveredByScoopingAgainNeverReportedAsSuccess) {
 }
 
 TEST(Supervisor, RepeatedScoopsTakeFreshBandsAndPassOverPathsTheArmCannotPlan) {
-  // A spread-out source (regular case, no piles): every scoop takes little and perception
+  // A spread-out source (one pile stroke, once): every scoop takes little and perception
   // keeps pointing at the same band; each further scoop must go elsewhere, skipping the
   // directions the arm refuses.
   Rig rig(3500, 0.6, 29, "bands.sqlite");
+  rig.cell.one_stroke_only = true;  // one stroke, once: the scoops stay small
   rig.cell.refuse_scoop = [](const gsv::ScoopPath& p) { return p.end.y_mm > 5.0; };
   gsv::SupervisorSettings settings;
   settings.scoop_band_min_gain_mg = 1e6;  // every scoop here counts as having emptied its band
@@ -208,6 +209,30 @@ TEST(Supervisor, PileStrokesOnlyWithAnEmptyScoop) {
   ASSERT_GE(r.scoops, 2);
   ASSERT_FALSE(rig.cell.inscoop_at_strokes.empty());
   for (double mg : rig.cell.inscoop_at_strokes) EXPECT_EQ(mg, 0.0);
+}
+
+TEST(Supervisor, AStrokeAlreadyMadeIsPassedOver) {
+  // Perception proposes the same stroke while its cluster stays; it would scrape a band
+  // already scraped. The pile is built from the other candidates, none of them twice.
+  Rig rig(1500, 0.6, 41, "strokes-once.sqlite");
+  gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
+  const auto r = sv.dispense({60.0, gsv::Strategy::baseline});
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  const auto& made = rig.cell.strokes_made;
+  ASSERT_GE(made.size(), 2u);
+  for (std::size_t i = 0; i < made.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_FALSE(std::hypot(made[i].from.x_mm - made[j].from.x_mm, made[i].from.y_mm - made[j].from.y_mm) < 1.0 &&
+                   std::hypot(made[i].to.x_mm - made[j].to.x_mm, made[i].to.y_mm - made[j].to.y_mm) < 1.0)
+          << "strokes " << j << " and " << i << " are the same";
+
+  // With one candidate only, it runs once and the scoop follows.
+  Rig one(1500, 0.6, 43, "strokes-one.sqlite");
+  one.cell.one_stroke_only = true;
+  gsv::Supervisor sv1(one.clock, gsv::builtin_simulated_cell(), one.ports(), one.store);
+  const auto r1 = sv1.dispense({20.0, gsv::Strategy::baseline});
+  EXPECT_TRUE(r1.within_tolerance) << r1.message;
+  EXPECT_EQ(one.cell.strokes_made.size(), 1u);
 }
 
 TEST(Supervisor, AStalledThinSourceIsDeliveredInPortions) {

@@ -38,6 +38,7 @@ struct Supervisor::Run {
     double gain_mg = std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
   };
   std::vector<Band> scooped;              ///< the paths scooped so far (bands taken)
+  std::vector<Stroke> stroked;            ///< the pile strokes made so far
   std::optional<double> target_truth_before_mg;  ///< the target container before (simulation)
   std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
   ProgressSink progress;
@@ -130,6 +131,18 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
     s.scoop_path.start = {w.x_mm - w.x_mm / r * settings_.pinned_min_path_mm, w.y_mm - w.y_mm / r * settings_.pinned_min_path_mm};
   }
   return s;
+}
+
+void Supervisor::pass_over_strokes_made(Run& run) const {
+  const double band_mm = settings_.stroke_band_mm;
+  auto made = [&](const Stroke& st) {
+    return std::any_of(run.stroked.begin(), run.stroked.end(), [&](const Stroke& q) {
+      return std::hypot(st.from.x_mm - q.from.x_mm, st.from.y_mm - q.from.y_mm) < band_mm &&
+             std::hypot(st.to.x_mm - q.to.x_mm, st.to.y_mm - q.to.y_mm) < band_mm;
+    });
+  };
+  auto& candidates = run.scene->strokes;
+  candidates.erase(std::remove_if(candidates.begin(), candidates.end(), made), candidates.end());
 }
 
 double Supervisor::measure_source_mg(const Run& run) {
@@ -320,8 +333,14 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       run.timer.enter(Phase::pile);
       const double started = clock_.now_s();
       const double before = run.scene->score;
+      // A stroke along one already made in this dispense scrapes a band already scraped:
+      // perception proposes the same stroke while its cluster stays, so those are passed
+      // over for the other candidates; with none left the pile is as built as it gets.
+      pass_over_strokes_made(run);
+      if (run.scene->strokes.empty()) break;
       try {
         ports_.robot->stroke(run.scene->strokes.front());
+        run.stroked.push_back(run.scene->strokes.front());
       } catch (const PlanningRefused& e) {
         // This stroke cannot be reached: try the next candidate; nothing moved.
         run.say(std::string("pile stroke skipped: ") + e.what());

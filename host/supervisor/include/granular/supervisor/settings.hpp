@@ -34,6 +34,11 @@ struct SupervisorSettings {
   // strokes in a row.
   double pile_min_improvement = 0.02;
   int pile_patience = 2;
+  // A pile stroke whose start and end lie within this of a stroke already made in this
+  // dispense is passed over (it would scrape a band already scraped), mm. Perception
+  // proposes the same stroke while its cluster stays: on thin sources the same stroke ran
+  // again and again (score +0.01 each) while the scoops at its end took nothing.
+  double stroke_band_mm = 4.0;
   // Repeated scoops: a path whose start and end lie within these of a path already scooped
   // in this dispense, by a scoop that gained under `scoop_band_min_gain_mg`, takes a band
   // already emptied; up to `scoop_band_tries` turned paths. A band that gave more (a pile,

@@ -85,6 +85,8 @@ class Supervisor {
   /// Scoops along perception's path, or, if a scoop of this dispense already took that
   /// band, along the path turned about the centre to an untaken band (see supervisor.cpp).
   void scoop_fresh_band(Run& run);
+  /// Drops the candidate strokes of the current view that repeat a stroke of this dispense.
+  void pass_over_strokes_made(Run& run) const;
   void consolidate(Run& run);
   void adjust(Run& run);
   void transfer(Run& run);
