@@ -395,7 +395,6 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       // The scoops took the material near the pile point: the next view gathers toward the
       // wall point nearest where the rest now lies.
       run.pile_point.reset();
-      run.scene.reset();
       run.say(fmt::format("scoops stalled ({:.1f} mg a re-scoop, {:.1f} mg missing): emptied {:.2f} mg "
                           "into the target as portion {}, {:.2f} mg still owed",
                           recent_gain_mg, missing_mg, portion_mg, r.portions, run.owed_mg()));
