@@ -30,7 +30,7 @@ if(TARGET granular-rig-world AND TARGET granular-rig-mcu AND TARGET granular-rig
   target_compile_definitions(test_rig_cli PRIVATE GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(test_rig_cli PRIVATE -UNDEBUG)
   granular_warnings(test_rig_cli)
-  gtest_discover_tests(test_rig_cli PROPERTIES LABELS hil TIMEOUT 300 RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE
+  gtest_discover_tests(test_rig_cli PROPERTIES LABELS hil TIMEOUT 420 RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE
                        DISCOVERY_TIMEOUT 60)
   add_dependencies(test_rig_cli granular)
 endif()

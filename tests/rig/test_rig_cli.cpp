@@ -120,11 +120,12 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   auto link = WorldLink::open(dir_ / "world.link", clock);
   const double target_before = link.truth().in_target_mg;
   // The baseline strategy needs no trained models (gpr would first collect training trials).
-  // A regular case (3500 mg, no pile strokes): baseline shakes 40 mg from one scoop in about
-  // 2 min of real time (from a 1500 mg edge case it builds the pile first: over 4 min).
+  // A regular case (3500 mg, no pile strokes): baseline shakes 40 mg from one scoop in 2-3.5 min
+  // of real time (130-195 s measured, some 50 shakes; from a 1500 mg edge case it builds the pile
+  // first: over 4 min). The limit leaves room for a loaded 2-core CI machine.
   const RunResult d = granular({"dispense", "--cell", cell, "--target", "40", "--strategy", "baseline", "--store",
                                 (dir_ / "store.sqlite").string(), "--json"},
-                               dir_ / "dispense.log", 240000ms);
+                               dir_ / "dispense.log", 360000ms);
   ASSERT_EQ(d.status, 0) << d.output;
   clock.sleep_for(300ms);  // the truth is published every 100 ms
   const double delivered_mg = link.truth().in_target_mg - target_before;
