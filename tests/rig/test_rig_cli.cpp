@@ -122,7 +122,7 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   // The baseline strategy needs no trained models (gpr would first collect training trials).
   // A regular case (3500 mg, no pile strokes): baseline shakes 40 mg from one scoop in 2-3.5 min
   // of real time (130-195 s measured, some 50 shakes; from a 1500 mg edge case it builds the pile
-  // first: over 4 min). The limit leaves room for a loaded 2-core CI machine.
+  // first: over 4 min). The test runs alone (RUN_SERIAL); the limit leaves room for a slower machine.
   const RunResult d = granular({"dispense", "--cell", cell, "--target", "40", "--strategy", "baseline", "--store",
                                 (dir_ / "store.sqlite").string(), "--json"},
                                dir_ / "dispense.log", 360000ms);
