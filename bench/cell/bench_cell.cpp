@@ -1,8 +1,9 @@
-// Speed of the in-process simulated cell (issue 7 item 4: "a 60 s dispense simulates in
-// under 0.5 s"): simulated seconds per wall second of whole gpr dispenses, a regular case
-// and an edge case, and where the wall time goes: the simulated devices (the clock's
-// activities: world, board firmware, robot controller) against the host side that waits on
-// them (supervisor, planning, perception and camera rendering, GPR, EGM and CAN clients).
+// Speed of the in-process simulated cell (the speed goal in docs/results.md: a 60 s
+// dispense simulates in under 0.5 s of wall time): simulated seconds per wall second of
+// whole gpr dispenses, a regular case and an edge case, and where the wall time goes: the
+// simulated devices (the clock's activities: world, board firmware, robot controller)
+// against the host side that waits on them (supervisor, planning, perception and camera
+// rendering, GPR, EGM and CAN clients).
 //
 //   build/host/bench/bench_cell [training_cycles=10] [seeds=3]
 //

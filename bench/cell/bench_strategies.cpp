@@ -1,6 +1,7 @@
 // Mean t_o of the gpr, baseline and oracle strategies on the same requests and seeds on the
-// in-process simulated cell (issue 9's goals: gpr >= 60 % faster than baseline, within 1.5x
-// of oracle), with accuracy by the world's truth and the wall time per simulated minute.
+// in-process simulated cell (the strategy goals in docs/results.md: gpr >= 60 % faster than
+// baseline, within 1.5x of oracle), with accuracy by the world's truth and the wall time
+// per simulated minute.
 //
 //   build/host/bench/bench_strategies [training_cycles=40] [seeds=2]
 #include <fmt/format.h>

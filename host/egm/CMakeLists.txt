@@ -1,5 +1,5 @@
 # host/egm: ABB Externally Guided Motion, host (sensor) side: our own abb.egm schema
-# (proto/granular/egm/egm.proto, written from ../shared/reference/egm.md), UDP and in-memory transports,
+# (proto/granular/egm/egm.proto, written from docs/reference/egm.md), UDP and in-memory transports,
 # the reply protocol and the blocking trajectory executor.
 add_library(granular_egm_proto STATIC proto/granular/egm/egm.proto)
 protobuf_generate(TARGET granular_egm_proto LANGUAGE cpp

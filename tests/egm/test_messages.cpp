@@ -1,5 +1,5 @@
 // Every message of our abb.egm schema encodes and decodes; the wire layout matches the
-// field numbers of ../shared/reference/egm.md; the protocol's sequence rules.
+// field numbers of docs/reference/egm.md; the protocol's sequence rules.
 #include <gtest/gtest.h>
 
 #include "granular/egm/protocol.hpp"

@@ -1,5 +1,5 @@
 // IRB120 kinematics against an independent reference: the standard DH table of
-// ../shared/reference/irb120.md, written out here separately from the library's URDF chain.
+// docs/reference/irb120.md, written out here separately from the library's URDF chain.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 # QEMU mps2-an386 (Cortex-M4F) board: runs the firmware's tests on the real instruction set
-# under qemu-system-arm with semihosting (see shared/reference/platform.md).
+# under qemu-system-arm with semihosting (see docs/reference/platform.md).
 find_program(GRANULAR_QEMU_ARM qemu-system-arm REQUIRED)
 add_library(granular_qemu_startup OBJECT startup.cpp)
 target_compile_options(granular_qemu_startup PRIVATE -O2)

@@ -30,7 +30,7 @@ std::string version_text() {
 }
 
 /// `granular sim calibrate`: simulated trials on the default (silica sand) world beside the
-/// paper's figures (design/world-model.md, "Calibration targets").
+/// paper's figures (docs/reference/world-model.md, "Calibration targets").
 void add_sim_commands(CLI::App& app) {
   CLI::App* sim = app.add_subcommand("sim", "The simulated world: calibration against the paper");
   sim->require_subcommand(1);

@@ -22,7 +22,7 @@ struct PaperRow {
   PaperResult result;
 };
 
-// The paper's Table 3 (paper.md section 8.2; shared/data/paper_table3_dispense.csv).
+// The paper's Table 3 (Kang et al., section 8.2).
 const std::array<PaperRow, 10> kPaperTable3{{
     {50, 2086, {50.5, 65, 17, 3, 45}},
     {30, 1035, {30.9, 44, 27, 8, 9}},

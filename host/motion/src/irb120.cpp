@@ -1,5 +1,5 @@
 // IRB120 kinematics: URDF chain forward, OPW closed-form inverse (written from the
-// parameters and method summary in ../shared/reference/irb120.md).
+// parameters and method summary in docs/reference/irb120.md).
 #include "granular/motion/irb120.hpp"
 
 #include <algorithm>

@@ -1,7 +1,7 @@
 #pragma once
 // Calibration of a material preset against the paper's observations: simulated trials
 // driven by scripted scoop poses (scripted_tool.hpp), summarised beside the paper's
-// figures (design/world-model.md, "Calibration targets").
+// figures (docs/reference/world-model.md, "Calibration targets").
 #include <cstdint>
 #include <string>
 #include <vector>

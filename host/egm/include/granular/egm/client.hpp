@@ -7,7 +7,7 @@
 // deterministic; on a SteadyClock it polls the socket.
 //
 // Between motions a real controller still needs one reply per packet, or its session ends
-// after \CommTimeout (about 1 s; ../shared/reference/egm.md). start_keepalive() schedules a
+// after \CommTimeout (about 1 s; docs/reference/egm.md). start_keepalive() schedules a
 // periodic activity on the same clock that answers every robot packet while no motion
 // runs, with a hold reference: the last reference the client sent (the end of the last
 // motion), never the lagging feedback. Two modes:

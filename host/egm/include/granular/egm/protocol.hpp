@@ -2,7 +2,7 @@
 // The EGM sensor protocol, free of sockets and clocks so recorded packets can drive it:
 // what to answer to each EgmRobot packet.
 //
-// Rules (../shared/reference/egm.md): one reply per robot packet at most; the reply's seqno
+// Rules (docs/reference/egm.md): one reply per robot packet at most; the reply's seqno
 // counts from 0 per robot session (a robot seqno that goes back to 0 or below the last one
 // by more than the reorder window starts a new session); the first reply of a session is
 // the robot's own feedback; MSGTYPE_CORRECTION with planned joints.

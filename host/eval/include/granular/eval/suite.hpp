@@ -19,8 +19,8 @@ struct BenchRequest {
   std::uint64_t seed = 1;       ///< the simulated world's seed
 };
 
-/// The ten requests of the paper's Table 3 (targets and container masses as in
-/// /work/shared/data/paper_table3_dispense.csv), seeds 1..10.
+/// The ten requests of the paper's Table 3 (Kang et al., section 8.2: targets and container
+/// masses), seeds 1..10.
 [[nodiscard]] std::vector<BenchRequest> paper_suite();
 
 /// The paper's measured results for the paper suite, same order as paper_suite().

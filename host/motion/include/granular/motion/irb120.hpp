@@ -5,7 +5,7 @@
 // Units: joints in degrees at this interface, positions in mm, poses as Eigen::Isometry3d
 // (rotation + translation in mm). Frames: see docs/conventions.md (base, tool0, scoop).
 //
-// Forward kinematics uses the URDF joint chain of ../shared/reference/irb120.md; the
+// Forward kinematics uses the URDF joint chain of docs/reference/irb120.md; the
 // inverse is the ortho-parallel (OPW) closed form with the reference's parameters and
 // returns all 8 solutions. Tests check both against the standard DH table.
 #include <Eigen/Geometry>
