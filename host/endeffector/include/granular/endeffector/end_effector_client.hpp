@@ -11,7 +11,7 @@
 //
 // Threading: single-threaded, like the Clock it is given: every call and the heartbeat
 // activity run on the clock's owner thread. The heartbeat is a periodic Clock activity
-// (every 100 ms), so it runs while the owner sleeps or waits, and stops if the owner hangs
+// (every 50 ms), so it runs while the owner sleeps or waits, and stops if the owner hangs
 // (which is what the board's failsafe must see). The heartbeat activity also drains the bus,
 // so latest_telemetry() stays current while the owner waits on something else.
 //
