@@ -6,14 +6,10 @@
 add_subdirectory(app)
 if(CMAKE_CROSSCOMPILING)
   enable_testing()  # the top level enables it only after this folder; the QEMU tests are here
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/stm32g474/CMakeLists.txt)
-    add_subdirectory(boards/stm32g474)
-  endif()
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/qemu_mps2/CMakeLists.txt)
-    add_subdirectory(boards/qemu_mps2)
-    # The application's tests for the target (QEMU): the same sources as the host's tests.
-    add_subdirectory(${PROJECT_SOURCE_DIR}/tests/firmware ${CMAKE_CURRENT_BINARY_DIR}/target_tests)
-  endif()
+  add_subdirectory(boards/stm32g474)
+  add_subdirectory(boards/qemu_mps2)
+  # The application's tests for the target (QEMU): the same sources as the host's tests.
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/firmware ${CMAKE_CURRENT_BINARY_DIR}/target_tests)
 else()
   add_subdirectory(boards/sim)
 endif()

@@ -1,12 +1,18 @@
 # tests/: unit, integration and HIL tests, wired into CTest. May depend on everything.
 #
-# Labels: unit, firmware-target, hil, vm, slow, reliability, fuzz. `ctest -L unit` runs a subset.
+# Labels: one scope per test, `unit` (in-process, one component, under 60 s), `integration`
+# (several components or the `granular` binary, in-process), `hil` (the rig across
+# processes), `vm` (inside a QEMU VM), `reliability` (faults; may be hil too), plus `slow` for
+# anything that runs over a minute. The firmware preset adds `firmware-target`, the fuzz preset
+# `fuzz`. `ctest -L unit` runs a subset. Test executables are named test_<component>_<subject>.
 include(GoogleTest)
 
-# granular_add_gtest(NAME SOURCES a.cpp b.cpp LIBS x y LABELS unit [TIMEOUT s])
+# granular_add_gtest(NAME SOURCES a.cpp b.cpp LIBS x y LABELS unit [slow] [TIMEOUT s]
+#                    [PROPERTIES name value ...])
+# PROPERTIES are further test properties with single values (RUN_SERIAL, RESOURCE_LOCK, ...).
 # One GoogleTest executable registered with CTest as one test per test case.
 function(granular_add_gtest name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -15,10 +21,20 @@ function(granular_add_gtest name)
   target_compile_options(${name} PRIVATE -UNDEBUG)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   granular_warnings(${name})
-  if(NOT ARG_TIMEOUT)
-    set(ARG_TIMEOUT 300)
+  if(NOT ARG_LABELS)
+    message(FATAL_ERROR "granular_add_gtest(${name}): LABELS needs a scope (unit, integration, hil, ...)")
   endif()
-  gtest_discover_tests(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} DISCOVERY_TIMEOUT 60
+  if(NOT ARG_TIMEOUT)
+    if("unit" IN_LIST ARG_LABELS)
+      set(ARG_TIMEOUT 60)
+    else()
+      set(ARG_TIMEOUT 300)
+    endif()
+  endif()
+  if("unit" IN_LIST ARG_LABELS AND ARG_TIMEOUT GREATER 60)
+    message(FATAL_ERROR "granular_add_gtest(${name}): a unit test runs under 60 s; label it integration")
+  endif()
+  gtest_discover_tests(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} ${ARG_PROPERTIES} DISCOVERY_TIMEOUT 60
                        TEST_LIST ${name}_TESTS)
   # The labels are set by a script of our own that CTest runs after the discovered tests'
   # file: gtest_discover_tests flattens a list-valued property into its PROPERTIES pairs,
@@ -31,10 +47,7 @@ function(granular_add_gtest name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
-set(GRANULAR_TEST_COMPONENTS common protocol firmware can endeffector gpr motion egm perception
-    world robot_sim cell store supervisor rig vm cli eval reliability)
-foreach(component IN LISTS GRANULAR_TEST_COMPONENTS)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
-    add_subdirectory(${component})
-  endif()
+foreach(component common protocol firmware can endeffector gpr motion egm perception world robot_sim
+                  cell store supervisor adapters hardware cli rig vm eval reliability install)
+  add_subdirectory(${component})
 endforeach()

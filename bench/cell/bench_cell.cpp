@@ -21,7 +21,7 @@
 
 #include "bench_training.hpp"
 #include "granular/cell/simulated_cell.hpp"
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 
@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
       const fs::path run_store = dir / "run.sqlite";
       fs::copy_file(trained, run_store, fs::copy_options::overwrite_existing);
       granular::store::TrialStore store(run_store);
-      auto models = gsv::make_gpr_models(store, cell);
+      auto models = granular::adapters::make_gpr_models(store, cell);
       gsv::CellPorts ports = c.ports();
       ports.scoop_model = &models->scoop();
       ports.pour_model = &models->pour();

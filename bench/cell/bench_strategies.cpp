@@ -15,7 +15,7 @@
 
 #include "bench_training.hpp"
 #include "granular/cell/simulated_cell.hpp"
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     const fs::path path = dir / fmt::format("{}.sqlite", gsv::to_string(strategies[k]));
     fs::copy_file(trained, path, fs::copy_options::overwrite_existing);
     granular::store::TrialStore store(path);
-    auto models = gsv::make_gpr_models(store, cell);
+    auto models = granular::adapters::make_gpr_models(store, cell);
     for (double source : sources)
       for (double target : targets)
         for (int seed = 1; seed <= seeds; ++seed) {

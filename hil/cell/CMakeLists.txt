@@ -6,6 +6,6 @@ add_library(granular::cell ALIAS granular_cell)
 target_include_directories(granular_cell PUBLIC include)
 target_compile_features(granular_cell PUBLIC cxx_std_20)
 target_link_libraries(granular_cell
-  PUBLIC granular::supervisor granular::world granular::can granular::egm
+  PUBLIC granular::supervisor granular::adapters granular::world granular::can granular::egm
   PRIVATE granular::firmware_sim granular::endeffector granular::motion granular::robot_sim granular::perception fmt::fmt)
 granular_warnings(granular_cell)

@@ -13,13 +13,11 @@ granular_warnings(granular_rig_launch)
 
 # The CAN fault model (FaultyCanBus): the MCU process's --can-* faults and the reliability
 # tests' in-process faults.
-if(TARGET granular::can)
-  add_library(granular_rig_faults src/faulty_can_bus.cpp)
-  add_library(granular::rig_faults ALIAS granular_rig_faults)
-  target_include_directories(granular_rig_faults PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(granular_rig_faults PUBLIC granular::can granular::common)
-  granular_warnings(granular_rig_faults)
-endif()
+add_library(granular_rig_faults src/faulty_can_bus.cpp)
+add_library(granular::rig_faults ALIAS granular_rig_faults)
+target_include_directories(granular_rig_faults PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(granular_rig_faults PUBLIC granular::can granular::common)
+granular_warnings(granular_rig_faults)
 
 # The physics link between the rig's processes (shared memory; see world_link.hpp).
 add_library(granular_rig_link src/world_link.cpp)
@@ -44,22 +42,8 @@ target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch granular::sup
                       PRIVATE fmt::fmt)
 granular_warnings(granular_rig_cli)
 
-# The hardware cell (CellSession over CAN, EGM/UDP and a camera device) for `granular
-# status|dispense --cell FILE` with a hardware cell file such as the rig's hil.yaml. Built
-# once the supervisor's port adapters it composes exist.
-set(_adapters ${PROJECT_SOURCE_DIR}/host/supervisor/include/granular/supervisor/adapters)
-if(EXISTS ${_adapters}/egm_robot.hpp AND EXISTS ${_adapters}/camera_perception.hpp)
-  add_library(granular_rig_hardware src/hardware_cell.cpp)
-  add_library(granular::rig_hardware ALIAS granular_rig_hardware)
-  target_include_directories(granular_rig_hardware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(granular_rig_hardware PUBLIC granular::supervisor
-                        PRIVATE granular::can granular::endeffector granular::egm granular::motion
-                                granular::perception fmt::fmt)
-  granular_warnings(granular_rig_hardware)
-endif()
-
 # The rig's processes, one executable each, next to `granular` (the launcher finds them
-# there). Each is built once the components it runs have landed.
+# there).
 function(granular_rig_program role)
   add_executable(granular-rig-${role} src/${role}_main.cpp)
   target_link_libraries(granular-rig-${role} PRIVATE granular::rig_launch granular::rig_link
@@ -68,20 +52,12 @@ function(granular_rig_program role)
   granular_warnings(granular-rig-${role})
 endfunction()
 
-if(TARGET granular::world)
-  granular_rig_program(world granular::world)
-endif()
-if(TARGET granular::firmware_sim AND TARGET granular::can)
-  granular_rig_program(mcu granular::firmware_sim granular::can granular::rig_faults)
-endif()
-if(TARGET granular::robot_sim)
-  granular_rig_program(robot granular::robot_sim)
-endif()
+granular_rig_program(world granular::world)
+granular_rig_program(mcu granular::firmware_sim granular::can granular::rig_faults)
+granular_rig_program(robot granular::robot_sim)
 granular_rig_program(camera granular::rig_camera granular::opencv_core)
 
 # `granular rig up` starts these programs: build them with granular.
 foreach(role world mcu robot camera)
-  if(TARGET granular-rig-${role})
-    add_dependencies(granular granular-rig-${role})
-  endif()
+  add_dependencies(granular granular-rig-${role})
 endforeach()

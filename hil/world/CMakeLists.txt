@@ -17,7 +17,5 @@ target_include_directories(granular_world PUBLIC include)
 target_link_libraries(granular_world
   PUBLIC granular::common Eigen3::Eigen granular::opencv_core
   PRIVATE granular::opencv_imgproc yaml-cpp fmt::fmt)
-target_compile_definitions(granular_world PRIVATE
-  GRANULAR_WORLD_MATERIALS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/materials")
 target_compile_features(granular_world PUBLIC cxx_std_20)
 granular_warnings(granular_world)

@@ -6,5 +6,4 @@ add_library(granular::motion ALIAS granular_motion)
 target_include_directories(granular_motion PUBLIC include)
 target_link_libraries(granular_motion PUBLIC granular::common Eigen3::Eigen PRIVATE fmt::fmt yaml-cpp CLI11::CLI11
                       nlohmann_json::nlohmann_json)
-target_compile_definitions(granular_motion PRIVATE GRANULAR_MOTION_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 granular_warnings(granular_motion)

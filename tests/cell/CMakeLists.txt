@@ -1,5 +1,6 @@
-granular_add_gtest(test_cell TIMEOUT 600 SOURCES test_simulated_cell.cpp
-  LIBS granular::cell granular::supervisor granular::world LABELS unit)
+# Whole dispenses on the in-process simulated cell (each trains its models first).
+granular_add_gtest(test_cell_simulated TIMEOUT 600 SOURCES test_simulated_cell.cpp
+  LIBS granular::cell granular::adapters granular::supervisor granular::world LABELS integration slow)
 
 # The dispensing grid on the in-process cell (minutes): label slow. The models are trained
 # once, by `granular train`, into a store file (the CTest fixture cell_grid_store); every
@@ -9,14 +10,18 @@ set(GRANULAR_GRID_STORE ${CMAKE_CURRENT_BINARY_DIR}/grid-store.sqlite)
 add_test(NAME CellGrid.TrainSharedStore
   COMMAND sh -c "rm -f \"$1\" \"$1-wal\" \"$1-shm\" && \"$0\" train --trials 24 --seed 5 --store \"$1\""
           $<TARGET_FILE:granular> ${GRANULAR_GRID_STORE})
-set_tests_properties(CellGrid.TrainSharedStore PROPERTIES FIXTURES_SETUP cell_grid_store LABELS slow TIMEOUT 1200)
+set_tests_properties(CellGrid.TrainSharedStore PROPERTIES FIXTURES_SETUP cell_grid_store LABELS "integration;slow"
+                     TIMEOUT 1200)
 
 add_executable(test_cell_grid test_dispense_grid.cpp)
-target_link_libraries(test_cell_grid PRIVATE granular::cell granular::supervisor granular::world GTest::gtest GTest::gtest_main)
+target_link_libraries(test_cell_grid PRIVATE granular::cell granular::adapters granular::supervisor granular::world
+                      GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_cell_grid PRIVATE GRANULAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                   GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_compile_options(test_cell_grid PRIVATE -UNDEBUG)
 granular_warnings(test_cell_grid)
+# Set by hand, not by granular_add_gtest: gtest_discover_tests flattens a list-valued LABELS
+# into its PROPERTIES pairs, so the grid keeps the one label `slow` (it runs with -L slow).
 gtest_discover_tests(test_cell_grid
   PROPERTIES LABELS slow TIMEOUT 1200 FIXTURES_REQUIRED cell_grid_store
              ENVIRONMENT "GRANULAR_GRID_STORE=${GRANULAR_GRID_STORE}"

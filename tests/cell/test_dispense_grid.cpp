@@ -14,7 +14,7 @@
 #include <random>
 
 #include "granular/cell/simulated_cell.hpp"
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 
@@ -49,7 +49,7 @@ class DispenseGrid : public testing::TestWithParam<GridCase> {
         gsv::Trainer(c.clock(), c.config(), c.ports(), *store_).run_cycle(rng);
       }
     }
-    models_ = gsv::make_gpr_models(*store_, gsv::builtin_simulated_cell()).release();
+    models_ = granular::adapters::make_gpr_models(*store_, gsv::builtin_simulated_cell()).release();
   }
   static void TearDownTestSuite() {
     delete models_;

@@ -1,12 +1,10 @@
-granular_add_gtest(test_eval
+granular_add_gtest(test_eval_bench
   SOURCES test_suite.cpp test_bench.cpp test_simulated_runner.cpp test_report.cpp test_bench_cli.cpp
   LIBS granular::eval granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
   LABELS unit)
-# The supervisor's stand-in cell (tests/supervisor/fake_cell.hpp) behind the bench's seams.
-target_include_directories(test_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests/supervisor)
 
 # The report rendered by headless Chromium (skips when chromium is not installed).
 granular_add_gtest(test_eval_report_browser
   SOURCES test_report_browser.cpp
   LIBS granular::eval granular::supervisor granular::store fmt::fmt
-  LABELS unit TIMEOUT 120)
+  LABELS integration TIMEOUT 120)

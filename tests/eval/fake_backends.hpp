@@ -9,7 +9,7 @@
 #include <memory>
 #include <vector>
 
-#include "fake_cell.hpp"
+#include "common/fake_cell.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/session.hpp"
 

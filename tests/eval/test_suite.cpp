@@ -23,19 +23,14 @@ std::string message_of(const std::string& text) {
 
 }  // namespace
 
-TEST(Suite, PaperSuiteIsTable3OfTheSharedData) {
+TEST(Suite, PaperSuiteIsTable3OfThePaper) {
   const auto suite = paper_suite();
   ASSERT_EQ(suite.size(), 10u);
-  std::ifstream file;
-  for (const char* p : {GRANULAR_SOURCE_DIR "/../shared/data/paper_table3_dispense.csv",
-                        "/work/shared/data/paper_table3_dispense.csv"}) {
-    file.open(p);
-    if (file) break;
-  }
-  if (!file) GTEST_SKIP() << "shared/data/paper_table3_dispense.csv not found";
+  std::ifstream file(GRANULAR_SOURCE_DIR "/docs/reference/data/paper_table3_dispense.csv");
+  ASSERT_TRUE(file) << "docs/reference/data/paper_table3_dispense.csv not found";
   std::stringstream text;
   text << file.rdbuf();
-  // The shared file has no seed column: add one so the parser can read it as a suite.
+  // The table has no seed column: add one so the parser can read it as a suite.
   std::string csv, line;
   std::istringstream in(text.str());
   bool header = true;

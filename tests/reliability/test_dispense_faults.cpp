@@ -23,7 +23,7 @@
 #include "granular/common/errors.hpp"
 #include "granular/rig/faulty_can_bus.hpp"
 #include "granular/store/store.hpp"
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 #include "lossy_egm_transport.hpp"
@@ -127,7 +127,7 @@ Outcome dispense_under(const Faults& faults) {
   if (out.can == nullptr || out.egm == nullptr) return out;
   granular::store::TrialStore store(ts.path);
   const std::size_t trials_before = store.all_trials().size();
-  auto models = gsv::make_gpr_models(store, cell.config());
+  auto models = granular::adapters::make_gpr_models(store, cell.config());
   gsv::CellPorts ports = cell.ports();
   ports.scoop_model = &models->scoop();
   ports.pour_model = &models->pour();
@@ -207,7 +207,7 @@ TEST(DispenseFaultsSetup, TrainTheModels) {
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(kModelsStore.string() + suffix, ec);
   ASSERT_TRUE(fs::exists(models_store()));
   granular::store::TrialStore store(models_store());
-  auto models = gsv::make_gpr_models(store, gsv::builtin_simulated_cell());
+  auto models = granular::adapters::make_gpr_models(store, gsv::builtin_simulated_cell());
   EXPECT_TRUE(models->scoop().ready());
   EXPECT_TRUE(models->pour().ready());
 }

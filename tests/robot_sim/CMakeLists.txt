@@ -1,1 +1,1 @@
-granular_add_gtest(test_robot_sim SOURCES test_simulated_controller.cpp LIBS granular::robot_sim LABELS unit)
+granular_add_gtest(test_robot_sim_controller SOURCES test_simulated_controller.cpp LIBS granular::robot_sim LABELS unit)

@@ -1,4 +1,5 @@
-granular_add_gtest(test_supervisor
-  SOURCES test_supervisor.cpp test_decisions.cpp test_cell_config.cpp test_commands.cpp test_gpr_models.cpp
+# The method through its ports, with the stand-in cell of tests/common/fake_cell.hpp.
+granular_add_gtest(test_supervisor_method
+  SOURCES test_supervisor.cpp test_decisions.cpp test_cell_config.cpp
   LIBS granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
   LABELS unit)

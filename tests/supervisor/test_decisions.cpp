@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "fake_cell.hpp"
+#include "common/fake_cell.hpp"
 #include "granular/supervisor/expected_time.hpp"
 #include "granular/supervisor/fine_tuner.hpp"
 #include "granular/supervisor/phase_timer.hpp"

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/scratch.hpp"
-#include "fake_cell.hpp"
+#include "common/fake_cell.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/supervisor.hpp"
 

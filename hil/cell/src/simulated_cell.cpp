@@ -15,10 +15,10 @@
 #include "granular/motion/primitives.hpp"
 #include "granular/perception/camera.hpp"
 #include "granular/robot_sim/simulated_controller.hpp"
-#include "granular/supervisor/adapters/board_scale.hpp"
-#include "granular/supervisor/adapters/camera_perception.hpp"
-#include "granular/supervisor/adapters/egm_robot.hpp"
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/adapters/board_scale.hpp"
+#include "granular/adapters/camera_perception.hpp"
+#include "granular/adapters/egm_robot.hpp"
+#include "granular/adapters/gpr_models.hpp"
 
 namespace granular::cell {
 
@@ -123,7 +123,7 @@ struct SimulatedCell::Parts {
   std::unique_ptr<can::CanBus> host_can;  // a fault decorator around host_bus, if any
   firmware::sim::SimulatedBoard board;
   endeffector::EndEffectorClient client;
-  std::optional<supervisor::BoardScale> scale;
+  std::optional<adapters::BoardScale> scale;
   WorldTruth truth;
   motion::Primitives primitives;
   egm::InMemoryNetwork network;
@@ -131,9 +131,9 @@ struct SimulatedCell::Parts {
   std::unique_ptr<egm::EgmTransport> host_egm_link;  // a fault decorator around host_egm, if any
   robot_sim::SimulatedController controller;
   egm::EgmClient egm_client;
-  std::optional<supervisor::EgmRobot> robot;
+  std::optional<adapters::EgmRobot> robot;
   WorldCamera camera;
-  supervisor::CameraPerception perception;
+  adapters::CameraPerception perception;
 
   /// Installation: the board zeroed with the empty source container on the pan (the
   /// calibration page a commissioning engineer would have written), the pan's dynamics.
@@ -234,7 +234,7 @@ supervisor::CellBackends cell_backends() {
   supervisor::CellBackends b;
   b.open_simulated = [](const supervisor::CellConfig& c, const supervisor::SimulatedCellOptions& o)
       -> std::unique_ptr<supervisor::CellSession> { return std::make_unique<SimulatedCell>(c, o); };
-  b.make_models = supervisor::make_gpr_models;
+  b.make_models = adapters::make_gpr_models;
   return b;
 }
 

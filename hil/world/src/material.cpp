@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "granular/common/data_directory.hpp"
+
 namespace granular::world {
 namespace {
 
@@ -117,7 +119,7 @@ MaterialPreset load_material_preset_file(const std::string& path) {
 std::string materials_directory() {
   if (const char* env = std::getenv("GRANULAR_MATERIALS_DIR"); env != nullptr && *env != '\0')
     return env;
-  return GRANULAR_WORLD_MATERIALS_DIR;
+  return (data_directory() / "materials").string();
 }
 
 MaterialPreset load_material_preset(const std::string& name_or_path) {

@@ -15,10 +15,10 @@
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
-#include "granular/rig/hardware_cell.hpp"
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/hardware/hardware_cell.hpp"
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/cell/simulated_cell.hpp"
-#include "granular/supervisor/commands.hpp"
+#include "granular/cli/supervisor_commands.hpp"
 #include "granular/world/calibrate.hpp"
 
 namespace {
@@ -62,9 +62,9 @@ int main(int argc, char** argv) {
   add_sim_commands(app);
   // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
   const granular::supervisor::CellBackends cell_backends =
-      granular::rig::with_hardware_cell(granular::cell::cell_backends());
+      granular::hardware::with_hardware_cell(granular::cell::cell_backends());
   granular::eval::add_eval_commands(app, cell_backends);
-  granular::supervisor::add_supervisor_commands(app, cell_backends);
+  granular::cli::add_supervisor_commands(app, cell_backends);
 
   try {
     app.parse(argc, argv);

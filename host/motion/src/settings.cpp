@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "granular/common/data_directory.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/motion/primitives.hpp"
 
@@ -149,7 +150,7 @@ PrimitiveSettings PrimitiveSettings::load(const std::filesystem::path& file) {
 
 std::filesystem::path default_motion_data_dir() {
   if (const char* env = std::getenv("GRANULAR_MOTION_DATA"); env && *env) return env;
-  return GRANULAR_MOTION_DATA_DIR;
+  return data_directory() / "motion";
 }
 
 std::vector<PoseSample> load_pose_csv(const std::filesystem::path& csv) {

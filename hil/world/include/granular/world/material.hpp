@@ -60,7 +60,7 @@ struct MaterialPreset {
 MaterialPreset load_material_preset_file(const std::string& path);
 
 /// Loads a preset by name ("silica_sand_70mesh", ...) from the materials directory:
-/// $GRANULAR_MATERIALS_DIR if set, else the source tree's hil/world/materials. A name
+/// $GRANULAR_MATERIALS_DIR if set, else data_directory()/materials (host/common). A name
 /// that contains '/' or ends in ".yaml" is taken as a path. Throws std::invalid_argument.
 MaterialPreset load_material_preset(const std::string& name_or_path);
 

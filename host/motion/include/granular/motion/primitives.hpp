@@ -86,8 +86,8 @@ struct PrimitiveSettings {
   static PrimitiveSettings load(const std::filesystem::path& yaml_file);
 };
 
-/// The folder with primitives.yaml: $GRANULAR_MOTION_DATA if set, else the source tree's
-/// host/motion/data (compiled in).
+/// The folder with primitives.yaml: $GRANULAR_MOTION_DATA if set, else
+/// data_directory()/motion (host/common: found relative to the running executable).
 [[nodiscard]] std::filesystem::path default_motion_data_dir();
 
 /// A scoop pose in the CSV demonstration format: t_s,x_mm,y_mm,z_mm,qw,qx,qy,qz (scoop

@@ -9,7 +9,7 @@
 #include "granular/supervisor/cell_config.hpp"
 #include "granular/supervisor/session.hpp"
 
-namespace granular::rig {
+namespace granular::hardware {
 
 class HardwareCell final : public supervisor::CellSession {
  public:
@@ -39,4 +39,4 @@ class HardwareCell final : public supervisor::CellSession {
 /// `backends` with open_hardware set to HardwareCell when it has none.
 [[nodiscard]] supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends);
 
-}  // namespace granular::rig
+}  // namespace granular::hardware

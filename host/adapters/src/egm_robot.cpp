@@ -1,4 +1,4 @@
-#include "granular/supervisor/adapters/egm_robot.hpp"
+#include "granular/adapters/egm_robot.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 
 #include "granular/common/errors.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
 
 EgmRobot::EgmRobot(egm::EgmClient& client, const motion::Primitives& primitives, EgmRobotSettings settings)
     : client_(client), primitives_(primitives), settings_(settings) {
@@ -130,4 +130,4 @@ void EgmRobot::empty_into_source() {
   run("empty into the source", [&] { return primitives_.bulk_pour(q_, settings_.empty_angle_deg, 1.0); });
 }
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

@@ -1,4 +1,4 @@
-#include "granular/rig/hardware_cell.hpp"
+#include "granular/hardware/hardware_cell.hpp"
 
 #include <fmt/format.h>
 
@@ -12,11 +12,11 @@
 #include "granular/endeffector/end_effector_client.hpp"
 #include "granular/motion/primitives.hpp"
 #include "granular/perception/camera.hpp"
-#include "granular/supervisor/adapters/board_scale.hpp"
-#include "granular/supervisor/adapters/camera_perception.hpp"
-#include "granular/supervisor/adapters/egm_robot.hpp"
+#include "granular/adapters/board_scale.hpp"
+#include "granular/adapters/camera_perception.hpp"
+#include "granular/adapters/egm_robot.hpp"
 
-namespace granular::rig {
+namespace granular::hardware {
 namespace {
 
 motion::Primitives make_primitives(const supervisor::CellConfig& c) {
@@ -62,13 +62,13 @@ struct HardwareCell::Parts {
   SteadyClock clock;
   std::unique_ptr<can::CanBus> bus;
   endeffector::EndEffectorClient client;
-  std::optional<supervisor::BoardScale> scale;
+  std::optional<adapters::BoardScale> scale;
   motion::Primitives primitives;
   egm::UdpTransport egm_transport;
   egm::EgmClient egm_client;
-  std::optional<supervisor::EgmRobot> robot;
+  std::optional<adapters::EgmRobot> robot;
   std::unique_ptr<perception::Camera> camera;
-  supervisor::CameraPerception perception;
+  adapters::CameraPerception perception;
 };
 
 HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
@@ -106,7 +106,7 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
   }
   // Real time: the keepalive answers the robot on its own thread, also while the host plans
   // a motion for seconds (a real IRC5 ends the session after 1 s without replies).
-  supervisor::EgmRobotSettings robot_settings;
+  adapters::EgmRobotSettings robot_settings;
   robot_settings.keepalive_mode = egm::EgmClient::KeepaliveMode::thread;
   p.robot.emplace(p.egm_client, p.primitives, robot_settings);
 }
@@ -159,4 +159,4 @@ supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends) {
   return backends;
 }
 
-}  // namespace granular::rig
+}  // namespace granular::hardware

@@ -8,7 +8,13 @@
 #include "granular/gpr/gp_model.hpp"
 #include "granular/supervisor/session.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
+using supervisor::CellConfig;
+using supervisor::ModelSet;
+using supervisor::PourParams;
+using supervisor::PourModel;
+using supervisor::Prediction;
+using supervisor::ScoopModel;
 
 struct GprModelSettings {
   std::size_t min_trials = 8;
@@ -67,4 +73,4 @@ class GprModelSet final : public ModelSet {
 /// CellBackends::make_models for GPR models: a GprModelSet fitted to the store.
 std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const CellConfig& cell);
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

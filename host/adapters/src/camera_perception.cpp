@@ -1,8 +1,8 @@
-#include "granular/supervisor/adapters/camera_perception.hpp"
+#include "granular/adapters/camera_perception.hpp"
 
 #include "granular/common/errors.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
 
 CameraPerception::CameraPerception(perception::Camera& camera, const CellConfig& cell)
     : camera_(camera), density_mg_per_mm3_(cell.material.density_mg_per_mm3) {
@@ -30,4 +30,4 @@ SceneAssessment CameraPerception::assess(double source_mass_mg) {
   return s;
 }
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "common/scratch.hpp"
-#include "fake_cell.hpp"
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "common/fake_cell.hpp"
+#include "granular/adapters/gpr_models.hpp"
 
 namespace gsv = granular::supervisor;
 namespace gs = granular::store;
@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 TEST(GprModels, FitFromTheStoreAndInvert) {
   const fs::path p = granular::testing::scratch_file("gprm.sqlite");
   gs::TrialStore store(p);
-  gsv::GprModelSet models;
+  granular::adapters::GprModelSet models;
   models.refit(store, "c", "m");
   EXPECT_FALSE(models.scoop().ready());
   EXPECT_FALSE(models.pour().ready());

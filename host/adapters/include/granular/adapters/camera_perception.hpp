@@ -6,7 +6,10 @@
 #include "granular/supervisor/cell_config.hpp"
 #include "granular/supervisor/ports.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
+using supervisor::CellConfig;
+using supervisor::PerceptionPort;
+using supervisor::SceneAssessment;
 
 class CameraPerception final : public PerceptionPort {
  public:
@@ -21,4 +24,4 @@ class CameraPerception final : public PerceptionPort {
   double density_mg_per_mm3_;
 };
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

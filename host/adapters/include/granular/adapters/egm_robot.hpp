@@ -11,7 +11,13 @@
 #include "granular/motion/primitives.hpp"
 #include "granular/supervisor/ports.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
+using supervisor::PlanningRefused;
+using supervisor::PourParams;
+using supervisor::RobotPort;
+using supervisor::ScoopDive;
+using supervisor::ScoopPath;
+using supervisor::Stroke;
 
 struct EgmRobotSettings {
   double scoop_pitch_deg = 25.0;   ///< scooping pitch (the world's best capture)
@@ -64,4 +70,4 @@ class EgmRobot final : public RobotPort {
   motion::JointsDeg q_{};
 };
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

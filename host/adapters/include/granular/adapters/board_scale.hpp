@@ -5,12 +5,11 @@
 
 #include "granular/endeffector/end_effector_client.hpp"
 
-namespace granular::supervisor {
-using endeffector::EndEffectorClient;
-}
 #include "granular/supervisor/ports.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
+using endeffector::EndEffectorClient;
+using supervisor::ScalePort;
 
 struct BoardScaleSettings {
   /// The board's stability detector: a reading is stable once it stays within this band for
@@ -59,4 +58,4 @@ class BoardScale final : public ScalePort {
   int transient_retries_ = 0;
 };
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

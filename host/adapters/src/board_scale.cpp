@@ -1,10 +1,10 @@
-#include "granular/supervisor/adapters/board_scale.hpp"
+#include "granular/adapters/board_scale.hpp"
 
 #include <fmt/format.h>
 
 #include "granular/common/errors.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
 
 namespace {
 void require(const endeffector::CommandResult& r, const char* what) {
@@ -96,4 +96,4 @@ void BoardScale::stop_vibration() {
   require(with_retries([&] { return client_.stop_vibration(); }), "stopping the vibration motor");
 }
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

@@ -1,10 +1,10 @@
-#include "granular/supervisor/adapters/gpr_models.hpp"
+#include "granular/adapters/gpr_models.hpp"
 
 #include <cmath>
 
 #include "granular/gpr/inverse_solver.hpp"
 
-namespace granular::supervisor {
+namespace granular::adapters {
 
 namespace {
 
@@ -106,4 +106,4 @@ std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const 
   return models;
 }
 
-}  // namespace granular::supervisor
+}  // namespace granular::adapters

@@ -10,9 +10,9 @@
 
 #include "granular/supervisor/session.hpp"
 
-namespace granular::supervisor {
+namespace granular::cli {
 
 /// Registers the commands on `app`. `backends` supplies the cells and the models.
-void add_supervisor_commands(CLI::App& app, CellBackends backends);
+void add_supervisor_commands(CLI::App& app, supervisor::CellBackends backends);
 
-}  // namespace granular::supervisor
+}  // namespace granular::cli

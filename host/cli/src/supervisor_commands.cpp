@@ -1,4 +1,4 @@
-#include "granular/supervisor/commands.hpp"
+#include "granular/cli/supervisor_commands.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -14,7 +14,9 @@
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 
-namespace granular::supervisor {
+namespace granular::cli {
+
+using namespace granular::supervisor;  // the method's types, used throughout
 
 namespace {
 
@@ -261,4 +263,4 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
   }
 }
 
-}  // namespace granular::supervisor
+}  // namespace granular::cli

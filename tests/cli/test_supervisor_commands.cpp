@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "common/scratch.hpp"
-#include "fake_cell.hpp"
+#include "common/fake_cell.hpp"
 #include "granular/common/errors.hpp"
-#include "granular/supervisor/commands.hpp"
+#include "granular/cli/supervisor_commands.hpp"
 
 namespace gsv = granular::supervisor;
 namespace fs = std::filesystem;
@@ -71,7 +71,7 @@ struct Cli {
     for (auto& a : args) argv.push_back(a.c_str());
     // A fresh program per command line, as in a process.
     CLI::App app{"granular"};
-    gsv::add_supervisor_commands(app, b);
+    granular::cli::add_supervisor_commands(app, b);
     testing::internal::CaptureStdout();
     try {
       app.parse(static_cast<int>(argv.size()), const_cast<char**>(argv.data()));

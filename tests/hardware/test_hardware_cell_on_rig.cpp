@@ -8,22 +8,22 @@
 #include <map>
 
 #include "granular/rig/cell_file.hpp"
-#include "granular/rig/hardware_cell.hpp"
+#include "granular/hardware/hardware_cell.hpp"
 #include "granular/rig/launcher.hpp"
 #include "granular/rig/world_link.hpp"
-#include "rig_test_support.hpp"
+#include "rig/rig_test_support.hpp"
 
 namespace granular::rig {
 namespace {
 
 using namespace std::chrono_literals;
 
-TEST(RigHardwareCell, StatusScaleRobotAndCameraOverTheCellsTransports) {
+TEST(HardwareCellOnRig, StatusScaleRobotAndCameraOverTheCellsTransports) {
   auto settings = test::test_settings("hwcell", true, true);
   settings.initial_mass_mg = 1500.0;
   Rig rig = Rig::start(settings);
   const supervisor::CellConfig config = rig_cell_config(rig.endpoints());
-  HardwareCell cell(config);
+  hardware::HardwareCell cell(config);
 
   std::map<std::string, std::string> status;
   for (const auto& [k, v] : cell.status()) status[k] = v;

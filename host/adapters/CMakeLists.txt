@@ -1,0 +1,18 @@
+# host/adapters: the supervisor's ports over the real host code: the scale and motor over the
+# end-effector board's client (BoardScale), the robot over EGM and motion primitives
+# (EgmRobot), perception over a camera (CameraPerception), and the scoop and pour models over
+# host/gpr (GprModelSet). The in-process simulated cell, the HIL rig and a real cell all use
+# these same adapters.
+add_library(granular_adapters STATIC
+  src/board_scale.cpp
+  src/camera_perception.cpp
+  src/egm_robot.cpp
+  src/gpr_models.cpp)
+add_library(granular::adapters ALIAS granular_adapters)
+target_include_directories(granular_adapters PUBLIC include)
+target_compile_features(granular_adapters PUBLIC cxx_std_20)
+target_link_libraries(granular_adapters
+  PUBLIC granular::supervisor granular::endeffector granular::egm granular::motion granular::perception
+         granular::gpr
+  PRIVATE fmt::fmt)
+granular_warnings(granular_adapters)

@@ -1,0 +1,4 @@
+granular_add_gtest(test_cli_supervisor_commands
+  SOURCES test_supervisor_commands.cpp
+  LIBS granular::cli_commands granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
+  LABELS unit)
