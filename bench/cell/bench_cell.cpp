@@ -20,8 +20,8 @@
 #include <string>
 
 #include "bench_training.hpp"
-#include "granular/cell/simulated_cell.hpp"
 #include "granular/adapters/gpr_models.hpp"
+#include "granular/cell/simulated_cell.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 
@@ -31,15 +31,20 @@ using WallClock = std::chrono::steady_clock;
 
 namespace {
 
-double seconds(WallClock::duration d) { return std::chrono::duration<double>(d).count(); }
+double seconds(WallClock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 /// CPU time of this process (the build machine is shared: wall time includes waiting).
-double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+double cpu_s() {
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
 
 struct Totals {
   double sim_s = 0, wall_s = 0, cpu_s = 0, devices_s = 0;
   std::map<std::string, double> per_activity_s;
   int runs = 0, failed = 0;
-  void add(double sim, double wall, double cpu, const std::vector<granular::Clock::ActivityStats>& stats) {
+  void add(double sim, double wall, double cpu,
+           const std::vector<granular::Clock::ActivityStats>& stats) {
     sim_s += sim;
     wall_s += wall;
     cpu_s += cpu;
@@ -54,13 +59,14 @@ struct Totals {
 void print_totals(const char* label, const Totals& t) {
   if (t.runs == 0 || t.wall_s <= 0) return;
   const double host = t.wall_s - t.devices_s;
-  std::printf("%-8s %2d runs (%d failed): %7.1f sim s in %6.2f wall s = %6.1f sim s per wall s; "
-              "a 60 s dispense: %.3f s wall\n",
-              label, t.runs, t.failed, t.sim_s, t.wall_s, t.sim_s / t.wall_s, 60.0 * t.wall_s / t.sim_s);
-  std::printf("         CPU %.2f s = %.1f sim s per CPU s; a 60 s dispense: %.3f s CPU\n", t.cpu_s, t.sim_s / t.cpu_s,
-              60.0 * t.cpu_s / t.sim_s);
-  std::printf("         host side %5.1f %% (%.2f s), simulated devices %5.1f %% (%.2f s:", 100 * host / t.wall_s, host,
-              100 * t.devices_s / t.wall_s, t.devices_s);
+  std::printf(
+      "%-8s %2d runs (%d failed): %7.1f sim s in %6.2f wall s = %6.1f sim s per wall s; "
+      "a 60 s dispense: %.3f s wall\n",
+      label, t.runs, t.failed, t.sim_s, t.wall_s, t.sim_s / t.wall_s, 60.0 * t.wall_s / t.sim_s);
+  std::printf("         CPU %.2f s = %.1f sim s per CPU s; a 60 s dispense: %.3f s CPU\n", t.cpu_s,
+              t.sim_s / t.cpu_s, 60.0 * t.cpu_s / t.sim_s);
+  std::printf("         host side %5.1f %% (%.2f s), simulated devices %5.1f %% (%.2f s:",
+              100 * host / t.wall_s, host, 100 * t.devices_s / t.wall_s, t.devices_s);
   for (const auto& [name, s] : t.per_activity_s) std::printf(" %s %.2f s", name.c_str(), s);
   std::printf(")\n");
 }
@@ -70,7 +76,8 @@ void print_totals(const char* label, const Totals& t) {
 int main(int argc, char** argv) {
   const int cycles = argc > 1 ? std::stoi(argv[1]) : 10;
   const int seeds = argc > 2 ? std::stoi(argv[2]) : 3;
-  const fs::path dir = fs::temp_directory_path() / fmt::format("granular-bench-cell-{}", ::getpid());
+  const fs::path dir =
+      fs::temp_directory_path() / fmt::format("granular-bench-cell-{}", ::getpid());
   fs::create_directories(dir);
   const gsv::CellConfig cell = gsv::builtin_simulated_cell();
   const fs::path trained = dir / "trained.sqlite";
@@ -79,23 +86,25 @@ int main(int argc, char** argv) {
   Totals training;
   {
     granular::store::TrialStore store(trained);
-    granular::bench::train_bench_store(cell, store, cycles, [&](int i, granular::cell::SimulatedCell& c, auto&& run) {
-      c.clock().set_activity_timing(true);
-      const double sim0 = c.clock().now_s(), cpu0 = cpu_s();
-      const auto wall0 = WallClock::now();
-      try {
-        run();
-      } catch (const std::exception& e) {
-        ++training.failed;
-        std::printf("training cycle %d failed: %s\n", i, e.what());
-      }
-      training.add(c.clock().now_s() - sim0, seconds(WallClock::now() - wall0), cpu_s() - cpu0,
-                   c.clock().activity_stats());
-    });
+    granular::bench::train_bench_store(
+        cell, store, cycles, [&](int i, granular::cell::SimulatedCell& c, auto&& run) {
+          c.clock().set_activity_timing(true);
+          const double sim0 = c.clock().now_s(), cpu0 = cpu_s();
+          const auto wall0 = WallClock::now();
+          try {
+            run();
+          } catch (const std::exception& e) {
+            ++training.failed;
+            std::printf("training cycle %d failed: %s\n", i, e.what());
+          }
+          training.add(c.clock().now_s() - sim0, seconds(WallClock::now() - wall0), cpu_s() - cpu0,
+                       c.clock().activity_stats());
+        });
   }
-  std::printf("in-process cell, %d training cycles then gpr dispenses of 60 mg, seeds 1..%d\n", cycles, seeds);
-  std::printf("%-8s %7s %4s %8s %8s %8s %9s %9s %8s\n", "case", "source", "seed", "sim_s", "wall_s", "cpu_s",
-              "sim/wall", "host %", "result");
+  std::printf("in-process cell, %d training cycles then gpr dispenses of 60 mg, seeds 1..%d\n",
+              cycles, seeds);
+  std::printf("%-8s %7s %4s %8s %8s %8s %9s %9s %8s\n", "case", "source", "seed", "sim_s", "wall_s",
+              "cpu_s", "sim/wall", "host %", "result");
 
   // Regular: plenty of material; edge: a spread-out 1500 mg source (pile strokes first).
   const std::pair<const char*, double> cases[] = {{"regular", 2200.0}, {"edge", 1500.0}};
@@ -130,14 +139,16 @@ int main(int argc, char** argv) {
         failed = true;
         result = fmt::format("failed: {}", e.what());
       }
-      const double wall = seconds(WallClock::now() - wall0), sim = c.clock().now_s() - sim0, cpu = cpu_s() - cpu0;
+      const double wall = seconds(WallClock::now() - wall0), sim = c.clock().now_s() - sim0,
+                   cpu = cpu_s() - cpu0;
       Totals& t = totals[label];
       t.add(sim, wall, cpu, c.clock().activity_stats());
       t.failed += failed ? 1 : 0;
       double devices = 0;
       for (const auto& a : c.clock().activity_stats()) devices += seconds(a.wall);
-      std::printf("%-8s %7.0f %4d %8.1f %8.3f %8.3f %9.1f %8.1f%% %s (cell built in %.3f s)\n", label, source, seed, sim,
-                  wall, cpu, sim / wall, 100 * (wall - devices) / wall, result.c_str(), build_s);
+      std::printf("%-8s %7.0f %4d %8.1f %8.3f %8.3f %9.1f %8.1f%% %s (cell built in %.3f s)\n",
+                  label, source, seed, sim, wall, cpu, sim / wall, 100 * (wall - devices) / wall,
+                  result.c_str(), build_s);
       std::fflush(stdout);
     }
   std::printf("\n");

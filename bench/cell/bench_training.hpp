@@ -18,7 +18,8 @@ namespace granular::bench {
 /// or catches its failure; it must call run() once. Throws what run() throws and wrap lets
 /// through.
 template <class Wrap>
-void train_bench_store(const supervisor::CellConfig& cell_config, store::TrialStore& store, int cycles, Wrap&& wrap) {
+void train_bench_store(const supervisor::CellConfig& cell_config, store::TrialStore& store,
+                       int cycles, Wrap&& wrap) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> mass(1000.0, 3500.0);
   for (int i = 0; i < cycles; ++i) {
@@ -26,7 +27,8 @@ void train_bench_store(const supervisor::CellConfig& cell_config, store::TrialSt
     o.container_mg = mass(rng);
     o.seed = 1000 + static_cast<std::uint64_t>(i);
     cell::SimulatedCell c(cell_config, o);
-    wrap(i, c, [&] { supervisor::Trainer(c.clock(), c.config(), c.ports(), store).run_cycle(rng); });
+    wrap(i, c,
+         [&] { supervisor::Trainer(c.clock(), c.config(), c.ports(), store).run_cycle(rng); });
   }
 }
 

@@ -32,8 +32,10 @@ int main(int argc, char** argv) {
       const Nanoseconds t0 = clock.now();
       robot.send(bytes, host.local());
       bool got = false;
-      while (!got && clock.now() - t0 < std::chrono::milliseconds(100)) got = robot.receive().has_value();
-      if (got && k < cycles) rtt_us.push_back(std::chrono::duration<double, std::micro>(clock.now() - t0).count());
+      while (!got && clock.now() - t0 < std::chrono::milliseconds(100))
+        got = robot.receive().has_value();
+      if (got && k < cycles)
+        rtt_us.push_back(std::chrono::duration<double, std::micro>(clock.now() - t0).count());
     }
   });
   SteadyClock clock;
@@ -51,10 +53,13 @@ int main(int argc, char** argv) {
   peer.join();
   if (rtt_us.empty()) return 1;
   std::sort(rtt_us.begin(), rtt_us.end());
-  auto pct = [&](double p) { return rtt_us[static_cast<std::size_t>(p * static_cast<double>(rtt_us.size() - 1))]; };
-  std::printf("EGM reply latency on loopback UDP over %zu cycles (robot send -> reply received):\n", rtt_us.size());
-  std::printf("  p50 %.1f us   p99 %.1f us   max %.1f us   (replies %llu, lost %llu)\n", pct(0.5), pct(0.99),
-              rtt_us.back(), static_cast<unsigned long long>(client.stats().replies),
+  auto pct = [&](double p) {
+    return rtt_us[static_cast<std::size_t>(p * static_cast<double>(rtt_us.size() - 1))];
+  };
+  std::printf("EGM reply latency on loopback UDP over %zu cycles (robot send -> reply received):\n",
+              rtt_us.size());
+  std::printf("  p50 %.1f us   p99 %.1f us   max %.1f us   (replies %llu, lost %llu)\n", pct(0.5),
+              pct(0.99), rtt_us.back(), static_cast<unsigned long long>(client.stats().replies),
               static_cast<unsigned long long>(client.stats().lost));
   return 0;
 }

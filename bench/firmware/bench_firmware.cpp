@@ -72,8 +72,14 @@ Latency step_latency(double step_mg, std::uint64_t seed, double tol_mg, double p
         r.settled_valid && std::fabs(static_cast<double>(r.settled_mg) - target) <= tol_mg;
     const bool stable_ok =
         r.stable && std::fabs(static_cast<double>(r.filtered_mg) - target) <= tol_mg;
-    if (!settled_ok) l.settled_ms = -1.0; else if (l.settled_ms < 0) l.settled_ms = ms;
-    if (!stable_ok) l.stable_ms = -1.0; else if (l.stable_ms < 0) l.stable_ms = ms;
+    if (!settled_ok)
+      l.settled_ms = -1.0;
+    else if (l.settled_ms < 0)
+      l.settled_ms = ms;
+    if (!stable_ok)
+      l.stable_ms = -1.0;
+    else if (l.stable_ms < 0)
+      l.stable_ms = ms;
   }
   return l;
 }
@@ -101,12 +107,24 @@ void settled_latency(benchmark::State& state, double pan_hz_error) {
 }
 
 // Step sizes in mg; medians over 10 noise seeds. Pan 2.5 Hz, zeta 0.3, noise 0.03 mg.
-void BM_SettledVsWaitUntilStable(benchmark::State& state) { settled_latency(state, 0.0); }
-BENCHMARK(BM_SettledVsWaitUntilStable)->Arg(1)->Arg(10)->Arg(50)->Arg(200)->Iterations(1)
+void BM_SettledVsWaitUntilStable(benchmark::State& state) {
+  settled_latency(state, 0.0);
+}
+BENCHMARK(BM_SettledVsWaitUntilStable)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(50)
+    ->Arg(200)
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 // Robustness: the real pan's natural frequency 5 % above what the estimator was given.
-void BM_SettledVsWaitUntilStable_Pan5PctOff(benchmark::State& state) { settled_latency(state, 0.05); }
-BENCHMARK(BM_SettledVsWaitUntilStable_Pan5PctOff)->Arg(10)->Arg(50)->Iterations(1)
+void BM_SettledVsWaitUntilStable_Pan5PctOff(benchmark::State& state) {
+  settled_latency(state, 0.05);
+}
+BENCHMARK(BM_SettledVsWaitUntilStable_Pan5PctOff)
+    ->Arg(10)
+    ->Arg(50)
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -15,17 +15,17 @@
 // Only the operations selected by --benchmark_filter are run in scikit-learn too.
 #include <benchmark/benchmark.h>
 
+#include <fmt/format.h>
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 #include "granular/gpr/gp_model.hpp"
 #include "granular/gpr/inverse_solver.hpp"
@@ -85,7 +85,8 @@ GpModel fixed_model(int n) {
   const auto& trials = setup().data.at(n);
   ModelStructure st;
   const Hyperparameters h = fixed_hyperparameters();
-  return GpModel::from_parts(spec_for_kind("pour"), st, Scaling::from_trials(trials, true), h, trials);
+  return GpModel::from_parts(spec_for_kind("pour"), st, Scaling::from_trials(trials, true), h,
+                             trials);
 }
 
 class Capture : public benchmark::ConsoleReporter {
@@ -114,7 +115,8 @@ InverseRequest inverse_request() {
 std::string run_python(const nlohmann::json& plan) {
   const auto path = setup().dir / "plan.json";
   std::ofstream(path) << plan.dump();
-  const std::string cmd = "/usr/bin/python3 " GRANULAR_SOURCE_DIR "/bench/gpr/sklearn_bench.py " + path.string();
+  const std::string cmd =
+      "/usr/bin/python3 " GRANULAR_SOURCE_DIR "/bench/gpr/sklearn_bench.py " + path.string();
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -156,83 +158,113 @@ int main(int argc, char** argv) {
     s.csv[n] = (s.dir / fmt::format("pour_{}.csv", n)).string();
     std::ofstream csv(s.csv[n]);
     csv << "angle_deg,accel,inscoop_mg,poured_mg\n";
-    for (const auto& t : s.data[n]) csv << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", t.inputs[0], t.inputs[1], t.inputs[2], t.outcome_mg);
+    for (const auto& t : s.data[n])
+      csv << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", t.inputs[0], t.inputs[1], t.inputs[2],
+                         t.outcome_mg);
   }
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> ua(30, 80), uc(0.2, 1.0), um(400, 700);
   for (int i = 0; i < 100; ++i) s.points.push_back({ua(rng), uc(rng), um(rng)});
 
   for (const FitPlan f : s.fits) {
-    const std::string name = fmt::format("fit/n={}/starts={}/evals<={}", f.n, f.starts, f.max_evals);
-    benchmark::RegisterBenchmark(name.c_str(), [f, name](benchmark::State& st) {
-      FitOptions o;
-      o.starts = f.starts;
-      o.max_evaluations_per_start = f.max_evals;
-      o.noise = NoiseChoice::kHomoscedastic;
-      for (auto _ : st) {
-        GpModel m = GpModel::fit(spec_for_kind("pour"), setup().data.at(f.n), sklearn_equivalent(), o);
-        setup().lml[name] = m.log_marginal_likelihood();
-        setup().evals[name] = m.fit_report().evaluations;
-        benchmark::DoNotOptimize(m);
-      }
-    })->Unit(benchmark::kMillisecond)->Iterations(f.n == 100 ? 5 : 1)->UseRealTime()->MeasureProcessCPUTime();
+    const std::string name =
+        fmt::format("fit/n={}/starts={}/evals<={}", f.n, f.starts, f.max_evals);
+    benchmark::RegisterBenchmark(name.c_str(),
+                                 [f, name](benchmark::State& st) {
+                                   FitOptions o;
+                                   o.starts = f.starts;
+                                   o.max_evaluations_per_start = f.max_evals;
+                                   o.noise = NoiseChoice::kHomoscedastic;
+                                   for (auto _ : st) {
+                                     GpModel m =
+                                         GpModel::fit(spec_for_kind("pour"), setup().data.at(f.n),
+                                                      sklearn_equivalent(), o);
+                                     setup().lml[name] = m.log_marginal_likelihood();
+                                     setup().evals[name] = m.fit_report().evaluations;
+                                     benchmark::DoNotOptimize(m);
+                                   }
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(f.n == 100 ? 5 : 1)
+        ->UseRealTime()
+        ->MeasureProcessCPUTime();
   }
   for (int n : {100, 1000, 5000}) {
     if (n == 5000 && skip_5000) continue;
     // One log marginal likelihood + gradient evaluation (the fit's unit of work) at the
     // fixed hyperparameters of fixed_model(), scikit-learn's kernel theta ordering.
-    auto* b = benchmark::RegisterBenchmark(fmt::format("lml_gradient/n={}", n).c_str(), [n](benchmark::State& st) {
-      const auto& trials = setup().data.at(n);
-      const Scaling scaling = Scaling::from_trials(trials, true);
-      const ReplicateGroups groups = ReplicateGroups::from_trials(trials, scaling);
-      const ModelStructure structure;
-      const Eigen::VectorXd theta = pack(structure, fixed_hyperparameters());
-      LikelihoodWorkspace ws;
-      Eigen::VectorXd grad;
-      for (auto _ : st) {
-        setup().lml[fmt::format("lml_gradient/n={}", n)] =
-            log_marginal_likelihood(structure, groups, theta, &grad, ws);
-        benchmark::DoNotOptimize(grad.data());
-      }
-    });
+    auto* b = benchmark::RegisterBenchmark(
+        fmt::format("lml_gradient/n={}", n).c_str(), [n](benchmark::State& st) {
+          const auto& trials = setup().data.at(n);
+          const Scaling scaling = Scaling::from_trials(trials, true);
+          const ReplicateGroups groups = ReplicateGroups::from_trials(trials, scaling);
+          const ModelStructure structure;
+          const Eigen::VectorXd theta = pack(structure, fixed_hyperparameters());
+          LikelihoodWorkspace ws;
+          Eigen::VectorXd grad;
+          for (auto _ : st) {
+            setup().lml[fmt::format("lml_gradient/n={}", n)] =
+                log_marginal_likelihood(structure, groups, theta, &grad, ws);
+            benchmark::DoNotOptimize(grad.data());
+          }
+        });
     b->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
     if (n == 5000) b->Iterations(1);
   }
   for (int n : {100, 1000}) {
-    benchmark::RegisterBenchmark(fmt::format("predict_per_point/n={}", n).c_str(), [n](benchmark::State& st) {
-      const GpModel m = fixed_model(n);
-      for (auto _ : st) {
-        for (const auto& x : setup().points) benchmark::DoNotOptimize(m.predict(x));
-      }
-      st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * 100);
-    })->Unit(benchmark::kMicrosecond)->UseRealTime()->MeasureProcessCPUTime();
-    benchmark::RegisterBenchmark(fmt::format("predict_batch_per_point/n={}", n).c_str(), [n](benchmark::State& st) {
-      const GpModel m = fixed_model(n);
-      for (auto _ : st) benchmark::DoNotOptimize(m.predict_batch(setup().points));
-      st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * 100);
-    })->Unit(benchmark::kMicrosecond)->UseRealTime()->MeasureProcessCPUTime();
-    benchmark::RegisterBenchmark(fmt::format("inverse/n={}", n).c_str(), [n](benchmark::State& st) {
-      const GpModel m = fixed_model(n);
-      const InverseRequest r = inverse_request();
-      for (auto _ : st) benchmark::DoNotOptimize(solve_inverse(m, r));
-    })->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+    benchmark::RegisterBenchmark(
+        fmt::format("predict_per_point/n={}", n).c_str(),
+        [n](benchmark::State& st) {
+          const GpModel m = fixed_model(n);
+          for (auto _ : st) {
+            for (const auto& x : setup().points) benchmark::DoNotOptimize(m.predict(x));
+          }
+          st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * 100);
+        })
+        ->Unit(benchmark::kMicrosecond)
+        ->UseRealTime()
+        ->MeasureProcessCPUTime();
+    benchmark::RegisterBenchmark(
+        fmt::format("predict_batch_per_point/n={}", n).c_str(),
+        [n](benchmark::State& st) {
+          const GpModel m = fixed_model(n);
+          for (auto _ : st) benchmark::DoNotOptimize(m.predict_batch(setup().points));
+          st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * 100);
+        })
+        ->Unit(benchmark::kMicrosecond)
+        ->UseRealTime()
+        ->MeasureProcessCPUTime();
+    benchmark::RegisterBenchmark(fmt::format("inverse/n={}", n).c_str(),
+                                 [n](benchmark::State& st) {
+                                   const GpModel m = fixed_model(n);
+                                   const InverseRequest r = inverse_request();
+                                   for (auto _ : st) benchmark::DoNotOptimize(solve_inverse(m, r));
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->MeasureProcessCPUTime();
   }
-  benchmark::RegisterBenchmark("online_add/n=1000", [](benchmark::State& st) {
-    const GpModel base = fixed_model(1000);
-    const Trial t{{55.5, 0.55, 555.5}, 60.0};
-    for (auto _ : st) {
-      st.PauseTiming();
-      GpModel m = base;
-      st.ResumeTiming();
-      m.add_trial(t);
-      benchmark::DoNotOptimize(m);
-    }
-  })->Unit(benchmark::kMicrosecond)->UseRealTime()->MeasureProcessCPUTime();
+  benchmark::RegisterBenchmark("online_add/n=1000",
+                               [](benchmark::State& st) {
+                                 const GpModel base = fixed_model(1000);
+                                 const Trial t{{55.5, 0.55, 555.5}, 60.0};
+                                 for (auto _ : st) {
+                                   st.PauseTiming();
+                                   GpModel m = base;
+                                   st.ResumeTiming();
+                                   m.add_trial(t);
+                                   benchmark::DoNotOptimize(m);
+                                 }
+                               })
+      ->Unit(benchmark::kMicrosecond)
+      ->UseRealTime()
+      ->MeasureProcessCPUTime();
 
   Capture capture;
   benchmark::RunSpecifiedBenchmarks(&capture);
   if (no_sklearn) {
-    for (const auto& [name, lml] : s.lml) std::printf("%s: lml %.4f, %d evaluations\n", name.c_str(), lml, s.evals[name]);
+    for (const auto& [name, lml] : s.lml)
+      std::printf("%s: lml %.4f, %d evaluations\n", name.c_str(), lml, s.evals[name]);
     std::filesystem::remove_all(s.dir);
     return 0;
   }
@@ -240,24 +272,45 @@ int main(int argc, char** argv) {
   // The same operations in scikit-learn: those that ran here.
   nlohmann::json all = nlohmann::json::array();
   for (const FitPlan f : s.fits) {
-    all.push_back({{"name", fmt::format("fit/n={}/starts={}/evals<={}", f.n, f.starts, f.max_evals)}, {"kind", "fit"},
-                   {"data", s.csv[f.n]}, {"starts", f.starts}, {"maxeval", f.max_evals}});
+    all.push_back(
+        {{"name", fmt::format("fit/n={}/starts={}/evals<={}", f.n, f.starts, f.max_evals)},
+         {"kind", "fit"},
+         {"data", s.csv[f.n]},
+         {"starts", f.starts},
+         {"maxeval", f.max_evals}});
   }
   const InverseRequest r = inverse_request();
   for (int n : {100, 1000, 5000}) {
     if (s.data.count(n) == 0) continue;
-    all.push_back({{"name", fmt::format("lml_gradient/n={}", n)}, {"kind", "lml"}, {"data", s.csv[n]},
+    all.push_back({{"name", fmt::format("lml_gradient/n={}", n)},
+                   {"kind", "lml"},
+                   {"data", s.csv[n]},
                    {"theta", {0.0, std::log(0.8), std::log(1.5), std::log(1.5), std::log(0.01)}},
-                   {"reps", n == 100 ? 200 : n == 1000 ? 5 : 1}});
+                   {"reps", n == 100    ? 200
+                            : n == 1000 ? 5
+                                        : 1}});
   }
   for (int n : {100, 1000}) {
-    all.push_back({{"name", fmt::format("predict_per_point/n={}", n)}, {"kind", "predict"}, {"data", s.csv[n]},
-                   {"points", s.points}, {"reps", n == 100 ? 5 : 2}, {"single", true}});
-    all.push_back({{"name", fmt::format("predict_batch_per_point/n={}", n)}, {"kind", "predict"}, {"data", s.csv[n]},
-                   {"points", s.points}, {"reps", n == 100 ? 50 : 5}, {"single", false}});
-    all.push_back({{"name", fmt::format("inverse/n={}", n)}, {"kind", "inverse"}, {"data", s.csv[n]},
-                   {"target", kInverseTarget}, {"inscoop", kInscoop}, {"lower", {30.0, 0.2}},
-                   {"upper", {80.0, 1.0}}, {"starts", r.starts}});
+    all.push_back({{"name", fmt::format("predict_per_point/n={}", n)},
+                   {"kind", "predict"},
+                   {"data", s.csv[n]},
+                   {"points", s.points},
+                   {"reps", n == 100 ? 5 : 2},
+                   {"single", true}});
+    all.push_back({{"name", fmt::format("predict_batch_per_point/n={}", n)},
+                   {"kind", "predict"},
+                   {"data", s.csv[n]},
+                   {"points", s.points},
+                   {"reps", n == 100 ? 50 : 5},
+                   {"single", false}});
+    all.push_back({{"name", fmt::format("inverse/n={}", n)},
+                   {"kind", "inverse"},
+                   {"data", s.csv[n]},
+                   {"target", kInverseTarget},
+                   {"inscoop", kInscoop},
+                   {"lower", {30.0, 0.2}},
+                   {"upper", {80.0, 1.0}},
+                   {"starts", r.starts}});
   }
   all.push_back({{"name", "online_add/n=1000"}, {"kind", "add"}, {"data", s.csv[1000]}});
   nlohmann::json ops = nlohmann::json::array();
@@ -279,14 +332,15 @@ int main(int argc, char** argv) {
            : t < 1.0         ? fmt::format("{:.2f} ms", t * 1e3)
                              : fmt::format("{:.2f} s", t);
   };
-  std::printf("\n%-30s %11s %11s %11s %11s %9s %9s\n", "operation", "ours wall", "ours CPU", "sk wall",
-              "sk CPU", "sk/ours", "sk/ours");
+  std::printf("\n%-30s %11s %11s %11s %11s %9s %9s\n", "operation", "ours wall", "ours CPU",
+              "sk wall", "sk CPU", "sk/ours", "sk/ours");
   std::printf("%-30s %11s %11s %11s %11s %9s %9s\n", "", "", "", "", "", "(wall)", "(CPU)");
   for (const auto& op : ops) {
     const std::string name = op["name"];
     double ours = capture.seconds[name], ours_cpu = capture.cpu_seconds[name];
     const double theirs = sk.contains(name) ? sk[name].get<double>() : std::nan("");
-    const double theirs_cpu = sk.contains(name + "/cpu") ? sk[name + "/cpu"].get<double>() : std::nan("");
+    const double theirs_cpu =
+        sk.contains(name + "/cpu") ? sk[name + "/cpu"].get<double>() : std::nan("");
     if (name.rfind("predict_", 0) == 0) {
       ours /= 100.0;
       ours_cpu /= 100.0;

@@ -16,7 +16,8 @@ std::vector<Eigen::Isometry3d> poses(std::vector<JointsDeg>* seeds) {
   while (out.size() < 1024) {
     JointsDeg q{};
     for (std::size_t i = 0; i < 6; ++i)
-      q[i] = std::uniform_real_distribution<double>(robot.limits().min_deg[i], robot.limits().max_deg[i])(g);
+      q[i] = std::uniform_real_distribution<double>(robot.limits().min_deg[i],
+                                                    robot.limits().max_deg[i])(g);
     if (std::abs(q[4]) < 1) continue;
     out.push_back(robot.forward(q));
     if (seeds) seeds->push_back(q);

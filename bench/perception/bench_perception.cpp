@@ -37,8 +37,12 @@ void run_analysis(benchmark::State& state, const Scene& scene) {
   }
 }
 
-void BM_AnalyseSpreadPatches(benchmark::State& state) { run_analysis(state, spread_scene()); }
-void BM_AnalyseEvenLayer(benchmark::State& state) { run_analysis(state, even_layer_scene()); }
+void BM_AnalyseSpreadPatches(benchmark::State& state) {
+  run_analysis(state, spread_scene());
+}
+void BM_AnalyseEvenLayer(benchmark::State& state) {
+  run_analysis(state, even_layer_scene());
+}
 
 void BM_DetectContainer(benchmark::State& state) {
   const cv::Mat image = spread_scene().render();
@@ -48,7 +52,8 @@ void BM_DetectContainer(benchmark::State& state) {
 void BM_SegmentOnly(benchmark::State& state) {
   const cv::Mat image = spread_scene().render();
   const auto calibration = gp::default_sim_calibration();
-  for (auto _ : state) benchmark::DoNotOptimize(gp::segment_material(image, calibration).material_pixels);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gp::segment_material(image, calibration).material_pixels);
 }
 
 }  // namespace

@@ -19,12 +19,14 @@ static void BM_IdleMinute(benchmark::State& state) {
   const auto c = cell(2000.0);
   for (auto _ : state) {
     gw::World w(c, 1);
-    const auto pose = gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
+    const auto pose = gw::scoop_pose_with_lip_at(
+        c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
     gw::ScriptedTool tool(w, pose);
     tool.hold(60.0);
     benchmark::DoNotOptimize(w.mass_in_source_mg());
   }
-  state.counters["sim_s_per_wall_s"] = benchmark::Counter(60.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(
+      60.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_IdleMinute)->Unit(benchmark::kMillisecond);
 
@@ -34,7 +36,8 @@ static void BM_ScoopAndPour(benchmark::State& state) {
   double simulated_s = 0.0;
   for (auto _ : state) {
     gw::World w(c, 2);
-    const auto pose = gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
+    const auto pose = gw::scoop_pose_with_lip_at(
+        c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
     gw::ScriptedTool tool(w, pose);
     gw::scoop_stroke(tool, c, {0.5, 0.0}, {30.5, 0.0});
     gw::pour_into_target(tool, c, 40.0, 300.0);

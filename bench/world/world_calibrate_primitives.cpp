@@ -55,7 +55,8 @@ double scoop_trial(const gm::Primitives& p, double mass_mg, int piles, std::uint
   return w.mass_in_scoop_mg();
 }
 
-std::pair<double, double> pour_trial(const gm::Primitives& p, double angle_deg, double accel_factor, std::uint64_t seed) {
+std::pair<double, double> pour_trial(const gm::Primitives& p, double angle_deg, double accel_factor,
+                                     std::uint64_t seed) {
   gw::World w(cell(8000.0), seed);
   Runner r{w, p, p.home_joints()};
   w.step(r.now, p.source_to_base(p.scoop_in_source(r.q)), 0.0);
@@ -76,21 +77,27 @@ int main(int argc, char** argv) {
     auto add = [&](const char* what, const char* paper, auto&& f) {
       gw::CalibrationRow row{what, paper, 0, 0, {}};
       try {
-        for (int i = 0; i < trials; ++i) row.trials_mg.push_back(f(static_cast<std::uint64_t>(1 + i)));
+        for (int i = 0; i < trials; ++i)
+          row.trials_mg.push_back(f(static_cast<std::uint64_t>(1 + i)));
         rows.push_back(row);
       } catch (const std::exception& e) {  // a planning error of the primitive: say so
         std::printf("%s: not run, the primitive failed: %s\n", what, e.what());
       }
     };
-    add("primitive scoop from 1000 mg", "8-11 mg (Table 1)", [&](auto s) { return scoop_trial(p, 1000, 0, s); });
-    add("primitive scoop from 3000 mg", "120-140 mg (Table 1)", [&](auto s) { return scoop_trial(p, 3000, 0, s); });
+    add("primitive scoop from 1000 mg", "8-11 mg (Table 1)",
+        [&](auto s) { return scoop_trial(p, 1000, 0, s); });
+    add("primitive scoop from 3000 mg", "120-140 mg (Table 1)",
+        [&](auto s) { return scoop_trial(p, 3000, 0, s); });
     add("primitive scoop from 2000 mg", "-", [&](auto s) { return scoop_trial(p, 2000, 0, s); });
-    add("... after 3 primitive scrapes", "about 120 mg possible (Fig. 7)", [&](auto s) { return scoop_trial(p, 2000, 3, s); });
-    add("in scoop before the pour (from 8000 mg)", "420-660 mg (Table 2)", [&](auto s) { return pour_trial(p, 30, 0.4, s).first; });
+    add("... after 3 primitive scrapes", "about 120 mg possible (Fig. 7)",
+        [&](auto s) { return scoop_trial(p, 2000, 3, s); });
+    add("in scoop before the pour (from 8000 mg)", "420-660 mg (Table 2)",
+        [&](auto s) { return pour_trial(p, 30, 0.4, s).first; });
     for (double angle : {30.0, 40.0, 50.0, 80.0}) {
       static char label[64];
       std::snprintf(label, sizeof label, "bulk_pour %.0f deg, accel factor 0.4", angle);
-      add(label, angle < 79 ? "45-120 mg (Table 2)" : "all (> 80 deg)", [&](auto s) { return pour_trial(p, angle, 0.4, s).second; });
+      add(label, angle < 79 ? "45-120 mg (Table 2)" : "all (> 80 deg)",
+          [&](auto s) { return pour_trial(p, angle, 0.4, s).second; });
     }
     std::printf("%s", gw::format_calibration(rows).c_str());
     return 0;

@@ -3,7 +3,9 @@
 namespace granular::protocol {
 namespace {
 
-constexpr std::uint64_t low_bits(unsigned n) { return (std::uint64_t{1} << n) - 1U; }
+constexpr std::uint64_t low_bits(unsigned n) {
+  return (std::uint64_t{1} << n) - 1U;
+}
 
 std::uint64_t frame_bits(const CanFrame& f) {
   std::uint64_t v = 0;

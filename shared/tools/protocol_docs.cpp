@@ -30,7 +30,8 @@ const char* receiver(const MessageDescriptor& m) {
 
 std::string sentence(const char* text) {
   std::string out = text;
-  if (!out.empty() && out[0] >= 'a' && out[0] <= 'z') out[0] = static_cast<char>(out[0] - 'a' + 'A');
+  if (!out.empty() && out[0] >= 'a' && out[0] <= 'z')
+    out[0] = static_cast<char>(out[0] - 'a' + 'A');
   return out;
 }
 
@@ -67,9 +68,10 @@ std::string generate_dbc(std::uint8_t node_id) {
     }
     out += "\n";
   }
-  out += "CM_ \"Generated from shared/include/granular/protocol/descriptors.hpp by "
-         "granular_protocol_gen (build target dbc); do not edit. Identifiers for node id " +
-         std::to_string(node_id) + ": id = function_code * 16 + node_id.\";\n";
+  out +=
+      "CM_ \"Generated from shared/include/granular/protocol/descriptors.hpp by "
+      "granular_protocol_gen (build target dbc); do not edit. Identifiers for node id " +
+      std::to_string(node_id) + ": id = function_code * 16 + node_id.\";\n";
   for (const MessageDescriptor& m : kMessages) {
     const std::string id = std::to_string(make_id(m.kind, node_id));
     out += "CM_ BO_ " + id + " \"" + m.comment + "\";\n";
@@ -96,10 +98,11 @@ std::string generate_message_tables() {
   out += "| function code | id (node n) | message | direction | length | purpose |\n";
   out += "| --- | --- | --- | --- | --- | --- |\n";
   for (const MessageDescriptor& m : kMessages) {
-    out += "| " + hex(m.function_code, 2) + " | " + hex(static_cast<unsigned>(m.function_code) << kNodeIdBits, 3) +
-           " + n | [" + m.name + "](#" + m.name + ") | " +
-           (m.direction == Direction::board_to_host ? "board -> host" : "host -> board") +
-           " | " + std::to_string(m.length) + " | " + m.comment + " |\n";
+    out += "| " + hex(m.function_code, 2) + " | " +
+           hex(static_cast<unsigned>(m.function_code) << kNodeIdBits, 3) + " + n | [" + m.name +
+           "](#" + m.name + ") | " +
+           (m.direction == Direction::board_to_host ? "board -> host" : "host -> board") + " | " +
+           std::to_string(m.length) + " | " + m.comment + " |\n";
   }
   for (const MessageDescriptor& m : kMessages) {
     out += "\n### " + std::string(m.name) + "\n\n";
@@ -108,22 +111,25 @@ std::string generate_message_tables() {
            " + node id, " +
            (m.direction == Direction::board_to_host ? "board -> host" : "host -> board") +
            ", exactly " + std::to_string(m.length) + " data byte" + (m.length == 1 ? "" : "s") +
-           (m.is_command ? ", a command (answered by Ack)" : "") + ". " + sentence(m.comment) + ".\n\n";
+           (m.is_command ? ", a command (answered by Ack)" : "") + ". " + sentence(m.comment) +
+           ".\n\n";
     out += "| signal | bits | type | raw range | scaling | unit | meaning |\n";
     out += "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (std::uint8_t i = 0; i < m.signal_count; ++i) {
       const SignalDescriptor& s = m.signals[i];
       const unsigned last = static_cast<unsigned>(s.start_bit) + s.bit_length - 1U;
-      std::string bits = s.bit_length == 1 ? std::to_string(s.start_bit)
-                                           : std::to_string(s.start_bit) + ".." + std::to_string(last);
+      std::string bits = s.bit_length == 1
+                             ? std::to_string(s.start_bit)
+                             : std::to_string(s.start_bit) + ".." + std::to_string(last);
       std::string type = std::string(s.is_signed ? "int" : "uint") + std::to_string(s.bit_length);
       if (s.bit_length == 1) type = "flag";
       std::string meaning = s.comment;
       if (s.value_count != 0) meaning += " (" + values_text(s) + ")";
-      out += "| " + std::string(s.name) + " | " + bits + " | " + type + " | " +
-             std::to_string(s.min_raw) + " .. " + std::to_string(s.max_raw) + " | " +
-             (s.factor == 1.0 && s.offset == 0.0 ? std::string("1") : number(s.factor) + " per bit") +
-             " | " + (s.unit[0] != '\0' ? s.unit : "-") + " | " + meaning + " |\n";
+      out +=
+          "| " + std::string(s.name) + " | " + bits + " | " + type + " | " +
+          std::to_string(s.min_raw) + " .. " + std::to_string(s.max_raw) + " | " +
+          (s.factor == 1.0 && s.offset == 0.0 ? std::string("1") : number(s.factor) + " per bit") +
+          " | " + (s.unit[0] != '\0' ? s.unit : "-") + " | " + meaning + " |\n";
     }
   }
   return out;

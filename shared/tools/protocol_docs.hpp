@@ -18,7 +18,8 @@ namespace granular::protocol::docs {
 /// signals (bit position, width, signedness, raw range, scaling, unit, meaning, values).
 [[nodiscard]] std::string generate_message_tables();
 
-inline constexpr const char* kBeginMarker = "<!-- BEGIN GENERATED MESSAGE TABLES (make target dbc) -->";
+inline constexpr const char* kBeginMarker =
+    "<!-- BEGIN GENERATED MESSAGE TABLES (make target dbc) -->";
 inline constexpr const char* kEndMarker = "<!-- END GENERATED MESSAGE TABLES -->";
 
 /// Returns `document` with the text between kBeginMarker and kEndMarker replaced by

@@ -29,9 +29,12 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     if ((arg == "--dbc" || arg == "--doc" || arg == "--node") && i + 1 < argc) {
       const std::string value = argv[++i];
-      if (arg == "--dbc") dbc_path = value;
-      else if (arg == "--doc") doc_path = value;
-      else node_id = std::atoi(value.c_str());
+      if (arg == "--dbc")
+        dbc_path = value;
+      else if (arg == "--doc")
+        doc_path = value;
+      else
+        node_id = std::atoi(value.c_str());
     } else {
       std::fprintf(stderr, "usage: %s [--dbc FILE] [--doc PROTOCOL.md] [--node 0..15]\n", argv[0]);
       return 2;
@@ -42,8 +45,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (!dbc_path.empty() &&
-        !write_file(dbc_path, granular::protocol::docs::generate_dbc(static_cast<std::uint8_t>(node_id)))) {
+    if (!dbc_path.empty() && !write_file(dbc_path, granular::protocol::docs::generate_dbc(
+                                                       static_cast<std::uint8_t>(node_id)))) {
       std::fprintf(stderr, "cannot write %s\n", dbc_path.c_str());
       return 1;
     }

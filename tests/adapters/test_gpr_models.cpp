@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <random>
 
-#include "common/scratch.hpp"
 #include "common/fake_cell.hpp"
+#include "common/scratch.hpp"
 #include "granular/adapters/gpr_models.hpp"
 
 namespace gsv = granular::supervisor;
@@ -23,8 +23,8 @@ TEST(GprModels, FitFromTheStoreAndInvert) {
   EXPECT_FALSE(models.pour().ready());
 
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> score(0.5, 6.0), mass(1000, 3000), angle(30, 80), accel(0.2, 1.0),
-      inscoop(100, 400);
+  std::uniform_real_distribution<double> score(0.5, 6.0), mass(1000, 3000), angle(30, 80),
+      accel(0.2, 1.0), inscoop(100, 400);
   std::normal_distribution<double> noise(0.0, 1.0);
   for (int i = 0; i < 40; ++i) {
     gs::TrialRecord s;

@@ -18,7 +18,7 @@ TEST(WireFormat, MatchesTheSocketCanStructLayout) {
   f.data[2] = 0xBE;
   f.data[5] = 0x55;  // beyond length: not sent
   const auto b = to_wire(f);
-  const std::array<std::uint8_t, 16> expect{0x23, 0x01, 0, 0, 3, 0, 0, 0,
+  const std::array<std::uint8_t, 16> expect{0x23, 0x01, 0,    0, 3, 0, 0, 0,
                                             0xDE, 0xAD, 0xBE, 0, 0, 0, 0, 0};
   EXPECT_EQ(b, expect);
   protocol::CanFrame back{};
@@ -64,9 +64,9 @@ TEST(BusFactory, OpensUdpBuses) {
 }
 
 TEST(BusFactory, MalformedUrisAreUsageErrors) {
-  for (const char* uri : {"", "vcan0", "mem:", "udp:127.0.0.1", "udp:127.0.0.1:notaport",
-                          "udp:127.0.0.1:70000", "udp:127.0.0.1:4000:x", "serial:/dev/tty",
-                          "socketcan:", "udp:nohost:4000"}) {
+  for (const char* uri :
+       {"", "vcan0", "mem:", "udp:127.0.0.1", "udp:127.0.0.1:notaport", "udp:127.0.0.1:70000",
+        "udp:127.0.0.1:4000:x", "serial:/dev/tty", "socketcan:", "udp:nohost:4000"}) {
     EXPECT_THROW((void)open_bus(uri), UsageError) << uri;
   }
 }

@@ -13,8 +13,8 @@
 #include <filesystem>
 #include <random>
 
-#include "granular/cell/simulated_cell.hpp"
 #include "granular/adapters/gpr_models.hpp"
+#include "granular/cell/simulated_cell.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 
@@ -83,9 +83,9 @@ TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
   EXPECT_EQ(r.dispense_case, g.source_mg < 3000 ? gsv::DispenseCase::edge : r.dispense_case);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    TargetsSourcesSeeds, DispenseGrid,
-    testing::Values(GridCase{20, 1000, 1}, GridCase{120, 1000, 2}, GridCase{120, 1000, 3},
-                    GridCase{200, 1000, 2}, GridCase{50, 2000, 1},
-                    GridCase{200, 2000, 2}, GridCase{30, 3000, 3}, GridCase{150, 3000, 1},
-                    GridCase{80, 4500, 2}, GridCase{200, 4500, 3}));
+INSTANTIATE_TEST_SUITE_P(TargetsSourcesSeeds, DispenseGrid,
+                         testing::Values(GridCase{20, 1000, 1}, GridCase{120, 1000, 2},
+                                         GridCase{120, 1000, 3}, GridCase{200, 1000, 2},
+                                         GridCase{50, 2000, 1}, GridCase{200, 2000, 2},
+                                         GridCase{30, 3000, 3}, GridCase{150, 3000, 1},
+                                         GridCase{80, 4500, 2}, GridCase{200, 4500, 3}));

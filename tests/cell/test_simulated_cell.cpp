@@ -19,7 +19,8 @@ TEST(SimulatedCell, TheScaleThroughTheFirmwareReadsTheWorldsSourceMass) {
 TEST(SimulatedCell, RefusesAnUnknownMaterial) {
   gsv::SimulatedCellOptions o;
   o.material = "unobtainium";
-  EXPECT_THROW(granular::cell::SimulatedCell(gsv::builtin_simulated_cell(), o), granular::UsageError);
+  EXPECT_THROW(granular::cell::SimulatedCell(gsv::builtin_simulated_cell(), o),
+               granular::UsageError);
 }
 
 #include <unistd.h>
@@ -45,12 +46,15 @@ TEST(SimulatedCell, BaselineDispenseEndToEnd) {
   const auto wall = std::chrono::steady_clock::now();
   gsv::DispenseResult r;
   try {
-    r = sv.dispense({50.0, gsv::Strategy::baseline}, [](const std::string& l) { std::printf("  %s\n", l.c_str()); });
+    r = sv.dispense({50.0, gsv::Strategy::baseline},
+                    [](const std::string& l) { std::printf("  %s\n", l.c_str()); });
   } catch (const std::exception& e) {
     FAIL() << e.what();
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count();
-  std::printf("%s\nwall %.2f s for %.1f s simulated\n", gsv::to_json(r).c_str(), wall_s, cell.clock().now_s());
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count();
+  std::printf("%s\nwall %.2f s for %.1f s simulated\n", gsv::to_json(r).c_str(), wall_s,
+              cell.clock().now_s());
   ASSERT_TRUE(r.true_dispensed_mg.has_value());
   EXPECT_NEAR(*r.true_dispensed_mg, 50.0, 1.0);
   EXPECT_TRUE(r.within_tolerance) << r.message;

@@ -1,16 +1,16 @@
 // The CLI commands with fake backends: every error path, and the JSON of a dispense.
-#include <gtest/gtest.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "common/scratch.hpp"
 #include "common/fake_cell.hpp"
-#include "granular/common/errors.hpp"
+#include "common/scratch.hpp"
 #include "granular/cli/supervisor_commands.hpp"
+#include "granular/common/errors.hpp"
 
 namespace gsv = granular::supervisor;
 namespace fs = std::filesystem;
@@ -53,7 +53,8 @@ class FakeModels : public gsv::ModelSet {
 
 struct Cli {
   Cli() {
-    store = granular::testing::scratch_file("cli-" + std::to_string(counter++) + ".sqlite").string();
+    store =
+        granular::testing::scratch_file("cli-" + std::to_string(counter++) + ".sqlite").string();
     b.open_simulated = [this](const gsv::CellConfig& c, const gsv::SimulatedCellOptions& o) {
       if (o.material == "unobtainium") throw granular::UsageError("unknown material unobtainium");
       last_options = o;
@@ -108,7 +109,8 @@ TEST(Commands, DispenseTrainsOnFirstUseThenPrintsTheJsonResult) {
   EXPECT_DOUBLE_EQ(cli.last_options.container_mg, 1800.0);
   EXPECT_EQ(cli.last_options.seed, 4u);
   granular::store::TrialStore s(cli.store);
-  EXPECT_GE(s.trial_count(granular::store::TrialKind::scoop, "simulated", "silica_sand_70mesh"), 5u);
+  EXPECT_GE(s.trial_count(granular::store::TrialKind::scoop, "simulated", "silica_sand_70mesh"),
+            5u);
   ASSERT_EQ(s.dispenses().size(), 1u);
 }
 
@@ -117,17 +119,20 @@ TEST(Commands, DispenseErrorPaths) {
   EXPECT_THROW(cli.run({"dispense"}), CLI::RequiredError);
   EXPECT_THROW(cli.run({"dispense", "--target", "abc"}), CLI::ParseError);
   EXPECT_THROW(cli.run({"dispense", "--target", "10", "--store", cli.store}), granular::UsageError);
-  EXPECT_THROW(cli.run({"dispense", "--target", "250", "--store", cli.store}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "250", "--store", cli.store}),
+               granular::UsageError);
   EXPECT_THROW(cli.run({"dispense", "--target", "50", "--strategy", "magic", "--store", cli.store}),
                granular::UsageError);
   EXPECT_THROW(cli.run({"dispense", "--target", "50", "--container", "-3", "--store", cli.store}),
                granular::UsageError);
-  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--material", "unobtainium", "--store", cli.store}),
-               granular::UsageError);
-  EXPECT_THROW(cli.run({"dispense", "--target", "200", "--container", "350", "--strategy", "baseline",
-                        "--store", cli.store}),
+  EXPECT_THROW(
+      cli.run({"dispense", "--target", "50", "--material", "unobtainium", "--store", cli.store}),
+      granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "200", "--container", "350", "--strategy",
+                        "baseline", "--store", cli.store}),
                granular::UsageError);  // more than the source holds minus the reserve
-  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", "/nonexistent.yaml"}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", "/nonexistent.yaml"}),
+               granular::UsageError);
   EXPECT_THROW(cli.run({"dispense", "--target", "50", "--store", "/proc/forbidden/x.sqlite"}),
                granular::UsageError);
   const std::string bad_store = write_file("bad.sqlite", std::string(200, 'x'));
@@ -139,7 +144,8 @@ TEST(Commands, DispenseErrorPaths) {
   hw.kind = "hardware";
   hw.name = "lab";
   const std::string hw_file = write_file("hw.yaml", gsv::to_yaml(hw));
-  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", hw_file, "--seed", "3"}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", hw_file, "--seed", "3"}),
+               granular::UsageError);
   EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", hw_file, "--strategy", "oracle"}),
                granular::UsageError);
   EXPECT_THROW(cli.run({"dispense", "--target", "50", "--cell", hw_file, "--store", cli.store}),
@@ -155,18 +161,21 @@ TEST(Commands, DispenseErrorPaths) {
 
 TEST(Commands, BaselineAndTheStoreExport) {
   Cli cli;
-  const std::string text = cli.run({"dispense", "--target", "30", "--strategy", "baseline",
-                                    "--store", cli.store});
+  const std::string text =
+      cli.run({"dispense", "--target", "30", "--strategy", "baseline", "--store", cli.store});
   EXPECT_NE(text.find("strategy baseline"), std::string::npos) << text;
   EXPECT_NE(text.find("within tolerance"), std::string::npos) << text;
   const std::string csv = cli.run({"store", "export", "--csv", "--store", cli.store});
   EXPECT_EQ(csv.rfind("id,dispense_id,kind,", 0), 0u) << csv;
   EXPECT_NE(csv.find(",shake,"), std::string::npos);
-  const std::string d = cli.run({"store", "export", "--csv", "--table", "dispenses", "--store", cli.store});
+  const std::string d =
+      cli.run({"store", "export", "--csv", "--table", "dispenses", "--store", cli.store});
   EXPECT_NE(d.find(",baseline,30,"), std::string::npos) << d;
   EXPECT_THROW(cli.run({"store", "export", "--store", cli.store}), granular::UsageError);
-  EXPECT_THROW(cli.run({"store", "export", "--csv", "--table", "x", "--store", cli.store}), granular::UsageError);
-  EXPECT_THROW(cli.run({"store", "export", "--csv", "--store", "/nonexistent/s.sqlite"}), granular::UsageError);
+  EXPECT_THROW(cli.run({"store", "export", "--csv", "--table", "x", "--store", cli.store}),
+               granular::UsageError);
+  EXPECT_THROW(cli.run({"store", "export", "--csv", "--store", "/nonexistent/s.sqlite"}),
+               granular::UsageError);
 }
 
 TEST(Commands, StatusAndTrain) {

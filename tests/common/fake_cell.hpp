@@ -16,12 +16,16 @@ using namespace std::chrono_literals;
 using granular::Nanoseconds;
 namespace gsv = granular::supervisor;
 
-inline double scoop_mean_mg(double score, double container_mg) { return 0.0085 * container_mg * score; }
+inline double scoop_mean_mg(double score, double container_mg) {
+  return 0.0085 * container_mg * score;
+}
 inline double pour_fraction(const gsv::PourParams& p) {
   return std::clamp((p.angle_deg - 30.0) / 50.0, 0.0, 1.0) * p.accel_factor;
 }
 
-class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::PerceptionPort,
+class FakeCell : public gsv::ScalePort,
+                 public gsv::RobotPort,
+                 public gsv::PerceptionPort,
                  public gsv::TruthProbe {
  public:
   FakeCell(granular::VirtualClock& clock, double source_mg, double score, unsigned seed)
@@ -47,7 +51,8 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   }
   void scoop(const gsv::ScoopPath& path, gsv::ScoopDive dive) override {
     scoop_dives.push_back(dive);
-    if (refuse_scoop && refuse_scoop(path)) throw gsv::PlanningRefused("fake: cannot plan this scoop");
+    if (refuse_scoop && refuse_scoop(path))
+      throw gsv::PlanningRefused("fake: cannot plan this scoop");
     scoop_paths.push_back(path);
     move(6s);
     std::lognormal_distribution<double> factor(0.0, scoop_cv);
@@ -68,7 +73,8 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
     move(hold + 1s);
     std::uniform_real_distribution<double> u(0.5, 1.5);
     const double hold_s = std::chrono::duration<double>(hold).count();
-    const double removed = std::min(scoop_, std::max(0.0, tilt_deg - onset_deg) * 0.3 * hold_s * u(rng_));
+    const double removed =
+        std::min(scoop_, std::max(0.0, tilt_deg - onset_deg) * 0.3 * hold_s * u(rng_));
     scoop_ -= removed;
     source_ += removed;
     max_tilt_seen = std::max(max_tilt_seen, tilt_deg);
@@ -100,10 +106,13 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
     // Strokes from eight places around the floor toward it (the clusters' places shift a
     // little with each scoop); or the same single stroke every time.
     if (one_stroke_only) {
-      s.strokes = {{{-0.8 * wall_point_.x_mm + 0.2 * wall_point_.y_mm, -0.8 * wall_point_.y_mm + 0.2 * wall_point_.x_mm}, wall_point_}};
+      s.strokes = {{{-0.8 * wall_point_.x_mm + 0.2 * wall_point_.y_mm,
+                     -0.8 * wall_point_.y_mm + 0.2 * wall_point_.x_mm},
+                    wall_point_}};
     } else {
       for (int k = 0; k < 8; ++k) {
-        const double a = (45.0 * k + 20.0 * static_cast<double>(scoop_paths.size())) * 3.14159265358979323846 / 180.0;
+        const double a = (45.0 * k + 20.0 * static_cast<double>(scoop_paths.size())) *
+                         3.14159265358979323846 / 180.0;
         s.strokes.push_back({{-22.0 * std::cos(a), -22.0 * std::sin(a)}, wall_point_});
       }
     }
@@ -134,7 +143,7 @@ class FakeCell : public gsv::ScalePort, public gsv::RobotPort, public gsv::Perce
   bool wall_point_turns_at_transfer = false;
   /// Perception proposes one and the same stroke every time (a cluster that stays put).
   bool one_stroke_only = false;
-  std::vector<gsv::Stroke> strokes_made;    ///< every pile stroke, as commanded
+  std::vector<gsv::Stroke> strokes_made;                    ///< every pile stroke, as commanded
   std::function<bool(const gsv::ScoopPath&)> refuse_scoop;  ///< true: PlanningRefused
   double max_tilt_seen = 0;
   double rescoop_factor = 1.0;  ///< what a scoop into a part-full scoop takes, relative

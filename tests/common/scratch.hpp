@@ -13,7 +13,9 @@ namespace granular::testing {
 inline const std::filesystem::path& scratch_dir() {
   struct Dir {
     std::filesystem::path path;
-    Dir() : path(std::filesystem::temp_directory_path() / ("granular-test-" + std::to_string(::getpid()))) {
+    Dir()
+        : path(std::filesystem::temp_directory_path() /
+               ("granular-test-" + std::to_string(::getpid()))) {
       std::filesystem::remove_all(path);
       std::filesystem::create_directories(path);
     }

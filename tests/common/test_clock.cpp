@@ -12,7 +12,8 @@ TEST(VirtualClock, SleepRunsDueActivitiesInTimeOrder) {
   VirtualClock clock;
   std::vector<std::pair<char, Nanoseconds>> log;
   clock.schedule_periodic("a", 4ms, [&](Nanoseconds t) { log.emplace_back('a', t); });
-  clock.schedule_periodic("b", 1ms, [&](Nanoseconds t) { log.emplace_back('b', t); }, 1ms);
+  clock.schedule_periodic(
+      "b", 1ms, [&](Nanoseconds t) { log.emplace_back('b', t); }, 1ms);
   clock.sleep_until(4ms);
   // a@0, b@1, b@2, b@3, then the tie at 4 ms in registration order: a@4, b@4.
   ASSERT_EQ(log.size(), 6U);
@@ -26,7 +27,8 @@ TEST(VirtualClock, SleepRunsDueActivitiesInTimeOrder) {
 TEST(VirtualClock, WaitForActivityStopsAtNextActivityOrDeadline) {
   VirtualClock clock;
   int runs = 0;
-  clock.schedule_periodic("x", 10ms, [&](Nanoseconds) { ++runs; }, 10ms);
+  clock.schedule_periodic(
+      "x", 10ms, [&](Nanoseconds) { ++runs; }, 10ms);
   clock.wait_for_activity(3ms);
   EXPECT_EQ(clock.now(), 3ms);
   EXPECT_EQ(runs, 0);
@@ -73,7 +75,8 @@ TEST(VirtualClock, ActivityThatSleepsDoesNotReenter) {
   VirtualClock clock;
   int inner = 0;
   clock.schedule_periodic("sleeper", 10ms, [&](Nanoseconds) { clock.sleep_for(1ms); });
-  clock.schedule_periodic("other", 1ms, [&](Nanoseconds) { ++inner; }, 1ms);
+  clock.schedule_periodic(
+      "other", 1ms, [&](Nanoseconds) { ++inner; }, 1ms);
   clock.sleep_until(20ms);
   EXPECT_EQ(inner, 20);
 }

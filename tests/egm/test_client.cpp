@@ -22,7 +22,8 @@ motion::JointTrajectory move(const JointsDeg& a, const JointsDeg& b) {
   careful.max_speed_deg_per_s = {40, 40, 40, 60, 60, 80};
   careful.max_accel_deg_per_s2 = {50, 50, 50, 64, 64, 84};
   careful.max_jerk_deg_per_s3 = {400, 400, 400, 600, 600, 800};
-  return motion::TrajectoryPlanner(motion::Irb120(), careful, motion::ToolLimits{}).joint_move(a, b);
+  return motion::TrajectoryPlanner(motion::Irb120(), careful, motion::ToolLimits{})
+      .joint_move(a, b);
 }
 
 double max_step(const std::vector<std::string>& sent) {
@@ -58,7 +59,8 @@ TEST(EgmClient, FollowsATrajectoryInMemory) {
   EXPECT_LT(motion::max_joint_distance_deg(sim.joints_deg(), t.back()), 0.05);
   EXPECT_GE(r.references_sent, t.size());
   // Robot-paced: one reply per robot packet, every 4 ms of virtual time.
-  EXPECT_NEAR(std::chrono::duration<double>(r.elapsed).count(), 0.004 * static_cast<double>(r.references_sent), 0.02);
+  EXPECT_NEAR(std::chrono::duration<double>(r.elapsed).count(),
+              0.004 * static_cast<double>(r.references_sent), 0.02);
   EXPECT_EQ(client.stats().replies, rec.sent.size());
   // The first reply of the session is the robot's feedback; seqnos count from 0.
   abb::egm::EgmSensor first;
@@ -78,7 +80,9 @@ TEST(EgmClient, LossDuplicationAndReorderingNeverMakeAJump) {
   EgmClient client(c.clock, rec, {.robot = kRobot});
   const auto t = move(kStart, {20, 10, -10, 30, 40, -30});
   double traj_step = 0;
-  for (std::size_t k = 1; k < t.size(); ++k) traj_step = std::max(traj_step, motion::max_joint_distance_deg(t.samples()[k], t.samples()[k - 1]));
+  for (std::size_t k = 1; k < t.size(); ++k)
+    traj_step =
+        std::max(traj_step, motion::max_joint_distance_deg(t.samples()[k], t.samples()[k - 1]));
   const ExecuteResult r = client.execute(t);
   EXPECT_LE(r.final_error_deg, 0.05);
   EXPECT_GT(client.stats().duplicates, 0U);
@@ -95,8 +99,9 @@ TEST(EgmClient, AStoppedRobotFailsTheMotion) {
   cfg.feedback_timeout = std::chrono::milliseconds(100);
   EgmClient client(c.clock, *c.host, cfg);
   // The robot stops sending half-way (RAPID stopped).
-  c.clock.schedule_periodic("stop robot", std::chrono::seconds(10), [&](Nanoseconds) { sim.set_rapid_running(false); },
-                            std::chrono::milliseconds(300));
+  c.clock.schedule_periodic(
+      "stop robot", std::chrono::seconds(10), [&](Nanoseconds) { sim.set_rapid_running(false); },
+      std::chrono::milliseconds(300));
   const Nanoseconds t0 = c.clock.now();
   try {
     client.execute(move(kStart, {40, 0, 0, 0, 60, 0}));

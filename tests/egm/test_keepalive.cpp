@@ -24,7 +24,8 @@ const JointsDeg kA{10, 5, -5, 0, 50, 10};
 const JointsDeg kB{-5, 8, -2, 10, 55, -20};
 
 motion::JointTrajectory move(const JointsDeg& a, const JointsDeg& b) {
-  return motion::TrajectoryPlanner(motion::Irb120(), motion::JointLimits{}, motion::ToolLimits{}).joint_move(a, b);
+  return motion::TrajectoryPlanner(motion::Irb120(), motion::JointLimits{}, motion::ToolLimits{})
+      .joint_move(a, b);
 }
 
 std::vector<JointsDeg> references(const std::vector<std::string>& sent) {
@@ -87,13 +88,15 @@ TEST(EgmKeepalive, QuietDuringAMotionAndNoJumpAcrossTheWholeExchange) {
   EXPECT_GT(before, 60u);
   const auto t = move(kStart, kA);
   l.client.execute(t);
-  EXPECT_EQ(l.client.stats().keepalive_replies, before) << "execute() owns the packets during a motion";
+  EXPECT_EQ(l.client.stats().keepalive_replies, before)
+      << "execute() owns the packets during a motion";
   l.clock.sleep_for(300ms);
   l.client.execute(move(kA, kStart));
   l.clock.sleep_for(300ms);
   const auto refs = references(l.host.sent);
   double worst = 0;
-  for (std::size_t k = 1; k < refs.size(); ++k) worst = std::max(worst, motion::max_joint_distance_deg(refs[k], refs[k - 1]));
+  for (std::size_t k = 1; k < refs.size(); ++k)
+    worst = std::max(worst, motion::max_joint_distance_deg(refs[k], refs[k - 1]));
   EXPECT_LT(worst, 1.0) << "a jump between consecutive references";
   EXPECT_EQ(l.sim.comm_timeouts(), 0u);
 }
@@ -103,7 +106,8 @@ TEST(EgmKeepalive, WithoutItTheRobotsSessionEndsAfterItsCommTimeout) {
   l.client.read_feedback();
   l.client.execute(move(kStart, kA));
   l.clock.sleep_for(2500ms);
-  EXPECT_GE(l.sim.comm_timeouts(), 2u) << "the premise: a silent host loses the session every second";
+  EXPECT_GE(l.sim.comm_timeouts(), 2u)
+      << "the premise: a silent host loses the session every second";
   // Started late, the keepalive adopts the new session at the robot's own position.
   l.client.start_keepalive();
   l.clock.sleep_for(1500ms);

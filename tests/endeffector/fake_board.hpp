@@ -18,16 +18,17 @@ using namespace std::chrono_literals;
 
 class FakeBoard {
  public:
-  FakeBoard(Clock& clock, can::CanBus& bus, std::uint8_t node_id) : clock_(clock), bus_(bus), node_(node_id) {
+  FakeBoard(Clock& clock, can::CanBus& bus, std::uint8_t node_id)
+      : clock_(clock), bus_(bus), node_(node_id) {
     activity_ = clock.schedule_periodic("fake board", 1ms, [this](Nanoseconds now) { step(now); });
   }
   ~FakeBoard() { clock_.cancel(activity_); }
 
   // ----- script
   std::uint8_t protocol_major = p::kProtocolVersionMajor;
-  bool silent = false;                            ///< answers nothing, sends nothing
-  std::map<p::MessageKind, p::Result> results;   ///< forced Ack results by command
-  std::map<p::MessageKind, bool> ignore;          ///< commands never acknowledged
+  bool silent = false;                          ///< answers nothing, sends nothing
+  std::map<p::MessageKind, p::Result> results;  ///< forced Ack results by command
+  std::map<p::MessageKind, bool> ignore;        ///< commands never acknowledged
   double mass_mg = 0.0;
   bool stable = false;
   p::FilterConfig filter;
@@ -59,7 +60,8 @@ class FakeBoard {
 
  private:
   std::uint32_t uptime_ms() const {
-    return static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(now_).count());
+    return static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(now_).count());
   }
 
   void step(Nanoseconds now) {
@@ -74,8 +76,10 @@ class FakeBoard {
         send(p::make_ack(id.kind, f->length > 0 ? f->data[0] : 0, r));
     }
     if (silent) return;
-    const bool heartbeat_live = last_heartbeat_at >= Nanoseconds{0} &&
-                                now - last_heartbeat_at <= std::chrono::milliseconds(p::kHostHeartbeatTimeoutMs) && actuators_enable;
+    const bool heartbeat_live =
+        last_heartbeat_at >= Nanoseconds{0} &&
+        now - last_heartbeat_at <= std::chrono::milliseconds(p::kHostHeartbeatTimeoutMs) &&
+        actuators_enable;
     if (state == p::NodeState::operational && !heartbeat_live) state = p::NodeState::failsafe;
     if (tick_ % 100 == 0) {
       p::BoardHeartbeat hb;
@@ -155,7 +159,9 @@ class FakeBoard {
     latched = static_cast<std::uint16_t>(latched & ~m.mask);
     ack(p::MessageKind::clear_faults, m.sequence);
   }
-  void on(const p::Calibrate& m) { ack(p::MessageKind::calibrate, m.sequence, m.point == 2 ? calibrate_gain : 0); }
+  void on(const p::Calibrate& m) {
+    ack(p::MessageKind::calibrate, m.sequence, m.point == 2 ? calibrate_gain : 0);
+  }
   void on(const p::RawSamplesRequest& m) {
     ack(p::MessageKind::raw_samples_request, m.sequence);
     p::RawSamplesHeader h;
@@ -172,7 +178,9 @@ class FakeBoard {
     }
   }
   template <p::MessageKind K>
-  void on(const p::SequenceOnlyCommand<K>& m) { ack(K, m.sequence); }
+  void on(const p::SequenceOnlyCommand<K>& m) {
+    ack(K, m.sequence);
+  }
   template <typename M>
   void on(const M& m) {
     if constexpr (p::descriptor(M::kKind).is_command) {

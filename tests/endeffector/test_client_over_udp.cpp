@@ -14,7 +14,8 @@ namespace {
 using namespace std::chrono_literals;
 
 TEST(EndEffectorClientOverUdp, WorksAcrossProcessesInRealTime) {
-  const auto base = static_cast<std::uint16_t>(38000 + (static_cast<unsigned>(getpid()) % 1000) * 4);
+  const auto base =
+      static_cast<std::uint16_t>(38000 + (static_cast<unsigned>(getpid()) % 1000) * 4);
   SteadyClock clock;
   can::UdpCanBus host_bus("127.0.0.1", base, 2);
   const pid_t child = fork();

@@ -59,8 +59,12 @@ TEST(EndEffectorClient, RefusesADifferentMajorVersionWithBothVersionsInTheMessag
     FAIL() << "connected to an incompatible board";
   } catch (const CellFault& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("protocol " + std::to_string(p::kProtocolVersionMajor + 1) + ".4"), std::string::npos) << what;
-    EXPECT_NE(what.find("this host speaks " + std::to_string(p::kProtocolVersionMajor) + "."), std::string::npos) << what;
+    EXPECT_NE(what.find("protocol " + std::to_string(p::kProtocolVersionMajor + 1) + ".4"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("this host speaks " + std::to_string(p::kProtocolVersionMajor) + "."),
+              std::string::npos)
+        << what;
     EXPECT_NE(what.find("node 1"), std::string::npos) << what;
   }
   EXPECT_FALSE(rig.client.connected());
@@ -77,7 +81,8 @@ TEST(EndEffectorClient, ConnectToASilentBoardTimesOutClearly) {
         try {
           rig.client.connect();
         } catch (const CellFault& e) {
-          EXPECT_NE(std::string(e.what()).find("no acknowledgement"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("no acknowledgement"), std::string::npos)
+              << e.what();
           throw;
         }
       },
@@ -137,8 +142,13 @@ TEST(EndEffectorClient, VibrationNeedsEnabledActuatorsAndIsEncodedAsAsked) {
   EXPECT_EQ(pt.off_time_100us, 1000);
   EXPECT_EQ(pt.count, 3);
 
-  ASSERT_TRUE(rig.client.vibrate_tap({.duty_0_1 = 1.0, .tap_count = 5, .tap_on_ms = 4.0,
-                                      .tap_period_ms = 80, .decay_0_1 = 0.2}).ok());
+  ASSERT_TRUE(rig.client
+                  .vibrate_tap({.duty_0_1 = 1.0,
+                                .tap_count = 5,
+                                .tap_on_ms = 4.0,
+                                .tap_period_ms = 80,
+                                .decay_0_1 = 0.2})
+                  .ok());
   const auto tap = last_command<p::VibrateTap>(rig.board);
   EXPECT_EQ(tap.tap_count, 5);
   EXPECT_EQ(tap.tap_on_100us, 40);
@@ -155,7 +165,8 @@ TEST(EndEffectorClient, VibrationNeedsEnabledActuatorsAndIsEncodedAsAsked) {
   EXPECT_THROW(rig.client.vibrate_continuous(1.2, 1s), std::invalid_argument);
   train.on_time_ms = 0.01;
   EXPECT_THROW(rig.client.vibrate_pulse_train(train), std::invalid_argument);
-  EXPECT_THROW(rig.client.vibrate_tap({.tap_on_ms = 10.0, .tap_period_ms = 1}), std::invalid_argument);
+  EXPECT_THROW(rig.client.vibrate_tap({.tap_on_ms = 10.0, .tap_period_ms = 1}),
+               std::invalid_argument);
 }
 
 TEST(EndEffectorClient, TelemetryAndSettledEstimate) {
@@ -186,7 +197,7 @@ TEST(EndEffectorClient, TelemetryKeepsFlowingWhileTheOwnerSleeps) {
   unsigned frames = 0;
   rig.client.on_telemetry([&](const Telemetry&) { ++frames; });
   rig.clock.sleep_for(1s);  // the heartbeat activity drains the bus
-  EXPECT_GE(frames, 95u);  // 100 Hz, the protocol's default telemetry rate
+  EXPECT_GE(frames, 95u);   // 100 Hz, the protocol's default telemetry rate
   EXPECT_LE(frames, 101u);
 }
 
@@ -196,8 +207,10 @@ TEST(EndEffectorClient, FilterConfigurationRoundTrips) {
   const auto initial = rig.client.get_filter_config();
   ASSERT_TRUE(initial.ok());
   EXPECT_EQ(initial.value.window_samples, 100);
-  const auto set = rig.client.set_filter_config(
-      {.window_samples = 250, .stable_band_mg = 0.2, .stable_hold_ms = 300, .telemetry_period_ms = 10});
+  const auto set = rig.client.set_filter_config({.window_samples = 250,
+                                                 .stable_band_mg = 0.2,
+                                                 .stable_hold_ms = 300,
+                                                 .telemetry_period_ms = 10});
   ASSERT_TRUE(set.ok()) << set.result.message;
   EXPECT_EQ(set.value.window_samples, 250);
   EXPECT_NEAR(set.value.stable_band_mg, 0.2, 1e-12);
@@ -300,7 +313,11 @@ TEST(EndEffectorClient, SendFailureIsReported) {
   struct RefusingBus final : can::CanBus {
     bool send(const p::CanFrame&) override { return false; }
     std::optional<p::CanFrame> receive() override { return std::nullopt; }
-    can::BusStatus status() const override { can::BusStatus s; s.state = can::BusState::bus_off; return s; }
+    can::BusStatus status() const override {
+      can::BusStatus s;
+      s.state = can::BusState::bus_off;
+      return s;
+    }
     std::string name() const override { return "refusing"; }
   } refusing;
   EndEffectorClient broken(clock, refusing, 1);

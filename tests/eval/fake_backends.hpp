@@ -76,7 +76,8 @@ struct TempPath {
   ~TempPath() {
     std::error_code ec;
     std::filesystem::remove_all(path, ec);
-    for (const char* s : {"-wal", "-shm", "-journal"}) std::filesystem::remove(path.string() + s, ec);
+    for (const char* s : {"-wal", "-shm", "-journal"})
+      std::filesystem::remove(path.string() + s, ec);
   }
   std::filesystem::path path;
 };

@@ -124,7 +124,8 @@ TEST(Bench, JsonHasExactlyTheDocumentedKeys) {
   const auto j = nlohmann::json::parse(to_json(r));
   std::set<std::string> top;
   for (const auto& [k, v] : j.items()) top.insert(k);
-  EXPECT_EQ(top, (std::set<std::string>{"strategies", "improvement_vs_baseline", "ratio_to_oracle", "requests"}));
+  EXPECT_EQ(top, (std::set<std::string>{"strategies", "improvement_vs_baseline", "ratio_to_oracle",
+                                        "requests"}));
   for (const char* s : {"gpr", "baseline"}) {
     std::set<std::string> keys;
     for (const auto& [k, v] : j["strategies"][s].items()) keys.insert(k);
@@ -156,8 +157,10 @@ TEST(Bench, TextShowsRowsSummaryAndImprovement) {
   EXPECT_NE(t.find("58.5 %"), std::string::npos) << t;  // 31 / 53
   EXPECT_NE(t.find("NO"), std::string::npos);           // the gpr miss of request 2
   // Request 3's baseline failed: paired on requests 1 and 2, gpr 21.5 s, baseline 53 s.
-  EXPECT_NE(t.find("paired on the 2 runs both completed: gpr mean t_o 21.5 s, baseline 53.0 s, improvement 59.4 %"),
-            std::string::npos) << t;
+  EXPECT_NE(t.find("paired on the 2 runs both completed: gpr mean t_o 21.5 s, baseline 53.0 s, "
+                   "improvement 59.4 %"),
+            std::string::npos)
+      << t;
 }
 
 TEST(Bench, RejectsBadOptions) {

@@ -50,8 +50,8 @@ std::string write(const TempPath& p, const std::string& text) {
 TEST(BenchCli, PaperSuiteJsonWithEveryStrategy) {
   Cli cli;
   TempPath store("store.sqlite");
-  const auto out = cli.run({"bench", "--suite", "paper", "--strategy", "gpr,baseline,oracle", "--json",
-                            "--store", store.path.string(), "--train-trials", "6"});
+  const auto out = cli.run({"bench", "--suite", "paper", "--strategy", "gpr,baseline,oracle",
+                            "--json", "--store", store.path.string(), "--train-trials", "6"});
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["requests"].size(), 30u);
   EXPECT_TRUE(j["strategies"].contains("oracle"));
@@ -81,7 +81,8 @@ TEST(BenchCli, CsvSuiteSeedsAndTextTables) {
 TEST(BenchCli, OutWritesTheReportAndTheStoreBesideIt) {
   Cli cli;
   TempPath dir("out");
-  const auto out = cli.run({"bench", "--suite", "random:3:2", "--out", dir.path.string(), "--train-trials", "10"});
+  const auto out = cli.run(
+      {"bench", "--suite", "random:3:2", "--out", dir.path.string(), "--train-trials", "10"});
   EXPECT_NE(out.find("report.html"), std::string::npos);
   for (const char* f : {"report.html", "bench.json", "suite.csv", "bench-store.sqlite"})
     EXPECT_TRUE(std::filesystem::exists(dir.path / f)) << f;
@@ -93,16 +94,23 @@ TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
   EXPECT_THROW(cli.run({"bench"}), CLI::RequiredError);
   EXPECT_THROW(cli.run({"bench", "--suite", "paper", "--seeds", "x"}), CLI::ParseError);
   write(suite, "target_mg,container_mg,seed\n40,lots,5\n");
-  EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()}).find("line 2 column 2 (container_mg)"), std::string::npos);
-  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--strategy", "gpr,fast"}).find("fast"), std::string::npos);
-  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--seeds", "0"}).find("--seeds 0"), std::string::npos);
-  write(suite, "target_mg,container_mg,seed\n400,2000,5\n");
-  EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()}).find("request 1: target 400 mg is outside"),
+  EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()})
+                .find("line 2 column 2 (container_mg)"),
             std::string::npos);
-  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--material", "unobtainium", "--store", store.path.string()})
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--strategy", "gpr,fast"}).find("fast"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--seeds", "0"}).find("--seeds 0"),
+            std::string::npos);
+  write(suite, "target_mg,container_mg,seed\n400,2000,5\n");
+  EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()})
+                .find("request 1: target 400 mg is outside"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--material", "unobtainium", "--store",
+                          store.path.string()})
                 .find("unobtainium"),
             std::string::npos);
-  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--cell", "/nonexistent.yaml"}).find("/nonexistent.yaml"),
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--cell", "/nonexistent.yaml"})
+                .find("/nonexistent.yaml"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(store.path));  // nothing written for refused input
 }

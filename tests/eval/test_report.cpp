@@ -51,7 +51,8 @@ struct SmallBench {
 TEST(ModelEvaluation, HoldsOutTheBenchTrialsAndBuildsALearningCurve) {
   SmallBench bench;
   const std::size_t trials_before = bench.runner->store().all_trials().size();
-  const auto ev = evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
+  const auto ev =
+      evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
   EXPECT_EQ(bench.runner->store().all_trials().size(), trials_before);  // nothing written to it
   EXPECT_GE(ev.scoop_training, 12);
   EXPECT_FALSE(ev.scoop.empty());
@@ -64,9 +65,9 @@ TEST(ModelEvaluation, HoldsOutTheBenchTrialsAndBuildsALearningCurve) {
   for (std::size_t i = 1; i < ev.curve.size(); ++i)
     EXPECT_GT(ev.curve[i].training_trials, ev.curve[i - 1].training_trials);
   // The curve's pool: the first three quarters of all the store's scoop (or pour) trials.
-  const auto all_scoops = bench.runner->store().trials(granular::store::TrialKind::scoop,
-                                                       bench.runner->cell().name,
-                                                       bench.runner->cell().material.name);
+  const auto all_scoops =
+      bench.runner->store().trials(granular::store::TrialKind::scoop, bench.runner->cell().name,
+                                   bench.runner->cell().material.name);
   const std::size_t pool = all_scoops.size() - all_scoops.size() / 4;
   EXPECT_GE(static_cast<std::size_t>(ev.curve.back().training_trials), pool);
   for (const auto& p : ev.curve) EXPECT_TRUE(std::isfinite(p.scoop_rmse_mg)) << p.training_trials;
@@ -78,18 +79,21 @@ TEST(ModelEvaluation, EmptyStoreGivesAnEmptyEvaluation) {
   Backends fake;
   TempPath store("empty.sqlite");
   granular::store::TrialStore s(store.path);
-  const auto ev = evaluate_models(s, granular::supervisor::builtin_simulated_cell(), fake.b.make_models);
+  const auto ev =
+      evaluate_models(s, granular::supervisor::builtin_simulated_cell(), fake.b.make_models);
   EXPECT_TRUE(ev.scoop.empty());
   EXPECT_TRUE(ev.curve.empty());
 }
 
 TEST(Report, HtmlHasEveryFigureAndTable3WithThePaperRows) {
   SmallBench bench;
-  const auto ev = evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
+  const auto ev =
+      evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
   ReportInputs in{"paper", bench.runner->cell(), true};
   const std::string html = render_report_html(bench.report, ev, in);
-  for (const char* id : {"id=\"fig10-scoop\"", "id=\"fig10-pour\"", "id=\"fig11\"", "id=\"learning-curve\"",
-                         "id=\"table3\"", "id=\"summary\"", "id=\"improvement\""})
+  for (const char* id :
+       {"id=\"fig10-scoop\"", "id=\"fig10-pour\"", "id=\"fig11\"", "id=\"learning-curve\"",
+        "id=\"table3\"", "id=\"summary\"", "id=\"improvement\""})
     EXPECT_NE(html.find(id), std::string::npos) << id;
   EXPECT_EQ(count(html, "<svg "), 4u);
   EXPECT_EQ(count(html, "class=\"bar\""), 4u);  // 2 requests x 2 strategies
@@ -105,11 +109,13 @@ TEST(Report, WriteReportWritesThreeFilesAndNoTemporaries) {
   SmallBench bench;
   TempPath dir("out");
   std::filesystem::create_directories(dir.path);
-  const auto ev = evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
+  const auto ev =
+      evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
   write_report(dir.path, bench.report, ev, {"x.csv", bench.runner->cell(), false},
                {{1, 50, 2086, 1}, {2, 30, 1035, 2}});
   std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path)) names.push_back(e.path().filename());
+  for (const auto& e : std::filesystem::directory_iterator(dir.path))
+    names.push_back(e.path().filename());
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"bench.json", "report.html", "suite.csv"}));
   EXPECT_EQ(parse_suite_csv(read(dir.path / "suite.csv"), "suite.csv").size(), 2u);

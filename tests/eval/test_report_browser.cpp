@@ -1,8 +1,8 @@
 // report.html as a person sees it: rendered by headless Chromium (Debian's `chromium`),
 // the DOM it builds must hold every figure with its drawn content, and a screenshot must
 // be produced. Skips only when chromium is not installed.
-#include <gtest/gtest.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -84,14 +84,16 @@ std::string synthetic_report() {
 TEST(ReportBrowser, ChromiumRendersEveryFigure) {
   const std::string chromium = chromium_path();
   if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (Debian package chromium)";
-  const fs::path dir = fs::temp_directory_path() / fmt::format("granular-report-browser-{}", ::getpid());
+  const fs::path dir =
+      fs::temp_directory_path() / fmt::format("granular-report-browser-{}", ::getpid());
   fs::create_directories(dir);
   write_file_atomically(dir / "report.html", synthetic_report());
   const std::string flags = fmt::format(
       "--headless --no-sandbox --disable-gpu --disable-dev-shm-usage --no-first-run "
-      "--user-data-dir={} ", (dir / "profile").string());
-  const std::string dom = run(fmt::format("'{}' {} --dump-dom 'file://{}' 2>/dev/null", chromium, flags,
-                                          (dir / "report.html").string()));
+      "--user-data-dir={} ",
+      (dir / "profile").string());
+  const std::string dom = run(fmt::format("'{}' {} --dump-dom 'file://{}' 2>/dev/null", chromium,
+                                          flags, (dir / "report.html").string()));
   ASSERT_FALSE(dom.empty()) << "chromium printed no DOM";
   for (const char* id : {"fig10-scoop", "fig10-pour", "fig11", "learning-curve"}) {
     const auto at = dom.find(fmt::format("id=\"{}\"", id));
@@ -108,8 +110,8 @@ TEST(ReportBrowser, ChromiumRendersEveryFigure) {
   }
   EXPECT_NE(dom.find("id=\"table3\""), std::string::npos);
   const fs::path png = dir / "report.png";
-  run(fmt::format("'{}' {} --window-size=1280,2400 --screenshot='{}' 'file://{}' >/dev/null 2>&1", chromium,
-                  flags, png.string(), (dir / "report.html").string()));
+  run(fmt::format("'{}' {} --window-size=1280,2400 --screenshot='{}' 'file://{}' >/dev/null 2>&1",
+                  chromium, flags, png.string(), (dir / "report.html").string()));
   ASSERT_TRUE(fs::exists(png));
   EXPECT_GT(fs::file_size(png), 20000u);  // a blank page compresses to a few kB
   std::error_code ec;

@@ -25,7 +25,8 @@ TEST(SimulatedRunner, TrainsWhenTheStoreHasNoModelsThenDispensesOnFreshWorlds) {
   EXPECT_EQ(last_done, 4);
   EXPECT_EQ(runner.trained_cycles(), 4);
   EXPECT_GE(runner.store().trial_count(granular::store::TrialKind::scoop, runner.cell().name,
-                                       runner.cell().material.name), 4u);
+                                       runner.cell().material.name),
+            4u);
   const std::size_t opened_before = fake.opened.size();
   const auto r = runner.run({1, 60, 1800, 42}, Strategy::gpr, 42);
   ASSERT_EQ(fake.opened.size(), opened_before + 1);
@@ -152,7 +153,8 @@ TEST(SimulatedRunner, TrainingCyclesThatFaultAreSkippedUntilTooManyFail) {
         runner.prepare({Strategy::gpr});
         FAIL() << "every cycle faulted and training went on";
       } catch (const granular::CellFault& e) {
-        EXPECT_NE(std::string(e.what()).find("cannot plan the scoop"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("cannot plan the scoop"), std::string::npos)
+            << e.what();
       }
     }
   }

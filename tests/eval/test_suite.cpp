@@ -54,7 +54,9 @@ TEST(Suite, PaperSuiteIsTable3OfThePaper) {
 }
 
 TEST(Suite, ParsesColumnsInAnyOrderWithCommentsAndExtraColumns) {
-  const auto s = parse_suite_csv("# a suite\nseed,note,container_mg,target_mg\n\n7,x,1500,42.5\n 8 , y , 2000 , 60\n", "s.csv");
+  const auto s = parse_suite_csv(
+      "# a suite\nseed,note,container_mg,target_mg\n\n7,x,1500,42.5\n 8 , y , 2000 , 60\n",
+      "s.csv");
   ASSERT_EQ(s.size(), 2u);
   EXPECT_DOUBLE_EQ(s[0].target_mg, 42.5);
   EXPECT_DOUBLE_EQ(s[0].container_mg, 1500);
@@ -65,17 +67,23 @@ TEST(Suite, ParsesColumnsInAnyOrderWithCommentsAndExtraColumns) {
 }
 
 TEST(Suite, ErrorsNameTheFileLineAndColumn) {
-  EXPECT_NE(message_of("target_mg,seed\n50,1\n").find("no column 'container_mg'"), std::string::npos);
-  const std::string bad_number = message_of("target_mg,container_mg,seed\n50,2000,1\n60,abc,2\n");
-  EXPECT_NE(bad_number.find("s.csv line 3 column 2 (container_mg)"), std::string::npos) << bad_number;
-  EXPECT_NE(bad_number.find("'abc' is not a number"), std::string::npos) << bad_number;
-  EXPECT_NE(message_of("target_mg,container_mg,seed\n-5,2000,1\n").find("line 2 column 1 (target_mg): -5 must be > 0"),
+  EXPECT_NE(message_of("target_mg,seed\n50,1\n").find("no column 'container_mg'"),
             std::string::npos);
-  EXPECT_NE(message_of("target_mg,container_mg,seed\n5,inf,1\n").find("not finite"), std::string::npos);
-  EXPECT_NE(message_of("target_mg,container_mg,seed\n5,2000,1.5\n").find("column 3 (seed): '1.5' is not a non-negative integer"),
+  const std::string bad_number = message_of("target_mg,container_mg,seed\n50,2000,1\n60,abc,2\n");
+  EXPECT_NE(bad_number.find("s.csv line 3 column 2 (container_mg)"), std::string::npos)
+      << bad_number;
+  EXPECT_NE(bad_number.find("'abc' is not a number"), std::string::npos) << bad_number;
+  EXPECT_NE(message_of("target_mg,container_mg,seed\n-5,2000,1\n")
+                .find("line 2 column 1 (target_mg): -5 must be > 0"),
+            std::string::npos);
+  EXPECT_NE(message_of("target_mg,container_mg,seed\n5,inf,1\n").find("not finite"),
+            std::string::npos);
+  EXPECT_NE(message_of("target_mg,container_mg,seed\n5,2000,1.5\n")
+                .find("column 3 (seed): '1.5' is not a non-negative integer"),
             std::string::npos);
   EXPECT_NE(message_of("target_mg,container_mg,seed\n5,2000,-1\n").find("seed"), std::string::npos);
-  EXPECT_NE(message_of("target_mg,container_mg,seed\n5,2000\n").find("line 2: 2 fields, the header has 3; column 3 (seed) is missing"),
+  EXPECT_NE(message_of("target_mg,container_mg,seed\n5,2000\n")
+                .find("line 2: 2 fields, the header has 3; column 3 (seed) is missing"),
             std::string::npos);
   EXPECT_NE(message_of("target_mg,container_mg,seed\n").find("no request"), std::string::npos);
   EXPECT_NE(message_of("").find("empty"), std::string::npos);

@@ -11,10 +11,12 @@ using namespace granular::firmware::sim;
 
 namespace {
 using granular::protocol::ErrorCode;
+using granular::protocol::fault_bit;
 using granular::protocol::HostState;
 using granular::protocol::NodeState;
-using granular::protocol::fault_bit;
-void enabling_heartbeat(Application& app, std::uint64_t t) { app.host_heartbeat(t, true, HostState::active); }
+void enabling_heartbeat(Application& app, std::uint64_t t) {
+  app.host_heartbeat(t, true, HostState::active);
+}
 }  // namespace
 
 FW_TEST(Failsafe, MotorCommandsNeedAnEnablingHostHeartbeat) {
@@ -114,10 +116,11 @@ FW_TEST(Watchdog, StalledAdcWithholdsFeedingAndTheResetCauseIsReported) {
   board.run_until(540'000);
   FW_EXPECT_EQ(board.resets(), 0U);  // within the ADC timeout: still fed
   FW_EXPECT_TRUE(board.application().adc_healthy());
-  board.run_until(700'000);           // 50 ms ADC timeout + 100 ms IWDG
+  board.run_until(700'000);  // 50 ms ADC timeout + 100 ms IWDG
   FW_EXPECT_EQ(board.resets(), 1U);
   FW_EXPECT_EQ(board.application().reset_cause(), ResetCause::watchdog);
-  FW_EXPECT_TRUE((board.application().latched_faults() & fault_bit(ErrorCode::watchdog_reset)) != 0);
+  FW_EXPECT_TRUE((board.application().latched_faults() & fault_bit(ErrorCode::watchdog_reset)) !=
+                 0);
   board.set_adc_stalled(false);
   board.run_until(2'000'000);
   FW_EXPECT_EQ(board.resets(), 1U);
@@ -140,7 +143,8 @@ FW_TEST(Calibration, CorruptPageFallsBackToDefaultsAndIsCounted) {
   FW_EXPECT_EQ(board.application().persistent_calibration().scale.offset_counts, 0);
   FW_EXPECT_EQ(board.application().faults().calibration_invalid, 1U);
   FW_EXPECT_FALSE(board.application().calibrated());
-  FW_EXPECT_TRUE((board.application().active_faults() & fault_bit(ErrorCode::calibration_invalid)) != 0);
+  FW_EXPECT_TRUE(
+      (board.application().active_faults() & fault_bit(ErrorCode::calibration_invalid)) != 0);
 }
 
 FW_TEST(Application, SamplesOutsideTwentyFourBitsAreCountedAndIgnored) {

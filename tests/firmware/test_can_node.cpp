@@ -47,18 +47,39 @@ struct Bench {
     while (board.pop_transmit(f)) {
       const p::Result r = p::dispatch(f, [&](std::uint8_t node, const auto& m) {
         using M = std::remove_cvref_t<decltype(m)>;
-        if (node != kNode) { ++others; return; }
-        if constexpr (std::is_same_v<M, p::Ack>) { ++acks; last_ack = m; }
-        else if constexpr (std::is_same_v<M, p::BoardHeartbeat>) { ++heartbeats; last_heartbeat = m; }
-        else if constexpr (std::is_same_v<M, p::ScaleTelemetry>) { ++telemetry; }
-        else if constexpr (std::is_same_v<M, p::ScaleSettled>) { ++settled; last_settled = m; }
-        else if constexpr (std::is_same_v<M, p::Emergency>) { ++emergencies; last_emergency = m; }
-        else if constexpr (std::is_same_v<M, p::RawSamplesHeader>) { ++raw_headers; }
-        else if constexpr (std::is_same_v<M, p::RawSamplesData>) { ++raw_data; }
-        else if constexpr (std::is_same_v<M, p::Identity>) { ++identities; }
-        else if constexpr (std::is_same_v<M, p::FilterConfig>) { ++filter_configs; last_filter_config = m; }
-        else if constexpr (std::is_same_v<M, p::FaultStatus>) { ++fault_statuses; last_fault_status = m; }
-        else { ++others; }
+        if (node != kNode) {
+          ++others;
+          return;
+        }
+        if constexpr (std::is_same_v<M, p::Ack>) {
+          ++acks;
+          last_ack = m;
+        } else if constexpr (std::is_same_v<M, p::BoardHeartbeat>) {
+          ++heartbeats;
+          last_heartbeat = m;
+        } else if constexpr (std::is_same_v<M, p::ScaleTelemetry>) {
+          ++telemetry;
+        } else if constexpr (std::is_same_v<M, p::ScaleSettled>) {
+          ++settled;
+          last_settled = m;
+        } else if constexpr (std::is_same_v<M, p::Emergency>) {
+          ++emergencies;
+          last_emergency = m;
+        } else if constexpr (std::is_same_v<M, p::RawSamplesHeader>) {
+          ++raw_headers;
+        } else if constexpr (std::is_same_v<M, p::RawSamplesData>) {
+          ++raw_data;
+        } else if constexpr (std::is_same_v<M, p::Identity>) {
+          ++identities;
+        } else if constexpr (std::is_same_v<M, p::FilterConfig>) {
+          ++filter_configs;
+          last_filter_config = m;
+        } else if constexpr (std::is_same_v<M, p::FaultStatus>) {
+          ++fault_statuses;
+          last_fault_status = m;
+        } else {
+          ++others;
+        }
       });
       if (r != p::Result::ok) ++others;
     }
@@ -110,36 +131,52 @@ FW_TEST(CanNode, EveryCommandIsAcknowledgedWithItsSequence) {
     FW_EXPECT_EQ(b.last_ack.result, expected);
     ++seq;
   };
-  b.send(p::IdentityRequest{seq}); check(p::MessageKind::identity_request, p::Result::ok);
+  b.send(p::IdentityRequest{seq});
+  check(p::MessageKind::identity_request, p::Result::ok);
   FW_EXPECT_EQ(b.identities, 1);
-  b.send(p::FilterConfigGet{seq}); check(p::MessageKind::filter_config_get, p::Result::ok);
+  b.send(p::FilterConfigGet{seq});
+  check(p::MessageKind::filter_config_get, p::Result::ok);
   FW_EXPECT_EQ(b.filter_configs, 1);
-  b.send(p::FaultStatusRequest{seq}); check(p::MessageKind::fault_status_request, p::Result::ok);
+  b.send(p::FaultStatusRequest{seq});
+  check(p::MessageKind::fault_status_request, p::Result::ok);
   FW_EXPECT_EQ(b.fault_statuses, 1);
-  b.send(p::VibratePulseTrain{seq, 50, 100, 100, 3}); check(p::MessageKind::vibrate_pulse_train, p::Result::ok);
+  b.send(p::VibratePulseTrain{seq, 50, 100, 100, 3});
+  check(p::MessageKind::vibrate_pulse_train, p::Result::ok);
   FW_EXPECT_GT(b.board.pwm_duty(), 0.4F);
-  b.send(p::VibrateStop{seq}); check(p::MessageKind::vibrate_stop, p::Result::ok);
+  b.send(p::VibrateStop{seq});
+  check(p::MessageKind::vibrate_stop, p::Result::ok);
   FW_EXPECT_NEAR(b.board.pwm_duty(), 0.0, 1e-6);
-  b.send(p::VibrateTap{seq, 80, 3, 80, 100, 20}); check(p::MessageKind::vibrate_tap, p::Result::ok);
-  b.send(p::VibrateContinuous{seq, 30, 500}); check(p::MessageKind::vibrate_continuous, p::Result::ok);
+  b.send(p::VibrateTap{seq, 80, 3, 80, 100, 20});
+  check(p::MessageKind::vibrate_tap, p::Result::ok);
+  b.send(p::VibrateContinuous{seq, 30, 500});
+  check(p::MessageKind::vibrate_continuous, p::Result::ok);
   // Firmware limits: duty 100 % > 90 %, 20 s continuous > 10 s: refused, not clipped.
-  b.send(p::VibrateContinuous{seq, 100, 500}); check(p::MessageKind::vibrate_continuous, p::Result::out_of_range);
-  b.send(p::VibrateContinuous{seq, 30, 20'000}); check(p::MessageKind::vibrate_continuous, p::Result::out_of_range);
+  b.send(p::VibrateContinuous{seq, 100, 500});
+  check(p::MessageKind::vibrate_continuous, p::Result::out_of_range);
+  b.send(p::VibrateContinuous{seq, 30, 20'000});
+  check(p::MessageKind::vibrate_continuous, p::Result::out_of_range);
   FW_EXPECT_NEAR(b.board.pwm_duty(), 0.3, 1e-6);  // the running command was left alone
-  b.send(p::VibrateTap{seq, 80, 3, 1000, 100, 0}); check(p::MessageKind::vibrate_tap, p::Result::out_of_range);
+  b.send(p::VibrateTap{seq, 80, 3, 1000, 100, 0});
+  check(p::MessageKind::vibrate_tap, p::Result::out_of_range);
   // Tare and zero ack after a whole stability window of stable readings (200 ms).
-  b.send(p::Tare{seq}); check(p::MessageKind::tare, p::Result::ok, 300'000);
-  b.send(p::Zero{seq}); check(p::MessageKind::zero, p::Result::ok, 300'000);
-  b.send(p::Calibrate{seq, 2, 100'000}); check(p::MessageKind::calibrate, p::Result::out_of_range);
-  b.send(p::ClearFaults{seq, 0x1FF}); check(p::MessageKind::clear_faults, p::Result::ok);
-  b.send(p::RawSamplesRequest{seq, 10}); check(p::MessageKind::raw_samples_request, p::Result::ok);
+  b.send(p::Tare{seq});
+  check(p::MessageKind::tare, p::Result::ok, 300'000);
+  b.send(p::Zero{seq});
+  check(p::MessageKind::zero, p::Result::ok, 300'000);
+  b.send(p::Calibrate{seq, 2, 100'000});
+  check(p::MessageKind::calibrate, p::Result::out_of_range);
+  b.send(p::ClearFaults{seq, 0x1FF});
+  check(p::MessageKind::clear_faults, p::Result::ok);
+  b.send(p::RawSamplesRequest{seq, 10});
+  check(p::MessageKind::raw_samples_request, p::Result::ok);
   p::FilterConfigSet set;
   set.sequence = seq;
   set.window_samples = 300;
   set.stable_band_ug = 200;
   set.stable_hold_ms = 50;
   set.telemetry_period_ms = 20;
-  b.send(set); check(p::MessageKind::filter_config_set, p::Result::ok);
+  b.send(set);
+  check(p::MessageKind::filter_config_set, p::Result::ok);
   FW_EXPECT_EQ(b.last_filter_config.window_samples, 300);
   FW_EXPECT_EQ(b.last_filter_config.telemetry_period_ms, 20);
   FW_EXPECT_EQ(b.board.application().pipeline().config().stability.window_ms, 300);
@@ -240,12 +277,14 @@ FW_TEST(CanNode, FailsafeOverCanSendsOneEmergencyAndReportsUntilCleared) {
   b.send(p::FaultStatusRequest{2});
   b.drain();
   FW_EXPECT_EQ(b.last_heartbeat.node_state, p::NodeState::operational);
-  FW_EXPECT_TRUE((b.last_fault_status.latched_faults & p::fault_bit(p::ErrorCode::heartbeat_lost)) != 0);
+  FW_EXPECT_TRUE(
+      (b.last_fault_status.latched_faults & p::fault_bit(p::ErrorCode::heartbeat_lost)) != 0);
   FW_EXPECT_EQ(b.last_fault_status.heartbeat_timeouts, 1);
   b.send(p::ClearFaults{3, p::fault_bit(p::ErrorCode::heartbeat_lost)});
   b.send(p::FaultStatusRequest{4});
   b.drain();
-  FW_EXPECT_TRUE((b.last_fault_status.latched_faults & p::fault_bit(p::ErrorCode::heartbeat_lost)) == 0);
+  FW_EXPECT_TRUE(
+      (b.last_fault_status.latched_faults & p::fault_bit(p::ErrorCode::heartbeat_lost)) == 0);
 }
 
 FW_TEST(CanNode, MalformedFramesAreCountedAndAnsweredNeverActedOn) {
@@ -280,7 +319,8 @@ FW_TEST(CanNode, UnknownFramesAreCountedDroppedAndNeverAcknowledged) {
   FW_ASSERT_TRUE(p::encode(p::BoardHeartbeat{}, kNode, boards_own) == p::Result::ok);
   b.board.deliver(boards_own);
   p::CanFrame other_node;
-  FW_ASSERT_TRUE(p::encode(p::VibrateContinuous{1, 30, 500}, kNode + 1, other_node) == p::Result::ok);
+  FW_ASSERT_TRUE(p::encode(p::VibrateContinuous{1, 30, 500}, kNode + 1, other_node) ==
+                 p::Result::ok);
   b.board.deliver(other_node);  // for another board: ignored, not counted
   b.board.run_until(b.board.now_us() + 1'000);
   b.drain();

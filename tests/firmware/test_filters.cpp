@@ -92,9 +92,13 @@ FW_TEST(ButterworthLowPass, MatchesCookbookDesignInDoublePrecision) {
   double worst = 0.0;
   filter.filter(0.0F);
   for (int i = 0; i < 2000; ++i) {
-    const double x = (i < 100 ? 0.0 : 50.0) + (static_cast<double>(lcg(seed) % 1000U) - 500.0) * 1e-4;
+    const double x =
+        (i < 100 ? 0.0 : 50.0) + (static_cast<double>(lcg(seed) % 1000U) - 500.0) * 1e-4;
     const double y = b0 * x + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
-    x2 = x1; x1 = x; y2 = y1; y1 = y;
+    x2 = x1;
+    x1 = x;
+    y2 = y1;
+    y1 = y;
     const float out = filter.filter(static_cast<float>(x));
     worst = std::max(worst, std::fabs(static_cast<double>(out) - y));
   }

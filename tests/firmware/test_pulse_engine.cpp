@@ -106,16 +106,26 @@ FW_TEST(PulseEngine, EveryLimitRefusesWithItsResultAndChangesNothing) {
   FW_ASSERT_TRUE(engine.start_continuous(0.2F, 1'000'000, 0) == PulseResult::ok);
   const std::uint64_t now = 10'000;
   engine.update(now);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.95F, 1'000, 1'000, 1}, now), PulseResult::duty_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.0F, 1'000, 1'000, 1}, now), PulseResult::duty_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{NAN, 1'000, 1'000, 1}, now), PulseResult::duty_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 200'100, 1'000'000, 1}, now), PulseResult::on_time_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 0, 1'000, 1}, now), PulseResult::on_time_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'050, 1'000, 1}, now), PulseResult::on_time_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 10'000'100, 2}, now), PulseResult::off_time_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 0, 2}, now), PulseResult::off_time_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 1'000, 0}, now), PulseResult::count_out_of_range);
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 1'000, 1001}, now), PulseResult::count_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.95F, 1'000, 1'000, 1}, now),
+               PulseResult::duty_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.0F, 1'000, 1'000, 1}, now),
+               PulseResult::duty_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{NAN, 1'000, 1'000, 1}, now),
+               PulseResult::duty_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 200'100, 1'000'000, 1}, now),
+               PulseResult::on_time_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 0, 1'000, 1}, now),
+               PulseResult::on_time_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'050, 1'000, 1}, now),
+               PulseResult::on_time_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 10'000'100, 2}, now),
+               PulseResult::off_time_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 0, 2}, now),
+               PulseResult::off_time_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 1'000, 0}, now),
+               PulseResult::count_out_of_range);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.5F, 1'000, 1'000, 1001}, now),
+               PulseResult::count_out_of_range);
   FW_EXPECT_EQ(engine.start_continuous(0.5F, 0, now), PulseResult::timeout_out_of_range);
   FW_EXPECT_EQ(engine.start_continuous(0.5F, 10'000'001, now), PulseResult::timeout_out_of_range);
   FW_EXPECT_EQ(engine.start_continuous(0.95F, 1'000, now), PulseResult::duty_out_of_range);
@@ -130,7 +140,8 @@ FW_TEST(PulseEngine, ThermalBudgetRefusesCommandsThatWouldExceedIt) {
   RecordingPwm pwm;
   PulseEngine engine(pwm, PulseLimits{});  // average duty <= 0.5 over any 1 s
   // 0.9 duty, 100 ms on / 50 ms off: 7 pulses in a second = 0.63 average: refused.
-  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.9F, 100'000, 50'000, 20}, 0), PulseResult::thermal_budget);
+  FW_EXPECT_EQ(engine.start_train(PulseTrain{0.9F, 100'000, 50'000, 20}, 0),
+               PulseResult::thermal_budget);
   // Continuous at 0.6 for 2 s: 0.6 average: refused; for 0.5 s: 0.3 average: accepted.
   FW_EXPECT_EQ(engine.start_continuous(0.6F, 2'000'000, 0), PulseResult::thermal_budget);
   FW_EXPECT_EQ(engine.start_train(PulseTrain{0.9F, 100'000, 100'000, 3}, 0), PulseResult::ok);

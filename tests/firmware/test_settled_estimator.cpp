@@ -15,9 +15,9 @@ using granular::firmware::sim::PanModelConfig;
 namespace {
 
 struct StepRun {
-  int estimate_within_ms = -1;  // estimate valid and within tolerance, and stays so
-  int stable_within_ms = -1;    // stable flag and filtered within tolerance, and stays so
-  bool valid_and_wrong = false; // estimator valid but more than 4x the tolerance off
+  int estimate_within_ms = -1;   // estimate valid and within tolerance, and stays so
+  int stable_within_ms = -1;     // stable flag and filtered within tolerance, and stays so
+  bool valid_and_wrong = false;  // estimator valid but more than 4x the tolerance off
 };
 
 StepRun step_response(double from_mg, double to_mg, double tolerance_mg, std::uint64_t seed) {
@@ -37,7 +37,8 @@ StepRun step_response(double from_mg, double to_mg, double tolerance_mg, std::ui
   for (int ms = 0; ms < 4000; ++ms) {
     pipeline.process(pan.sample_counts(t += 1000));
     const ScaleReading r = pipeline.reading();
-    const bool est_ok = r.settled_valid && std::fabs(static_cast<double>(r.settled_mg) - to_mg) <= tolerance_mg;
+    const bool est_ok =
+        r.settled_valid && std::fabs(static_cast<double>(r.settled_mg) - to_mg) <= tolerance_mg;
     // The old fit stays valid until the pan has moved by the restart threshold for
     // kRestartRun samples (about 10 ms after a 50 mg step, 40 ms after a 1 mg step); after
     // that it must never be wrong.
@@ -47,7 +48,8 @@ StepRun step_response(double from_mg, double to_mg, double tolerance_mg, std::ui
     }
     if (est_ok && run.estimate_within_ms < 0) run.estimate_within_ms = ms;
     if (!est_ok) run.estimate_within_ms = -1;
-    const bool stable_ok = r.stable && std::fabs(static_cast<double>(r.filtered_mg) - to_mg) <= tolerance_mg;
+    const bool stable_ok =
+        r.stable && std::fabs(static_cast<double>(r.filtered_mg) - to_mg) <= tolerance_mg;
     if (stable_ok && run.stable_within_ms < 0) run.stable_within_ms = ms;
     if (!stable_ok) run.stable_within_ms = -1;
   }

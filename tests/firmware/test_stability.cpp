@@ -47,7 +47,7 @@ FW_TEST(StabilityDetector, ConstantWithNoiseBecomesStableAfterOneWindow) {
   for (int i = 0; i < 2000; ++i) {
     if (chain.feed(500.0 + 0.03 * noise.next()) && first_stable_ms < 0) first_stable_ms = i;
   }
-  FW_EXPECT_GE(first_stable_ms, 190);   // needs a full 200 ms window
+  FW_EXPECT_GE(first_stable_ms, 190);  // needs a full 200 ms window
   FW_EXPECT_LE(first_stable_ms, 260);
   FW_EXPECT_TRUE(chain.detector.stable());
 }

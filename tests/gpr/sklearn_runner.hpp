@@ -2,12 +2,12 @@
 // Runs tests/gpr/sklearn_reference.py with Debian's /usr/bin/python3 on a JSON request.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 namespace granular::gpr::testing {
 
@@ -17,7 +17,8 @@ inline nlohmann::json run_sklearn(const nlohmann::json& request, const std::stri
   std::filesystem::create_directories(dir);
   const auto in = dir / "request.json", out = dir / "answer.json";
   std::ofstream(in) << request.dump();
-  const std::string cmd = "/usr/bin/python3 " GRANULAR_SOURCE_DIR "/tests/gpr/sklearn_reference.py " +
+  const std::string cmd = "/usr/bin/python3 " GRANULAR_SOURCE_DIR
+                          "/tests/gpr/sklearn_reference.py " +
                           in.string() + " " + out.string();
   const int rc = std::system(cmd.c_str());
   EXPECT_EQ(rc, 0) << cmd;

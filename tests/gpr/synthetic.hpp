@@ -10,7 +10,8 @@ namespace granular::gpr::testing {
 
 /// Scoop-like: score in [1, 6], container in {1000, 2000, 3000} mg; `unique` inputs, each
 /// repeated `repeats` times; noise SD grows with the container mass when heteroscedastic.
-inline std::vector<Trial> scoop_trials(int unique, int repeats, unsigned seed, bool heteroscedastic) {
+inline std::vector<Trial> scoop_trials(int unique, int repeats, unsigned seed,
+                                       bool heteroscedastic) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> score(1.0, 6.0);
   std::normal_distribution<double> noise(0.0, 1.0);

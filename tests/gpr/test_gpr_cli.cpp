@@ -1,14 +1,14 @@
 // `granular model fit|predict|invert|check` end to end through the program.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "synthetic.hpp"
 
@@ -34,8 +34,9 @@ CliResult run(const std::string& args) {
 class ModelCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("gpr_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("gpr_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     std::ofstream csv(dir_ / "scoop.csv");
     csv << "container_mg,extra,score,scooped_mg\n";
@@ -49,31 +50,37 @@ class ModelCli : public ::testing::Test {
 };
 
 TEST_F(ModelCli, FitPredictInvertCheck) {
-  CliResult fit = run("model fit --kind scoop --data " + path("scoop.csv") + " --out " + path("m.json") +
-                " --kernel matern52 --mean sigmoid");
+  CliResult fit = run("model fit --kind scoop --data " + path("scoop.csv") + " --out " +
+                      path("m.json") + " --kernel matern52 --mean sigmoid");
   ASSERT_EQ(fit.exit_code, 0) << fit.out;
   ASSERT_TRUE(fs::exists(path("m.json")));
-  CliResult pred = run("model predict --model " + path("m.json") + " --at score=4.5,container_mg=2000 --json");
+  CliResult pred =
+      run("model predict --model " + path("m.json") + " --at score=4.5,container_mg=2000 --json");
   ASSERT_EQ(pred.exit_code, 0) << pred.out;
   const auto p = nlohmann::json::parse(pred.out);
   EXPECT_GT(p["mean_mg"].get<double>(), 0.0);
   EXPECT_GT(p["std_mg"].get<double>(), 0.0);
-  CliResult text = run("model predict --model " + path("m.json") + " --at score=4.5,container_mg=2000");
+  CliResult text =
+      run("model predict --model " + path("m.json") + " --at score=4.5,container_mg=2000");
   EXPECT_NE(text.out.find("mean_mg: "), std::string::npos);
   EXPECT_NE(text.out.find("std_mg: "), std::string::npos);
 
-  CliResult inv = run("model invert --model " + path("m.json") + " --target 60 --fix container_mg=2000 --json");
+  CliResult inv =
+      run("model invert --model " + path("m.json") + " --target 60 --fix container_mg=2000 --json");
   ASSERT_EQ(inv.exit_code, 0) << inv.out;
   const auto i = nlohmann::json::parse(inv.out);
   ASSERT_TRUE(i["reachable"].get<bool>()) << inv.out;
   EXPECT_LE(std::abs(i["residual_mg"].get<double>()), 0.01);
-  for (const char* key : {"score", "container_mg", "mean_mg", "std_mg", "residual_mg"}) EXPECT_TRUE(i.contains(key)) << key;
-  CliResult far = run("model invert --model " + path("m.json") + " --target 5000 --fix container_mg=2000 --bounds score=2:5");
+  for (const char* key : {"score", "container_mg", "mean_mg", "std_mg", "residual_mg"})
+    EXPECT_TRUE(i.contains(key)) << key;
+  CliResult far = run("model invert --model " + path("m.json") +
+                      " --target 5000 --fix container_mg=2000 --bounds score=2:5");
   ASSERT_EQ(far.exit_code, 0) << far.out;
   EXPECT_NE(far.out.find("reachable: no"), std::string::npos) << far.out;
   EXPECT_NE(far.out.find("closest_reachable_mg"), std::string::npos) << far.out;
 
-  CliResult check = run("model check --model " + path("m.json") + " --data " + path("scoop.csv") + " --json");
+  CliResult check =
+      run("model check --model " + path("m.json") + " --data " + path("scoop.csv") + " --json");
   ASSERT_EQ(check.exit_code, 0) << check.out;
   const auto c = nlohmann::json::parse(check.out);
   EXPECT_LT(c["rmse_mg"].get<double>(), 5.0);
@@ -83,7 +90,8 @@ TEST_F(ModelCli, FitPredictInvertCheck) {
 
 TEST_F(ModelCli, BadInputExitsTwoAndNamesTheProblem) {
   std::ofstream(path("nocol.csv")) << "score,scooped_mg\n1,2\n";
-  CliResult r = run("model fit --kind scoop --data " + path("nocol.csv") + " --out " + path("m.json"));
+  CliResult r =
+      run("model fit --kind scoop --data " + path("nocol.csv") + " --out " + path("m.json"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("missing column 'container_mg'"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(path("m.json")));
@@ -93,7 +101,9 @@ TEST_F(ModelCli, BadInputExitsTwoAndNamesTheProblem) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("line 3"), std::string::npos) << r.out;
 
-  ASSERT_EQ(run("model fit --kind scoop --data " + path("scoop.csv") + " --out " + path("m.json")).exit_code, 0);
+  ASSERT_EQ(run("model fit --kind scoop --data " + path("scoop.csv") + " --out " + path("m.json"))
+                .exit_code,
+            0);
   r = run("model predict --model " + path("m.json") + " --at score=4.5");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("container_mg"), std::string::npos) << r.out;
@@ -116,17 +126,20 @@ TEST_F(ModelCli, BadInputExitsTwoAndNamesTheProblem) {
   r = run("model fit --kind scoop --data " + path("badnum.csv") + " --out " + path("m.json"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(fs::file_size(path("m.json")), before);
-  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
 }
 
 TEST_F(ModelCli, PaperTablesFitAndInvert) {
   // The paper's six representative pour rows (written here: the test owns its data).
   const std::string pour = path("pour.csv");
-  std::ofstream(pour) << "angle_deg,inscoop_mg,accel,poured_mg\n25,584.0,0.4,100.2\n26,656.3,0.4,118.3\n"
-                         "27,430.9,0.4,45.3\n28,555.0,0.4,84.9\n29,521.4,0.4,93.4\n30,423.0,0.4,78.5\n";
+  std::ofstream(pour)
+      << "angle_deg,inscoop_mg,accel,poured_mg\n25,584.0,0.4,100.2\n26,656.3,0.4,118.3\n"
+         "27,430.9,0.4,45.3\n28,555.0,0.4,84.9\n29,521.4,0.4,93.4\n30,423.0,0.4,78.5\n";
   CliResult fit = run("model fit --kind pour --data " + pour + " --out " + path("pour.json"));
   ASSERT_EQ(fit.exit_code, 0) << fit.out;
-  CliResult inv = run("model invert --model " + path("pour.json") + " --target 80 --fix inscoop_mg=550 --bounds angle_deg=25:30 --json");
+  CliResult inv = run("model invert --model " + path("pour.json") +
+                      " --target 80 --fix inscoop_mg=550 --bounds angle_deg=25:30 --json");
   ASSERT_EQ(inv.exit_code, 0) << inv.out;
   const auto i = nlohmann::json::parse(inv.out);
   if (i["reachable"].get<bool>()) {

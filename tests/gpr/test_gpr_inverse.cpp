@@ -17,14 +17,17 @@ struct PourTruth {
   GpModel model;
   double k_mg, b_per_deg, x0_deg;
   double mean(double angle) const { return k_mg / (1.0 + std::exp(-b_per_deg * (angle - x0_deg))); }
-  double inverse(double target) const { return x0_deg + std::log(target / (k_mg - target)) / b_per_deg; }
+  double inverse(double target) const {
+    return x0_deg + std::log(target / (k_mg - target)) / b_per_deg;
+  }
 };
 
 PourTruth pour_model() {
   const ModelSpec spec = spec_for_kind("pour");
   std::vector<Trial> trials;
   for (int i = 0; i < 11; ++i) {
-    for (int j = 0; j < 3; ++j) trials.push_back({{30.0 + 5.0 * i, 0.2 + 0.3 * j, 500.0 + 10.0 * (i % 3)}, 0.0});
+    for (int j = 0; j < 3; ++j)
+      trials.push_back({{30.0 + 5.0 * i, 0.2 + 0.3 * j, 500.0 + 10.0 * (i % 3)}, 0.0});
   }
   Scaling sc = Scaling::from_trials(trials, false);
   sc.y_scale = 20.0;
@@ -113,7 +116,9 @@ TEST(Inverse, ScoopSolvesForTheScoreGivenTheContainer) {
   for (int i = 0; i < 12; ++i) trials.push_back({{1.0 + 0.5 * i, 1000.0 + 1000.0 * (i % 3)}, 0.0});
   Scaling sc = Scaling::from_trials(trials, false);
   sc.y_scale = 40.0;
-  for (auto& t : trials) t.outcome_mg = 40.0 * 3.5 / (1.0 + std::exp(-1.5 * ((t.inputs[0] - sc.x_offset[0]) / sc.x_scale[0])));
+  for (auto& t : trials)
+    t.outcome_mg =
+        40.0 * 3.5 / (1.0 + std::exp(-1.5 * ((t.inputs[0] - sc.x_offset[0]) / sc.x_scale[0])));
   ModelStructure st;
   st.mean.kind = MeanKind::kSigmoid;
   Hyperparameters h;
@@ -133,7 +138,8 @@ TEST(Inverse, ScoopSolvesForTheScoreGivenTheContainer) {
 }
 
 TEST(Inverse, EveryReachableAnswerOfAFittedModelMeetsTheConstraint) {
-  const GpModel m = GpModel::fit(spec_for_kind("scoop"), testing::scoop_trials(30, 2, 17, true), {}, {});
+  const GpModel m =
+      GpModel::fit(spec_for_kind("scoop"), testing::scoop_trials(30, 2, 17, true), {}, {});
   int reachable = 0, unreachable = 0;
   for (double target = -5.0; target <= 180.0; target += 7.5) {
     for (double container : {1000.0, 2500.0}) {
@@ -144,7 +150,8 @@ TEST(Inverse, EveryReachableAnswerOfAFittedModelMeetsTheConstraint) {
       EXPECT_GE(res.inputs[0], 1.0 - 1e-12);
       if (res.reachable) {
         ++reachable;
-        EXPECT_LE(std::abs(m.predict(res.inputs).mean_mg - target), 0.01) << target << " " << container;
+        EXPECT_LE(std::abs(m.predict(res.inputs).mean_mg - target), 0.01)
+            << target << " " << container;
       } else {
         ++unreachable;
         // Nothing on a fine scan of the bounds reaches it either.
@@ -153,7 +160,8 @@ TEST(Inverse, EveryReachableAnswerOfAFittedModelMeetsTheConstraint) {
         double best = 1e300;
         for (int i = 0; i <= 400; ++i) {
           const double s = lo + (hi - lo) * i / 400.0;
-          best = std::min(best, std::abs(m.predict(std::vector<double>{s, container}).mean_mg - target));
+          best = std::min(best,
+                          std::abs(m.predict(std::vector<double>{s, container}).mean_mg - target));
         }
         EXPECT_GT(best, 0.01 - 1e-9) << target;
         EXPECT_LE(std::abs(res.residual_mg), best + 1e-6) << "closest reachable is the closest";

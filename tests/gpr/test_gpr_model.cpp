@@ -42,7 +42,9 @@ TEST(Likelihood, AnalyticGradientMatchesFiniteDifferences) {
       Eigen::VectorXd tp = theta, tm = theta;
       tp[i] += 1e-6;
       tm[i] -= 1e-6;
-      const double fd = (log_marginal_likelihood(s, g, tp, nullptr) - log_marginal_likelihood(s, g, tm, nullptr)) / 2e-6;
+      const double fd = (log_marginal_likelihood(s, g, tp, nullptr) -
+                         log_marginal_likelihood(s, g, tm, nullptr)) /
+                        2e-6;
       EXPECT_NEAR(grad[i], fd, 1e-4 * std::max(1.0, std::abs(fd))) << "parameter " << i;
     }
   }
@@ -55,7 +57,8 @@ TEST(Likelihood, ReplicateCollapseEqualsLikelihoodOfAllTrials) {
   std::vector<Trial> b = a;
   b[1].inputs[0] += 1e-9;
   const Scaling sc = Scaling::from_trials(a, true);
-  const ModelStructure s = structure(KernelKind::kSquaredExponential, MeanKind::kZero, NoiseKind::kHomoscedastic);
+  const ModelStructure s =
+      structure(KernelKind::kSquaredExponential, MeanKind::kZero, NoiseKind::kHomoscedastic);
   Hyperparameters h;
   h.signal_variance = 1.0;
   h.length_scales = Eigen::Vector2d(1.0, 1.0);
@@ -63,20 +66,24 @@ TEST(Likelihood, ReplicateCollapseEqualsLikelihoodOfAllTrials) {
   const auto ga = ReplicateGroups::from_trials(a, sc), gb = ReplicateGroups::from_trials(b, sc);
   ASSERT_EQ(ga.size(), 2U);
   ASSERT_EQ(gb.size(), 3U);
-  EXPECT_NEAR(log_marginal_likelihood(factorise(s, h, ga), ga), log_marginal_likelihood(factorise(s, h, gb), gb), 1e-6);
+  EXPECT_NEAR(log_marginal_likelihood(factorise(s, h, ga), ga),
+              log_marginal_likelihood(factorise(s, h, gb), gb), 1e-6);
 }
 
 TEST(Prediction, GradientsMatchFiniteDifferences) {
   const auto trials = testing::scoop_trials(20, 2, 5, true);
-  const ModelStructure s = structure(KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kLogLinear);
+  const ModelStructure s =
+      structure(KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kLogLinear);
   Hyperparameters h;
   h.signal_variance = 0.5;
   h.length_scales = Eigen::Vector2d(0.8, 1.1);
   h.noise_variance = 0.02;
   h.noise_slopes = Eigen::Vector2d(0.3, 0.8);
   h.mean_parameters = Eigen::Vector3d(2.0, 1.5, 0.1);
-  const GpModel m = GpModel::from_parts(spec_for_kind("scoop"), s, Scaling::from_trials(trials, false), h, trials);
-  for (const auto& x : std::vector<std::vector<double>>{std::vector<double>{2.2, 1500.0}, {4.9, 2800.0}, {0.3, 900.0}}) {
+  const GpModel m = GpModel::from_parts(spec_for_kind("scoop"), s,
+                                        Scaling::from_trials(trials, false), h, trials);
+  for (const auto& x : std::vector<std::vector<double>>{
+           std::vector<double>{2.2, 1500.0}, {4.9, 2800.0}, {0.3, 900.0}}) {
     const Prediction p = m.predict(x, true);
     for (std::size_t j = 0; j < 2; ++j) {
       const double step = j == 0 ? 1e-5 : 1e-2;
@@ -84,9 +91,12 @@ TEST(Prediction, GradientsMatchFiniteDifferences) {
       xp[j] += step;
       xm[j] -= step;
       const Prediction a = m.predict(xp), b = m.predict(xm);
-      EXPECT_NEAR(p.dmean_dx[j], (a.mean_mg - b.mean_mg) / (2 * step), 1e-5 * std::max(1.0, std::abs(p.dmean_dx[j])));
-      EXPECT_NEAR(p.dstd_dx[j], (a.std_mg - b.std_mg) / (2 * step), 1e-5 * std::max(1.0, std::abs(p.dstd_dx[j])));
-      EXPECT_NEAR(p.dgaussian_std_dx[j], (a.gaussian_std_mg - b.gaussian_std_mg) / (2 * step), 1e-5);
+      EXPECT_NEAR(p.dmean_dx[j], (a.mean_mg - b.mean_mg) / (2 * step),
+                  1e-5 * std::max(1.0, std::abs(p.dmean_dx[j])));
+      EXPECT_NEAR(p.dstd_dx[j], (a.std_mg - b.std_mg) / (2 * step),
+                  1e-5 * std::max(1.0, std::abs(p.dstd_dx[j])));
+      EXPECT_NEAR(p.dgaussian_std_dx[j], (a.gaussian_std_mg - b.gaussian_std_mg) / (2 * step),
+                  1e-5);
     }
   }
 }
@@ -94,14 +104,16 @@ TEST(Prediction, GradientsMatchFiniteDifferences) {
 TEST(Prediction, BatchEqualsPointByPoint) {
   // Matern, sigmoid mean, heteroscedastic noise; 300 points cross the 128-point blocks.
   const auto trials = testing::scoop_trials(20, 2, 6, true);
-  const ModelStructure s = structure(KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kLogLinear);
+  const ModelStructure s =
+      structure(KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kLogLinear);
   Hyperparameters h;
   h.signal_variance = 0.7;
   h.length_scales = Eigen::Vector2d(0.6, 1.3);
   h.noise_variance = 0.03;
   h.noise_slopes = Eigen::Vector2d(-0.2, 0.5);
   h.mean_parameters = Eigen::Vector3d(1.5, 2.0, -0.1);
-  const GpModel m = GpModel::from_parts(spec_for_kind("scoop"), s, Scaling::from_trials(trials, false), h, trials);
+  const GpModel m = GpModel::from_parts(spec_for_kind("scoop"), s,
+                                        Scaling::from_trials(trials, false), h, trials);
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> score(0.0, 6.0), container(500.0, 3500.0);
   std::vector<std::vector<double>> points;
@@ -112,7 +124,8 @@ TEST(Prediction, BatchEqualsPointByPoint) {
     const Prediction p = m.predict(points[i]);
     EXPECT_NEAR(batch[i].mean_mg, p.mean_mg, 1e-9 * std::max(1.0, std::abs(p.mean_mg))) << i;
     EXPECT_NEAR(batch[i].std_mg, p.std_mg, 1e-9 * std::max(1.0, p.std_mg)) << i;
-    EXPECT_NEAR(batch[i].latent_std_mg, p.latent_std_mg, 1e-9 * std::max(1.0, p.latent_std_mg)) << i;
+    EXPECT_NEAR(batch[i].latent_std_mg, p.latent_std_mg, 1e-9 * std::max(1.0, p.latent_std_mg))
+        << i;
     EXPECT_NEAR(batch[i].noise_std_mg, p.noise_std_mg, 1e-12 * std::max(1.0, p.noise_std_mg)) << i;
   }
   EXPECT_TRUE(m.predict_batch({}).empty());
@@ -126,7 +139,8 @@ TEST(Prediction, RectifiedMomentsAreThoseOfMaxZeroY) {
     const int n = 200000;
     for (int i = 0; i < n; ++i) {
       const double y = mu - 12.0 * s + 24.0 * s * (i + 0.5) / n;
-      const double w = std::exp(-0.5 * ((y - mu) / s) * ((y - mu) / s)) / (s * std::sqrt(2 * M_PI)) * 24.0 * s / n;
+      const double w = std::exp(-0.5 * ((y - mu) / s) * ((y - mu) / s)) /
+                       (s * std::sqrt(2 * M_PI)) * 24.0 * s / n;
       e += std::max(y, 0.0) * w;
       e2 += std::max(y, 0.0) * std::max(y, 0.0) * w;
     }
@@ -139,7 +153,8 @@ TEST(Prediction, RectifiedMomentsAreThoseOfMaxZeroY) {
 
 TEST(Prediction, MeanIsNeverNegativeWhereTheDataAreNearZero) {
   std::vector<Trial> trials;
-  for (int i = 0; i < 20; ++i) trials.push_back({{1.0 + 0.25 * i, 1000.0 + 100.0 * (i % 3)}, i < 10 ? 0.0 : 5.0 * (i - 9)});
+  for (int i = 0; i < 20; ++i)
+    trials.push_back({{1.0 + 0.25 * i, 1000.0 + 100.0 * (i % 3)}, i < 10 ? 0.0 : 5.0 * (i - 9)});
   const GpModel m = GpModel::fit(spec_for_kind("scoop"), trials, {}, {});
   for (double score = -3.0; score < 8.0; score += 0.25) {
     const Prediction p = m.predict(std::vector<double>{score, 1100.0});
@@ -151,11 +166,13 @@ TEST(Prediction, MeanIsNeverNegativeWhereTheDataAreNearZero) {
 TEST(Fit, HeteroscedasticNoiseIsChosenOnlyWhenReplicatesShowIt) {
   const ModelSpec spec = spec_for_kind("scoop");
   const GpModel het = GpModel::fit(spec, testing::scoop_trials(18, 4, 21, true), {}, {});
-  EXPECT_EQ(het.structure().noise, NoiseKind::kLogLinear) << het.fit_report().heteroscedastic_lml_gain;
+  EXPECT_EQ(het.structure().noise, NoiseKind::kLogLinear)
+      << het.fit_report().heteroscedastic_lml_gain;
   EXPECT_GT(het.predict(std::vector<double>{3.0, 3000.0}).noise_std_mg,
             2.0 * het.predict(std::vector<double>{3.0, 1000.0}).noise_std_mg);
   const GpModel homo = GpModel::fit(spec, testing::scoop_trials(18, 4, 22, false), {}, {});
-  EXPECT_EQ(homo.structure().noise, NoiseKind::kHomoscedastic) << homo.fit_report().heteroscedastic_lml_gain;
+  EXPECT_EQ(homo.structure().noise, NoiseKind::kHomoscedastic)
+      << homo.fit_report().heteroscedastic_lml_gain;
   EXPECT_FALSE(homo.fit_report().termination.empty());
   EXPECT_TRUE(std::isfinite(homo.fit_report().log_marginal_likelihood));
 }
@@ -166,18 +183,21 @@ TEST(Fit, SigmoidMeanRecoversTheTrend) {
   std::normal_distribution<double> noise(0.0, 1.0);
   for (int i = 0; i < 40; ++i) {
     const double a = 30.0 + 50.0 * i / 39.0;
-    trials.push_back({{a, 0.4, 500.0 + 5.0 * (i % 7)}, 100.0 / (1.0 + std::exp(-0.2 * (a - 50.0))) + noise(rng)});
+    trials.push_back({{a, 0.4, 500.0 + 5.0 * (i % 7)},
+                      100.0 / (1.0 + std::exp(-0.2 * (a - 50.0))) + noise(rng)});
   }
   const GpModel m = GpModel::fit(spec_for_kind("pour"), trials, {}, {});
   EXPECT_NEAR(m.predict(std::vector<double>{50.0, 0.4, 510.0}).mean_mg, 50.0, 2.0);
-  EXPECT_NEAR(m.predict(std::vector<double>{75.0, 0.4, 510.0}).mean_mg, 100.0 / (1.0 + std::exp(-5.0)), 2.0);
+  EXPECT_NEAR(m.predict(std::vector<double>{75.0, 0.4, 510.0}).mean_mg,
+              100.0 / (1.0 + std::exp(-5.0)), 2.0);
 }
 
 TEST(Online, AddingTrialsEqualsRebuildingWithTheSameHyperparameters) {
   const ModelSpec spec = spec_for_kind("scoop");
   auto trials = testing::scoop_trials(25, 1, 9, false);
   const std::vector<Trial> first(trials.begin(), trials.begin() + 20);
-  const ModelStructure s = structure(KernelKind::kSquaredExponential, MeanKind::kSigmoid, NoiseKind::kLogLinear);
+  const ModelStructure s =
+      structure(KernelKind::kSquaredExponential, MeanKind::kSigmoid, NoiseKind::kLogLinear);
   Hyperparameters h;
   h.signal_variance = 0.7;
   h.length_scales = Eigen::Vector2d(0.9, 1.2);
@@ -200,7 +220,8 @@ TEST(Online, AddingTrialsEqualsRebuildingWithTheSameHyperparameters) {
   const GpModel rebuilt = GpModel::from_parts(spec, s, sc, h, all);
   EXPECT_EQ(online.groups().size(), 25U);
   EXPECT_NEAR(online.log_marginal_likelihood(), rebuilt.log_marginal_likelihood(), 1e-8);
-  for (const auto& x : std::vector<std::vector<double>>{std::vector<double>{2.0, 1200.0}, {5.5, 2900.0}}) {
+  for (const auto& x :
+       std::vector<std::vector<double>>{std::vector<double>{2.0, 1200.0}, {5.5, 2900.0}}) {
     const Prediction a = online.predict(x), b = rebuilt.predict(x);
     EXPECT_NEAR(a.mean_mg, b.mean_mg, 1e-8);
     EXPECT_NEAR(a.std_mg, b.std_mg, 1e-8);
@@ -226,8 +247,10 @@ TEST(Online, RefitOnScheduleAndOnDemand) {
 }
 
 TEST(ModelFile, RoundTripGivesTheSamePredictions) {
-  const GpModel m = GpModel::fit(spec_for_kind("scoop"), testing::scoop_trials(15, 2, 1, true), {}, {});
-  const auto path = std::filesystem::temp_directory_path() / ("gpr_model_" + std::to_string(::getpid()) + ".json");
+  const GpModel m =
+      GpModel::fit(spec_for_kind("scoop"), testing::scoop_trials(15, 2, 1, true), {}, {});
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("gpr_model_" + std::to_string(::getpid()) + ".json");
   save_model(m, path);
   const GpModel back = load_model(path);
   std::filesystem::remove(path);
@@ -238,8 +261,9 @@ TEST(ModelFile, RoundTripGivesTheSamePredictions) {
 }
 
 TEST(ModelFile, RefusesAnotherVersionAndMissingFields) {
-  const GpModel m = GpModel::fit(spec_for_kind("pour"),
-                                 {{{30, 0.4, 500}, 10}, {{50, 0.4, 500}, 50}, {{70, 0.5, 520}, 90}}, {}, {});
+  const GpModel m =
+      GpModel::fit(spec_for_kind("pour"),
+                   {{{30, 0.4, 500}, 10}, {{50, 0.4, 500}, 50}, {{70, 0.5, 520}, 90}}, {}, {});
   nlohmann::json j = model_to_json(m);
   auto message = [](const nlohmann::json& v) {
     try {
@@ -254,7 +278,8 @@ TEST(ModelFile, RefusesAnotherVersionAndMissingFields) {
   EXPECT_NE(message(v2).find("version 2 is not supported"), std::string::npos) << message(v2);
   nlohmann::json missing = j;
   missing["hyperparameters"].erase("length_scales");
-  EXPECT_NE(message(missing).find("hyperparameters.length_scales"), std::string::npos) << message(missing);
+  EXPECT_NE(message(missing).find("hyperparameters.length_scales"), std::string::npos)
+      << message(missing);
   nlohmann::json wrong = j;
   wrong["scaling"]["x_scale"] = {1.0};
   EXPECT_NE(message(wrong).find("scaling"), std::string::npos) << message(wrong);
@@ -263,7 +288,9 @@ TEST(ModelFile, RefusesAnotherVersionAndMissingFields) {
 
 TEST(Csv, ReadsColumnsByNameAndNamesErrors) {
   const ModelSpec spec = spec_for_kind("pour");
-  std::istringstream ok("angle_deg,inscoop_mg,accel,poured_mg,note\n25,584.0,0.4,100.2,x\r\n\n26,656.3,0.4,118.3,y\n");
+  std::istringstream ok(
+      "angle_deg,inscoop_mg,accel,poured_mg,note\n25,584.0,0.4,100.2,x\r\n\n26,656.3,0.4,118.3,"
+      "y\n");
   const auto t = read_trials_csv(ok, spec, "ok.csv");
   ASSERT_EQ(t.size(), 2U);
   EXPECT_EQ(t[0].inputs, (std::vector<double>{25, 0.4, 584.0}));
@@ -280,7 +307,8 @@ TEST(Csv, ReadsColumnsByNameAndNamesErrors) {
   EXPECT_EQ(error("angle_deg,inscoop_mg,poured_mg\n1,2,3\n"), "bad.csv: missing column 'accel'");
   EXPECT_EQ(error("angle_deg,inscoop_mg,accel,poured_mg\n1,2,3,4\n1,2,x3,4\n"),
             "bad.csv line 3: column 'accel': 'x3' is not a number");
-  EXPECT_EQ(error("angle_deg,inscoop_mg,accel,poured_mg\n1,2\n"), "bad.csv line 2: column 'accel': missing value");
+  EXPECT_EQ(error("angle_deg,inscoop_mg,accel,poured_mg\n1,2\n"),
+            "bad.csv line 2: column 'accel': missing value");
 }
 
 TEST(NloptSeam, AFailureInsideTheOptimiserKeepsTheBestPoint) {
@@ -310,7 +338,8 @@ TEST(NloptSeam, AFailureInsideTheOptimiserKeepsTheBestPoint) {
 }
 
 TEST(Errors, BadTrialsAreRefused) {
-  EXPECT_THROW(GpModel::fit(spec_for_kind("scoop"), {{{1.0}, 2.0}, {{2.0}, 3.0}}, {}, {}), UsageError);
+  EXPECT_THROW(GpModel::fit(spec_for_kind("scoop"), {{{1.0}, 2.0}, {{2.0}, 3.0}}, {}, {}),
+               UsageError);
   EXPECT_THROW(GpModel::fit(spec_for_kind("scoop"), {{{1.0, 2.0}, 2.0}}, {}, {}), UsageError);
   EXPECT_THROW(spec_for_kind("sweep"), UsageError);
 }

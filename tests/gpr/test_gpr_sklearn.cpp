@@ -31,8 +31,8 @@ std::vector<std::vector<double>> test_points() {
 }
 
 void expect_relative(double ours, double theirs, double rel, const std::string& what) {
-  EXPECT_LE(std::abs(ours - theirs), rel * std::max(std::abs(theirs), 1e-9)) << what << ": ours " << ours
-                                                                               << " sklearn " << theirs;
+  EXPECT_LE(std::abs(ours - theirs), rel * std::max(std::abs(theirs), 1e-9))
+      << what << ": ours " << ours << " sklearn " << theirs;
 }
 
 struct FixedCase {
@@ -59,8 +59,8 @@ TEST_P(FixedHyperparameters, MeanStdAndLikelihoodMatchSklearn) {
   h.noise_variance = 0.05;
   if (c.noise == NoiseKind::kLogLinear) h.noise_slopes = Eigen::Vector2d(0.2, 0.9);
   if (c.mean == MeanKind::kSigmoid) h.mean_parameters = Eigen::Vector3d(2.5, 1.7, 0.3);
-  const GpModel model = GpModel::from_parts(spec, st, Scaling::from_trials(trials, c.mean == MeanKind::kZero),
-                                            h, trials);
+  const GpModel model = GpModel::from_parts(
+      spec, st, Scaling::from_trials(trials, c.mean == MeanKind::kZero), h, trials);
   EXPECT_EQ(model.groups().size(), 15U);
 
   json req = data_json(trials, test_points());
@@ -71,26 +71,33 @@ TEST_P(FixedHyperparameters, MeanStdAndLikelihoodMatchSklearn) {
   req["signal_variance"] = h.signal_variance;
   req["length_scales"] = {h.length_scales[0], h.length_scales[1]};
   req["noise_variance"] = h.noise_variance;
-  if (c.noise == NoiseKind::kLogLinear) req["noise_slopes"] = {h.noise_slopes[0], h.noise_slopes[1]};
+  if (c.noise == NoiseKind::kLogLinear)
+    req["noise_slopes"] = {h.noise_slopes[0], h.noise_slopes[1]};
   if (c.mean == MeanKind::kSigmoid) req["mean_parameters"] = {2.5, 1.7, 0.3};
   const json sk = testing::run_sklearn(req, c.name);
 
   const auto pts = test_points();
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Prediction p = model.predict(pts[i]);
-    expect_relative(p.gaussian_mean_mg, sk["mean"][i].get<double>(), 1e-6, "mean at point " + std::to_string(i));
-    expect_relative(p.latent_std_mg, sk["std"][i].get<double>(), 1e-6, "std at point " + std::to_string(i));
+    expect_relative(p.gaussian_mean_mg, sk["mean"][i].get<double>(), 1e-6,
+                    "mean at point " + std::to_string(i));
+    expect_relative(p.latent_std_mg, sk["std"][i].get<double>(), 1e-6,
+                    "std at point " + std::to_string(i));
   }
   // sklearn sees every trial separately; ours collapses replicates exactly.
-  expect_relative(model.log_marginal_likelihood(), sk["lml"].get<double>(), 1e-8, "log marginal likelihood");
+  expect_relative(model.log_marginal_likelihood(), sk["lml"].get<double>(), 1e-8,
+                  "log marginal likelihood");
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Gpr, FixedHyperparameters,
-    ::testing::Values(FixedCase{KernelKind::kSquaredExponential, MeanKind::kZero, NoiseKind::kHomoscedastic, "se_zero"},
-                      FixedCase{KernelKind::kMatern52, MeanKind::kZero, NoiseKind::kLogLinear, "m52_zero_het"},
-                      FixedCase{KernelKind::kSquaredExponential, MeanKind::kSigmoid, NoiseKind::kLogLinear, "se_sig_het"},
-                      FixedCase{KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kHomoscedastic, "m52_sig"}),
+    ::testing::Values(
+        FixedCase{KernelKind::kSquaredExponential, MeanKind::kZero, NoiseKind::kHomoscedastic,
+                  "se_zero"},
+        FixedCase{KernelKind::kMatern52, MeanKind::kZero, NoiseKind::kLogLinear, "m52_zero_het"},
+        FixedCase{KernelKind::kSquaredExponential, MeanKind::kSigmoid, NoiseKind::kLogLinear,
+                  "se_sig_het"},
+        FixedCase{KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kHomoscedastic, "m52_sig"}),
     [](const auto& tp) { return std::string(tp.param.name); });
 
 class FittedHyperparameters : public ::testing::TestWithParam<KernelKind> {};
@@ -109,9 +116,11 @@ TEST_P(FittedHyperparameters, LikelihoodAtLeastSklearns) {
   req["mode"] = "fit";
   req["kernel"] = std::string(to_string(GetParam()));
   req["restarts"] = 3;  // 4 optimisations, as ours
-  const json sk = testing::run_sklearn(req, std::string("fit_") + std::string(to_string(GetParam())));
+  const json sk =
+      testing::run_sklearn(req, std::string("fit_") + std::string(to_string(GetParam())));
   EXPECT_GE(model.log_marginal_likelihood(), sk["lml"].get<double>() - 1e-3)
-      << "sklearn kernel " << sk["kernel"].get<std::string>() << ", ours terminated: " << model.fit_report().termination;
+      << "sklearn kernel " << sk["kernel"].get<std::string>()
+      << ", ours terminated: " << model.fit_report().termination;
   EXPECT_FALSE(model.fit_report().termination.empty());
 }
 

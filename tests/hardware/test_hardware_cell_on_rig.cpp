@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <map>
 
-#include "granular/rig/cell_file.hpp"
 #include "granular/hardware/hardware_cell.hpp"
+#include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"
 #include "granular/rig/world_link.hpp"
 #include "rig/rig_test_support.hpp"
@@ -33,7 +33,8 @@ TEST(HardwareCellOnRig, StatusScaleRobotAndCameraOverTheCellsTransports) {
 
   auto ports = cell.ports();
   EXPECT_EQ(ports.truth, nullptr) << "a hardware cell has no oracle";
-  EXPECT_NEAR(ports.scale->settled_mass_mg(), 1500.0, 2.0) << "the scale reads the material in the source";
+  EXPECT_NEAR(ports.scale->settled_mass_mg(), 1500.0, 2.0)
+      << "the scale reads the material in the source";
 
   // The robot moves over EGM: go home and the scoop pose the world sees changes.
   SteadyClock clock;
@@ -41,9 +42,12 @@ TEST(HardwareCellOnRig, StatusScaleRobotAndCameraOverTheCellsTransports) {
   const auto before = link.scoop_pose().translation_mm;
   ports.robot->go_home();
   const auto after = link.scoop_pose().translation_mm;
-  const double moved_mm = std::hypot(after[0] - before[0], after[1] - before[1], after[2] - before[2]);
-  std::printf("go_home moved the scoop %.1f mm (to %.1f, %.1f, %.1f)\n", moved_mm, after[0], after[1], after[2]);
-  EXPECT_NEAR(after[0], config.source.floor_centre_in_base_mm[0], 30.0) << "home is above the source";
+  const double moved_mm =
+      std::hypot(after[0] - before[0], after[1] - before[1], after[2] - before[2]);
+  std::printf("go_home moved the scoop %.1f mm (to %.1f, %.1f, %.1f)\n", moved_mm, after[0],
+              after[1], after[2]);
+  EXPECT_NEAR(after[0], config.source.floor_centre_in_base_mm[0], 30.0)
+      << "home is above the source";
   EXPECT_NEAR(after[1], config.source.floor_centre_in_base_mm[1], 30.0);
   EXPECT_GT(after[2], config.source.floor_centre_in_base_mm[2] + config.source.wall_height_mm);
 

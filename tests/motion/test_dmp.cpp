@@ -64,19 +64,23 @@ TEST(Dmp, RefusesBadDemonstrations) {
 }
 
 TEST(StrokePrimitive, ReproducesTheShippedDemonstrations) {
-  const PrimitiveSettings s = PrimitiveSettings::load(default_motion_data_dir() / "primitives.yaml");
+  const PrimitiveSettings s =
+      PrimitiveSettings::load(default_motion_data_dir() / "primitives.yaml");
   for (const auto& file : {s.scoop_demo, s.scrape_demo}) {
     const auto demo = load_pose_csv(file);
     const StrokePrimitive prim(demo, s.scoop);
     const double duration = demo.back().t_s - demo.front().t_s;
-    const auto poses = prim.plan(prim.demo_start_mm(), prim.demo_end_mm(), prim.demo_pitch_deg(), duration, 0.0);
+    const auto poses =
+        prim.plan(prim.demo_start_mm(), prim.demo_end_mm(), prim.demo_pitch_deg(), duration, 0.0);
     // Compare at the demonstration's times (10 ms) with the plan (4 ms): nearest sample.
     double worst_mm = 0, worst_deg = 0;
     for (const auto& d : demo) {
       const auto k = static_cast<std::size_t>(std::llround((d.t_s - demo.front().t_s) / 0.004));
       const auto& p = poses[std::min(k, poses.size() - 1)];
       worst_mm = std::max(worst_mm, (p.translation() - d.pose.translation()).norm());
-      worst_deg = std::max(worst_deg, Eigen::AngleAxisd(p.linear().transpose() * d.pose.linear()).angle() * 180 / 3.14159265);
+      worst_deg =
+          std::max(worst_deg, Eigen::AngleAxisd(p.linear().transpose() * d.pose.linear()).angle() *
+                                  180 / 3.14159265);
     }
     EXPECT_LT(worst_mm, 1.0) << file;
     EXPECT_LT(worst_deg, 1.0) << file;
@@ -84,7 +88,8 @@ TEST(StrokePrimitive, ReproducesTheShippedDemonstrations) {
 }
 
 TEST(StrokePrimitive, GeneralisesToANewStrokeAndKeepsTheBladeOffTheFloor) {
-  const PrimitiveSettings s = PrimitiveSettings::load(default_motion_data_dir() / "primitives.yaml");
+  const PrimitiveSettings s =
+      PrimitiveSettings::load(default_motion_data_dir() / "primitives.yaml");
   const StrokePrimitive prim(load_pose_csv(s.scoop_demo), s.scoop);
   const Eigen::Vector2d a(0, -5), b(10, 12);  // another direction and length
   const double pitch = 35;

@@ -14,9 +14,11 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 Eigen::Isometry3d dh_forward(const JointsDeg& q) {
-  struct Row { double a, alpha, d, offset; };
-  const Row rows[6] = {{0, -kPi / 2, 290, 0},     {270, 0, 0, -kPi / 2}, {70, -kPi / 2, 0, 0},
-                       {0, kPi / 2, 302, 0},      {0, -kPi / 2, 0, 0},   {0, 0, 72, kPi}};
+  struct Row {
+    double a, alpha, d, offset;
+  };
+  const Row rows[6] = {{0, -kPi / 2, 290, 0}, {270, 0, 0, -kPi / 2}, {70, -kPi / 2, 0, 0},
+                       {0, kPi / 2, 302, 0},  {0, -kPi / 2, 0, 0},   {0, 0, 72, kPi}};
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   for (std::size_t i = 0; i < 6; ++i) {
     const double th = q[i] * kDeg + rows[i].offset;
@@ -37,7 +39,8 @@ double rotation_error_rad(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 
 JointsDeg random_joints(std::mt19937& g, const JointLimits& l, double margin = 0) {
   JointsDeg q{};
-  for (std::size_t i = 0; i < 6; ++i) q[i] = std::uniform_real_distribution<double>(l.min_deg[i] + margin, l.max_deg[i] - margin)(g);
+  for (std::size_t i = 0; i < 6; ++i)
+    q[i] = std::uniform_real_distribution<double>(l.min_deg[i] + margin, l.max_deg[i] - margin)(g);
   return q;
 }
 }  // namespace

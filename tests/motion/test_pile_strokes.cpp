@@ -19,9 +19,12 @@ const Primitives& prims() {
   return p;
 }
 
-Eigen::Vector2d polar(double r_mm, double deg) { return {r_mm * std::cos(deg * kPi / 180), r_mm * std::sin(deg * kPi / 180)}; }
+Eigen::Vector2d polar(double r_mm, double deg) {
+  return {r_mm * std::cos(deg * kPi / 180), r_mm * std::sin(deg * kPi / 180)};
+}
 
-double distance_to_line(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double distance_to_line(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
   const Eigen::Vector2d d = (b - a).normalized();
   const Eigen::Vector2d v = p - a;
   return std::abs(v.x() * d.y() - v.y() * d.x());
@@ -43,17 +46,20 @@ struct StrokeCase {
 // Every plan is within the robot's limits and, while the blade is on the floor, the
 // blade's centre is on the requested line at the floor clearance and moves heel first
 // (the world ploughs when the motion along the scoop's +x is below 0.2 of the speed).
-void expect_plough(const PileStrokePlan& plan, const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+void expect_plough(const PileStrokePlan& plan, const Eigen::Vector2d& from,
+                   const Eigen::Vector2d& to) {
   const auto& s = prims().settings();
   EXPECT_NO_THROW(prims().planner().check(plan.trajectory));
-  for (const auto& q : plan.trajectory.samples()) ASSERT_TRUE(prims().robot().limits().within(q, 1e-9));
+  for (const auto& q : plan.trajectory.samples())
+    ASSERT_TRUE(prims().robot().limits().within(q, 1e-9));
   EXPECT_LE(plan.start_mm.norm(), s.pile_start_max_radius_mm + 1e-9);
   EXPECT_LE(plan.end_mm.norm(), s.pile_max_radius_mm + 1e-9);
   EXPECT_GE((plan.end_mm - plan.start_mm).norm(), s.pile_min_length_mm);
   EXPECT_EQ(plan.turn_deg, 0.0);
   // The end is pulled toward the start only: the stroke runs the requested way.
   EXPECT_GT((plan.end_mm - plan.start_mm).dot(to - from), 0.0);
-  const std::size_t k0 = mark_index(plan.trajectory, "scrape:stroke"), k1 = mark_index(plan.trajectory, "scrape:lifted");
+  const std::size_t k0 = mark_index(plan.trajectory, "scrape:stroke"),
+                    k1 = mark_index(plan.trajectory, "scrape:lifted");
   ASSERT_LT(k0 + 10, k1);
   const Eigen::Vector3d lip_local(s.scoop.lip_x_mm(), 0, 0);
   int on_floor = 0;
@@ -91,11 +97,13 @@ TEST(PileStrokes, PerceptionsStrokesFromEveryDirectionPlanWithinLimits) {
   // side, at contour points as perception finds them (inside its usable radius 20.5 mm).
   std::vector<StrokeCase> cases;
   for (double w = 0; w < 360; w += 45)
-    for (double off : {-70.0, 0.0, 70.0}) cases.push_back({w, w + 180 + off, off == 0 ? 15.0 : 18.0});
+    for (double off : {-70.0, 0.0, 70.0})
+      cases.push_back({w, w + 180 + off, off == 0 ? 15.0 : 18.0});
   int turned_scoop = 0;
   for (const StrokeCase& c : cases) {
     const Eigen::Vector2d from = polar(c.start_r_mm, c.start_deg), to = polar(20.5, c.wall_deg);
-    SCOPED_TRACE(testing::Message() << "W at " << c.wall_deg << " deg, start at " << c.start_deg << " deg");
+    SCOPED_TRACE(testing::Message()
+                 << "W at " << c.wall_deg << " deg, start at " << c.start_deg << " deg");
     PileStrokePlan plan;
     try {
       plan = prims().pile_stroke(prims().home_joints(), from, to);
@@ -133,5 +141,6 @@ TEST(PileStrokes, PlansFromWhereTheLastStrokeLeftTheArm) {
 
 TEST(PileStrokes, TooShortAfterClampingIsAUsageError) {
   // Both ends beyond the usable radius in the same direction clamp to one point.
-  EXPECT_THROW((void)prims().pile_stroke(prims().home_joints(), {25, 0}, {30, 0}), granular::UsageError);
+  EXPECT_THROW((void)prims().pile_stroke(prims().home_joints(), {25, 0}, {30, 0}),
+               granular::UsageError);
 }

@@ -15,7 +15,8 @@ const Primitives& prims() {
 }
 
 double tilt_deg(const Eigen::Isometry3d& scoop) {  // angle the lip is lowered by
-  return std::atan2(-scoop.linear().col(0).z(), scoop.linear().col(0).head<2>().norm()) * 180 / 3.14159265358979;
+  return std::atan2(-scoop.linear().col(0).z(), scoop.linear().col(0).head<2>().norm()) * 180 /
+         3.14159265358979;
 }
 double level_error_deg(const Eigen::Isometry3d& scoop) {
   return std::acos(std::clamp(scoop.linear().col(2).z(), -1.0, 1.0)) * 180 / 3.14159265358979;
@@ -33,16 +34,20 @@ void expect_safe(const JointTrajectory& t, const JointsDeg& from) {
     ASSERT_TRUE(prims().robot().limits().within(t.samples()[k], 1e-9)) << k;
     if (k >= 1) {
       for (std::size_t i = 0; i < 6; ++i) {
-        ASSERT_LE(std::abs(t.samples()[k][i] - t.samples()[k - 1][i]) / dt, l.max_speed_deg_per_s[i] * (1 + 1e-9));
+        ASSERT_LE(std::abs(t.samples()[k][i] - t.samples()[k - 1][i]) / dt,
+                  l.max_speed_deg_per_s[i] * (1 + 1e-9));
       }
     }
     if (k >= 2) {
       for (std::size_t i = 0; i < 6; ++i) {
-        ASSERT_LE(std::abs(t.samples()[k][i] - 2 * t.samples()[k - 1][i] + t.samples()[k - 2][i]) / (dt * dt),
+        ASSERT_LE(std::abs(t.samples()[k][i] - 2 * t.samples()[k - 1][i] + t.samples()[k - 2][i]) /
+                      (dt * dt),
                   l.max_accel_deg_per_s2[i] * 1.05);
       }
     }
-    ASSERT_NO_THROW(prims().check_container_clearance(prims().scoop_in_source(t.samples()[k]), "test")) << k;
+    ASSERT_NO_THROW(
+        prims().check_container_clearance(prims().scoop_in_source(t.samples()[k]), "test"))
+        << k;
   }
 }
 }  // namespace
@@ -122,7 +127,8 @@ TEST(Primitives, BulkPourReachesTheAngleOverTheSourceAndReturnsLevel) {
     const Eigen::Isometry3d s = prims().scoop_in_source(q);
     max_tilt = std::max(max_tilt, tilt_deg(s));
     const Eigen::Vector3d lip = s * Eigen::Vector3d(15, 0, 0);
-    EXPECT_LT(lip.head<2>().norm(), prims().cell().source.inner_diameter_mm / 2);  // pours back into the source
+    EXPECT_LT(lip.head<2>().norm(),
+              prims().cell().source.inner_diameter_mm / 2);  // pours back into the source
   }
   EXPECT_NEAR(max_tilt, 60, 0.05);
   EXPECT_LT(level_error_deg(prims().scoop_in_source(slow.back())), 1e-3);
@@ -134,7 +140,8 @@ TEST(Primitives, BulkPourReachesTheAngleOverTheSourceAndReturnsLevel) {
     if (m.name == "returning") returning = m.index;
   }
   EXPECT_NEAR(tilt_deg(prims().scoop_in_source(slow.samples()[tilted])), 60, 1e-3);
-  EXPECT_NEAR(static_cast<double>(returning - tilted) * 0.004, prims().settings().pour_hold_s, 0.0041);
+  EXPECT_NEAR(static_cast<double>(returning - tilted) * 0.004, prims().settings().pour_hold_s,
+              0.0041);
   EXPECT_THROW((void)prims().bulk_pour(from, 85, 0.5), granular::UsageError);
   EXPECT_THROW((void)prims().bulk_pour(from, 50, 0.05), granular::UsageError);
 }
@@ -180,7 +187,8 @@ TEST(Primitives, TransferEmptiesPastVerticalOverTheTarget) {
   const Eigen::Vector3d target = prims().cell().target.floor_centre_in_base_mm;
   for (const auto& q : t.samples()) {
     const Eigen::Isometry3d s = prims().robot().scoop_pose_in_base(q);
-    const double tilt = std::acos(std::clamp(s.linear().col(2).z(), -1.0, 1.0)) * 180 / 3.14159265358979;
+    const double tilt =
+        std::acos(std::clamp(s.linear().col(2).z(), -1.0, 1.0)) * 180 / 3.14159265358979;
     if (tilt > max_tilt && tilt > 5) {
       max_tilt = tilt;
       EXPECT_LT((s.translation() - target).head<2>().norm(), 1e-6);
@@ -236,7 +244,11 @@ TEST(Primitives, StrokesTakeTheConfiguredDurationUnlessOneIsGiven) {
   ASSERT_GT(s.scrape_duration_s, 0.0);
   const JointsDeg from = prims().approach(prims().home_joints()).back();
   const auto& demo = prims().scoop_demo();
-  EXPECT_NEAR(stroke_s(prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 25), "scoop"), s.scoop_duration_s, 0.0081);
-  EXPECT_NEAR(stroke_s(prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 25, 5.0), "scoop"), 5.0, 0.0081);
-  EXPECT_NEAR(stroke_s(prims().scrape(from, {20, 8}, {-6, 2}, 45), "scrape"), s.scrape_duration_s, 0.0081);
+  EXPECT_NEAR(stroke_s(prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 25), "scoop"),
+              s.scoop_duration_s, 0.0081);
+  EXPECT_NEAR(
+      stroke_s(prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 25, 5.0), "scoop"),
+      5.0, 0.0081);
+  EXPECT_NEAR(stroke_s(prims().scrape(from, {20, 8}, {-6, 2}, 45), "scrape"), s.scrape_duration_s,
+              0.0081);
 }

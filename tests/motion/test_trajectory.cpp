@@ -8,7 +8,9 @@ using namespace granular::motion;
 
 namespace {
 // Independent finite-difference rates (rest before and after).
-struct Peaks { JointsDeg v{}, a{}, j{}; };
+struct Peaks {
+  JointsDeg v{}, a{}, j{};
+};
 Peaks peaks(const JointTrajectory& t) {
   std::vector<JointsDeg> s(3, t.front());
   s.insert(s.end(), t.samples().begin(), t.samples().end());
@@ -19,7 +21,9 @@ Peaks peaks(const JointTrajectory& t) {
     for (std::size_t i = 0; i < 6; ++i) {
       p.v[i] = std::max(p.v[i], std::abs(s[k + 1][i] - s[k][i]) / dt);
       p.a[i] = std::max(p.a[i], std::abs(s[k + 2][i] - 2 * s[k + 1][i] + s[k][i]) / (dt * dt));
-      p.j[i] = std::max(p.j[i], std::abs(s[k + 3][i] - 3 * s[k + 2][i] + 3 * s[k + 1][i] - s[k][i]) / (dt * dt * dt));
+      p.j[i] =
+          std::max(p.j[i], std::abs(s[k + 3][i] - 3 * s[k + 2][i] + 3 * s[k + 1][i] - s[k][i]) /
+                               (dt * dt * dt));
     }
   return p;
 }
@@ -65,14 +69,17 @@ TEST(Trajectory, JointMoveMeetsEveryLimitAndEndsExactly) {
   const Peaks p = peaks(t);
   double best = 0;
   for (std::size_t i = 0; i < 6; ++i)
-    best = std::max({best, p.v[i] / careful().max_speed_deg_per_s[i], p.a[i] / careful().max_accel_deg_per_s2[i]});
+    best = std::max({best, p.v[i] / careful().max_speed_deg_per_s[i],
+                     p.a[i] / careful().max_accel_deg_per_s2[i]});
   EXPECT_GT(best, 0.9);
 }
 
 TEST(Trajectory, SpeedOverrideStretchesTheDuration) {
   const JointsDeg a{0, 0, 0, 0, 60, 0}, b{20, 10, -10, 0, 30, 0};
-  const double full = TrajectoryPlanner(arm(), careful(), ToolLimits{}, 1.0).joint_move(a, b).duration_s();
-  const double half = TrajectoryPlanner(arm(), careful(), ToolLimits{}, 0.5).joint_move(a, b).duration_s();
+  const double full =
+      TrajectoryPlanner(arm(), careful(), ToolLimits{}, 1.0).joint_move(a, b).duration_s();
+  const double half =
+      TrajectoryPlanner(arm(), careful(), ToolLimits{}, 0.5).joint_move(a, b).duration_s();
   EXPECT_NEAR(half, 2 * full, 0.01);
   EXPECT_THROW(TrajectoryPlanner(arm(), careful(), ToolLimits{}, 0.0), std::invalid_argument);
   EXPECT_THROW(TrajectoryPlanner(arm(), careful(), ToolLimits{}, 1.5), std::invalid_argument);
@@ -95,7 +102,8 @@ TEST(Trajectory, LinearMoveIsStraightAndWithinLimits) {
   const Eigen::Isometry3d start = robot.scoop_pose_in_base(from);
   Eigen::Isometry3d goal = start;
   goal.translation() += Eigen::Vector3d(40, -30, 20);
-  goal.linear() = goal.linear() * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  goal.linear() =
+      goal.linear() * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const JointTrajectory t = planner.linear_move(from, goal);
   const Eigen::Vector3d p0 = start.translation(), p1 = goal.translation();
   for (const auto& q : t.samples()) {
@@ -109,7 +117,9 @@ TEST(Trajectory, LinearMoveIsStraightAndWithinLimits) {
   double vmax = 0;
   for (std::size_t k = 1; k < t.size(); ++k)
     vmax = std::max(vmax, (robot.scoop_pose_in_base(t.samples()[k]).translation() -
-                           robot.scoop_pose_in_base(t.samples()[k - 1]).translation()).norm() / 0.004);
+                           robot.scoop_pose_in_base(t.samples()[k - 1]).translation())
+                                  .norm() /
+                              0.004);
   EXPECT_LE(vmax, ToolLimits{}.max_speed_mm_per_s * 1.0001);
 }
 
@@ -123,11 +133,13 @@ TEST(Trajectory, AppendKeepsContinuityAndMarks) {
   EXPECT_EQ(a.size(), na + b.size() - 1);
   ASSERT_EQ(a.marks().size(), 1U);
   EXPECT_EQ(a.marks()[0].index, na - 1);
-  EXPECT_THROW(a.append(planner.joint_move({0, 0, 0, 0, 60, 0}, {1, 0, 0, 0, 60, 0})), std::invalid_argument);
+  EXPECT_THROW(a.append(planner.joint_move({0, 0, 0, 0, 60, 0}, {1, 0, 0, 0, 60, 0})),
+               std::invalid_argument);
 }
 
 TEST(Trajectory, MoveLimitsAboveTheRobotsAreRefused) {
-  EXPECT_THROW(TrajectoryPlanner(Irb120(), careful(), ToolLimits{}), std::invalid_argument);  // 60 > 50 deg/s^2
+  EXPECT_THROW(TrajectoryPlanner(Irb120(), careful(), ToolLimits{}),
+               std::invalid_argument);  // 60 > 50 deg/s^2
 }
 
 TEST(Trajectory, MinJerkDurationMeetsEachPeak) {

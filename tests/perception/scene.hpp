@@ -15,7 +15,7 @@ namespace granular::perception::testing {
 struct Shape {
   enum class Kind { disk, rectangle } kind = Kind::disk;
   cv::Point2d centre_mm;
-  double radius_mm = 5.0;         // disk
+  double radius_mm = 5.0;          // disk
   cv::Point2d half_size_mm{5, 1};  // rectangle (axis-aligned in the container frame)
   double height_mm = 1.0;
 };
@@ -45,9 +45,9 @@ struct Scene {
     double h = 0.0;
     for (const auto& s : shapes) {
       const cv::Point2d d = p - s.centre_mm;
-      const bool inside = s.kind == Shape::Kind::disk
-                              ? d.dot(d) <= s.radius_mm * s.radius_mm
-                              : std::abs(d.x) <= s.half_size_mm.x && std::abs(d.y) <= s.half_size_mm.y;
+      const bool inside = s.kind == Shape::Kind::disk ? d.dot(d) <= s.radius_mm * s.radius_mm
+                                                      : std::abs(d.x) <= s.half_size_mm.x &&
+                                                            std::abs(d.y) <= s.half_size_mm.y;
       if (inside) h = std::max(h, s.height_mm);
     }
     return h;
@@ -88,7 +88,8 @@ struct Scene {
     cv::Mat img(size, CV_8UC3);
     std::mt19937 rng(seed);
     std::normal_distribution<double> noise(0.0, noise_sigma);
-    const cv::Point2d glare_px = centre_px + cv::Point2d(std::cos(-0.8), std::sin(-0.8)) * (radius_px + rim_width_px / 2);
+    const cv::Point2d glare_px =
+        centre_px + cv::Point2d(std::cos(-0.8), std::sin(-0.8)) * (radius_px + rim_width_px / 2);
     for (int v = 0; v < size.height; ++v) {
       for (int u = 0; u < size.width; ++u) {
         const double r = std::hypot(u - centre_px.x, v - centre_px.y);
@@ -112,10 +113,12 @@ struct Scene {
         colour *= light;
         if (glare) {
           const double g = cv::norm(cv::Point2d(u, v) - glare_px);
-          if (r > radius_px - 3.0 && g < 30) colour += cv::Vec3d(1, 1, 1) * 255.0 * std::exp(-g * g / 200.0);
+          if (r > radius_px - 3.0 && g < 30)
+            colour += cv::Vec3d(1, 1, 1) * 255.0 * std::exp(-g * g / 200.0);
         }
         auto& px = img.at<cv::Vec3b>(v, u);
-        for (int k = 0; k < 3; ++k) px[k] = cv::saturate_cast<unsigned char>(colour[k] + noise(rng));
+        for (int k = 0; k < 3; ++k)
+          px[k] = cv::saturate_cast<unsigned char>(colour[k] + noise(rng));
       }
     }
     return img;

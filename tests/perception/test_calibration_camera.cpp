@@ -42,7 +42,8 @@ TEST(Calibration, DetectsAnOffsetContainerDespiteGlareGradientAndMaterialAtTheWa
   scene.centre_px = {331.0, 236.0};
   scene.radius_px = 190.0;
   scene.mm_per_px = 32.5 / 190.0;
-  scene.shapes = {{Shape::Kind::disk, {24, 10}, 8.0, {}, 1.0}, {Shape::Kind::disk, {-5, 3}, 6.0, {}, 0.5}};
+  scene.shapes = {{Shape::Kind::disk, {24, 10}, 8.0, {}, 1.0},
+                  {Shape::Kind::disk, {-5, 3}, 6.0, {}, 0.5}};
   const auto c = gp::detect_container(scene.render());
   EXPECT_EQ(c.source, gp::CalibrationSource::detected);
   EXPECT_NEAR(c.centre_px.x, 331.0, 1.0);
@@ -66,9 +67,11 @@ TEST(Calibration, NoContainerGivesAClearError) {
 
 TEST(Calibration, EmptyOrWrongImagesAreRefused) {
   EXPECT_THROW(gp::detect_container(cv::Mat()), gp::PerceptionError);
-  EXPECT_THROW(gp::analyse(cv::Mat(), 1000, 1.5, gp::default_sim_calibration()), gp::PerceptionError);
+  EXPECT_THROW(gp::analyse(cv::Mat(), 1000, 1.5, gp::default_sim_calibration()),
+               gp::PerceptionError);
   const cv::Mat float_image(480, 640, CV_32FC3, cv::Scalar(0.5, 0.5, 0.5));
-  EXPECT_THROW(gp::analyse(float_image, 1000, 1.5, gp::default_sim_calibration()), gp::PerceptionError);
+  EXPECT_THROW(gp::analyse(float_image, 1000, 1.5, gp::default_sim_calibration()),
+               gp::PerceptionError);
   // A calibration that puts the container outside the image.
   gp::Calibration off = gp::default_sim_calibration();
   off.centre_px = {5000, 5000};
@@ -77,8 +80,10 @@ TEST(Calibration, EmptyOrWrongImagesAreRefused) {
   gp::Calibration bad = gp::default_sim_calibration();
   bad.mm_per_px = -1;
   EXPECT_THROW(gp::analyse(scene.render(), 1000, 1.5, bad), granular::UsageError);
-  EXPECT_THROW(gp::analyse(scene.render(), -5, 1.5, gp::default_sim_calibration()), granular::UsageError);
-  EXPECT_THROW(gp::analyse(scene.render(), 1000, 0.0, gp::default_sim_calibration()), granular::UsageError);
+  EXPECT_THROW(gp::analyse(scene.render(), -5, 1.5, gp::default_sim_calibration()),
+               granular::UsageError);
+  EXPECT_THROW(gp::analyse(scene.render(), 1000, 0.0, gp::default_sim_calibration()),
+               granular::UsageError);
 }
 
 TEST(FileCamera, ReadsAFileAndTheNewestPngOfAFolder) {
@@ -88,8 +93,9 @@ TEST(FileCamera, ReadsAFileAndTheNewestPngOfAFolder) {
   Scene b = a;
   b.shapes[0].centre_mm = {10, 10};
   ASSERT_TRUE(cv::imwrite((dir / "frame_000.png").string(), a.render()));
-  std::filesystem::last_write_time(dir / "frame_000.png",
-                                   std::filesystem::file_time_type::clock::now() - std::chrono::seconds(10));
+  std::filesystem::last_write_time(
+      dir / "frame_000.png",
+      std::filesystem::file_time_type::clock::now() - std::chrono::seconds(10));
   ASSERT_TRUE(cv::imwrite((dir / "frame_001.png").string(), b.render()));
   gp::FileCamera folder(dir);
   const cv::Mat frame = folder.capture();

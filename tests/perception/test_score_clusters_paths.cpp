@@ -125,7 +125,8 @@ TEST(Paths, StrokesStayOnTheUsableFloorAndGatherMostMassFirst) {
   EXPECT_LE(static_cast<int>(p.strokes.size()), 8);
   double previous = 1e18;
   for (const auto& s : p.strokes) {
-    EXPECT_LE(cv::norm(s.path.from_mm), p.stroke_start_radius_mm + 1e-9);  // reaches toward the wall
+    EXPECT_LE(cv::norm(s.path.from_mm),
+              p.stroke_start_radius_mm + 1e-9);  // reaches toward the wall
     EXPECT_LE(cv::norm(s.path.to_mm), p.usable_radius_mm + 1e-9);
     EXPECT_EQ(s.path.to_mm, p.wall_point_mm);
     EXPECT_GE(s.path.length_mm(), 5.0);
@@ -137,7 +138,8 @@ TEST(Paths, StrokesStayOnTheUsableFloorAndGatherMostMassFirst) {
   // Material left out of every band: strokes continue until the next would gain < 3 %.
   EXPECT_GT(p.strokes_gathered_mg, 0.5 * mass);
   EXPECT_LE(p.strokes_gathered_mg, mass + 1e-6);
-  std::printf("%zu strokes gather %.0f of %.0f mg\n", p.strokes.size(), p.strokes_gathered_mg, mass);
+  std::printf("%zu strokes gather %.0f of %.0f mg\n", p.strokes.size(), p.strokes_gathered_mg,
+              mass);
 }
 
 TEST(Paths, WiderMarginShrinksTheUsableFloor) {
@@ -148,5 +150,6 @@ TEST(Paths, WiderMarginShrinksTheUsableFloor) {
   const auto a = gp::analyse(scene.render(), 500.0, 1.5, calibration_of(scene), options);
   EXPECT_NEAR(a.paths.usable_radius_mm, 32.5 - 8.0 - 9.0, 0.05);
   options.paths.wall_margin_mm = 30.0;
-  EXPECT_THROW(gp::analyse(scene.render(), 500.0, 1.5, calibration_of(scene), options), granular::UsageError);
+  EXPECT_THROW(gp::analyse(scene.render(), 500.0, 1.5, calibration_of(scene), options),
+               granular::UsageError);
 }

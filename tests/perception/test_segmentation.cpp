@@ -42,8 +42,8 @@ BothModels analyse_with_both_models(const Scene& scene) {
   EXPECT_NEAR(b.intensity.mass_map.total_mass_mg, mass, 1e-3 * mass);
   b.err_uniform = cv::norm(b.uniform.clustering.mass_centroid_mm - truth.centroid_mm);
   b.err_intensity = cv::norm(b.intensity.clustering.mass_centroid_mm - truth.centroid_mm);
-  std::printf("mass centroid error: uniform height %.2f mm, intensity-to-thickness %.2f mm\n", b.err_uniform,
-              b.err_intensity);
+  std::printf("mass centroid error: uniform height %.2f mm, intensity-to-thickness %.2f mm\n",
+              b.err_uniform, b.err_intensity);
   return b;
 }
 
@@ -63,7 +63,8 @@ std::vector<Case> cases() {
       {"even layer over the whole floor", {{Kind::disk, {0, 0}, 40.0, {}, 0.2}}},
       {"thin patch (0.1 mm, alpha 0.49) and a pile at the wall",
        {{Kind::disk, {-8, -6}, 10.0, {}, 0.1}, {Kind::disk, {22, 14}, 8.0, {}, 2.0}}},
-      {"white salt-like material", {{Kind::disk, {-4, -9}, 11.0, {}, 0.8}, {Kind::disk, {15, 12}, 6.0, {}, 0.8}},
+      {"white salt-like material",
+       {{Kind::disk, {-4, -9}, 11.0, {}, 0.8}, {Kind::disk, {15, 12}, 6.0, {}, 0.8}},
        {225, 225, 225}},
   };
 }
@@ -77,7 +78,8 @@ TEST(Segmentation, CoveredFractionWithinThreePercentOfTruth) {
     scene.material_bgr = c.material_bgr;
     const auto truth = scene.truth();
     const auto seg = gp::segment_material(scene.render(), calibration_of(scene));
-    std::printf("%-55s truth %.4f measured %.4f\n", c.name, truth.covered_fraction, seg.covered_fraction());
+    std::printf("%-55s truth %.4f measured %.4f\n", c.name, truth.covered_fraction,
+                seg.covered_fraction());
     EXPECT_NEAR(seg.covered_fraction(), truth.covered_fraction, 0.03) << c.name;
   }
 }
@@ -120,7 +122,8 @@ TEST(MassMap, IntensityModelPutsMoreMassWhereTheLayerLooksThicker) {
   // A thick disk (1 mm) beside a thin wide layer (0.05 mm): the true mass centroid lies
   // near the thick disk; uniform height pulls it toward the thin layer's area.
   Scene scene;
-  scene.shapes = {{Kind::disk, {12, 0}, 6.0, {}, 1.0}, {Kind::rectangle, {-12, 0}, 0, {8, 8}, 0.05}};
+  scene.shapes = {{Kind::disk, {12, 0}, 6.0, {}, 1.0},
+                  {Kind::rectangle, {-12, 0}, 0, {8, 8}, 0.05}};
   const auto both = analyse_with_both_models(scene);
   EXPECT_LT(both.err_intensity, both.err_uniform);
 }
@@ -140,7 +143,8 @@ TEST(MassMap, APatchOnAThinLayerOverTheWholeFloorStillDrawsThePath) {
   EXPECT_GT(both.intensity.covered_fraction, 0.99) << "the thin layer is material";
   EXPECT_LT(both.err_intensity, 0.5 * both.err_uniform);
   const cv::Point2d wall = both.intensity.paths.wall_point_mm;
-  const double angle_deg = std::acos(wall.dot(patch) / (cv::norm(wall) * cv::norm(patch))) * 180.0 / CV_PI;
+  const double angle_deg =
+      std::acos(wall.dot(patch) / (cv::norm(wall) * cv::norm(patch))) * 180.0 / CV_PI;
   EXPECT_LT(angle_deg, 15.0) << "wall point (" << wall.x << ", " << wall.y << ") mm";
 }
 

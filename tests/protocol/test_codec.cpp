@@ -24,7 +24,9 @@ std::vector<std::int64_t> values_at(const MessageDescriptor& d, int which) {
   return raw;
 }
 
-std::string name_of(const MessageDescriptor& d) { return d.name; }
+std::string name_of(const MessageDescriptor& d) {
+  return d.name;
+}
 
 TEST(Codec, EveryMessageRoundTripsAtMinMaxAndMidOfEverySignal) {
   for (const MessageDescriptor& d : kMessages) {
@@ -39,7 +41,8 @@ TEST(Codec, EveryMessageRoundTripsAtMinMaxAndMidOfEverySignal) {
         for (std::size_t i = 0; i < d.signal_count; ++i) {
           const SignalDescriptor& s = d.signals[i];
           const std::uint64_t mask = (std::uint64_t{1} << s.bit_length) - 1;
-          EXPECT_EQ(get_bits(f, s.start_bit, s.bit_length), static_cast<std::uint64_t>(raw[i]) & mask)
+          EXPECT_EQ(get_bits(f, s.start_bit, s.bit_length),
+                    static_cast<std::uint64_t>(raw[i]) & mask)
               << name_of(d) << "." << s.name;
         }
         std::vector<std::int64_t> back(kMaxSignals, 99);
@@ -64,7 +67,8 @@ TEST(Codec, RandomValuesInRangeRoundTripThroughTypedStructs) {
     for (int n = 0; n < 200; ++n) {
       std::vector<std::int64_t> raw(kMaxSignals, 0);
       for (std::size_t i = 0; i < d.signal_count; ++i) {
-        std::uniform_int_distribution<std::int64_t> dist(d.signals[i].min_raw, d.signals[i].max_raw);
+        std::uniform_int_distribution<std::int64_t> dist(d.signals[i].min_raw,
+                                                         d.signals[i].max_raw);
         raw[i] = dist(rng);
       }
       CanFrame f;

@@ -26,7 +26,8 @@ TEST(Messages, ScaleTelemetryLayout) {
   ASSERT_EQ(encode(t, 1, f), Result::ok);
   EXPECT_EQ(f.id, 0x081);
   EXPECT_EQ(f.length, 8);
-  EXPECT_EQ(bytes(f), (std::array<std::uint8_t, 8>{0x15, 0xCD, 0x5B, 0x07, 0x09, 0xAB, 0x34, 0x12}));
+  EXPECT_EQ(bytes(f),
+            (std::array<std::uint8_t, 8>{0x15, 0xCD, 0x5B, 0x07, 0x09, 0xAB, 0x34, 0x12}));
   t.mass_ug = -1;
   ASSERT_EQ(encode(t, 1, f), Result::ok);
   EXPECT_EQ(f.data[0], 0xFF);
@@ -44,7 +45,8 @@ TEST(Messages, RawSamplesDataSignExtends24Bits) {
   d.sample_b = 8388607;
   CanFrame f;
   ASSERT_EQ(encode(d, 2, f), Result::ok);
-  EXPECT_EQ(bytes(f), (std::array<std::uint8_t, 8>{0x06, 0x00, 0x00, 0x00, 0x80, 0xFF, 0xFF, 0x7F}));
+  EXPECT_EQ(bytes(f),
+            (std::array<std::uint8_t, 8>{0x06, 0x00, 0x00, 0x00, 0x80, 0xFF, 0xFF, 0x7F}));
   RawSamplesData back;
   ASSERT_EQ(decode(f, back), Result::ok);
   EXPECT_EQ(back.sample_a, -8388608);
@@ -80,7 +82,8 @@ TEST(Messages, ContinuousVibrationNeedsATimeout) {
   VibrateContinuous c;
   c.duty_pct = 50;
   CanFrame f;
-  for (std::uint16_t t : {std::uint16_t{0}, static_cast<std::uint16_t>(kMaxContinuousTimeoutMs + 1)}) {
+  for (std::uint16_t t :
+       {std::uint16_t{0}, static_cast<std::uint16_t>(kMaxContinuousTimeoutMs + 1)}) {
     c.timeout_ms = t;
     EXPECT_EQ(encode(c, 1, f), Result::out_of_range) << t;
   }

@@ -19,12 +19,14 @@ int main(int argc, char** argv) {
   try {
     SteadyClock clock;
     auto bus = can::open_bus(argv[1]);
-    endeffector::EndEffectorClient client(clock, *bus, static_cast<std::uint8_t>(std::stoi(argv[2])));
+    endeffector::EndEffectorClient client(clock, *bus,
+                                          static_cast<std::uint8_t>(std::stoi(argv[2])));
     (void)client.connect();
     std::printf("connected\n");
     client.set_actuators_enabled(true);
     clock.sleep_for(std::chrono::milliseconds(300));  // the board takes the enabling heartbeat
-    const auto r = client.vibrate_continuous(std::stod(argv[3]), std::chrono::seconds(std::stoi(argv[4])));
+    const auto r =
+        client.vibrate_continuous(std::stod(argv[3]), std::chrono::seconds(std::stoi(argv[4])));
     if (!r.ok()) {
       std::printf("vibrate refused: %s\n", r.message.c_str());
       return 1;

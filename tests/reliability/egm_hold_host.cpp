@@ -1,8 +1,8 @@
 // reliability_egm_hold_host: a minimal EGM host process for the rig tests. Binds
 // 127.0.0.1:PORT, takes the robot's feedback, starts the keepalive, moves joint 1 by
 // DELTA degrees, prints "moved" and then only holds the session (the keepalive on its own
-// thread, as on a real cell; the main thread waits in its clock) until stopped or killed. A test SIGSTOPs it to
-// see what a host that truly stops replying does to the robot's session.
+// thread, as on a real cell; the main thread waits in its clock) until stopped or killed. A test
+// SIGSTOPs it to see what a host that truly stops replying does to the robot's session.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -28,15 +28,17 @@ int main(int argc, char** argv) {
     client.start_keepalive(std::chrono::milliseconds(2), egm::EgmClient::KeepaliveMode::thread);
     motion::JointsDeg goal = start;
     goal[0] += delta_deg;
-    const auto t = motion::TrajectoryPlanner(motion::Irb120(), motion::JointLimits{}, motion::ToolLimits{})
-                       .joint_move(start, goal);
+    const auto t =
+        motion::TrajectoryPlanner(motion::Irb120(), motion::JointLimits{}, motion::ToolLimits{})
+            .joint_move(start, goal);
     client.execute(t);
     std::printf("moved\n");
     std::fflush(stdout);
     for (;;) {
       clock.sleep_for(std::chrono::milliseconds(500));
       const auto& s = client.stats();
-      std::printf("sessions %llu keepalive replies %llu\n", static_cast<unsigned long long>(s.sessions),
+      std::printf("sessions %llu keepalive replies %llu\n",
+                  static_cast<unsigned long long>(s.sessions),
                   static_cast<unsigned long long>(s.keepalive_replies));
       std::fflush(stdout);
     }

@@ -31,7 +31,9 @@ class LossyEgmTransport final : public granular::egm::EgmTransport {
   [[nodiscard]] granular::egm::Endpoint local() const override { return inner_.local(); }
   /// Changes the fraction lost from now on (0..1).
   void set_loss(double loss) { loss_ = loss; }
-  void inject(std::string bytes, granular::egm::Endpoint from) { injected_.push_back({std::move(bytes), std::move(from)}); }
+  void inject(std::string bytes, granular::egm::Endpoint from) {
+    injected_.push_back({std::move(bytes), std::move(from)});
+  }
   std::uint64_t dropped = 0;
 
  private:

@@ -2,8 +2,8 @@
 // model files, store files (through the `granular` binary: exit 2 and a message naming the
 // problem, nothing written), and random CAN frames to the firmware and to the host client
 // (no crash, counted, the link still works).
-#include <gtest/gtest.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,7 +38,8 @@ CliRun granular_cli(const std::string& args) {
 }
 
 struct Dir {
-  Dir() : path(fs::temp_directory_path() / fmt::format("granular-bad-input-{}-{}", ::getpid(), n++)) {
+  Dir()
+      : path(fs::temp_directory_path() / fmt::format("granular-bad-input-{}-{}", ::getpid(), n++)) {
     fs::create_directories(path);
   }
   ~Dir() {
@@ -50,7 +51,8 @@ struct Dir {
     return (path / name).string();
   }
   [[nodiscard]] std::size_t entries() const {
-    return static_cast<std::size_t>(std::distance(fs::directory_iterator(path), fs::directory_iterator()));
+    return static_cast<std::size_t>(
+        std::distance(fs::directory_iterator(path), fs::directory_iterator()));
   }
   fs::path path;
   static inline int n = 0;
@@ -78,40 +80,62 @@ TEST(BadInput, CliArguments) {
 TEST(BadInput, SuiteCsvNamesLineAndColumnAndWritesNothing) {
   Dir d;
   const std::string out_dir = (d.path / "out").string();
-  expect_usage_error(fmt::format("bench --suite {} --out {}", d.file("a.csv", "target_mg,container_mg\n50,2000\n"), out_dir),
+  expect_usage_error(fmt::format("bench --suite {} --out {}",
+                                 d.file("a.csv", "target_mg,container_mg\n50,2000\n"), out_dir),
                      "no column 'seed'");
-  expect_usage_error(fmt::format("bench --suite {} --out {}", d.file("b.csv", "target_mg,container_mg,seed\n50,2000,1\n50,2k,2\n"), out_dir),
-                     "line 3 column 2 (container_mg)");
-  expect_usage_error(fmt::format("bench --suite {} --out {}", d.file("c.csv", std::string("\x89PNG\r\n\x1a\n\0\0", 10)), out_dir),
-                     "no column");
-  expect_usage_error(fmt::format("bench --suite {}/missing.csv --out {}", d.path.string(), out_dir), "cannot read");
+  expect_usage_error(
+      fmt::format("bench --suite {} --out {}",
+                  d.file("b.csv", "target_mg,container_mg,seed\n50,2000,1\n50,2k,2\n"), out_dir),
+      "line 3 column 2 (container_mg)");
+  expect_usage_error(
+      fmt::format("bench --suite {} --out {}",
+                  d.file("c.csv", std::string("\x89PNG\r\n\x1a\n\0\0", 10)), out_dir),
+      "no column");
+  expect_usage_error(fmt::format("bench --suite {}/missing.csv --out {}", d.path.string(), out_dir),
+                     "cannot read");
   EXPECT_FALSE(fs::exists(out_dir)) << "refused input must not create the report directory";
 }
 
 TEST(BadInput, CellFiles) {
   Dir d;
-  expect_usage_error(fmt::format("bench --suite paper --cell {}", d.file("empty.yaml", "")), "empty.yaml");
-  expect_usage_error(fmt::format("bench --suite paper --cell {}", d.file("junk.yaml", "{{{ not: [yaml")), "junk.yaml");
-  expect_usage_error(fmt::format("bench --suite paper --cell {}", d.file("partial.yaml", "name: x\nkind: simulated\n")),
+  expect_usage_error(fmt::format("bench --suite paper --cell {}", d.file("empty.yaml", "")),
+                     "empty.yaml");
+  expect_usage_error(
+      fmt::format("bench --suite paper --cell {}", d.file("junk.yaml", "{{{ not: [yaml")),
+      "junk.yaml");
+  expect_usage_error(fmt::format("bench --suite paper --cell {}",
+                                 d.file("partial.yaml", "name: x\nkind: simulated\n")),
                      "missing key");
-  expect_usage_error(fmt::format("bench --suite paper --cell {}/none.yaml", d.path.string()), "none.yaml");
+  expect_usage_error(fmt::format("bench --suite paper --cell {}/none.yaml", d.path.string()),
+                     "none.yaml");
 }
 
 TEST(BadInput, ModelFiles) {
   Dir d;
   const std::string at = "--at score=3,container_mg=2000";
-  expect_usage_error(fmt::format("model predict --model {} {}", d.file("not.json", "this is not json"), at), "not.json");
-  expect_usage_error(fmt::format("model predict --model {} {}", d.file("v.json", R"({"format": "granular-gpr-model", "version": 999, "kind": "scoop"})"), at),
-                     "version");
-  expect_usage_error(fmt::format("model predict --model {} {}", d.file("t.json", R"({"version": 1)"), at), "t.json");
-  expect_usage_error(fmt::format("model predict --model {}/none.json {}", d.path.string(), at), "none.json");
+  expect_usage_error(
+      fmt::format("model predict --model {} {}", d.file("not.json", "this is not json"), at),
+      "not.json");
+  expect_usage_error(
+      fmt::format(
+          "model predict --model {} {}",
+          d.file("v.json", R"({"format": "granular-gpr-model", "version": 999, "kind": "scoop"})"),
+          at),
+      "version");
+  expect_usage_error(
+      fmt::format("model predict --model {} {}", d.file("t.json", R"({"version": 1)"), at),
+      "t.json");
+  expect_usage_error(fmt::format("model predict --model {}/none.json {}", d.path.string(), at),
+                     "none.json");
 }
 
 TEST(BadInput, StoreFiles) {
   Dir d;
   // The command must exist: a build without it fails here rather than skipping.
-  ASSERT_NE(granular_cli("--help").out.find("\n  store "), std::string::npos) << "granular has no `store` command";
-  const CliRun r = granular_cli(fmt::format("store export --csv --store {}", d.file("s.sqlite", "garbage, not a database")));
+  ASSERT_NE(granular_cli("--help").out.find("\n  store "), std::string::npos)
+      << "granular has no `store` command";
+  const CliRun r = granular_cli(
+      fmt::format("store export --csv --store {}", d.file("s.sqlite", "garbage, not a database")));
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("s.sqlite"), std::string::npos) << r.out;
   std::ifstream still(d.path / "s.sqlite");
@@ -119,13 +143,15 @@ TEST(BadInput, StoreFiles) {
   EXPECT_EQ(content, "garbage, not a database") << "a refused file must be left as it was";
 
   // A truncated database (a valid SQLite header, then nothing): refused, left as it was.
-  const std::string truncated = std::string("SQLite format 3\0", 16) + std::string("\x10\x00\x01\x01", 4) + std::string(200, '\0');
+  const std::string truncated = std::string("SQLite format 3\0", 16) +
+                                std::string("\x10\x00\x01\x01", 4) + std::string(200, '\0');
   const std::string t = d.file("t.sqlite", truncated);
   const CliRun rt = granular_cli(fmt::format("store export --csv --store {}", t));
   EXPECT_EQ(rt.exit_code, 2) << rt.out;
   EXPECT_NE(rt.out.find("t.sqlite"), std::string::npos) << rt.out;
   std::ifstream tin(t, std::ios::binary);
-  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(tin)), std::istreambuf_iterator<char>()), truncated);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(tin)), std::istreambuf_iterator<char>()),
+            truncated);
 
   // A store that does not exist: refused, and not created by an export.
   const fs::path none = d.path / "none.sqlite";

@@ -126,7 +126,10 @@ TEST(CanFaults, DuplicatedFramesDoNotConfuseCommandsOrActTwice) {
   rig.client.set_actuators_enabled(true);
   rig.clock.sleep_for(150ms);
   rig.faulty.faults.duplicate = 1.0;
-  ASSERT_TRUE(rig.client.vibrate_pulse_train({.duty_0_1 = 0.6, .on_time_ms = 20.0, .off_time_ms = 30.0, .count = 4}).ok());
+  ASSERT_TRUE(rig.client
+                  .vibrate_pulse_train(
+                      {.duty_0_1 = 0.6, .on_time_ms = 20.0, .off_time_ms = 30.0, .count = 4})
+                  .ok());
   int on_ms = 0;
   for (int i = 0; i < 400; ++i) {
     rig.clock.sleep_for(1ms);
@@ -160,7 +163,8 @@ TEST(CanFaults, HostBusOffFailsCommandsAtOnceAndRecovers) {
   const auto start = rig.clock.now();
   const auto r = rig.client.tare();
   EXPECT_EQ(r.status, CommandStatus::send_failed) << r.message;
-  EXPECT_LT(rig.clock.now() - start, 50ms) << "a refused send is reported at once, not after a timeout";
+  EXPECT_LT(rig.clock.now() - start, 50ms)
+      << "a refused send is reported at once, not after a timeout";
   rig.faulty.faults.bus_off = false;
   rig.clock.sleep_for(200ms);
   EXPECT_TRUE(rig.client.get_filter_config().ok());
@@ -200,6 +204,7 @@ TEST(CanFaults, SilentHostTheFirmwareFailsafeStopsTheMotorWithinItsTimeout) {
   EXPECT_LE(stopped_after, 200ms + 5ms) << "failsafe after the 200 ms host-heartbeat timeout";
   EXPECT_GE(stopped_after, 100ms) << "stopped before the timeout: not the failsafe";
   bool lost = false;
-  for (const auto& f : rig.client.take_faults()) lost = lost || f.code == p::ErrorCode::heartbeat_lost;
+  for (const auto& f : rig.client.take_faults())
+    lost = lost || f.code == p::ErrorCode::heartbeat_lost;
   EXPECT_TRUE(lost) << "the board reports heartbeat_lost";
 }

@@ -3,9 +3,9 @@
 // dispense; the store must then open (SQLite integrity check), hold every trial seen before
 // the kill and the dispense as unfinished; the supervisor's recovery on a fresh cell marks
 // it recovered without losing a trial.
-#include <gtest/gtest.h>
-#include <fmt/format.h>
 #include <fcntl.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -67,9 +67,9 @@ TEST(CrashRecovery, KillNineMidDispenseLosesNoTrialAndRecovers) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path store = dir / "store.sqlite";
-  const pid_t pid = spawn({std::string(GRANULAR_BINARY_DIR) + "/bin/granular", "dispense", "--target", "60",
-                           "--container", "1500", "--strategy", "baseline", "--seed", "3", "--store",
-                           store.string()});
+  const pid_t pid = spawn({std::string(GRANULAR_BINARY_DIR) + "/bin/granular", "dispense",
+                           "--target", "60", "--container", "1500", "--strategy", "baseline",
+                           "--seed", "3", "--store", store.string()});
   ASSERT_GT(pid, 0);
   // Wait until the running dispense has committed at least two trials (pile strokes or a
   // scoop), at most 45 s of wall time.
@@ -79,7 +79,8 @@ TEST(CrashRecovery, KillNineMidDispenseLosesNoTrialAndRecovers) {
     seen = peek(store);
     if (seen.running && seen.trials >= 2) break;
     int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) FAIL() << "granular dispense ended before it could be killed";
+    if (::waitpid(pid, &status, WNOHANG) == pid)
+      FAIL() << "granular dispense ended before it could be killed";
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ASSERT_TRUE(seen.running && seen.trials >= 2) << "no trial committed within 45 s";

@@ -19,11 +19,11 @@
 #include <filesystem>
 #include <random>
 
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/rig/faulty_can_bus.hpp"
 #include "granular/store/store.hpp"
-#include "granular/adapters/gpr_models.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 #include "lossy_egm_transport.hpp"
@@ -35,7 +35,8 @@ using granular::Nanoseconds;
 
 namespace {
 
-const fs::path kModelsStore = fs::path(GRANULAR_BINARY_DIR) / "tests" / "reliability" / "reliability-models.sqlite";
+const fs::path kModelsStore =
+    fs::path(GRANULAR_BINARY_DIR) / "tests" / "reliability" / "reliability-models.sqlite";
 
 /// The trained store: made once (under a file lock, so parallel test processes wait for
 /// the first), then only read.
@@ -72,7 +73,9 @@ const fs::path& models_store() {
 
 /// A copy of the trained store for one test, so each test's dispense is its own.
 struct TestStore {
-  TestStore() : path(fs::temp_directory_path() / ("granular-faults-" + std::to_string(::getpid()) + ".sqlite")) {
+  TestStore()
+      : path(fs::temp_directory_path() /
+             ("granular-faults-" + std::to_string(::getpid()) + ".sqlite")) {
     remove_files();
     fs::copy_file(models_store(), path);
   }
@@ -85,7 +88,7 @@ struct TestStore {
 };
 
 struct Faults {
-  granular::rig::CanFaults can;                 ///< from the start of the dispense
+  granular::rig::CanFaults can;               ///< from the start of the dispense
   double egm_loss = 0.0;                      ///< both directions
   Nanoseconds bus_off_at{0}, bus_off_for{0};  ///< after the dispense started; 0: none
 };
@@ -108,12 +111,14 @@ Outcome dispense_under(const Faults& faults) {
   TestStore ts;
   Outcome out;
   granular::cell::LinkFaults hooks;
-  hooks.wrap_host_can = [&](granular::can::CanBus& bus, granular::Clock& clock) -> std::unique_ptr<granular::can::CanBus> {
+  hooks.wrap_host_can = [&](granular::can::CanBus& bus,
+                            granular::Clock& clock) -> std::unique_ptr<granular::can::CanBus> {
     auto f = std::make_unique<granular::rig::FaultyCanBus>(bus, clock, 77);
     out.can = f.get();
     return f;
   };
-  hooks.wrap_host_egm = [&](granular::egm::EgmTransport& t, granular::Clock&) -> std::unique_ptr<granular::egm::EgmTransport> {
+  hooks.wrap_host_egm = [&](granular::egm::EgmTransport& t,
+                            granular::Clock&) -> std::unique_ptr<granular::egm::EgmTransport> {
     auto l = std::make_unique<reliability::LossyEgmTransport>(t, 0.0, 78);
     out.egm = l.get();
     return l;
@@ -153,11 +158,14 @@ Outcome dispense_under(const Faults& faults) {
     out.succeeded = r.within_tolerance;
     out.message = r.message;
     const double truth_mg = cell.world().mass_in_target_mg() - target_before_mg;
-    std::printf("dispense returned: %.3f mg by the scale, %.3f mg by the world's truth, within tolerance %d\n",
-                r.dispensed_mg, truth_mg, r.within_tolerance ? 1 : 0);
+    std::printf(
+        "dispense returned: %.3f mg by the scale, %.3f mg by the world's truth, within tolerance "
+        "%d\n",
+        r.dispensed_mg, truth_mg, r.within_tolerance ? 1 : 0);
     EXPECT_NEAR(r.dispensed_mg, truth_mg, 0.5) << "the reported amount is not what the world holds";
     if (r.within_tolerance) {
-      EXPECT_LE(std::abs(truth_mg - kTargetMg), r.tolerance_mg) << "reported as a success, but it is not";
+      EXPECT_LE(std::abs(truth_mg - kTargetMg), r.tolerance_mg)
+          << "reported as a success, but it is not";
       EXPECT_TRUE(r.message.empty()) << r.message;
     }
   } catch (const granular::CellFault& e) {
@@ -170,7 +178,8 @@ Outcome dispense_under(const Faults& faults) {
     const auto held = cell.robot_joints_deg();
     clock.sleep_for(500ms);
     double moved = 0;
-    for (std::size_t i = 0; i < 6; ++i) moved = std::max(moved, std::abs(cell.robot_joints_deg()[i] - held[i]));
+    for (std::size_t i = 0; i < 6; ++i)
+      moved = std::max(moved, std::abs(cell.robot_joints_deg()[i] - held[i]));
     EXPECT_LT(moved, 0.01) << "the robot moves after a cell fault";
   }
   if (bus_off) clock.cancel(*bus_off);
@@ -194,8 +203,8 @@ Outcome dispense_under(const Faults& faults) {
   }
   out.robot_comm_timeouts = cell.robot_comm_timeouts();
   EXPECT_NO_THROW(granular::store::TrialStore{ts.path}) << "integrity check after the dispense";
-  std::printf("outcome: %s%s%s\n", out.succeeded ? "success" : "failure", out.message.empty() ? "" : ": ",
-              out.message.c_str());
+  std::printf("outcome: %s%s%s\n", out.succeeded ? "success" : "failure",
+              out.message.empty() ? "" : ": ", out.message.c_str());
   return out;
 }
 
@@ -215,7 +224,8 @@ TEST(DispenseFaultsSetup, TrainTheModels) {
 TEST(DispenseFaults, CleanLinksTheReferenceDispenseSucceedsAndTheEgmSessionNeverTimesOut) {
   const Outcome o = dispense_under({});
   EXPECT_TRUE(o.succeeded) << "the fault-free reference must succeed: " << o.message;
-  EXPECT_EQ(o.robot_comm_timeouts, 0u) << "the host's keepalive holds the EGM session between motions";
+  EXPECT_EQ(o.robot_comm_timeouts, 0u)
+      << "the host's keepalive holds the EGM session between motions";
 }
 
 TEST(DispenseFaults, FivePercentDroppedCanFrames) {

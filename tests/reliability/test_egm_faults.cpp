@@ -23,13 +23,16 @@ const egm::Endpoint kHost{"host", 6510}, kRobot{"robot", 6511};
 const JointsDeg kHome{0, 0, 0, 0, 60, 0};
 
 motion::JointTrajectory move(const JointsDeg& a, const JointsDeg& b) {
-  return motion::TrajectoryPlanner(motion::Irb120(), motion::JointLimits{}, motion::ToolLimits{}).joint_move(a, b);
+  return motion::TrajectoryPlanner(motion::Irb120(), motion::JointLimits{}, motion::ToolLimits{})
+      .joint_move(a, b);
 }
 
 struct Link {
   explicit Link(double loss, std::uint64_t seed)
-      : host_lossy(*host, loss, seed), robot_lossy(*robot, loss, seed + 1),
-        sim(clock, robot_lossy, kHost), client(clock, host_lossy, {.robot = kRobot}) {
+      : host_lossy(*host, loss, seed),
+        robot_lossy(*robot, loss, seed + 1),
+        sim(clock, robot_lossy, kHost),
+        client(clock, host_lossy, {.robot = kRobot}) {
     sim.start();
   }
   VirtualClock clock;
@@ -106,5 +109,6 @@ TEST(EgmFaults, GarbagePacketsAreCountedAndIgnored) {
   const auto t = move(kHome, {10, 5, -5, 0, 50, 10});
   const auto r = link.client.execute(t);
   EXPECT_LE(r.final_error_deg, 0.05);
-  EXPECT_GE(link.client.stats().bad_packets, 40u);  // a few random strings may parse as empty messages
+  EXPECT_GE(link.client.stats().bad_packets,
+            40u);  // a few random strings may parse as empty messages
 }

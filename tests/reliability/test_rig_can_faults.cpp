@@ -42,14 +42,16 @@ std::map<std::string, double> mcu_fault_counters(const std::string& log) {
   if (at == std::string::npos) return out;
   const std::string line = log.substr(at, log.find('\n', at) - at);
   const std::regex pair(R"(([a-z_]+)=([0-9.]+))");
-  for (auto it = std::sregex_iterator(line.begin(), line.end(), pair); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(line.begin(), line.end(), pair); it != std::sregex_iterator();
+       ++it) {
     out[(*it)[1]] = std::stod((*it)[2]);
   }
   return out;
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const auto dir = fs::path(GRANULAR_BINARY_DIR) / "test-rigs" / (name + "-" + std::to_string(::getpid()));
+  const auto dir =
+      fs::path(GRANULAR_BINARY_DIR) / "test-rigs" / (name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -66,7 +68,8 @@ RigSettings settings(const std::string& name, bool robot_and_camera) {
 }
 
 /// Waits up to `timeout` for pred(), polling every 5 ms of a real clock.
-bool wait_until(SteadyClock& clock, std::chrono::milliseconds timeout, const std::function<bool()>& pred) {
+bool wait_until(SteadyClock& clock, std::chrono::milliseconds timeout,
+                const std::function<bool()>& pred) {
   const auto deadline = clock.now() + timeout;
   while (!pred()) {
     if (clock.now() > deadline) return false;
@@ -80,9 +83,11 @@ bool wait_until(SteadyClock& clock, std::chrono::milliseconds timeout, const std
 /// and material are the rig's) with its training trials recorded again under the rig's
 /// cell name, since models are kept per cell and material.
 void make_rig_store(const fs::path& path, const supervisor::CellConfig& rig_cell) {
-  const fs::path trained = fs::path(GRANULAR_BINARY_DIR) / "tests" / "reliability" / "reliability-models.sqlite";
-  ASSERT_TRUE(fs::exists(trained)) << trained << " is missing: run `ctest --preset host -R reliability_models` "
-                                   << "first (CTest runs it as this test's fixture)";
+  const fs::path trained =
+      fs::path(GRANULAR_BINARY_DIR) / "tests" / "reliability" / "reliability-models.sqlite";
+  ASSERT_TRUE(fs::exists(trained))
+      << trained << " is missing: run `ctest --preset host -R reliability_models` "
+      << "first (CTest runs it as this test's fixture)";
   fs::copy_file(trained, path, fs::copy_options::overwrite_existing);
   store::TrialStore store(path);
   std::size_t copied = 0;
@@ -130,16 +135,17 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
   const auto log = rig.dir() / "dispense.log";
   ChildOptions opt;
   opt.log_path = log.string();
-  ChildProcess dispense({(fs::path(GRANULAR_BINARY_DIR) / "bin" / "granular").string(), "dispense", "--cell",
-                         cell_path.string(), "--target", "40", "--strategy", "gpr", "--store", store_path.string(),
-                         "--json"},
+  ChildProcess dispense({(fs::path(GRANULAR_BINARY_DIR) / "bin" / "granular").string(), "dispense",
+                         "--cell", cell_path.string(), "--target", "40", "--strategy", "gpr",
+                         "--store", store_path.string(), "--json"},
                         opt);
   // Wait for the end (at most 330 s; it takes 2-3.5 min: a hang fails), noting whether
   // the bus-off came while the dispense still ran.
   const auto started = clock.now();
   bool bus_off_during_dispense = false;
   while (dispense.running() && clock.now() - started < 330s) {
-    if (!bus_off_during_dispense && read_all(rig.log_file("mcu")).find("is bus-off") != std::string::npos) {
+    if (!bus_off_during_dispense &&
+        read_all(rig.log_file("mcu")).find("is bus-off") != std::string::npos) {
       bus_off_during_dispense = dispense.running();
     }
     clock.sleep_for(20ms);
@@ -149,8 +155,8 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
   r.status = dispense.running() ? -1 : dispense.exit_status().value_or(-1);
   dispense.terminate(1000ms);
   r.output = read_all(log);
-  std::printf("granular dispense under CAN faults: exit %d after %.1f s; output:\n%s\n", r.status, took_s,
-              r.output.c_str());
+  std::printf("granular dispense under CAN faults: exit %d after %.1f s; output:\n%s\n", r.status,
+              took_s, r.output.c_str());
   ASSERT_NE(r.status, -1) << "the dispense hung";
   EXPECT_TRUE(rig.running()) << "a rig process died: " << rig.exited_process();
 
@@ -173,7 +179,8 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
     const auto held = link.scoop_pose().translation_mm;
     clock.sleep_for(500ms);
     const auto now = link.scoop_pose().translation_mm;
-    EXPECT_LT(std::hypot(now[0] - held[0], now[1] - held[1], now[2] - held[2]), 0.05) << "the robot moves";
+    EXPECT_LT(std::hypot(now[0] - held[0], now[1] - held[1], now[2] - held[2]), 0.05)
+        << "the robot moves";
   }
   EXPECT_EQ(link.vibration_duty(), 0.0) << "the motor runs after the dispense";
   {
@@ -181,7 +188,8 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
     EXPECT_TRUE(store.unfinished_dispenses().empty()) << "a dispense left running";
     const auto dispenses = store.dispenses();
     ASSERT_FALSE(dispenses.empty()) << "no dispense recorded";
-    EXPECT_EQ(dispenses.back().state == store::DispenseState::succeeded, r.status == 0) << dispenses.back().message;
+    EXPECT_EQ(dispenses.back().state == store::DispenseState::succeeded, r.status == 0)
+        << dispenses.back().message;
     if (r.status != 0) {
       EXPECT_FALSE(dispenses.back().message.empty());
     }
@@ -193,10 +201,11 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
   const std::string mcu_log = read_all(rig.log_file("mcu"));
   const auto c = mcu_fault_counters(mcu_log);
   ASSERT_FALSE(c.empty()) << "no fault counters in the MCU's log:\n" << mcu_log;
-  std::printf("MCU fault counters: dropped %.0f truncated %.0f duplicated %.0f delayed %.0f bus-offs %.0f "
-              "(%.0f ms); firmware can_malformed %.0f can_bus_off %.0f heartbeat_timeouts %.0f\n",
-              c.at("dropped"), c.at("truncated"), c.at("duplicated"), c.at("delayed"), c.at("bus_offs"),
-              c.at("bus_off_ms"), c.at("can_malformed"), c.at("can_bus_off"), c.at("heartbeat_timeouts"));
+  std::printf(
+      "MCU fault counters: dropped %.0f truncated %.0f duplicated %.0f delayed %.0f bus-offs %.0f "
+      "(%.0f ms); firmware can_malformed %.0f can_bus_off %.0f heartbeat_timeouts %.0f\n",
+      c.at("dropped"), c.at("truncated"), c.at("duplicated"), c.at("delayed"), c.at("bus_offs"),
+      c.at("bus_off_ms"), c.at("can_malformed"), c.at("can_bus_off"), c.at("heartbeat_timeouts"));
   EXPECT_GT(c.at("dropped"), 10);
   EXPECT_GT(c.at("truncated"), 10);
   EXPECT_GT(c.at("duplicated"), 10);
@@ -216,14 +225,15 @@ TEST(RigCanFaults, AHostKilledWhileTheMotorRunsTheFirmwareFailsafeStopsIt) {
   ChildOptions opt;
   opt.log_path = host_log.string();
   // 10 s of continuous vibration: only the failsafe can stop it within this test.
-  ChildProcess host({VIBRATE_HOST_PROGRAM, rig.endpoints().can_uri, std::to_string(rig.endpoints().node_id), "0.5",
-                     "10"},
+  ChildProcess host({VIBRATE_HOST_PROGRAM, rig.endpoints().can_uri,
+                     std::to_string(rig.endpoints().node_id), "0.5", "10"},
                     opt);
   ASSERT_TRUE(wait_until(clock, 20000ms, [&] {
     return !host.running() || read_all(host_log).find("vibrating") != std::string::npos;
   })) << read_all(host_log);
   ASSERT_TRUE(host.running()) << "the host exited: " << read_all(host_log);
-  ASSERT_TRUE(wait_until(clock, 2000ms, [&] { return link.vibration_duty() > 0.0; })) << "the motor never ran";
+  ASSERT_TRUE(wait_until(clock, 2000ms, [&] { return link.vibration_duty() > 0.0; }))
+      << "the motor never ran";
   // A live host keeps it running well past the 200 ms heartbeat timeout.
   clock.sleep_for(1000ms);
   EXPECT_GT(link.vibration_duty(), 0.0) << "the motor stopped while its host was alive";
@@ -231,9 +241,12 @@ TEST(RigCanFaults, AHostKilledWhileTheMotorRunsTheFirmwareFailsafeStopsIt) {
   ASSERT_EQ(::kill(host.pid(), SIGKILL), 0);
   const auto killed_at = clock.now();
   const bool stopped = wait_until(clock, 5000ms, [&] { return link.vibration_duty() == 0.0; });
-  const double after_ms = std::chrono::duration<double, std::milli>(clock.now() - killed_at).count();
-  std::printf("the motor stopped %.1f ms after the host was killed (the firmware's heartbeat timeout: 200 ms)\n",
-              after_ms);
+  const double after_ms =
+      std::chrono::duration<double, std::milli>(clock.now() - killed_at).count();
+  std::printf(
+      "the motor stopped %.1f ms after the host was killed (the firmware's heartbeat timeout: 200 "
+      "ms)\n",
+      after_ms);
   RecordProperty("motor_stopped_after_kill_ms", std::to_string(after_ms));
   ASSERT_TRUE(stopped) << "the motor still runs 5 s after its host died";
   // The firmware's 200 ms, with generous room for a loaded machine (the 10 s vibration
@@ -245,7 +258,8 @@ TEST(RigCanFaults, AHostKilledWhileTheMotorRunsTheFirmwareFailsafeStopsIt) {
   EXPECT_EQ(statuses.at("mcu"), 0);
   const auto c = mcu_fault_counters(read_all(rig.log_file("mcu")));
   ASSERT_FALSE(c.empty()) << read_all(rig.log_file("mcu"));
-  EXPECT_EQ(c.at("heartbeat_timeouts"), 1) << "the firmware's failsafe tripped once, for the dead host";
+  EXPECT_EQ(c.at("heartbeat_timeouts"), 1)
+      << "the firmware's failsafe tripped once, for the dead host";
   EXPECT_EQ(c.at("dropped") + c.at("truncated") + c.at("duplicated") + c.at("delayed"), 0)
       << "no faults were asked for";
 }

@@ -36,13 +36,15 @@ std::size_t count(const std::string& text, const std::string& what) {
 }
 
 double distance_mm(const PoseInBase& a, const PoseInBase& b) {
-  return std::hypot(a.translation_mm[0] - b.translation_mm[0], a.translation_mm[1] - b.translation_mm[1],
+  return std::hypot(a.translation_mm[0] - b.translation_mm[0],
+                    a.translation_mm[1] - b.translation_mm[1],
                     a.translation_mm[2] - b.translation_mm[2]);
 }
 
 TEST(RigEgm, KeepaliveHoldsTheSessionAndAHostThatTrulyStopsLosesIt) {
   RigSettings s;
-  s.dir = std::filesystem::path(GRANULAR_BINARY_DIR) / "test-rigs" / ("egm-keepalive-" + std::to_string(::getpid()));
+  s.dir = std::filesystem::path(GRANULAR_BINARY_DIR) / "test-rigs" /
+          ("egm-keepalive-" + std::to_string(::getpid()));
   std::filesystem::remove_all(s.dir);
   std::filesystem::create_directories(s.dir);
   s.programs_dir = std::filesystem::path(GRANULAR_BINARY_DIR) / "bin";
@@ -60,7 +62,8 @@ TEST(RigEgm, KeepaliveHoldsTheSessionAndAHostThatTrulyStopsLosesIt) {
   const auto deadline = clock.now() + 20s;
   while (read_all(host_log).find("moved") == std::string::npos) {
     ASSERT_TRUE(host.running()) << "the host exited: " << read_all(host_log);
-    ASSERT_LT(clock.now(), deadline) << "the host did not finish its motion: " << read_all(host_log);
+    ASSERT_LT(clock.now(), deadline)
+        << "the host did not finish its motion: " << read_all(host_log);
     clock.sleep_for(20ms);
   }
   // The host now waits in its clock (as for the scale); the session must survive.
@@ -69,7 +72,8 @@ TEST(RigEgm, KeepaliveHoldsTheSessionAndAHostThatTrulyStopsLosesIt) {
   clock.sleep_for(3s);
   const std::string during_wait = read_all(robot_log);
   EXPECT_EQ(count(during_wait, kTimeoutEvent), timeouts_at_motion)
-      << "the session ended while the host was waiting:\n" << during_wait;
+      << "the session ended while the host was waiting:\n"
+      << during_wait;
   EXPECT_LT(distance_mm(link.scoop_pose(), pose_after_motion), 0.05) << "the held robot drifted";
   EXPECT_TRUE(host.running()) << read_all(host_log);
 
@@ -79,12 +83,13 @@ TEST(RigEgm, KeepaliveHoldsTheSessionAndAHostThatTrulyStopsLosesIt) {
   clock.sleep_for(2500ms);
   const std::string after_stop = read_all(robot_log);
   const std::size_t new_timeouts = count(after_stop, kTimeoutEvent) - timeouts_at_motion;
-  std::printf("comm timeouts: %zu before the motion, %zu in 2.5 s of a stopped host\n", timeouts_at_motion,
-              new_timeouts);
+  std::printf("comm timeouts: %zu before the motion, %zu in 2.5 s of a stopped host\n",
+              timeouts_at_motion, new_timeouts);
   EXPECT_GE(new_timeouts, 1u) << "the controller did not time out a silent host:\n" << after_stop;
   EXPECT_LE(new_timeouts, 3u) << "timed out more often than once per second:\n" << after_stop;
   EXPECT_NE(after_stop.find("ERR_UDPUC_COMM"), std::string::npos);
-  EXPECT_LT(distance_mm(link.scoop_pose(), pose_at_stop), 0.05) << "the robot moved without its host";
+  EXPECT_LT(distance_mm(link.scoop_pose(), pose_at_stop), 0.05)
+      << "the robot moved without its host";
   ::kill(host.pid(), SIGCONT);
   host.terminate(1000ms);
   EXPECT_TRUE(rig.running()) << "a rig process died: " << rig.exited_process();

@@ -22,8 +22,9 @@ namespace granular::rig::test {
 /// under the build tree.
 inline std::filesystem::path rig_dir(const std::string& name) {
   const char* base = std::getenv("GRANULAR_RIG_TEST_DIR");
-  const auto root = (base != nullptr && *base != '\0') ? std::filesystem::path(base)
-                                                      : std::filesystem::path(GRANULAR_BINARY_DIR) / "test-rigs";
+  const auto root = (base != nullptr && *base != '\0')
+                        ? std::filesystem::path(base)
+                        : std::filesystem::path(GRANULAR_BINARY_DIR) / "test-rigs";
   const auto dir = root / (name + "-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -38,7 +39,8 @@ inline RigSettings test_settings(const std::string& name, bool robot, bool camer
   if (const char* p = std::getenv("GRANULAR_RIG_PROGRAMS"); p == nullptr || *p == '\0') {
     s.programs_dir = std::filesystem::path(GRANULAR_BINARY_DIR) / "bin";
   }
-  if (const char* can = std::getenv("GRANULAR_RIG_TEST_CAN"); can != nullptr && *can != '\0') s.can = can;
+  if (const char* can = std::getenv("GRANULAR_RIG_TEST_CAN"); can != nullptr && *can != '\0')
+    s.can = can;
   s.robot = robot;
   s.camera = camera;
   s.camera_period_s = 0.2;
@@ -47,7 +49,8 @@ inline RigSettings test_settings(const std::string& name, bool robot, bool camer
 }
 
 /// Waits until pred() holds, running `clock`'s activities; false at the deadline.
-inline bool wait_until(Clock& clock, std::chrono::milliseconds timeout, const std::function<bool()>& pred) {
+inline bool wait_until(Clock& clock, std::chrono::milliseconds timeout,
+                       const std::function<bool()>& pred) {
   const auto deadline = clock.now() + timeout;
   while (!pred()) {
     if (clock.now() > deadline) return false;
@@ -76,8 +79,14 @@ class BusMonitor {
     }
     return out;
   }
-  void clear() { poll(); frames_.clear(); }
-  const std::vector<protocol::CanFrame>& frames() { poll(); return frames_; }
+  void clear() {
+    poll();
+    frames_.clear();
+  }
+  const std::vector<protocol::CanFrame>& frames() {
+    poll();
+    return frames_;
+  }
   template <typename M>
   bool send(const M& m, std::uint8_t node) {
     protocol::CanFrame f;

@@ -31,9 +31,10 @@ TEST(CanFaultPlan, OptionsParseValidateAndRoundTripThroughTheLaunchersArguments)
   EXPECT_NO_THROW(none.validate());
   EXPECT_TRUE(none.to_args().empty()) << "no faults: the MCU gets no fault options";
 
-  const CanFaultPlan p = parse({"--can-drop", "0.02", "--can-truncate", "0.03", "--can-duplicate", "0.04",
-                                "--can-delay", "0.05", "--can-delay-ms", "40", "--can-bus-off-at-s", "20",
-                                "--can-bus-off-s", "1.5", "--can-fault-seed", "7"});
+  const CanFaultPlan p =
+      parse({"--can-drop", "0.02", "--can-truncate", "0.03", "--can-duplicate", "0.04",
+             "--can-delay", "0.05", "--can-delay-ms", "40", "--can-bus-off-at-s", "20",
+             "--can-bus-off-s", "1.5", "--can-fault-seed", "7"});
   EXPECT_TRUE(p.any());
   EXPECT_NO_THROW(p.validate());
   const CanFaultPlan again = parse(p.to_args());
@@ -57,14 +58,19 @@ TEST(CanFaultPlan, BadValuesAreRefusedNamingTheOption) {
     }
     return "accepted";
   };
-  EXPECT_NE(message({"--can-drop", "1.5"}).find("--can-drop must be a probability"), std::string::npos);
-  EXPECT_NE(message({"--can-truncate", "-0.1"}).find("--can-truncate"), std::string::npos);
-  EXPECT_NE(message({"--can-delay", "0.1"}).find("--can-delay needs --can-delay-ms"), std::string::npos);
-  EXPECT_NE(message({"--can-delay-ms", "10"}).find("--can-delay-ms needs --can-delay"), std::string::npos);
-  EXPECT_NE(message({"--can-delay", "0.1", "--can-delay-ms", "20000"}).find("--can-delay-ms must be"),
+  EXPECT_NE(message({"--can-drop", "1.5"}).find("--can-drop must be a probability"),
             std::string::npos);
+  EXPECT_NE(message({"--can-truncate", "-0.1"}).find("--can-truncate"), std::string::npos);
+  EXPECT_NE(message({"--can-delay", "0.1"}).find("--can-delay needs --can-delay-ms"),
+            std::string::npos);
+  EXPECT_NE(message({"--can-delay-ms", "10"}).find("--can-delay-ms needs --can-delay"),
+            std::string::npos);
+  EXPECT_NE(
+      message({"--can-delay", "0.1", "--can-delay-ms", "20000"}).find("--can-delay-ms must be"),
+      std::string::npos);
   EXPECT_NE(message({"--can-bus-off-at-s", "-1"}).find("--can-bus-off-at-s"), std::string::npos);
-  EXPECT_NE(message({"--can-bus-off-at-s", "3", "--can-bus-off-s", "0"}).find("--can-bus-off-s"), std::string::npos);
+  EXPECT_NE(message({"--can-bus-off-at-s", "3", "--can-bus-off-s", "0"}).find("--can-bus-off-s"),
+            std::string::npos);
   EXPECT_THROW(parse({"--can-drop", "abc"}), CLI::ParseError);
 }
 

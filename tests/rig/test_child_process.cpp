@@ -1,10 +1,10 @@
 // ChildProcess: the rig's processes never outlive their owner (label hil).
 #include <gtest/gtest.h>
 
-#include <csignal>
-#include <cstdio>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
+#include <cstdio>
 
 #include <filesystem>
 #include <fstream>

@@ -38,11 +38,13 @@ protocol::HostHeartbeat enabling_heartbeat(Nanoseconds now) {
   protocol::HostHeartbeat hb;
   hb.host_state = protocol::HostState::active;
   hb.actuators_enable = true;
-  hb.uptime_ms = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
+  hb.uptime_ms = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
   return hb;
 }
 
-bool acked(BusMonitor& bus, protocol::MessageKind kind, std::uint8_t seq, Result* result = nullptr) {
+bool acked(BusMonitor& bus, protocol::MessageKind kind, std::uint8_t seq,
+           Result* result = nullptr) {
   for (const auto& a : bus.all<Ack>()) {
     if (a.command == protocol::descriptor(kind).function_code && a.sequence == seq) {
       if (result != nullptr) *result = a.result;
@@ -65,8 +67,9 @@ TEST(Rig, StartsServesOverCanAndStopsCleanly) {
   protocol::IdentityRequest req;
   req.sequence = 0x2A;
   ASSERT_TRUE(bus.send(req, e.node_id));
-  ASSERT_TRUE(wait_until(clock, 2000ms, [&] { return acked(bus, protocol::MessageKind::identity_request, 0x2A); }))
-      << "no Ack for IdentityRequest";
+  ASSERT_TRUE(wait_until(clock, 2000ms, [&] {
+    return acked(bus, protocol::MessageKind::identity_request, 0x2A);
+  })) << "no Ack for IdentityRequest";
   const auto ids = bus.all<protocol::Identity>();
   ASSERT_EQ(ids.size(), 1U);
   EXPECT_EQ(ids[0].sequence, 0x2A);
@@ -76,7 +79,8 @@ TEST(Rig, StartsServesOverCanAndStopsCleanly) {
   // Telemetry streams: consecutive sequence numbers, no ADC fault, the scale reads the
   // world's pan (the source container with its material), not a constant.
   bus.clear();
-  ASSERT_TRUE(wait_until(clock, 2000ms, [&] { return bus.all<protocol::ScaleTelemetry>().size() >= 20; }));
+  ASSERT_TRUE(
+      wait_until(clock, 2000ms, [&] { return bus.all<protocol::ScaleTelemetry>().size() >= 20; }));
   const auto tel = bus.all<protocol::ScaleTelemetry>();
   for (std::size_t i = 1; i < tel.size(); ++i) {
     EXPECT_EQ(static_cast<std::uint8_t>(tel[i].sequence - tel[i - 1].sequence), 1) << "frame " << i;
@@ -107,7 +111,10 @@ TEST(Rig, TheHostsClientConnectsTaresAndDrivesTheMotor) {
 
   // The board comes commissioned for its pan (zeroed with the empty source container on it):
   // the untared reading is the material in the source container.
-  ASSERT_TRUE(wait_until(clock, 3000ms, [&] { auto t = client.latest_telemetry(); return t && t->stable; }));
+  ASSERT_TRUE(wait_until(clock, 3000ms, [&] {
+    auto t = client.latest_telemetry();
+    return t && t->stable;
+  }));
   const double gross_mg = client.latest_telemetry()->mass_mg;
   EXPECT_NEAR(gross_mg, e.initial_mass_mg, 2.0);
   // The board's status comes on its own period, not with every reading: wait for one (in a
@@ -128,7 +135,8 @@ TEST(Rig, TheHostsClientConnectsTaresAndDrivesTheMotor) {
   auto link = WorldLink::open(rig.dir() / "world.link", clock);
   client.set_actuators_enabled(true);
   ASSERT_TRUE(client.vibrate_continuous(0.4, 1500ms).ok());
-  EXPECT_TRUE(wait_until(clock, 1000ms, [&] { return std::abs(link.vibration_duty() - 0.4) < 0.01; }))
+  EXPECT_TRUE(
+      wait_until(clock, 1000ms, [&] { return std::abs(link.vibration_duty() - 0.4) < 0.01; }))
       << "duty the world sees: " << link.vibration_duty();
   ASSERT_TRUE(client.stop_vibration().ok());
   EXPECT_TRUE(wait_until(clock, 1000ms, [&] { return link.vibration_duty() == 0.0; }));
@@ -157,11 +165,12 @@ TEST(Rig, HeartbeatFailsafeTripsWhenTheHostGoesSilent) {
   })) << "the board never became operational under the host's heartbeat";
   protocol::VibrateContinuous vib;
   vib.sequence = 7;
-  vib.duty_pct = 40;  // continuous: at most the 50 % thermal budget
+  vib.duty_pct = 40;      // continuous: at most the 50 % thermal budget
   vib.timeout_ms = 8000;  // the firmware allows at most 10 s
   ASSERT_TRUE(bus.send(vib, e.node_id));
   Result r = Result::internal_error;
-  ASSERT_TRUE(wait_until(clock, 1000ms, [&] { return acked(bus, protocol::MessageKind::vibrate_continuous, 7, &r); }));
+  ASSERT_TRUE(wait_until(
+      clock, 1000ms, [&] { return acked(bus, protocol::MessageKind::vibrate_continuous, 7, &r); }));
   ASSERT_EQ(r, Result::ok);
   // The motor really runs: the world sees the PWM duty over the physics link.
   ASSERT_TRUE(wait_until(clock, 1000ms, [&] { return link.vibration_duty() > 0.35; }))
@@ -176,7 +185,8 @@ TEST(Rig, HeartbeatFailsafeTripsWhenTheHostGoesSilent) {
       if (em.error_code == ErrorCode::heartbeat_lost) return true;
     return false;
   })) << "no Emergency heartbeat_lost after the host went silent";
-  const double tripped_after_ms = std::chrono::duration<double, std::milli>(clock.now() - silent_at).count();
+  const double tripped_after_ms =
+      std::chrono::duration<double, std::milli>(clock.now() - silent_at).count();
   // Measured from the last heartbeat sent: the board's timeout, give or take delivery and
   // the rig's 1 ms loop (wide upper margin for a loaded machine or the VM).
   EXPECT_GE(tripped_after_ms, protocol::kHostHeartbeatTimeoutMs - 30.0);
@@ -221,8 +231,9 @@ TEST(Rig, NoProcessOutlivesAKilledOwner) {
   kill(owner, SIGKILL);
   waitpid(owner, nullptr, 0);
   SteadyClock clock;
-  EXPECT_TRUE(wait_until(clock, 3000ms, [&] { return !process_group_alive(pids[0]) && !process_group_alive(pids[1]); }))
-      << "rig processes outlived their killed launcher";
+  EXPECT_TRUE(wait_until(clock, 3000ms, [&] {
+    return !process_group_alive(pids[0]) && !process_group_alive(pids[1]);
+  })) << "rig processes outlived their killed launcher";
 }
 
 TEST(Rig, AProcessThatCannotStartIsReportedWithItsLog) {

@@ -24,8 +24,9 @@ struct RunResult {
 
 /// Runs `granular ARGS...` of this build to completion (killed after `timeout`).
 RunResult granular(const std::vector<std::string>& args, const std::filesystem::path& log,
-             std::chrono::milliseconds timeout = 20000ms) {
-  std::vector<std::string> argv = {(std::filesystem::path(GRANULAR_BINARY_DIR) / "bin" / "granular").string()};
+                   std::chrono::milliseconds timeout = 20000ms) {
+  std::vector<std::string> argv = {
+      (std::filesystem::path(GRANULAR_BINARY_DIR) / "bin" / "granular").string()};
   argv.insert(argv.end(), args.begin(), args.end());
   ChildOptions opt;
   opt.log_path = log.string();
@@ -81,7 +82,8 @@ TEST_F(RigCli, UpDetachedServesUntilDownAndLeavesNothing) {
   EXPECT_EQ(down.status, 0) << down.output;
   SteadyClock clock;
   for (const auto& [role, pid] : e.pids) {
-    EXPECT_TRUE(test::wait_until(clock, 3000ms, [&, p = pid] { return !process_group_alive(p); })) << role;
+    EXPECT_TRUE(test::wait_until(clock, 3000ms, [&, p = pid] { return !process_group_alive(p); }))
+        << role;
   }
   EXPECT_TRUE(test::wait_until(clock, 3000ms, [&] { return !process_group_alive(e.launcher_pid); }))
       << "the launcher (its own session and group) is still running";
@@ -90,12 +92,17 @@ TEST_F(RigCli, UpDetachedServesUntilDownAndLeavesNothing) {
 }
 
 TEST_F(RigCli, BadCanFaultOptionsAreRefusedByNameAndNothingStarts) {
-  const RunResult drop = granular({"rig", "up", "--detach", "--dir", dir_.string(), "--can-drop", "2"}, dir_ / "bad1.log");
+  const RunResult drop = granular(
+      {"rig", "up", "--detach", "--dir", dir_.string(), "--can-drop", "2"}, dir_ / "bad1.log");
   EXPECT_EQ(drop.status, 2) << drop.output;
-  EXPECT_NE(drop.output.find("--can-drop must be a probability in [0, 1], not 2"), std::string::npos) << drop.output;
-  const RunResult delay = granular({"rig", "up", "--dir", dir_.string(), "--can-delay", "0.1"}, dir_ / "bad2.log");
+  EXPECT_NE(drop.output.find("--can-drop must be a probability in [0, 1], not 2"),
+            std::string::npos)
+      << drop.output;
+  const RunResult delay =
+      granular({"rig", "up", "--dir", dir_.string(), "--can-delay", "0.1"}, dir_ / "bad2.log");
   EXPECT_EQ(delay.status, 2) << delay.output;
-  EXPECT_NE(delay.output.find("--can-delay needs --can-delay-ms"), std::string::npos) << delay.output;
+  EXPECT_NE(delay.output.find("--can-delay needs --can-delay-ms"), std::string::npos)
+      << delay.output;
   EXPECT_FALSE(rig_running_in(dir_));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "endpoints.yaml"));
 }
@@ -122,21 +129,23 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   // The baseline strategy needs no trained models (gpr would first collect training trials).
   // A regular case (3500 mg, no pile strokes): baseline shakes 40 mg from one scoop in 2-3.5 min
   // of real time (130-195 s measured, some 50 shakes; from a 1500 mg edge case it builds the pile
-  // first: over 4 min). The test runs alone (RUN_SERIAL); the limit leaves room for a slower machine.
-  const RunResult d = granular({"dispense", "--cell", cell, "--target", "40", "--strategy", "baseline", "--store",
-                                (dir_ / "store.sqlite").string(), "--json"},
+  // first: over 4 min). The test runs alone (RUN_SERIAL); the limit leaves room for a slower
+  // machine.
+  const RunResult d = granular({"dispense", "--cell", cell, "--target", "40", "--strategy",
+                                "baseline", "--store", (dir_ / "store.sqlite").string(), "--json"},
                                dir_ / "dispense.log", 360000ms);
   ASSERT_EQ(d.status, 0) << d.output;
   clock.sleep_for(300ms);  // the truth is published every 100 ms
   const double delivered_mg = link.truth().in_target_mg - target_before;
-  std::printf("dispense against the rig: world truth %.2f mg in the target; output:\n%s\n", delivered_mg,
-              d.output.c_str());
+  std::printf("dispense against the rig: world truth %.2f mg in the target; output:\n%s\n",
+              delivered_mg, d.output.c_str());
   EXPECT_GT(delivered_mg, 30.0) << "material must have reached the target container";
   EXPECT_LT(delivered_mg, 50.0);
   // What the host measured over CAN agrees with the world's truth.
   const auto json_start = d.output.rfind("{\"target_mg\"");
   ASSERT_NE(json_start, std::string::npos) << d.output;
-  const auto result = nlohmann::json::parse(d.output.substr(json_start, d.output.find('\n', json_start) - json_start));
+  const auto result = nlohmann::json::parse(
+      d.output.substr(json_start, d.output.find('\n', json_start) - json_start));
   EXPECT_NEAR(result.at("dispensed_mg").get<double>(), delivered_mg, 0.5);
 }
 

@@ -30,13 +30,16 @@ TEST(RigFull, EveryProcessServesItsTransportAndTheCellFilePointsAtThem) {
   // home joints (0, 0, 0, 0, 60, 0) deg.
   egm::UdpTransport egm_host("127.0.0.1", e.egm_host_port);
   std::vector<egm::RobotStatus> packets;
-  ASSERT_TRUE(wait_until(clock, 3000ms, [&] {
-    while (auto d = egm_host.receive()) {
-      if (auto st = egm::parse_robot(d->bytes)) packets.push_back(*st);
-    }
-    return packets.size() >= 20;
-  })) << "EGM packets received: " << packets.size();
-  for (std::size_t i = 1; i < packets.size(); ++i) EXPECT_GT(packets[i].seqno, packets[i - 1].seqno);
+  ASSERT_TRUE(wait_until(clock, 3000ms,
+                         [&] {
+                           while (auto d = egm_host.receive()) {
+                             if (auto st = egm::parse_robot(d->bytes)) packets.push_back(*st);
+                           }
+                           return packets.size() >= 20;
+                         }))
+      << "EGM packets received: " << packets.size();
+  for (std::size_t i = 1; i < packets.size(); ++i)
+    EXPECT_GT(packets[i].seqno, packets[i - 1].seqno);
   EXPECT_NEAR(packets.back().feedback_deg[4], 60.0, 0.5);
   EXPECT_TRUE(packets.back().motors_on);
 
@@ -55,8 +58,10 @@ TEST(RigFull, EveryProcessServesItsTransportAndTheCellFilePointsAtThem) {
   EXPECT_EQ(image.rows, 480);
   EXPECT_EQ(image.type(), CV_8UC3);
   const auto first = camera.last_file();
-  EXPECT_TRUE(wait_until(clock, 3000ms, [&] { (void)camera.capture(); return camera.last_file() != first; }))
-      << "the camera keeps writing new frames";
+  EXPECT_TRUE(wait_until(clock, 3000ms, [&] {
+    (void)camera.capture();
+    return camera.last_file() != first;
+  })) << "the camera keeps writing new frames";
 
   // The cell file: a hardware cell at the rig's endpoints, which the supervisor loads.
   const auto cell_path = rig.dir() / "hil.yaml";

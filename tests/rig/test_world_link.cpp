@@ -59,7 +59,8 @@ TEST(WorldLink, CarriesPoseDutyAndImagesAcrossProcesses) {
   }
   SteadyClock clock;
   const auto deadline = clock.now() + std::chrono::seconds(5);
-  while (world.frames_requested() == 0 && clock.now() < deadline) clock.sleep_for(std::chrono::milliseconds(1));
+  while (world.frames_requested() == 0 && clock.now() < deadline)
+    clock.sleep_for(std::chrono::milliseconds(1));
   ASSERT_EQ(world.frames_requested(), 1U);
   EXPECT_TRUE(world.scoop_pose_published());
   EXPECT_DOUBLE_EQ(world.scoop_pose().translation_mm[2], 180.0);

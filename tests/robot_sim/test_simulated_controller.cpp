@@ -17,7 +17,9 @@ struct Rig {
     while (auto d = host->receive()) out.push_back(*parse_robot(d->bytes));
     return out;
   }
-  void reply(const motion::JointsDeg& q) { host->send(make_sensor(0, 0, q).SerializeAsString(), kRobot); }
+  void reply(const motion::JointsDeg& q) {
+    host->send(make_sensor(0, 0, q).SerializeAsString(), kRobot);
+  }
 };
 }  // namespace
 

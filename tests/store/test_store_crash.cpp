@@ -46,7 +46,8 @@ TEST(TrialStoreCrash, KillNineLosesNoCommittedTrialAndLeavesTheDispenseRunning) 
   }
   ::close(fds[1]);
   std::int64_t dispense_id = 0;
-  ASSERT_EQ(::read(fds[0], &dispense_id, sizeof dispense_id), static_cast<ssize_t>(sizeof dispense_id));
+  ASSERT_EQ(::read(fds[0], &dispense_id, sizeof dispense_id),
+            static_cast<ssize_t>(sizeof dispense_id));
   std::set<std::int64_t> acknowledged;
   while (acknowledged.size() < 60) {
     std::int64_t id = 0;

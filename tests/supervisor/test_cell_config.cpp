@@ -18,7 +18,9 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
-std::string builtin_text() { return gsv::to_yaml(gsv::builtin_simulated_cell()); }
+std::string builtin_text() {
+  return gsv::to_yaml(gsv::builtin_simulated_cell());
+}
 
 }  // namespace
 
@@ -94,12 +96,15 @@ TEST(CellConfig, FeedbackTimeoutIsOptionalWithADefaultAndRangeChecked) {
   ASSERT_NE(with.find("feedback_timeout_ms: 200"), std::string::npos) << with;
   EXPECT_EQ(gsv::parse_cell_yaml(with, "x").robot.feedback_timeout_ms, 200);
   std::string without = with;
-  without.erase(without.find("  feedback_timeout_ms: 200\n"), std::string("  feedback_timeout_ms: 200\n").size());
-  EXPECT_EQ(gsv::parse_cell_yaml(without, "x").robot.feedback_timeout_ms, 200) << "absent: the default";
+  without.erase(without.find("  feedback_timeout_ms: 200\n"),
+                std::string("  feedback_timeout_ms: 200\n").size());
+  EXPECT_EQ(gsv::parse_cell_yaml(without, "x").robot.feedback_timeout_ms, 200)
+      << "absent: the default";
   std::string longer = with;
   longer.replace(longer.find("feedback_timeout_ms: 200"), 24, "feedback_timeout_ms: 750");
   EXPECT_EQ(gsv::parse_cell_yaml(longer, "x").robot.feedback_timeout_ms, 750);
   std::string bad = with;
   bad.replace(bad.find("feedback_timeout_ms: 200"), 24, "feedback_timeout_ms: 5");
-  EXPECT_NE(error_of(bad).find("robot.feedback_timeout_ms must be in 20..10000"), std::string::npos) << error_of(bad);
+  EXPECT_NE(error_of(bad).find("robot.feedback_timeout_ms must be in 20..10000"), std::string::npos)
+      << error_of(bad);
 }

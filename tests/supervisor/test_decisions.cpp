@@ -69,15 +69,24 @@ TEST(TimingModel, LearnsTheReScoopGainAndThePourMissesOfDispenses) {
   };
   // Dispense 1: first scoop 40 mg, two re-scoops of 10 mg; a training re-scoop (no
   // dispense) and dispense 2's re-scoop without a first scoop of its own are not counted.
-  t.learn({},
-          {in_dispense(trial(gs::TrialKind::scoop, 6, {{"inscoop_before_mg", 0.0}}, {{"scooped_mg", 40.0}}), 1),
-           in_dispense(trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 40.0}}, {{"scooped_mg", 10.0}}), 1),
-           in_dispense(trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 50.0}}, {{"scooped_mg", 10.0}}), 1),
+  t.learn(
+      {},
+      {in_dispense(
+           trial(gs::TrialKind::scoop, 6, {{"inscoop_before_mg", 0.0}}, {{"scooped_mg", 40.0}}), 1),
+       in_dispense(
+           trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 40.0}}, {{"scooped_mg", 10.0}}),
+           1),
+       in_dispense(
+           trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 50.0}}, {{"scooped_mg", 10.0}}),
+           1),
+       trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 30.0}}, {{"scooped_mg", 30.0}}),
+       in_dispense(
            trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 30.0}}, {{"scooped_mg", 30.0}}),
-           in_dispense(trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 30.0}}, {{"scooped_mg", 30.0}}), 2)},
-          {in_dispense(trial(gs::TrialKind::pour, 5, {{"predicted_mg", 100.0}}, {{"poured_mg", 105.0}}), 1),
-           trial(gs::TrialKind::pour, 5, {}, {{"poured_mg", 50.0}})},
-          {});
+           2)},
+      {in_dispense(trial(gs::TrialKind::pour, 5, {{"predicted_mg", 100.0}}, {{"poured_mg", 105.0}}),
+                   1),
+       trial(gs::TrialKind::pour, 5, {}, {{"poured_mg", 50.0}})},
+      {});
   const double w = s.prior_rescoop_weight;
   EXPECT_NEAR(t.rescoop_fraction, (w * s.prior_rescoop_fraction + 0.25 + 0.25) / (w + 2), 1e-12);
   const double pw = s.prior_pour_relative_weight, p0 = s.prior_pour_relative_sd;

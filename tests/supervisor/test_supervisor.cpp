@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "common/scratch.hpp"
 #include "common/fake_cell.hpp"
+#include "common/scratch.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/supervisor.hpp"
 
@@ -193,9 +193,12 @@ TEST(Supervisor, RepeatedScoopsTakeFreshBandsAndPassOverPathsTheArmCannotPlan) {
   ASSERT_GE(paths.size(), 3u);
   for (std::size_t i = 0; i < paths.size(); ++i) {
     EXPECT_LE(paths[i].end.y_mm, 5.0) << i;  // refused paths never ran
-    EXPECT_NEAR(std::hypot(paths[i].end.x_mm, paths[i].end.y_mm), 25.0, 1e-9);  // perception's path, turned
+    EXPECT_NEAR(std::hypot(paths[i].end.x_mm, paths[i].end.y_mm), 25.0,
+                1e-9);  // perception's path, turned
     for (std::size_t j = 0; j < i; ++j)
-      EXPECT_GT(std::hypot(paths[i].end.x_mm - paths[j].end.x_mm, paths[i].end.y_mm - paths[j].end.y_mm), 8.0)
+      EXPECT_GT(
+          std::hypot(paths[i].end.x_mm - paths[j].end.x_mm, paths[i].end.y_mm - paths[j].end.y_mm),
+          8.0)
           << "scoops " << j << " and " << i << " took the same band";
   }
 }
@@ -222,8 +225,10 @@ TEST(Supervisor, AStrokeAlreadyMadeIsPassedOver) {
   ASSERT_GE(made.size(), 2u);
   for (std::size_t i = 0; i < made.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      EXPECT_FALSE(std::hypot(made[i].from.x_mm - made[j].from.x_mm, made[i].from.y_mm - made[j].from.y_mm) < 1.0 &&
-                   std::hypot(made[i].to.x_mm - made[j].to.x_mm, made[i].to.y_mm - made[j].to.y_mm) < 1.0)
+      EXPECT_FALSE(
+          std::hypot(made[i].from.x_mm - made[j].from.x_mm, made[i].from.y_mm - made[j].from.y_mm) <
+              1.0 &&
+          std::hypot(made[i].to.x_mm - made[j].to.x_mm, made[i].to.y_mm - made[j].to.y_mm) < 1.0)
           << "strokes " << j << " and " << i << " are the same";
 
   // With one candidate only, it runs once and the scoop follows.
@@ -252,7 +257,9 @@ TEST(Supervisor, AStalledThinSourceIsDeliveredInPortions) {
   for (double mg : rig.cell.inscoop_at_strokes) EXPECT_EQ(mg, 0.0);
   ASSERT_EQ(rig.cell.scoop_dives.size(), static_cast<std::size_t>(r.scoops));
   EXPECT_EQ(rig.cell.scoop_dives.front(), gsv::ScoopDive::capture);
-  EXPECT_NE(std::count(rig.cell.scoop_dives.begin(), rig.cell.scoop_dives.end(), gsv::ScoopDive::keep_load), 0);
+  EXPECT_NE(std::count(rig.cell.scoop_dives.begin(), rig.cell.scoop_dives.end(),
+                       gsv::ScoopDive::keep_load),
+            0);
 }
 
 TEST(Supervisor, AfterAPortionStrokesGatherTowardWhereTheRestLies) {

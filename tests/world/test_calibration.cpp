@@ -19,13 +19,17 @@ double mean_of(int n, auto&& f) {
 
 TEST(Calibration, ScoopingMatchesThePaperToTheRightOrder) {
   const auto cell = gw::WorldConfig::defaults();
-  const double from_1000 = mean_of(3, [&](auto s) { return gw::trial_straight_scoop(cell, 1000.0, s); });
-  const double from_3000 = mean_of(3, [&](auto s) { return gw::trial_straight_scoop(cell, 3000.0, s); });
-  const double from_2000 = mean_of(3, [&](auto s) { return gw::trial_straight_scoop(cell, 2000.0, s); });
-  const double piles_2000 = mean_of(3, [&](auto s) { return gw::trial_scoop_after_piles(cell, 2000.0, 2, s); });
-  EXPECT_GT(from_1000, 4.0);    // paper 8-11 mg
+  const double from_1000 =
+      mean_of(3, [&](auto s) { return gw::trial_straight_scoop(cell, 1000.0, s); });
+  const double from_3000 =
+      mean_of(3, [&](auto s) { return gw::trial_straight_scoop(cell, 3000.0, s); });
+  const double from_2000 =
+      mean_of(3, [&](auto s) { return gw::trial_straight_scoop(cell, 2000.0, s); });
+  const double piles_2000 =
+      mean_of(3, [&](auto s) { return gw::trial_scoop_after_piles(cell, 2000.0, 2, s); });
+  EXPECT_GT(from_1000, 4.0);  // paper 8-11 mg
   EXPECT_LT(from_1000, 22.0);
-  EXPECT_GT(from_3000, 60.0);   // paper 120-140 mg
+  EXPECT_GT(from_3000, 60.0);  // paper 120-140 mg
   EXPECT_LT(from_3000, 280.0);
   EXPECT_GT(piles_2000, 60.0);  // paper: about 120 mg possible after pile building
   EXPECT_LT(piles_2000, 300.0);

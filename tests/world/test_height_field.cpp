@@ -48,7 +48,8 @@ TEST(HeightField, RandomDisturbancesNeverLeaveASlopeAboveRepose) {
       if (auto c = f.cell_at(pos(rng), pos(rng))) added -= f.remove(*c, gw::to_quanta(mass(rng)));
       f.relax();
       const double tan_r = std::tan(repose * std::numbers::pi / 180.0);
-      ASSERT_LE(f.max_neighbour_slope(), tan_r + f.slope_tolerance()) << "repose " << repose << " step " << i;
+      ASSERT_LE(f.max_neighbour_slope(), tan_r + f.slope_tolerance())
+          << "repose " << repose << " step " << i;
       ASSERT_EQ(f.total_quanta(), added);
     }
   }
@@ -64,8 +65,9 @@ TEST(HeightField, WallHoldsMaterial) {
 }
 
 TEST(InitialState, ExactMassAndDeterministicForEveryLayout) {
-  for (auto layout : {gw::InitialLayout::even_layer, gw::InitialLayout::patches, gw::InitialLayout::streaks,
-                      gw::InitialLayout::spread_piles, gw::InitialLayout::random}) {
+  for (auto layout :
+       {gw::InitialLayout::even_layer, gw::InitialLayout::patches, gw::InitialLayout::streaks,
+        gw::InitialLayout::spread_piles, gw::InitialLayout::random}) {
     gw::HeightField a(32.5, 0.5, 1.5, 32.0), b(32.5, 0.5, 1.5, 32.0), c(32.5, 0.5, 1.5, 32.0);
     gw::generate_initial_state(a, layout, 1234.5, 11);
     gw::generate_initial_state(b, layout, 1234.5, 11);
@@ -78,7 +80,8 @@ TEST(InitialState, ExactMassAndDeterministicForEveryLayout) {
     }
     EXPECT_TRUE(same) << gw::to_string(layout);
     EXPECT_TRUE(differs) << gw::to_string(layout);
-    EXPECT_LE(a.max_neighbour_slope(), std::tan(32.0 * std::numbers::pi / 180.0) + a.slope_tolerance());
+    EXPECT_LE(a.max_neighbour_slope(),
+              std::tan(32.0 * std::numbers::pi / 180.0) + a.slope_tolerance());
   }
   EXPECT_THROW(gw::parse_initial_layout("heap"), std::invalid_argument);
   EXPECT_EQ(gw::parse_initial_layout("streaks"), gw::InitialLayout::streaks);

@@ -10,7 +10,8 @@ namespace gw = granular::world;
 TEST(Material, AllPresetsLoadAndDiffer) {
   const auto names = gw::material_preset_names();
   ASSERT_GE(names.size(), 4u);
-  for (const char* n : {"silica_sand_70mesh", "fine_powder_cohesive", "coarse_salt", "light_flakes"}) {
+  for (const char* n :
+       {"silica_sand_70mesh", "fine_powder_cohesive", "coarse_salt", "light_flakes"}) {
     const auto m = gw::load_material_preset(n);
     EXPECT_EQ(m.name, n);
   }
@@ -18,7 +19,8 @@ TEST(Material, AllPresetsLoadAndDiffer) {
   EXPECT_NEAR(sand.bulk_density_mg_per_mm3, 1.5, 0.2);
   EXPECT_NEAR(sand.repose_angle_deg, 32.0, 2.0);
   EXPECT_LT(gw::load_material_preset("light_flakes").bulk_density_mg_per_mm3, 0.5);
-  EXPECT_GT(gw::load_material_preset("fine_powder_cohesive").repose_angle_deg, sand.repose_angle_deg);
+  EXPECT_GT(gw::load_material_preset("fine_powder_cohesive").repose_angle_deg,
+            sand.repose_angle_deg);
   EXPECT_GT(gw::load_material_preset("coarse_salt").grain_mass_mg, sand.grain_mass_mg);
 }
 

@@ -33,7 +33,8 @@ TEST(ScaleModel, CountsFollowGainAndOffsetWithTheConfiguredNoise) {
   double sum = 0, sum2 = 0;
   const int n = 2000;
   for (int i = 1; i <= n; ++i) {
-    const double mg = (s.sample_counts(std::chrono::milliseconds(i)) - cfg.offset_counts) / cfg.gain_counts_per_mg;
+    const double mg = (s.sample_counts(std::chrono::milliseconds(i)) - cfg.offset_counts) /
+                      cfg.gain_counts_per_mg;
     sum += mg;
     sum2 += mg * mg;
   }
@@ -58,10 +59,13 @@ TEST(WorldScale, MeasuresTheSourceContainerOnly) {
   auto read_mg = [&](std::chrono::nanoseconds t) {
     double sum = 0;
     for (int i = 0; i < 100; ++i) sum += w.scale_adc_counts(t + std::chrono::milliseconds(i));
-    return (sum / 100 - c.scale.offset_counts) / c.scale.gain_counts_per_mg - c.scale.container_mass_mg;
+    return (sum / 100 - c.scale.offset_counts) / c.scale.gain_counts_per_mg -
+           c.scale.container_mass_mg;
   };
   EXPECT_NEAR(read_mg(0ms), 3000.0, 0.2);
-  gw::ScriptedTool tool(w, gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop));
+  gw::ScriptedTool tool(
+      w, gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0,
+                                    0, c.scoop));
   gw::scoop_stroke(tool, c, {0.5, 0.0}, {30.5, 0.0});
   const double scooped = w.mass_in_scoop_mg();
   ASSERT_GT(scooped, 20.0);
@@ -76,7 +80,8 @@ TEST(WorldScale, FallingGrainsKickThePanAndMotionNearbyShakesIt) {
   c.scale.noise_sd_mg = 0.0;
   c.scale.drift_sd_mg = 0.0;
   gw::World w(c, 5);
-  const auto park = gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
+  const auto park = gw::scoop_pose_with_lip_at(
+      c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
   gw::ScriptedTool tool(w, park);
   gw::scoop_stroke(tool, c, {0.5, 0.0}, {30.5, 0.0});
   tool.move_to(park, 1.0);
@@ -105,7 +110,10 @@ TEST(WorldScale, FallingGrainsKickThePanAndMotionNearbyShakesIt) {
     double lo = 1e12, hi = -1e12;
     for (int i = 0; i < 20; ++i) {
       const Eigen::Vector3d d(move ? (i % 2 ? 30.0 : -30.0) : 0.0, 0, 0);
-      tool.move_to(gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60) + d, 0, 0, c.scoop), 0.1);
+      tool.move_to(
+          gw::scoop_pose_with_lip_at(
+              c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60) + d, 0, 0, c.scoop),
+          0.1);
       lo = std::min(lo, w.scale().displacement_mg());
       hi = std::max(hi, w.scale().displacement_mg());
     }

@@ -21,7 +21,8 @@ gw::WorldConfig cell(double mass_mg, gw::InitialLayout layout = gw::InitialLayou
 }
 
 Eigen::Isometry3d parked(const gw::WorldConfig& c) {
-  return gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0, 0, c.scoop);
+  return gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 60), 0,
+                                    0, c.scoop);
 }
 
 double sum_mg(const gw::World& w) {
@@ -39,22 +40,26 @@ void random_actions(gw::World& w, const gw::WorldConfig& c, std::uint64_t seed, 
     const double r = u(rng);
     Eigen::Vector3d lip;
     if (r < 0.6) {
-      lip = c.source.floor_centre_in_base_mm + Eigen::Vector3d(60 * u(rng) - 30, 60 * u(rng) - 30, 3.0 * u(rng) - 0.5);
+      lip = c.source.floor_centre_in_base_mm +
+            Eigen::Vector3d(60 * u(rng) - 30, 60 * u(rng) - 30, 3.0 * u(rng) - 0.5);
     } else if (r < 0.8) {
-      lip = c.target.floor_centre_in_base_mm + Eigen::Vector3d(40 * u(rng) - 20, 40 * u(rng) - 20, 50);
+      lip = c.target.floor_centre_in_base_mm +
+            Eigen::Vector3d(40 * u(rng) - 20, 40 * u(rng) - 20, 50);
     } else {
       lip = Eigen::Vector3d(250 + 200 * u(rng), -100 + 200 * u(rng), 150);
     }
     const double tilt = u(rng) < 0.3 ? 120 * u(rng) - 10 : 40 * u(rng);
     const double drive = u(rng) < 0.3 ? u(rng) : 0.0;
-    tool.move_to(gw::scoop_pose_with_lip_at(lip, 360 * u(rng), tilt, c.scoop), 0.05 + 1.0 * u(rng), drive);
+    tool.move_to(gw::scoop_pose_with_lip_at(lip, 360 * u(rng), tilt, c.scoop), 0.05 + 1.0 * u(rng),
+                 drive);
   }
 }
 
 }  // namespace
 
 TEST(World, MassIsConservedExactlyOverRandomActions) {
-  for (auto layout : {gw::InitialLayout::even_layer, gw::InitialLayout::spread_piles, gw::InitialLayout::random}) {
+  for (auto layout : {gw::InitialLayout::even_layer, gw::InitialLayout::spread_piles,
+                      gw::InitialLayout::random}) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       const auto c = cell(2500.0, layout);
       gw::World w(c, seed);
@@ -144,8 +149,8 @@ TEST(World, PloughStrokeLeavesAPileAtTheEndAndScoopsNothing) {
   gw::pile_stroke(tool, c, {-20.0, 0.0}, {20.0, 0.0});
   tool.hold(0.5);
   EXPECT_EQ(w.mass_in_scoop_mg(), 0.0);
-  EXPECT_GT(w.height_field().height_at_mm(21.5, 0.0), 3.0 * before);       // the pile ahead of the end
-  EXPECT_LT(w.height_field().height_at_mm(0.0, 0.0), before);             // the swept path
+  EXPECT_GT(w.height_field().height_at_mm(21.5, 0.0), 3.0 * before);  // the pile ahead of the end
+  EXPECT_LT(w.height_field().height_at_mm(0.0, 0.0), before);         // the swept path
   EXPECT_NEAR(w.mass_in_source_mg(), 1500.0, 1e-9);
 }
 
@@ -156,7 +161,9 @@ TEST(World, PouredMaterialLandsUnderTheLip) {
     gw::World w(c, 4);
     gw::ScriptedTool tool(w, parked(c));
     gw::scoop_stroke(tool, c, {0.5, 0.0}, {30.5, 0.0});
-    tool.move_to(gw::scoop_pose_with_lip_at(c.target.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 55), 0, 0, c.scoop), 2.0);
+    tool.move_to(gw::scoop_pose_with_lip_at(
+                     c.target.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 55), 0, 0, c.scoop),
+                 2.0);
     const double in_scoop = w.mass_in_scoop_mg();
     ASSERT_GT(in_scoop, 100.0);
     tool.tilt_to(110.0, 500.0);
@@ -214,7 +221,9 @@ TEST(World, VibrationLevelConsolidatesTiltedReleasesFinely) {
   EXPECT_GT(w.scoop_contents().consolidation(), 0.5);
   // Tilt a little below the onset: nothing without vibration ...
   const double onset = w.scoop_contents().onset_deg(0.0);
-  tool.move_to(gw::scoop_pose_with_lip_at(c.target.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 55), 0, 0, c.scoop), 2.0);
+  tool.move_to(gw::scoop_pose_with_lip_at(
+                   c.target.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 55), 0, 0, c.scoop),
+               2.0);
   tool.tilt_to(onset - 4.0, 200.0);
   tool.hold(1.0);
   EXPECT_EQ(w.mass_in_scoop_mg(), in_scoop);
@@ -247,8 +256,10 @@ TEST(World, CameraImageFollowsTheConvention) {
   ASSERT_GT(f.height_mm(thick), 1.0);
   ASSERT_LT(f.height_mm(bare), 0.05);
   auto pixel = [&](int idx) {
-    const double x = f.cell_x_mm(idx % f.cells_per_side()), y = f.cell_y_mm(idx / f.cells_per_side());
-    return img.at<cv::Vec3b>(static_cast<int>(240 - y / 0.1625), static_cast<int>(320 + x / 0.1625));
+    const double x = f.cell_x_mm(idx % f.cells_per_side()),
+                 y = f.cell_y_mm(idx / f.cells_per_side());
+    return img.at<cv::Vec3b>(static_cast<int>(240 - y / 0.1625),
+                             static_cast<int>(320 + x / 0.1625));
   };
   EXPECT_GT(pixel(thick)[2], pixel(bare)[2] + 80);
   EXPECT_LT(pixel(bare)[0], 85);

@@ -70,8 +70,7 @@ void Application::on_adc_sample(std::int32_t raw_counts, std::uint64_t t_us) {
 }
 
 bool Application::heartbeat_fresh(std::uint64_t now_us) const {
-  return host_seen_ &&
-         now_us - last_heartbeat_us_ <= std::uint64_t{heartbeat_timeout_ms_} * 1000U;
+  return host_seen_ && now_us - last_heartbeat_us_ <= std::uint64_t{heartbeat_timeout_ms_} * 1000U;
 }
 
 void Application::update_state(std::uint64_t now_us) {
@@ -153,7 +152,9 @@ PulseResult Application::start_continuous(float duty, std::uint32_t timeout_us,
   return counted(pulses_.start_continuous(duty, timeout_us, now_us));
 }
 
-void Application::stop_motor(std::uint64_t now_us) { pulses_.stop(now_us); }
+void Application::stop_motor(std::uint64_t now_us) {
+  pulses_.stop(now_us);
+}
 
 void Application::persist() {
   if (!save_calibration(hardware_.storage, persistent_)) {

@@ -60,14 +60,17 @@ void CanNode::ack(p::MessageKind kind, std::uint8_t sequence, p::Result result,
 
 p::Result CanNode::pulse_result(PulseResult r) const {
   switch (r) {
-    case PulseResult::ok: return p::Result::ok;
+    case PulseResult::ok:
+      return p::Result::ok;
     case PulseResult::duty_out_of_range:
     case PulseResult::on_time_out_of_range:
     case PulseResult::off_time_out_of_range:
     case PulseResult::count_out_of_range:
     case PulseResult::timeout_out_of_range:
-    case PulseResult::thermal_budget: return p::Result::out_of_range;
-    case PulseResult::thermal_busy: return p::Result::busy;
+    case PulseResult::thermal_budget:
+      return p::Result::out_of_range;
+    case PulseResult::thermal_busy:
+      return p::Result::busy;
     case PulseResult::inhibited:
       return app_.node_state() == p::NodeState::fault || app_.node_state() == p::NodeState::boot
                  ? p::Result::invalid_state
@@ -92,9 +95,8 @@ void CanNode::on_frame(const p::CanFrame& frame, std::uint64_t now_us) {
     app_.count_can_unknown();  // a board's message with our id: not for us to act on
     return;
   }
-  const p::Result r = p::dispatch(frame, [&](std::uint8_t, const auto& message) {
-    handle(message, now_us);
-  });
+  const p::Result r =
+      p::dispatch(frame, [&](std::uint8_t, const auto& message) { handle(message, now_us); });
   if (r != p::Result::ok) {
     app_.count_can_malformed();
     const std::uint8_t sequence = d.is_command && frame.length > 0 ? frame.data[0] : 0;
@@ -290,7 +292,8 @@ void CanNode::send_telemetry(std::uint64_t now_us) {
   s.converged = r.settled_valid;
   s.settled_mass_ug = has_fit ? to_ug(app_.pipeline().settled_estimate_net_mg()) : 0;
   const float max_se = app_.pipeline().config().settled.max_standard_error_mg;
-  float confidence = has_fit ? 100.0F * (1.0F - r.settled_standard_error_mg / (5.0F * max_se)) : 0.0F;
+  float confidence =
+      has_fit ? 100.0F * (1.0F - r.settled_standard_error_mg / (5.0F * max_se)) : 0.0F;
   if (!(confidence > 0.0F)) confidence = 0.0F;
   if (confidence > 100.0F) confidence = 100.0F;
   s.confidence_pct = static_cast<std::uint8_t>(confidence);
@@ -309,7 +312,8 @@ void CanNode::poll_raw() {
       h.timestamp_us = static_cast<std::uint32_t>(app_.raw_capture_start_us() & 0xFFFFFFFFU);
       h.sample_count = count;
       h.interval_us = 1000;
-      if (p::encode(h, app_.config().node_id, frame) != p::Result::ok || !can_.transmit(frame)) return;
+      if (p::encode(h, app_.config().node_id, frame) != p::Result::ok || !can_.transmit(frame))
+        return;
       raw_header_sent_ = true;
       continue;
     }
@@ -320,8 +324,11 @@ void CanNode::poll_raw() {
     p::RawSamplesData data;
     data.index = raw_next_index_;
     data.sample_a = app_.raw_sample(raw_next_index_);
-    data.sample_b = raw_next_index_ + 1U < count ? app_.raw_sample(static_cast<std::uint16_t>(raw_next_index_ + 1U)) : 0;
-    if (p::encode(data, app_.config().node_id, frame) != p::Result::ok || !can_.transmit(frame)) return;
+    data.sample_b = raw_next_index_ + 1U < count
+                        ? app_.raw_sample(static_cast<std::uint16_t>(raw_next_index_ + 1U))
+                        : 0;
+    if (p::encode(data, app_.config().node_id, frame) != p::Result::ok || !can_.transmit(frame))
+      return;
     raw_next_index_ = static_cast<std::uint16_t>(raw_next_index_ + 2U);
   }
 }
@@ -367,7 +374,8 @@ void CanNode::poll(std::uint64_t now_us) {
 
 std::uint64_t CanNode::next_deadline_us() const {
   if (was_bus_off_) return recovery_requested_ ? kNever : bus_off_since_us_ + kBusOffHoldOffUs;
-  std::uint64_t next = next_heartbeat_us_ < next_telemetry_us_ ? next_heartbeat_us_ : next_telemetry_us_;
+  std::uint64_t next =
+      next_heartbeat_us_ < next_telemetry_us_ ? next_heartbeat_us_ : next_telemetry_us_;
   if (pending_.active && pending_.deadline_us < next) next = pending_.deadline_us;
   return next;
 }

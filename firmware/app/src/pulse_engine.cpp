@@ -63,8 +63,7 @@ void PulseEngine::account(std::uint64_t now_us) {
     }
   }
   accounted_until_us_ = now_us;
-  const float budget =
-      limits_.max_average_duty * static_cast<float>(limits_.thermal_window_us);
+  const float budget = limits_.max_average_duty * static_cast<float>(limits_.thermal_window_us);
   if (output_duty_ > 0.0F && window_energy_duty_us() > budget * kThermalTolerance) {
     if (thermal_cutoffs_ < 0xFFFFFFFFU) ++thermal_cutoffs_;
     mode_ = Mode::idle;
@@ -81,8 +80,7 @@ PulseResult PulseEngine::check_duty(float duty) const {
 
 PulseResult PulseEngine::check_thermal(float command_window_energy, std::uint64_t now_us) {
   account(now_us);
-  const float budget =
-      limits_.max_average_duty * static_cast<float>(limits_.thermal_window_us);
+  const float budget = limits_.max_average_duty * static_cast<float>(limits_.thermal_window_us);
   if (command_window_energy > budget) return PulseResult::thermal_budget;
   // What runs now is replaced, so only energy already spent counts.
   if (window_energy_duty_us() + command_window_energy > budget) return PulseResult::thermal_busy;

@@ -33,8 +33,8 @@ bool SettledEstimator::configure(const SettledEstimatorConfig& config) {
   decay_im_ = magnitude * std::sin(wd * dt);
   forgetting_ = std::exp(-dt / config.forgetting_time_s);
   noise_forgetting_ = std::exp(-dt / kNoiseMemoryS);
-  min_samples_ = static_cast<int>(static_cast<float>(config.min_fit_ms) * 1e-3F *
-                                  config.sample_rate_hz);
+  min_samples_ =
+      static_cast<int>(static_cast<float>(config.min_fit_ms) * 1e-3F * config.sample_rate_hz);
   if (min_samples_ < 4) min_samples_ = 4;
   restarts_ = 0;
   restart();
@@ -106,7 +106,8 @@ void SettledEstimator::update(float gross_mg) {
     const float error = y - predicted;
     // Residual variance from the a-priori prediction errors (short memory): it includes
     // the fit's own error early on, which only makes the validity test more cautious.
-    error_variance_ = noise_forgetting_ * error_variance_ + (1.0F - noise_forgetting_) * error * error;
+    error_variance_ =
+        noise_forgetting_ * error_variance_ + (1.0F - noise_forgetting_) * error * error;
     ++errors_seen_;
     if (std::fabs(error) > config_.restart_threshold_mg) {
       if (++run_ >= kRestartRun) {
@@ -144,8 +145,7 @@ void SettledEstimator::update(float gross_mg) {
     // One prediction error beyond the threshold is a 4-sigma noise sample now and then; two
     // in a row mean the load is probably changing.
     valid_ = samples_ >= static_cast<std::uint32_t>(min_samples_) && run_ <= 1 &&
-             errors_seen_ >= kMinErrorsSeen &&
-             standard_error_mg_ <= config_.max_standard_error_mg;
+             errors_seen_ >= kMinErrorsSeen && standard_error_mg_ <= config_.max_standard_error_mg;
   } else {
     estimate_mg_ = gross_mg;
     valid_ = false;

@@ -17,7 +17,9 @@ T median_of(T* values, int n) {
   return values[n / 2];
 }
 
-std::int32_t abs_diff(std::int32_t a, std::int32_t b) { return a > b ? a - b : b - a; }
+std::int32_t abs_diff(std::int32_t a, std::int32_t b) {
+  return a > b ? a - b : b - a;
+}
 
 }  // namespace
 

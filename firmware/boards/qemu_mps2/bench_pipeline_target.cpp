@@ -20,7 +20,9 @@ void systick_start() {
   SYST_CVR = 0;
   SYST_CSR = 5U;  // enable, processor clock, no interrupt
 }
-std::uint32_t ticks_elapsed(std::uint32_t start) { return (start - SYST_CVR) & 0xFFFFFFU; }
+std::uint32_t ticks_elapsed(std::uint32_t start) {
+  return (start - SYST_CVR) & 0xFFFFFFU;
+}
 
 constexpr int kSamples = 4000;
 std::int32_t samples[kSamples];
@@ -45,8 +47,9 @@ int main() {
   for (int i = 0; i < kSamples; ++i) pipeline.process(samples[i]);
   const std::uint32_t pipeline_ticks = ticks_elapsed(start);
   const double per_sample = static_cast<double>(pipeline_ticks) * instructions_per_tick / kSamples;
-  std::printf("pipeline cost per ADC sample on Cortex-M4F (QEMU icount): %.0f instructions "
-              "(%.2f %% of a 170 MHz core at 1 kHz if 1 instruction ~ 1 cycle)\n",
-              per_sample, per_sample * 1000.0 / 170e6 * 100.0);
+  std::printf(
+      "pipeline cost per ADC sample on Cortex-M4F (QEMU icount): %.0f instructions "
+      "(%.2f %% of a 170 MHz core at 1 kHz if 1 instruction ~ 1 cycle)\n",
+      per_sample, per_sample * 1000.0 / 170e6 * 100.0);
   return 0;
 }

@@ -4,21 +4,21 @@
 
 #include <cmath>
 
-#include "granular/can/in_memory_bus.hpp"
-#include "granular/cell/world_links.hpp"
-#include "granular/common/errors.hpp"
-#include "granular/endeffector/end_effector_client.hpp"
-#include "granular/firmware/calibration_store.hpp"
-#include "granular/firmware/sim/simulated_board.hpp"
-#include "granular/egm/client.hpp"
-#include "granular/egm/transport.hpp"
-#include "granular/motion/primitives.hpp"
-#include "granular/perception/camera.hpp"
-#include "granular/robot_sim/simulated_controller.hpp"
 #include "granular/adapters/board_scale.hpp"
 #include "granular/adapters/camera_perception.hpp"
 #include "granular/adapters/egm_robot.hpp"
 #include "granular/adapters/gpr_models.hpp"
+#include "granular/can/in_memory_bus.hpp"
+#include "granular/cell/world_links.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/egm/client.hpp"
+#include "granular/egm/transport.hpp"
+#include "granular/endeffector/end_effector_client.hpp"
+#include "granular/firmware/calibration_store.hpp"
+#include "granular/firmware/sim/simulated_board.hpp"
+#include "granular/motion/primitives.hpp"
+#include "granular/perception/camera.hpp"
+#include "granular/robot_sim/simulated_controller.hpp"
 
 namespace granular::cell {
 
@@ -26,13 +26,15 @@ using namespace std::chrono_literals;
 
 namespace {
 
-world::WorldConfig world_config(const supervisor::CellConfig& cell, const world::MaterialPreset& material,
-                                double container_mg, world::InitialLayout layout) {
+world::WorldConfig world_config(const supervisor::CellConfig& cell,
+                                const world::MaterialPreset& material, double container_mg,
+                                world::InitialLayout layout) {
   world::WorldConfig w = world::WorldConfig::defaults();
   w.material = material;
   auto container = [](const supervisor::ContainerGeometry& g) {
     return world::ContainerGeometry{
-        Eigen::Vector3d(g.floor_centre_in_base_mm[0], g.floor_centre_in_base_mm[1], g.floor_centre_in_base_mm[2]),
+        Eigen::Vector3d(g.floor_centre_in_base_mm[0], g.floor_centre_in_base_mm[1],
+                        g.floor_centre_in_base_mm[2]),
         g.inner_diameter_mm, g.wall_height_mm};
   };
   w.source = container(cell.source);
@@ -62,13 +64,15 @@ world::MaterialPreset load_material(const std::string& name) {
 motion::Primitives make_primitives(const supervisor::CellConfig& c) {
   motion::CellGeometry g;
   auto container = [](const supervisor::ContainerGeometry& k) {
-    return motion::Container{Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
-                                             k.floor_centre_in_base_mm[2]),
-                             k.inner_diameter_mm, k.wall_height_mm};
+    return motion::Container{
+        Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
+                        k.floor_centre_in_base_mm[2]),
+        k.inner_diameter_mm, k.wall_height_mm};
   };
   g.source = container(c.source);
   g.target = container(c.target);
-  return motion::Primitives(g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
+  return motion::Primitives(
+      g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
 }
 
 /// The simulated camera: renders the world at the clock's time.
@@ -88,7 +92,8 @@ const egm::Endpoint kRobotEgm{"robot", 6511};
 }  // namespace
 
 struct SimulatedCell::Parts {
-  Parts(const supervisor::CellConfig& c, const world::WorldConfig& wc, std::uint64_t seed, const LinkFaults& faults)
+  Parts(const supervisor::CellConfig& c, const world::WorldConfig& wc, std::uint64_t seed,
+        const LinkFaults& faults)
       : config(c),
         world(wc, seed),
         adc(world),
@@ -104,7 +109,8 @@ struct SimulatedCell::Parts {
         host_egm(network.endpoint(kHostEgm)),
         host_egm_link(faults.wrap_host_egm ? faults.wrap_host_egm(*host_egm, clock) : nullptr),
         controller(clock, *robot_egm, kHostEgm, controller_config(primitives)),
-        egm_client(clock, host_egm_link ? *host_egm_link : *host_egm, egm::EgmClientConfig{kRobotEgm}),
+        egm_client(clock, host_egm_link ? *host_egm_link : *host_egm,
+                   egm::EgmClientConfig{kRobotEgm}),
         camera(world, clock),
         perception(camera, c) {}
 
@@ -140,7 +146,8 @@ struct SimulatedCell::Parts {
   void commission_board() {
     const world::ScaleConfig& s = world.config().scale;
     firmware::PersistentCalibration cal;
-    cal.scale.offset_counts = static_cast<std::int32_t>(std::lround(s.offset_counts + s.gain_counts_per_mg * s.container_mass_mg));
+    cal.scale.offset_counts = static_cast<std::int32_t>(
+        std::lround(s.offset_counts + s.gain_counts_per_mg * s.container_mass_mg));
     cal.scale.gain_mg_per_count = static_cast<float>(1.0 / s.gain_counts_per_mg);
     cal.pan_natural_hz = static_cast<float>(s.natural_frequency_hz);
     cal.pan_damping = static_cast<float>(s.damping_ratio);
@@ -152,7 +159,8 @@ struct SimulatedCell::Parts {
 
   void run_board(Nanoseconds now) {
     while (auto f = board_bus->receive()) board.deliver(*f);
-    board.run_until(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(now).count()));
+    board.run_until(static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::microseconds>(now).count()));
     protocol::CanFrame out{};
     while (board.pop_transmit(out)) board_bus->send(out);
   }
@@ -164,15 +172,18 @@ struct SimulatedCell::Parts {
 };
 
 SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
-                             const supervisor::SimulatedCellOptions& options, const LinkFaults& faults) {
+                             const supervisor::SimulatedCellOptions& options,
+                             const LinkFaults& faults) {
   if (!config.simulated()) throw UsageError("cell " + config.name + " is not a simulated cell");
-  if (!(options.container_mg > 0)) throw UsageError("the source must hold some material (--container > 0)");
+  if (!(options.container_mg > 0))
+    throw UsageError("the source must hold some material (--container > 0)");
   const world::MaterialPreset material =
       load_material(options.material.empty() ? config.material.name : options.material);
   supervisor::CellConfig effective = config;
   effective.material.name = material.name;
   effective.material.density_mg_per_mm3 = material.bulk_density_mg_per_mm3;
-  world::WorldConfig wc = world_config(effective, material, options.container_mg, world::InitialLayout::random);
+  world::WorldConfig wc =
+      world_config(effective, material, options.container_mg, world::InitialLayout::random);
   try {
     wc.validate();
   } catch (const std::invalid_argument& e) {
@@ -194,12 +205,24 @@ SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
 
 SimulatedCell::~SimulatedCell() = default;
 
-Clock& SimulatedCell::clock() { return parts_->clock; }
-const supervisor::CellConfig& SimulatedCell::config() const { return parts_->config; }
-const world::World& SimulatedCell::world() const { return parts_->world; }
-double SimulatedCell::vibration_duty() const { return static_cast<double>(parts_->board.pwm_duty()); }
-std::array<double, 6> SimulatedCell::robot_joints_deg() const { return parts_->controller.joints_deg(); }
-std::uint64_t SimulatedCell::robot_comm_timeouts() const { return parts_->controller.comm_timeouts(); }
+Clock& SimulatedCell::clock() {
+  return parts_->clock;
+}
+const supervisor::CellConfig& SimulatedCell::config() const {
+  return parts_->config;
+}
+const world::World& SimulatedCell::world() const {
+  return parts_->world;
+}
+double SimulatedCell::vibration_duty() const {
+  return static_cast<double>(parts_->board.pwm_duty());
+}
+std::array<double, 6> SimulatedCell::robot_joints_deg() const {
+  return parts_->controller.joints_deg();
+}
+std::uint64_t SimulatedCell::robot_comm_timeouts() const {
+  return parts_->controller.comm_timeouts();
+}
 
 supervisor::CellPorts SimulatedCell::ports() {
   supervisor::CellPorts p;
@@ -214,15 +237,20 @@ std::vector<std::pair<std::string, std::string>> SimulatedCell::status() {
   std::vector<std::pair<std::string, std::string>> lines;
   Parts& p = *parts_;
   const auto& id = p.client.identity();
-  lines.emplace_back("connection", fmt::format("in-process simulated cell, board node {} on {}", p.config.can.node_id, p.host_bus->name()));
+  lines.emplace_back("connection", fmt::format("in-process simulated cell, board node {} on {}",
+                                               p.config.can.node_id, p.host_bus->name()));
   if (id)
-    lines.emplace_back("firmware", fmt::format("{}.{}.{}, protocol {}.{}", id->firmware_major, id->firmware_minor,
-                                               id->firmware_patch, id->protocol_major, id->protocol_minor));
+    lines.emplace_back(
+        "firmware", fmt::format("{}.{}.{}, protocol {}.{}", id->firmware_major, id->firmware_minor,
+                                id->firmware_patch, id->protocol_major, id->protocol_minor));
   lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
   const auto q = p.controller.joints_deg();
-  lines.emplace_back("robot", fmt::format("simulated IRB120, motors {}, joints ({:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
-                                          p.controller.motors_on() ? "on" : "off", q[0], q[1], q[2], q[3], q[4], q[5]));
-  lines.emplace_back("material", fmt::format("{} ({} mg/mm^3)", p.config.material.name, p.config.material.density_mg_per_mm3));
+  lines.emplace_back("robot", fmt::format("simulated IRB120, motors {}, joints ({:.1f}, {:.1f}, "
+                                          "{:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
+                                          p.controller.motors_on() ? "on" : "off", q[0], q[1], q[2],
+                                          q[3], q[4], q[5]));
+  lines.emplace_back("material", fmt::format("{} ({} mg/mm^3)", p.config.material.name,
+                                             p.config.material.density_mg_per_mm3));
   return lines;
 }
 

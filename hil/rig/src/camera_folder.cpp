@@ -43,7 +43,8 @@ void CameraFolderWriter::write(const cv::Mat& bgr) {
   }
   std::error_code ec;
   std::filesystem::rename(tmp, frame_path(next_), ec);
-  if (ec) throw std::runtime_error("cannot rename frame into " + dir_.string() + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error("cannot rename frame into " + dir_.string() + ": " + ec.message());
   if (next_ >= keep_) std::filesystem::remove(frame_path(next_ - keep_), ec);
   ++next_;
 }

@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
     std::string link_path, ready_path, dir;
     double period_s = 0.5;
     app.add_option("--link", link_path, "Physics link file of the world")->required();
-    app.add_option("--ready-file", ready_path, "Written once the first frame is written")->required();
+    app.add_option("--ready-file", ready_path, "Written once the first frame is written")
+        ->required();
     app.add_option("--dir", dir, "Folder for the PNG frames")->required();
     app.add_option("--period-s", period_s, "Seconds between frames")->check(CLI::Range(0.02, 60.0));
     CLI11_PARSE(app, argc, argv);
@@ -43,11 +44,12 @@ int main(int argc, char** argv) {
       if (clock.now() > deadline) throw std::runtime_error("the world renders no camera image");
       clock.sleep_for(std::chrono::milliseconds(2));
     }
-    clock.schedule_periodic("camera.request", Nanoseconds{static_cast<std::int64_t>(period_s * 1e9)},
-                            [&](Nanoseconds) {
-                              if (pending == 0) pending = link.request_frame();
-                            });
-    clock.schedule_periodic("camera.poll", std::chrono::milliseconds(5), [&](Nanoseconds) { poll(); });
+    clock.schedule_periodic(
+        "camera.request", Nanoseconds{static_cast<std::int64_t>(period_s * 1e9)}, [&](Nanoseconds) {
+          if (pending == 0) pending = link.request_frame();
+        });
+    clock.schedule_periodic("camera.poll", std::chrono::milliseconds(5),
+                            [&](Nanoseconds) { poll(); });
     rig::write_ready_file(ready_path, {{"dir", dir}});
     std::fprintf(stderr, "camera serving into %s every %.3f s\n", dir.c_str(), period_s);
     rig::detail::serve_until_stopped(clock);

@@ -37,8 +37,10 @@ void CanFaultPlan::validate() const {
   if (!(delay_ms >= 0.0 && delay_ms <= 10000.0)) {
     throw UsageError("--can-delay-ms must be in [0, 10000] ms, not " + number(delay_ms));
   }
-  if (delay > 0 && delay_ms <= 0) throw UsageError("--can-delay needs --can-delay-ms (the longest hold)");
-  if (delay_ms > 0 && delay <= 0) throw UsageError("--can-delay-ms needs --can-delay (the fraction of frames held)");
+  if (delay > 0 && delay_ms <= 0)
+    throw UsageError("--can-delay needs --can-delay-ms (the longest hold)");
+  if (delay_ms > 0 && delay <= 0)
+    throw UsageError("--can-delay-ms needs --can-delay (the fraction of frames held)");
   if (bus_off_at_s && !(*bus_off_at_s >= 0.0 && *bus_off_at_s <= 86400.0)) {
     throw UsageError("--can-bus-off-at-s must be in [0, 86400] s, not " + number(*bus_off_at_s));
   }
@@ -67,21 +69,29 @@ std::vector<std::string> CanFaultPlan::to_args() const {
 
 void add_can_fault_options(CLI::App& app, CanFaultPlan& plan) {
   const char* group = "CAN faults (between host and MCU; counted in the MCU's log)";
-  app.add_option("--can-drop", plan.drop,
-                 "Probability that a frame (either direction) is lost; a frame corrupted on the wire "
-                 "fails CAN's CRC and is lost the same way")->group(group);
-  app.add_option("--can-truncate", plan.truncate,
-                 "Probability that a frame arrives with a shorter data length (malformed)")->group(group);
-  app.add_option("--can-duplicate", plan.duplicate, "Probability that a frame arrives twice")->group(group);
-  app.add_option("--can-delay", plan.delay,
-                 "Probability that a frame is held up to --can-delay-ms (later frames wait behind it)")
+  app.add_option(
+         "--can-drop", plan.drop,
+         "Probability that a frame (either direction) is lost; a frame corrupted on the wire "
+         "fails CAN's CRC and is lost the same way")
       ->group(group);
-  app.add_option("--can-delay-ms", plan.delay_ms, "Longest hold of a delayed frame, ms (needs --can-delay)")
+  app.add_option("--can-truncate", plan.truncate,
+                 "Probability that a frame arrives with a shorter data length (malformed)")
+      ->group(group);
+  app.add_option("--can-duplicate", plan.duplicate, "Probability that a frame arrives twice")
+      ->group(group);
+  app.add_option(
+         "--can-delay", plan.delay,
+         "Probability that a frame is held up to --can-delay-ms (later frames wait behind it)")
+      ->group(group);
+  app.add_option("--can-delay-ms", plan.delay_ms,
+                 "Longest hold of a delayed frame, ms (needs --can-delay)")
       ->group(group);
   app.add_option("--can-bus-off-at-s", plan.bus_off_at_s,
-                 "The board's controller goes bus-off this many seconds after the MCU serves")->group(group);
+                 "The board's controller goes bus-off this many seconds after the MCU serves")
+      ->group(group);
   app.add_option("--can-bus-off-s", plan.bus_off_s,
-                 "How long that bus-off lasts (the bus stays disturbed), s; default 1")->group(group);
+                 "How long that bus-off lasts (the bus stays disturbed), s; default 1")
+      ->group(group);
   app.add_option("--can-fault-seed", plan.seed, "Seed of the fault draws; default 1")->group(group);
 }
 

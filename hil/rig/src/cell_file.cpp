@@ -10,10 +10,12 @@ supervisor::CellConfig rig_cell_config(const RigEndpoints& e) {
   const auto& w = e.world_facts;
   c.name = "hil-rig";
   c.kind = "hardware";
-  c.source.floor_centre_in_base_mm = {w.at("source_x_mm"), w.at("source_y_mm"), w.at("source_z_mm")};
+  c.source.floor_centre_in_base_mm = {w.at("source_x_mm"), w.at("source_y_mm"),
+                                      w.at("source_z_mm")};
   c.source.inner_diameter_mm = w.at("source_diameter_mm");
   c.source.wall_height_mm = w.at("source_wall_mm");
-  c.target.floor_centre_in_base_mm = {w.at("target_x_mm"), w.at("target_y_mm"), w.at("target_z_mm")};
+  c.target.floor_centre_in_base_mm = {w.at("target_x_mm"), w.at("target_y_mm"),
+                                      w.at("target_z_mm")};
   c.target.inner_diameter_mm = w.at("target_diameter_mm");
   c.target.wall_height_mm = w.at("target_wall_mm");
   c.material.name = e.material;

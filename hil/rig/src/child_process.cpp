@@ -1,19 +1,19 @@
 #include "granular/rig/child_process.hpp"
 
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
-#include <fcntl.h>
-#include <stdexcept>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <system_error>
-#include <unistd.h>
-#include <utility>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <system_error>
+#include <utility>
 
 #include "granular/common/clock.hpp"
 
@@ -149,7 +149,9 @@ int ChildProcess::terminate(std::chrono::milliseconds grace) {
   return status_.value_or(-1);
 }
 
-pid_t ChildProcess::release() { return std::exchange(pid_, -1); }
+pid_t ChildProcess::release() {
+  return std::exchange(pid_, -1);
+}
 
 bool process_group_alive(pid_t pgid) {
   if (pgid <= 0) return false;

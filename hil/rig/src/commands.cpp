@@ -1,8 +1,8 @@
 #include "granular/rig/commands.hpp"
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <csignal>
 #include <cstdio>
@@ -18,7 +18,9 @@ namespace granular::rig {
 namespace {
 
 volatile std::sig_atomic_t g_stop_requested = 0;
-void on_stop_signal(int) { g_stop_requested = 1; }
+void on_stop_signal(int) {
+  g_stop_requested = 1;
+}
 
 struct UpOptions {
   RigSettings settings;
@@ -31,12 +33,18 @@ std::filesystem::path cell_path(const UpOptions& o) {
                              : std::filesystem::absolute(o.cell_file);
 }
 
-void print_rig(const RigEndpoints& e, const std::filesystem::path& dir, const std::filesystem::path& cell) {
-  std::printf("rig serving from %s\n  CAN     %s, board node %d\n", dir.c_str(), e.can_uri.c_str(), e.node_id);
-  if (e.egm_host_port != 0) std::printf("  EGM     the host listens on 127.0.0.1:%u\n", e.egm_host_port);
+void print_rig(const RigEndpoints& e, const std::filesystem::path& dir,
+               const std::filesystem::path& cell) {
+  std::printf("rig serving from %s\n  CAN     %s, board node %d\n", dir.c_str(), e.can_uri.c_str(),
+              e.node_id);
+  if (e.egm_host_port != 0)
+    std::printf("  EGM     the host listens on 127.0.0.1:%u\n", e.egm_host_port);
   if (!e.camera_dir.empty()) std::printf("  camera  %s\n", e.camera_dir.c_str());
-  std::printf("  world   %s, %.1f mg in the source container\n", e.material.c_str(), e.initial_mass_mg);
-  for (const auto& [role, pid] : e.pids) std::printf("  %-7s pid %d, log %s/%s.log\n", role.c_str(), static_cast<int>(pid), dir.c_str(), role.c_str());
+  std::printf("  world   %s, %.1f mg in the source container\n", e.material.c_str(),
+              e.initial_mass_mg);
+  for (const auto& [role, pid] : e.pids)
+    std::printf("  %-7s pid %d, log %s/%s.log\n", role.c_str(), static_cast<int>(pid), dir.c_str(),
+                role.c_str());
   std::printf("cell file: %s\n", cell.c_str());
 }
 
@@ -44,7 +52,8 @@ void print_faults(const CanFaultPlan& plan, const std::filesystem::path& dir) {
   if (!plan.any()) return;
   std::string text;
   for (const auto& a : plan.to_args()) text += " " + a;
-  std::printf("  faults  the MCU damages CAN frames:%s (counts in %s/mcu.log)\n", text.c_str(), dir.c_str());
+  std::printf("  faults  the MCU damages CAN frames:%s (counts in %s/mcu.log)\n", text.c_str(),
+              dir.c_str());
 }
 
 /// `granular rig up --detach`: runs `granular rig up` (without --detach) in its own session
@@ -54,8 +63,9 @@ void rig_up_detached(const UpOptions& o, const std::vector<std::string>& origina
   std::filesystem::create_directories(dir);
   const auto endpoints = dir / "endpoints.yaml";
   if (rig_running_in(dir)) {
-    throw UsageError(fmt::format("a rig already runs in {}; stop it first: granular rig down --dir {}",
-                                 dir.string(), dir.string()));
+    throw UsageError(
+        fmt::format("a rig already runs in {}; stop it first: granular rig down --dir {}",
+                    dir.string(), dir.string()));
   }
   std::error_code ec;
   const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
@@ -72,17 +82,20 @@ void rig_up_detached(const UpOptions& o, const std::vector<std::string>& origina
   const auto deadline = clock.now() + o.settings.start_timeout * 4;
   while (!std::filesystem::exists(endpoints) || !std::filesystem::exists(cell)) {
     if (!launcher.running()) {
-      throw CellFault(fmt::format("the rig did not start; see {}", (dir / "launcher.log").string()));
+      throw CellFault(
+          fmt::format("the rig did not start; see {}", (dir / "launcher.log").string()));
     }
     if (clock.now() > deadline) {
       launcher.terminate();
-      throw CellFault(fmt::format("the rig did not get ready; see {}", (dir / "launcher.log").string()));
+      throw CellFault(
+          fmt::format("the rig did not get ready; see {}", (dir / "launcher.log").string()));
     }
     clock.sleep_for(std::chrono::milliseconds(20));
   }
   print_rig(read_endpoints(endpoints), dir, cell);
   print_faults(o.settings.can_faults, dir);
-  std::printf("detached (launcher pid %d); stop it with: granular rig down --dir %s\n", launcher.pid(), dir.c_str());
+  std::printf("detached (launcher pid %d); stop it with: granular rig down --dir %s\n",
+              launcher.pid(), dir.c_str());
   launcher.release();
 }
 
@@ -110,8 +123,8 @@ void rig_up(const UpOptions& o) {
   std::error_code ec;
   std::filesystem::remove(cell, ec);
   if (!exited.empty()) {
-    throw CellFault(fmt::format("the rig's {} process stopped by itself (status {}); see {}", exited,
-                                statuses.count(exited) ? statuses.at(exited) : -1,
+    throw CellFault(fmt::format("the rig's {} process stopped by itself (status {}); see {}",
+                                exited, statuses.count(exited) ? statuses.at(exited) : -1,
                                 rig.log_file(exited).string()));
   }
   std::printf("rig stopped\n");
@@ -120,45 +133,67 @@ void rig_up(const UpOptions& o) {
 }  // namespace
 
 void add_rig_commands(CLI::App& app) {
-  auto* rig = app.add_subcommand("rig", "The HIL rig: the simulated cell as separate processes reached "
-                                        "over CAN, EGM/UDP and a camera folder");
+  auto* rig = app.add_subcommand("rig",
+                                 "The HIL rig: the simulated cell as separate processes reached "
+                                 "over CAN, EGM/UDP and a camera folder");
   rig->require_subcommand(1);
 
   auto o = std::make_shared<UpOptions>();
   auto& s = o->settings;
   auto* up = rig->add_subcommand("up", "Start the rig, write its cell file, serve until Ctrl-C");
-  up->add_option("--dir", s.dir, "Working folder (logs, camera frames, cell file)")->capture_default_str();
-  up->add_option("--cell", o->cell_file, "Cell file to write (default DIR/hil.yaml)");
-  up->add_option("--can", s.can,
-                 "CAN transport: udp (free loopback ports), udp:127.0.0.1:PORT_BASE, socketcan:IFACE")
+  up->add_option("--dir", s.dir, "Working folder (logs, camera frames, cell file)")
       ->capture_default_str();
-  up->add_option("--node-id", s.node_id, "Board node id")->check(CLI::Range(1, 15))->capture_default_str();
-  up->add_option("--egm-port", s.egm_host_port, "UDP port the host listens on for EGM (0: a free one)")
+  up->add_option("--cell", o->cell_file, "Cell file to write (default DIR/hil.yaml)");
+  up->add_option(
+        "--can", s.can,
+        "CAN transport: udp (free loopback ports), udp:127.0.0.1:PORT_BASE, socketcan:IFACE")
+      ->capture_default_str();
+  up->add_option("--node-id", s.node_id, "Board node id")
+      ->check(CLI::Range(1, 15))
+      ->capture_default_str();
+  up->add_option("--egm-port", s.egm_host_port,
+                 "UDP port the host listens on for EGM (0: a free one)")
       ->capture_default_str();
   up->add_option("--egm-comm-timeout-s", s.egm_comm_timeout_s,
                  "The simulated controller's EGM comm timeout (RAPID \\CommTimeout)")
-      ->check(CLI::Range(0.1, 60.0))->capture_default_str();
+      ->check(CLI::Range(0.1, 60.0))
+      ->capture_default_str();
   up->add_option("--seed", s.seed, "World seed")->capture_default_str();
   up->add_option("--material", s.material, "Material preset of the world (hil/world/materials)");
   up->add_option("--mass-mg", s.initial_mass_mg, "Material initially in the source container")
       ->check(CLI::PositiveNumber);
   up->add_option("--camera-period-s", s.camera_period_s, "Seconds between camera frames")
-      ->check(CLI::Range(0.02, 60.0))->capture_default_str();
+      ->check(CLI::Range(0.02, 60.0))
+      ->capture_default_str();
   add_can_fault_options(*up, s.can_faults);
-  up->add_flag("--detach", o->detach, "Leave the rig running in the background (stop: granular rig down)");
+  up->add_flag("--detach", o->detach,
+               "Leave the rig running in the background (stop: granular rig down)");
   up->callback([o] {
     o->settings.can_faults.validate();
     if (o->detach) {
       // Rebuild the command line from the parsed options.
-      std::vector<std::string> args = {"rig", "up", "--dir", std::filesystem::absolute(o->settings.dir).string(),
-              "--can", o->settings.can, "--node-id", std::to_string(o->settings.node_id),
-              "--egm-port", std::to_string(o->settings.egm_host_port),
-              "--seed", std::to_string(o->settings.seed),
-              "--egm-comm-timeout-s", fmt::format("{}", o->settings.egm_comm_timeout_s),
-              "--camera-period-s", fmt::format("{}", o->settings.camera_period_s)};
-      if (!o->cell_file.empty()) args.insert(args.end(), {"--cell", std::filesystem::absolute(o->cell_file).string()});
-      if (!o->settings.material.empty()) args.insert(args.end(), {"--material", o->settings.material});
-      if (o->settings.initial_mass_mg > 0) args.insert(args.end(), {"--mass-mg", fmt::format("{}", o->settings.initial_mass_mg)});
+      std::vector<std::string> args = {"rig",
+                                       "up",
+                                       "--dir",
+                                       std::filesystem::absolute(o->settings.dir).string(),
+                                       "--can",
+                                       o->settings.can,
+                                       "--node-id",
+                                       std::to_string(o->settings.node_id),
+                                       "--egm-port",
+                                       std::to_string(o->settings.egm_host_port),
+                                       "--seed",
+                                       std::to_string(o->settings.seed),
+                                       "--egm-comm-timeout-s",
+                                       fmt::format("{}", o->settings.egm_comm_timeout_s),
+                                       "--camera-period-s",
+                                       fmt::format("{}", o->settings.camera_period_s)};
+      if (!o->cell_file.empty())
+        args.insert(args.end(), {"--cell", std::filesystem::absolute(o->cell_file).string()});
+      if (!o->settings.material.empty())
+        args.insert(args.end(), {"--material", o->settings.material});
+      if (o->settings.initial_mass_mg > 0)
+        args.insert(args.end(), {"--mass-mg", fmt::format("{}", o->settings.initial_mass_mg)});
       const auto faults = o->settings.can_faults.to_args();
       args.insert(args.end(), faults.begin(), faults.end());
       rig_up_detached(*o, args);

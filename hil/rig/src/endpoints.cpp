@@ -17,7 +17,8 @@ void write_atomically(const std::filesystem::path& path, const std::string& text
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path.string() + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error("cannot rename " + tmp + " to " + path.string() + ": " + ec.message());
 }
 
 }  // namespace
@@ -36,7 +37,8 @@ void write_endpoints(const std::filesystem::path& path, const RigEndpoints& e) {
   out << YAML::EndMap;
   out << YAML::Key << "launcher_pid" << YAML::Value << static_cast<long>(e.launcher_pid);
   out << YAML::Key << "pids" << YAML::Value << YAML::BeginMap;
-  for (const auto& [role, pid] : e.pids) out << YAML::Key << role << YAML::Value << static_cast<long>(pid);
+  for (const auto& [role, pid] : e.pids)
+    out << YAML::Key << role << YAML::Value << static_cast<long>(pid);
   out << YAML::EndMap << YAML::EndMap;
   write_atomically(path, out.c_str());
 }
@@ -54,15 +56,18 @@ RigEndpoints read_endpoints(const std::filesystem::path& path) {
     e.material = n["material"].as<std::string>();
     e.initial_mass_mg = n["initial_mass_mg"].as<double>();
     e.launcher_pid = static_cast<pid_t>(n["launcher_pid"].as<long>());
-    for (const auto& kv : n["world"]) e.world_facts[kv.first.as<std::string>()] = kv.second.as<double>();
-    for (const auto& kv : n["pids"]) e.pids[kv.first.as<std::string>()] = static_cast<pid_t>(kv.second.as<long>());
+    for (const auto& kv : n["world"])
+      e.world_facts[kv.first.as<std::string>()] = kv.second.as<double>();
+    for (const auto& kv : n["pids"])
+      e.pids[kv.first.as<std::string>()] = static_cast<pid_t>(kv.second.as<long>());
     return e;
   } catch (const YAML::Exception& ex) {
     throw std::runtime_error("rig endpoints file " + path.string() + ": " + ex.what());
   }
 }
 
-void write_ready_file(const std::filesystem::path& path, const std::map<std::string, std::string>& values) {
+void write_ready_file(const std::filesystem::path& path,
+                      const std::map<std::string, std::string>& values) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   for (const auto& [k, v] : values) out << YAML::Key << k << YAML::Value << v;

@@ -14,7 +14,8 @@ bool FaultyCanBus::chance(double p) {
 void FaultyCanBus::hold(std::deque<Held>& queue, const protocol::CanFrame& frame) {
   Nanoseconds at = clock_.now();
   if (faults.delay_max > Nanoseconds{0} && chance(faults.delay_probability)) {
-    const auto lo = faults.delay_min.count(), hi = std::max(faults.delay_min, faults.delay_max).count();
+    const auto lo = faults.delay_min.count(),
+               hi = std::max(faults.delay_min, faults.delay_max).count();
     at += Nanoseconds{std::uniform_int_distribution<long long>(lo, hi)(rng_)};
     ++delayed;
   }

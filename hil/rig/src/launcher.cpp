@@ -54,7 +54,8 @@ std::uint16_t find_free_udp_ports(unsigned count) {
   for (int attempt = 0; attempt < 200; ++attempt) {
     const unsigned base = dist(rng);
     bool all = true;
-    for (unsigned i = 0; i < count && all; ++i) all = udp_port_free(static_cast<std::uint16_t>(base + i));
+    for (unsigned i = 0; i < count && all; ++i)
+      all = udp_port_free(static_cast<std::uint16_t>(base + i));
     if (all) return static_cast<std::uint16_t>(base);
   }
   throw CellFault("no free UDP ports on 127.0.0.1 for the rig");
@@ -75,7 +76,9 @@ std::filesystem::path find_rig_programs() {
   return dir;
 }
 
-std::filesystem::path Rig::log_file(const std::string& role) const { return dir_ / (role + ".log"); }
+std::filesystem::path Rig::log_file(const std::string& role) const {
+  return dir_ / (role + ".log");
+}
 
 Rig Rig::start(const RigSettings& s) {
   if (s.dir.empty()) throw UsageError("rig: empty working folder");
@@ -93,7 +96,8 @@ Rig Rig::start(const RigSettings& s) {
   std::string can = s.can;
   if (can == "udp") can = "udp:127.0.0.1:" + std::to_string(find_free_udp_ports(16));
   if (can.rfind("udp:", 0) != 0 && can.rfind("socketcan:", 0) != 0) {
-    throw UsageError("rig: CAN transport must be udp, udp:HOST:PORT_BASE or socketcan:IFACE, not '" + can + "'");
+    throw UsageError(
+        "rig: CAN transport must be udp, udp:HOST:PORT_BASE or socketcan:IFACE, not '" + can + "'");
   }
   const auto link = dir / "world.link";
   std::filesystem::remove(link, ec);
@@ -131,7 +135,8 @@ Rig Rig::start(const RigSettings& s) {
   try {
     std::vector<std::string> world_args = {"--seed", std::to_string(s.seed)};
     if (!s.material.empty()) world_args.insert(world_args.end(), {"--material", s.material});
-    if (s.initial_mass_mg > 0.0) world_args.insert(world_args.end(), {"--initial-mass-mg", number(s.initial_mass_mg)});
+    if (s.initial_mass_mg > 0.0)
+      world_args.insert(world_args.end(), {"--initial-mass-mg", number(s.initial_mass_mg)});
     auto world = launch("world", world_args);
     rig.endpoints_.material = world["material"];
     for (const auto& [k, v] : world) {
@@ -142,12 +147,20 @@ Rig Rig::start(const RigSettings& s) {
     // The board comes commissioned for its pan, as installed in a cell: zeroed with the empty
     // source container on the pan (as hil/cell's board), gain and pan dynamics identified.
     const auto& wf = rig.endpoints_.world_facts;
-    const double zero_counts = wf.at("scale_offset_counts") + wf.at("scale_gain_counts_per_mg") * wf.at("scale_container_mass_mg");
-    std::vector<std::string> mcu_args = {"--can", can, "--node-id", std::to_string(s.node_id),
-                   "--calibration-offset-counts", number(zero_counts),
-                   "--calibration-gain-mg-per-count", number(1.0 / wf.at("scale_gain_counts_per_mg")),
-                   "--pan-natural-hz", number(wf.at("scale_natural_hz")),
-                   "--pan-damping", number(wf.at("scale_damping"))};
+    const double zero_counts = wf.at("scale_offset_counts") +
+                               wf.at("scale_gain_counts_per_mg") * wf.at("scale_container_mass_mg");
+    std::vector<std::string> mcu_args = {"--can",
+                                         can,
+                                         "--node-id",
+                                         std::to_string(s.node_id),
+                                         "--calibration-offset-counts",
+                                         number(zero_counts),
+                                         "--calibration-gain-mg-per-count",
+                                         number(1.0 / wf.at("scale_gain_counts_per_mg")),
+                                         "--pan-natural-hz",
+                                         number(wf.at("scale_natural_hz")),
+                                         "--pan-damping",
+                                         number(wf.at("scale_damping"))};
     const auto fault_args = s.can_faults.to_args();
     mcu_args.insert(mcu_args.end(), fault_args.begin(), fault_args.end());
     launch("mcu", mcu_args);
@@ -156,7 +169,8 @@ Rig Rig::start(const RigSettings& s) {
 
     if (s.robot) {
       const std::uint16_t egm = s.egm_host_port != 0 ? s.egm_host_port : find_free_udp_ports(2);
-      launch("robot", {"--egm-host-port", std::to_string(egm), "--comm-timeout-s", number(s.egm_comm_timeout_s)});
+      launch("robot", {"--egm-host-port", std::to_string(egm), "--comm-timeout-s",
+                       number(s.egm_comm_timeout_s)});
       rig.endpoints_.egm_host_port = egm;
     }
     if (s.camera) {
@@ -173,7 +187,9 @@ Rig Rig::start(const RigSettings& s) {
   return rig;
 }
 
-Rig::~Rig() { stop(); }
+Rig::~Rig() {
+  stop();
+}
 
 std::string Rig::exited_process() {
   for (auto& [role, p] : processes_) {

@@ -48,15 +48,17 @@ class LinkAdc final : public granular::firmware::sim::AdcSampleSource {
 void log_fault_counters(const char* when, const granular::rig::FaultyCanBus& wire,
                         const granular::firmware::FaultCounters& fw, std::uint64_t bus_offs,
                         double bus_off_ms, std::uint64_t missed_bus_off) {
-  std::fprintf(stderr,
-               "mcu faults (%s): injected dropped=%llu truncated=%llu duplicated=%llu delayed=%llu "
-               "bus_offs=%llu bus_off_ms=%.0f missed_while_bus_off=%llu; firmware can_malformed=%u "
-               "can_unknown=%u can_bus_off=%u can_tx_dropped=%u heartbeat_timeouts=%u commands_refused=%u\n",
-               when, static_cast<unsigned long long>(wire.dropped), static_cast<unsigned long long>(wire.truncated),
-               static_cast<unsigned long long>(wire.duplicated), static_cast<unsigned long long>(wire.delayed),
-               static_cast<unsigned long long>(bus_offs), bus_off_ms, static_cast<unsigned long long>(missed_bus_off),
-               fw.can_malformed, fw.can_unknown, fw.can_bus_off, fw.can_tx_dropped, fw.heartbeat_timeouts,
-               fw.commands_refused);
+  std::fprintf(
+      stderr,
+      "mcu faults (%s): injected dropped=%llu truncated=%llu duplicated=%llu delayed=%llu "
+      "bus_offs=%llu bus_off_ms=%.0f missed_while_bus_off=%llu; firmware can_malformed=%u "
+      "can_unknown=%u can_bus_off=%u can_tx_dropped=%u heartbeat_timeouts=%u commands_refused=%u\n",
+      when, static_cast<unsigned long long>(wire.dropped),
+      static_cast<unsigned long long>(wire.truncated),
+      static_cast<unsigned long long>(wire.duplicated),
+      static_cast<unsigned long long>(wire.delayed), static_cast<unsigned long long>(bus_offs),
+      bus_off_ms, static_cast<unsigned long long>(missed_bus_off), fw.can_malformed, fw.can_unknown,
+      fw.can_bus_off, fw.can_tx_dropped, fw.heartbeat_timeouts, fw.commands_refused);
 }
 
 }  // namespace
@@ -69,18 +71,24 @@ int main(int argc, char** argv) {
     int node_id = 1;
     app.add_option("--link", link_path, "Physics link file of the world")->required();
     app.add_option("--ready-file", ready_path, "Written once the board serves")->required();
-    app.add_option("--can", can_uri, "CAN bus URI (udp:127.0.0.1:PORT_BASE, socketcan:vcan0)")->required();
+    app.add_option("--can", can_uri, "CAN bus URI (udp:127.0.0.1:PORT_BASE, socketcan:vcan0)")
+        ->required();
     app.add_option("--node-id", node_id, "Board node id")->check(CLI::Range(1, 15));
     int board_serial = 1;
-    app.add_option("--serial", board_serial, "Board serial number reported in Identity")->check(CLI::Range(0, 4095));
+    app.add_option("--serial", board_serial, "Board serial number reported in Identity")
+        ->check(CLI::Range(0, 4095));
     // The board's factory calibration for the pan it sits on (the launcher passes what the
     // world reports); without it the board boots uncalibrated (calibration_invalid).
     std::optional<double> offset_counts, gain_mg_per_count, pan_hz, pan_damping;
-    app.add_option("--calibration-offset-counts", offset_counts, "Calibrated zero of the pan, ADC counts");
-    app.add_option("--calibration-gain-mg-per-count", gain_mg_per_count, "Calibrated gain, mg per ADC count")
+    app.add_option("--calibration-offset-counts", offset_counts,
+                   "Calibrated zero of the pan, ADC counts");
+    app.add_option("--calibration-gain-mg-per-count", gain_mg_per_count,
+                   "Calibrated gain, mg per ADC count")
         ->check(CLI::PositiveNumber);
-    app.add_option("--pan-natural-hz", pan_hz, "Identified natural frequency of the pan")->check(CLI::PositiveNumber);
-    app.add_option("--pan-damping", pan_damping, "Identified damping ratio of the pan")->check(CLI::PositiveNumber);
+    app.add_option("--pan-natural-hz", pan_hz, "Identified natural frequency of the pan")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--pan-damping", pan_damping, "Identified damping ratio of the pan")
+        ->check(CLI::PositiveNumber);
     rig::CanFaultPlan plan;
     rig::add_can_fault_options(app, plan);
     CLI11_PARSE(app, argc, argv);
@@ -91,7 +99,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (offset_counts.has_value() != gain_mg_per_count.has_value()) {
-      throw std::invalid_argument("--calibration-offset-counts and --calibration-gain-mg-per-count go together");
+      throw std::invalid_argument(
+          "--calibration-offset-counts and --calibration-gain-mg-per-count go together");
     }
     rig::detail::install_stop_signals();
 
@@ -127,8 +136,8 @@ int main(int argc, char** argv) {
       std::fill(flash.begin(), flash.end(), std::uint8_t{0xFF});
       std::copy(std::begin(page), std::end(page), flash.begin());
       board.reset(firmware::ResetCause::power_on);  // boots again and loads the page
-      std::fprintf(stderr, "mcu calibrated: offset %d counts, gain %g mg/count\n", cal.scale.offset_counts,
-                   static_cast<double>(cal.scale.gain_mg_per_count));
+      std::fprintf(stderr, "mcu calibrated: offset %d counts, gain %g mg/count\n",
+                   cal.scale.offset_counts, static_cast<double>(cal.scale.gain_mg_per_count));
     }
 
     std::uint64_t frames_in = 0, frames_out = 0, send_failures = 0;
@@ -151,11 +160,12 @@ int main(int argc, char** argv) {
         if (was_off) {
           ++bus_offs;
           off_since = now;
-          std::fprintf(stderr, "mcu at %.3f s: the board's CAN controller is bus-off\n", seconds(now - board_epoch));
+          std::fprintf(stderr, "mcu at %.3f s: the board's CAN controller is bus-off\n",
+                       seconds(now - board_epoch));
         } else {
           off_total += now - off_since;
-          std::fprintf(stderr, "mcu at %.3f s: back on the bus after %.3f s bus-off\n", seconds(now - board_epoch),
-                       seconds(now - off_since));
+          std::fprintf(stderr, "mcu at %.3f s: back on the bus after %.3f s bus-off\n",
+                       seconds(now - board_epoch), seconds(now - off_since));
         }
       }
       while (auto frame = wire.receive()) {
@@ -165,7 +175,10 @@ int main(int argc, char** argv) {
       }
       protocol::CanFrame out;
       while (board.pop_transmit(out)) {
-        if (wire.send(out)) ++frames_out; else ++send_failures;
+        if (wire.send(out))
+          ++frames_out;
+        else
+          ++send_failures;
       }
       link.publish_vibration_duty(board.pwm_duty());
     });
@@ -173,11 +186,13 @@ int main(int argc, char** argv) {
       return 1e3 * seconds(off_total + (was_off ? clock.now() - off_since : Nanoseconds{0}));
     };
     clock.schedule_periodic("mcu.log", std::chrono::seconds(5), [&](Nanoseconds) {
-      std::fprintf(stderr, "mcu frames in %llu out %llu send failures %llu bus %s\n",
-                   static_cast<unsigned long long>(frames_in), static_cast<unsigned long long>(frames_out),
-                   static_cast<unsigned long long>(send_failures), can::to_string(bus->status().state));
+      std::fprintf(
+          stderr, "mcu frames in %llu out %llu send failures %llu bus %s\n",
+          static_cast<unsigned long long>(frames_in), static_cast<unsigned long long>(frames_out),
+          static_cast<unsigned long long>(send_failures), can::to_string(bus->status().state));
       if (plan.any()) {
-        log_fault_counters("so far", wire, board.application().faults(), bus_offs, off_ms(), missed_bus_off);
+        log_fault_counters("so far", wire, board.application().faults(), bus_offs, off_ms(),
+                           missed_bus_off);
       }
     });
     rig::write_ready_file(ready_path, {{"can", can_uri}, {"node_id", std::to_string(node_id)}});
@@ -192,7 +207,8 @@ int main(int argc, char** argv) {
       bus_off_at = clock.now() + std::chrono::microseconds(std::llround(*plan.bus_off_at_s * 1e6));
     }
     rig::detail::serve_until_stopped(clock);
-    log_fault_counters("at stop", wire, board.application().faults(), bus_offs, off_ms(), missed_bus_off);
+    log_fault_counters("at stop", wire, board.application().faults(), bus_offs, off_ms(),
+                       missed_bus_off);
     std::fprintf(stderr, "mcu stopping\n");
     return 0;
   });

@@ -11,7 +11,9 @@
 namespace granular::rig::detail {
 
 inline volatile std::sig_atomic_t g_stop = 0;
-inline void on_stop(int) { g_stop = 1; }
+inline void on_stop(int) {
+  g_stop = 1;
+}
 
 /// SIGTERM, SIGINT and SIGHUP ask the serve loop to return (the process then exits 0).
 inline void install_stop_signals() {

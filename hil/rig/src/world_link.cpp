@@ -50,7 +50,8 @@ namespace {
 std::pair<WorldLinkShared*, std::size_t> map_file(int fd) {
   const std::size_t size = sizeof(WorldLinkShared);
   void* p = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-  if (p == MAP_FAILED) throw std::runtime_error(std::string("world link: mmap: ") + std::strerror(errno));
+  if (p == MAP_FAILED)
+    throw std::runtime_error(std::string("world link: mmap: ") + std::strerror(errno));
   return {static_cast<WorldLinkShared*>(p), size};
 }
 
@@ -59,7 +60,8 @@ std::pair<WorldLinkShared*, std::size_t> map_file(int fd) {
 WorldLink WorldLink::create(const std::filesystem::path& path) {
   const auto tmp = path.string() + ".new";
   const int fd = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("world link: cannot create " + tmp + ": " + std::strerror(errno));
+  if (fd < 0)
+    throw std::runtime_error("world link: cannot create " + tmp + ": " + std::strerror(errno));
   if (ftruncate(fd, static_cast<off_t>(sizeof(WorldLinkShared))) != 0) {
     const int err = errno;
     ::close(fd);
@@ -86,21 +88,24 @@ WorldLink WorldLink::open(const std::filesystem::path& path, Clock& clock, Nanos
   int fd = -1;
   while ((fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC)) < 0) {
     if (clock.now() > deadline) {
-      throw std::runtime_error("world link: " + path.string() + " did not appear (is the world process running?)");
+      throw std::runtime_error("world link: " + path.string() +
+                               " did not appear (is the world process running?)");
     }
     clock.sleep_for(std::chrono::milliseconds(10));
   }
   const off_t size = lseek(fd, 0, SEEK_END);
   if (size != static_cast<off_t>(sizeof(WorldLinkShared))) {
     ::close(fd);
-    throw std::runtime_error("world link: " + path.string() + " has the wrong size (another version?)");
+    throw std::runtime_error("world link: " + path.string() +
+                             " has the wrong size (another version?)");
   }
   auto [shared, mapped] = map_file(fd);
   ::close(fd);
   if (shared->magic.load(std::memory_order_acquire) != kWorldLinkMagic ||
       shared->version.load() != kWorldLinkVersion) {
     munmap(shared, mapped);
-    throw std::runtime_error("world link: " + path.string() + " is not a world link of this version");
+    throw std::runtime_error("world link: " + path.string() +
+                             " is not a world link of this version");
   }
   return WorldLink(shared, mapped);
 }
@@ -159,8 +164,12 @@ void WorldLink::publish_scoop_pose(const PoseInBase& pose) {
   const std::uint32_t s = shared_->pose_seq.load(std::memory_order_relaxed);
   shared_->pose_seq.store(s + 1, std::memory_order_relaxed);  // odd: writing
   std::atomic_thread_fence(std::memory_order_release);
-  for (std::size_t i = 0; i < 9; ++i) shared_->pose_bits[i].store(std::bit_cast<std::uint64_t>(pose.rotation[i]), std::memory_order_relaxed);
-  for (std::size_t i = 0; i < 3; ++i) shared_->pose_bits[9 + i].store(std::bit_cast<std::uint64_t>(pose.translation_mm[i]), std::memory_order_relaxed);
+  for (std::size_t i = 0; i < 9; ++i)
+    shared_->pose_bits[i].store(std::bit_cast<std::uint64_t>(pose.rotation[i]),
+                                std::memory_order_relaxed);
+  for (std::size_t i = 0; i < 3; ++i)
+    shared_->pose_bits[9 + i].store(std::bit_cast<std::uint64_t>(pose.translation_mm[i]),
+                                    std::memory_order_relaxed);
   shared_->pose_seq.store(s + 2, std::memory_order_release);
   shared_->pose_published.store(1, std::memory_order_release);
 }
@@ -171,8 +180,11 @@ PoseInBase WorldLink::scoop_pose() const {
   for (;;) {
     const std::uint32_t s1 = shared_->pose_seq.load(std::memory_order_acquire);
     if ((s1 & 1U) != 0) continue;
-    for (std::size_t i = 0; i < 9; ++i) p.rotation[i] = std::bit_cast<double>(shared_->pose_bits[i].load(std::memory_order_relaxed));
-    for (std::size_t i = 0; i < 3; ++i) p.translation_mm[i] = std::bit_cast<double>(shared_->pose_bits[9 + i].load(std::memory_order_relaxed));
+    for (std::size_t i = 0; i < 9; ++i)
+      p.rotation[i] = std::bit_cast<double>(shared_->pose_bits[i].load(std::memory_order_relaxed));
+    for (std::size_t i = 0; i < 3; ++i)
+      p.translation_mm[i] =
+          std::bit_cast<double>(shared_->pose_bits[9 + i].load(std::memory_order_relaxed));
     std::atomic_thread_fence(std::memory_order_acquire);
     if (shared_->pose_seq.load(std::memory_order_relaxed) == s1) return p;
   }
@@ -192,12 +204,14 @@ double WorldLink::vibration_duty() const {
 
 void WorldLink::publish_truth(const Truth& t) {
   const double v[4] = {t.in_source_mg, t.in_scoop_mg, t.in_target_mg, t.lost_mg};
-  for (std::size_t i = 0; i < 4; ++i) shared_->truth_bits[i].store(std::bit_cast<std::uint64_t>(v[i]), std::memory_order_release);
+  for (std::size_t i = 0; i < 4; ++i)
+    shared_->truth_bits[i].store(std::bit_cast<std::uint64_t>(v[i]), std::memory_order_release);
 }
 
 WorldLink::Truth WorldLink::truth() const {
   double v[4];
-  for (std::size_t i = 0; i < 4; ++i) v[i] = std::bit_cast<double>(shared_->truth_bits[i].load(std::memory_order_acquire));
+  for (std::size_t i = 0; i < 4; ++i)
+    v[i] = std::bit_cast<double>(shared_->truth_bits[i].load(std::memory_order_acquire));
   return Truth{v[0], v[1], v[2], v[3]};
 }
 
@@ -214,7 +228,8 @@ std::uint64_t WorldLink::frames_published() const {
 }
 
 void WorldLink::publish_image(int width_px, int height_px, const std::uint8_t* bgr, Nanoseconds t) {
-  if (width_px <= 0 || height_px <= 0 || width_px > kMaxImageWidthPx || height_px > kMaxImageHeightPx) {
+  if (width_px <= 0 || height_px <= 0 || width_px > kMaxImageWidthPx ||
+      height_px > kMaxImageHeightPx) {
     throw std::invalid_argument("world link: image size out of range");
   }
   const std::uint32_t s = shared_->image_seq.load(std::memory_order_relaxed);
@@ -223,7 +238,8 @@ void WorldLink::publish_image(int width_px, int height_px, const std::uint8_t* b
   shared_->image_width_px.store(width_px, std::memory_order_relaxed);
   shared_->image_height_px.store(height_px, std::memory_order_relaxed);
   shared_->image_t_ns.store(t.count(), std::memory_order_relaxed);
-  std::memcpy(shared_->image, bgr, static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px) * 3U);
+  std::memcpy(shared_->image, bgr,
+              static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px) * 3U);
   shared_->image_seq.store(s + 2, std::memory_order_release);
   shared_->frames_published.store(shared_->frames_requested.load(std::memory_order_acquire),
                                   std::memory_order_release);

@@ -2,8 +2,8 @@
 // contents, scale pan, camera), steps it in real time with the scoop pose and motor duty the
 // device processes publish on the physics link, and publishes the scale's raw ADC samples
 // (1 kHz) and camera images (on request). The host never talks to this process.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -58,13 +58,15 @@ int main(int argc, char** argv) {
     const Nanoseconds step_period{static_cast<std::int64_t>(step_ms * 1e6)};
     std::uint64_t steps = 0;
     clock.schedule_periodic("world.step", step_period, [&](Nanoseconds now) {
-      const Eigen::Isometry3d pose = link.scoop_pose_published() ? to_isometry(link.scoop_pose()) : parked;
+      const Eigen::Isometry3d pose =
+          link.scoop_pose_published() ? to_isometry(link.scoop_pose()) : parked;
       double duty = link.vibration_duty();
       if (!std::isfinite(duty)) duty = 0.0;
       w.step(now, pose, std::clamp(duty, 0.0, 1.0));
       ++steps;
       if (steps % 25 == 0) {  // every 100 ms: truth for tests and the oracle
-        link.publish_truth({w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg()});
+        link.publish_truth(
+            {w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg()});
       }
     });
     clock.schedule_periodic("world.adc", std::chrono::milliseconds(1), [&](Nanoseconds now) {
@@ -78,42 +80,47 @@ int main(int argc, char** argv) {
       link.publish_image(bgr.cols, bgr.rows, bgr.ptr<std::uint8_t>(0), now);
     });
     clock.schedule_periodic("world.log", std::chrono::seconds(5), [&](Nanoseconds now) {
-      std::fprintf(stderr, "world t=%.1f s steps=%llu source=%.1f scoop=%.1f target=%.1f lost=%.1f mg\n",
-                   std::chrono::duration<double>(now).count(), static_cast<unsigned long long>(steps),
-                   w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg());
+      std::fprintf(
+          stderr, "world t=%.1f s steps=%llu source=%.1f scoop=%.1f target=%.1f lost=%.1f mg\n",
+          std::chrono::duration<double>(now).count(), static_cast<unsigned long long>(steps),
+          w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg());
     });
-    link.publish_truth({w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg()});
+    link.publish_truth(
+        {w.mass_in_source_mg(), w.mass_in_scoop_mg(), w.mass_in_target_mg(), w.mass_lost_mg()});
     // The first ADC sample and world time exist before anyone is told the world serves.
     clock.sleep_for(std::chrono::milliseconds(3));
     const auto& cam = config.camera;
     auto num = [](double v) { return fmt::format("{}", v); };
-    rig::write_ready_file(ready_path, {
-        {"material", config.material.name},
-        {"initial_mass_mg", num(w.initial_mass_mg())},
-        {"density_mg_per_mm3", num(config.material.bulk_density_mg_per_mm3)},
-        {"source_x_mm", num(config.source.floor_centre_in_base_mm.x())},
-        {"source_y_mm", num(config.source.floor_centre_in_base_mm.y())},
-        {"source_z_mm", num(config.source.floor_centre_in_base_mm.z())},
-        {"source_diameter_mm", num(config.source.inner_diameter_mm)},
-        {"source_wall_mm", num(config.source.wall_height_mm)},
-        {"target_x_mm", num(config.target.floor_centre_in_base_mm.x())},
-        {"target_y_mm", num(config.target.floor_centre_in_base_mm.y())},
-        {"target_z_mm", num(config.target.floor_centre_in_base_mm.z())},
-        {"target_diameter_mm", num(config.target.inner_diameter_mm)},
-        {"target_wall_mm", num(config.target.wall_height_mm)},
-        {"camera_width_px", num(cam.width_px)},
-        {"camera_height_px", num(cam.height_px)},
-        {"camera_centre_u_px", num(cam.centre_u_px)},
-        {"camera_centre_v_px", num(cam.centre_v_px)},
-        {"scale_offset_counts", num(config.scale.offset_counts)},
-        {"scale_gain_counts_per_mg", num(config.scale.gain_counts_per_mg)},
-        {"scale_container_mass_mg", num(config.scale.container_mass_mg)},
-        {"scale_natural_hz", num(config.scale.natural_frequency_hz)},
-        {"scale_damping", num(config.scale.damping_ratio)},
-        {"camera_mm_per_px", num(config.source.inner_diameter_mm / 2.0 / cam.inner_radius_px)},
-    });
-    std::fprintf(stderr, "world serving: material %s, %.1f mg, seed %llu\n", config.material.name.c_str(),
-                 w.initial_mass_mg(), static_cast<unsigned long long>(seed));
+    rig::write_ready_file(
+        ready_path,
+        {
+            {"material", config.material.name},
+            {"initial_mass_mg", num(w.initial_mass_mg())},
+            {"density_mg_per_mm3", num(config.material.bulk_density_mg_per_mm3)},
+            {"source_x_mm", num(config.source.floor_centre_in_base_mm.x())},
+            {"source_y_mm", num(config.source.floor_centre_in_base_mm.y())},
+            {"source_z_mm", num(config.source.floor_centre_in_base_mm.z())},
+            {"source_diameter_mm", num(config.source.inner_diameter_mm)},
+            {"source_wall_mm", num(config.source.wall_height_mm)},
+            {"target_x_mm", num(config.target.floor_centre_in_base_mm.x())},
+            {"target_y_mm", num(config.target.floor_centre_in_base_mm.y())},
+            {"target_z_mm", num(config.target.floor_centre_in_base_mm.z())},
+            {"target_diameter_mm", num(config.target.inner_diameter_mm)},
+            {"target_wall_mm", num(config.target.wall_height_mm)},
+            {"camera_width_px", num(cam.width_px)},
+            {"camera_height_px", num(cam.height_px)},
+            {"camera_centre_u_px", num(cam.centre_u_px)},
+            {"camera_centre_v_px", num(cam.centre_v_px)},
+            {"scale_offset_counts", num(config.scale.offset_counts)},
+            {"scale_gain_counts_per_mg", num(config.scale.gain_counts_per_mg)},
+            {"scale_container_mass_mg", num(config.scale.container_mass_mg)},
+            {"scale_natural_hz", num(config.scale.natural_frequency_hz)},
+            {"scale_damping", num(config.scale.damping_ratio)},
+            {"camera_mm_per_px", num(config.source.inner_diameter_mm / 2.0 / cam.inner_radius_px)},
+        });
+    std::fprintf(stderr, "world serving: material %s, %.1f mg, seed %llu\n",
+                 config.material.name.c_str(), w.initial_mass_mg(),
+                 static_cast<unsigned long long>(seed));
     rig::detail::serve_until_stopped(clock);
     std::fprintf(stderr, "world stopping\n");
     return 0;

@@ -7,16 +7,23 @@
 
 namespace granular::robot_sim {
 
-SimulatedController::SimulatedController(Clock& clock, egm::EgmTransport& transport, egm::Endpoint host,
-                                         SimulatedControllerConfig config)
-    : clock_(clock), transport_(transport), host_(std::move(host)), cfg_(config), q_(config.initial_joints_deg),
+SimulatedController::SimulatedController(Clock& clock, egm::EgmTransport& transport,
+                                         egm::Endpoint host, SimulatedControllerConfig config)
+    : clock_(clock),
+      transport_(transport),
+      host_(std::move(host)),
+      cfg_(config),
+      q_(config.initial_joints_deg),
       reference_(config.initial_joints_deg) {}
 
-SimulatedController::~SimulatedController() { stop(); }
+SimulatedController::~SimulatedController() {
+  stop();
+}
 
 void SimulatedController::start() {
   if (activity_) return;
-  activity_ = clock_.schedule_periodic("robot_sim", std::chrono::milliseconds(4), [this](Nanoseconds now) { step(now); });
+  activity_ = clock_.schedule_periodic("robot_sim", std::chrono::milliseconds(4),
+                                       [this](Nanoseconds now) { step(now); });
 }
 
 void SimulatedController::stop() {
@@ -38,7 +45,8 @@ void SimulatedController::start_session(Nanoseconds now) {
 }
 
 void SimulatedController::step(Nanoseconds now) {
-  if (mci_ == Mci::kStopped && rapid_running_ && (sessions_ == 0 || cfg_.auto_restart)) start_session(now);
+  if (mci_ == Mci::kStopped && rapid_running_ && (sessions_ == 0 || cfg_.auto_restart))
+    start_session(now);
   // Newest reference of this cycle.
   std::optional<JointsDeg> ref;
   while (auto d = transport_.receive()) {
@@ -60,8 +68,10 @@ void SimulatedController::step(Nanoseconds now) {
         mci_ = Mci::kError;
         std::size_t bad = 0;
         for (std::size_t i = 0; i < 6; ++i)
-          if (!finite || (*ref)[i] < cfg_.limits.min_deg[i] || (*ref)[i] > cfg_.limits.max_deg[i]) bad = i;
-        last_error_ = fmt::format("reference outside the joint limits: joint {} = {:.3f} deg", bad + 1, (*ref)[bad]);
+          if (!finite || (*ref)[i] < cfg_.limits.min_deg[i] || (*ref)[i] > cfg_.limits.max_deg[i])
+            bad = i;
+        last_error_ = fmt::format("reference outside the joint limits: joint {} = {:.3f} deg",
+                                  bad + 1, (*ref)[bad]);
       } else if (motors_on_) {
         reference_ = *ref;
       }
@@ -90,7 +100,8 @@ void SimulatedController::step(Nanoseconds now) {
   if (!rapid_running_) return;  // no EGM without the RAPID program
   egm::RobotMessage m;
   m.seqno = seqno_++;
-  m.tm_ms = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
+  m.tm_ms = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
   m.joints_deg = q_;
   m.planned_deg = reference_;
   m.tool0_in_base = robot_.forward(q_);
@@ -108,8 +119,10 @@ UdpRobotSimulator::UdpRobotSimulator(const egm::Endpoint& local, const egm::Endp
 
 void UdpRobotSimulator::run(const std::atomic<bool>& stop, Nanoseconds duration) {
   controller_.start();
-  const Nanoseconds end = duration == Nanoseconds::max() ? Nanoseconds::max() : clock_.now() + duration;
-  while (!stop.load() && clock_.now() < end) clock_.sleep_until(std::min(end, clock_.now() + std::chrono::milliseconds(4)));
+  const Nanoseconds end =
+      duration == Nanoseconds::max() ? Nanoseconds::max() : clock_.now() + duration;
+  while (!stop.load() && clock_.now() < end)
+    clock_.sleep_until(std::min(end, clock_.now() + std::chrono::milliseconds(4)));
   controller_.stop();
 }
 

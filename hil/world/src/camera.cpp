@@ -10,8 +10,10 @@ namespace granular::world {
 void CameraConfig::validate() const {
   if (width_px < 16 || height_px < 16 || width_px > 8192 || height_px > 8192)
     throw std::invalid_argument("CameraConfig: image size must be 16..8192 px");
-  if (!(inner_radius_px > 4.0)) throw std::invalid_argument("CameraConfig: inner_radius_px must be > 4");
-  if (!(rim_width_px >= 0.0)) throw std::invalid_argument("CameraConfig: rim_width_px must be >= 0");
+  if (!(inner_radius_px > 4.0))
+    throw std::invalid_argument("CameraConfig: inner_radius_px must be > 4");
+  if (!(rim_width_px >= 0.0))
+    throw std::invalid_argument("CameraConfig: rim_width_px must be >= 0");
   if (!(noise_sd >= 0.0)) throw std::invalid_argument("CameraConfig: noise_sd must be >= 0");
 }
 
@@ -21,12 +23,14 @@ constexpr float kTableBgr[3] = {112.0f, 110.0f, 104.0f};
 constexpr float kRimLevel = 150.0f;
 }  // namespace
 
-CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& material, const CameraConfig& cam)
+CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& material,
+                               const CameraConfig& cam)
     : material_(material), camera_(cam) {
   cam.validate();
   cells_ = field.cells_per_side();
   const double mm_per_px = field.radius_mm() / cam.inner_radius_px;
-  pixel_cell_.assign(static_cast<std::size_t>(cam.width_px) * static_cast<std::size_t>(cam.height_px), -1);
+  pixel_cell_.assign(
+      static_cast<std::size_t>(cam.width_px) * static_cast<std::size_t>(cam.height_px), -1);
   background_ = cv::Mat(cam.height_px, cam.width_px, CV_32FC3);
   light_ = cv::Mat(cam.height_px, cam.width_px, CV_32FC1);
   for (int v = 0; v < cam.height_px; ++v) {
@@ -35,17 +39,19 @@ CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& m
     for (int u = 0; u < cam.width_px; ++u) {
       const double du = u - cam.centre_u_px, dv = v - cam.centre_v_px;
       const double r_px = std::hypot(du, dv);
-      li[u] = static_cast<float>(1.0 + cam.gradient * (-(du / cam.width_px) - 0.5 * (dv / cam.height_px)));
+      li[u] = static_cast<float>(1.0 + cam.gradient *
+                                           (-(du / cam.width_px) - 0.5 * (dv / cam.height_px)));
       if (r_px <= cam.inner_radius_px) {
         const auto c = field.cell_at(du * mm_per_px, -dv * mm_per_px);
         // Floor pixels whose point falls in an edge cell outside the field: bare floor.
-        pixel_cell_[static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width_px) + static_cast<std::size_t>(u)] =
-            c ? *c : -2;
+        pixel_cell_[static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width_px) +
+                    static_cast<std::size_t>(u)] = c ? *c : -2;
         bg[u] = cv::Vec3f(kFloorBgr[0], kFloorBgr[1], kFloorBgr[2]);
       } else if (r_px <= cam.inner_radius_px + cam.rim_width_px) {
         // The rim, with a glare on the side toward the light (upper left).
         const double glare = std::max(0.0, (-du - dv) / (r_px * std::numbers::sqrt2));
-        const auto level = static_cast<float>(static_cast<double>(kRimLevel) + 60.0 * std::pow(glare, 8.0));
+        const auto level =
+            static_cast<float>(static_cast<double>(kRimLevel) + 60.0 * std::pow(glare, 8.0));
         bg[u] = cv::Vec3f(level, level, level);
       } else {
         bg[u] = cv::Vec3f(kTableBgr[0], kTableBgr[1], kTableBgr[2]);
@@ -55,7 +61,8 @@ CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& m
 }
 
 cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_seed) const {
-  if (field.cells_per_side() != cells_) throw std::invalid_argument("CameraRenderer: field geometry changed");
+  if (field.cells_per_side() != cells_)
+    throw std::invalid_argument("CameraRenderer: field geometry changed");
   // Colour of every cell: coverage alpha, thickness brightness, slope shading.
   const int n = cells_;
   const double cell = field.cell_mm();
@@ -77,7 +84,8 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
       const double thick = 0.85 + 0.15 * std::min(1.0, h / 2.0);
       cv::Vec3f c;
       for (int k = 0; k < 3; ++k)
-        c[k] = static_cast<float>(alpha * material_.colour_bgr[static_cast<std::size_t>(k)] * thick * shade +
+        c[k] = static_cast<float>(alpha * material_.colour_bgr[static_cast<std::size_t>(k)] *
+                                      thick * shade +
                                   (1.0 - alpha) * static_cast<double>(kFloorBgr[k]));
       colour[static_cast<std::size_t>(field.index(ix, iy))] = c;
     }
@@ -86,7 +94,8 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
     const auto* bg = background_.ptr<cv::Vec3f>(v);
     const auto* li = light_.ptr<float>(v);
     auto* out = img.ptr<cv::Vec3f>(v);
-    const int* pc = pixel_cell_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(camera_.width_px);
+    const int* pc = pixel_cell_.data() +
+                    static_cast<std::size_t>(v) * static_cast<std::size_t>(camera_.width_px);
     for (int u = 0; u < camera_.width_px; ++u) {
       const cv::Vec3f& base = pc[u] >= 0 ? colour[static_cast<std::size_t>(pc[u])] : bg[u];
       out[u] = base * li[u];
@@ -103,8 +112,8 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
   return bgr;
 }
 
-cv::Mat render_height_field_bgr(const HeightField& field, const MaterialPreset& material, const CameraConfig& camera,
-                                std::uint64_t noise_seed) {
+cv::Mat render_height_field_bgr(const HeightField& field, const MaterialPreset& material,
+                                const CameraConfig& camera, std::uint64_t noise_seed) {
   return CameraRenderer(field, material, camera).render(field, noise_seed);
 }
 

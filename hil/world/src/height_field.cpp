@@ -44,7 +44,8 @@ HeightField::HeightField(double radius_mm, double cell_mm, double density_mg_per
     for (int ix = 0; ix < n_; ++ix)
       for (int k = 0; k < 8; ++k)
         if (in_grid(ix + kDx[k], iy + kDy[k]) && inside(ix + kDx[k], iy + kDy[k]))
-          neighbours_[static_cast<std::size_t>(index(ix, iy))] |= static_cast<std::uint8_t>(1u << k);
+          neighbours_[static_cast<std::size_t>(index(ix, iy))] |=
+              static_cast<std::uint8_t>(1u << k);
 }
 
 int HeightField::column_of(double x_mm) const {

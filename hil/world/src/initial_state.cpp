@@ -21,11 +21,16 @@ InitialLayout parse_initial_layout(const std::string& name) {
 
 const char* to_string(InitialLayout layout) {
   switch (layout) {
-    case InitialLayout::even_layer: return "even_layer";
-    case InitialLayout::patches: return "patches";
-    case InitialLayout::streaks: return "streaks";
-    case InitialLayout::spread_piles: return "spread_piles";
-    case InitialLayout::random: return "random";
+    case InitialLayout::even_layer:
+      return "even_layer";
+    case InitialLayout::patches:
+      return "patches";
+    case InitialLayout::streaks:
+      return "streaks";
+    case InitialLayout::spread_piles:
+      return "spread_piles";
+    case InitialLayout::random:
+      return "random";
   }
   return "?";
 }
@@ -44,7 +49,8 @@ double segment_distance(double px, double py, double ax, double ay, double bx, d
 
 InitialLayout generate_initial_state(HeightField& field, InitialLayout layout, double total_mass_mg,
                                      std::uint64_t seed) {
-  if (field.total_quanta() != 0) throw std::invalid_argument("generate_initial_state: field not empty");
+  if (field.total_quanta() != 0)
+    throw std::invalid_argument("generate_initial_state: field not empty");
   const MassQuanta total = to_quanta(total_mass_mg);
   std::mt19937_64 rng(seed ^ 0x5eed1a7e0ull);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -58,13 +64,19 @@ InitialLayout generate_initial_state(HeightField& field, InitialLayout layout, d
     return std::pair{r * std::cos(a), r * std::sin(a)};
   };
 
-  struct Blob { double x, y, radius, weight; };
-  struct Streak { double ax, ay, bx, by, width, weight; };
+  struct Blob {
+    double x, y, radius, weight;
+  };
+  struct Streak {
+    double ax, ay, bx, by, width, weight;
+  };
   std::vector<Blob> blobs;
   std::vector<Streak> streaks;
   double background = 0.0;
   switch (layout) {
-    case InitialLayout::even_layer: background = 1.0; break;
+    case InitialLayout::even_layer:
+      background = 1.0;
+      break;
     case InitialLayout::patches: {
       const int k = std::uniform_int_distribution<int>(2, 5)(rng);
       for (int i = 0; i < k; ++i) {
@@ -95,7 +107,8 @@ InitialLayout generate_initial_state(HeightField& field, InitialLayout layout, d
       background = 0.15;
       break;
     }
-    case InitialLayout::random: break;
+    case InitialLayout::random:
+      break;
   }
 
   const int n = field.cells_per_side();
@@ -132,7 +145,10 @@ InitialLayout generate_initial_state(HeightField& field, InitialLayout layout, d
     const auto q = static_cast<MassQuanta>(std::floor(static_cast<double>(total) * (w[i] / sum)));
     if (q > 0) field.add(static_cast<int>(i), q);
     placed += q;
-    if (w[i] > heaviest_w) { heaviest_w = w[i]; heaviest = static_cast<int>(i); }
+    if (w[i] > heaviest_w) {
+      heaviest_w = w[i];
+      heaviest = static_cast<int>(i);
+    }
   }
   if (total - placed > 0) field.add(heaviest, total - placed);
   field.mark_all();

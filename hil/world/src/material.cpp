@@ -38,7 +38,8 @@ void MaterialPreset::validate() const {
   require(finite_pos(grain_mass_mg) && grain_mass_mg < 10.0, "grain_mass_mg must be in (0, 10)");
   require(std::isfinite(grain_diameter_mm) && grain_diameter_mm >= 0.0 && grain_diameter_mm < 5.0,
           "grain_diameter_mm must be in [0, 5)");
-  require(std::isfinite(floor_film_mm) && floor_film_mm >= 0.0 && floor_film_mm < 2.0, "floor_film_mm must be in [0, 2)");
+  require(std::isfinite(floor_film_mm) && floor_film_mm >= 0.0 && floor_film_mm < 2.0,
+          "floor_film_mm must be in [0, 2)");
   require(frac(side_spill_fraction), "side_spill_fraction must be in [0, 1]");
   require(frac(capture_max_fraction), "capture_max_fraction must be in [0, 1]");
   require(finite_pos(capture_thin_layer_mm), "capture_thin_layer_mm must be > 0");
@@ -105,7 +106,8 @@ MaterialPreset load_material_preset_file(const std::string& path) {
   m.consolidation_time_s = get(root, path, "consolidation_time_s");
   const YAML::Node c = root["colour_bgr"];
   if (!c || !c.IsSequence() || c.size() != 3)
-    throw std::invalid_argument("material file " + path + ": colour_bgr must be a list of 3 numbers");
+    throw std::invalid_argument("material file " + path +
+                                ": colour_bgr must be a list of 3 numbers");
   for (std::size_t i = 0; i < 3; ++i) m.colour_bgr[i] = c[i].as<double>();
   m.camera_h0_mm = get(root, path, "camera_h0_mm");
   try {
@@ -124,14 +126,15 @@ std::string materials_directory() {
 
 MaterialPreset load_material_preset(const std::string& name_or_path) {
   if (name_or_path.empty()) throw std::invalid_argument("material preset: empty name");
-  const bool is_path = name_or_path.find('/') != std::string::npos ||
-                       name_or_path.ends_with(".yaml");
+  const bool is_path =
+      name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml");
   if (is_path) return load_material_preset_file(name_or_path);
   const auto path = std::filesystem::path(materials_directory()) / (name_or_path + ".yaml");
   if (!std::filesystem::exists(path)) {
     std::string known;
     for (const auto& n : material_preset_names()) known += (known.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown material preset '" + name_or_path + "' (known: " + known + ")");
+    throw std::invalid_argument("unknown material preset '" + name_or_path + "' (known: " + known +
+                                ")");
   }
   return load_material_preset_file(path.string());
 }
@@ -146,6 +149,8 @@ std::vector<std::string> material_preset_names() {
   return names;
 }
 
-MaterialPreset default_material() { return load_material_preset("silica_sand_70mesh"); }
+MaterialPreset default_material() {
+  return load_material_preset("silica_sand_70mesh");
+}
 
 }  // namespace granular::world

@@ -8,8 +8,11 @@
 namespace granular::world {
 
 void ScaleConfig::validate() const {
-  auto bad = [](const char* what) { throw std::invalid_argument(std::string("ScaleConfig: ") + what); };
-  if (!(natural_frequency_hz > 0.0 && natural_frequency_hz < 100.0)) bad("natural_frequency_hz must be in (0, 100)");
+  auto bad = [](const char* what) {
+    throw std::invalid_argument(std::string("ScaleConfig: ") + what);
+  };
+  if (!(natural_frequency_hz > 0.0 && natural_frequency_hz < 100.0))
+    bad("natural_frequency_hz must be in (0, 100)");
   if (!(damping_ratio > 0.0 && damping_ratio < 5.0)) bad("damping_ratio must be in (0, 5)");
   if (!(noise_sd_mg >= 0.0)) bad("noise_sd_mg must be >= 0");
   if (!(drift_sd_mg >= 0.0)) bad("drift_sd_mg must be >= 0");
@@ -43,16 +46,19 @@ void ScaleModel::advance_to(Nanoseconds now) {
   }
 }
 
-void ScaleModel::add_impulse_mg_s(double impulse_mg_s) { v_mg_per_s_ += wn_ * wn_ * impulse_mg_s; }
+void ScaleModel::add_impulse_mg_s(double impulse_mg_s) {
+  v_mg_per_s_ += wn_ * wn_ * impulse_mg_s;
+}
 
 std::int32_t ScaleModel::sample_counts(Nanoseconds now) {
   advance_to(now);
   double noise = 0.0;
-  if (config_.noise_sd_mg > 0.0) noise = std::normal_distribution<double>(0.0, config_.noise_sd_mg)(rng_);
+  if (config_.noise_sd_mg > 0.0)
+    noise = std::normal_distribution<double>(0.0, config_.noise_sd_mg)(rng_);
   const double counts =
       config_.offset_counts + config_.gain_counts_per_mg * (y_mg_ + drift_mg_ + noise);
-  const double clamped = std::clamp(std::round(counts), static_cast<double>(kAdcMin),
-                                    static_cast<double>(kAdcMax));
+  const double clamped =
+      std::clamp(std::round(counts), static_cast<double>(kAdcMin), static_cast<double>(kAdcMax));
   return static_cast<std::int32_t>(clamped);
 }
 

@@ -50,16 +50,17 @@ MassQuanta ScoopContents::step(double dt_s, double tilt_deg, double angular_acce
     return all;
   }
   // What the tilted scoop can hold at all: above it, material spills fast.
-  const double hold_share = std::clamp((material_.retention_zero_tilt_deg - tilt_deg) /
-                                           (material_.retention_zero_tilt_deg - material_.retention_full_tilt_deg),
-                                       0.0, 1.0);
+  const double hold_share =
+      std::clamp((material_.retention_zero_tilt_deg - tilt_deg) /
+                     (material_.retention_zero_tilt_deg - material_.retention_full_tilt_deg),
+                 0.0, 1.0);
   const double over_mg = std::max(0.0, mass_mg() - hold_share * capacity_mg_);
   const double excess = tilt_deg - onset_deg(drive);
   if (excess <= 0.0 && over_mg <= 0.0) {
     pouring_ = false;
     if (drive > 0.05 && tilt_deg < 10.0)
-      consolidation_ += (1.0 - consolidation_) *
-                        (1.0 - std::exp(-dt_s * drive / material_.consolidation_time_s));
+      consolidation_ +=
+          (1.0 - consolidation_) * (1.0 - std::exp(-dt_s * drive / material_.consolidation_time_s));
     return 0;
   }
   if (!pouring_) {
@@ -67,13 +68,11 @@ MassQuanta ScoopContents::step(double dt_s, double tilt_deg, double angular_acce
     episode_factor_ = lognormal_factor(material_.pour_noise_cv, rng);
   }
   const double m_mg = mass_mg();
-  const double rate_mg_per_s = over_mg / material_.spill_time_s +
-                               material_.flow_rate_per_s * m_mg *
-                               std::pow(std::max(0.0, excess), material_.flow_exponent) *
-                               (1.0 + material_.flow_accel_gain_per_deg_per_s2 *
-                                          std::abs(angular_accel_deg_per_s2)) *
-                               (1.0 + material_.vibration_rate_gain * std::clamp(drive, 0.0, 1.0)) *
-                               episode_factor_;
+  const double rate_mg_per_s =
+      over_mg / material_.spill_time_s +
+      material_.flow_rate_per_s * m_mg * std::pow(std::max(0.0, excess), material_.flow_exponent) *
+          (1.0 + material_.flow_accel_gain_per_deg_per_s2 * std::abs(angular_accel_deg_per_s2)) *
+          (1.0 + material_.vibration_rate_gain * std::clamp(drive, 0.0, 1.0)) * episode_factor_;
   // Expected outflow this step, never more than an exponential decay could take.
   const double expected_mg = m_mg * (1.0 - std::exp(-rate_mg_per_s * dt_s / m_mg));
   const double grains_mean = expected_mg / material_.grain_mass_mg;

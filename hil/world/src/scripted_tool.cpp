@@ -9,8 +9,8 @@ namespace {
 constexpr double kRad = std::numbers::pi / 180.0;
 }
 
-Eigen::Isometry3d scoop_pose_with_lip_at(const Eigen::Vector3d& lip, double heading_deg, double tilt_deg,
-                                         const ScoopGeometry& scoop) {
+Eigen::Isometry3d scoop_pose_with_lip_at(const Eigen::Vector3d& lip, double heading_deg,
+                                         double tilt_deg, const ScoopGeometry& scoop) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = (Eigen::AngleAxisd(heading_deg * kRad, Eigen::Vector3d::UnitZ()) *
                    Eigen::AngleAxisd(tilt_deg * kRad, Eigen::Vector3d::UnitY()))
@@ -19,7 +19,8 @@ Eigen::Isometry3d scoop_pose_with_lip_at(const Eigen::Vector3d& lip, double head
   return pose;
 }
 
-ScriptedTool::ScriptedTool(World& world, const Eigen::Isometry3d& start_pose, Nanoseconds start, Nanoseconds period)
+ScriptedTool::ScriptedTool(World& world, const Eigen::Isometry3d& start_pose, Nanoseconds start,
+                           Nanoseconds period)
     : world_(world), pose_(start_pose), now_(start), period_(period) {
   if (period <= Nanoseconds{0}) throw std::invalid_argument("ScriptedTool: period must be > 0");
   world_.step(now_, pose_, 0.0);
@@ -27,7 +28,8 @@ ScriptedTool::ScriptedTool(World& world, const Eigen::Isometry3d& start_pose, Na
 
 void ScriptedTool::tick(const Eigen::Isometry3d& pose, double drive) {
   const Nanoseconds next = now_ + period_;
-  for (Nanoseconds t = now_ + std::chrono::milliseconds(1); t <= next; t += std::chrono::milliseconds(1))
+  for (Nanoseconds t = now_ + std::chrono::milliseconds(1); t <= next;
+       t += std::chrono::milliseconds(1))
     last_counts_ = world_.scale_adc_counts(t);
   now_ = next;
   pose_ = pose;
@@ -35,7 +37,8 @@ void ScriptedTool::tick(const Eigen::Isometry3d& pose, double drive) {
 }
 
 void ScriptedTool::move_to(const Eigen::Isometry3d& target, double duration_s, double drive) {
-  if (!(duration_s > 0.0)) throw std::invalid_argument("ScriptedTool::move_to: duration must be > 0");
+  if (!(duration_s > 0.0))
+    throw std::invalid_argument("ScriptedTool::move_to: duration must be > 0");
   const Eigen::Isometry3d from = pose_;
   const Eigen::Quaterniond q0(from.linear()), q1(target.linear());
   const double period_s = std::chrono::duration<double>(period_).count();
@@ -67,11 +70,15 @@ void ScriptedTool::tilt_to(double tilt_deg, double accel, double drive, double m
   for (int i = 1; i <= steps; ++i) {
     const double t = total_s * i / steps;
     double angle;
-    if (t < t_acc) angle = 0.5 * accel * t * t;
-    else if (t < t_acc + t_cruise) angle = d_acc + v_peak * (t - t_acc);
-    else angle = dist - 0.5 * accel * (total_s - t) * (total_s - t);
+    if (t < t_acc)
+      angle = 0.5 * accel * t * t;
+    else if (t < t_acc + t_cruise)
+      angle = d_acc + v_peak * (t - t_acc);
+    else
+      angle = dist - 0.5 * accel * (total_s - t) * (total_s - t);
     Eigen::Isometry3d p = from;
-    p.linear() = from.linear() * Eigen::AngleAxisd(std::copysign(angle, delta) * kRad, Eigen::Vector3d::UnitY());
+    p.linear() = from.linear() *
+                 Eigen::AngleAxisd(std::copysign(angle, delta) * kRad, Eigen::Vector3d::UnitY());
     tick(p, drive);
   }
 }
@@ -113,11 +120,13 @@ void pile_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vecto
   tool.move_to(scoop_pose_with_lip_at(in_base(cell, end, 20.0), heading, plough, g), 0.5);
 }
 
-void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_deg, double accel, double hold_s,
-                      double return_accel_deg_per_s2) {
-  const Eigen::Vector3d above = cell.target.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, cell.target.wall_height_mm + 15.0);
+void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_deg, double accel,
+                      double hold_s, double return_accel_deg_per_s2) {
+  const Eigen::Vector3d above = cell.target.floor_centre_in_base_mm +
+                                Eigen::Vector3d(0, 0, cell.target.wall_height_mm + 15.0);
   const Eigen::Vector3d src = cell.source.floor_centre_in_base_mm;
-  const double heading = std::atan2(above.y() - src.y(), above.x() - src.x()) * 180.0 / std::numbers::pi;
+  const double heading =
+      std::atan2(above.y() - src.y(), above.x() - src.x()) * 180.0 / std::numbers::pi;
   tool.move_to(scoop_pose_with_lip_at(above, heading, 0.0, cell.scoop), 2.0);
   tool.hold(0.2);
   tool.tilt_to(tilt_deg, accel);

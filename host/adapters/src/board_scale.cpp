@@ -17,9 +17,8 @@ void require(const endeffector::CommandResult& r, const char* what) {
 bool transient(const endeffector::CommandResult& r) {
   using endeffector::CommandStatus;
   if (r.status == CommandStatus::timeout || r.status == CommandStatus::send_failed) return true;
-  return r.status == CommandStatus::rejected &&
-         (r.board_result == protocol::Result::wrong_length ||
-          r.board_result == protocol::Result::unknown_id);
+  return r.status == CommandStatus::rejected && (r.board_result == protocol::Result::wrong_length ||
+                                                 r.board_result == protocol::Result::unknown_id);
 }
 }  // namespace
 
@@ -42,7 +41,8 @@ BoardScale::BoardScale(Clock& clock, EndEffectorClient& client, BoardScaleSettin
   f.telemetry_period_ms = 20;
   // Re-sent like every command when the link loses or damages it (a lost frame at start-up
   // otherwise failed the whole connection).
-  require(with_retries([&] { return client_.set_filter_config(f).result; }), "configuring the scale filter");
+  require(with_retries([&] { return client_.set_filter_config(f).result; }),
+          "configuring the scale filter");
   client_.set_actuators_enabled(true);
 }
 
@@ -76,7 +76,8 @@ void BoardScale::start_vibration(double duty_0_1, Nanoseconds duration) {
       clock_.sleep_for(settings_.retry_backoff);
       continue;
     }
-    const bool busy = r.status == endeffector::CommandStatus::rejected && r.board_result == protocol::Result::busy;
+    const bool busy = r.status == endeffector::CommandStatus::rejected &&
+                      r.board_result == protocol::Result::busy;
     if (busy && maybe_running) {
       stop_vibration();
       maybe_running = false;

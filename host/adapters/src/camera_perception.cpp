@@ -16,17 +16,20 @@ SceneAssessment CameraPerception::assess(double source_mass_mg) {
   try {
     perception::AnalysisOptions options;
     options.mass_map.model = perception::MassModel::intensity_thickness;
-    a = perception::analyse(camera_.capture(), std::max(0.0, source_mass_mg), density_mg_per_mm3_, calibration_, options);
+    a = perception::analyse(camera_.capture(), std::max(0.0, source_mass_mg), density_mg_per_mm3_,
+                            calibration_, options);
   } catch (const std::exception& e) {
     throw CellFault(std::string("perception: ") + e.what());
   }
   SceneAssessment s;
   s.score = a.score.score;
   s.covered_fraction = a.covered_fraction;
-  s.scoop_path = {{a.paths.scoop.from_mm.x, a.paths.scoop.from_mm.y}, {a.paths.scoop.to_mm.x, a.paths.scoop.to_mm.y}};
+  s.scoop_path = {{a.paths.scoop.from_mm.x, a.paths.scoop.from_mm.y},
+                  {a.paths.scoop.to_mm.x, a.paths.scoop.to_mm.y}};
   for (const auto& st : a.paths.strokes)
     if (st.path.length_mm() >= 2.0)
-      s.strokes.push_back({{st.path.from_mm.x, st.path.from_mm.y}, {st.path.to_mm.x, st.path.to_mm.y}});
+      s.strokes.push_back(
+          {{st.path.from_mm.x, st.path.from_mm.y}, {st.path.to_mm.x, st.path.to_mm.y}});
   return s;
 }
 

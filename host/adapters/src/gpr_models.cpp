@@ -33,8 +33,8 @@ std::optional<gpr::GpModel> fit(const char* kind, std::vector<gpr::Trial> trials
   if (trials.size() < std::max<std::size_t>(2, s.min_trials)) return std::nullopt;
   gpr::FitOptions options;
   options.starts = s.fit_starts;
-  gpr::GpModel model = gpr::GpModel::fit(gpr::spec_for_kind(kind), std::move(trials),
-                                         gpr::ModelChoices{}, options);
+  gpr::GpModel model =
+      gpr::GpModel::fit(gpr::spec_for_kind(kind), std::move(trials), gpr::ModelChoices{}, options);
   if (s.refit_every > 0) {
     gpr::FitOptions refit;
     refit.starts = 1;
@@ -43,7 +43,9 @@ std::optional<gpr::GpModel> fit(const char* kind, std::vector<gpr::Trial> trials
   return model;
 }
 
-Prediction to_prediction(const gpr::Prediction& p) { return {p.mean_mg, p.std_mg}; }
+Prediction to_prediction(const gpr::Prediction& p) {
+  return {p.mean_mg, p.std_mg};
+}
 
 }  // namespace
 

@@ -37,7 +37,8 @@ std::shared_ptr<InMemoryHub> named_hub(const std::string& name) {
 std::unique_ptr<CanBus> open_bus(const std::string& uri) {
   const auto colon = uri.find(':');
   if (colon == std::string::npos)
-    throw UsageError("CAN bus '" + uri + "': expected mem:NAME, udp:ADDRESS:PORT_BASE or socketcan:IFACE");
+    throw UsageError("CAN bus '" + uri +
+                     "': expected mem:NAME, udp:ADDRESS:PORT_BASE or socketcan:IFACE");
   const std::string scheme = uri.substr(0, colon);
   const std::string rest = uri.substr(colon + 1);
   if (scheme == "mem") {

@@ -6,10 +6,14 @@ namespace granular::can {
 
 const char* to_string(BusState s) {
   switch (s) {
-    case BusState::active: return "active";
-    case BusState::error_passive: return "error_passive";
-    case BusState::bus_off: return "bus_off";
-    case BusState::closed: return "closed";
+    case BusState::active:
+      return "active";
+    case BusState::error_passive:
+      return "error_passive";
+    case BusState::bus_off:
+      return "bus_off";
+    case BusState::closed:
+      return "closed";
   }
   return "unknown";
 }
@@ -84,7 +88,9 @@ BusStatus InMemoryBus::status() const {
   return hub_->endpoints_[index_].status;
 }
 
-std::string InMemoryBus::name() const { return hub_->name(); }
+std::string InMemoryBus::name() const {
+  return hub_->name();
+}
 
 std::size_t InMemoryBus::pending() const {
   std::lock_guard lock(hub_->mutex_);

@@ -55,8 +55,8 @@ SocketCanBus::SocketCanBus(const std::string& interface) : interface_(interface)
     std::string hint;
     if (err == EAFNOSUPPORT || err == EPROTONOSUPPORT)
       hint = " (this kernel has no CAN support; load can/can-raw or use a udp: bus)";
-    throw CellFault("socketcan:" + interface + ": socket(AF_CAN, SOCK_RAW, CAN_RAW) failed: " +
-                    std::strerror(err) + hint);
+    throw CellFault("socketcan:" + interface +
+                    ": socket(AF_CAN, SOCK_RAW, CAN_RAW) failed: " + std::strerror(err) + hint);
   }
   const can_err_mask_t error_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_LOSTARB | CAN_ERR_CRTL |
                                     CAN_ERR_PROT | CAN_ERR_TRX | CAN_ERR_ACK | CAN_ERR_BUSOFF |

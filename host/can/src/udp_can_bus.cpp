@@ -21,8 +21,8 @@ UdpCanBus::UdpCanBus(const std::string& address, std::uint16_t port_base, unsign
   if (inet_pton(AF_INET, address.c_str(), &addr) != 1)
     throw std::invalid_argument("udp CAN bus: '" + address + "' is not an IPv4 address");
   if (slots == 0 || static_cast<unsigned>(port_base) + slots > 65536U || port_base == 0)
-    throw std::invalid_argument("udp CAN bus: port base " + std::to_string(port_base) +
-                                " with " + std::to_string(slots) + " slots is out of range");
+    throw std::invalid_argument("udp CAN bus: port base " + std::to_string(port_base) + " with " +
+                                std::to_string(slots) + " slots is out of range");
   address_be_ = addr.s_addr;
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd_ < 0)
@@ -44,8 +44,8 @@ UdpCanBus::UdpCanBus(const std::string& address, std::uint16_t port_base, unsign
   ::close(fd_);
   fd_ = -1;
   throw CellFault("udp CAN bus " + name() + ": cannot bind any of ports " +
-                  std::to_string(port_base) + ".." + std::to_string(port_base + slots - 1) +
-                  ": " + std::strerror(err));
+                  std::to_string(port_base) + ".." + std::to_string(port_base + slots - 1) + ": " +
+                  std::strerror(err));
 }
 
 UdpCanBus::~UdpCanBus() {
@@ -76,8 +76,8 @@ bool UdpCanBus::send(const protocol::CanFrame& frame) {
     // ECONNREFUSED: an earlier datagram hit a free slot (ICMP port unreachable): harmless.
     if (n < 0 && errno != ECONNREFUSED) {
       delivered_everywhere = false;
-      status_.last_error = std::string("sendto port ") + std::to_string(port) + ": " +
-                           std::strerror(errno);
+      status_.last_error =
+          std::string("sendto port ") + std::to_string(port) + ": " + std::strerror(errno);
     }
   }
   if (!delivered_everywhere) {
@@ -93,8 +93,8 @@ std::optional<protocol::CanFrame> UdpCanBus::receive() {
     std::uint8_t buffer[64];
     sockaddr_in from{};
     socklen_t from_len = sizeof from;
-    const ssize_t n = ::recvfrom(fd_, buffer, sizeof buffer, 0,
-                                 reinterpret_cast<sockaddr*>(&from), &from_len);
+    const ssize_t n =
+        ::recvfrom(fd_, buffer, sizeof buffer, 0, reinterpret_cast<sockaddr*>(&from), &from_len);
     if (n < 0) {
       if (errno == EAGAIN || errno == EWOULDBLOCK) return std::nullopt;
       if (errno == ECONNREFUSED || errno == EINTR) continue;

@@ -1,24 +1,24 @@
 // granular: the cell PC program. Subcommands come from the host libraries.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <exception>
 #include <memory>
 #include <string>
 
+#include "granular/adapters/gpr_models.hpp"
+#include "granular/cell/simulated_cell.hpp"
+#include "granular/cli/supervisor_commands.hpp"
 #include "granular/cli/version.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/eval/commands.hpp"
 #include "granular/gpr/cli.hpp"
+#include "granular/hardware/hardware_cell.hpp"
 #include "granular/motion/cli.hpp"
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
-#include "granular/hardware/hardware_cell.hpp"
-#include "granular/adapters/gpr_models.hpp"
-#include "granular/cell/simulated_cell.hpp"
-#include "granular/cli/supervisor_commands.hpp"
 #include "granular/world/calibrate.hpp"
 
 namespace {
@@ -34,8 +34,9 @@ std::string version_text() {
 void add_sim_commands(CLI::App& app) {
   CLI::App* sim = app.add_subcommand("sim", "The simulated world: calibration against the paper");
   sim->require_subcommand(1);
-  CLI::App* calibrate = sim->add_subcommand(
-      "calibrate", "Run simulated scoops and pours on the silica preset and print them beside the paper's figures");
+  CLI::App* calibrate = sim->add_subcommand("calibrate",
+                                            "Run simulated scoops and pours on the silica preset "
+                                            "and print them beside the paper's figures");
   auto options = std::make_shared<granular::world::CalibrationOptions>();
   calibrate->add_option("--trials", options->trials, "Trials per observation (default 8)")
       ->check(CLI::Range(1, 1000));

@@ -39,10 +39,15 @@ struct DispenseOptions {
 
 void add_cell_options(CLI::App* cmd, CommonOptions& o, bool simulated_options) {
   cmd->add_option("--cell", o.cell_file, "Cell file (YAML); default: the built-in simulated cell");
-  cmd->add_option("--store", o.store_file, "Trial store (SQLite); default: $GRANULAR_STORE or ~/.local/share/granular/store.sqlite");
+  cmd->add_option(
+      "--store", o.store_file,
+      "Trial store (SQLite); default: $GRANULAR_STORE or ~/.local/share/granular/store.sqlite");
   if (simulated_options) {
-    cmd->add_option("--container", o.container_mg, "Simulated cell: material in the source container at the start, mg (default 2000)");
-    cmd->add_option("--material", o.material, "Simulated cell: material preset name or preset YAML file");
+    cmd->add_option(
+        "--container", o.container_mg,
+        "Simulated cell: material in the source container at the start, mg (default 2000)");
+    cmd->add_option("--material", o.material,
+                    "Simulated cell: material preset name or preset YAML file");
     cmd->add_option("--seed", o.seed, "Simulated cell: the world's seed (default 1)");
   }
 }
@@ -57,7 +62,8 @@ std::unique_ptr<CellSession> open_session(const CellBackends& backends, const Ce
     SimulatedCellOptions sim;
     if (o.container_mg) {
       if (!(*o.container_mg > 0) || *o.container_mg > 100000)
-        throw UsageError(fmt::format("--container {} mg: must be > 0 and at most 100000", *o.container_mg));
+        throw UsageError(
+            fmt::format("--container {} mg: must be > 0 and at most 100000", *o.container_mg));
       sim.container_mg = *o.container_mg;
     }
     sim.material = o.material;
@@ -66,17 +72,22 @@ std::unique_ptr<CellSession> open_session(const CellBackends& backends, const Ce
     return backends.open_simulated(config, sim);
   }
   if (o.container_mg || !o.material.empty() || o.seed)
-    throw UsageError("--container, --material and --seed apply to the simulated cell only (cell "
-                     "file " + o.cell_file + " is a hardware cell)");
+    throw UsageError(
+        "--container, --material and --seed apply to the simulated cell only (cell "
+        "file " +
+        o.cell_file + " is a hardware cell)");
   if (!backends.open_hardware) throw CellFault("this build has no drivers for a hardware cell");
   return backends.open_hardware(config);
 }
 
 store::TrialStore open_store(const CommonOptions& o) {
-  return store::TrialStore(o.store_file.empty() ? store::default_store_path() : std::filesystem::path(o.store_file));
+  return store::TrialStore(o.store_file.empty() ? store::default_store_path()
+                                                : std::filesystem::path(o.store_file));
 }
 
-bool interactive() { return ::isatty(STDERR_FILENO) != 0; }
+bool interactive() {
+  return ::isatty(STDERR_FILENO) != 0;
+}
 
 /// Runs `n` training cycles. On the simulated cell each cycle gets a fresh world with a
 /// random source mass (1000-3500 mg) and seed, so the trials span the edge and regular
@@ -108,14 +119,17 @@ void print_summary(const DispenseResult& r) {
               to_string(r.dispense_case), to_string(r.strategy), r.dispensed_mg, r.target_mg,
               r.error_mg, r.within_tolerance ? "within tolerance" : "OUTSIDE tolerance");
   if (r.true_dispensed_mg)
-    std::printf("  simulated world: %.3f mg arrived in the target container\n", *r.true_dispensed_mg);
-  std::printf("  t_o %.1f s = pile building t_p %.1f s + scooping t_s %.1f s + adjusting t_d %.1f s;"
-              " transfer t_t %.1f s\n",
-              r.t_o_s, r.t_p_s, r.t_s_s, r.t_d_s, r.t_t_s);
-  std::printf("  %d scoop(s), %d pile stroke(s), %d bulk pour(s), %d shake(s)%s%s\n", r.scoops,
-              r.pile_strokes, r.bulk_pours, r.shakes,
-              r.undershoots ? fmt::format(", {} undershoot(s) recovered", r.undershoots).c_str() : "",
-              r.portions ? fmt::format(", delivered in {} portions", r.portions + 1).c_str() : "");
+    std::printf("  simulated world: %.3f mg arrived in the target container\n",
+                *r.true_dispensed_mg);
+  std::printf(
+      "  t_o %.1f s = pile building t_p %.1f s + scooping t_s %.1f s + adjusting t_d %.1f s;"
+      " transfer t_t %.1f s\n",
+      r.t_o_s, r.t_p_s, r.t_s_s, r.t_d_s, r.t_t_s);
+  std::printf(
+      "  %d scoop(s), %d pile stroke(s), %d bulk pour(s), %d shake(s)%s%s\n", r.scoops,
+      r.pile_strokes, r.bulk_pours, r.shakes,
+      r.undershoots ? fmt::format(", {} undershoot(s) recovered", r.undershoots).c_str() : "",
+      r.portions ? fmt::format(", delivered in {} portions", r.portions + 1).c_str() : "");
   if (!r.message.empty()) std::printf("  %s\n", r.message.c_str());
 }
 
@@ -140,8 +154,10 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
     models = backends.make_models(store, cell);
     if (!models->scoop().ready() || !models->pour().ready()) {
       // A fresh install trains itself on first use.
-      std::fprintf(stderr, "granular: no trained models for %s / %s: collecting %d training "
-                           "trials first\n", cell.name.c_str(), cell.material.name.c_str(), d.train_trials);
+      std::fprintf(stderr,
+                   "granular: no trained models for %s / %s: collecting %d training "
+                   "trials first\n",
+                   cell.name.c_str(), cell.material.name.c_str(), d.train_trials);
       train(backends, config, o, store, d.train_trials, show);
       models->refit(store, cell.name, cell.material.name);
       session = open_session(backends, config, o);  // a fresh cell for the dispense itself
@@ -152,7 +168,8 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
   }
   Supervisor supervisor(session->clock(), cell, ports, store);
   ProgressSink progress;
-  if (show) progress = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
+  if (show)
+    progress = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
   const DispenseResult r = supervisor.dispense(DispenseRequest{d.target_mg, strategy}, progress);
   if (d.json)
     std::printf("%s\n", to_json(r).c_str());
@@ -166,7 +183,8 @@ void run_status(const CellBackends& backends, const CommonOptions& o) {
   const CellConfig config = load_config(o);
   std::unique_ptr<CellSession> session = open_session(backends, config, o);
   std::printf("cell: %s (%s)\n", session->config().name.c_str(), session->config().kind.c_str());
-  for (const auto& [key, value] : session->status()) std::printf("%s: %s\n", key.c_str(), value.c_str());
+  for (const auto& [key, value] : session->status())
+    std::printf("%s: %s\n", key.c_str(), value.c_str());
 }
 
 void run_train(const CellBackends& backends, const CommonOptions& o, int trials, bool refit_only) {
@@ -182,21 +200,25 @@ void run_train(const CellBackends& backends, const CommonOptions& o, int trials,
   }
   auto models = backends.make_models(store, cell);
   models->refit(store, cell.name, cell.material.name);
-  std::printf("%zu scoop, %zu pour, %zu stroke, %zu shake trials for %s / %s; models %s\n",
-              store.trial_count(store::TrialKind::scoop, cell.name, cell.material.name),
-              store.trial_count(store::TrialKind::pour, cell.name, cell.material.name),
-              store.trial_count(store::TrialKind::stroke, cell.name, cell.material.name),
-              store.trial_count(store::TrialKind::shake, cell.name, cell.material.name),
-              cell.name.c_str(), cell.material.name.c_str(),
-              models->scoop().ready() && models->pour().ready() ? "ready" : "NOT ready (too few trials)");
+  std::printf(
+      "%zu scoop, %zu pour, %zu stroke, %zu shake trials for %s / %s; models %s\n",
+      store.trial_count(store::TrialKind::scoop, cell.name, cell.material.name),
+      store.trial_count(store::TrialKind::pour, cell.name, cell.material.name),
+      store.trial_count(store::TrialKind::stroke, cell.name, cell.material.name),
+      store.trial_count(store::TrialKind::shake, cell.name, cell.material.name), cell.name.c_str(),
+      cell.material.name.c_str(),
+      models->scoop().ready() && models->pour().ready() ? "ready" : "NOT ready (too few trials)");
 }
 
-void run_export(const CommonOptions& o, bool csv, const std::string& table, const std::string& out_file) {
+void run_export(const CommonOptions& o, bool csv, const std::string& table,
+                const std::string& out_file) {
   if (!csv) throw UsageError("store export: only --csv is supported; pass --csv");
   if (table != "trials" && table != "dispenses")
     throw UsageError("store export: --table must be trials or dispenses, not " + table);
-  const std::filesystem::path path = o.store_file.empty() ? store::default_store_path() : std::filesystem::path(o.store_file);
-  if (!std::filesystem::exists(path)) throw UsageError("store " + path.string() + " does not exist");
+  const std::filesystem::path path =
+      o.store_file.empty() ? store::default_store_path() : std::filesystem::path(o.store_file);
+  if (!std::filesystem::exists(path))
+    throw UsageError("store " + path.string() + " does not exist");
   store::TrialStore store(path);
   std::ofstream file;
   std::ostream* out = &std::cout;
@@ -222,7 +244,8 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
     CLI::App* cmd = app.add_subcommand(
         "dispense", "Dispense a target mass into the target container (the main job)");
     cmd->add_option("--target", d->target_mg, "Target mass, mg (20-200 by default)")->required();
-    cmd->add_option("--strategy", d->strategy, "gpr (default), baseline or oracle (simulated cell only)");
+    cmd->add_option("--strategy", d->strategy,
+                    "gpr (default), baseline or oracle (simulated cell only)");
     cmd->add_flag("--json", d->json, "Print one JSON object with the result");
     cmd->add_option("--train-trials", d->train_trials,
                     "Training trials collected on first use when no models exist (default 100)");
@@ -245,7 +268,8 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
     cmd->add_option("--trials", *trials, "Training cycles (each a scoop and a pour; default 100)");
     cmd->add_flag("--refit-only", *refit, "Only refit the models to the store's trials");
     add_cell_options(cmd, *o, true);
-    cmd->callback([shared_backends, o, trials, refit] { run_train(*shared_backends, *o, *trials, *refit); });
+    cmd->callback(
+        [shared_backends, o, trials, refit] { run_train(*shared_backends, *o, *trials, *refit); });
   }
   {
     CLI::App* store_cmd = app.add_subcommand("store", "The trial store");

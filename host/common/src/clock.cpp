@@ -36,7 +36,8 @@ bool Clock::run_next_due(Nanoseconds limit) {
   Activity activity = entries_[best].activity;
   running_activity_ = true;
   ++entries_[best].runs;
-  const auto wall0 = timing_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  const auto wall0 =
+      timing_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   try {
     activity(now());
   } catch (...) {
@@ -48,10 +49,11 @@ bool Clock::run_next_due(Nanoseconds limit) {
   return true;
 }
 
-Clock::ActivityId Clock::schedule_periodic(std::string name, Nanoseconds period,
-                                           Activity activity, Nanoseconds phase) {
+Clock::ActivityId Clock::schedule_periodic(std::string name, Nanoseconds period, Activity activity,
+                                           Nanoseconds phase) {
   if (period <= Nanoseconds{0}) throw std::invalid_argument("Clock: period must be > 0");
-  entries_.push_back(Entry{std::move(name), period, now() + phase, std::move(activity), true, 0, Nanoseconds{0}});
+  entries_.push_back(
+      Entry{std::move(name), period, now() + phase, std::move(activity), true, 0, Nanoseconds{0}});
   return entries_.size() - 1;
 }
 
@@ -84,6 +86,8 @@ Nanoseconds SteadyClock::now() const {
   return std::chrono::duration_cast<Nanoseconds>(std::chrono::steady_clock::now() - epoch_);
 }
 
-void SteadyClock::advance_to(Nanoseconds t) { std::this_thread::sleep_until(epoch_ + t); }
+void SteadyClock::advance_to(Nanoseconds t) {
+  std::this_thread::sleep_until(epoch_ + t);
+}
 
 }  // namespace granular

@@ -32,7 +32,9 @@ class EgmClient::BusyScope {
 EgmClient::EgmClient(Clock& clock, EgmTransport& transport, EgmClientConfig config)
     : clock_(clock), transport_(transport), config_(std::move(config)), robot_(config_.robot) {}
 
-EgmClient::~EgmClient() { stop_keepalive(); }
+EgmClient::~EgmClient() {
+  stop_keepalive();
+}
 
 void EgmClient::start_keepalive(Nanoseconds period, KeepaliveMode mode) {
   if (period <= Nanoseconds{0}) throw std::invalid_argument("EGM keepalive: period must be > 0");
@@ -76,7 +78,8 @@ void EgmClient::keepalive_tick() {
   const auto p = poll();
   if (!p) return;
   const JointsDeg hold = hold_for(*p);
-  if (motion::max_joint_distance_deg(hold, p->status.feedback_deg) > config_.max_reference_deviation_deg) {
+  if (motion::max_joint_distance_deg(hold, p->status.feedback_deg) >
+      config_.max_reference_deviation_deg) {
     ++stats_.keepalive_refused;
     return;
   }
@@ -109,7 +112,8 @@ std::optional<EgmClient::Packet> EgmClient::poll() {
     }
     if (newest) ++stats_.skipped;
     // A new session anywhere in the burst stays visible to the caller.
-    const PacketKind k = (newest && newest->kind == PacketKind::kNewSession) ? PacketKind::kNewSession : kind;
+    const PacketKind k =
+        (newest && newest->kind == PacketKind::kNewSession) ? PacketKind::kNewSession : kind;
     newest = Packet{*s, k, d->from};
   }
   stats_.lost = sequencer_.lost();
@@ -125,7 +129,8 @@ void EgmClient::require_ready(const RobotStatus& s) const {
 }
 
 void EgmClient::reply(const Endpoint& to, const JointsDeg& q) {
-  const auto ms = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(clock_.now()).count());
+  const auto ms = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(clock_.now()).count());
   const std::string bytes = make_sensor(sequencer_.next_reply_seqno(), ms, q).SerializeAsString();
   transport_.send(bytes, to);
   hold_ = q;  // what the robot now aims at: the keepalive holds it
@@ -143,13 +148,15 @@ JointsDeg EgmClient::read_feedback(Nanoseconds timeout) {
     }
     clock_.wait_for_activity(deadline);
   }
-  throw CellFault(fmt::format("EGM: no packet from the robot within {} ms",
-                              std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count()));
+  throw CellFault(
+      fmt::format("EGM: no packet from the robot within {} ms",
+                  std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count()));
 }
 
 ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
   if (t.empty()) throw std::invalid_argument("EGM execute: empty trajectory");
-  if (t.period() != motion::kEgmPeriod) throw std::invalid_argument("EGM execute: trajectory period is not 4 ms");
+  if (t.period() != motion::kEgmPeriod)
+    throw std::invalid_argument("EGM execute: trajectory period is not 4 ms");
   const BusyScope busy(*this);
   const Nanoseconds start = clock_.now();
   ExecuteResult r;
@@ -166,7 +173,8 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
       if (first) {
         const double d = motion::max_joint_distance_deg(fb, t.front());
         if (d > config_.start_tolerance_deg)
-          throw CellFault(fmt::format("EGM: the trajectory starts {:.3f} deg from the robot's position", d));
+          throw CellFault(
+              fmt::format("EGM: the trajectory starts {:.3f} deg from the robot's position", d));
         first = false;
         if (p->kind == PacketKind::kNewSession) {
           reply(p->from, fb);  // a session starts from the robot's own feedback
@@ -175,13 +183,15 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
           continue;
         }
       } else if (p->kind == PacketKind::kNewSession) {
-        throw CellFault("EGM: the robot restarted its session during the motion (comm timeout or error)");
+        throw CellFault(
+            "EGM: the robot restarted its session during the motion (comm timeout or error)");
       }
       const JointsDeg& ref = t.samples()[std::min(next, t.size() - 1)];
       const double dev = motion::max_joint_distance_deg(ref, fb);
       if (dev > config_.max_reference_deviation_deg)
-        throw CellFault(fmt::format("EGM: refused a reference {:.2f} deg from the feedback (bound {:.2f} deg)", dev,
-                                    config_.max_reference_deviation_deg));
+        throw CellFault(
+            fmt::format("EGM: refused a reference {:.2f} deg from the feedback (bound {:.2f} deg)",
+                        dev, config_.max_reference_deviation_deg));
       reply(p->from, ref);
       ++r.references_sent;
       if (next < t.size()) ++next;
@@ -194,16 +204,20 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
           return r;
         }
         if (now - *all_sent_at > config_.settle_timeout)
-          throw CellFault(fmt::format("EGM: the robot did not reach the end of the trajectory ({:.3f} deg off)",
-                                      r.final_error_deg));
+          throw CellFault(
+              fmt::format("EGM: the robot did not reach the end of the trajectory ({:.3f} deg off)",
+                          r.final_error_deg));
       }
     }
     const Nanoseconds now = clock_.now();
-    const Nanoseconds limit = first ? start + config_.start_timeout : last_packet + config_.feedback_timeout;
+    const Nanoseconds limit =
+        first ? start + config_.start_timeout : last_packet + config_.feedback_timeout;
     if (now >= limit)
       throw CellFault(first ? "EGM: no packet from the robot at the start of a motion"
                             : fmt::format("EGM: robot feedback stopped for {} ms during a motion",
-                                          std::chrono::duration_cast<std::chrono::milliseconds>(now - last_packet).count()));
+                                          std::chrono::duration_cast<std::chrono::milliseconds>(
+                                              now - last_packet)
+                                              .count()));
     clock_.wait_for_activity(limit);
   }
 }

@@ -4,17 +4,19 @@ namespace granular::egm {
 
 std::optional<RobotStatus> parse_robot(const std::string& bytes) {
   abb::egm::EgmRobot m;
-  if (!m.ParseFromString(bytes) || !m.has_header() || !m.has_feedback() || !m.feedback().has_joints() ||
-      m.feedback().joints().joints_size() != 6)
+  if (!m.ParseFromString(bytes) || !m.has_header() || !m.has_feedback() ||
+      !m.feedback().has_joints() || m.feedback().joints().joints_size() != 6)
     return std::nullopt;
   RobotStatus s;
   s.seqno = m.header().seqno();
   s.tm_ms = m.header().tm();
-  for (int i = 0; i < 6; ++i) s.feedback_deg[static_cast<std::size_t>(i)] = m.feedback().joints().joints(i);
+  for (int i = 0; i < 6; ++i)
+    s.feedback_deg[static_cast<std::size_t>(i)] = m.feedback().joints().joints(i);
   s.motors_on = m.has_motorstate() && m.motorstate().state() == abb::egm::EgmMotorState::MOTORS_ON;
   s.mci_running = m.has_mcistate() && m.mcistate().state() == abb::egm::EgmMCIState::MCI_RUNNING;
   s.mci_error = m.has_mcistate() && m.mcistate().state() == abb::egm::EgmMCIState::MCI_ERROR;
-  s.rapid_running = !m.has_rapidexecstate() || m.rapidexecstate().state() == abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING;
+  s.rapid_running = !m.has_rapidexecstate() ||
+                    m.rapidexecstate().state() == abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING;
   return s;
 }
 

@@ -19,12 +19,14 @@ UdpTransport::UdpTransport(const std::string& bind_address, std::uint16_t port) 
   a.sin_port = htons(port);
   if (::inet_pton(AF_INET, bind_address.c_str(), &a.sin_addr) != 1) {
     ::close(fd_);
-    throw std::system_error(EINVAL, std::generic_category(), "EGM UDP: bad bind address " + bind_address);
+    throw std::system_error(EINVAL, std::generic_category(),
+                            "EGM UDP: bad bind address " + bind_address);
   }
   if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
     const int e = errno;
     ::close(fd_);
-    throw std::system_error(e, std::generic_category(), "EGM UDP: bind " + bind_address + ":" + std::to_string(port));
+    throw std::system_error(e, std::generic_category(),
+                            "EGM UDP: bind " + bind_address + ":" + std::to_string(port));
   }
   socklen_t len = sizeof a;
   ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
@@ -40,8 +42,8 @@ bool UdpTransport::send(std::string_view bytes, const Endpoint& to) {
   a.sin_family = AF_INET;
   a.sin_port = htons(to.port);
   if (::inet_pton(AF_INET, to.address.c_str(), &a.sin_addr) != 1) return false;
-  return ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&a), sizeof a) ==
-         static_cast<ssize_t>(bytes.size());
+  return ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&a),
+                  sizeof a) == static_cast<ssize_t>(bytes.size());
 }
 
 std::optional<Datagram> UdpTransport::receive() {
@@ -52,7 +54,8 @@ std::optional<Datagram> UdpTransport::receive() {
   if (n < 0) return std::nullopt;
   char addr[INET_ADDRSTRLEN] = {};
   ::inet_ntop(AF_INET, &from.sin_addr, addr, sizeof addr);
-  return Datagram{std::string(buf, static_cast<std::size_t>(n)), Endpoint{addr, ntohs(from.sin_port)}};
+  return Datagram{std::string(buf, static_cast<std::size_t>(n)),
+                  Endpoint{addr, ntohs(from.sin_port)}};
 }
 
 struct InMemoryNetwork::State {
@@ -62,7 +65,8 @@ struct InMemoryNetwork::State {
 namespace {
 class InMemoryEndpoint final : public EgmTransport {
  public:
-  InMemoryEndpoint(std::shared_ptr<InMemoryNetwork::State> s, Endpoint me) : state_(std::move(s)), me_(std::move(me)) {}
+  InMemoryEndpoint(std::shared_ptr<InMemoryNetwork::State> s, Endpoint me)
+      : state_(std::move(s)), me_(std::move(me)) {}
   ~InMemoryEndpoint() override { state_->queues.erase(me_.str()); }
   InMemoryEndpoint(const InMemoryEndpoint&) = delete;
   InMemoryEndpoint& operator=(const InMemoryEndpoint&) = delete;
@@ -89,7 +93,8 @@ class InMemoryEndpoint final : public EgmTransport {
 InMemoryNetwork::InMemoryNetwork() : state_(std::make_shared<State>()) {}
 
 std::unique_ptr<EgmTransport> InMemoryNetwork::endpoint(const Endpoint& address) {
-  if (state_->queues.count(address.str())) throw std::invalid_argument("in-memory EGM address taken: " + address.str());
+  if (state_->queues.count(address.str()))
+    throw std::invalid_argument("in-memory EGM address taken: " + address.str());
   state_->queues[address.str()];
   return std::make_unique<InMemoryEndpoint>(state_, address);
 }

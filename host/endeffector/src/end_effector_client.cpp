@@ -13,10 +13,14 @@ namespace p = protocol;
 
 const char* to_string(CommandStatus s) {
   switch (s) {
-    case CommandStatus::ok: return "ok";
-    case CommandStatus::rejected: return "rejected";
-    case CommandStatus::timeout: return "timeout";
-    case CommandStatus::send_failed: return "send_failed";
+    case CommandStatus::ok:
+      return "ok";
+    case CommandStatus::rejected:
+      return "rejected";
+    case CommandStatus::timeout:
+      return "timeout";
+    case CommandStatus::send_failed:
+      return "send_failed";
   }
   return "unknown";
 }
@@ -68,7 +72,9 @@ EndEffectorClient::EndEffectorClient(Clock& clock, can::CanBus& bus, std::uint8_
                                 " is outside 0..15");
 }
 
-EndEffectorClient::~EndEffectorClient() { stop_heartbeat(); }
+EndEffectorClient::~EndEffectorClient() {
+  stop_heartbeat();
+}
 
 std::string EndEffectorClient::who() const {
   return "end-effector node " + std::to_string(node_id_) + " on " + bus_.name();
@@ -115,7 +121,9 @@ void EndEffectorClient::set_host_state(p::HostState state) {
   if (heartbeat_) send_heartbeat(clock_.now());
 }
 
-bool EndEffectorClient::send_frame(const p::CanFrame& frame) { return bus_.send(frame); }
+bool EndEffectorClient::send_frame(const p::CanFrame& frame) {
+  return bus_.send(frame);
+}
 
 // ---------------------------------------------------------------- receiving
 
@@ -141,7 +149,8 @@ void EndEffectorClient::handle(const p::CanFrame& frame) {
       t.sequence = m.sequence;
       t.board_time_ms = m.timestamp_ms;
       t.received_at = now;
-      if (telemetry_) telemetry_lost_ += static_cast<std::uint8_t>(m.sequence - telemetry_->sequence - 1U);
+      if (telemetry_)
+        telemetry_lost_ += static_cast<std::uint8_t>(m.sequence - telemetry_->sequence - 1U);
       telemetry_ = t;
       ++telemetry_count_;
       if (telemetry_listener_) telemetry_listener_(t);
@@ -232,7 +241,8 @@ CommandResult EndEffectorClient::command(const M& message, Nanoseconds timeout,
       result.detail = ack.detail;
       if (ack.result != p::Result::ok) {
         result.status = CommandStatus::rejected;
-        result.message = std::string(d.name) + " refused by " + who() + ": " + p::to_string(ack.result);
+        result.message =
+            std::string(d.name) + " refused by " + who() + ": " + p::to_string(ack.result);
         return result;
       }
       if (!answered || answered()) {
@@ -241,7 +251,8 @@ CommandResult EndEffectorClient::command(const M& message, Nanoseconds timeout,
         return result;
       }
       result.status = CommandStatus::timeout;
-      result.message = std::string(d.name) + " to " + who() + ": acknowledged but its report is missing";
+      result.message =
+          std::string(d.name) + " to " + who() + ": acknowledged but its report is missing";
       return result;
     }
     if (clock_.now() >= deadline) break;
@@ -299,7 +310,8 @@ CommandResult EndEffectorClient::zero() {
 
 CommandResult EndEffectorClient::calibrate_point(unsigned point, double reference_mass_mg) {
   if (point != 1 && point != 2)
-    throw std::invalid_argument("calibrate_point: point must be 1 or 2, got " + std::to_string(point));
+    throw std::invalid_argument("calibrate_point: point must be 1 or 2, got " +
+                                std::to_string(point));
   p::Calibrate m;
   m.sequence = next_sequence();
   m.point = static_cast<std::uint8_t>(point);
@@ -313,9 +325,8 @@ Reply<FilterSettings> EndEffectorClient::get_filter_config() {
   m.sequence = next_sequence();
   filter_reply_.reset();
   Reply<FilterSettings> reply;
-  reply.result = command(m, timeouts_.ack, [&] {
-    return filter_reply_ && filter_reply_->sequence == m.sequence;
-  });
+  reply.result = command(m, timeouts_.ack,
+                         [&] { return filter_reply_ && filter_reply_->sequence == m.sequence; });
   if (reply.ok()) reply.value = from_message(*filter_reply_);
   return reply;
 }
@@ -323,18 +334,18 @@ Reply<FilterSettings> EndEffectorClient::get_filter_config() {
 Reply<FilterSettings> EndEffectorClient::set_filter_config(const FilterSettings& s) {
   p::FilterConfigSet m;
   m.sequence = next_sequence();
-  m.window_samples = static_cast<std::uint16_t>(to_steps(s.window_samples, 1.0, 1,
-      p::kMaxFilterWindowSamples, "window_samples", "1..1000"));
+  m.window_samples = static_cast<std::uint16_t>(
+      to_steps(s.window_samples, 1.0, 1, p::kMaxFilterWindowSamples, "window_samples", "1..1000"));
   m.stable_band_ug = static_cast<std::uint16_t>(
       to_steps(s.stable_band_mg, 1000.0, 1, 0xFFFF, "stable_band_mg", "[0.001, 65.535] mg"));
   m.stable_hold_ms = s.stable_hold_ms;
-  m.telemetry_period_ms = static_cast<std::uint8_t>(to_steps(s.telemetry_period_ms, 1.0,
-      p::kMinTelemetryPeriodMs, p::kMaxTelemetryPeriodMs, "telemetry_period_ms", "5..250 ms"));
+  m.telemetry_period_ms = static_cast<std::uint8_t>(
+      to_steps(s.telemetry_period_ms, 1.0, p::kMinTelemetryPeriodMs, p::kMaxTelemetryPeriodMs,
+               "telemetry_period_ms", "5..250 ms"));
   filter_reply_.reset();
   Reply<FilterSettings> reply;
-  reply.result = command(m, timeouts_.ack, [&] {
-    return filter_reply_ && filter_reply_->sequence == m.sequence;
-  });
+  reply.result = command(m, timeouts_.ack,
+                         [&] { return filter_reply_ && filter_reply_->sequence == m.sequence; });
   if (reply.ok()) reply.value = from_message(*filter_reply_);
   return reply;
 }
@@ -388,14 +399,16 @@ CommandResult EndEffectorClient::vibrate_tap(const TapPattern& t) {
   p::VibrateTap m;
   m.sequence = next_sequence();
   m.duty_pct = duty_pct(t.duty_0_1, "duty_0_1");
-  m.tap_count = static_cast<std::uint8_t>(to_steps(t.tap_count, 1.0, 1, 255, "tap_count", "1..255"));
+  m.tap_count =
+      static_cast<std::uint8_t>(to_steps(t.tap_count, 1.0, 1, 255, "tap_count", "1..255"));
   m.tap_on_100us = static_cast<std::uint16_t>(
       to_steps(t.tap_on_ms, 10.0, 1, 0xFFFF, "tap_on_ms", "[0.1, 6553.5] ms"));
   m.tap_period_ms = static_cast<std::uint16_t>(
       to_steps(t.tap_period_ms, 1.0, 1, 0xFFFF, "tap_period_ms", "1..65535 ms"));
   if (m.tap_period_ms * 10.0 <= m.tap_on_100us)
     throw std::invalid_argument("tap_period_ms must exceed tap_on_ms");
-  m.decay_pct = static_cast<std::uint8_t>(to_steps(t.decay_0_1, 100.0, 0, 100, "decay_0_1", "[0, 1]"));
+  m.decay_pct =
+      static_cast<std::uint8_t>(to_steps(t.decay_0_1, 100.0, 0, 100, "decay_0_1", "[0, 1]"));
   return command(m, timeouts_.ack);
 }
 
@@ -422,9 +435,8 @@ Reply<FaultCounters> EndEffectorClient::fault_status() {
   m.sequence = next_sequence();
   fault_reply_.reset();
   Reply<FaultCounters> reply;
-  reply.result = command(m, timeouts_.ack, [&] {
-    return fault_reply_ && fault_reply_->sequence == m.sequence;
-  });
+  reply.result = command(m, timeouts_.ack,
+                         [&] { return fault_reply_ && fault_reply_->sequence == m.sequence; });
   if (reply.ok()) {
     reply.value.active_faults = fault_reply_->active_faults;
     reply.value.latched_faults = fault_reply_->latched_faults;

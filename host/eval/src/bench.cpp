@@ -32,10 +32,16 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-nlohmann::json number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
-nlohmann::json number(const std::optional<double>& x) { return x ? number(*x) : nlohmann::json(nullptr); }
+nlohmann::json number(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+nlohmann::json number(const std::optional<double>& x) {
+  return x ? number(*x) : nlohmann::json(nullptr);
+}
 
-bool ran(const BenchReport& r, Strategy s) { return r.summary.count(s) && r.summary.at(s).completed > 0; }
+bool ran(const BenchReport& r, Strategy s) {
+  return r.summary.count(s) && r.summary.at(s).completed > 0;
+}
 
 std::string fixed(double x, int decimals) {
   return std::isfinite(x) ? fmt::format("{:.{}f}", x, decimals) : std::string("-");
@@ -62,9 +68,11 @@ BenchReport run_bench(RequestRunner& runner, const std::vector<BenchRequest>& su
                       const BenchOptions& options, const BenchProgress& progress) {
   if (suite.empty()) throw UsageError("the suite has no request");
   if (options.strategies.empty()) throw UsageError("no strategy to bench");
-  if (std::set<Strategy>(options.strategies.begin(), options.strategies.end()).size() != options.strategies.size())
+  if (std::set<Strategy>(options.strategies.begin(), options.strategies.end()).size() !=
+      options.strategies.size())
     throw UsageError("a strategy is given twice");
-  if (options.seeds < 1) throw UsageError(fmt::format("--seeds {}: must be at least 1", options.seeds));
+  if (options.seeds < 1)
+    throw UsageError(fmt::format("--seeds {}: must be at least 1", options.seeds));
   BenchReport report;
   report.strategies = options.strategies;
   const int total = static_cast<int>(suite.size() * options.strategies.size()) * options.seeds;
@@ -87,7 +95,8 @@ BenchReport run_bench(RequestRunner& runner, const std::vector<BenchRequest>& su
           row.completed = false;
           row.message = e.what();
         }
-        row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        row.wall_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         report.rows.push_back(std::move(row));
         ++done;
       }
@@ -115,7 +124,8 @@ void summarise(BenchReport& report) {
       t_d.push_back(row.result.t_d_s);
       err.push_back(std::abs(row.result.error_mg));
     }
-    sum.within_tolerance_rate = sum.runs ? static_cast<double>(sum.within_tolerance) / sum.runs : kNaN;
+    sum.within_tolerance_rate =
+        sum.runs ? static_cast<double>(sum.within_tolerance) / sum.runs : kNaN;
     sum.mean_t_o_s = mean(t_o);
     sum.median_t_o_s = median(t_o);
     sum.mean_t_p_s = mean(t_p);
@@ -204,10 +214,11 @@ std::string to_json(const BenchReport& report) {
 
 std::string to_text(const BenchReport& report) {
   std::string out;
-  out += fmt::format("{:>3} {:>7} {:>9} {:>8} {:<8} {:>10} {:>7} {:>4} {:>7} {:>6} {:>6} {:>6} "
-                     "{:>3} {:>3} {:>4} {:>5}\n",
-                     "req", "target", "container", "seed", "strategy", "dispensed", "error", "ok",
-                     "t_o", "t_p", "t_s", "t_d", "sc", "pr", "sh", "impr");
+  out += fmt::format(
+      "{:>3} {:>7} {:>9} {:>8} {:<8} {:>10} {:>7} {:>4} {:>7} {:>6} {:>6} {:>6} "
+      "{:>3} {:>3} {:>4} {:>5}\n",
+      "req", "target", "container", "seed", "strategy", "dispensed", "error", "ok", "t_o", "t_p",
+      "t_s", "t_d", "sc", "pr", "sh", "impr");
   for (const auto& row : report.rows) {
     const auto& r = row.result;
     std::string impr;
@@ -216,12 +227,13 @@ std::string to_text(const BenchReport& report) {
       impr = i ? fmt::format("{:.0f}%", 100.0 * *i) : "";
     }
     if (row.completed) {
-      out += fmt::format("{:>3} {:>7.1f} {:>9.0f} {:>8} {:<8} {:>10.2f} {:>+7.2f} {:>4} {:>7.1f} "
-                         "{:>6.1f} {:>6.1f} {:>6.1f} {:>3} {:>3} {:>4} {:>5}\n",
-                         row.request.index, row.request.target_mg, row.request.container_mg,
-                         row.seed, supervisor::to_string(row.strategy), r.dispensed_mg, r.error_mg,
-                         r.within_tolerance ? "yes" : "NO", r.t_o_s, r.t_p_s, r.t_s_s, r.t_d_s,
-                         r.scoops, r.bulk_pours, r.shakes, impr);
+      out += fmt::format(
+          "{:>3} {:>7.1f} {:>9.0f} {:>8} {:<8} {:>10.2f} {:>+7.2f} {:>4} {:>7.1f} "
+          "{:>6.1f} {:>6.1f} {:>6.1f} {:>3} {:>3} {:>4} {:>5}\n",
+          row.request.index, row.request.target_mg, row.request.container_mg, row.seed,
+          supervisor::to_string(row.strategy), r.dispensed_mg, r.error_mg,
+          r.within_tolerance ? "yes" : "NO", r.t_o_s, r.t_p_s, r.t_s_s, r.t_d_s, r.scoops,
+          r.bulk_pours, r.shakes, impr);
     } else {
       out += fmt::format("{:>3} {:>7.1f} {:>9.0f} {:>8} {:<8} FAILED: {}\n", row.request.index,
                          row.request.target_mg, row.request.container_mg, row.seed,
@@ -229,20 +241,21 @@ std::string to_text(const BenchReport& report) {
     }
   }
   out += "\n";
-  out += fmt::format("{:<9} {:>5} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "strategy",
-                     "runs", "within", "mean t_o", "med t_o", "mean t_p", "mean t_s", "mean t_d",
-                     "mean|err|");
+  out +=
+      fmt::format("{:<9} {:>5} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "strategy", "runs",
+                  "within", "mean t_o", "med t_o", "mean t_p", "mean t_s", "mean t_d", "mean|err|");
   for (Strategy s : report.strategies) {
     const auto& sum = report.summary.at(s);
-    out += fmt::format("{:<9} {:>5} {:>8}% {:>9} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
-                       supervisor::to_string(s), sum.runs, fixed(100.0 * sum.within_tolerance_rate, 1),
-                       fixed(sum.mean_t_o_s, 1), fixed(sum.median_t_o_s, 1), fixed(sum.mean_t_p_s, 1),
-                       fixed(sum.mean_t_s_s, 1), fixed(sum.mean_t_d_s, 1),
-                       fixed(sum.mean_abs_error_mg, 3));
+    out += fmt::format(
+        "{:<9} {:>5} {:>8}% {:>9} {:>8} {:>8} {:>8} {:>8} {:>9}\n", supervisor::to_string(s),
+        sum.runs, fixed(100.0 * sum.within_tolerance_rate, 1), fixed(sum.mean_t_o_s, 1),
+        fixed(sum.median_t_o_s, 1), fixed(sum.mean_t_p_s, 1), fixed(sum.mean_t_s_s, 1),
+        fixed(sum.mean_t_d_s, 1), fixed(sum.mean_abs_error_mg, 3));
   }
   if (report.improvement_vs_baseline)
-    out += fmt::format("\nimprovement of gpr over baseline (t_baseline - t_gpr) / t_baseline: {:.1f} %\n",
-                       100.0 * *report.improvement_vs_baseline);
+    out += fmt::format(
+        "\nimprovement of gpr over baseline (t_baseline - t_gpr) / t_baseline: {:.1f} %\n",
+        100.0 * *report.improvement_vs_baseline);
   if (report.ratio_to_oracle)
     out += fmt::format("gpr / oracle (mean t_o): {:.2f}\n", *report.ratio_to_oracle);
   // The means above are over each strategy's completed runs; when runs failed, the same
@@ -263,10 +276,14 @@ std::string to_text(const BenchReport& report) {
       if (seen[key] == 2) g += times.first, o += times.second, ++n;
     if (n > 0 && o > 0)
       out += other == Strategy::baseline
-                 ? fmt::format("paired on the {} runs both completed: gpr mean t_o {:.1f} s, baseline {:.1f} s, improvement {:.1f} %\n",
-                               n, g / n, o / n, 100.0 * (o - g) / o)
-                 : fmt::format("paired on the {} runs both completed: gpr mean t_o {:.1f} s, oracle {:.1f} s, gpr / oracle {:.2f}\n",
-                               n, g / n, o / n, g / o);
+                 ? fmt::format(
+                       "paired on the {} runs both completed: gpr mean t_o {:.1f} s, baseline "
+                       "{:.1f} s, improvement {:.1f} %\n",
+                       n, g / n, o / n, 100.0 * (o - g) / o)
+                 : fmt::format(
+                       "paired on the {} runs both completed: gpr mean t_o {:.1f} s, oracle {:.1f} "
+                       "s, gpr / oracle {:.2f}\n",
+                       n, g / n, o / n, g / o);
   }
   return out;
 }

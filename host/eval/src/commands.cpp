@@ -45,11 +45,13 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   const auto suite = load_suite(o.suite);
   BenchOptions options;
   options.strategies = parse_strategies(o.strategies);
-  if (o.seeds < 1 || o.seeds > 1000) throw UsageError(fmt::format("--seeds {}: must be 1..1000", o.seeds));
+  if (o.seeds < 1 || o.seeds > 1000)
+    throw UsageError(fmt::format("--seeds {}: must be 1..1000", o.seeds));
   options.seeds = o.seeds;
   if (o.train_trials < 1) throw UsageError("--train-trials must be at least 1");
-  const supervisor::CellConfig config =
-      o.cell_file.empty() ? supervisor::builtin_simulated_cell() : supervisor::load_cell_file(o.cell_file);
+  const supervisor::CellConfig config = o.cell_file.empty()
+                                            ? supervisor::builtin_simulated_cell()
+                                            : supervisor::load_cell_file(o.cell_file);
   if (!config.simulated())
     throw UsageError("granular bench runs on the in-process simulated cell; cell file " +
                      o.cell_file + " is a " + config.kind + " cell");
@@ -59,7 +61,8 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
                                    r.index, r.target_mg, config.limits.min_target_mg,
                                    config.limits.max_target_mg));
     if (r.container_mg > 100000)
-      throw UsageError(fmt::format("suite request {}: container {} mg is more than 100000 mg", r.index, r.container_mg));
+      throw UsageError(fmt::format("suite request {}: container {} mg is more than 100000 mg",
+                                   r.index, r.container_mg));
   }
   std::filesystem::path out_dir;
   if (!o.out_dir.empty()) {
@@ -90,18 +93,21 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   ProgressBar bar(stderr, tty);
   runner.prepare(options.strategies, [&](int done, int total) {
-    bar.update(done, total, fmt::format("training {} / {}", runner.cell().name, runner.cell().material.name));
+    bar.update(done, total,
+               fmt::format("training {} / {}", runner.cell().name, runner.cell().material.name));
   });
   bar.finish();
   if (runner.trained_cycles() > 0)
     std::fprintf(stderr, "granular bench: trained %d cycles first (%d ended in a cell fault)\n",
                  runner.trained_cycles(), runner.failed_cycles());
 
-  BenchReport report = run_bench(runner, suite, options, [&](int done, int total, const BenchRow& next) {
-    bar.update(done, total, fmt::format("request {} ({} mg from {} mg) {}", next.request.index,
-                                        next.request.target_mg, next.request.container_mg,
-                                        supervisor::to_string(next.strategy)));
-  });
+  BenchReport report =
+      run_bench(runner, suite, options, [&](int done, int total, const BenchRow& next) {
+        bar.update(done, total,
+                   fmt::format("request {} ({} mg from {} mg) {}", next.request.index,
+                               next.request.target_mg, next.request.container_mg,
+                               supervisor::to_string(next.strategy)));
+      });
   bar.finish();
 
   if (o.json)
@@ -130,15 +136,20 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
   auto o = std::make_shared<BenchOptionsCli>();
   CLI::App* cmd = app.add_subcommand(
       "bench", "Run a suite of dispensing requests on the simulated cell and compare strategies");
-  cmd->add_option("--suite", o->suite,
-                  "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3) or random:N[:SEED]")
+  cmd->add_option(
+         "--suite", o->suite,
+         "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3) or random:N[:SEED]")
       ->required();
-  cmd->add_option("--strategy", o->strategies, "Comma-separated strategies: gpr,baseline,oracle (default gpr,baseline)");
+  cmd->add_option("--strategy", o->strategies,
+                  "Comma-separated strategies: gpr,baseline,oracle (default gpr,baseline)");
   cmd->add_option("--material", o->material, "Material preset name or preset YAML file");
-  cmd->add_option("--seeds", o->seeds, "Worlds per request (seeds seed, seed+1000003, ...; default 1)");
+  cmd->add_option("--seeds", o->seeds,
+                  "Worlds per request (seeds seed, seed+1000003, ...; default 1)");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of the tables");
-  cmd->add_option("--out", o->out_dir, "Write report.html, bench.json and suite.csv into this directory");
-  cmd->add_option("--cell", o->cell_file, "Cell file (a simulated cell); default: the built-in one");
+  cmd->add_option("--out", o->out_dir,
+                  "Write report.html, bench.json and suite.csv into this directory");
+  cmd->add_option("--cell", o->cell_file,
+                  "Cell file (a simulated cell); default: the built-in one");
   cmd->add_option("--store", o->store_file,
                   "Trial store to train in and read models from (default: DIR/bench-store.sqlite "
                   "with --out, else a temporary one)");

@@ -69,9 +69,10 @@ class ScratchStore {
   std::unique_ptr<store::TrialStore> store_;
 };
 
-std::unique_ptr<supervisor::ModelSet> fit(const std::vector<TrialRecord>& scoop, std::size_t n_scoop,
-                                          const std::vector<TrialRecord>& pour, std::size_t n_pour,
-                                          const supervisor::CellConfig& cell, const MakeModels& make) {
+std::unique_ptr<supervisor::ModelSet> fit(const std::vector<TrialRecord>& scoop,
+                                          std::size_t n_scoop, const std::vector<TrialRecord>& pour,
+                                          std::size_t n_pour, const supervisor::CellConfig& cell,
+                                          const MakeModels& make) {
   ScratchStore scratch;
   for (std::size_t i = 0; i < n_scoop && i < scoop.size(); ++i) {
     TrialRecord t = scoop[i];
@@ -88,7 +89,8 @@ std::unique_ptr<supervisor::ModelSet> fit(const std::vector<TrialRecord>& scoop,
   return models;
 }
 
-std::vector<ModelPoint> predict_scoop(supervisor::ModelSet& models, const std::vector<TrialRecord>& test) {
+std::vector<ModelPoint> predict_scoop(supervisor::ModelSet& models,
+                                      const std::vector<TrialRecord>& test) {
   std::vector<ModelPoint> out;
   if (!models.scoop().ready()) return out;
   for (const auto& t : test) {
@@ -102,11 +104,13 @@ std::vector<ModelPoint> predict_scoop(supervisor::ModelSet& models, const std::v
   return out;
 }
 
-std::vector<ModelPoint> predict_pour(supervisor::ModelSet& models, const std::vector<TrialRecord>& test) {
+std::vector<ModelPoint> predict_pour(supervisor::ModelSet& models,
+                                     const std::vector<TrialRecord>& test) {
   std::vector<ModelPoint> out;
   if (!models.pour().ready()) return out;
   for (const auto& t : test) {
-    const supervisor::PourParams params{value(t.inputs, "angle_deg"), value(t.inputs, "accel_factor")};
+    const supervisor::PourParams params{value(t.inputs, "angle_deg"),
+                                        value(t.inputs, "accel_factor")};
     const double inscoop = value(t.inputs, "inscoop_mg"), actual = value(t.outcome, "poured_mg");
     if (!std::isfinite(params.angle_deg) || !std::isfinite(params.accel_factor) ||
         !std::isfinite(inscoop) || !std::isfinite(actual))
@@ -142,7 +146,8 @@ ModelEvaluation evaluate_models(const store::TrialStore& store, const supervisor
   Split pour = split(store.trials(TrialKind::pour, cell.name, material), ev.held_out, "pour");
   if (scoop.train.empty() && pour.train.empty()) return ev;
   {
-    auto models = fit(scoop.train, scoop.train.size(), pour.train, pour.train.size(), cell, make_models);
+    auto models =
+        fit(scoop.train, scoop.train.size(), pour.train, pour.train.size(), cell, make_models);
     ev.scoop = predict_scoop(*models, scoop.test);
     ev.pour = predict_pour(*models, pour.test);
     ev.scoop_training = static_cast<int>(scoop.train.size());

@@ -10,7 +10,8 @@ std::string ProgressBar::render(int done, int total, const std::string& label, i
   const int clamped = std::clamp(done, 0, std::max(total, 0));
   const int filled = total > 0 ? clamped * width / total : 0;
   return fmt::format("[{}{}] {}/{} {}", std::string(static_cast<std::size_t>(filled), '#'),
-                     std::string(static_cast<std::size_t>(width - filled), '.'), clamped, total, label);
+                     std::string(static_cast<std::size_t>(width - filled), '.'), clamped, total,
+                     label);
 }
 
 void ProgressBar::update(int done, int total, const std::string& label) {

@@ -47,9 +47,9 @@ supervisor::CellConfig SimulatedRunner::probe(const supervisor::CellBackends& ba
   return open(backends, options, 2000.0, 1)->config();
 }
 
-std::unique_ptr<supervisor::CellSession> SimulatedRunner::open(const supervisor::CellBackends& backends,
-                                                               const SimulatedRunnerOptions& options,
-                                                               double container_mg, std::uint64_t seed) {
+std::unique_ptr<supervisor::CellSession> SimulatedRunner::open(
+    const supervisor::CellBackends& backends, const SimulatedRunnerOptions& options,
+    double container_mg, std::uint64_t seed) {
   if (!(container_mg > 0) || container_mg > 100000)
     throw UsageError(fmt::format("container {} mg: must be > 0 and at most 100000", container_mg));
   supervisor::SimulatedCellOptions sim;
@@ -73,7 +73,8 @@ void SimulatedRunner::prepare(const std::vector<Strategy>& strategies,
   const int n = options_.train_trials;
   std::string last_fault;
   for (int i = 0; i < n; ++i) {
-    auto session = open(backends_, options_, mass(rng), options_.train_seed * 100003 + static_cast<std::uint64_t>(i));
+    auto session = open(backends_, options_, mass(rng),
+                        options_.train_seed * 100003 + static_cast<std::uint64_t>(i));
     supervisor::CellPorts ports = session->ports();
     NoStrokePerception perception(*ports.perception);
     ports.perception = &perception;
@@ -86,7 +87,8 @@ void SimulatedRunner::prepare(const std::vector<Strategy>& strategies,
       ++failed_cycles_;
       last_fault = e.what();
       if (failed_cycles_ > n / 2)
-        throw CellFault(fmt::format("training: {} of {} cycles failed, the last: {}", failed_cycles_, i + 1, last_fault));
+        throw CellFault(fmt::format("training: {} of {} cycles failed, the last: {}",
+                                    failed_cycles_, i + 1, last_fault));
     }
     ++trained_cycles_;
     if (progress) progress(i + 1, n);
@@ -97,11 +99,13 @@ void SimulatedRunner::prepare(const std::vector<Strategy>& strategies,
                                 cell_.name, cell_.material.name, n));
 }
 
-DispenseResult SimulatedRunner::run(const BenchRequest& request, Strategy strategy, std::uint64_t seed) {
+DispenseResult SimulatedRunner::run(const BenchRequest& request, Strategy strategy,
+                                    std::uint64_t seed) {
   auto session = open(backends_, options_, request.container_mg, seed);
   supervisor::CellPorts ports = session->ports();
   if (strategy != Strategy::baseline) {
-    if (!models_) throw UsageError("SimulatedRunner: prepare() was not called for the model strategies");
+    if (!models_)
+      throw UsageError("SimulatedRunner: prepare() was not called for the model strategies");
     ports.scoop_model = &models_->scoop();
     ports.pour_model = &models_->pour();
   }

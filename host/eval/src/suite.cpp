@@ -95,7 +95,8 @@ const std::vector<PaperResult>& paper_results() {
 }
 
 std::vector<BenchRequest> random_suite(int n, std::uint64_t seed) {
-  if (n < 1 || n > 100000) throw UsageError(fmt::format("random suite: {} requests: must be 1..100000", n));
+  if (n < 1 || n > 100000)
+    throw UsageError(fmt::format("random suite: {} requests: must be 1..100000", n));
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + 11);
   std::uniform_real_distribution<double> target(20.0, 200.0);
   std::uniform_real_distribution<double> edge(1000.0, 3000.0);
@@ -126,18 +127,22 @@ std::vector<BenchRequest> parse_suite_csv(const std::string& text, const std::st
       for (std::size_t i = 0; i < fields.size(); ++i) column.emplace(fields[i], i);
       for (const char* name : required)
         if (!column.count(name))
-          throw UsageError(fmt::format("suite {} line {}: the header has no column '{}' (needs "
-                                       "target_mg,container_mg,seed)", origin, line_no, name));
+          throw UsageError(
+              fmt::format("suite {} line {}: the header has no column '{}' (needs "
+                          "target_mg,container_mg,seed)",
+                          origin, line_no, name));
       header_fields = fields.size();
       continue;
     }
     auto field = [&](const char* name) -> std::pair<std::string, std::string> {
       const std::size_t i = column.at(name);
-      const std::string where = fmt::format("suite {} line {} column {} ({})", origin, line_no, i + 1, name);
+      const std::string where =
+          fmt::format("suite {} line {} column {} ({})", origin, line_no, i + 1, name);
       if (i >= fields.size())
-        throw UsageError(fmt::format("suite {} line {}: {} fields, the header has {}; column {} "
-                                     "({}) is missing", origin, line_no, fields.size(),
-                                     header_fields, i + 1, name));
+        throw UsageError(
+            fmt::format("suite {} line {}: {} fields, the header has {}; column {} "
+                        "({}) is missing",
+                        origin, line_no, fields.size(), header_fields, i + 1, name));
       return {fields[i], where};
     };
     BenchRequest r;
@@ -156,7 +161,9 @@ std::vector<BenchRequest> parse_suite_csv(const std::string& text, const std::st
     }
     suite.push_back(r);
   }
-  if (column.empty()) throw UsageError(fmt::format("suite {}: empty (needs the header target_mg,container_mg,seed)", origin));
+  if (column.empty())
+    throw UsageError(
+        fmt::format("suite {}: empty (needs the header target_mg,container_mg,seed)", origin));
   if (suite.empty()) throw UsageError(fmt::format("suite {}: no request after the header", origin));
   return suite;
 }
@@ -175,7 +182,9 @@ std::vector<BenchRequest> load_suite(const std::string& spec) {
     return random_suite(n, parse_seed(seed_text, "--suite " + spec + " seed"));
   }
   std::ifstream file(spec);
-  if (!file) throw UsageError(fmt::format("--suite {}: cannot read the file (expected a CSV file, 'paper' or 'random:N')", spec));
+  if (!file)
+    throw UsageError(fmt::format(
+        "--suite {}: cannot read the file (expected a CSV file, 'paper' or 'random:N')", spec));
   std::stringstream text;
   text << file.rdbuf();
   return parse_suite_csv(text.str(), spec);

@@ -53,7 +53,8 @@ std::string open(const Axes& a) {
       "<svg id=\"{}\" class=\"figure\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" "
       "height=\"{}\" viewBox=\"0 0 {} {}\" font-family=\"sans-serif\" font-size=\"11\">\n"
       "<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
+      "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\" "
+      "font-weight=\"bold\">{}</text>\n",
       escape(a.id), a.width_px, a.height_px, a.width_px, a.height_px, escape(a.title),
       a.width_px / 2, escape(a.title));
 }
@@ -62,25 +63,30 @@ std::string axes_box(const Frame& f, bool x_ticks) {
   const Axes& a = f.a;
   std::string s;
   const double x0 = f.left, x1 = a.width_px - f.right, y0 = f.top, y1 = a.height_px - f.bottom;
-  s += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" stroke=\"#333\"/>\n",
-                   x0, y0, x1 - x0, y1 - y0);
+  s += fmt::format(
+      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
+      "stroke=\"#333\"/>\n",
+      x0, y0, x1 - x0, y1 - y0);
   const double ys = nice_step(f.y.hi - f.y.lo);
   for (double v = std::ceil(f.y.lo / ys) * ys; v <= f.y.hi + 1e-9; v += ys) {
-    s += fmt::format("<line x1=\"{:.1f}\" x2=\"{:.1f}\" y1=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#ddd\"/>"
-                     "<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n",
-                     x0, x1, f.py(v), f.py(v), x0 - 4, f.py(v) + 4, fmt::format("{:g}", v));
+    s += fmt::format(
+        "<line x1=\"{:.1f}\" x2=\"{:.1f}\" y1=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#ddd\"/>"
+        "<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n",
+        x0, x1, f.py(v), f.py(v), x0 - 4, f.py(v) + 4, fmt::format("{:g}", v));
   }
   if (x_ticks) {
     const double xs = nice_step(f.x.hi - f.x.lo);
     for (double v = std::ceil(f.x.lo / xs) * xs; v <= f.x.hi + 1e-9; v += xs)
-      s += fmt::format("<line x1=\"{:.1f}\" x2=\"{:.1f}\" y1=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#ddd\"/>"
-                       "<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
-                       f.px(v), f.px(v), y0, y1, f.px(v), y1 + 14, fmt::format("{:g}", v));
+      s += fmt::format(
+          "<line x1=\"{:.1f}\" x2=\"{:.1f}\" y1=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#ddd\"/>"
+          "<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
+          f.px(v), f.px(v), y0, y1, f.px(v), y1 + 14, fmt::format("{:g}", v));
   }
   s += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", (x0 + x1) / 2,
                    a.height_px - 10, escape(a.x_label));
-  s += fmt::format("<text transform=\"translate(14 {:.1f}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
-                   (y0 + y1) / 2, escape(a.y_label));
+  s += fmt::format(
+      "<text transform=\"translate(14 {:.1f}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
+      (y0 + y1) / 2, escape(a.y_label));
   return s;
 }
 
@@ -88,9 +94,10 @@ std::string legend(const Frame& f, const std::vector<Series>& series) {
   std::string s;
   double y = f.top + 14;
   for (const auto& se : series) {
-    s += fmt::format("<rect class=\"legend\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"10\" height=\"10\" fill=\"{}\"/>"
-                     "<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n",
-                     f.left + 8, y - 9, se.colour, f.left + 22, y, escape(se.name));
+    s += fmt::format(
+        "<rect class=\"legend\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"10\" height=\"10\" fill=\"{}\"/>"
+        "<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n",
+        f.left + 8, y - 9, se.colour, f.left + 22, y, escape(se.name));
     y += 14;
   }
   return s;
@@ -123,11 +130,20 @@ std::string escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -137,17 +153,21 @@ std::string scatter(const Axes& a, const std::vector<Series>& series, bool ident
   const Frame f = frame_for(a, series, false, identity_line);
   std::string s = open(a) + axes_box(f, true);
   if (identity_line)
-    s += fmt::format("<line class=\"identity\" x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
-                     "stroke=\"#888\" stroke-dasharray=\"4 3\"/>\n",
-                     f.px(f.x.lo), f.py(f.x.lo), f.px(f.x.hi), f.py(f.x.hi));
+    s += fmt::format(
+        "<line class=\"identity\" x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
+        "stroke=\"#888\" stroke-dasharray=\"4 3\"/>\n",
+        f.px(f.x.lo), f.py(f.x.lo), f.px(f.x.hi), f.py(f.x.hi));
   for (const auto& se : series) {
     for (std::size_t i = 0; i < se.x.size() && i < se.y.size(); ++i) {
       if (!std::isfinite(se.x[i]) || !std::isfinite(se.y[i])) continue;
       if (i < se.y_err.size() && std::isfinite(se.y_err[i]))
-        s += fmt::format("<line class=\"errorbar\" x1=\"{0:.1f}\" x2=\"{0:.1f}\" y1=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"{3}\" opacity=\"0.5\"/>",
-                         f.px(se.x[i]), f.py(se.y[i] - se.y_err[i]), f.py(se.y[i] + se.y_err[i]), se.colour);
-      s += fmt::format("<circle class=\"point\" cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" fill=\"{}\"/>\n",
-                       f.px(se.x[i]), f.py(se.y[i]), se.colour);
+        s += fmt::format(
+            "<line class=\"errorbar\" x1=\"{0:.1f}\" x2=\"{0:.1f}\" y1=\"{1:.1f}\" y2=\"{2:.1f}\" "
+            "stroke=\"{3}\" opacity=\"0.5\"/>",
+            f.px(se.x[i]), f.py(se.y[i] - se.y_err[i]), f.py(se.y[i] + se.y_err[i]), se.colour);
+      s +=
+          fmt::format("<circle class=\"point\" cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" fill=\"{}\"/>\n",
+                      f.px(se.x[i]), f.py(se.y[i]), se.colour);
     }
   }
   return s + legend(f, series) + "</svg>\n";
@@ -164,8 +184,10 @@ std::string lines(const Axes& a, const std::vector<Series>& series) {
       s += fmt::format("<circle class=\"point\" cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" fill=\"{}\"/>",
                        f.px(se.x[i]), f.py(se.y[i]), se.colour);
     }
-    s += fmt::format("<polyline class=\"curve\" points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\"/>\n",
-                     points, se.colour);
+    s += fmt::format(
+        "<polyline class=\"curve\" points=\"{}\" fill=\"none\" stroke=\"{}\" "
+        "stroke-width=\"2\"/>\n",
+        points, se.colour);
   }
   return s + legend(f, series) + "</svg>\n";
 }
@@ -186,13 +208,16 @@ std::string grouped_bars(const Axes& a, const std::vector<std::string>& categori
     for (std::size_t k = 0; k < series.size(); ++k) {
       if (g >= series[k].y.size() || !std::isfinite(series[k].y[g])) continue;
       const double v = series[k].y[g];
-      s += fmt::format("<rect class=\"bar\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\">"
-                       "<title>{} {}: {:.1f}</title></rect>",
-                       gx + bar_w * static_cast<double>(k), f.py(v), bar_w, f.py(0) - f.py(v),
-                       series[k].colour, escape(series[k].name), escape(categories[g]), v);
+      s += fmt::format(
+          "<rect class=\"bar\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" "
+          "fill=\"{}\">"
+          "<title>{} {}: {:.1f}</title></rect>",
+          gx + bar_w * static_cast<double>(k), f.py(v), bar_w, f.py(0) - f.py(v), series[k].colour,
+          escape(series[k].name), escape(categories[g]), v);
     }
     s += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
-                     f.px(static_cast<double>(g) + 0.5), a.height_px - f.bottom + 14, escape(categories[g]));
+                     f.px(static_cast<double>(g) + 0.5), a.height_px - f.bottom + 14,
+                     escape(categories[g]));
   }
   return s + legend(f, series) + "</svg>\n";
 }

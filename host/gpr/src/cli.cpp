@@ -1,9 +1,9 @@
 #include "granular/gpr/cli.hpp"
 
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
 #include <memory>
 #include <numbers>
 
@@ -45,9 +45,12 @@ std::map<std::string, InputBounds> parse_bounds(std::string_view text) {
       throw UsageError("--bounds: '" + std::string(item) + "' is not name=lo:hi");
     }
     const std::string name(item.substr(0, eq));
-    const double lo = parse_number(item.substr(eq + 1, colon - eq - 1), "--bounds " + name + " lower");
+    const double lo =
+        parse_number(item.substr(eq + 1, colon - eq - 1), "--bounds " + name + " lower");
     const double hi = parse_number(item.substr(colon + 1), "--bounds " + name + " upper");
-    if (!(lo <= hi)) throw UsageError("--bounds " + name + ": lower " + fmt::format("{}", lo) + " > upper " + fmt::format("{}", hi));
+    if (!(lo <= hi))
+      throw UsageError("--bounds " + name + ": lower " + fmt::format("{}", lo) + " > upper " +
+                       fmt::format("{}", hi));
     out[name] = {lo, hi};
   }
   return out;
@@ -94,7 +97,8 @@ CheckMetrics check_model(const GpModel& model, const std::vector<Trial>& data) {
       const double z = (t.outcome_mg - mu) / s;
       nlp = 0.5 * (log2pi + 2.0 * std::log(s) + z * z);
     }
-    const double triv = 0.5 * (log2pi + std::log(yv) + (t.outcome_mg - ym) * (t.outcome_mg - ym) / yv);
+    const double triv =
+        0.5 * (log2pi + std::log(yv) + (t.outcome_mg - ym) * (t.outcome_mg - ym) / yv);
     c.msll += nlp - triv;
     const double lo = std::max(0.0, mu - 1.959964 * s), hi = mu + 1.959964 * s;
     if (t.outcome_mg >= lo && t.outcome_mg <= hi) ++inside;
@@ -107,7 +111,8 @@ CheckMetrics check_model(const GpModel& model, const std::vector<Trial>& data) {
 }
 
 struct Options {
-  std::string kind, data, out, kernel = "se", mean = "sigmoid", noise = "auto", model, at, fix, bounds;
+  std::string kind, data, out, kernel = "se", mean = "sigmoid", noise = "auto", model, at, fix,
+                               bounds;
   std::string objective = "min-std";
   int restarts = 6;
   double target_mg = 0.0, tolerance_mg = 1.0;
@@ -133,17 +138,24 @@ std::map<std::string, double> parse_assignments(std::string_view text, std::stri
 
 void add_gpr_commands(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  CLI::App* model = app.add_subcommand("model", "GPR models of scooping and pouring: fit, predict, invert, check");
+  CLI::App* model = app.add_subcommand(
+      "model", "GPR models of scooping and pouring: fit, predict, invert, check");
   model->require_subcommand(1);
 
-  CLI::App* fit = model->add_subcommand("fit", "Fit a model to trials in a CSV file and write it as JSON");
-  fit->add_option("--kind", o->kind, "scoop (score,container_mg -> scooped_mg) or pour (angle_deg,accel,inscoop_mg -> poured_mg)")->required();
+  CLI::App* fit =
+      model->add_subcommand("fit", "Fit a model to trials in a CSV file and write it as JSON");
+  fit->add_option("--kind", o->kind,
+                  "scoop (score,container_mg -> scooped_mg) or pour (angle_deg,accel,inscoop_mg -> "
+                  "poured_mg)")
+      ->required();
   fit->add_option("--data", o->data, "CSV with a header; other columns are ignored")->required();
   fit->add_option("--out", o->out, "model file to write (atomically)")->required();
   fit->add_option("--kernel", o->kernel, "se or matern52")->capture_default_str();
   fit->add_option("--mean", o->mean, "sigmoid, constant or zero")->capture_default_str();
-  fit->add_option("--noise", o->noise, "auto, homoscedastic or heteroscedastic")->capture_default_str();
-  fit->add_option("--restarts", o->restarts, "optimisations from spread starting points")->capture_default_str();
+  fit->add_option("--noise", o->noise, "auto, homoscedastic or heteroscedastic")
+      ->capture_default_str();
+  fit->add_option("--restarts", o->restarts, "optimisations from spread starting points")
+      ->capture_default_str();
   fit->callback([o] {
     const ModelSpec spec = spec_for_kind(o->kind);
     ModelChoices choices;
@@ -155,17 +167,21 @@ void add_gpr_commands(CLI::App& app) {
     if (o->noise == "auto") {
       fo.noise = NoiseChoice::kAuto;
     } else {
-      fo.noise = noise_from_string(o->noise) == NoiseKind::kLogLinear ? NoiseChoice::kHeteroscedastic
-                                                                       : NoiseChoice::kHomoscedastic;
+      fo.noise = noise_from_string(o->noise) == NoiseKind::kLogLinear
+                     ? NoiseChoice::kHeteroscedastic
+                     : NoiseChoice::kHomoscedastic;
     }
     const GpModel m = GpModel::fit(spec, read_trials_csv(o->data, spec), choices, fo);
     save_model(m, o->out);
-    fmt::print("trials: {}\nunique_inputs: {}\nlog_marginal_likelihood: {:.6f}\ntermination: {}\nnoise: {}\nwritten: {}\n",
-               m.trials().size(), m.groups().size(), m.log_marginal_likelihood(), m.fit_report().termination,
-               to_string(m.structure().noise), o->out);
+    fmt::print(
+        "trials: {}\nunique_inputs: {}\nlog_marginal_likelihood: {:.6f}\ntermination: {}\nnoise: "
+        "{}\nwritten: {}\n",
+        m.trials().size(), m.groups().size(), m.log_marginal_likelihood(),
+        m.fit_report().termination, to_string(m.structure().noise), o->out);
   });
 
-  CLI::App* predict = model->add_subcommand("predict", "Predicted mean and standard deviation at one input");
+  CLI::App* predict =
+      model->add_subcommand("predict", "Predicted mean and standard deviation at one input");
   predict->add_option("--model", o->model, "model file")->required();
   predict->add_option("--at", o->at, "inputs: name=value,...")->required();
   predict->add_flag("--json", o->json, "print JSON");
@@ -179,13 +195,16 @@ void add_gpr_commands(CLI::App& app) {
     }
   });
 
-  CLI::App* invert = model->add_subcommand("invert", "Inputs that reach a target outcome with the least uncertainty");
+  CLI::App* invert = model->add_subcommand(
+      "invert", "Inputs that reach a target outcome with the least uncertainty");
   invert->add_option("--model", o->model, "model file")->required();
   invert->add_option("--target", o->target_mg, "desired outcome (mg)")->required();
   invert->add_option("--fix", o->fix, "uncontrollable inputs: name=value,...")->required();
   invert->add_option("--bounds", o->bounds, "bounds of controllable inputs: name=lo:hi,...");
-  invert->add_option("--objective", o->objective, "min-std (the paper) or max-probability")->capture_default_str();
-  invert->add_option("--tolerance", o->tolerance_mg, "max-probability: half-width in mg")->capture_default_str();
+  invert->add_option("--objective", o->objective, "min-std (the paper) or max-probability")
+      ->capture_default_str();
+  invert->add_option("--tolerance", o->tolerance_mg, "max-probability: half-width in mg")
+      ->capture_default_str();
   invert->add_flag("--json", o->json, "print JSON");
   invert->callback([o] {
     const GpModel m = load_model(o->model);
@@ -203,7 +222,8 @@ void add_gpr_commands(CLI::App& app) {
     const InverseResult res = solve_inverse(m, r);
     if (o->json) {
       nlohmann::json j;
-      for (std::size_t i = 0; i < res.inputs.size(); ++i) j[m.spec().input_names[i]] = res.inputs[i];
+      for (std::size_t i = 0; i < res.inputs.size(); ++i)
+        j[m.spec().input_names[i]] = res.inputs[i];
       j["mean_mg"] = res.mean_mg;
       j["std_mg"] = res.std_mg;
       j["residual_mg"] = res.residual_mg;
@@ -212,14 +232,16 @@ void add_gpr_commands(CLI::App& app) {
       j["probability_within_tolerance"] = res.probability_within_tolerance;
       fmt::print("{}\n", j.dump());
     } else {
-      for (std::size_t i = 0; i < res.inputs.size(); ++i) fmt::print("{}: {:.6g}\n", m.spec().input_names[i], res.inputs[i]);
-      fmt::print("mean_mg: {:.4f}\nstd_mg: {:.4f}\nresidual_mg: {:.4g}\nreachable: {}\n", res.mean_mg, res.std_mg,
-                 res.residual_mg, res.reachable ? "yes" : "no");
+      for (std::size_t i = 0; i < res.inputs.size(); ++i)
+        fmt::print("{}: {:.6g}\n", m.spec().input_names[i], res.inputs[i]);
+      fmt::print("mean_mg: {:.4f}\nstd_mg: {:.4f}\nresidual_mg: {:.4g}\nreachable: {}\n",
+                 res.mean_mg, res.std_mg, res.residual_mg, res.reachable ? "yes" : "no");
       if (!res.reachable) fmt::print("closest_reachable_mg: {:.4f}\n", res.closest_reachable_mg);
     }
   });
 
-  CLI::App* check = model->add_subcommand("check", "RMSE, mean standardised log loss and 95 % coverage on data");
+  CLI::App* check =
+      model->add_subcommand("check", "RMSE, mean standardised log loss and 95 % coverage on data");
   check->add_option("--model", o->model, "model file")->required();
   check->add_option("--data", o->data, "CSV with the model's columns")->required();
   check->add_flag("--json", o->json, "print JSON");
@@ -227,10 +249,14 @@ void add_gpr_commands(CLI::App& app) {
     const GpModel m = load_model(o->model);
     const CheckMetrics c = check_model(m, read_trials_csv(o->data, m.spec()));
     if (o->json) {
-      fmt::print("{}\n", nlohmann::json{{"n", c.n}, {"rmse_mg", c.rmse_mg}, {"msll", c.msll},
-                                        {"coverage_95", c.coverage_95}}.dump());
+      fmt::print(
+          "{}\n",
+          nlohmann::json{
+              {"n", c.n}, {"rmse_mg", c.rmse_mg}, {"msll", c.msll}, {"coverage_95", c.coverage_95}}
+              .dump());
     } else {
-      fmt::print("n: {}\nrmse_mg: {:.4f}\nmsll: {:.4f}\ncoverage_95: {:.3f}\n", c.n, c.rmse_mg, c.msll, c.coverage_95);
+      fmt::print("n: {}\nrmse_mg: {:.4f}\nmsll: {:.4f}\ncoverage_95: {:.3f}\n", c.n, c.rmse_mg,
+                 c.msll, c.coverage_95);
     }
   });
 }

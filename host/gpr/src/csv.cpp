@@ -21,7 +21,8 @@ std::vector<std::string> split(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const auto comma = line.find(',', start);
-    out.push_back(trim(std::string_view(line).substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    out.push_back(trim(std::string_view(line).substr(
+        start, comma == std::string::npos ? std::string::npos : comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -29,7 +30,8 @@ std::vector<std::string> split(const std::string& line) {
 }
 }  // namespace
 
-std::vector<Trial> read_trials_csv(std::istream& in, const ModelSpec& spec, std::string_view source) {
+std::vector<Trial> read_trials_csv(std::istream& in, const ModelSpec& spec,
+                                   std::string_view source) {
   const std::string src(source);
   std::string line;
   std::size_t line_no = 0;
@@ -60,7 +62,8 @@ std::vector<Trial> read_trials_csv(std::istream& in, const ModelSpec& spec, std:
     const auto fields = split(line);
     Trial t;
     for (std::size_t w = 0; w < wanted.size(); ++w) {
-      const std::string where = src + " line " + std::to_string(line_no) + ": column '" + wanted[w] + "'";
+      const std::string where =
+          src + " line " + std::to_string(line_no) + ": column '" + wanted[w] + "'";
       if (column[w] >= fields.size()) throw UsageError(where + ": missing value");
       const std::string& f = fields[column[w]];
       double v = 0.0;

@@ -24,8 +24,8 @@ double halton(std::size_t index, std::size_t base) {
 constexpr std::size_t kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
 
 struct Box {
-  std::vector<double> lower, upper;         // hard bounds
-  std::vector<double> start_lo, start_hi;   // where spread starts are drawn
+  std::vector<double> lower, upper;        // hard bounds
+  std::vector<double> start_lo, start_hi;  // where spread starts are drawn
 };
 
 Box make_box(const ModelStructure& s, const ReplicateGroups& g, const HyperparameterBounds& b) {
@@ -37,13 +37,16 @@ Box make_box(const ModelStructure& s, const ReplicateGroups& g, const Hyperparam
     box.start_lo.push_back(std::clamp(slo, lo, hi));
     box.start_hi.push_back(std::clamp(shi, lo, hi));
   };
-  add(std::log(b.min_signal_variance), std::log(b.max_signal_variance), std::log(0.1), std::log(10.0));
+  add(std::log(b.min_signal_variance), std::log(b.max_signal_variance), std::log(0.1),
+      std::log(10.0));
   for (std::size_t j = 0; j < d; ++j) {
     add(std::log(b.min_length_scale), std::log(b.max_length_scale), std::log(0.1), std::log(10.0));
   }
-  add(std::log(b.min_noise_variance), std::log(b.max_noise_variance), std::log(1e-3), std::log(1.0));
+  add(std::log(b.min_noise_variance), std::log(b.max_noise_variance), std::log(1e-3),
+      std::log(1.0));
   if (s.noise == NoiseKind::kLogLinear) {
-    for (std::size_t j = 0; j < d; ++j) add(-b.max_abs_noise_slope, b.max_abs_noise_slope, -1.0, 1.0);
+    for (std::size_t j = 0; j < d; ++j)
+      add(-b.max_abs_noise_slope, b.max_abs_noise_slope, -1.0, 1.0);
   }
   const double ymax = g.mean.maxCoeff(), ymin = g.mean.minCoeff();
   const double yabs = std::max(std::abs(ymax), std::abs(ymin));
@@ -136,7 +139,8 @@ Single fit_structure(const ModelStructure& s, const ReplicateGroups& g, const Fi
 
   Single best;
   for (auto& x0 : starts) {
-    for (std::size_t i = 0; i < x0.size(); ++i) x0[i] = std::clamp(x0[i], box.lower[i], box.upper[i]);
+    for (std::size_t i = 0; i < x0.size(); ++i)
+      x0[i] = std::clamp(x0[i], box.lower[i], box.upper[i]);
     nlopt::opt opt = make_lbfgs(box.lower, box.upper, o.xtol_rel, o.max_evaluations_per_start,
                                 o.vector_storage, o.ftol_rel);
     joined = false;
@@ -166,7 +170,7 @@ FitResult fit_hyperparameters(const ModelStructure& structure, const ReplicateGr
   const auto d = static_cast<std::size_t>(groups.x.cols());
   ModelStructure homo = structure;
   homo.noise = options.noise == NoiseChoice::kHeteroscedastic ? NoiseKind::kLogLinear
-                                                               : NoiseKind::kHomoscedastic;
+                                                              : NoiseKind::kHomoscedastic;
   std::vector<std::vector<double>> initial;
   if (options.initial) {
     Hyperparameters h = *options.initial;
@@ -181,7 +185,8 @@ FitResult fit_hyperparameters(const ModelStructure& structure, const ReplicateGr
   result.structure = homo;
   result.report.evaluations = first.evaluations;
   result.report.starts = options.starts;
-  if (!std::isfinite(first.lml)) throw NumericalError("no start gave a finite log marginal likelihood");
+  if (!std::isfinite(first.lml))
+    throw NumericalError("no start gave a finite log marginal likelihood");
 
   const bool try_hetero = options.noise == NoiseChoice::kAuto &&
                           groups.replicated_group_count() >= std::max<std::size_t>(3, d + 2);
@@ -189,13 +194,16 @@ FitResult fit_hyperparameters(const ModelStructure& structure, const ReplicateGr
     ModelStructure hetero = structure;
     hetero.noise = NoiseKind::kLogLinear;
     // Start from the homoscedastic optimum with zero slopes, then spread points.
-    Hyperparameters h0 = unpack(homo, d, Eigen::Map<const Eigen::VectorXd>(
-                                             first.theta.data(), static_cast<Eigen::Index>(first.theta.size())));
+    Hyperparameters h0 =
+        unpack(homo, d,
+               Eigen::Map<const Eigen::VectorXd>(first.theta.data(),
+                                                 static_cast<Eigen::Index>(first.theta.size())));
     h0.noise_slopes = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d));
     const Eigen::VectorXd t0 = pack(hetero, h0);
     FitOptions o2 = options;
     o2.starts = std::max(2, options.starts / 2);
-    Single second = fit_structure(hetero, groups, o2, {std::vector<double>(t0.data(), t0.data() + t0.size())});
+    Single second =
+        fit_structure(hetero, groups, o2, {std::vector<double>(t0.data(), t0.data() + t0.size())});
     result.report.evaluations += second.evaluations;
     result.report.starts += o2.starts;
     result.report.heteroscedastic_lml_gain = second.lml - first.lml;
@@ -204,8 +212,10 @@ FitResult fit_hyperparameters(const ModelStructure& structure, const ReplicateGr
       result.structure = hetero;
     }
   }
-  result.hyperparameters = unpack(result.structure, d,
-                                  Eigen::Map<const Eigen::VectorXd>(first.theta.data(), static_cast<Eigen::Index>(first.theta.size())));
+  result.hyperparameters =
+      unpack(result.structure, d,
+             Eigen::Map<const Eigen::VectorXd>(first.theta.data(),
+                                               static_cast<Eigen::Index>(first.theta.size())));
   result.report.log_marginal_likelihood = first.lml;
   result.report.termination = first.termination;
   result.report.noise = result.structure.noise;

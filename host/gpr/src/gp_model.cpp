@@ -18,9 +18,11 @@ void validate_trial(const ModelSpec& spec, const Trial& t) {
                      " inputs, got " + std::to_string(t.inputs.size()));
   }
   for (std::size_t j = 0; j < t.inputs.size(); ++j) {
-    if (!std::isfinite(t.inputs[j])) throw UsageError("trial input " + spec.input_names[j] + " is not finite");
+    if (!std::isfinite(t.inputs[j]))
+      throw UsageError("trial input " + spec.input_names[j] + " is not finite");
   }
-  if (!std::isfinite(t.outcome_mg)) throw UsageError("trial outcome " + spec.output_name + " is not finite");
+  if (!std::isfinite(t.outcome_mg))
+    throw UsageError("trial outcome " + spec.output_name + " is not finite");
 }
 
 std::span<const double> span_of(const Eigen::VectorXd& v) {
@@ -64,13 +66,15 @@ RectifiedMoments rectified_moments(double mu, double s) {
 
 GpModel GpModel::fit(const ModelSpec& spec, std::vector<Trial> trials, const ModelChoices& choices,
                      const FitOptions& options) {
-  if (trials.size() < 2) throw UsageError("a fit needs at least 2 trials, got " + std::to_string(trials.size()));
+  if (trials.size() < 2)
+    throw UsageError("a fit needs at least 2 trials, got " + std::to_string(trials.size()));
   for (const auto& t : trials) validate_trial(spec, t);
   ModelStructure structure;
   structure.kernel = choices.kernel;
   structure.mean.kind = choices.mean;
   structure.mean.input_index = choices.mean_input.value_or(spec.default_mean_input);
-  if (structure.mean.input_index >= spec.input_count()) throw UsageError("mean input index out of range");
+  if (structure.mean.input_index >= spec.input_count())
+    throw UsageError("mean input index out of range");
   Scaling scaling = Scaling::from_trials(trials, choices.mean == MeanKind::kZero);
   const ReplicateGroups groups = ReplicateGroups::from_trials(trials, scaling);
   FitResult r = fit_hyperparameters(structure, groups, options);
@@ -84,11 +88,15 @@ GpModel GpModel::from_parts(ModelSpec spec, ModelStructure structure, Scaling sc
   const auto d = static_cast<Eigen::Index>(spec.input_count());
   if (trials.empty()) throw UsageError("a model needs at least one trial");
   for (const auto& t : trials) validate_trial(spec, t);
-  if (scaling.x_offset.size() != d || scaling.x_scale.size() != d) throw UsageError("scaling has the wrong input count");
-  if (hyperparameters.length_scales.size() != d) throw UsageError("length_scales has the wrong input count");
+  if (scaling.x_offset.size() != d || scaling.x_scale.size() != d)
+    throw UsageError("scaling has the wrong input count");
+  if (hyperparameters.length_scales.size() != d)
+    throw UsageError("length_scales has the wrong input count");
   const Eigen::Index slopes = structure.noise == NoiseKind::kLogLinear ? d : 0;
-  if (hyperparameters.noise_slopes.size() != slopes) throw UsageError("noise_slopes has the wrong size for the noise model");
-  if (hyperparameters.mean_parameters.size() != static_cast<Eigen::Index>(structure.mean.parameter_count())) {
+  if (hyperparameters.noise_slopes.size() != slopes)
+    throw UsageError("noise_slopes has the wrong size for the noise model");
+  if (hyperparameters.mean_parameters.size() !=
+      static_cast<Eigen::Index>(structure.mean.parameter_count())) {
     throw UsageError("mean_parameters has the wrong size for the mean function");
   }
   if (!(hyperparameters.signal_variance > 0.0) || !(hyperparameters.noise_variance > 0.0) ||
@@ -108,14 +116,17 @@ GpModel GpModel::from_parts(ModelSpec spec, ModelStructure structure, Scaling sc
   return m;
 }
 
-void GpModel::refactorise() { factor_ = factorise(structure_, hyper_, groups_); }
+void GpModel::refactorise() {
+  factor_ = factorise(structure_, hyper_, groups_);
+}
 
 void GpModel::update_alpha() {
   const Eigen::Index m = groups_.x.rows();
   Eigen::VectorXd xrow(groups_.x.cols());
   for (Eigen::Index i = 0; i < m; ++i) {
     xrow = groups_.x.row(i).transpose();
-    factor_.residual[i] = groups_.mean[i] - structure_.mean.value(span_of(xrow), span_of(hyper_.mean_parameters));
+    factor_.residual[i] =
+        groups_.mean[i] - structure_.mean.value(span_of(xrow), span_of(hyper_.mean_parameters));
   }
   factor_.alpha = factor_.lower.triangularView<Eigen::Lower>().solve(factor_.residual);
   factor_.lower.triangularView<Eigen::Lower>().transpose().solveInPlace(factor_.alpha);
@@ -178,13 +189,14 @@ Prediction GpModel::predict(std::span<const double> inputs, bool with_gradients)
   p.dgaussian_std_dx.resize(n);
   for (Eigen::Index j = 0; j < d; ++j) {
     const auto ju = static_cast<std::size_t>(j);
-    const double dmu_s = structure_.mean.input_derivative(xspan, mean_params, ju) + dk.col(j).dot(factor_.alpha);
+    const double dmu_s =
+        structure_.mean.input_derivative(xspan, mean_params, ju) + dk.col(j).dot(factor_.alpha);
     const double dvar_s = -2.0 * dk.col(j).dot(w);
     const double dnoise_s = hyper_.noise_slopes.size() ? noise_s * hyper_.noise_slopes[j] : 0.0;
     const double dmu = ys * dmu_s / scaling_.x_scale[j];
-    const double ds = p.gaussian_std_mg > 0.0
-                          ? ys2 * (dvar_s + dnoise_s) / (2.0 * p.gaussian_std_mg) / scaling_.x_scale[j]
-                          : 0.0;
+    const double ds = p.gaussian_std_mg > 0.0 ? ys2 * (dvar_s + dnoise_s) /
+                                                    (2.0 * p.gaussian_std_mg) / scaling_.x_scale[j]
+                                              : 0.0;
     p.dgaussian_mean_dx[ju] = dmu;
     p.dgaussian_std_dx[ju] = ds;
     p.dmean_dx[ju] = r.dmean_dmu * dmu + r.dmean_ds * ds;
@@ -207,7 +219,8 @@ Prediction GpModel::physical_prediction(double mu_s, double var_s, double noise_
   return p;
 }
 
-std::vector<Prediction> GpModel::predict_batch(const std::vector<std::vector<double>>& inputs) const {
+std::vector<Prediction> GpModel::predict_batch(
+    const std::vector<std::vector<double>>& inputs) const {
   for (const auto& x : inputs) {
     if (x.size() != spec_.input_count()) throw UsageError("predict_batch: wrong input count");
   }
@@ -262,7 +275,8 @@ void GpModel::add_trial(const Trial& trial) {
     const Eigen::VectorXd xg = groups_.x.row(gi).transpose();
     const double s2 = hyper_.noise_variance_at(xg);
     Eigen::VectorXd k(gi);
-    for (Eigen::Index i = 0; i < gi; ++i) k[i] = covariance(structure_, hyper_, groups_.x.row(gi), groups_.x.row(i));
+    for (Eigen::Index i = 0; i < gi; ++i)
+      k[i] = covariance(structure_, hyper_, groups_.x.row(gi), groups_.x.row(i));
     const Eigen::VectorXd l = factor_.lower.triangularView<Eigen::Lower>().solve(k);
     const double d2 = hyper_.signal_variance + s2 + factor_.jitter - l.squaredNorm();
     factor_.group_noise.conservativeResize(m);

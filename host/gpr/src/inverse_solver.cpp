@@ -27,22 +27,31 @@ std::map<std::string, InputBounds> default_bounds(const GpModel& model) {
 
 namespace {
 
-double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
-double normal_pdf(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2.0 * std::numbers::pi); }
+double normal_cdf(double z) {
+  return 0.5 * std::erfc(-z / std::numbers::sqrt2);
+}
+double normal_pdf(double z) {
+  return std::exp(-0.5 * z * z) / std::sqrt(2.0 * std::numbers::pi);
+}
 
 // Predictions in the unit box u in [0,1]^k of the free inputs.
 class Problem {
  public:
   Problem(const GpModel& model, std::vector<double> base, std::vector<std::size_t> free,
           std::vector<InputBounds> bounds, double target, double tolerance)
-      : model_(model), base_(std::move(base)), free_(std::move(free)), bounds_(std::move(bounds)),
-        target_(target), tolerance_(tolerance) {}
+      : model_(model),
+        base_(std::move(base)),
+        free_(std::move(free)),
+        bounds_(std::move(bounds)),
+        target_(target),
+        tolerance_(tolerance) {}
 
   std::size_t dim() const { return free_.size(); }
   std::vector<double> inputs(const std::vector<double>& u) const {
     std::vector<double> x = base_;
     for (std::size_t i = 0; i < free_.size(); ++i) {
-      x[free_[i]] = bounds_[i].lower + std::clamp(u[i], 0.0, 1.0) * (bounds_[i].upper - bounds_[i].lower);
+      x[free_[i]] =
+          bounds_[i].lower + std::clamp(u[i], 0.0, 1.0) * (bounds_[i].upper - bounds_[i].lower);
     }
     return x;
   }
@@ -80,7 +89,8 @@ class Problem {
       const double dmu = -(normal_pdf(zh) - (includes_zero ? 0.0 : normal_pdf(zl))) / s;
       const double ds = -(normal_pdf(zh) * zh - (includes_zero ? 0.0 : normal_pdf(zl) * zl)) / s;
       for (std::size_t i = 0; i < dim(); ++i) {
-        (*g)[i] = (dmu * p.dgaussian_mean_dx[free_[i]] + ds * p.dgaussian_std_dx[free_[i]]) * width(i);
+        (*g)[i] =
+            (dmu * p.dgaussian_mean_dx[free_[i]] + ds * p.dgaussian_std_dx[free_[i]]) * width(i);
       }
     }
     return prob;
@@ -184,8 +194,9 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
   for (std::size_t j = 0; j < spec.input_count(); ++j) {
     if (pinned[j]) continue;
     if (!spec.controllable[j]) {
-      throw UsageError("input " + spec.input_names[j] + " is not controllable: give its value with --fix " +
-                       spec.input_names[j] + "=VALUE");
+      throw UsageError("input " + spec.input_names[j] +
+                       " is not controllable: give its value with --fix " + spec.input_names[j] +
+                       "=VALUE");
     }
     const auto it = request.bounds.find(spec.input_names[j]);
     free.push_back(j);
@@ -218,8 +229,10 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
   std::vector<std::vector<double>> pts = scan_points(k);
   std::vector<std::pair<double, std::vector<double>>> scored;
   for (auto& u : pts) scored.emplace_back(std::abs(problem.scan_residual(u)), u);
-  std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  const std::size_t n_project = std::min(scored.size(), static_cast<std::size_t>(2 * request.starts));
+  std::sort(scored.begin(), scored.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  const std::size_t n_project =
+      std::min(scored.size(), static_cast<std::size_t>(2 * request.starts));
   std::vector<std::vector<double>> feasible_points;
   std::vector<double> closest = scored.front().second;
   double closest_abs = scored.front().first;
@@ -243,7 +256,8 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
       return h * h;
     };
     for (std::size_t i = 0; i < std::min<std::size_t>(3, scored.size()); ++i) {
-      nlopt::opt opt = make_lbfgs(std::vector<double>(k, 0.0), std::vector<double>(k, 1.0), 1e-10, 200);
+      nlopt::opt opt =
+          make_lbfgs(std::vector<double>(k, 0.0), std::vector<double>(k, 1.0), 1e-10, 200);
       const OptimiseOutcome out = run_minimisation(opt, sq, scored[i].second);
       for (const auto& u : {out.x, problem.project(out.x)}) {
         if (std::abs(problem.residual(u)) < closest_abs) {
@@ -279,7 +293,8 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
   auto consider = [&](const std::vector<double>& u_raw, const std::string& method, double value) {
     const std::vector<double> u = problem.project(u_raw);
     if (!problem.feasible(u)) return;
-    const double v = request.objective == InverseObjective::kMinimiseStd ? problem.std_mg(u, g) : value;
+    const double v =
+        request.objective == InverseObjective::kMinimiseStd ? problem.std_mg(u, g) : value;
     if (v < best_value) {
       best_value = v;
       best = u;
@@ -302,7 +317,8 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
       auglag.set_local_optimizer(local);
       auglag.set_xtol_rel(1e-8);
       auglag.set_maxeval(300);
-      auglag.add_equality_constraint(&constraint_trampoline, &problem, 1e-2 * request.constraint_tolerance_mg);
+      auglag.add_equality_constraint(&constraint_trampoline, &problem,
+                                     1e-2 * request.constraint_tolerance_mg);
       const OptimiseOutcome a = run_minimisation(auglag, std_objective, start, feasible);
       consider(a.x, "auglag+lbfgs", a.value);
       if (request.cross_check_slsqp) {
@@ -311,7 +327,8 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
         slsqp.set_upper_bounds(hi);
         slsqp.set_xtol_rel(1e-8);
         slsqp.set_maxeval(100);
-        slsqp.add_equality_constraint(&constraint_trampoline, &problem, 1e-2 * request.constraint_tolerance_mg);
+        slsqp.add_equality_constraint(&constraint_trampoline, &problem,
+                                      1e-2 * request.constraint_tolerance_mg);
         const OptimiseOutcome s = run_minimisation(slsqp, std_objective, start, feasible);
         consider(s.x, "slsqp", s.value);
       }
@@ -322,7 +339,7 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
   // Probability objective: maximise P(|outcome - target| <= tolerance), no mean constraint.
   Problem prob(model, base, free, bounds, request.target_mg, request.tolerance_mg);
   const Objective neg_p = [&](const std::vector<double>& u, std::vector<double>& gr) {
-    return -prob.probability(u, gr.empty() ? nullptr : &gr) ;
+    return -prob.probability(u, gr.empty() ? nullptr : &gr);
   };
   auto negate_grad = [&](const std::vector<double>& u, std::vector<double>& gr) {
     const double v = neg_p(u, gr);

@@ -44,8 +44,7 @@ Eigen::VectorXd pack(const ModelStructure& s, const Hyperparameters& h) {
   return t;
 }
 
-Hyperparameters unpack(const ModelStructure& s, std::size_t input_count,
-                       const Eigen::VectorXd& t) {
+Hyperparameters unpack(const ModelStructure& s, std::size_t input_count, const Eigen::VectorXd& t) {
   const auto d = static_cast<Eigen::Index>(input_count);
   Hyperparameters h;
   Eigen::Index k = 0;
@@ -218,8 +217,8 @@ Factorisation factorise(const ModelStructure& s, const Hyperparameters& h,
 double log_marginal_likelihood(const Factorisation& f, const ReplicateGroups& groups) {
   const double log2pi = std::log(2.0 * std::numbers::pi);
   const auto m = static_cast<double>(groups.size());
-  double lml = -0.5 * f.residual.dot(f.alpha) - f.lower.diagonal().array().log().sum() -
-               0.5 * m * log2pi;
+  double lml =
+      -0.5 * f.residual.dot(f.alpha) - f.lower.diagonal().array().log().sum() - 0.5 * m * log2pi;
   for (Eigen::Index g = 0; g < groups.count.size(); ++g) {
     const double n = groups.count[g];
     const double s2 = f.group_noise[g];
@@ -304,7 +303,8 @@ double log_marginal_likelihood(const ModelStructure& s, const ReplicateGroups& g
     if (p > 8) throw UsageError("mean function with more than 8 parameters");
     for (Eigen::Index g = 0; g < m; ++g) {
       ws.xrow = groups.x.row(g).transpose();
-      s.mean.parameter_gradient(span_of(ws.xrow), span_of(h.mean_parameters), std::span<double>(pg, p));
+      s.mean.parameter_gradient(span_of(ws.xrow), span_of(h.mean_parameters),
+                                std::span<double>(pg, p));
       for (std::size_t q = 0; q < p; ++q) total[q] += alpha[g] * pg[q];
     }
     for (std::size_t q = 0; q < p; ++q) (*grad)[k++] = total[q];

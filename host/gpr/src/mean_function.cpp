@@ -9,9 +9,12 @@ namespace granular::gpr {
 
 std::string_view to_string(MeanKind kind) {
   switch (kind) {
-    case MeanKind::kZero: return "zero";
-    case MeanKind::kConstant: return "constant";
-    case MeanKind::kSigmoid: return "sigmoid";
+    case MeanKind::kZero:
+      return "zero";
+    case MeanKind::kConstant:
+      return "constant";
+    case MeanKind::kSigmoid:
+      return "sigmoid";
   }
   return "zero";
 }
@@ -26,22 +29,30 @@ MeanKind mean_from_string(std::string_view name) {
 
 std::size_t MeanFunction::parameter_count() const {
   switch (kind) {
-    case MeanKind::kZero: return 0;
-    case MeanKind::kConstant: return 1;
-    case MeanKind::kSigmoid: return 3;
+    case MeanKind::kZero:
+      return 0;
+    case MeanKind::kConstant:
+      return 1;
+    case MeanKind::kSigmoid:
+      return 3;
   }
   return 0;
 }
 
 namespace {
-double logistic(double t) { return 1.0 / (1.0 + std::exp(-t)); }
+double logistic(double t) {
+  return 1.0 / (1.0 + std::exp(-t));
+}
 }  // namespace
 
 double MeanFunction::value(std::span<const double> x, std::span<const double> params) const {
   switch (kind) {
-    case MeanKind::kZero: return 0.0;
-    case MeanKind::kConstant: return params[0];
-    case MeanKind::kSigmoid: return params[0] * logistic(params[1] * (x[input_index] - params[2]));
+    case MeanKind::kZero:
+      return 0.0;
+    case MeanKind::kConstant:
+      return params[0];
+    case MeanKind::kSigmoid:
+      return params[0] * logistic(params[1] * (x[input_index] - params[2]));
   }
   return 0.0;
 }

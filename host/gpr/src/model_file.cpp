@@ -1,9 +1,9 @@
 #include "granular/gpr/model_file.hpp"
 
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "granular/common/errors.hpp"
 
@@ -19,7 +19,8 @@ json to_array(const Eigen::VectorXd& v) {
 }
 
 const json& field(const json& j, const std::string& name, const std::string& path) {
-  if (!j.is_object() || !j.contains(name)) throw UsageError("model file: missing field '" + path + name + "'");
+  if (!j.is_object() || !j.contains(name))
+    throw UsageError("model file: missing field '" + path + name + "'");
   return j.at(name);
 }
 double number(const json& j, const std::string& name, const std::string& path) {
@@ -37,7 +38,8 @@ Eigen::VectorXd vector(const json& j, const std::string& name, const std::string
   if (!v.is_array()) throw UsageError("model file: field '" + path + name + "' must be an array");
   Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) {
-    if (!v[i].is_number()) throw UsageError("model file: field '" + path + name + "' must hold numbers");
+    if (!v[i].is_number())
+      throw UsageError("model file: field '" + path + name + "' must hold numbers");
     out[static_cast<Eigen::Index>(i)] = v[i].get<double>();
   }
   return out;
@@ -55,44 +57,51 @@ json model_to_json(const GpModel& model) {
     trials.push_back(row);
   }
   const auto& r = model.fit_report();
-  return json{
-      {"format", "granular-gpr-model"},
-      {"version", kModelFileVersion},
-      {"kind", model.spec().kind},
-      {"inputs", model.spec().input_names},
-      {"output", model.spec().output_name},
-      {"kernel", std::string(to_string(st.kernel))},
-      {"mean", {{"kind", std::string(to_string(st.mean.kind))},
+  return json{{"format", "granular-gpr-model"},
+              {"version", kModelFileVersion},
+              {"kind", model.spec().kind},
+              {"inputs", model.spec().input_names},
+              {"output", model.spec().output_name},
+              {"kernel", std::string(to_string(st.kernel))},
+              {"mean",
+               {{"kind", std::string(to_string(st.mean.kind))},
                 {"input", model.spec().input_names[st.mean.input_index]}}},
-      {"noise", std::string(to_string(st.noise))},
-      {"hyperparameters", {{"signal_variance", h.signal_variance},
-                           {"length_scales", to_array(h.length_scales)},
-                           {"noise_variance", h.noise_variance},
-                           {"noise_slopes", to_array(h.noise_slopes)},
-                           {"mean_parameters", to_array(h.mean_parameters)}}},
-      {"scaling", {{"x_offset", to_array(s.x_offset)},
-                   {"x_scale", to_array(s.x_scale)},
-                   {"y_offset", s.y_offset},
-                   {"y_scale", s.y_scale}}},
-      {"fit", {{"log_marginal_likelihood", model.log_marginal_likelihood()},
-               {"termination", r.termination},
-               {"evaluations", r.evaluations},
-               {"starts", r.starts}}},
-      {"trials", trials}};
+              {"noise", std::string(to_string(st.noise))},
+              {"hyperparameters",
+               {{"signal_variance", h.signal_variance},
+                {"length_scales", to_array(h.length_scales)},
+                {"noise_variance", h.noise_variance},
+                {"noise_slopes", to_array(h.noise_slopes)},
+                {"mean_parameters", to_array(h.mean_parameters)}}},
+              {"scaling",
+               {{"x_offset", to_array(s.x_offset)},
+                {"x_scale", to_array(s.x_scale)},
+                {"y_offset", s.y_offset},
+                {"y_scale", s.y_scale}}},
+              {"fit",
+               {{"log_marginal_likelihood", model.log_marginal_likelihood()},
+                {"termination", r.termination},
+                {"evaluations", r.evaluations},
+                {"starts", r.starts}}},
+              {"trials", trials}};
 }
 
 GpModel model_from_json(const json& j) {
   if (!j.is_object()) throw UsageError("model file: not a JSON object");
-  if (text(j, "format", "") != "granular-gpr-model") throw UsageError("model file: format is not granular-gpr-model");
+  if (text(j, "format", "") != "granular-gpr-model")
+    throw UsageError("model file: format is not granular-gpr-model");
   const json& version = field(j, "version", "");
   if (!version.is_number_integer() || version.get<int>() != kModelFileVersion) {
-    throw UsageError("model file: version " + version.dump() + " is not supported (this program reads version " +
+    throw UsageError("model file: version " + version.dump() +
+                     " is not supported (this program reads version " +
                      std::to_string(kModelFileVersion) + ")");
   }
   ModelSpec spec = spec_for_kind(text(j, "kind", ""));
   const json& inputs = field(j, "inputs", "");
-  if (inputs != json(spec.input_names)) throw UsageError("model file: field 'inputs' does not match a " + spec.kind + " model");
-  if (text(j, "output", "") != spec.output_name) throw UsageError("model file: field 'output' does not match a " + spec.kind + " model");
+  if (inputs != json(spec.input_names))
+    throw UsageError("model file: field 'inputs' does not match a " + spec.kind + " model");
+  if (text(j, "output", "") != spec.output_name)
+    throw UsageError("model file: field 'output' does not match a " + spec.kind + " model");
   ModelStructure st;
   st.kernel = kernel_from_string(text(j, "kernel", ""));
   const json& mean = field(j, "mean", "");
@@ -129,7 +138,8 @@ GpModel model_from_json(const json& j) {
     }
     Trial t;
     for (std::size_t c = 0; c < row.size(); ++c) {
-      if (!row[c].is_number()) throw UsageError("model file: trials[" + std::to_string(i) + "] must hold numbers");
+      if (!row[c].is_number())
+        throw UsageError("model file: trials[" + std::to_string(i) + "] must hold numbers");
       if (c < spec.input_count()) {
         t.inputs.push_back(row[c].get<double>());
       } else {
@@ -139,7 +149,8 @@ GpModel model_from_json(const json& j) {
     trials.push_back(std::move(t));
   }
   if (trials.empty()) throw UsageError("model file: field 'trials' is empty");
-  return GpModel::from_parts(std::move(spec), st, std::move(s), std::move(h), std::move(trials), report);
+  return GpModel::from_parts(std::move(spec), st, std::move(s), std::move(h), std::move(trials),
+                             report);
 }
 
 void save_model(const GpModel& model, const std::filesystem::path& path) {

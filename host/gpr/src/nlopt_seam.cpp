@@ -9,18 +9,30 @@ namespace granular::gpr {
 
 std::string nlopt_result_text(int code) {
   switch (code) {
-    case 1: return "converged";
-    case 2: return "converged (stopval reached)";
-    case 3: return "converged (ftol reached)";
-    case 4: return "converged (xtol reached)";
-    case 5: return "stopped: evaluation budget used (maxeval)";
-    case 6: return "stopped: time budget used (maxtime)";
-    case -1: return "failure (NLopt 'nlopt failure': line search gave up; best point kept)";
-    case -2: return "failure: invalid arguments";
-    case -3: return "failure: out of memory";
-    case -4: return "stopped: roundoff limited (best point kept)";
-    case -5: return "stopped: forced stop";
-    default: return "unknown NLopt result " + std::to_string(code);
+    case 1:
+      return "converged";
+    case 2:
+      return "converged (stopval reached)";
+    case 3:
+      return "converged (ftol reached)";
+    case 4:
+      return "converged (xtol reached)";
+    case 5:
+      return "stopped: evaluation budget used (maxeval)";
+    case 6:
+      return "stopped: time budget used (maxtime)";
+    case -1:
+      return "failure (NLopt 'nlopt failure': line search gave up; best point kept)";
+    case -2:
+      return "failure: invalid arguments";
+    case -3:
+      return "failure: out of memory";
+    case -4:
+      return "stopped: roundoff limited (best point kept)";
+    case -5:
+      return "stopped: forced stop";
+    default:
+      return "unknown NLopt result " + std::to_string(code);
   }
 }
 

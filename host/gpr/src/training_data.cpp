@@ -13,8 +13,8 @@ std::size_t ModelSpec::input_index(std::string_view name) const {
   }
   std::string known;
   for (const auto& n : input_names) known += (known.empty() ? "" : ", ") + n;
-  throw UsageError("unknown input '" + std::string(name) + "' for a " + kind + " model (inputs: " +
-                   known + ")");
+  throw UsageError("unknown input '" + std::string(name) + "' for a " + kind +
+                   " model (inputs: " + known + ")");
 }
 
 ModelSpec spec_for_kind(std::string_view kind) {
@@ -22,8 +22,8 @@ ModelSpec spec_for_kind(std::string_view kind) {
     return ModelSpec{"scoop", {"score", "container_mg"}, {true, false}, "scooped_mg", 0};
   }
   if (kind == "pour") {
-    return ModelSpec{"pour", {"angle_deg", "accel", "inscoop_mg"}, {true, true, false},
-                     "poured_mg", 0};
+    return ModelSpec{
+        "pour", {"angle_deg", "accel", "inscoop_mg"}, {true, true, false}, "poured_mg", 0};
   }
   throw UsageError("unknown model kind '" + std::string(kind) + "' (expected scoop or pour)");
 }

@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <optional>
 
+#include "granular/adapters/board_scale.hpp"
+#include "granular/adapters/camera_perception.hpp"
+#include "granular/adapters/egm_robot.hpp"
 #include "granular/can/bus_factory.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/egm/client.hpp"
@@ -12,27 +15,27 @@
 #include "granular/endeffector/end_effector_client.hpp"
 #include "granular/motion/primitives.hpp"
 #include "granular/perception/camera.hpp"
-#include "granular/adapters/board_scale.hpp"
-#include "granular/adapters/camera_perception.hpp"
-#include "granular/adapters/egm_robot.hpp"
 
 namespace granular::hardware {
 namespace {
 
 motion::Primitives make_primitives(const supervisor::CellConfig& c) {
   auto container = [](const supervisor::ContainerGeometry& k) {
-    return motion::Container{Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
-                                             k.floor_centre_in_base_mm[2]),
-                             k.inner_diameter_mm, k.wall_height_mm};
+    return motion::Container{
+        Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
+                        k.floor_centre_in_base_mm[2]),
+        k.inner_diameter_mm, k.wall_height_mm};
   };
   motion::CellGeometry g;
   g.source = container(c.source);
   g.target = container(c.target);
-  return motion::Primitives(g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
+  return motion::Primitives(
+      g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
 }
 
 std::unique_ptr<perception::Camera> open_camera(const supervisor::CameraConfig& c) {
-  if (c.device == "sim") throw UsageError("camera device \"sim\" exists only in the simulated cell");
+  if (c.device == "sim")
+    throw UsageError("camera device \"sim\" exists only in the simulated cell");
   if (std::filesystem::exists(c.device) && !c.device.starts_with("/dev/")) {
     return std::make_unique<perception::FileCamera>(c.device);
   }
@@ -72,7 +75,8 @@ struct HardwareCell::Parts {
 };
 
 HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
-  if (config.simulated()) throw UsageError("cell " + config.name + " is a simulated cell, not hardware");
+  if (config.simulated())
+    throw UsageError("cell " + config.name + " is a simulated cell, not hardware");
   try {
     parts_ = std::make_unique<Parts>(config);
   } catch (const std::system_error& e) {
@@ -101,7 +105,8 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
       p.scale.emplace(p.clock, p.client);
       break;
     } catch (const CellFault& e) {
-      if (attempt == kConnectAttempts) throw CellFault(fmt::format("{} ({} attempts)", e.what(), kConnectAttempts));
+      if (attempt == kConnectAttempts)
+        throw CellFault(fmt::format("{} ({} attempts)", e.what(), kConnectAttempts));
     }
   }
   // Real time: the keepalive answers the robot on its own thread, also while the host plans
@@ -118,8 +123,12 @@ HardwareCell::~HardwareCell() {
   }
 }
 
-Clock& HardwareCell::clock() { return parts_->clock; }
-const supervisor::CellConfig& HardwareCell::config() const { return parts_->config; }
+Clock& HardwareCell::clock() {
+  return parts_->clock;
+}
+const supervisor::CellConfig& HardwareCell::config() const {
+  return parts_->config;
+}
 
 supervisor::CellPorts HardwareCell::ports() {
   supervisor::CellPorts ports;
@@ -132,27 +141,33 @@ supervisor::CellPorts HardwareCell::ports() {
 std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
   Parts& p = *parts_;
   std::vector<std::pair<std::string, std::string>> lines;
-  lines.emplace_back("connection", fmt::format("hardware cell {}, board node {} on {}", p.config.name,
-                                               p.config.can.node_id, p.bus->name()));
+  lines.emplace_back("connection", fmt::format("hardware cell {}, board node {} on {}",
+                                               p.config.name, p.config.can.node_id, p.bus->name()));
   if (const auto& id = p.client.identity()) {
-    lines.emplace_back("firmware", fmt::format("{}.{}.{} on a {} board, protocol {}.{}", id->firmware_major,
-                                               id->firmware_minor, id->firmware_patch,
-                                               protocol::to_string(id->board_kind), id->protocol_major,
-                                               id->protocol_minor));
+    lines.emplace_back(
+        "firmware",
+        fmt::format("{}.{}.{} on a {} board, protocol {}.{}", id->firmware_major,
+                    id->firmware_minor, id->firmware_patch, protocol::to_string(id->board_kind),
+                    id->protocol_major, id->protocol_minor));
   }
   lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
   const auto q = p.egm_client.read_feedback();
-  lines.emplace_back("robot", fmt::format("EGM on port {}, joints ({:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
-                                          p.config.robot.egm_port, q[0], q[1], q[2], q[3], q[4], q[5]));
+  lines.emplace_back(
+      "robot",
+      fmt::format("EGM on port {}, joints ({:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
+                  p.config.robot.egm_port, q[0], q[1], q[2], q[3], q[4], q[5]));
   const cv::Mat image = p.camera->capture();
-  lines.emplace_back("camera", fmt::format("{} ({}x{})", p.config.camera.device, image.cols, image.rows));
-  lines.emplace_back("material", fmt::format("{} ({} mg/mm^3)", p.config.material.name, p.config.material.density_mg_per_mm3));
+  lines.emplace_back("camera",
+                     fmt::format("{} ({}x{})", p.config.camera.device, image.cols, image.rows));
+  lines.emplace_back("material", fmt::format("{} ({} mg/mm^3)", p.config.material.name,
+                                             p.config.material.density_mg_per_mm3));
   return lines;
 }
 
 supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends) {
   if (!backends.open_hardware) {
-    backends.open_hardware = [](const supervisor::CellConfig& c) -> std::unique_ptr<supervisor::CellSession> {
+    backends.open_hardware =
+        [](const supervisor::CellConfig& c) -> std::unique_ptr<supervisor::CellSession> {
       return std::make_unique<HardwareCell>(c);
     };
   }

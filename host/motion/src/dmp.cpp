@@ -1,7 +1,7 @@
 #include "granular/motion/dmp.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <mutex>
 #include <stdexcept>
 
@@ -9,13 +9,16 @@ namespace granular::motion {
 
 Dmp Dmp::fit(const Demonstration& demo, DmpParameters params) {
   const std::size_t n = demo.t_s.size();
-  if (n < 10 || demo.y.size() != n) throw std::invalid_argument("DMP fit: need at least 10 samples with values");
-  if (params.basis_count < 2 || !(params.alpha > 0) || !(params.alpha_x > 0) || !(params.integration_step_s > 0))
+  if (n < 10 || demo.y.size() != n)
+    throw std::invalid_argument("DMP fit: need at least 10 samples with values");
+  if (params.basis_count < 2 || !(params.alpha > 0) || !(params.alpha_x > 0) ||
+      !(params.integration_step_s > 0))
     throw std::invalid_argument("DMP fit: invalid parameters");
   const Eigen::Index dims = demo.y[0].size();
   for (std::size_t k = 0; k < n; ++k) {
     if (demo.y[k].size() != dims) throw std::invalid_argument("DMP fit: rows of different sizes");
-    if (k > 0 && !(demo.t_s[k] > demo.t_s[k - 1])) throw std::invalid_argument("DMP fit: times must increase");
+    if (k > 0 && !(demo.t_s[k] > demo.t_s[k - 1]))
+      throw std::invalid_argument("DMP fit: times must increase");
   }
   Dmp d;
   d.p_ = params;
@@ -41,19 +44,22 @@ Dmp Dmp::fit(const Demonstration& demo, DmpParameters params) {
   for (std::size_t k = 0; k < m; ++k) {
     const double t = demo.t_s.front() + dt * static_cast<double>(k);
     while (seg + 2 < n && demo.t_s[seg + 1] < t) ++seg;
-    const double a = std::clamp((t - demo.t_s[seg]) / (demo.t_s[seg + 1] - demo.t_s[seg]), 0.0, 1.0);
+    const double a =
+        std::clamp((t - demo.t_s[seg]) / (demo.t_s[seg + 1] - demo.t_s[seg]), 0.0, 1.0);
     y.col(static_cast<Eigen::Index>(k)) = (1 - a) * demo.y[seg] + a * demo.y[seg + 1];
   }
   const double tau = d.tau_, alpha = params.alpha, beta = alpha / 4;
   Eigen::MatrixXd yd(dims, m), ydd(dims, m);
   for (std::size_t k = 0; k < m; ++k) {
     const auto kk = static_cast<Eigen::Index>(k);
-    const auto km = static_cast<Eigen::Index>(k == 0 ? 0 : k - 1), kp = static_cast<Eigen::Index>(k + 1 == m ? k : k + 1);
+    const auto km = static_cast<Eigen::Index>(k == 0 ? 0 : k - 1),
+               kp = static_cast<Eigen::Index>(k + 1 == m ? k : k + 1);
     yd.col(kk) = (y.col(kp) - y.col(km)) / (dt * static_cast<double>(kp - km));
   }
   for (std::size_t k = 0; k < m; ++k) {
     const auto kk = static_cast<Eigen::Index>(k);
-    const auto km = static_cast<Eigen::Index>(k == 0 ? 0 : k - 1), kp = static_cast<Eigen::Index>(k + 1 == m ? k : k + 1);
+    const auto km = static_cast<Eigen::Index>(k == 0 ? 0 : k - 1),
+               kp = static_cast<Eigen::Index>(k + 1 == m ? k : k + 1);
     ydd.col(kk) = (yd.col(kp) - yd.col(km)) / (dt * static_cast<double>(kp - km));
   }
   d.weights_ = Eigen::MatrixXd::Zero(dims, nb);
@@ -63,7 +69,8 @@ Dmp Dmp::fit(const Demonstration& demo, DmpParameters params) {
       for (std::size_t k = 0; k < m; ++k) {
         const auto kk = static_cast<Eigen::Index>(k);
         const double x = std::exp(-params.alpha_x * dt * static_cast<double>(k) / tau);
-        const double ft = tau * tau * ydd(dim, kk) - alpha * (beta * (d.g_[dim] - y(dim, kk)) - tau * yd(dim, kk));
+        const double ft = tau * tau * ydd(dim, kk) -
+                          alpha * (beta * (d.g_[dim] - y(dim, kk)) - tau * yd(dim, kk));
         const double psi = std::exp(-d.widths_[i] * (x - d.centres_[i]) * (x - d.centres_[i]));
         num += x * psi * ft;
         den += x * x * psi;
@@ -95,7 +102,8 @@ void Dmp::forcing_all(double x, double* f) const {
   for (Eigen::Index d = 0; d < dims; ++d) f[d] = x * f[d] / den;
 }
 
-std::shared_ptr<const Dmp::ForcingTable> Dmp::forcing_table(double tau, double h, std::size_t steps) const {
+std::shared_ptr<const Dmp::ForcingTable> Dmp::forcing_table(double tau, double h,
+                                                            std::size_t steps) const {
   std::lock_guard<std::mutex> lock(cache_->mutex);
   for (const auto& t : cache_->tables)
     if (t->tau == tau && t->h == h && t->steps >= steps) return t;
@@ -117,23 +125,28 @@ std::shared_ptr<const Dmp::ForcingTable> Dmp::forcing_table(double tau, double h
   return t;
 }
 
-std::vector<Eigen::VectorXd> Dmp::rollout(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, double duration_s,
-                                          double sample_period_s, const std::optional<Eigen::VectorXd>& scale) const {
+std::vector<Eigen::VectorXd> Dmp::rollout(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                                          double duration_s, double sample_period_s,
+                                          const std::optional<Eigen::VectorXd>& scale) const {
   const auto dims = y0_.size();
   if (start.size() != dims || goal.size() != dims || (scale && scale->size() != dims))
     throw std::invalid_argument(fmt::format("DMP rollout: expected {} dimensions", dims));
-  if (!(duration_s > 0) || !(sample_period_s > 0)) throw std::invalid_argument("DMP rollout: duration and period must be > 0");
+  if (!(duration_s > 0) || !(sample_period_s > 0))
+    throw std::invalid_argument("DMP rollout: duration and period must be > 0");
   Eigen::VectorXd s(dims);
   for (Eigen::Index i = 0; i < dims; ++i) {
     const double demo_disp = g_[i] - y0_[i];
-    s[i] = scale ? (*scale)[i] : (std::abs(demo_disp) < p_.min_displacement ? 1.0 : (goal[i] - start[i]) / demo_disp);
+    s[i] = scale ? (*scale)[i]
+                 : (std::abs(demo_disp) < p_.min_displacement ? 1.0
+                                                              : (goal[i] - start[i]) / demo_disp);
   }
   const double tau = duration_s, alpha = p_.alpha, beta = alpha / 4;
   const auto samples = static_cast<std::size_t>(std::ceil(duration_s / sample_period_s - 1e-9));
   const double step_count_per_sample = std::ceil(sample_period_s / p_.integration_step_s);
   const double h = sample_period_s / step_count_per_sample;
   const int steps_per_sample = static_cast<int>(step_count_per_sample);
-  const std::shared_ptr<const ForcingTable> table = forcing_table(tau, h, samples * static_cast<std::size_t>(steps_per_sample));
+  const std::shared_ptr<const ForcingTable> table =
+      forcing_table(tau, h, samples * static_cast<std::size_t>(steps_per_sample));
   const double* f = table->f.data();
   const auto ud = static_cast<std::size_t>(dims);
   Eigen::VectorXd y = start, z = Eigen::VectorXd::Zero(dims);
@@ -144,7 +157,9 @@ std::vector<Eigen::VectorXd> Dmp::rollout(const Eigen::VectorXd& start, const Ei
   for (std::size_t k = 0; k < samples; ++k) {
     for (int j = 0; j < steps_per_sample; ++j, ++step) {
       for (Eigen::Index i = 0; i < dims; ++i) {
-        const double dz = (alpha * (beta * (goal[i] - y[i]) - z[i]) + s[i] * f[step * ud + static_cast<std::size_t>(i)]) / tau;
+        const double dz = (alpha * (beta * (goal[i] - y[i]) - z[i]) +
+                           s[i] * f[step * ud + static_cast<std::size_t>(i)]) /
+                          tau;
         z[i] += h * dz;
         y[i] += h * z[i] / tau;
       }

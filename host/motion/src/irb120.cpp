@@ -2,9 +2,9 @@
 // parameters and method summary in docs/reference/irb120.md).
 #include "granular/motion/irb120.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <limits>
 
 namespace granular::motion {
@@ -53,9 +53,11 @@ bool JointLimits::within(const JointsDeg& q, double tolerance_deg) const {
 void JointLimits::validate() const {
   for (std::size_t i = 0; i < 6; ++i) {
     if (!(min_deg[i] < max_deg[i]))
-      throw std::invalid_argument(fmt::format("joint {}: min {} >= max {}", i + 1, min_deg[i], max_deg[i]));
+      throw std::invalid_argument(
+          fmt::format("joint {}: min {} >= max {}", i + 1, min_deg[i], max_deg[i]));
     if (!(max_speed_deg_per_s[i] > 0 && max_accel_deg_per_s2[i] > 0 && max_jerk_deg_per_s3[i] > 0))
-      throw std::invalid_argument(fmt::format("joint {}: speed, acceleration and jerk limits must be > 0", i + 1));
+      throw std::invalid_argument(
+          fmt::format("joint {}: speed, acceleration and jerk limits must be > 0", i + 1));
   }
 }
 
@@ -71,23 +73,28 @@ Irb120::Irb120(JointLimits limits, Eigen::Isometry3d tcp)
 }
 
 Eigen::Isometry3d Irb120::forward(const JointsDeg& q) const {
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
+                        z = Eigen::Vector3d::UnitZ();
   return rot(z, q[0] * kDeg) * trans(0, 0, 290) * rot(y, q[1] * kDeg) * trans(0, 0, 270) *
          rot(y, q[2] * kDeg) * trans(0, 0, 70) * rot(x, q[3] * kDeg) * trans(302, 0, 0) *
          rot(y, q[4] * kDeg) * trans(72, 0, 0) * rot(x, q[5] * kDeg) * rot(y, kPi / 2);
 }
 
-Eigen::Isometry3d Irb120::scoop_pose_in_base(const JointsDeg& q) const { return forward(q) * tcp_; }
+Eigen::Isometry3d Irb120::scoop_pose_in_base(const JointsDeg& q) const {
+  return forward(q) * tcp_;
+}
 
 std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const {
   const Eigen::Matrix3d r = pose.linear();
   const Eigen::Vector3d c = pose.translation() - kC4 * r.col(2);  // wrist centre
-  if (!c.allFinite() || !r.allFinite()) throw KinematicsError(KinematicsError::Kind::kUnreachable, "pose is not finite");
+  if (!c.allFinite() || !r.allFinite())
+    throw KinematicsError(KinematicsError::Kind::kUnreachable, "pose is not finite");
   const double horiz2 = c.x() * c.x() + c.y() * c.y();
   if (std::sqrt(horiz2) < 1e-6)
-    throw KinematicsError(KinematicsError::Kind::kSingular,
-                          fmt::format("shoulder singularity: wrist centre ({:.3f}, {:.3f}, {:.3f}) mm on axis 1",
-                                      c.x(), c.y(), c.z()));
+    throw KinematicsError(
+        KinematicsError::Kind::kSingular,
+        fmt::format("shoulder singularity: wrist centre ({:.3f}, {:.3f}, {:.3f}) mm on axis 1",
+                    c.x(), c.y(), c.z()));
   const double nx1 = std::sqrt(horiz2 - kB * kB) - kA1;
   const double t1 = std::atan2(c.y(), c.x());
   const double t2 = std::atan2(kB, nx1 + kA1);
@@ -101,7 +108,9 @@ std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const 
   const double s1 = std::sqrt(s1sq), s2 = std::sqrt(s2sq);
   const double tmp8 = std::atan2(kA2, kC3);
 
-  struct Arm { double th1, th2, th3; };
+  struct Arm {
+    double th1, th2, th3;
+  };
   std::vector<Arm> arms;
   // Facing solutions (axis 1 toward the wrist centre).
   const double cos_a = (s1sq + kC2 * kC2 - ksq) / (2 * s1 * kC2);
@@ -115,7 +124,8 @@ std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const 
   const double cos_c = (s2sq + kC2 * kC2 - ksq) / (2 * s2 * kC2);
   const double cos_d = (s2sq - kC2 * kC2 - ksq) / (2 * kC2 * k);
   if (std::abs(cos_c) <= 1.0 && std::abs(cos_d) <= 1.0) {
-    const double tmp5 = std::acos(cos_c), tmp6 = std::atan2(nx1 + 2 * kA1, dz), tmp9 = std::acos(cos_d);
+    const double tmp5 = std::acos(cos_c), tmp6 = std::atan2(nx1 + 2 * kA1, dz),
+                 tmp9 = std::acos(cos_d);
     arms.push_back({th1_b, -tmp5 - tmp6, tmp9 - tmp8});
     arms.push_back({th1_b, tmp5 - tmp6, -tmp9 - tmp8});
   }
@@ -130,8 +140,8 @@ std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const 
                                   r(0, 2) * c23 * cs1 + r(1, 2) * c23 * sn1 - r(2, 2) * s23);
     const double th6 = std::atan2(r(0, 1) * s23 * cs1 + r(1, 1) * s23 * sn1 + r(2, 1) * c23,
                                   -r(0, 0) * s23 * cs1 - r(1, 0) * s23 * sn1 - r(2, 0) * c23);
-    const std::array<std::array<double, 6>, 2> wrists{{{a.th1, a.th2, a.th3, th4, th5, th6},
-                                                       {a.th1, a.th2, a.th3, th4 + kPi, -th5, th6 - kPi}}};
+    const std::array<std::array<double, 6>, 2> wrists{
+        {{a.th1, a.th2, a.th3, th4, th5, th6}, {a.th1, a.th2, a.th3, th4 + kPi, -th5, th6 - kPi}}};
     for (const auto& w : wrists) {
       JointsDeg q{};
       for (std::size_t i = 0; i < 6; ++i) q[i] = wrap_pi(w[i] + kOffsetRad[i]) / kDeg;
@@ -148,7 +158,8 @@ JointsDeg Irb120::inverse(const Eigen::Isometry3d& pose, const JointsDeg& curren
   const Eigen::Vector3d p = pose.translation();
   if (all.empty())
     throw KinematicsError(KinematicsError::Kind::kUnreachable,
-                          fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm is out of reach", p.x(), p.y(), p.z()));
+                          fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm is out of reach",
+                                      p.x(), p.y(), p.z()));
   bool singular_seen = false;
   double best_distance = std::numeric_limits<double>::infinity();
   JointsDeg best{};
@@ -171,15 +182,18 @@ JointsDeg Irb120::inverse(const Eigen::Isometry3d& pose, const JointsDeg& curren
   }
   if (std::isfinite(best_distance)) return best;
   if (singular_seen)
-    throw KinematicsError(KinematicsError::Kind::kSingular,
-                          fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm is wrist-singular (|q5| < {} deg)",
-                                      p.x(), p.y(), p.z(), wrist_singularity_deg_));
-  throw KinematicsError(KinematicsError::Kind::kOutsideLimits,
-                        fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm: no solution within the joint limits",
-                                    p.x(), p.y(), p.z()));
+    throw KinematicsError(
+        KinematicsError::Kind::kSingular,
+        fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm is wrist-singular (|q5| < {} deg)",
+                    p.x(), p.y(), p.z(), wrist_singularity_deg_));
+  throw KinematicsError(
+      KinematicsError::Kind::kOutsideLimits,
+      fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm: no solution within the joint limits",
+                  p.x(), p.y(), p.z()));
 }
 
-JointsDeg Irb120::inverse_scoop(const Eigen::Isometry3d& scoop_in_base, const JointsDeg& current) const {
+JointsDeg Irb120::inverse_scoop(const Eigen::Isometry3d& scoop_in_base,
+                                const JointsDeg& current) const {
   return inverse(scoop_in_base * tcp_inverse_, current);
 }
 

@@ -1,8 +1,8 @@
 #include "granular/motion/primitives.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "granular/common/errors.hpp"
 
@@ -32,16 +32,19 @@ Eigen::Matrix3d yaw_tilt(double yaw_deg, double tilt_deg) {
 /// yaw (about base z) and tilt (about the scoop's y) of a roll-free scoop orientation.
 void decompose(const Eigen::Matrix3d& r, double& yaw_deg, double& tilt_deg, double& roll_error) {
   yaw_deg = std::atan2(-r(0, 1), r(1, 1)) / kDeg;
-  const Eigen::Matrix3d m = Eigen::AngleAxisd(-yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
+  const Eigen::Matrix3d m =
+      Eigen::AngleAxisd(-yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
   tilt_deg = std::atan2(m(0, 2), m(0, 0)) / kDeg;
-  roll_error = std::max({std::abs(m(1, 0)), std::abs(m(1, 2)), std::abs(m(0, 1)), std::abs(m(2, 1))});
+  roll_error =
+      std::max({std::abs(m(1, 0)), std::abs(m(1, 2)), std::abs(m(0, 1)), std::abs(m(2, 1))});
 }
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw UsageError(what);
 }
 
-JointsDeg ik(const Irb120& robot, const Eigen::Isometry3d& scoop_in_base, const JointsDeg& near, const char* what) {
+JointsDeg ik(const Irb120& robot, const Eigen::Isometry3d& scoop_in_base, const JointsDeg& near,
+             const char* what) {
   try {
     return robot.inverse_scoop(scoop_in_base, near);
   } catch (const KinematicsError& e) {
@@ -59,7 +62,8 @@ JointLimits combine(const JointLimits& positions, const JointLimits& rates) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
-StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const ScoopGeometry& scoop) : scoop_(scoop) {
+StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const ScoopGeometry& scoop)
+    : scoop_(scoop) {
   require(demo.size() >= 10, "stroke demonstration: fewer than 10 samples");
   const Eigen::Vector3d lip_local(scoop.lip_x_mm(), 0, 0);
   std::vector<Eigen::Vector3d> lips;
@@ -67,13 +71,15 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   for (const auto& s : demo) {
     double yaw = 0, tilt = 0, roll = 0;
     decompose(s.pose.linear(), yaw, tilt, roll);
-    require(roll < std::sin(2 * kDeg), fmt::format("stroke demonstration: roll at t = {:.3f} s", s.t_s));
+    require(roll < std::sin(2 * kDeg),
+            fmt::format("stroke demonstration: roll at t = {:.3f} s", s.t_s));
     lips.push_back(s.pose * lip_local);
     yaws.push_back(yaw);
     tilts.push_back(tilt);
   }
   for (double y : yaws)
-    require(std::abs(wrap_deg(y - yaws.front())) < 2.0, "stroke demonstration: the yaw must stay constant");
+    require(std::abs(wrap_deg(y - yaws.front())) < 2.0,
+            "stroke demonstration: the yaw must stay constant");
   // Floor contact: the blade within 0.05 mm of its lowest demonstrated height (< 1 mm).
   double lowest = 1e9;
   for (const auto& l : lips) lowest = std::min(lowest, l.z());
@@ -83,7 +89,8 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
       first = std::min(first, k);
       last = k;
     }
-  require(first < lips.size() && last > first, "stroke demonstration: the blade never touches the floor (lip < 1 mm)");
+  require(first < lips.size() && last > first,
+          "stroke demonstration: the blade never touches the floor (lip < 1 mm)");
   const double t0 = demo.front().t_s, span = demo.back().t_s - demo.front().t_s;
   contact_from_ = (demo[first].t_s - t0) / span;
   contact_to_ = (demo[last].t_s - t0) / span;
@@ -93,10 +100,13 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   require(d.norm() > 1.0, "stroke demonstration: the stroke along the floor is shorter than 1 mm");
   const double dir_deg = std::atan2(d.y(), d.x()) / kDeg;
   yaw_offset_deg_ = wrap_deg(yaws.front() - dir_deg);
-  std::vector<double> contact(tilts.begin() + static_cast<long>(first), tilts.begin() + static_cast<long>(last) + 1);
-  std::nth_element(contact.begin(), contact.begin() + static_cast<long>(contact.size() / 2), contact.end());
+  std::vector<double> contact(tilts.begin() + static_cast<long>(first),
+                              tilts.begin() + static_cast<long>(last) + 1);
+  std::nth_element(contact.begin(), contact.begin() + static_cast<long>(contact.size() / 2),
+                   contact.end());
   demo_pitch_deg_ = contact[contact.size() / 2];
-  require(std::abs(demo_pitch_deg_) > 1.0, "stroke demonstration: pitch during contact below 1 deg");
+  require(std::abs(demo_pitch_deg_) > 1.0,
+          "stroke demonstration: pitch during contact below 1 deg");
   const Eigen::Rotation2Dd to_stroke(-dir_deg * kDeg);
   Demonstration dm;
   for (std::size_t k = 0; k < demo.size(); ++k) {
@@ -113,12 +123,15 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   }
 }
 
-std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                                     double pitch_deg, double duration_s, double min_lip_z_mm,
+std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& start_mm,
+                                                     const Eigen::Vector2d& end_mm,
+                                                     double pitch_deg, double duration_s,
+                                                     double min_lip_z_mm,
                                                      double extra_yaw_deg) const {
   const Eigen::Vector2d d = end_mm - start_mm;
   const double length = d.norm();
-  if (!(length >= 1.0)) throw UsageError(fmt::format("stroke shorter than 1 mm ({:.3f} mm)", length));
+  if (!(length >= 1.0))
+    throw UsageError(fmt::format("stroke shorter than 1 mm ({:.3f} mm)", length));
   const double demo_length = (demo_end_ - demo_start_).norm();
   const double stretch = length / demo_length;
   const double dir_deg = std::atan2(d.y(), d.x()) / kDeg;
@@ -132,7 +145,8 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
     y0[3] *= pitch_deg / demo_pitch_deg_;
     g[3] *= pitch_deg / demo_pitch_deg_;
   }
-  const auto rows = dmp_.rollout(y0, g, tau, std::chrono::duration<double>(kEgmPeriod).count(), scale);
+  const auto rows =
+      dmp_.rollout(y0, g, tau, std::chrono::duration<double>(kEgmPeriod).count(), scale);
   const Eigen::Rotation2Dd to_container(dir_deg * kDeg);
   const double yaw = dir_deg + yaw_offset_deg_ + extra_yaw_deg;
   std::vector<Eigen::Isometry3d> out;
@@ -140,13 +154,16 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
   // Contact: inside the demonstrated contact window the blade height error of the fit is
   // removed exactly; the correction fades out smoothly (min-jerk over 0.25 s) either side.
   const std::size_t n = rows.size() - 1;
-  const auto first = static_cast<std::size_t>(std::ceil(contact_from_ * static_cast<double>(n) - 1e-9));
-  const auto last = static_cast<std::size_t>(std::floor(contact_to_ * static_cast<double>(n) + 1e-9));
+  const auto first =
+      static_cast<std::size_t>(std::ceil(contact_from_ * static_cast<double>(n) - 1e-9));
+  const auto last =
+      static_cast<std::size_t>(std::floor(contact_to_ * static_cast<double>(n) + 1e-9));
   const double dt = std::chrono::duration<double>(kEgmPeriod).count(), fade_s = 0.25;
   std::vector<double> correction(rows.size(), 0.0);
   for (std::size_t k = first; k <= last && k <= n; ++k) correction[k] = rows[k][2] - min_lip_z_mm;
   for (std::size_t k = 0; k < first && first <= n; ++k)
-    correction[k] = correction[first] * (1 - min_jerk(static_cast<double>(first - k) * dt / fade_s));
+    correction[k] =
+        correction[first] * (1 - min_jerk(static_cast<double>(first - k) * dt / fade_s));
   for (std::size_t k = last + 1; k <= n && last <= n; ++k)
     correction[k] = correction[last] * (1 - min_jerk(static_cast<double>(k - last) * dt / fade_s));
   for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -168,14 +185,16 @@ Primitives::Primitives(CellGeometry cell, PrimitiveSettings settings)
       planner_(Irb120(combine(JointLimits{}, settings_.robot_limits), default_scoop_tcp()),
                combine(JointLimits{}, settings_.move_limits), settings_.tool_free_space) {
   scoop_ = std::make_shared<StrokePrimitive>(load_pose_csv(settings_.scoop_demo), settings_.scoop);
-  scrape_ = std::make_shared<StrokePrimitive>(load_pose_csv(settings_.scrape_demo), settings_.scoop);
+  scrape_ =
+      std::make_shared<StrokePrimitive>(load_pose_csv(settings_.scrape_demo), settings_.scoop);
   const Eigen::Vector3d home_origin =
       cell_.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, settings_.home_height_mm);
   home_ = ik(robot(), level_pose_in_base(home_origin, 0.0), JointsDeg{0, 0, 0, 0, 60, 0}, "home");
 }
 
 Primitives Primitives::load_default() {
-  return Primitives(CellGeometry{}, PrimitiveSettings::load(default_motion_data_dir() / "primitives.yaml"));
+  return Primitives(CellGeometry{},
+                    PrimitiveSettings::load(default_motion_data_dir() / "primitives.yaml"));
 }
 
 Eigen::Isometry3d Primitives::source_to_base(const Eigen::Isometry3d& in_source) const {
@@ -190,7 +209,8 @@ Eigen::Isometry3d Primitives::scoop_in_source(const JointsDeg& q) const {
   return t;
 }
 
-Eigen::Isometry3d Primitives::level_pose_in_base(const Eigen::Vector3d& origin, double yaw_deg) const {
+Eigen::Isometry3d Primitives::level_pose_in_base(const Eigen::Vector3d& origin,
+                                                 double yaw_deg) const {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
   p.linear() = yaw_tilt(yaw_deg, 0);
   p.translation() = origin;
@@ -206,18 +226,21 @@ void Primitives::check_container_clearance(const Eigen::Isometry3d& pose, const 
       for (double y : {-hy, hy}) {
         const Eigen::Vector3d p = pose * Eigen::Vector3d(x, y, z);
         if (p.z() < cell_.source.wall_height_mm && p.head<2>().norm() > r)
-          throw PlanningError(fmt::format("{}: the scoop would touch the source container's wall (corner at "
-                                          "({:.1f}, {:.1f}, {:.1f}) mm, usable radius {:.1f} mm)",
-                                          what, p.x(), p.y(), p.z(), r));
+          throw PlanningError(
+              fmt::format("{}: the scoop would touch the source container's wall (corner at "
+                          "({:.1f}, {:.1f}, {:.1f}) mm, usable radius {:.1f} mm)",
+                          what, p.x(), p.y(), p.z(), r));
         if (p.z() < settings_.lip_clearance_mm - 1e-6)
-          throw PlanningError(fmt::format("{}: the scoop would go below the floor clearance ({:.3f} mm)", what, p.z()));
+          throw PlanningError(fmt::format(
+              "{}: the scoop would go below the floor clearance ({:.3f} mm)", what, p.z()));
       }
 }
 
 JointTrajectory Primitives::travel(const JointsDeg& from, const Eigen::Isometry3d& goal) const {
   const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
   const double transfer_z =
-      std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) + settings_.transfer_clearance_mm;
+      std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) +
+      settings_.transfer_clearance_mm;
   const double low_z = cell_.source.rim_z_in_base_mm() + 5.0;
   const double horizontal = (goal.translation() - cur.translation()).head<2>().norm();
   if (cur.translation().z() >= low_z && goal.translation().z() >= low_z && horizontal <= 80.0) {
@@ -249,21 +272,25 @@ JointTrajectory Primitives::home(const JointsDeg& from) const {
   JointTrajectory t = travel(from, robot().scoop_pose_in_base(home_));
   // travel ends at the home pose; finish on the exact home joints (same pose, maybe another
   // axis-6 turn or wrist configuration).
-  if (max_joint_distance_deg(t.back(), home_) > 1e-6) t.append(planner_.joint_move(t.back(), home_));
+  if (max_joint_distance_deg(t.back(), home_) > 1e-6)
+    t.append(planner_.joint_move(t.back(), home_));
   return t;
 }
 
-JointTrajectory Primitives::approach(const JointsDeg& from, const Eigen::Vector2d& point_mm, double yaw_deg) const {
+JointTrajectory Primitives::approach(const JointsDeg& from, const Eigen::Vector2d& point_mm,
+                                     double yaw_deg) const {
   require(point_mm.norm() <= cell_.source.inner_diameter_mm / 2,
-          fmt::format("approach: point ({}, {}) mm is outside the source container", point_mm.x(), point_mm.y()));
-  const Eigen::Isometry3d hover = source_to_base(
-      level_pose_in_base(Eigen::Vector3d(point_mm.x(), point_mm.y(), settings_.hover_height_mm), yaw_deg));
+          fmt::format("approach: point ({}, {}) mm is outside the source container", point_mm.x(),
+                      point_mm.y()));
+  const Eigen::Isometry3d hover = source_to_base(level_pose_in_base(
+      Eigen::Vector3d(point_mm.x(), point_mm.y(), settings_.hover_height_mm), yaw_deg));
   return travel(from, hover);
 }
 
-JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
-                                   const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s,
-                                   const char* what, double extra_yaw_deg, double base_duration_s) const {
+JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg& from,
+                                   const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
+                                   double pitch_deg, double duration_s, const char* what,
+                                   double extra_yaw_deg, double base_duration_s) const {
   if (base_duration_s <= 0.0) base_duration_s = duration_s;
   const std::vector<Eigen::Isometry3d> poses =
       prim.plan(start_mm, end_mm, pitch_deg, duration_s, settings_.lip_clearance_mm, extra_yaw_deg);
@@ -282,8 +309,8 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
     // Some directions (toward the robot's base) turn the wrist fast at the demonstration's
     // pace: replay slower, up to twice the duration, before the path is refused.
     if (duration_s * kStrokeSlowdown > kStrokeMaxSlowdown * base_duration_s) throw;
-    return stroke(prim, from, start_mm, end_mm, pitch_deg, duration_s * kStrokeSlowdown, what, extra_yaw_deg,
-                  base_duration_s);
+    return stroke(prim, from, start_mm, end_mm, pitch_deg, duration_s * kStrokeSlowdown, what,
+                  extra_yaw_deg, base_duration_s);
   }
   out.mark(std::string(what) + ":lifted");
   // Up to hover height, level, over the end of the stroke.
@@ -291,33 +318,44 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
   double yaw = 0, tilt = 0, roll = 0;
   decompose(last.linear(), yaw, tilt, roll);
   Eigen::Isometry3d hover = level_pose_in_base(
-      Eigen::Vector3d(last.translation().x(), last.translation().y(), std::max(settings_.hover_height_mm, last.translation().z())), yaw);
+      Eigen::Vector3d(last.translation().x(), last.translation().y(),
+                      std::max(settings_.hover_height_mm, last.translation().z())),
+      yaw);
   out.append(planner_.linear_move(out.back(), source_to_base(hover), &settings_.tool_in_container));
   return out;
 }
 
-JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                   double pitch_deg, double duration_s, double yaw_offset_deg) const {
-  require(pitch_deg >= 10 && pitch_deg <= 70, fmt::format("scrape: pitch {} deg outside 10..70", pitch_deg));
-  require(std::abs(yaw_offset_deg) <= 60, fmt::format("scrape: yaw offset {} deg outside -60..60", yaw_offset_deg));
-  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg, duration_s > 0 ? duration_s : settings_.scrape_duration_s,
-                "scrape", yaw_offset_deg);
+JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
+                                   const Eigen::Vector2d& end_mm, double pitch_deg,
+                                   double duration_s, double yaw_offset_deg) const {
+  require(pitch_deg >= 10 && pitch_deg <= 70,
+          fmt::format("scrape: pitch {} deg outside 10..70", pitch_deg));
+  require(std::abs(yaw_offset_deg) <= 60,
+          fmt::format("scrape: yaw offset {} deg outside -60..60", yaw_offset_deg));
+  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg,
+                duration_s > 0 ? duration_s : settings_.scrape_duration_s, "scrape",
+                yaw_offset_deg);
 }
 
 PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
-                                      const Eigen::Vector2d& end_mm) const {
+                                       const Eigen::Vector2d& end_mm) const {
   const PrimitiveSettings& s = settings_;
   auto clamp_radius = [&](Eigen::Vector2d p, double max_r) {
     const double r = p.norm();
     return r > max_r ? Eigen::Vector2d(p * (max_r / r)) : p;
   };
-  const Eigen::Vector2d a = clamp_radius(start_mm, s.pile_start_max_radius_mm), b = clamp_radius(end_mm, s.pile_max_radius_mm);
+  const Eigen::Vector2d a = clamp_radius(start_mm, s.pile_start_max_radius_mm),
+                        b = clamp_radius(end_mm, s.pile_max_radius_mm);
   require((b - a).norm() >= s.pile_min_length_mm,
-          fmt::format("pile stroke: ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm is shorter than {} mm within radius {} mm",
-                      start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), s.pile_min_length_mm, s.pile_max_radius_mm));
+          fmt::format("pile stroke: ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm is shorter than {} mm "
+                      "within radius {} mm",
+                      start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), s.pile_min_length_mm,
+                      s.pile_max_radius_mm));
   // Which way to turn the scoop first: away from the arm's vertical plane through the
   // source (where the lip points along the arm, the wrist meets its singularity or limit).
-  const double arm_deg = std::atan2(cell_.source.floor_centre_in_base_mm.y(), cell_.source.floor_centre_in_base_mm.x()) / kDeg;
+  const double arm_deg = std::atan2(cell_.source.floor_centre_in_base_mm.y(),
+                                    cell_.source.floor_centre_in_base_mm.x()) /
+                         kDeg;
   PileStrokePlan plan;
   std::string last_error = "no candidate";
   auto attempt = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, double turn) -> bool {
@@ -358,19 +396,23 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
     }
   for (double turn : turns) {
     // The start swung about the end point (the pile's place stays), kept inside the radius.
-    const Eigen::Vector2d p0 = clamp_radius(b + Eigen::Rotation2Dd(turn * kDeg) * (a - b), s.pile_start_max_radius_mm);
+    const Eigen::Vector2d p0 =
+        clamp_radius(b + Eigen::Rotation2Dd(turn * kDeg) * (a - b), s.pile_start_max_radius_mm);
     for (double f : s.pile_reach_fractions)
       if (attempt(p0, p0 + f * (b - p0), turn)) return plan;
   }
-  throw PlanningError(fmt::format("pile stroke ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm: none of {} candidates plans; last: {}",
-                                  start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), plan.attempts, last_error));
+  throw PlanningError(fmt::format(
+      "pile stroke ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm: none of {} candidates plans; last: {}",
+      start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), plan.attempts, last_error));
 }
 
-JointTrajectory Primitives::scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                  double pitch_deg, double duration_s) const {
-  require(pitch_deg >= 5 && pitch_deg <= 60, fmt::format("scoop: pitch {} deg outside 5..60", pitch_deg));
-  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg, duration_s > 0 ? duration_s : settings_.scoop_duration_s,
-                "scoop", 0.0);
+JointTrajectory Primitives::scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm,
+                                  const Eigen::Vector2d& end_mm, double pitch_deg,
+                                  double duration_s) const {
+  require(pitch_deg >= 5 && pitch_deg <= 60,
+          fmt::format("scoop: pitch {} deg outside 5..60", pitch_deg));
+  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg,
+                duration_s > 0 ? duration_s : settings_.scoop_duration_s, "scoop", 0.0);
 }
 
 JointTrajectory Primitives::level_and_hold(const JointsDeg& from, double hold_s) const {
@@ -379,18 +421,20 @@ JointTrajectory Primitives::level_and_hold(const JointsDeg& from, double hold_s)
   const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
   double yaw = 0, tilt = 0, roll = 0;
   decompose(cur.linear(), yaw, tilt, roll);
-  JointTrajectory out = planner_.linear_move(from, level_pose_in_base(cur.translation(), yaw), &settings_.tool_in_container);
+  JointTrajectory out = planner_.linear_move(from, level_pose_in_base(cur.translation(), yaw),
+                                             &settings_.tool_in_container);
   out.mark("level");
   out.append(planner_.hold(out.back(), hold_s));
   return out;
 }
 
-JointTrajectory Primitives::tilt_about_y(const JointsDeg& from, double to_tilt_deg, double speed, double accel,
-                                         double jerk) const {
+JointTrajectory Primitives::tilt_about_y(const JointsDeg& from, double to_tilt_deg, double speed,
+                                         double accel, double jerk) const {
   const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
   double yaw = 0, tilt0 = 0, roll = 0;
   decompose(cur.linear(), yaw, tilt0, roll);
-  const double t = min_jerk_duration_s(to_tilt_deg - tilt0, speed, accel, jerk) / planner_.speed_override();
+  const double t =
+      min_jerk_duration_s(to_tilt_deg - tilt0, speed, accel, jerk) / planner_.speed_override();
   if (t <= 0) return JointTrajectory(kEgmPeriod, {from});
   auto pose = [&, yaw, tilt0, t](double ts) {
     Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
@@ -400,26 +444,31 @@ JointTrajectory Primitives::tilt_about_y(const JointsDeg& from, double to_tilt_d
   };
   const double dt = std::chrono::duration<double>(kEgmPeriod).count();
   const double total = std::ceil(t / dt - 1e-9) * dt;
-  return planner_.tool_path(from, [&](double ts) { return pose(ts * t / total); }, total);
+  return planner_.tool_path(
+      from, [&](double ts) { return pose(ts * t / total); }, total);
 }
 
-
-JointTrajectory Primitives::bulk_pour(const JointsDeg& from, double joint_angle_deg, double accel_factor) const {
+JointTrajectory Primitives::bulk_pour(const JointsDeg& from, double joint_angle_deg,
+                                      double accel_factor) const {
   const PrimitiveSettings& s = settings_;
   require(joint_angle_deg >= s.pour_min_angle_deg && joint_angle_deg <= s.pour_max_angle_deg,
-          fmt::format("bulk_pour: joint angle {} deg outside {}..{}", joint_angle_deg, s.pour_min_angle_deg, s.pour_max_angle_deg));
-  require(accel_factor >= 0.1 && accel_factor <= 1.0, fmt::format("bulk_pour: acceleration factor {} outside 0.1..1", accel_factor));
+          fmt::format("bulk_pour: joint angle {} deg outside {}..{}", joint_angle_deg,
+                      s.pour_min_angle_deg, s.pour_max_angle_deg));
+  require(accel_factor >= 0.1 && accel_factor <= 1.0,
+          fmt::format("bulk_pour: acceleration factor {} outside 0.1..1", accel_factor));
   const Eigen::Isometry3d hover =
       source_to_base(level_pose_in_base(Eigen::Vector3d(0, 0, s.hover_height_mm), s.pour_yaw_deg));
   JointTrajectory out = travel(from, hover);
   out.mark("tilting");
   out.append(tilt_about_y(out.back(), joint_angle_deg, s.pour_max_tilt_speed_deg_per_s,
-                          accel_factor * s.pour_max_tilt_accel_deg_per_s2, accel_factor * s.pour_max_tilt_jerk_deg_per_s3));
+                          accel_factor * s.pour_max_tilt_accel_deg_per_s2,
+                          accel_factor * s.pour_max_tilt_jerk_deg_per_s3));
   out.mark("tilted");
   out.append(planner_.hold(out.back(), s.pour_hold_s));
   out.mark("returning");
   const double f = s.pour_return_accel_factor;
-  out.append(tilt_about_y(out.back(), 0.0, s.pour_max_tilt_speed_deg_per_s, f * s.pour_max_tilt_accel_deg_per_s2,
+  out.append(tilt_about_y(out.back(), 0.0, s.pour_max_tilt_speed_deg_per_s,
+                          f * s.pour_max_tilt_accel_deg_per_s2,
                           f * s.pour_max_tilt_jerk_deg_per_s3));
   out.mark("level");
   return out;
@@ -428,17 +477,23 @@ JointTrajectory Primitives::bulk_pour(const JointsDeg& from, double joint_angle_
 JointTrajectory Primitives::shake(const JointsDeg& from, const ShakeParams& p) const {
   const PrimitiveSettings& s = settings_;
   require(p.amplitude_deg > 0 && p.amplitude_deg <= s.shake_max_amplitude_deg,
-          fmt::format("shake: amplitude {} deg outside (0, {}]", p.amplitude_deg, s.shake_max_amplitude_deg));
+          fmt::format("shake: amplitude {} deg outside (0, {}]", p.amplitude_deg,
+                      s.shake_max_amplitude_deg));
   require(p.frequency_hz > 0 && p.frequency_hz <= s.shake_max_frequency_hz,
-          fmt::format("shake: frequency {} Hz outside (0, {}]", p.frequency_hz, s.shake_max_frequency_hz));
-  require(p.count >= 1 && p.count <= s.shake_max_count, fmt::format("shake: count {} outside 1..{}", p.count, s.shake_max_count));
+          fmt::format("shake: frequency {} Hz outside (0, {}]", p.frequency_hz,
+                      s.shake_max_frequency_hz));
+  require(p.count >= 1 && p.count <= s.shake_max_count,
+          fmt::format("shake: count {} outside 1..{}", p.count, s.shake_max_count));
   require(p.base_tilt_deg >= 0 && p.base_tilt_deg + p.amplitude_deg <= s.pour_max_angle_deg,
-          fmt::format("shake: base tilt {} deg + amplitude must stay within 0..{}", p.base_tilt_deg, s.pour_max_angle_deg));
+          fmt::format("shake: base tilt {} deg + amplitude must stay within 0..{}", p.base_tilt_deg,
+                      s.pour_max_angle_deg));
   const double yaw = s.pour_yaw_deg;
-  const Eigen::Isometry3d hover = source_to_base(level_pose_in_base(Eigen::Vector3d(0, 0, s.hover_height_mm), yaw));
+  const Eigen::Isometry3d hover =
+      source_to_base(level_pose_in_base(Eigen::Vector3d(0, 0, s.hover_height_mm), yaw));
   JointTrajectory out = travel(from, hover);
   const double f = s.pour_return_accel_factor;
-  out.append(tilt_about_y(out.back(), p.base_tilt_deg, s.pour_max_tilt_speed_deg_per_s, f * s.pour_max_tilt_accel_deg_per_s2,
+  out.append(tilt_about_y(out.back(), p.base_tilt_deg, s.pour_max_tilt_speed_deg_per_s,
+                          f * s.pour_max_tilt_accel_deg_per_s2,
                           f * s.pour_max_tilt_jerk_deg_per_s3));
   out.mark("shaking");
   const double period = 1.0 / p.frequency_hz, total = period * p.count;
@@ -447,29 +502,34 @@ JointTrajectory Primitives::shake(const JointsDeg& from, const ShakeParams& p) c
   auto pose = [&](double t) {
     const double env = std::min({1.0, min_jerk(t / ramp), min_jerk((total - t) / ramp)});
     Eigen::Isometry3d q = Eigen::Isometry3d::Identity();
-    q.linear() = yaw_tilt(yaw, p.base_tilt_deg + p.amplitude_deg * env * std::sin(2 * kPi * p.frequency_hz * t));
+    q.linear() = yaw_tilt(
+        yaw, p.base_tilt_deg + p.amplitude_deg * env * std::sin(2 * kPi * p.frequency_hz * t));
     q.translation() = origin;
     return q;
   };
   out.append(planner_.tool_path(out.back(), pose, total));
   out.mark("shaken");
-  out.append(tilt_about_y(out.back(), 0.0, s.pour_max_tilt_speed_deg_per_s, f * s.pour_max_tilt_accel_deg_per_s2,
+  out.append(tilt_about_y(out.back(), 0.0, s.pour_max_tilt_speed_deg_per_s,
+                          f * s.pour_max_tilt_accel_deg_per_s2,
                           f * s.pour_max_tilt_jerk_deg_per_s3));
   return out;
 }
 
 JointTrajectory Primitives::transfer_and_empty(const JointsDeg& from) const {
   const PrimitiveSettings& s = settings_;
-  const Eigen::Vector3d above = cell_.target.floor_centre_in_base_mm +
-                                Eigen::Vector3d(0, 0, cell_.target.wall_height_mm + s.empty_height_above_rim_mm);
+  const Eigen::Vector3d above =
+      cell_.target.floor_centre_in_base_mm +
+      Eigen::Vector3d(0, 0, cell_.target.wall_height_mm + s.empty_height_above_rim_mm);
   JointTrajectory out = travel(from, level_pose_in_base(above, s.empty_yaw_deg));
   out.mark("over_target");
   const double f = s.pour_return_accel_factor;
-  out.append(tilt_about_y(out.back(), s.empty_tilt_deg, s.pour_max_tilt_speed_deg_per_s, f * s.pour_max_tilt_accel_deg_per_s2,
+  out.append(tilt_about_y(out.back(), s.empty_tilt_deg, s.pour_max_tilt_speed_deg_per_s,
+                          f * s.pour_max_tilt_accel_deg_per_s2,
                           f * s.pour_max_tilt_jerk_deg_per_s3));
   out.mark("emptying");
   out.append(planner_.hold(out.back(), s.empty_hold_s));
-  out.append(tilt_about_y(out.back(), 0.0, s.pour_max_tilt_speed_deg_per_s, f * s.pour_max_tilt_accel_deg_per_s2,
+  out.append(tilt_about_y(out.back(), 0.0, s.pour_max_tilt_speed_deg_per_s,
+                          f * s.pour_max_tilt_accel_deg_per_s2,
                           f * s.pour_max_tilt_jerk_deg_per_s3));
   out.mark("emptied");
   return out;

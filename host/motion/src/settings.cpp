@@ -1,9 +1,9 @@
 // Loading primitives.yaml and pose CSVs.
 #include <yaml-cpp/yaml.h>
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 
@@ -23,7 +23,8 @@ double number(const YAML::Node& n, const std::string& key, double lo, double hi)
     throw UsageError(fmt::format("primitives settings: '{}' is not a number", key));
   }
   if (!(v >= lo && v <= hi) || !std::isfinite(v))
-    throw UsageError(fmt::format("primitives settings: '{}' = {} outside [{}, {}]", key, v, lo, hi));
+    throw UsageError(
+        fmt::format("primitives settings: '{}' = {} outside [{}, {}]", key, v, lo, hi));
   return v;
 }
 
@@ -35,7 +36,8 @@ JointsDeg six(const YAML::Node& n, const std::string& key, double lo, double hi)
   for (std::size_t i = 0; i < 6; ++i) {
     out[i] = s[i].as<double>();
     if (!(out[i] >= lo && out[i] <= hi))
-      throw UsageError(fmt::format("primitives settings: '{}'[{}] = {} outside [{}, {}]", key, i, out[i], lo, hi));
+      throw UsageError(fmt::format("primitives settings: '{}'[{}] = {} outside [{}, {}]", key, i,
+                                   out[i], lo, hi));
   }
   return out;
 }
@@ -70,7 +72,8 @@ PrimitiveSettings PrimitiveSettings::load(const std::filesystem::path& file) {
   try {
     y = YAML::LoadFile(file.string());
   } catch (const YAML::Exception& e) {
-    throw UsageError(fmt::format("cannot read primitives settings {}: {}", file.string(), e.what()));
+    throw UsageError(
+        fmt::format("cannot read primitives settings {}: {}", file.string(), e.what()));
   }
   PrimitiveSettings s;
   const YAML::Node sc = y["scoop"];
@@ -94,17 +97,20 @@ PrimitiveSettings PrimitiveSettings::load(const std::filesystem::path& file) {
   auto list = [&](const char* key, double lo, double hi) {
     const YAML::Node l = ps[key];
     if (!l || !l.IsSequence() || l.size() == 0 || l.size() > 8)
-      throw UsageError(fmt::format("primitives settings: 'pile_stroke.{}' must be a list of 1..8 numbers", key));
+      throw UsageError(
+          fmt::format("primitives settings: 'pile_stroke.{}' must be a list of 1..8 numbers", key));
     std::vector<double> out;
     for (std::size_t i = 0; i < l.size(); ++i) {
       double v = 0;
       try {
         v = l[i].as<double>();
       } catch (const YAML::Exception&) {
-        throw UsageError(fmt::format("primitives settings: 'pile_stroke.{}'[{}] is not a number", key, i));
+        throw UsageError(
+            fmt::format("primitives settings: 'pile_stroke.{}'[{}] is not a number", key, i));
       }
       if (!(v >= lo && v <= hi))
-        throw UsageError(fmt::format("primitives settings: 'pile_stroke.{}'[{}] = {} outside [{}, {}]", key, i, v, lo, hi));
+        throw UsageError(fmt::format(
+            "primitives settings: 'pile_stroke.{}'[{}] = {} outside [{}, {}]", key, i, v, lo, hi));
       out.push_back(v);
     }
     return out;
@@ -139,7 +145,8 @@ PrimitiveSettings PrimitiveSettings::load(const std::filesystem::path& file) {
   s.empty_height_above_rim_mm = number(e, "height_above_rim_mm", 0, 300);
   s.level_hold_s = number(y["level"] ? y["level"] : YAML::Node(), "hold_s", 0, 60);
   const YAML::Node d = y["demonstrations"];
-  if (!d || !d["scoop"] || !d["scrape"]) throw UsageError("primitives settings: 'demonstrations' needs scoop and scrape");
+  if (!d || !d["scoop"] || !d["scrape"])
+    throw UsageError("primitives settings: 'demonstrations' needs scoop and scrape");
   const auto dir = file.parent_path();
   s.scoop_demo = dir / d["scoop"].as<std::string>();
   s.scrape_demo = dir / d["scrape"].as<std::string>();
@@ -166,16 +173,19 @@ std::vector<PoseSample> load_pose_csv(const std::filesystem::path& csv) {
     std::array<double, 8> v{};
     for (std::size_t i = 0; i < 8; ++i) {
       std::string cell;
-      if (!std::getline(ss, cell, ',')) throw UsageError(fmt::format("{}:{}: expected 8 columns", csv.string(), number_of_line));
+      if (!std::getline(ss, cell, ','))
+        throw UsageError(fmt::format("{}:{}: expected 8 columns", csv.string(), number_of_line));
       try {
         v[i] = std::stod(cell);
       } catch (const std::exception&) {
-        throw UsageError(fmt::format("{}:{}: '{}' is not a number", csv.string(), number_of_line, cell));
+        throw UsageError(
+            fmt::format("{}:{}: '{}' is not a number", csv.string(), number_of_line, cell));
       }
     }
     Eigen::Quaterniond q(v[4], v[5], v[6], v[7]);
     if (std::abs(q.norm() - 1.0) > 1e-3)
-      throw UsageError(fmt::format("{}:{}: quaternion is not normalised", csv.string(), number_of_line));
+      throw UsageError(
+          fmt::format("{}:{}: quaternion is not normalised", csv.string(), number_of_line));
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = q.normalized().toRotationMatrix();
     pose.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
@@ -194,8 +204,8 @@ void write_pose_csv(const std::filesystem::path& csv, const std::vector<PoseSamp
   for (const auto& s : samples) {
     const Eigen::Quaterniond q(s.pose.linear());
     const Eigen::Vector3d p = s.pose.translation();
-    out << fmt::format("{:.4f},{:.5f},{:.5f},{:.5f},{:.9f},{:.9f},{:.9f},{:.9f}\n", s.t_s, p.x(), p.y(), p.z(), q.w(),
-                       q.x(), q.y(), q.z());
+    out << fmt::format("{:.4f},{:.5f},{:.5f},{:.5f},{:.9f},{:.9f},{:.9f},{:.9f}\n", s.t_s, p.x(),
+                       p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
   }
 }
 

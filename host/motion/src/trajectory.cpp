@@ -1,14 +1,16 @@
 #include "granular/motion/trajectory.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 namespace granular::motion {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-double period_s(Nanoseconds p) { return std::chrono::duration<double>(p).count(); }
+double period_s(Nanoseconds p) {
+  return std::chrono::duration<double>(p).count();
+}
 
 std::size_t periods_for(double duration_s, Nanoseconds period) {
   if (!(duration_s >= 0) || !std::isfinite(duration_s))
@@ -50,16 +52,17 @@ void JointTrajectory::append(const JointTrajectory& next) {
     return;
   }
   if (max_joint_distance_deg(samples_.back(), next.front()) > 1e-6)
-    throw std::invalid_argument(
-        fmt::format("append: trajectory jumps by {:.6f} deg", max_joint_distance_deg(samples_.back(), next.front())));
+    throw std::invalid_argument(fmt::format("append: trajectory jumps by {:.6f} deg",
+                                            max_joint_distance_deg(samples_.back(), next.front())));
   const std::size_t base = samples_.size() - 1;
   samples_.insert(samples_.end(), next.samples_.begin() + 1, next.samples_.end());
   for (const auto& m : next.marks_) marks_.push_back({m.name, base + m.index});
 }
 
 void ToolLimits::validate() const {
-  for (double v : {max_speed_mm_per_s, max_accel_mm_per_s2, max_jerk_mm_per_s3, max_angular_speed_deg_per_s,
-                   max_angular_accel_deg_per_s2, max_angular_jerk_deg_per_s3})
+  for (double v :
+       {max_speed_mm_per_s, max_accel_mm_per_s2, max_jerk_mm_per_s3, max_angular_speed_deg_per_s,
+        max_angular_accel_deg_per_s2, max_angular_jerk_deg_per_s3})
     if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument("tool limits must all be > 0");
 }
 
@@ -93,23 +96,30 @@ RateReport measure_rates(const JointTrajectory& t, const JointLimits& limits) {
     }
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    r.worst_speed_ratio = std::max(r.worst_speed_ratio, r.max_speed_deg_per_s[i] / limits.max_speed_deg_per_s[i]);
-    r.worst_accel_ratio = std::max(r.worst_accel_ratio, r.max_accel_deg_per_s2[i] / limits.max_accel_deg_per_s2[i]);
-    r.worst_jerk_ratio = std::max(r.worst_jerk_ratio, r.max_jerk_deg_per_s3[i] / limits.max_jerk_deg_per_s3[i]);
+    r.worst_speed_ratio =
+        std::max(r.worst_speed_ratio, r.max_speed_deg_per_s[i] / limits.max_speed_deg_per_s[i]);
+    r.worst_accel_ratio =
+        std::max(r.worst_accel_ratio, r.max_accel_deg_per_s2[i] / limits.max_accel_deg_per_s2[i]);
+    r.worst_jerk_ratio =
+        std::max(r.worst_jerk_ratio, r.max_jerk_deg_per_s3[i] / limits.max_jerk_deg_per_s3[i]);
   }
   return r;
 }
 
 TrajectoryPlanner::TrajectoryPlanner(Irb120 robot, JointLimits move_limits, ToolLimits tool_limits,
                                      double speed_override)
-    : robot_(std::move(robot)), move_limits_(move_limits), tool_limits_(tool_limits), speed_override_(speed_override) {
+    : robot_(std::move(robot)),
+      move_limits_(move_limits),
+      tool_limits_(tool_limits),
+      speed_override_(speed_override) {
   move_limits_.validate();
   tool_limits_.validate();
   for (std::size_t i = 0; i < 6; ++i)
     if (move_limits_.max_speed_deg_per_s[i] > robot_.limits().max_speed_deg_per_s[i] ||
         move_limits_.max_accel_deg_per_s2[i] > robot_.limits().max_accel_deg_per_s2[i] ||
         move_limits_.max_jerk_deg_per_s3[i] > robot_.limits().max_jerk_deg_per_s3[i])
-      throw std::invalid_argument(fmt::format("move limits of joint {} exceed the robot's limits", i + 1));
+      throw std::invalid_argument(
+          fmt::format("move limits of joint {} exceed the robot's limits", i + 1));
   if (!(speed_override > 0 && speed_override <= 1.0))
     throw std::invalid_argument(fmt::format("speed override {} outside (0, 1]", speed_override));
 }
@@ -121,7 +131,8 @@ JointTrajectory TrajectoryPlanner::joint_move(const JointsDeg& from, const Joint
   double t = 0;
   for (std::size_t i = 0; i < 6; ++i)
     t = std::max(t, min_jerk_duration_s(to[i] - from[i], move_limits_.max_speed_deg_per_s[i],
-                                        move_limits_.max_accel_deg_per_s2[i], move_limits_.max_jerk_deg_per_s3[i]));
+                                        move_limits_.max_accel_deg_per_s2[i],
+                                        move_limits_.max_jerk_deg_per_s3[i]));
   t /= speed_override_;
   const std::size_t n = periods_for(t, kEgmPeriod);
   std::vector<JointsDeg> samples;
@@ -137,9 +148,9 @@ JointTrajectory TrajectoryPlanner::joint_move(const JointsDeg& from, const Joint
   return out;
 }
 
-JointTrajectory TrajectoryPlanner::sample_scaled(const JointsDeg& from,
-                                                 const std::function<Eigen::Isometry3d(double)>& pose_of_s,
-                                                 double duration_s) const {
+JointTrajectory TrajectoryPlanner::sample_scaled(
+    const JointsDeg& from, const std::function<Eigen::Isometry3d(double)>& pose_of_s,
+    double duration_s) const {
   const std::size_t n = periods_for(duration_s, kEgmPeriod);
   std::vector<JointsDeg> samples;
   samples.reserve(n + 1);
@@ -153,7 +164,8 @@ JointTrajectory TrajectoryPlanner::sample_scaled(const JointsDeg& from,
     bool solved = false;
     for (double nudge : {0.0, -0.05, 0.05, -0.15, 0.15, -0.3, 0.3}) {
       try {
-        q = robot_.inverse_scoop(pose_of_s(std::clamp(u + nudge / static_cast<double>(n), 0.0, 1.0)), q);
+        q = robot_.inverse_scoop(
+            pose_of_s(std::clamp(u + nudge / static_cast<double>(n), 0.0, 1.0)), q);
         solved = true;
         break;
       } catch (const KinematicsError& e) {
@@ -163,7 +175,8 @@ JointTrajectory TrajectoryPlanner::sample_scaled(const JointsDeg& from,
     }
     if (!solved) throw PlanningError(fmt::format("tool path sample {} of {}: singular", k, n));
     if (max_joint_distance_deg(q, samples.back()) > 30.0)
-      throw PlanningError(fmt::format("tool path sample {}: inverse kinematics switched configuration", k));
+      throw PlanningError(
+          fmt::format("tool path sample {}: inverse kinematics switched configuration", k));
     samples.push_back(q);
   }
   return JointTrajectory(kEgmPeriod, std::move(samples));
@@ -178,9 +191,10 @@ JointTrajectory TrajectoryPlanner::linear_move(const JointsDeg& from, const Eige
   const double dist = (p1 - p0).norm();
   const double angle_deg = q0.angularDistance(q1) * 180.0 / kPi;
   double t = std::max(
-      min_jerk_duration_s(dist, tl.max_speed_mm_per_s, tl.max_accel_mm_per_s2, tl.max_jerk_mm_per_s3),
-      min_jerk_duration_s(angle_deg, tl.max_angular_speed_deg_per_s, tl.max_angular_accel_deg_per_s2,
-                          tl.max_angular_jerk_deg_per_s3));
+      min_jerk_duration_s(dist, tl.max_speed_mm_per_s, tl.max_accel_mm_per_s2,
+                          tl.max_jerk_mm_per_s3),
+      min_jerk_duration_s(angle_deg, tl.max_angular_speed_deg_per_s,
+                          tl.max_angular_accel_deg_per_s2, tl.max_angular_jerk_deg_per_s3));
   t /= speed_override_;
   auto pose_of_u = [&](double u) {
     const double s = min_jerk(u);
@@ -192,14 +206,16 @@ JointTrajectory TrajectoryPlanner::linear_move(const JointsDeg& from, const Eige
   for (int attempt = 0; attempt < 8; ++attempt) {
     JointTrajectory out = sample_scaled(from, pose_of_u, t);
     const RateReport r = measure_rates(out, move_limits_);
-    const double ratio = std::max({r.worst_speed_ratio, std::sqrt(r.worst_accel_ratio), std::cbrt(r.worst_jerk_ratio)});
+    const double ratio = std::max(
+        {r.worst_speed_ratio, std::sqrt(r.worst_accel_ratio), std::cbrt(r.worst_jerk_ratio)});
     if (ratio <= 1.0) {
       check(out);
       return out;
     }
     t *= ratio * 1.05;
   }
-  throw PlanningError("linear_move: could not meet the joint limits (path close to a singularity?)");
+  throw PlanningError(
+      "linear_move: could not meet the joint limits (path close to a singularity?)");
 }
 
 JointTrajectory TrajectoryPlanner::tool_path(const JointsDeg& from,
@@ -211,7 +227,8 @@ JointTrajectory TrajectoryPlanner::tool_path(const JointsDeg& from,
     throw PlanningError("tool_path: the path does not start at the scoop pose of the start joints");
   const std::size_t n = periods_for(duration_s, kEgmPeriod);
   const double total = n == 0 ? 0.0 : static_cast<double>(n) * period_s(kEgmPeriod);
-  JointTrajectory out = sample_scaled(from, [&](double u) { return pose(u * total); }, total);
+  JointTrajectory out = sample_scaled(
+      from, [&](double u) { return pose(u * total); }, total);
   check(out);
   return out;
 }
@@ -229,9 +246,10 @@ void TrajectoryPlanner::check(const JointTrajectory& t) const {
                                       static_cast<double>(k) * period_s(t.period())));
   const RateReport r = measure_rates(t, lim);
   if (r.worst_speed_ratio > 1.0 + 1e-9 || r.worst_accel_ratio > 1.05 || r.worst_jerk_ratio > 1.05)
-    throw RateLimitError(fmt::format(
-        "trajectory exceeds the robot's rate limits: speed x{:.3f}, acceleration x{:.3f}, jerk x{:.3f} of the limit",
-        r.worst_speed_ratio, r.worst_accel_ratio, r.worst_jerk_ratio));
+    throw RateLimitError(
+        fmt::format("trajectory exceeds the robot's rate limits: speed x{:.3f}, acceleration "
+                    "x{:.3f}, jerk x{:.3f} of the limit",
+                    r.worst_speed_ratio, r.worst_accel_ratio, r.worst_jerk_ratio));
 }
 
 }  // namespace granular::motion

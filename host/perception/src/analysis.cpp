@@ -18,7 +18,8 @@ Analysis analyse(const cv::Mat& image_bgr, double mass_mg, double density_mg_per
   a.mass_mg = mass_mg;
   a.density_mg_per_mm3 = density_mg_per_mm3;
   a.segmentation = segment_material(image_bgr, calibration, options.segmentation);
-  a.mass_map = build_mass_map(a.segmentation, calibration, mass_mg, density_mg_per_mm3, options.mass_map);
+  a.mass_map =
+      build_mass_map(a.segmentation, calibration, mass_mg, density_mg_per_mm3, options.mass_map);
   a.covered_fraction = a.segmentation.covered_fraction();
   a.covered_area_mm2 = a.mass_map.covered_area_mm2;
   a.uniform_height_mm = a.mass_map.uniform_height_mm;
@@ -31,38 +32,44 @@ Analysis analyse(const cv::Mat& image_bgr, double mass_mg, double density_mg_per
 
 namespace {
 
-nlohmann::json point(cv::Point2d p) { return nlohmann::json::array({p.x, p.y}); }
+nlohmann::json point(cv::Point2d p) {
+  return nlohmann::json::array({p.x, p.y});
+}
 
-std::string pt(cv::Point2d p) { return fmt::format("({:.2f}, {:.2f})", p.x, p.y); }
+std::string pt(cv::Point2d p) {
+  return fmt::format("({:.2f}, {:.2f})", p.x, p.y);
+}
 
 }  // namespace
 
 std::string format_text(const Analysis& a) {
   std::string s;
   const auto& c = a.calibration;
-  s += fmt::format("calibration ({}): centre ({:.1f}, {:.1f}) px, radius {:.1f} px, {:.4f} mm/px (floor radius {:.2f} mm)\n",
-                   to_string(c.source), c.centre_px.x, c.centre_px.y, c.radius_px, c.mm_per_px, c.radius_mm());
+  s += fmt::format(
+      "calibration ({}): centre ({:.1f}, {:.1f}) px, radius {:.1f} px, {:.4f} mm/px (floor radius "
+      "{:.2f} mm)\n",
+      to_string(c.source), c.centre_px.x, c.centre_px.y, c.radius_px, c.mm_per_px, c.radius_mm());
   s += fmt::format("mass {:.1f} mg, density {:.3f} mg/mm^3, mass model {}\n", a.mass_mg,
                    a.density_mg_per_mm3, to_string(a.mass_map.model));
-  s += fmt::format("covered fraction {:.3f} ({:.0f} mm^2), uniform height {:.3f} mm\n", a.covered_fraction,
-                   a.covered_area_mm2, a.uniform_height_mm);
-  s += fmt::format("distribution score {:.2f} (peak footprint height {:.3f} mm at {} mm)\n", a.score.score,
-                   a.score.peak_height_mm, pt(a.score.peak_mm));
+  s += fmt::format("covered fraction {:.3f} ({:.0f} mm^2), uniform height {:.3f} mm\n",
+                   a.covered_fraction, a.covered_area_mm2, a.uniform_height_mm);
+  s += fmt::format("distribution score {:.2f} (peak footprint height {:.3f} mm at {} mm)\n",
+                   a.score.score, a.score.peak_height_mm, pt(a.score.peak_mm));
   s += fmt::format("mass centroid {} mm, main centroid {} mm\n", pt(a.clustering.mass_centroid_mm),
                    pt(a.main_centroid_mm));
   for (size_t i = 0; i < a.clustering.clusters.size(); ++i) {
     const auto& k = a.clustering.clusters[i];
-    s += fmt::format("cluster {}: centroid {} mm, {:.1f} mg, contour {} points\n", i + 1, pt(k.centroid_mm),
-                     k.mass_mg, k.contour_mm.size());
+    s += fmt::format("cluster {}: centroid {} mm, {:.1f} mg, contour {} points\n", i + 1,
+                     pt(k.centroid_mm), k.mass_mg, k.contour_mm.size());
   }
   s += fmt::format("usable floor radius {:.2f} mm, wall point {} mm\n", a.paths.usable_radius_mm,
                    pt(a.paths.wall_point_mm));
-  s += fmt::format("scooping path {} -> {} mm ({:.1f} mm)\n", pt(a.paths.scoop.from_mm), pt(a.paths.scoop.to_mm),
-                   a.paths.scoop.length_mm());
+  s += fmt::format("scooping path {} -> {} mm ({:.1f} mm)\n", pt(a.paths.scoop.from_mm),
+                   pt(a.paths.scoop.to_mm), a.paths.scoop.length_mm());
   for (size_t i = 0; i < a.paths.strokes.size(); ++i) {
     const auto& k = a.paths.strokes[i];
-    s += fmt::format("stroke {}: {} -> {} mm ({:.1f} mm), gathers {:.1f} mg\n", i + 1, pt(k.path.from_mm),
-                     pt(k.path.to_mm), k.path.length_mm(), k.gathered_mg);
+    s += fmt::format("stroke {}: {} -> {} mm ({:.1f} mm), gathers {:.1f} mg\n", i + 1,
+                     pt(k.path.from_mm), pt(k.path.to_mm), k.path.length_mm(), k.gathered_mg);
   }
   return s;
 }
@@ -89,14 +96,16 @@ std::string format_json(const Analysis& a) {
   for (const auto& k : a.clustering.clusters) {
     nlohmann::json contour = nlohmann::json::array();
     for (const auto& p : k.contour_mm) contour.push_back(point(p));
-    j["clusters"].push_back({{"centroid_mm", point(k.centroid_mm)}, {"mass_mg", k.mass_mg}, {"contour_mm", contour}});
+    j["clusters"].push_back(
+        {{"centroid_mm", point(k.centroid_mm)}, {"mass_mg", k.mass_mg}, {"contour_mm", contour}});
   }
   j["usable_radius_mm"] = a.paths.usable_radius_mm;
   j["wall_point_mm"] = point(a.paths.wall_point_mm);
   j["scoop_path_mm"] = {point(a.paths.scoop.from_mm), point(a.paths.scoop.to_mm)};
   j["strokes"] = nlohmann::json::array();
   for (const auto& k : a.paths.strokes) {
-    j["strokes"].push_back({{"from_mm", point(k.path.from_mm)}, {"to_mm", point(k.path.to_mm)},
+    j["strokes"].push_back({{"from_mm", point(k.path.from_mm)},
+                            {"to_mm", point(k.path.to_mm)},
                             {"gathered_mg", k.gathered_mg}});
   }
   return j.dump(2);

@@ -109,12 +109,13 @@ Calibration detect_container(const cv::Mat& image_bgr, const DetectionOptions& o
   cv::Mat small;
   cv::resize(blurred, small, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
   std::vector<cv::Vec3f> circles;
-  cv::HoughCircles(small, circles, cv::HOUGH_GRADIENT, 1.0, half_min / 2.0, 100.0, 40.0, min_r / 2, max_r / 2 + 1);
+  cv::HoughCircles(small, circles, cv::HOUGH_GRADIENT, 1.0, half_min / 2.0, 100.0, 40.0, min_r / 2,
+                   max_r / 2 + 1);
   for (auto& c : circles) c *= 2.0F;
   if (circles.empty()) {
-    throw PerceptionError(fmt::format(
-        "container not found: no circular rim of radius {}-{} px in the {}x{} image", min_r,
-        max_r, grey.cols, grey.rows));
+    throw PerceptionError(
+        fmt::format("container not found: no circular rim of radius {}-{} px in the {}x{} image",
+                    min_r, max_r, grey.cols, grey.rows));
   }
 
   // Refine on the floor edge: along rays, the strongest dark-to-light step going outward.
@@ -173,9 +174,11 @@ Calibration detect_container(const cv::Mat& image_bgr, const DetectionOptions& o
   for (int iteration = 0; iteration < 4; ++iteration) {
     if (!fit_circle(inliers, fit)) break;
     std::vector<double> residuals;
-    for (const auto& p : edge_points) residuals.push_back(std::abs(cv::norm(p - fit.centre) - fit.radius));
+    for (const auto& p : edge_points)
+      residuals.push_back(std::abs(cv::norm(p - fit.centre) - fit.radius));
     std::vector<double> sorted = residuals;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                     sorted.end());
     // A real floor edge agrees to a pixel or two; never widen beyond 2.5 px.
     const double tolerance = std::clamp(3.0 * 1.4826 * sorted[sorted.size() / 2], 1.0, 2.5);
     inliers.clear();

@@ -37,7 +37,8 @@ std::filesystem::path newest_png(const std::filesystem::path& folder) {
     }
   }
   if (ec) throw PerceptionError(fmt::format("camera folder {}: {}", folder.string(), ec.message()));
-  if (best.empty()) throw PerceptionError(fmt::format("camera folder {} holds no PNG", folder.string()));
+  if (best.empty())
+    throw PerceptionError(fmt::format("camera folder {} holds no PNG", folder.string()));
   return best;
 }
 
@@ -51,7 +52,8 @@ cv::Mat FileCamera::capture() {
   }
   cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
   if (image.empty()) {
-    throw PerceptionError(fmt::format("image {} cannot be read (not an image, or empty)", file.string()));
+    throw PerceptionError(
+        fmt::format("image {} cannot be read (not an image, or empty)", file.string()));
   }
   last_file_ = file;
   return image;
@@ -65,9 +67,9 @@ struct V4l2Camera::Impl {
 V4l2Camera::V4l2Camera(const std::string& device, int width_px, int height_px)
     : impl_(std::make_unique<Impl>()) {
   impl_->device = device;
-  const bool is_index = !device.empty() && std::all_of(device.begin(), device.end(), [](unsigned char c) {
-    return std::isdigit(c) != 0;
-  });
+  const bool is_index =
+      !device.empty() && std::all_of(device.begin(), device.end(),
+                                     [](unsigned char c) { return std::isdigit(c) != 0; });
   const bool opened = is_index ? impl_->capture.open(std::stoi(device), cv::CAP_V4L2)
                                : impl_->capture.open(device, cv::CAP_V4L2);
   if (!opened || !impl_->capture.isOpened()) {

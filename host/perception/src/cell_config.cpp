@@ -30,14 +30,16 @@ void reject_unknown_keys(const std::filesystem::path& file, const YAML::Node& se
   }
 }
 
-double positive_number(const std::filesystem::path& file, const YAML::Node& node, const std::string& key) {
+double positive_number(const std::filesystem::path& file, const YAML::Node& node,
+                       const std::string& key) {
   double value = 0.0;
   try {
     value = node.as<double>();
   } catch (const YAML::Exception&) {
     fail(file, fmt::format("'{}' must be a number", key));
   }
-  if (!std::isfinite(value) || value <= 0.0) fail(file, fmt::format("'{}' must be > 0 (got {})", key, value));
+  if (!std::isfinite(value) || value <= 0.0)
+    fail(file, fmt::format("'{}' must be > 0 (got {})", key, value));
   return value;
 }
 
@@ -56,13 +58,15 @@ PerceptionCellConfig load_perception_config(const std::filesystem::path& cell_fi
   if (!root || root.IsNull()) return config;
   if (!root.IsMap()) fail(cell_file, "the top level must be a mapping");
 
-  if (const YAML::Node source = root["source"]; source && source.IsMap() && source["inner_diameter_mm"]) {
-    config.inner_diameter_mm = positive_number(cell_file, source["inner_diameter_mm"], "source.inner_diameter_mm");
+  if (const YAML::Node source = root["source"];
+      source && source.IsMap() && source["inner_diameter_mm"]) {
+    config.inner_diameter_mm =
+        positive_number(cell_file, source["inner_diameter_mm"], "source.inner_diameter_mm");
   }
   if (const YAML::Node camera = root["camera"]) {
     reject_unknown_keys(cell_file, camera, "camera",
-                        {"centre_px", "container_centre_px", "radius_px", "mm_per_px", "device", "width_px",
-                         "height_px"});
+                        {"centre_px", "container_centre_px", "radius_px", "mm_per_px", "device",
+                         "width_px", "height_px"});
     if (camera["centre_px"] && camera["container_centre_px"]) {
       fail(cell_file, "section 'camera' has both 'centre_px' and 'container_centre_px'");
     }
@@ -71,7 +75,8 @@ PerceptionCellConfig load_perception_config(const std::filesystem::path& cell_fi
       if (!camera[key]) fail(cell_file, fmt::format("section 'camera' lacks '{}'", key));
     }
     const YAML::Node centre = camera[centre_key];
-    if (!centre.IsSequence() || centre.size() != 2) fail(cell_file, fmt::format("'{}' must be [u, v]", centre_key));
+    if (!centre.IsSequence() || centre.size() != 2)
+      fail(cell_file, fmt::format("'{}' must be [u, v]", centre_key));
     Calibration c;
     try {
       c.centre_px = {centre[0].as<double>(), centre[1].as<double>()};
@@ -90,7 +95,8 @@ PerceptionCellConfig load_perception_config(const std::filesystem::path& cell_fi
   if (const YAML::Node material = root["material"]) {
     reject_unknown_keys(cell_file, material, "material", {"density_mg_per_mm3", "name"});
     if (material["density_mg_per_mm3"]) {
-      config.density_mg_per_mm3 = positive_number(cell_file, material["density_mg_per_mm3"], "density_mg_per_mm3");
+      config.density_mg_per_mm3 =
+          positive_number(cell_file, material["density_mg_per_mm3"], "density_mg_per_mm3");
     }
   }
   return config;

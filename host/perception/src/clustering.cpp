@@ -23,7 +23,8 @@ int choose_cluster_count(const MassMap& mass_map, const Segmentation& segmentati
   }
   int patches = 0;
   for (int i = 1; i < n; ++i) {
-    if (mass[static_cast<size_t>(i)] >= options.min_patch_mass_fraction * mass_map.total_mass_mg) ++patches;
+    if (mass[static_cast<size_t>(i)] >= options.min_patch_mass_fraction * mass_map.total_mass_mg)
+      ++patches;
   }
   return std::clamp(patches, 1, options.max_clusters);
 }
@@ -32,7 +33,8 @@ int choose_cluster_count(const MassMap& mass_map, const Segmentation& segmentati
 
 Clustering cluster_material(const MassMap& mass_map, const Segmentation& segmentation,
                             const Calibration& calibration, const ClusteringOptions& options) {
-  if (options.clusters < 0 || options.max_clusters < 1 || options.samples < 1 || options.attempts < 1) {
+  if (options.clusters < 0 || options.max_clusters < 1 || options.samples < 1 ||
+      options.attempts < 1) {
     throw UsageError("clustering: clusters >= 0, max_clusters >= 1, samples >= 1, attempts >= 1");
   }
   Clustering out;
@@ -73,9 +75,10 @@ Clustering cluster_material(const MassMap& mass_map, const Segmentation& segment
     for (; i < n_samples; ++i) samples.row(i - 1).copyTo(samples.row(i));  // rounding leftovers
   }
 
-  const int k = std::min(options.clusters > 0 ? options.clusters
-                                              : choose_cluster_count(mass_map, segmentation, options),
-                         n_samples);
+  const int k =
+      std::min(options.clusters > 0 ? options.clusters
+                                    : choose_cluster_count(mass_map, segmentation, options),
+               n_samples);
   cv::Mat labels, centres;
   cv::theRNG().state = options.seed;
   cv::kmeans(samples, k, labels,
@@ -119,12 +122,13 @@ Clustering cluster_material(const MassMap& mass_map, const Segmentation& segment
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, roi.tl());
     if (!contours.empty()) {
-      const auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b2) {
-        return cv::contourArea(a) < cv::contourArea(b2);
-      });
+      const auto largest = std::max_element(
+          contours.begin(), contours.end(),
+          [](const auto& a, const auto& b2) { return cv::contourArea(a) < cv::contourArea(b2); });
       std::vector<cv::Point> simplified;
       cv::approxPolyDP(*largest, simplified, 1.0, true);
-      for (const auto& p : simplified) cluster.contour_mm.push_back(calibration.to_mm(cv::Point2d(p)));
+      for (const auto& p : simplified)
+        cluster.contour_mm.push_back(calibration.to_mm(cv::Point2d(p)));
     }
     out.clusters.push_back(std::move(cluster));
   }

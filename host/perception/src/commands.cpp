@@ -33,13 +33,16 @@ void run_perceive(const PerceiveArgs& args) {
   }
   PerceptionCellConfig config;
   if (!args.cell.empty()) config = load_perception_config(args.cell);
-  const double density = args.density_mg_per_mm3.value_or(config.density_mg_per_mm3.value_or(kDefaultDensity));
+  const double density =
+      args.density_mg_per_mm3.value_or(config.density_mg_per_mm3.value_or(kDefaultDensity));
   if (!(density > 0.0)) throw UsageError("--density must be > 0");
   if (args.mass_mg < 0.0) throw UsageError("--mass must be >= 0");
   FileCamera camera(args.image);
   const cv::Mat image = camera.capture();
-  const Calibration calibration = config.camera ? *config.camera
-                                  : detect_container(image, DetectionOptions{config.inner_diameter_mm.value_or(65.0)});
+  const Calibration calibration =
+      config.camera
+          ? *config.camera
+          : detect_container(image, DetectionOptions{config.inner_diameter_mm.value_or(65.0)});
   const Analysis analysis = analyse(image, args.mass_mg, density, calibration);
   const std::string report = args.json ? format_json(analysis) + "\n" : format_text(analysis);
   std::fputs(report.c_str(), stdout);
@@ -61,17 +64,20 @@ void add_perception_commands(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "perceive",
       "Analyse a top-down image of the source container: calibration, covered fraction,\n"
-      "distribution score, clusters, scooping path and pile-building strokes (container frame, mm)");
+      "distribution score, clusters, scooping path and pile-building strokes (container frame, "
+      "mm)");
   cmd->add_option("--image", args->image, "Image file (PNG, JPEG)")->required();
   cmd->add_option("--mass", args->mass_mg, "Mass in the source container from the scale (mg)")
       ->required()
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--density", args->density_mg_per_mm3,
-                  "Bulk density (mg/mm^3); default: the cell file's material, else 1.5 (silica sand)")
+  cmd->add_option(
+         "--density", args->density_mg_per_mm3,
+         "Bulk density (mg/mm^3); default: the cell file's material, else 1.5 (silica sand)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--cell", args->cell,
-                  "Cell file (YAML); its camera section gives the calibration, else the container is "
-                  "found in the image");
+  cmd->add_option(
+      "--cell", args->cell,
+      "Cell file (YAML); its camera section gives the calibration, else the container is "
+      "found in the image");
   cmd->add_flag("--json", args->json, "Print the result as JSON");
   cmd->add_option("--overlay", args->overlay, "Write the image with the result drawn on it (PNG)");
   cmd->callback([args] { run_perceive(*args); });

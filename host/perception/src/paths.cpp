@@ -78,24 +78,29 @@ std::vector<cv::Point2d> contour_candidates(const Clustering& clustering, int co
 
 }  // namespace
 
-double Segment::length_mm() const { return cv::norm(to_mm - from_mm); }
+double Segment::length_mm() const {
+  return cv::norm(to_mm - from_mm);
+}
 
-Paths plan_paths(const MassMap& mass_map, const Clustering& clustering, const Calibration& calibration,
-                 const PathOptions& options) {
-  if (!(options.scoop_width_mm > 0.0) || options.wall_margin_mm < 0.0 || options.stroke_wall_margin_mm < 0.0 ||
-      !(options.min_scoop_length_mm > 0.0) || options.min_stroke_length_mm < 0.0 ||
-      options.max_strokes < 0 || options.min_gain_fraction < 0.0 || options.max_candidates < 1) {
+Paths plan_paths(const MassMap& mass_map, const Clustering& clustering,
+                 const Calibration& calibration, const PathOptions& options) {
+  if (!(options.scoop_width_mm > 0.0) || options.wall_margin_mm < 0.0 ||
+      options.stroke_wall_margin_mm < 0.0 || !(options.min_scoop_length_mm > 0.0) ||
+      options.min_stroke_length_mm < 0.0 || options.max_strokes < 0 ||
+      options.min_gain_fraction < 0.0 || options.max_candidates < 1) {
     throw UsageError("path planning: options out of range");
   }
   Paths out;
-  out.usable_radius_mm = calibration.radius_mm() - options.wall_margin_mm - options.scoop_width_mm / 2.0;
+  out.usable_radius_mm =
+      calibration.radius_mm() - options.wall_margin_mm - options.scoop_width_mm / 2.0;
   if (out.usable_radius_mm <= options.min_scoop_length_mm / 2.0) {
     throw UsageError("path planning: the wall margin and scoop width leave no usable floor");
   }
   const double usable = out.usable_radius_mm;
   const cv::Point2d centroid = clustering.main_centroid_mm();
   const double centroid_r = cv::norm(centroid);
-  const cv::Point2d direction = centroid_r > 1.0 ? centroid * (1.0 / centroid_r) : cv::Point2d{1.0, 0.0};
+  const cv::Point2d direction =
+      centroid_r > 1.0 ? centroid * (1.0 / centroid_r) : cv::Point2d{1.0, 0.0};
   out.wall_point_mm = direction * usable;
 
   cv::Point2d start = clamp_to_disk(centroid, usable);
@@ -107,7 +112,8 @@ Paths plan_paths(const MassMap& mass_map, const Clustering& clustering, const Ca
   if (mass_map.total_mass_mg <= 0.0 || options.max_strokes == 0) return out;
   std::vector<MassCell> cells = coarse_cells(mass_map, calibration);
   std::vector<Segment> candidates;
-  const double stroke_start_radius = std::max(usable, calibration.radius_mm() - options.stroke_wall_margin_mm);
+  const double stroke_start_radius =
+      std::max(usable, calibration.radius_mm() - options.stroke_wall_margin_mm);
   out.stroke_start_radius_mm = stroke_start_radius;
   for (const auto& p : contour_candidates(clustering, options.max_candidates)) {
     const Segment s{clamp_to_disk(p, stroke_start_radius), out.wall_point_mm};

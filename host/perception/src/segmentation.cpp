@@ -59,7 +59,8 @@ bool fit_surface(const std::vector<const Sample*>& samples, Surface& s) {
     const std::array<double, 6> row{1.0, x, y, x * x, x * y, y * y};
     for (int i = 0; i < 6; ++i) {
       atb.at<double>(i) += row[static_cast<size_t>(i)] * sample->y;
-      for (int j = 0; j < 6; ++j) ata.at<double>(i, j) += row[static_cast<size_t>(i)] * row[static_cast<size_t>(j)];
+      for (int j = 0; j < 6; ++j)
+        ata.at<double>(i, j) += row[static_cast<size_t>(i)] * row[static_cast<size_t>(j)];
     }
   }
   cv::Mat p;
@@ -165,7 +166,8 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
         for (size_t k = 0; k < 3; ++k) channels[k].push_back(s[c][static_cast<int>(k)] / sum);
       }
     }
-    const cv::Vec3d measured{median_of(channels[0]), median_of(channels[1]), median_of(channels[2])};
+    const cv::Vec3d measured{median_of(channels[0]), median_of(channels[1]),
+                             median_of(channels[2])};
     if (!channels[0].empty() && cv::norm(measured - floor_chroma) < 0.05) floor_chroma = measured;
   }
 
@@ -220,7 +222,8 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
       for (size_t i = 0; i < samples.size(); ++i) {
         residuals[i] = samples[i].y / std::max(1.0, surface.at(samples[i].u, samples[i].v)) - 1.0;
       }
-      for (const Sample* c : chosen) chosen_residuals.push_back(residuals[static_cast<size_t>(c - samples.data())]);
+      for (const Sample* c : chosen)
+        chosen_residuals.push_back(residuals[static_cast<size_t>(c - samples.data())]);
       const double centre = median_of(chosen_residuals);
       for (auto& r : chosen_residuals) r = std::abs(r - centre);
       const double band = std::max(0.06, 3.0 * 1.4826 * median_of(chosen_residuals));
@@ -244,8 +247,8 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
         const double fit = std::max(1.0, surface.at(c, r));
         const double y = (static_cast<double>(s[c][0]) + s[c][1] + s[c][2]) / 3.0;
         q[c] = static_cast<float>(y / fit);
-        const double threshold =
-            std::max(options.min_brightness_ratio, 1.0 + options.noise_sigmas * smooth_sigma_y / fit);
+        const double threshold = std::max(options.min_brightness_ratio,
+                                          1.0 + options.noise_sigmas * smooth_sigma_y / fit);
         if (y > threshold * fit) m[c] = 255;
       }
     }
@@ -256,8 +259,9 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
   cv::morphologyEx(material, material, cv::MORPH_OPEN, kernel);
   cv::morphologyEx(material, material, cv::MORPH_CLOSE, kernel);
   cv::bitwise_and(material, floor, material);
-  const int min_area_px = std::max(
-      1, static_cast<int>(options.min_blob_area_mm2 / (calibration.mm_per_px * calibration.mm_per_px)));
+  const int min_area_px =
+      std::max(1, static_cast<int>(options.min_blob_area_mm2 /
+                                   (calibration.mm_per_px * calibration.mm_per_px)));
   drop_small_components(material, min_area_px);
   cv::Mat holes;
   cv::bitwise_xor(floor, material, holes);  // floor without material
@@ -287,7 +291,9 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
         const auto* s = smooth.ptr<cv::Vec3b>(r);
         auto* q = ratio.ptr<float>(r);
         for (int c = 0; c < roi.width; ++c) {
-          if (f[c] != 0) q[c] = static_cast<float>((static_cast<double>(s[c][0]) + s[c][1] + s[c][2]) / 3.0 / reference);
+          if (f[c] != 0)
+            q[c] = static_cast<float>((static_cast<double>(s[c][0]) + s[c][1] + s[c][2]) / 3.0 /
+                                      reference);
         }
       }
     }
@@ -316,8 +322,10 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
     auto* a = coverage.ptr<float>(r);
     for (int c = 0; c < roi.width; ++c) {
       if (m[c] == 0) continue;
-      a[c] = full_ratio > 1.2 ? static_cast<float>(std::clamp((static_cast<double>(q[c]) - 1.0) / (full_ratio - 1.0), 0.02, 1.0))
-                              : 1.0F;
+      a[c] = full_ratio > 1.2
+                 ? static_cast<float>(std::clamp(
+                       (static_cast<double>(q[c]) - 1.0) / (full_ratio - 1.0), 0.02, 1.0))
+                 : 1.0F;
     }
   }
 
@@ -334,14 +342,15 @@ Segmentation segment_material(const cv::Mat& image_bgr, const Calibration& calib
     cv::circle(inner,
                cv::Point(static_cast<int>(std::lround(calibration.centre_px.x * 16)),
                          static_cast<int>(std::lround(calibration.centre_px.y * 16))),
-               static_cast<int>(std::lround((floor_radius_px - std::max(ring_px, 2.0)) * 16)), cv::Scalar(255),
-               cv::FILLED, cv::LINE_8, 4);
+               static_cast<int>(std::lround((floor_radius_px - std::max(ring_px, 2.0)) * 16)),
+               cv::Scalar(255), cv::FILLED, cv::LINE_8, 4);
   }
   cv::Mat band;
   cv::bitwise_and(out.floor_mask, ~inner, band);
   const int band_pixels = cv::countNonZero(band);
   cv::bitwise_and(band, out.material_mask, band);
-  const double band_fraction = band_pixels > 0 ? static_cast<double>(cv::countNonZero(band)) / band_pixels : 0.0;
+  const double band_fraction =
+      band_pixels > 0 ? static_cast<double>(cv::countNonZero(band)) / band_pixels : 0.0;
   out.estimated_covered_pixels = out.material_pixels + ring_pixels * band_fraction;
   return out;
 }

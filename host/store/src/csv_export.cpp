@@ -20,7 +20,9 @@ std::string quoted(const std::string& field) {
   return out + "\"";
 }
 
-std::string number(double value) { return fmt::format("{}", value); }
+std::string number(double value) {
+  return fmt::format("{}", value);
+}
 
 }  // namespace
 
@@ -57,14 +59,14 @@ void TrialStore::export_dispenses_csv(std::ostream& out) const {
          "t_d_s,t_t_s,t_o_s,scoops,pile_strokes,bulk_pours,shakes,message\n";
   for (const DispenseRecord& d : dispenses()) {
     out << d.id << ',' << quoted(d.cell) << ',' << quoted(d.material) << ',' << quoted(d.strategy)
-        << ',' << number(d.target_mg) << ',' << number(d.tolerance_mg) << ','
-        << to_string(d.state) << ',' << d.started_utc << ',' << d.finished_utc << ','
-        << d.case_kind << ',' << number(d.source_mg) << ',' << number(d.dispensed_mg) << ','
-        << (d.true_dispensed_mg ? number(*d.true_dispensed_mg) : "") << ','
-        << number(d.error_mg) << ',' << (d.within_tolerance ? 1 : 0) << ',' << number(d.t_p_s)
-        << ',' << number(d.t_s_s) << ',' << number(d.t_d_s) << ',' << number(d.t_t_s) << ','
-        << number(d.t_o_s) << ',' << d.scoops << ',' << d.pile_strokes << ',' << d.bulk_pours
-        << ',' << d.shakes << ',' << quoted(d.message) << '\n';
+        << ',' << number(d.target_mg) << ',' << number(d.tolerance_mg) << ',' << to_string(d.state)
+        << ',' << d.started_utc << ',' << d.finished_utc << ',' << d.case_kind << ','
+        << number(d.source_mg) << ',' << number(d.dispensed_mg) << ','
+        << (d.true_dispensed_mg ? number(*d.true_dispensed_mg) : "") << ',' << number(d.error_mg)
+        << ',' << (d.within_tolerance ? 1 : 0) << ',' << number(d.t_p_s) << ',' << number(d.t_s_s)
+        << ',' << number(d.t_d_s) << ',' << number(d.t_t_s) << ',' << number(d.t_o_s) << ','
+        << d.scoops << ',' << d.pile_strokes << ',' << d.bulk_pours << ',' << d.shakes << ','
+        << quoted(d.message) << '\n';
   }
 }
 

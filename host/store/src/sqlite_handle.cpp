@@ -14,7 +14,9 @@ Statement::Statement(sqlite3* db, const char* sql) : db_(db) {
   if (sqlite3_prepare_v2(db_, sql, -1, &stmt_, nullptr) != SQLITE_OK) fail(db_, "prepare");
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::~Statement() {
+  sqlite3_finalize(stmt_);
+}
 
 Statement& Statement::bind(int index, double value) {
   if (sqlite3_bind_double(stmt_, index, value) != SQLITE_OK) fail(db_, "bind");
@@ -50,8 +52,12 @@ void Statement::run() {
   }
 }
 
-double Statement::column_double(int index) const { return sqlite3_column_double(stmt_, index); }
-std::int64_t Statement::column_int(int index) const { return sqlite3_column_int64(stmt_, index); }
+double Statement::column_double(int index) const {
+  return sqlite3_column_double(stmt_, index);
+}
+std::int64_t Statement::column_int(int index) const {
+  return sqlite3_column_int64(stmt_, index);
+}
 std::string Statement::column_text(int index) const {
   const unsigned char* text = sqlite3_column_text(stmt_, index);
   return text ? std::string(reinterpret_cast<const char*>(text)) : std::string();
@@ -61,8 +67,8 @@ bool Statement::column_is_null(int index) const {
 }
 
 SqliteHandle::SqliteHandle(const std::string& path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
-                      nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
     std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -71,7 +77,9 @@ SqliteHandle::SqliteHandle(const std::string& path) {
   sqlite3_busy_timeout(db_, 5000);
 }
 
-SqliteHandle::~SqliteHandle() { sqlite3_close(db_); }
+SqliteHandle::~SqliteHandle() {
+  sqlite3_close(db_);
+}
 
 void SqliteHandle::exec(const std::string& sql) {
   char* error = nullptr;
@@ -82,7 +90,11 @@ void SqliteHandle::exec(const std::string& sql) {
   }
 }
 
-std::int64_t SqliteHandle::last_insert_id() const { return sqlite3_last_insert_rowid(db_); }
-int SqliteHandle::changes() const { return sqlite3_changes(db_); }
+std::int64_t SqliteHandle::last_insert_id() const {
+  return sqlite3_last_insert_rowid(db_);
+}
+int SqliteHandle::changes() const {
+  return sqlite3_changes(db_);
+}
 
 }  // namespace granular::store

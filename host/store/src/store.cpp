@@ -125,10 +125,14 @@ TrialRecord read_trial(const Statement& s) {
 
 const char* to_string(TrialKind kind) {
   switch (kind) {
-    case TrialKind::scoop: return "scoop";
-    case TrialKind::stroke: return "stroke";
-    case TrialKind::pour: return "pour";
-    case TrialKind::shake: return "shake";
+    case TrialKind::scoop:
+      return "scoop";
+    case TrialKind::stroke:
+      return "stroke";
+    case TrialKind::pour:
+      return "pour";
+    case TrialKind::shake:
+      return "shake";
   }
   return "?";
 }
@@ -141,17 +145,21 @@ TrialKind trial_kind_from_string(const std::string& name) {
 
 const char* to_string(DispenseState state) {
   switch (state) {
-    case DispenseState::running: return "running";
-    case DispenseState::succeeded: return "succeeded";
-    case DispenseState::failed: return "failed";
-    case DispenseState::recovered: return "recovered";
+    case DispenseState::running:
+      return "running";
+    case DispenseState::succeeded:
+      return "succeeded";
+    case DispenseState::failed:
+      return "failed";
+    case DispenseState::recovered:
+      return "recovered";
   }
   return "?";
 }
 
 DispenseState dispense_state_from_string(const std::string& name) {
-  for (DispenseState s : {DispenseState::running, DispenseState::succeeded,
-                          DispenseState::failed, DispenseState::recovered})
+  for (DispenseState s : {DispenseState::running, DispenseState::succeeded, DispenseState::failed,
+                          DispenseState::recovered})
     if (name == to_string(s)) return s;
   throw std::invalid_argument("unknown dispense state: " + name);
 }
@@ -179,9 +187,9 @@ TrialStore::TrialStore(const std::filesystem::path& path) : path_(path) {
     if (tables.column_int(0) != 0)
       throw UsageError(fmt::format("store {} is a SQLite file of another program", path.string()));
   } else if (application != kApplicationId || version != kSchemaVersion) {
-    throw UsageError(fmt::format("store {} has application id {:#x} schema {}, expected {:#x} schema {}",
-                                 path.string(), application, version, kApplicationId,
-                                 kSchemaVersion));
+    throw UsageError(
+        fmt::format("store {} has application id {:#x} schema {}, expected {:#x} schema {}",
+                    path.string(), application, version, kApplicationId, kSchemaVersion));
   }
   try {
     db_->exec("PRAGMA journal_mode=WAL");
@@ -194,7 +202,8 @@ TrialStore::TrialStore(const std::filesystem::path& path) : path_(path) {
       if (line != "ok") findings += (findings.empty() ? "" : "; ") + line;
     }
     if (!findings.empty())
-      throw CellFault(fmt::format("store {} failed its integrity check: {}", path.string(), findings));
+      throw CellFault(
+          fmt::format("store {} failed its integrity check: {}", path.string(), findings));
     db_->exec("BEGIN IMMEDIATE");
     db_->exec(kSchema);
     db_->exec(fmt::format("PRAGMA application_id={}; PRAGMA user_version={}", kApplicationId,
@@ -234,8 +243,7 @@ void TrialStore::finish_dispense(const DispenseRecord& r) {
   s.bind(12, r.t_t_s).bind(13, r.t_o_s).bind(14, r.scoops).bind(15, r.pile_strokes);
   s.bind(16, r.bulk_pours).bind(17, r.shakes).bind(18, r.message).bind(19, r.id);
   s.run();
-  if (db_->changes() != 1)
-    throw std::invalid_argument(fmt::format("no dispense with id {}", r.id));
+  if (db_->changes() != 1) throw std::invalid_argument(fmt::format("no dispense with id {}", r.id));
 }
 
 void TrialStore::mark_recovered(std::int64_t dispense_id, const std::string& message) {
@@ -312,8 +320,7 @@ std::vector<TrialRecord> TrialStore::all_trials() const {
 
 std::size_t TrialStore::trial_count(TrialKind kind, const std::string& cell,
                                     const std::string& material) const {
-  Statement s(db_->get(),
-              "SELECT count(*) FROM trials WHERE kind=? AND cell=? AND material=?");
+  Statement s(db_->get(), "SELECT count(*) FROM trials WHERE kind=? AND cell=? AND material=?");
   s.bind(1, std::string(to_string(kind))).bind(2, cell).bind(3, material);
   s.step();
   return static_cast<std::size_t>(s.column_int(0));

@@ -24,7 +24,9 @@ class MapReader {
   [[noreturn]] void fail(const std::string& what) const {
     throw UsageError(fmt::format("cell file {}: {}", origin_, what));
   }
-  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string key_path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   YAML::Node get(const std::string& key) {
     seen_.insert(key);
     YAML::Node child = node_[key];
@@ -71,7 +73,8 @@ class MapReader {
   template <std::size_t N>
   std::array<double, N> vector(const std::string& key) {
     YAML::Node n = get(key);
-    if (!n.IsSequence() || n.size() != N) fail(fmt::format("{} must be a list of {} numbers", key_path(key), N));
+    if (!n.IsSequence() || n.size() != N)
+      fail(fmt::format("{} must be a list of {} numbers", key_path(key), N));
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) {
       try {
@@ -211,8 +214,9 @@ std::string to_yaml(const CellConfig& c) {
     return s + "]";
   };
   auto container = [&](const char* name, const ContainerGeometry& g) {
-    return fmt::format("{}:\n  floor_centre_in_base_mm: {}\n  inner_diameter_mm: {}\n  wall_height_mm: {}\n",
-                       name, vec(g.floor_centre_in_base_mm), g.inner_diameter_mm, g.wall_height_mm);
+    return fmt::format(
+        "{}:\n  floor_centre_in_base_mm: {}\n  inner_diameter_mm: {}\n  wall_height_mm: {}\n", name,
+        vec(g.floor_centre_in_base_mm), g.inner_diameter_mm, g.wall_height_mm);
   };
   std::string out = fmt::format("name: {}\nkind: {}\n", c.name, c.kind);
   out += container("source", c.source);
@@ -225,8 +229,8 @@ std::string to_yaml(const CellConfig& c) {
       c.scooper.floor_length_mm, c.scooper.floor_width_mm, c.scooper.wall_height_mm,
       c.scooper.tcp_offset_mm, c.scooper.capacity_mg);
   out += fmt::format("can:\n  interface: \"{}\"\n  node_id: {}\n", c.can.interface, c.can.node_id);
-  out += fmt::format("robot:\n  address: \"{}\"\n  egm_port: {}\n  feedback_timeout_ms: {}\n", c.robot.address,
-                     c.robot.egm_port, c.robot.feedback_timeout_ms);
+  out += fmt::format("robot:\n  address: \"{}\"\n  egm_port: {}\n  feedback_timeout_ms: {}\n",
+                     c.robot.address, c.robot.egm_port, c.robot.feedback_timeout_ms);
   out += fmt::format(
       "camera:\n  device: \"{}\"\n  width_px: {}\n  height_px: {}\n  container_centre_px: {}\n  "
       "mm_per_px: {}\n",

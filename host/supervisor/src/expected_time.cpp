@@ -22,7 +22,9 @@ constexpr std::array<double, 16> kNormalNodes = {
 
 }  // namespace
 
-double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+double normal_cdf(double z) {
+  return 0.5 * std::erfc(-z / std::sqrt(2.0));
+}
 
 TimingModel::TimingModel(const SupervisorSettings& s)
     : stroke_s(s.prior_stroke_s),
@@ -52,7 +54,8 @@ void TimingModel::observe(const store::TrialRecord& t) {
     case store::TrialKind::stroke: {
       stroke_sum_ += t.duration_s;
       stroke_s = stroke_sum_ / ++strokes_seen_;
-      const double gain = value_or(t.outcome, "score_after", 0) - value_or(t.inputs, "score_before", 0);
+      const double gain =
+          value_or(t.outcome, "score_after", 0) - value_or(t.inputs, "score_before", 0);
       gain_sum_ += gain;
       score_gain_per_stroke = std::max(0.01, gain_sum_ / ++gains_seen_);
       break;
@@ -69,7 +72,8 @@ void TimingModel::observe(const store::TrialRecord& t) {
         rescoop_fraction_sum_ += std::clamp(scooped / first_scoop_mg_, 0.0, 2.0);
         ++rescoops_seen_;
         const double w = settings_.prior_rescoop_weight;
-        rescoop_fraction = (w * settings_.prior_rescoop_fraction + rescoop_fraction_sum_) / (w + rescoops_seen_);
+        rescoop_fraction =
+            (w * settings_.prior_rescoop_fraction + rescoop_fraction_sum_) / (w + rescoops_seen_);
       }
       break;
     }
@@ -83,9 +87,10 @@ void TimingModel::observe(const store::TrialRecord& t) {
         pour_miss_square_sum_ += miss * miss;
         ++pour_misses_seen_;
         const double w = settings_.prior_pour_relative_weight;
-        pour_relative_sd = std::sqrt((w * settings_.prior_pour_relative_sd * settings_.prior_pour_relative_sd +
-                                      pour_miss_square_sum_) /
-                                     (w + pour_misses_seen_));
+        pour_relative_sd =
+            std::sqrt((w * settings_.prior_pour_relative_sd * settings_.prior_pour_relative_sd +
+                       pour_miss_square_sum_) /
+                      (w + pour_misses_seen_));
       }
       break;
     }
@@ -108,8 +113,8 @@ double TimingModel::fine_tune_s(double excess_mg, double tolerance_mg) const {
 
 double TimingModel::pile_s(double score_gain, int max_strokes) const {
   if (score_gain <= 0) return 0.0;
-  const double strokes = std::min(static_cast<double>(max_strokes),
-                                  std::ceil(score_gain / score_gain_per_stroke));
+  const double strokes =
+      std::min(static_cast<double>(max_strokes), std::ceil(score_gain / score_gain_per_stroke));
   return strokes * stroke_s;
 }
 
@@ -152,16 +157,19 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
   // Expected time of a pour aimed z standard deviations short of the excess. An undershoot
   // (poured > excess + tolerance) costs a re-scoop and a second adjustment.
   const double recovery_s =
-      timing.scoop_s + timing.adjust_estimate_s(2.0 * timing.pour_residual_sd_mg + 10.0, tolerance_mg);
+      timing.scoop_s +
+      timing.adjust_estimate_s(2.0 * timing.pour_residual_sd_mg + 10.0, tolerance_mg);
   for (double z : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0}) {
-    double desired = excess_mg - settings.stop_above_fraction * tolerance_mg - z * timing.pour_residual_sd_mg;
+    double desired =
+        excess_mg - settings.stop_above_fraction * tolerance_mg - z * timing.pour_residual_sd_mg;
     PourParams p{};
     Prediction pred{};
     for (int iteration = 0; iteration < 2; ++iteration) {
       if (desired < 0.5) break;
       p = pour_model->params_for(desired, inscoop_mg);
       pred = pour_model->predict(p, inscoop_mg);
-      desired = excess_mg - settings.stop_above_fraction * tolerance_mg - z * timing.pour_sd_mg(pred, desired);
+      desired = excess_mg - settings.stop_above_fraction * tolerance_mg -
+                z * timing.pour_sd_mg(pred, desired);
     }
     if (desired < 0.5) continue;
     p = pour_model->params_for(desired, inscoop_mg);
@@ -200,11 +208,15 @@ ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score
   // another: often quicker than strokes when the view already holds a pile), then the
   // scores the inverse gives for aims a growing margin above the target.
   std::vector<double> margins_sd{-1.0};
-  if (allow_pile) margins_sd.insert(margins_sd.end(), {0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0});
+  if (allow_pile)
+    margins_sd.insert(margins_sd.end(), {0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0});
   for (double margin_sd : margins_sd) {
     const bool as_is = margin_sd < 0.0;
-    const double desired = as_is ? here.mean_mg : target_mg + tolerance_mg + margin_sd * std::max(here.sd_mg, 1.0);
-    const double score = as_is ? current_score : std::max(current_score, scoop_model.score_for(desired, container_mg));
+    const double desired =
+        as_is ? here.mean_mg : target_mg + tolerance_mg + margin_sd * std::max(here.sd_mg, 1.0);
+    const double score =
+        as_is ? current_score
+              : std::max(current_score, scoop_model.score_for(desired, container_mg));
     const Prediction pred = as_is ? here : scoop_model.predict(score, container_mg);
     const double sd = std::max(pred.sd_mg, 0.05);
     double expected = timing.pile_s(score - current_score, max_strokes) + timing.scoop_s;
@@ -215,9 +227,11 @@ ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score
         // Scoop again (each time about the predicted mean) until the target is reached, then
         // adjust what the scoops hold together.
         const double gain = std::max(timing.rescoop_fraction * pred.mean_mg, 1.0);
-        const double rescoops = std::min(kMaxRescoops, std::ceil((target_mg - tolerance_mg - scooped) / gain));
+        const double rescoops =
+            std::min(kMaxRescoops, std::ceil((target_mg - tolerance_mg - scooped) / gain));
         after += rescoops * timing.scoop_s +
-                 timing.adjust_estimate_s(std::max(0.0, scooped + rescoops * gain - target_mg), tolerance_mg);
+                 timing.adjust_estimate_s(std::max(0.0, scooped + rescoops * gain - target_mg),
+                                          tolerance_mg);
       } else {
         after += timing.adjust_estimate_s(scooped - target_mg, tolerance_mg);
       }

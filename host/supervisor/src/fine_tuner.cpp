@@ -6,7 +6,8 @@ namespace granular::supervisor {
 
 FineTuner::FineTuner(const SupervisorSettings& settings, double start_tilt_deg)
     : settings_(settings),
-      tilt_deg_(std::clamp(start_tilt_deg, settings.shake_tilt_min_deg, settings.shake_tilt_max_deg)) {}
+      tilt_deg_(
+          std::clamp(start_tilt_deg, settings.shake_tilt_min_deg, settings.shake_tilt_max_deg)) {}
 
 double FineTuner::aim_mg(double excess_mg) const {
   return std::clamp(0.5 * excess_mg, 0.05, settings_.shake_max_removal_mg);

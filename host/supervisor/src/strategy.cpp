@@ -6,9 +6,12 @@ namespace granular::supervisor {
 
 const char* to_string(Strategy s) {
   switch (s) {
-    case Strategy::gpr: return "gpr";
-    case Strategy::baseline: return "baseline";
-    case Strategy::oracle: return "oracle";
+    case Strategy::gpr:
+      return "gpr";
+    case Strategy::baseline:
+      return "baseline";
+    case Strategy::oracle:
+      return "oracle";
   }
   return "?";
 }

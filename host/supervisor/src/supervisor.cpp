@@ -16,7 +16,9 @@ namespace granular::supervisor {
 
 using store::TrialKind;
 
-const char* to_string(DispenseCase c) { return c == DispenseCase::edge ? "edge" : "regular"; }
+const char* to_string(DispenseCase c) {
+  return c == DispenseCase::edge ? "edge" : "regular";
+}
 
 struct Supervisor::Run {
   Run(const Clock& clock, const DispenseRequest& r, const SupervisorSettings& s, double tilt)
@@ -35,12 +37,13 @@ struct Supervisor::Run {
   std::optional<SceneAssessment> scene;  ///< the latest view, if still current
   struct Band {
     ScoopPath path;
-    double gain_mg = std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
+    double gain_mg =
+        std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
   };
-  std::vector<Band> scooped;              ///< the paths scooped so far (bands taken)
-  std::vector<Stroke> stroked;            ///< the pile strokes made so far
+  std::vector<Band> scooped;                     ///< the paths scooped so far (bands taken)
+  std::vector<Stroke> stroked;                   ///< the pile strokes made so far
   std::optional<double> target_truth_before_mg;  ///< the target container before (simulation)
-  std::optional<PointMm> pile_point;      ///< where strokes gather and scoops end, once chosen
+  std::optional<PointMm> pile_point;  ///< where strokes gather and scoops end, once chosen
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
   /// What the scoop must still bring: the target less the portions delivered.
@@ -95,13 +98,15 @@ double Supervisor::check_request(const DispenseRequest& request) {
   if (request.strategy != Strategy::baseline &&
       (!ports_.scoop_model || !ports_.pour_model || !ports_.scoop_model->ready() ||
        !ports_.pour_model->ready()))
-    throw UsageError("the models are not trained for this cell and material: run "
-                     "`granular train` first");
+    throw UsageError(
+        "the models are not trained for this cell and material: run "
+        "`granular train` first");
   const double source_mg = ports_.scale->settled_mass_mg();
   if (request.target_mg > source_mg - limits.reserve_mg)
-    throw UsageError(fmt::format("target {} mg is more than the source holds minus the reserve "
-                                 "({:.1f} mg - {} mg)",
-                                 request.target_mg, source_mg, limits.reserve_mg));
+    throw UsageError(
+        fmt::format("target {} mg is more than the source holds minus the reserve "
+                    "({:.1f} mg - {} mg)",
+                    request.target_mg, source_mg, limits.reserve_mg));
   return source_mg;
 }
 
@@ -121,14 +126,17 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
   }
   s.strokes.erase(std::remove_if(s.strokes.begin(), s.strokes.end(),
                                  [&](const Stroke& st) {
-                                   return std::hypot(st.to.x_mm - st.from.x_mm, st.to.y_mm - st.from.y_mm) < settings_.pinned_min_path_mm;
+                                   return std::hypot(st.to.x_mm - st.from.x_mm,
+                                                     st.to.y_mm - st.from.y_mm) <
+                                          settings_.pinned_min_path_mm;
                                  }),
                   s.strokes.end());
   s.scoop_path.end = w;
   const double dx = w.x_mm - s.scoop_path.start.x_mm, dy = w.y_mm - s.scoop_path.start.y_mm;
   if (std::hypot(dx, dy) < settings_.pinned_min_path_mm) {
     const double r = std::max(1e-9, std::hypot(w.x_mm, w.y_mm));
-    s.scoop_path.start = {w.x_mm - w.x_mm / r * settings_.pinned_min_path_mm, w.y_mm - w.y_mm / r * settings_.pinned_min_path_mm};
+    s.scoop_path.start = {w.x_mm - w.x_mm / r * settings_.pinned_min_path_mm,
+                          w.y_mm - w.y_mm / r * settings_.pinned_min_path_mm};
   }
   return s;
 }
@@ -173,17 +181,19 @@ void Supervisor::record(Run& run, TrialKind kind, double started_s,
   // this same dispense already knows it (a pour that moved far more than predicted is not
   // repeated on the same belief).
   if (t.kind == TrialKind::scoop && ports_.scoop_model && store::is_scoop_into_empty(t))
-    ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"), t.outcome.at("scooped_mg"));
+    ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"),
+                            t.outcome.at("scooped_mg"));
   if (t.kind == TrialKind::pour && ports_.pour_model)
-    ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")}, t.inputs.at("inscoop_mg"),
-                           t.outcome.at("poured_mg"));
+    ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")},
+                           t.inputs.at("inscoop_mg"), t.outcome.at("poured_mg"));
 }
 
 double Supervisor::start_tilt_deg() const {
   const auto shakes = store_.trials(TrialKind::shake, cell_.name, cell_.material.name);
   for (auto it = shakes.rbegin(); it != shakes.rend(); ++it) {
     const double removed = it->outcome.count("removed_mg") ? it->outcome.at("removed_mg") : 0.0;
-    if (removed >= 0.02 && removed <= settings_.shake_max_removal_mg && it->inputs.count("tilt_deg"))
+    if (removed >= 0.02 && removed <= settings_.shake_max_removal_mg &&
+        it->inputs.count("tilt_deg"))
       return it->inputs.at("tilt_deg") - 2.0 * settings_.shake_tilt_step_deg;
   }
   return settings_.shake_tilt_start_deg;
@@ -260,8 +270,8 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     r.dispense_case = edge ? DispenseCase::edge : DispenseCase::regular;
     run.allow_pile = edge;
     run.say(fmt::format("{} case: {:.1f} mg in the source, score {:.2f}; target {} mg ({})",
-                        to_string(r.dispense_case), source_mg, run.scene->score,
-                        request.target_mg, to_string(request.strategy)));
+                        to_string(r.dispense_case), source_mg, run.scene->score, request.target_mg,
+                        to_string(request.strategy)));
 
     pile_and_scoop(run, run.allow_pile);
     consolidate(run);
@@ -280,7 +290,8 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
       r.dispensed_mg = run.delivered_mg;
       r.error_mg = r.dispensed_mg - request.target_mg;
       try {
-        if (run.target_truth_before_mg) r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
+        if (run.target_truth_before_mg)
+          r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
       } catch (const std::exception&) {
       }
     }
@@ -296,12 +307,12 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
   const double tol = cell_.tolerance_mg;
   while (run.inscoop_mg < run.low_mg) {
     if (r.scoops >= cell_.limits.max_scoops)
-      throw CellFault(fmt::format("gave up after {} scoops with {:.1f} mg in the scoop and {:.1f} mg "
-                                  "delivered in {} portion(s) (target {} mg)",
-                                  r.scoops, run.inscoop_mg, run.delivered_mg, r.portions, run.request.target_mg));
+      throw CellFault(fmt::format(
+          "gave up after {} scoops with {:.1f} mg in the scoop and {:.1f} mg "
+          "delivered in {} portion(s) (target {} mg)",
+          r.scoops, run.inscoop_mg, run.delivered_mg, r.portions, run.request.target_mg));
     run.timer.enter(Phase::scoop);
-    const double container_mg =
-        r.scoops == 0 ? r.source_mg : measure_source_mg(run);
+    const double container_mg = r.scoops == 0 ? r.source_mg : measure_source_mg(run);
     if (!run.scene) run.scene = assess(run, container_mg);
     const double needed_mg = run.owed_mg() - run.inscoop_mg;
 
@@ -310,14 +321,15 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     double score_needed = run.scene->score;
     if (allow_pile) {
       if (run.uses_models()) {
-        const ScoopPlan plan = plan_scoop(needed_mg, container_mg, run.scene->score, tol, true,
-                                          cell_.limits.max_pile_strokes, *ports_.scoop_model,
-                                          timing_);
+        const ScoopPlan plan =
+            plan_scoop(needed_mg, container_mg, run.scene->score, tol, true,
+                       cell_.limits.max_pile_strokes, *ports_.scoop_model, timing_);
         score_needed = plan.score_needed;
-        run.say(fmt::format("scoop plan: aim {:.1f} mg, score {:.2f} -> {:.2f} (predicted "
-                            "{:.1f} +/- {:.1f} mg, expected {:.0f} s)",
-                            plan.desired_mg, run.scene->score, plan.score_needed,
-                            plan.predicted.mean_mg, plan.predicted.sd_mg, plan.expected_s));
+        run.say(
+            fmt::format("scoop plan: aim {:.1f} mg, score {:.2f} -> {:.2f} (predicted "
+                        "{:.1f} +/- {:.1f} mg, expected {:.0f} s)",
+                        plan.desired_mg, run.scene->score, plan.score_needed,
+                        plan.predicted.mean_mg, plan.predicted.sd_mg, plan.expected_s));
       } else {
         score_needed = std::numeric_limits<double>::infinity();
       }
@@ -328,8 +340,9 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     // an earlier scoop holds: pile only with an empty scoop, later scoops go straight in.
     const bool scoop_empty = run.inscoop_mg < 0.5 * tol;
     int strokes = 0, without_gain = 0;
-    while (allow_pile && scoop_empty && run.scene->score < score_needed && strokes < cell_.limits.max_pile_strokes &&
-           without_gain < settings_.pile_patience && !run.scene->strokes.empty()) {
+    while (allow_pile && scoop_empty && run.scene->score < score_needed &&
+           strokes < cell_.limits.max_pile_strokes && without_gain < settings_.pile_patience &&
+           !run.scene->strokes.empty()) {
       run.timer.enter(Phase::pile);
       const double started = clock_.now_s();
       const double before = run.scene->score;
@@ -349,11 +362,13 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
         continue;
       }
       run.scene = assess(run, container_mg);
-      record(run, TrialKind::stroke, started, {{"score_before", before}, {"container_mg", container_mg}},
+      record(run, TrialKind::stroke, started,
+             {{"score_before", before}, {"container_mg", container_mg}},
              {{"score_after", run.scene->score}});
       ++strokes;
       ++r.pile_strokes;
-      without_gain = run.scene->score - before < settings_.pile_min_improvement ? without_gain + 1 : 0;
+      without_gain =
+          run.scene->score - before < settings_.pile_min_improvement ? without_gain + 1 : 0;
       run.say(fmt::format("pile stroke {}: score {:.2f} -> {:.2f}", r.pile_strokes, before,
                           run.scene->score));
     }
@@ -365,7 +380,9 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     if (!run.scooped.empty()) run.scooped.back().gain_mg = run.inscoop_mg - before_mg;
     ++r.scoops;
     record(run, TrialKind::scoop, started,
-           {{"score", run.scene->score}, {"container_mg", container_mg}, {"inscoop_before_mg", before_mg}},
+           {{"score", run.scene->score},
+            {"container_mg", container_mg},
+            {"inscoop_before_mg", before_mg}},
            {{"scooped_mg", run.inscoop_mg - before_mg}});
     run.scene.reset();  // the scoop changed the material
     run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
@@ -374,18 +391,22 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     // left cannot make up what is missing. The average of a few, not the last gain: a thin
     // layer's gains scatter (2-15 mg) and one poor dive proves nothing.
     const int scoops_left = cell_.limits.max_scoops - r.scoops;
-    const int window = std::min<int>(settings_.portion_window, static_cast<int>(run.scooped.size()) - 1);
+    const int window =
+        std::min<int>(settings_.portion_window, static_cast<int>(run.scooped.size()) - 1);
     double recent_gain_mg = 0.0;
-    for (int i = 0; i < window; ++i) recent_gain_mg += run.scooped[run.scooped.size() - 1 - static_cast<std::size_t>(i)].gain_mg;
+    for (int i = 0; i < window; ++i)
+      recent_gain_mg += run.scooped[run.scooped.size() - 1 - static_cast<std::size_t>(i)].gain_mg;
     if (window > 0) recent_gain_mg /= window;
-    if (allow_pile && window == settings_.portion_window && run.inscoop_mg > 0.5 * tol && missing_mg > tol &&
-        scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg && r.portions < settings_.max_portions) {
+    if (allow_pile && window == settings_.portion_window && run.inscoop_mg > 0.5 * tol &&
+        missing_mg > tol && scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg &&
+        r.portions < settings_.max_portions) {
       // Strokes need an empty scoop: deliver what it holds as a portion, then gather again
       // for the rest. The portion is what the source lost so far, weighed after the
       // transfer (what fell back into the source on the way is not counted). Its motion
       // counts as scooping time: t_o is not to look shorter for it.
       ports_.robot->transfer_to_target();
-      const double portion_mg = run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
+      const double portion_mg =
+          run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
       run.delivered_mg += portion_mg;
       run.low_mg -= portion_mg;
       run.stop_mg -= portion_mg;
@@ -395,9 +416,10 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       // The scoops took the material near the pile point: the next view gathers toward the
       // wall point nearest where the rest now lies.
       run.pile_point.reset();
-      run.say(fmt::format("scoops stalled ({:.1f} mg a re-scoop, {:.1f} mg missing): emptied {:.2f} mg "
-                          "into the target as portion {}, {:.2f} mg still owed",
-                          recent_gain_mg, missing_mg, portion_mg, r.portions, run.owed_mg()));
+      run.say(
+          fmt::format("scoops stalled ({:.1f} mg a re-scoop, {:.1f} mg missing): emptied {:.2f} mg "
+                      "into the target as portion {}, {:.2f} mg still owed",
+                      recent_gain_mg, missing_mg, portion_mg, r.portions, run.owed_mg()));
     }
   }
 }
@@ -405,7 +427,8 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
 ScoopPath radial_path(const ScoopPath& path, double min_length_mm) {
   const double end_r = std::hypot(path.end.x_mm, path.end.y_mm);
   if (end_r <= 1e-6) return path;
-  const double len = std::max(min_length_mm, std::hypot(path.end.x_mm - path.start.x_mm, path.end.y_mm - path.start.y_mm));
+  const double len = std::max(
+      min_length_mm, std::hypot(path.end.x_mm - path.start.x_mm, path.end.y_mm - path.start.y_mm));
   const double k = std::max(0.0, end_r - len) / end_r;
   return {{k * path.end.x_mm, k * path.end.y_mm}, path.end};
 }
@@ -413,26 +436,31 @@ ScoopPath radial_path(const ScoopPath& path, double min_length_mm) {
 namespace {
 ScoopPath rotated(const ScoopPath& p, double deg) {
   const double a = deg * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
-  auto r = [&](const PointMm& q) { return PointMm{c * q.x_mm - sn * q.y_mm, sn * q.x_mm + c * q.y_mm}; };
+  auto r = [&](const PointMm& q) {
+    return PointMm{c * q.x_mm - sn * q.y_mm, sn * q.x_mm + c * q.y_mm};
+  };
   return {r(p.start), r(p.end)};
 }
-double distance_mm(const PointMm& a, const PointMm& b) { return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm); }
+double distance_mm(const PointMm& a, const PointMm& b) {
+  return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
+}
 }  // namespace
 
 void Supervisor::scoop_fresh_band(Run& run) {
   // Perception aims at the main centroid. When the material is spread evenly that stays
   // where it was, and scooping the same band again takes only what slid back in (an
-  // earlier scoop there gained little): then the path is turned about the container's centre (golden-angle steps, so the bands
-  // spread around the floor) to material no scoop has taken yet. Turned paths the arm
-  // cannot plan are passed over. Then perception's own path; if the arm cannot plan that
-  // one (the scoop's body would touch the wall: a path that meets the wall at a slant), the
-  // same length straight in towards its end (radial, the body clear of the wall), then the
+  // earlier scoop there gained little): then the path is turned about the container's centre
+  // (golden-angle steps, so the bands spread around the floor) to material no scoop has taken yet.
+  // Turned paths the arm cannot plan are passed over. Then perception's own path; if the arm cannot
+  // plan that one (the scoop's body would touch the wall: a path that meets the wall at a slant),
+  // the same length straight in towards its end (radial, the body clear of the wall), then the
   // turned paths not tried yet. The last refusal is the dispense's.
   const ScoopPath& seen = run.scene->scoop_path;
   auto taken = [&](const ScoopPath& p) {
     for (const Run::Band& band : run.scooped) {
       const ScoopPath& q = band.path;
-      if (distance_mm(p.start, q.start) < settings_.scoop_band_start_mm && distance_mm(p.end, q.end) < settings_.scoop_band_end_mm &&
+      if (distance_mm(p.start, q.start) < settings_.scoop_band_start_mm &&
+          distance_mm(p.end, q.end) < settings_.scoop_band_end_mm &&
           band.gain_mg < settings_.scoop_band_min_gain_mg)
         return true;
     }
@@ -460,16 +488,19 @@ void Supervisor::scoop_fresh_band(Run& run) {
       const ScoopPath p = rotated(seen, 137.508 * k);
       if (taken(p)) continue;
       if (attempt(p)) {
-        run.say(fmt::format("scooped a fresh band: path turned by {:.0f} deg", std::fmod(137.508 * k, 360.0)));
+        run.say(fmt::format("scooped a fresh band: path turned by {:.0f} deg",
+                            std::fmod(137.508 * k, 360.0)));
         return;
       }
     }
   }
   if (attempt(seen)) return;
   std::vector<ScoopPath> fallbacks;
-  if (std::hypot(seen.end.x_mm, seen.end.y_mm) > 1e-6) fallbacks.push_back(radial_path(seen, settings_.pinned_min_path_mm));
+  if (std::hypot(seen.end.x_mm, seen.end.y_mm) > 1e-6)
+    fallbacks.push_back(radial_path(seen, settings_.pinned_min_path_mm));
   if (!seen_taken)
-    for (int k = 1; k <= settings_.scoop_band_tries; ++k) fallbacks.push_back(rotated(seen, 137.508 * k));
+    for (int k = 1; k <= settings_.scoop_band_tries; ++k)
+      fallbacks.push_back(rotated(seen, 137.508 * k));
   for (std::size_t i = 0; i + 1 < fallbacks.size(); ++i)
     if (attempt(fallbacks[i])) return;
   const ScoopPath last = fallbacks.empty() ? seen : fallbacks.back();
@@ -502,8 +533,8 @@ void Supervisor::adjust(Run& run) {
     if (run.inscoop_mg <= run.stop_mg) break;
 
     if (run.uses_models() && pours_since_scoop < 2) {
-      const BulkPourDecision d = decide_bulk_pour(excess, run.inscoop_mg, tol, ports_.pour_model,
-                                                  timing_, settings_);
+      const BulkPourDecision d =
+          decide_bulk_pour(excess, run.inscoop_mg, tol, ports_.pour_model, timing_, settings_);
       if (d.pour) {
         const double started = clock_.now_s();
         const double before = run.inscoop_mg;
@@ -512,22 +543,26 @@ void Supervisor::adjust(Run& run) {
         ++r.bulk_pours;
         ++pours_since_scoop;
         record(run, TrialKind::pour, started,
-               {{"angle_deg", d.params.angle_deg}, {"accel_factor", d.params.accel_factor},
-                {"inscoop_mg", before}, {"predicted_mg", d.predicted.mean_mg}},
+               {{"angle_deg", d.params.angle_deg},
+                {"accel_factor", d.params.accel_factor},
+                {"inscoop_mg", before},
+                {"predicted_mg", d.predicted.mean_mg}},
                {{"poured_mg", before - run.inscoop_mg}});
-        run.say(fmt::format("bulk pour {}: aimed {:.1f} mg (predicted {:.1f} +/- {:.1f}), "
-                            "poured {:.2f} mg, {:.2f} mg left",
-                            r.bulk_pours, d.desired_pour_mg, d.predicted.mean_mg,
-                            d.predicted.sd_mg, before - run.inscoop_mg, run.inscoop_mg));
+        run.say(
+            fmt::format("bulk pour {}: aimed {:.1f} mg (predicted {:.1f} +/- {:.1f}), "
+                        "poured {:.2f} mg, {:.2f} mg left",
+                        r.bulk_pours, d.desired_pour_mg, d.predicted.mean_mg, d.predicted.sd_mg,
+                        before - run.inscoop_mg, run.inscoop_mg));
         continue;
       }
       pours_since_scoop = 2;  // decided against pouring: shake from here on
     }
 
     if (r.shakes >= cell_.limits.max_shakes)
-      throw CellFault(fmt::format("gave up after {} shakes with {:.2f} mg in the scoop (target "
-                                  "{} mg)",
-                                  r.shakes, run.inscoop_mg, run.owed_mg()));
+      throw CellFault(
+          fmt::format("gave up after {} shakes with {:.2f} mg in the scoop (target "
+                      "{} mg)",
+                      r.shakes, run.inscoop_mg, run.owed_mg()));
     const ShakeCommand cmd = run.tuner.next(excess);
     const double started = clock_.now_s();
     const double before = run.inscoop_mg;
@@ -537,7 +572,8 @@ void Supervisor::adjust(Run& run) {
     ++r.shakes;
     const double removed = before - run.inscoop_mg;
     record(run, TrialKind::shake, started,
-           {{"tilt_deg", cmd.tilt_deg}, {"duty", cmd.duty_0_1},
+           {{"tilt_deg", cmd.tilt_deg},
+            {"duty", cmd.duty_0_1},
             {"duration_ms", std::chrono::duration<double, std::milli>(cmd.hold).count()},
             {"inscoop_mg", before}},
            {{"removed_mg", removed}});
@@ -557,14 +593,16 @@ void Supervisor::transfer(Run& run) {
   r.dispensed_mg = run.reference_mg - ports_.scale->settled_mass_mg();
   ports_.robot->transfer_to_target();
   r.transfer_check_mg = run.reference_mg - ports_.scale->settled_mass_mg();
-  if (run.target_truth_before_mg) r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
+  if (run.target_truth_before_mg)
+    r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
   r.error_mg = r.dispensed_mg - run.request.target_mg;
   r.within_tolerance = std::abs(r.error_mg) <= tol;
   if (std::abs(r.transfer_check_mg - r.dispensed_mg) > 0.5 * tol) {
     r.within_tolerance = false;
-    r.message = fmt::format("transfer check failed: the scoop held {:.2f} mg but the source "
-                            "decreased by {:.2f} mg",
-                            r.dispensed_mg, r.transfer_check_mg);
+    r.message = fmt::format(
+        "transfer check failed: the scoop held {:.2f} mg but the source "
+        "decreased by {:.2f} mg",
+        r.dispensed_mg, r.transfer_check_mg);
   } else if (!r.within_tolerance) {
     r.message = fmt::format("dispensed {:.2f} mg, outside {} +/- {} mg", r.dispensed_mg,
                             run.request.target_mg, tol);

@@ -36,7 +36,8 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   const double container_mg = scale.settled_mass_mg();
   SceneAssessment scene = ports_.perception->assess(container_mg);
 
-  std::uniform_int_distribution<int> stroke_count(0, std::max(0, cell_.limits.max_pile_strokes / 2));
+  std::uniform_int_distribution<int> stroke_count(0,
+                                                  std::max(0, cell_.limits.max_pile_strokes / 2));
   const int strokes = stroke_count(rng);
   for (int i = 0; i < strokes && !scene.strokes.empty(); ++i) {
     const double started = clock_.now_s();
@@ -48,7 +49,8 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
       continue;
     }
     scene = ports_.perception->assess(container_mg);
-    record(TrialKind::stroke, started, {{"score_before", score_before}, {"container_mg", container_mg}},
+    record(TrialKind::stroke, started,
+           {{"score_before", score_before}, {"container_mg", container_mg}},
            {{"score_after", scene.score}});
   }
 
@@ -69,8 +71,10 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   robot.hold(settings_.consolidate_duration);
 
   if (inscoop > 1.0) {
-    std::uniform_real_distribution<double> angle(settings_.pour_angle_min_deg, settings_.pour_angle_max_deg);
-    std::uniform_real_distribution<double> accel(settings_.pour_accel_min, settings_.pour_accel_max);
+    std::uniform_real_distribution<double> angle(settings_.pour_angle_min_deg,
+                                                 settings_.pour_angle_max_deg);
+    std::uniform_real_distribution<double> accel(settings_.pour_accel_min,
+                                                 settings_.pour_accel_max);
     // A pour the robot cannot plan from where this scoop ended (its wrist would change
     // configuration on the way) moved nothing: draw other parameters, at most 4 times.
     PourParams p{};
@@ -102,11 +106,13 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
     scale.start_vibration(settings_.shake_duty, settings_.shake_hold);
     robot.tilt_and_hold(tilt_deg, settings_.shake_hold);
     const double after = container_mg - scale.settled_mass_mg();
-    record(TrialKind::shake, started,
-           {{"tilt_deg", tilt_deg}, {"duty", settings_.shake_duty},
-            {"duration_ms", std::chrono::duration<double, std::milli>(settings_.shake_hold).count()},
-            {"inscoop_mg", inscoop}},
-           {{"removed_mg", inscoop - after}});
+    record(
+        TrialKind::shake, started,
+        {{"tilt_deg", tilt_deg},
+         {"duty", settings_.shake_duty},
+         {"duration_ms", std::chrono::duration<double, std::milli>(settings_.shake_hold).count()},
+         {"inscoop_mg", inscoop}},
+        {{"removed_mg", inscoop - after}});
     inscoop = after;
   }
   robot.empty_into_source();

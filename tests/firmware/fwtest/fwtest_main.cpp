@@ -42,4 +42,6 @@ int run_all() {
 
 }  // namespace fwtest
 
-int main() { return fwtest::run_all(); }
+int main() {
+  return fwtest::run_all();
+}

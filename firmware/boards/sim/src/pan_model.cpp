@@ -50,7 +50,8 @@ std::int32_t PanModel::sample_counts(std::uint64_t t_us) {
     t_us_ = t_us;
   }
   const double reading_mg = position_ + config_.noise_mg * gaussian();
-  double counts = static_cast<double>(config_.offset_counts) + reading_mg / config_.gain_mg_per_count;
+  double counts =
+      static_cast<double>(config_.offset_counts) + reading_mg / config_.gain_mg_per_count;
   if (counts > 8388607.0) counts = 8388607.0;
   if (counts < -8388608.0) counts = -8388608.0;
   return static_cast<std::int32_t>(std::lround(counts));

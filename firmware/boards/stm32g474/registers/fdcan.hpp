@@ -5,13 +5,15 @@
 namespace granular::stm32 {
 
 struct FdcanRegisters {
-  reg32 CREL, ENDN, reserved0, DBTP, TEST, RWD, CCCR, NBTP, TSCC, TSCV, TOCC, TOCV,
-      reserved1[4], ECR, PSR, TDCR, reserved2, IR, IE, ILS, ILE, reserved3[8], RXGFC, XIDAM,
-      HPMS, reserved4, RXF0S, RXF0A, RXF1S, RXF1A, reserved5[8], TXBC, TXFQS, TXBRP, TXBAR,
-      TXBCR, TXBTO, TXBCF, TXBTIE, TXBCIE, TXEFS, TXEFA, reserved6[5], CKDIV;
+  reg32 CREL, ENDN, reserved0, DBTP, TEST, RWD, CCCR, NBTP, TSCC, TSCV, TOCC, TOCV, reserved1[4],
+      ECR, PSR, TDCR, reserved2, IR, IE, ILS, ILE, reserved3[8], RXGFC, XIDAM, HPMS, reserved4,
+      RXF0S, RXF0A, RXF1S, RXF1A, reserved5[8], TXBC, TXFQS, TXBRP, TXBAR, TXBCR, TXBTO, TXBCF,
+      TXBTIE, TXBCIE, TXEFS, TXEFA, reserved6[5], CKDIV;
 };
 static_assert(sizeof(FdcanRegisters) == 0x104);
-inline FdcanRegisters& FDCAN1() { return peripheral<FdcanRegisters>(0x40006400U); }
+inline FdcanRegisters& FDCAN1() {
+  return peripheral<FdcanRegisters>(0x40006400U);
+}
 
 namespace fdcan {
 inline constexpr std::uint32_t CCCR_INIT = 1U << 0, CCCR_CCE = 1U << 1, CCCR_DAR = 1U << 6;

@@ -11,8 +11,12 @@ inline T& peripheral(std::uintptr_t address) {
   return *reinterpret_cast<T*>(address);
 }
 
-inline void set_bits(reg32& r, std::uint32_t bits) { r = r | bits; }
-inline void clear_bits(reg32& r, std::uint32_t bits) { r = r & ~bits; }
+inline void set_bits(reg32& r, std::uint32_t bits) {
+  r = r | bits;
+}
+inline void clear_bits(reg32& r, std::uint32_t bits) {
+  r = r & ~bits;
+}
 /// Replaces the field (mask << shift) with value.
 inline void write_field(reg32& r, std::uint32_t mask, unsigned shift, std::uint32_t value) {
   r = (r & ~(mask << shift)) | ((value & mask) << shift);

@@ -7,12 +7,13 @@ namespace granular::stm32 {
 struct RccRegisters {
   reg32 CR, ICSCR, CFGR, PLLCFGR, reserved0[2], CIER, CIFR, CICR, reserved1, AHB1RSTR, AHB2RSTR,
       AHB3RSTR, reserved2, APB1RSTR1, APB1RSTR2, APB2RSTR, reserved3, AHB1ENR, AHB2ENR, AHB3ENR,
-      reserved4, APB1ENR1, APB1ENR2, APB2ENR, reserved5, AHB1SMENR, AHB2SMENR, AHB3SMENR,
-      reserved6, APB1SMENR1, APB1SMENR2, APB2SMENR, reserved7, CCIPR, reserved8, BDCR, CSR,
-      CRRCR, CCIPR2;
+      reserved4, APB1ENR1, APB1ENR2, APB2ENR, reserved5, AHB1SMENR, AHB2SMENR, AHB3SMENR, reserved6,
+      APB1SMENR1, APB1SMENR2, APB2SMENR, reserved7, CCIPR, reserved8, BDCR, CSR, CRRCR, CCIPR2;
 };
 static_assert(sizeof(RccRegisters) == 0xA0);
-inline RccRegisters& RCC() { return peripheral<RccRegisters>(0x40021000U); }
+inline RccRegisters& RCC() {
+  return peripheral<RccRegisters>(0x40021000U);
+}
 
 namespace rcc {
 inline constexpr std::uint32_t CR_HSION = 1U << 8, CR_HSIRDY = 1U << 10;
@@ -36,7 +37,9 @@ struct PwrRegisters {
       PUCRD, PDCRD, PUCRE, PDCRE, PUCRF, PDCRF, PUCRG, PDCRG, reserved1[10], CR5;
 };
 static_assert(sizeof(PwrRegisters) == 0x84);
-inline PwrRegisters& PWR() { return peripheral<PwrRegisters>(0x40007000U); }
+inline PwrRegisters& PWR() {
+  return peripheral<PwrRegisters>(0x40007000U);
+}
 namespace pwr {
 inline constexpr std::uint32_t CR5_R1MODE = 1U << 8;  // 0: range 1 boost mode (170 MHz)
 inline constexpr std::uint32_t SR2_VOSF = 1U << 10;
@@ -47,7 +50,9 @@ struct FlashRegisters {
       WRP1BR, reserved1[4], PCROP2SR, PCROP2ER, WRP2AR, WRP2BR, reserved2[7], SEC1R, SEC2R;
 };
 static_assert(sizeof(FlashRegisters) == 0x78);
-inline FlashRegisters& FLASH() { return peripheral<FlashRegisters>(0x40022000U); }
+inline FlashRegisters& FLASH() {
+  return peripheral<FlashRegisters>(0x40022000U);
+}
 namespace flash {
 inline constexpr std::uint32_t ACR_LATENCY_MASK = 0xFU, ACR_PRFTEN = 1U << 8, ACR_ICEN = 1U << 9,
                                ACR_DCEN = 1U << 10;

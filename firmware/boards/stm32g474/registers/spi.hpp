@@ -8,7 +8,9 @@ struct SpiRegisters {
   reg32 CR1, CR2, SR, DR, CRCPR, RXCRCR, TXCRCR, I2SCFGR, I2SPR;
 };
 static_assert(sizeof(SpiRegisters) == 0x24);
-inline SpiRegisters& SPI1() { return peripheral<SpiRegisters>(0x40013000U); }
+inline SpiRegisters& SPI1() {
+  return peripheral<SpiRegisters>(0x40013000U);
+}
 
 namespace spi {
 inline constexpr std::uint32_t CR1_CPHA = 1U << 0, CR1_MSTR = 1U << 2, CR1_SPE = 1U << 6,

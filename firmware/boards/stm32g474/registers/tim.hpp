@@ -8,8 +8,12 @@ struct TimRegisters {
   reg32 CR1, CR2, SMCR, DIER, SR, EGR, CCMR1, CCMR2, CCER, CNT, PSC, ARR, RCR, CCR1, CCR2, CCR3,
       CCR4, BDTR;
 };
-inline TimRegisters& TIM2() { return peripheral<TimRegisters>(0x40000000U); }
-inline TimRegisters& TIM5() { return peripheral<TimRegisters>(0x40000C00U); }
+inline TimRegisters& TIM2() {
+  return peripheral<TimRegisters>(0x40000000U);
+}
+inline TimRegisters& TIM5() {
+  return peripheral<TimRegisters>(0x40000C00U);
+}
 
 namespace tim {
 inline constexpr std::uint32_t CR1_CEN = 1U << 0, CR1_ARPE = 1U << 7;

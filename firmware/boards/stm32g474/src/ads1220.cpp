@@ -30,7 +30,9 @@ std::uint8_t transfer(std::uint8_t out) {
   return *reinterpret_cast<volatile std::uint8_t*>(&s.DR);
 }
 
-void select() { gpio::reset(GPIOA(), kCsPin); }
+void select() {
+  gpio::reset(GPIOA(), kCsPin);
+}
 void deselect() {
   while ((SPI1().SR & spi::SR_BSY) != 0) {
   }

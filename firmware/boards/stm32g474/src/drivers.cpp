@@ -63,7 +63,7 @@ void Fdcan::init() {
   // No filters: accept every standard data frame into FIFO 0 (the decoder checks the id);
   // reject remote frames and extended ids.
   c.RXGFC = fdcan::RXGFC_RRFS | fdcan::RXGFC_RRFE | (2U << 2U);  // ANFE = reject extended
-  c.TXBC = 0;  // FIFO mode
+  c.TXBC = 0;                                                    // FIFO mode
   clear_bits(c.CCCR, fdcan::CCCR_CCE);
   clear_bits(c.CCCR, fdcan::CCCR_INIT);
   while ((c.CCCR & fdcan::CCCR_INIT) != 0) {
@@ -85,7 +85,9 @@ bool Fdcan::transmit(const protocol::CanFrame& frame) {
   return true;
 }
 
-bool Fdcan::bus_off() const { return (FDCAN1().PSR & fdcan::PSR_BO) != 0; }
+bool Fdcan::bus_off() const {
+  return (FDCAN1().PSR & fdcan::PSR_BO) != 0;
+}
 
 void Fdcan::request_bus_off_recovery() {
   // The controller set INIT on bus-off; clearing it starts the 128 x 11 recessive bits wait.
@@ -118,7 +120,9 @@ void IndependentWatchdog::start() {
   w.KR = iwdg::KEY_FEED;
 }
 
-void IndependentWatchdog::feed() { IWDG().KR = iwdg::KEY_FEED; }
+void IndependentWatchdog::feed() {
+  IWDG().KR = iwdg::KEY_FEED;
+}
 
 // ---------------- Flash page: bank 2 page 127 (dual-bank, 2 KiB pages)
 bool CalibrationFlash::read(std::uint8_t* destination, std::size_t length) const {

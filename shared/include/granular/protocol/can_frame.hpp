@@ -11,7 +11,7 @@ inline constexpr std::uint16_t kMaxStandardId = 0x7FF;
 inline constexpr std::uint8_t kMaxDataLength = 8;
 
 struct CanFrame {
-  std::uint16_t id = 0;   ///< 11-bit standard identifier (0..0x7FF)
+  std::uint16_t id = 0;     ///< 11-bit standard identifier (0..0x7FF)
   std::uint8_t length = 0;  ///< data length code, 0..8
   std::uint8_t data[kMaxDataLength] = {};
 };

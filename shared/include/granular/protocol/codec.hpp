@@ -81,8 +81,7 @@ constexpr bool type_holds(std::int64_t lo, std::int64_t hi) {
 }
 
 template <typename M, std::size_t I>
-using field_type =
-    std::remove_cvref_t<decltype(std::declval<M&>().*std::get<I>(M::fields()))>;
+using field_type = std::remove_cvref_t<decltype(std::declval<M&>().*std::get<I>(M::fields()))>;
 
 template <typename M, std::size_t... I>
 constexpr bool fields_match(std::index_sequence<I...>) {
@@ -131,10 +130,12 @@ template <typename M>
 [[nodiscard]] Result encode(const M& m, std::uint8_t node_id, CanFrame& out) {
   static_assert(detail::fields_match<M>(), "fields() disagree with the message descriptor");
   std::int64_t raw[kMaxSignals] = {};
-  std::apply([&](auto... member) {
-    std::size_t i = 0;
-    ((raw[i++] = detail::to_raw(m.*member)), ...);
-  }, M::fields());
+  std::apply(
+      [&](auto... member) {
+        std::size_t i = 0;
+        ((raw[i++] = detail::to_raw(m.*member)), ...);
+      },
+      M::fields());
   return encode_raw(descriptor(M::kKind), node_id, raw, out);
 }
 
@@ -148,11 +149,13 @@ template <typename M>
   std::uint8_t node = 0;
   const Result r = decode_raw(descriptor(M::kKind), frame, raw, node);
   if (r != Result::ok) return r;
-  std::apply([&](auto... member) {
-    std::size_t i = 0;
-    ((out.*member = detail::from_raw<std::remove_cvref_t<decltype(out.*member)>>(raw[i++])),
-     ...);
-  }, M::fields());
+  std::apply(
+      [&](auto... member) {
+        std::size_t i = 0;
+        ((out.*member = detail::from_raw<std::remove_cvref_t<decltype(out.*member)>>(raw[i++])),
+         ...);
+      },
+      M::fields());
   if (node_id != nullptr) *node_id = node;
   return Result::ok;
 }

@@ -24,16 +24,16 @@ struct ValueName {
 };
 
 struct SignalDescriptor {
-  const char* name;            ///< snake_case, unique within the message
-  std::uint8_t start_bit;      ///< little-endian bit position of the least significant bit
-  std::uint8_t bit_length;     ///< 1..32
-  bool is_signed;              ///< two's complement
-  std::int64_t min_raw;        ///< smallest valid raw value (decode rejects below)
-  std::int64_t max_raw;        ///< largest valid raw value (decode rejects above)
-  double factor;               ///< physical = raw * factor + offset (documentation, DBC)
+  const char* name;         ///< snake_case, unique within the message
+  std::uint8_t start_bit;   ///< little-endian bit position of the least significant bit
+  std::uint8_t bit_length;  ///< 1..32
+  bool is_signed;           ///< two's complement
+  std::int64_t min_raw;     ///< smallest valid raw value (decode rejects below)
+  std::int64_t max_raw;     ///< largest valid raw value (decode rejects above)
+  double factor;            ///< physical = raw * factor + offset (documentation, DBC)
   double offset;
-  const char* unit;            ///< of the physical value, "" if none
-  const char* comment;         ///< one sentence
+  const char* unit;                   ///< of the physical value, "" if none
+  const char* comment;                ///< one sentence
   const ValueName* values = nullptr;  ///< named values of an enumerated signal, or null
   std::uint8_t value_count = 0;
 };
@@ -71,11 +71,11 @@ inline constexpr std::size_t kMessageCount = 24;
 
 struct MessageDescriptor {
   MessageKind kind;
-  const char* name;             ///< CamelCase, the DBC message name
-  std::uint8_t function_code;   ///< id = function_code << kNodeIdBits | node_id
+  const char* name;            ///< CamelCase, the DBC message name
+  std::uint8_t function_code;  ///< id = function_code << kNodeIdBits | node_id
   Direction direction;
-  bool is_command;              ///< host command: first signal is `sequence`, answered by an Ack
-  std::uint8_t length;          ///< exact data length (DLC)
+  bool is_command;      ///< host command: first signal is `sequence`, answered by an Ack
+  std::uint8_t length;  ///< exact data length (DLC)
   const SignalDescriptor* signals;
   std::uint8_t signal_count;
   const char* comment;
@@ -87,19 +87,26 @@ inline constexpr ValueName kNodeStateValues[] = {
     {0, "boot"}, {1, "standby"}, {2, "operational"}, {3, "failsafe"}, {4, "fault"}};
 inline constexpr ValueName kHostStateValues[] = {{0, "idle"}, {1, "active"}, {2, "stopping"}};
 inline constexpr ValueName kErrorCodeValues[] = {
-    {1, "heartbeat_lost"}, {2, "adc_fault"},      {3, "scale_overload"},
-    {4, "motor_fault"},    {5, "can_bus_off"},    {6, "can_overrun"},
+    {1, "heartbeat_lost"}, {2, "adc_fault"},           {3, "scale_overload"},
+    {4, "motor_fault"},    {5, "can_bus_off"},         {6, "can_overrun"},
     {7, "watchdog_reset"}, {8, "calibration_invalid"}, {9, "internal"}};
-inline constexpr ValueName kResultValues[] = {
-    {0, "ok"},           {1, "unknown_id"},         {2, "wrong_length"},
-    {3, "out_of_range"}, {4, "busy"},               {5, "actuators_disabled"},
-    {6, "not_stable"},   {7, "invalid_state"},      {8, "calibration_invalid"},
-    {9, "internal_error"}};
+inline constexpr ValueName kResultValues[] = {{0, "ok"},
+                                              {1, "unknown_id"},
+                                              {2, "wrong_length"},
+                                              {3, "out_of_range"},
+                                              {4, "busy"},
+                                              {5, "actuators_disabled"},
+                                              {6, "not_stable"},
+                                              {7, "invalid_state"},
+                                              {8, "calibration_invalid"},
+                                              {9, "internal_error"}};
 inline constexpr ValueName kBoardKindValues[] = {
     {0, "unknown"}, {1, "simulated"}, {2, "stm32g474"}, {3, "qemu"}};
 
 template <std::size_t N>
-constexpr std::uint8_t count_of(const ValueName (&)[N]) { return static_cast<std::uint8_t>(N); }
+constexpr std::uint8_t count_of(const ValueName (&)[N]) {
+  return static_cast<std::uint8_t>(N);
+}
 
 // ----- signal builders
 constexpr SignalDescriptor u(const char* name, std::uint8_t start, std::uint8_t len,
@@ -119,8 +126,8 @@ template <std::size_t N>
 constexpr SignalDescriptor e(const char* name, std::uint8_t start, std::uint8_t len,
                              std::int64_t min_raw, std::int64_t max_raw,
                              const ValueName (&values)[N], const char* comment) {
-  return {name, start, len, false, min_raw, max_raw, 1.0, 0.0, "", comment, values,
-          static_cast<std::uint8_t>(N)};
+  return {name, start, len, false,   min_raw, max_raw,
+          1.0,  0.0,   "",  comment, values,  static_cast<std::uint8_t>(N)};
 }
 constexpr SignalDescriptor sequence() {
   return u("sequence", 0, 8, 0, 255, 1.0, "",
@@ -198,17 +205,18 @@ inline constexpr SignalDescriptor kFilterConfigSignals[] = {
       "moving window of the filter and the stability test, in ADC samples (1 kHz)"),
     u("stable_band_ug", 24, 16, 1, kU16, 0.001, "mg",
       "stable when max - min of the filtered mass over the window is within this band"),
-    u("stable_hold_ms", 40, 16, 0, kU16, 1.0, "ms",
-      "and has been for at least this long"),
+    u("stable_hold_ms", 40, 16, 0, kU16, 1.0, "ms", "and has been for at least this long"),
     u("telemetry_period_ms", 56, 8, kMinTelemetryPeriodMs, kMaxTelemetryPeriodMs, 1.0, "ms",
       "period of ScaleTelemetry and ScaleSettled"),
 };
 inline constexpr SignalDescriptor kFaultStatus[] = {
     sequence(),
-    u("active_faults", 8, 16, 0, kAllFaultBits, 1.0, "", "bit (c-1) set while error code c is active"),
+    u("active_faults", 8, 16, 0, kAllFaultBits, 1.0, "",
+      "bit (c-1) set while error code c is active"),
     u("latched_faults", 24, 16, 0, kAllFaultBits, 1.0, "",
       "bit (c-1) set once error code c occurred, until clear_faults"),
-    u("heartbeat_timeouts", 40, 8, 0, 255, 1.0, "", "host heartbeat losses since reset (saturates)"),
+    u("heartbeat_timeouts", 40, 8, 0, 255, 1.0, "",
+      "host heartbeat losses since reset (saturates)"),
     u("adc_faults", 48, 8, 0, 255, 1.0, "", "ADC faults since reset (saturates)"),
     u("can_errors", 56, 8, 0, 255, 1.0, "", "CAN error passive / bus-off events (saturates)"),
 };
@@ -260,7 +268,9 @@ inline constexpr SignalDescriptor kClearFaults[] = {
 };
 
 template <std::size_t N>
-constexpr std::uint8_t n(const SignalDescriptor (&)[N]) { return static_cast<std::uint8_t>(N); }
+constexpr std::uint8_t n(const SignalDescriptor (&)[N]) {
+  return static_cast<std::uint8_t>(N);
+}
 
 constexpr Direction kToHost = Direction::board_to_host;
 constexpr Direction kToBoard = Direction::host_to_board;
@@ -277,8 +287,8 @@ inline constexpr MessageDescriptor kMessages[kMessageCount] = {
      "every 100 ms; keeps the board's actuators enabled (failsafe after 200 ms without)"},
     {MessageKind::board_heartbeat, "BoardHeartbeat", 0x04, detail::kToHost, false, 8,
      detail::kBoardHeartbeat, detail::n(detail::kBoardHeartbeat), "every 100 ms"},
-    {MessageKind::ack, "Ack", 0x05, detail::kToHost, false, 8, detail::kAck, detail::n(detail::kAck),
-     "answers every command, after any report the command asks for"},
+    {MessageKind::ack, "Ack", 0x05, detail::kToHost, false, 8, detail::kAck,
+     detail::n(detail::kAck), "answers every command, after any report the command asks for"},
     {MessageKind::scale_telemetry, "ScaleTelemetry", 0x08, detail::kToHost, false, 8,
      detail::kScaleTelemetry, detail::n(detail::kScaleTelemetry),
      "every telemetry_period_ms (default 10 ms): the filtered reading"},
@@ -339,18 +349,18 @@ namespace detail {
 constexpr bool table_is_consistent() {
   for (std::size_t i = 0; i < kMessageCount; ++i) {
     const MessageDescriptor& m = kMessages[i];
-    if (static_cast<std::size_t>(m.kind) != i) return false;            // indexed by kind
+    if (static_cast<std::size_t>(m.kind) != i) return false;  // indexed by kind
     if (m.function_code == 0 || m.function_code > kMaxFunctionCode) return false;
     if (m.length > 8 || m.signal_count == 0) return false;
-    for (std::size_t j = 0; j < i; ++j)                                 // unique codes
+    for (std::size_t j = 0; j < i; ++j)  // unique codes
       if (kMessages[j].function_code == m.function_code) return false;
     std::uint64_t used = 0;
     for (std::size_t k = 0; k < m.signal_count; ++k) {
       const SignalDescriptor& sg = m.signals[k];
       if (sg.bit_length == 0 || sg.bit_length > 32) return false;
-      if (sg.start_bit + sg.bit_length > m.length * 8) return false;    // inside the frame
+      if (sg.start_bit + sg.bit_length > m.length * 8) return false;  // inside the frame
       const std::uint64_t bits = ((std::uint64_t{1} << sg.bit_length) - 1U) << sg.start_bit;
-      if ((used & bits) != 0) return false;                             // no overlap
+      if ((used & bits) != 0) return false;  // no overlap
       used |= bits;
       const std::int64_t lo = sg.is_signed ? -(std::int64_t{1} << (sg.bit_length - 1)) : 0;
       const std::int64_t hi = sg.is_signed ? (std::int64_t{1} << (sg.bit_length - 1)) - 1

@@ -58,42 +58,63 @@ inline constexpr std::uint8_t kMaxBoardKind = 3;
 
 [[nodiscard]] constexpr const char* to_string(NodeState s) {
   switch (s) {
-    case NodeState::boot: return "boot";
-    case NodeState::standby: return "standby";
-    case NodeState::operational: return "operational";
-    case NodeState::failsafe: return "failsafe";
-    case NodeState::fault: return "fault";
+    case NodeState::boot:
+      return "boot";
+    case NodeState::standby:
+      return "standby";
+    case NodeState::operational:
+      return "operational";
+    case NodeState::failsafe:
+      return "failsafe";
+    case NodeState::fault:
+      return "fault";
   }
   return "unknown";
 }
 [[nodiscard]] constexpr const char* to_string(HostState s) {
   switch (s) {
-    case HostState::idle: return "idle";
-    case HostState::active: return "active";
-    case HostState::stopping: return "stopping";
+    case HostState::idle:
+      return "idle";
+    case HostState::active:
+      return "active";
+    case HostState::stopping:
+      return "stopping";
   }
   return "unknown";
 }
 [[nodiscard]] constexpr const char* to_string(ErrorCode c) {
   switch (c) {
-    case ErrorCode::heartbeat_lost: return "heartbeat_lost";
-    case ErrorCode::adc_fault: return "adc_fault";
-    case ErrorCode::scale_overload: return "scale_overload";
-    case ErrorCode::motor_fault: return "motor_fault";
-    case ErrorCode::can_bus_off: return "can_bus_off";
-    case ErrorCode::can_overrun: return "can_overrun";
-    case ErrorCode::watchdog_reset: return "watchdog_reset";
-    case ErrorCode::calibration_invalid: return "calibration_invalid";
-    case ErrorCode::internal: return "internal";
+    case ErrorCode::heartbeat_lost:
+      return "heartbeat_lost";
+    case ErrorCode::adc_fault:
+      return "adc_fault";
+    case ErrorCode::scale_overload:
+      return "scale_overload";
+    case ErrorCode::motor_fault:
+      return "motor_fault";
+    case ErrorCode::can_bus_off:
+      return "can_bus_off";
+    case ErrorCode::can_overrun:
+      return "can_overrun";
+    case ErrorCode::watchdog_reset:
+      return "watchdog_reset";
+    case ErrorCode::calibration_invalid:
+      return "calibration_invalid";
+    case ErrorCode::internal:
+      return "internal";
   }
   return "unknown";
 }
 [[nodiscard]] constexpr const char* to_string(BoardKind k) {
   switch (k) {
-    case BoardKind::unknown: return "unknown";
-    case BoardKind::simulated: return "simulated";
-    case BoardKind::stm32g474: return "stm32g474";
-    case BoardKind::qemu: return "qemu";
+    case BoardKind::unknown:
+      return "unknown";
+    case BoardKind::simulated:
+      return "simulated";
+    case BoardKind::stm32g474:
+      return "stm32g474";
+    case BoardKind::qemu:
+      return "qemu";
   }
   return "unknown";
 }

@@ -34,8 +34,8 @@ struct BoardHeartbeat {
   std::uint16_t active_faults = 0;  ///< fault_bit() mask
   std::uint32_t uptime_ms = 0;
   static constexpr auto fields() {
-    return std::tuple{&BoardHeartbeat::node_state, &BoardHeartbeat::actuators_enabled,
-                      &BoardHeartbeat::vibrating,  &BoardHeartbeat::calibrated,
+    return std::tuple{&BoardHeartbeat::node_state,    &BoardHeartbeat::actuators_enabled,
+                      &BoardHeartbeat::vibrating,     &BoardHeartbeat::calibrated,
                       &BoardHeartbeat::active_faults, &BoardHeartbeat::uptime_ms};
   }
 };
@@ -61,9 +61,9 @@ struct ScaleTelemetry {
   std::uint8_t sequence = 0;
   std::uint16_t timestamp_ms = 0;  ///< board uptime mod 65536
   static constexpr auto fields() {
-    return std::tuple{&ScaleTelemetry::mass_ug,   &ScaleTelemetry::stable,
-                      &ScaleTelemetry::overload,  &ScaleTelemetry::adc_fault,
-                      &ScaleTelemetry::tared,     &ScaleTelemetry::sequence,
+    return std::tuple{&ScaleTelemetry::mass_ug,     &ScaleTelemetry::stable,
+                      &ScaleTelemetry::overload,    &ScaleTelemetry::adc_fault,
+                      &ScaleTelemetry::tared,       &ScaleTelemetry::sequence,
                       &ScaleTelemetry::timestamp_ms};
   }
 };
@@ -77,8 +77,7 @@ struct ScaleSettled {
   std::uint16_t timestamp_ms = 0;
   static constexpr auto fields() {
     return std::tuple{&ScaleSettled::settled_mass_ug, &ScaleSettled::confidence_pct,
-                      &ScaleSettled::valid, &ScaleSettled::converged,
-                      &ScaleSettled::timestamp_ms};
+                      &ScaleSettled::valid, &ScaleSettled::converged, &ScaleSettled::timestamp_ms};
   }
 };
 
@@ -99,8 +98,7 @@ struct RawSamplesData {
   std::int32_t sample_a = 0;  ///< signed 24-bit ADC counts
   std::int32_t sample_b = 0;
   static constexpr auto fields() {
-    return std::tuple{&RawSamplesData::index, &RawSamplesData::sample_a,
-                      &RawSamplesData::sample_b};
+    return std::tuple{&RawSamplesData::index, &RawSamplesData::sample_a, &RawSamplesData::sample_b};
   }
 };
 
@@ -133,8 +131,7 @@ struct FilterConfigMessage {
   std::uint8_t telemetry_period_ms = kDefaultTelemetryPeriodMs;
   static constexpr auto fields() {
     return std::tuple{&FilterConfigMessage::sequence, &FilterConfigMessage::window_samples,
-                      &FilterConfigMessage::stable_band_ug,
-                      &FilterConfigMessage::stable_hold_ms,
+                      &FilterConfigMessage::stable_band_ug, &FilterConfigMessage::stable_hold_ms,
                       &FilterConfigMessage::telemetry_period_ms};
   }
 };
@@ -150,9 +147,9 @@ struct FaultStatus {
   std::uint8_t adc_faults = 0;
   std::uint8_t can_errors = 0;
   static constexpr auto fields() {
-    return std::tuple{&FaultStatus::sequence,           &FaultStatus::active_faults,
-                      &FaultStatus::latched_faults,     &FaultStatus::heartbeat_timeouts,
-                      &FaultStatus::adc_faults,         &FaultStatus::can_errors};
+    return std::tuple{&FaultStatus::sequence,       &FaultStatus::active_faults,
+                      &FaultStatus::latched_faults, &FaultStatus::heartbeat_timeouts,
+                      &FaultStatus::adc_faults,     &FaultStatus::can_errors};
   }
 };
 
@@ -216,8 +213,8 @@ struct VibrateTap {
   std::uint16_t tap_period_ms = 100;
   std::uint8_t decay_pct = 0;
   static constexpr auto fields() {
-    return std::tuple{&VibrateTap::sequence,     &VibrateTap::duty_pct,
-                      &VibrateTap::tap_count,    &VibrateTap::tap_on_100us,
+    return std::tuple{&VibrateTap::sequence,      &VibrateTap::duty_pct,
+                      &VibrateTap::tap_count,     &VibrateTap::tap_on_100us,
                       &VibrateTap::tap_period_ms, &VibrateTap::decay_pct};
   }
 };
@@ -246,9 +243,7 @@ struct ClearFaults {
   static constexpr MessageKind kKind = MessageKind::clear_faults;
   std::uint8_t sequence = 0;
   std::uint16_t mask = kAllFaultBits;
-  static constexpr auto fields() {
-    return std::tuple{&ClearFaults::sequence, &ClearFaults::mask};
-  }
+  static constexpr auto fields() { return std::tuple{&ClearFaults::sequence, &ClearFaults::mask}; }
 };
 
 /// Calls f(M{}) with a default-constructed value of the typed struct M of `kind` (so a
@@ -257,30 +252,78 @@ struct ClearFaults {
 template <typename F>
 constexpr bool with_message_type(MessageKind kind, F&& f) {
   switch (kind) {
-    case MessageKind::emergency: f(Emergency{}); return true;
-    case MessageKind::vibrate_stop: f(VibrateStop{}); return true;
-    case MessageKind::host_heartbeat: f(HostHeartbeat{}); return true;
-    case MessageKind::board_heartbeat: f(BoardHeartbeat{}); return true;
-    case MessageKind::ack: f(Ack{}); return true;
-    case MessageKind::scale_telemetry: f(ScaleTelemetry{}); return true;
-    case MessageKind::scale_settled: f(ScaleSettled{}); return true;
-    case MessageKind::raw_samples_header: f(RawSamplesHeader{}); return true;
-    case MessageKind::raw_samples_data: f(RawSamplesData{}); return true;
-    case MessageKind::identity: f(Identity{}); return true;
-    case MessageKind::filter_config: f(FilterConfig{}); return true;
-    case MessageKind::fault_status: f(FaultStatus{}); return true;
-    case MessageKind::tare: f(Tare{}); return true;
-    case MessageKind::zero: f(Zero{}); return true;
-    case MessageKind::calibrate: f(Calibrate{}); return true;
-    case MessageKind::vibrate_pulse_train: f(VibratePulseTrain{}); return true;
-    case MessageKind::vibrate_tap: f(VibrateTap{}); return true;
-    case MessageKind::vibrate_continuous: f(VibrateContinuous{}); return true;
-    case MessageKind::filter_config_set: f(FilterConfigSet{}); return true;
-    case MessageKind::filter_config_get: f(FilterConfigGet{}); return true;
-    case MessageKind::raw_samples_request: f(RawSamplesRequest{}); return true;
-    case MessageKind::identity_request: f(IdentityRequest{}); return true;
-    case MessageKind::fault_status_request: f(FaultStatusRequest{}); return true;
-    case MessageKind::clear_faults: f(ClearFaults{}); return true;
+    case MessageKind::emergency:
+      f(Emergency{});
+      return true;
+    case MessageKind::vibrate_stop:
+      f(VibrateStop{});
+      return true;
+    case MessageKind::host_heartbeat:
+      f(HostHeartbeat{});
+      return true;
+    case MessageKind::board_heartbeat:
+      f(BoardHeartbeat{});
+      return true;
+    case MessageKind::ack:
+      f(Ack{});
+      return true;
+    case MessageKind::scale_telemetry:
+      f(ScaleTelemetry{});
+      return true;
+    case MessageKind::scale_settled:
+      f(ScaleSettled{});
+      return true;
+    case MessageKind::raw_samples_header:
+      f(RawSamplesHeader{});
+      return true;
+    case MessageKind::raw_samples_data:
+      f(RawSamplesData{});
+      return true;
+    case MessageKind::identity:
+      f(Identity{});
+      return true;
+    case MessageKind::filter_config:
+      f(FilterConfig{});
+      return true;
+    case MessageKind::fault_status:
+      f(FaultStatus{});
+      return true;
+    case MessageKind::tare:
+      f(Tare{});
+      return true;
+    case MessageKind::zero:
+      f(Zero{});
+      return true;
+    case MessageKind::calibrate:
+      f(Calibrate{});
+      return true;
+    case MessageKind::vibrate_pulse_train:
+      f(VibratePulseTrain{});
+      return true;
+    case MessageKind::vibrate_tap:
+      f(VibrateTap{});
+      return true;
+    case MessageKind::vibrate_continuous:
+      f(VibrateContinuous{});
+      return true;
+    case MessageKind::filter_config_set:
+      f(FilterConfigSet{});
+      return true;
+    case MessageKind::filter_config_get:
+      f(FilterConfigGet{});
+      return true;
+    case MessageKind::raw_samples_request:
+      f(RawSamplesRequest{});
+      return true;
+    case MessageKind::identity_request:
+      f(IdentityRequest{});
+      return true;
+    case MessageKind::fault_status_request:
+      f(FaultStatusRequest{});
+      return true;
+    case MessageKind::clear_faults:
+      f(ClearFaults{});
+      return true;
   }
   return false;
 }

@@ -48,9 +48,9 @@ struct ApplicationConfig {
 enum class CalibrationPointResult : std::uint8_t {
   ok = 0,
   not_stable,
-  out_of_order,     ///< point 2 without a point 1 first, or a point other than 1 and 2
-  invalid,          ///< points too close (< kMinCalibrationSpanCounts) or gain implausible
-  bad_reference,    ///< reference mass negative or not finite
+  out_of_order,   ///< point 2 without a point 1 first, or a point other than 1 and 2
+  invalid,        ///< points too close (< kMinCalibrationSpanCounts) or gain implausible
+  bad_reference,  ///< reference mass negative or not finite
 };
 
 class Application {
@@ -123,7 +123,9 @@ class Application {
 
   // --- state ---
   [[nodiscard]] protocol::NodeState node_state() const { return state_; }
-  [[nodiscard]] bool actuators_enabled() const { return state_ == protocol::NodeState::operational && enable_; }
+  [[nodiscard]] bool actuators_enabled() const {
+    return state_ == protocol::NodeState::operational && enable_;
+  }
   [[nodiscard]] std::uint16_t active_faults() const { return active_faults_; }
   [[nodiscard]] std::uint16_t latched_faults() const { return latched_faults_; }
   [[nodiscard]] ScaleReading reading() const { return pipeline_.reading(); }
@@ -150,15 +152,22 @@ class Application {
   /// Captures the next `count` raw samples (1..kMaxRawCapture). False if one is running or
   /// count is out of range.
   bool start_raw_capture(std::uint16_t count);
-  [[nodiscard]] bool raw_capture_running() const { return raw_wanted_ != 0 && raw_taken_ < raw_wanted_; }
-  [[nodiscard]] bool raw_capture_done() const { return raw_wanted_ != 0 && raw_taken_ == raw_wanted_; }
+  [[nodiscard]] bool raw_capture_running() const {
+    return raw_wanted_ != 0 && raw_taken_ < raw_wanted_;
+  }
+  [[nodiscard]] bool raw_capture_done() const {
+    return raw_wanted_ != 0 && raw_taken_ == raw_wanted_;
+  }
   [[nodiscard]] std::uint16_t raw_capture_count() const { return raw_wanted_; }
   [[nodiscard]] std::uint64_t raw_capture_start_us() const { return raw_start_us_; }
   [[nodiscard]] std::int32_t raw_sample(std::uint16_t index) const {
     return index < raw_taken_ ? raw_[index] : 0;
   }
   /// Releases the capture buffer after the batch has been sent.
-  void finish_raw_capture() { raw_wanted_ = 0; raw_taken_ = 0; }
+  void finish_raw_capture() {
+    raw_wanted_ = 0;
+    raw_taken_ = 0;
+  }
 
  private:
   PulseResult gate(std::uint64_t now_us);

@@ -25,8 +25,8 @@ struct Calibration {
 /// Outcome of a calibration step (zero, span, tare).
 enum class CalibrationResult : std::uint8_t {
   ok = 0,
-  not_stable,       ///< the reading is not stable: refused, nothing changed
-  invalid_argument, ///< reference mass not positive/finite, or resulting gain unusable
+  not_stable,        ///< the reading is not stable: refused, nothing changed
+  invalid_argument,  ///< reference mass not positive/finite, or resulting gain unusable
 };
 
 }  // namespace granular::firmware

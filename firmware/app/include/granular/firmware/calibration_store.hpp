@@ -31,11 +31,11 @@ struct PersistentCalibration {
 
 enum class CalibrationLoadStatus : std::uint8_t {
   ok = 0,
-  blank,          ///< erased page: never calibrated
+  blank,  ///< erased page: never calibrated
   bad_magic,
   bad_version,
   bad_crc,
-  invalid_values, ///< CRC fine but a value is out of range
+  invalid_values,  ///< CRC fine but a value is out of range
   read_error,
 };
 
@@ -45,7 +45,8 @@ struct CalibrationLoad {
 };
 
 /// Serialises `c` into exactly kCalibrationPageBytes bytes.
-void encode_calibration(const PersistentCalibration& c, std::uint8_t (&page)[kCalibrationPageBytes]);
+void encode_calibration(const PersistentCalibration& c,
+                        std::uint8_t (&page)[kCalibrationPageBytes]);
 /// Parses a page; defaults with the reason on any failure. Never fails otherwise.
 CalibrationLoad decode_calibration(const std::uint8_t (&page)[kCalibrationPageBytes]);
 

@@ -15,9 +15,9 @@ namespace granular::firmware {
 /// Why the MCU last started; read by the board from its reset flags and reported at boot.
 enum class ResetCause : std::uint8_t {
   power_on = 0,
-  pin = 1,          ///< external reset pin (debugger, button)
-  watchdog = 2,     ///< the independent watchdog expired: the main loop was unhealthy
-  software = 3,     ///< a requested reset (SYSRESETREQ)
+  pin = 1,       ///< external reset pin (debugger, button)
+  watchdog = 2,  ///< the independent watchdog expired: the main loop was unhealthy
+  software = 3,  ///< a requested reset (SYSRESETREQ)
   brown_out = 4,
   unknown = 5,
 };

@@ -22,7 +22,7 @@ namespace granular::firmware {
 
 struct PulseLimits {
   float max_duty = 0.9F;
-  std::uint32_t max_on_time_us = 200'000;      ///< per pulse
+  std::uint32_t max_on_time_us = 200'000;  ///< per pulse
   std::uint32_t max_off_time_us = 10'000'000;
   std::uint16_t max_pulse_count = 1000;
   std::uint32_t max_continuous_us = 10'000'000;  ///< continuous mode timeout ceiling
@@ -33,7 +33,7 @@ struct PulseLimits {
 };
 
 struct PulseTrain {
-  float duty = 0.0F;            ///< 0 < duty <= max_duty
+  float duty = 0.0F;              ///< 0 < duty <= max_duty
   std::uint32_t on_time_us = 0;   ///< 100 .. max_on_time_us, multiple of 100
   std::uint32_t off_time_us = 0;  ///< 0 .. max_off_time_us, multiple of 100
   std::uint16_t count = 0;        ///< 1 .. max_pulse_count

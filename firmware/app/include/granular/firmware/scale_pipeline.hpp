@@ -16,9 +16,9 @@
 namespace granular::firmware {
 
 struct ScaleReading {
-  float filtered_mg = 0.0F;   ///< net, low-passed
+  float filtered_mg = 0.0F;  ///< net, low-passed
   bool stable = false;
-  float settled_mg = 0.0F;    ///< net settled estimate (filtered value while not valid)
+  float settled_mg = 0.0F;  ///< net settled estimate (filtered value while not valid)
   bool settled_valid = false;
   float settled_standard_error_mg = 0.0F;
 };

@@ -15,8 +15,8 @@
 // kRestartRun consecutive prediction errors exceed restart_threshold_mg the load is still
 // changing (or the model is wrong) and the fit restarts from this sample (new t = 0).
 // Valid: at least min_fit_ms of samples since the restart and the standard error of m
-// (from the variance of recent one-step prediction errors and the fit's covariance) <= max_standard_error_mg.
-// Cost per sample: about 40 multiply-adds and one 3x3 solve, no allocation.
+// (from the variance of recent one-step prediction errors and the fit's covariance) <=
+// max_standard_error_mg. Cost per sample: about 40 multiply-adds and one 3x3 solve, no allocation.
 #include <cstdint>
 
 namespace granular::firmware {
@@ -29,9 +29,9 @@ struct SettledEstimatorConfig {
   /// sigma. Detection latency after a step of S mg is the time the pan needs to move by
   /// this much, plus kRestartRun samples (about 10 ms for S = 50 mg, 35 ms for S = 1 mg).
   float restart_threshold_mg = 0.12F;
-  float max_standard_error_mg = 0.02F; ///< > 0: validity threshold on the estimate
-  std::uint16_t min_fit_ms = 80;       ///< >= 10
-  float forgetting_time_s = 2.0F;      ///< > 0.1: memory of the fit
+  float max_standard_error_mg = 0.02F;  ///< > 0: validity threshold on the estimate
+  std::uint16_t min_fit_ms = 80;        ///< >= 10
+  float forgetting_time_s = 2.0F;       ///< > 0.1: memory of the fit
 
   [[nodiscard]] bool valid() const;
 };

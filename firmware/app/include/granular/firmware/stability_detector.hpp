@@ -16,11 +16,11 @@
 namespace granular::firmware {
 
 struct StabilityConfig {
-  std::uint16_t window_ms = 200;       ///< 20..1000 ms (multiple of 10 ms, rounded down)
-  float max_stddev_mg = 0.02F;         ///< > 0
-  float max_slope_mg_per_s = 0.2F;     ///< > 0
-  float max_range_mg = 0.08F;          ///< > 0: max - min over the window
-  std::uint16_t hold_ms = 0;           ///< 0..60000
+  std::uint16_t window_ms = 200;    ///< 20..1000 ms (multiple of 10 ms, rounded down)
+  float max_stddev_mg = 0.02F;      ///< > 0
+  float max_slope_mg_per_s = 0.2F;  ///< > 0
+  float max_range_mg = 0.08F;       ///< > 0: max - min over the window
+  std::uint16_t hold_ms = 0;        ///< 0..60000
 
   /// The CAN form: window (samples at 1 kHz, rounded down to 10 ms, at least 20), band, hold.
   static StabilityConfig from_band(std::uint16_t window_samples, float band_mg,
@@ -32,7 +32,7 @@ struct StabilityConfig {
 
 class StabilityDetector {
  public:
-  static constexpr int kDecimation = 10;      ///< input samples per window sample (1 kHz in)
+  static constexpr int kDecimation = 10;         ///< input samples per window sample (1 kHz in)
   static constexpr int kMaxWindowSamples = 100;  ///< 1000 ms at 100 Hz
   static constexpr float kWindowSamplePeriodS = 0.010F;
 

@@ -32,7 +32,8 @@ namespace granular::cell {
 /// constructor; the cell owns what they return; `clock` is the cell's clock.
 struct LinkFaults {
   std::function<std::unique_ptr<can::CanBus>(can::CanBus& host_bus, Clock& clock)> wrap_host_can;
-  std::function<std::unique_ptr<egm::EgmTransport>(egm::EgmTransport& host_egm, Clock& clock)> wrap_host_egm;
+  std::function<std::unique_ptr<egm::EgmTransport>(egm::EgmTransport& host_egm, Clock& clock)>
+      wrap_host_egm;
 };
 
 class SimulatedCell final : public supervisor::CellSession {
@@ -43,8 +44,8 @@ class SimulatedCell final : public supervisor::CellSession {
   /// installation; the host connects to it and the robot goes to its start pose).
   /// Throws granular::UsageError for an unknown material or bad options, CellFault if a
   /// component fails to come up.
-  SimulatedCell(const supervisor::CellConfig& config, const supervisor::SimulatedCellOptions& options,
-                const LinkFaults& faults = {});
+  SimulatedCell(const supervisor::CellConfig& config,
+                const supervisor::SimulatedCellOptions& options, const LinkFaults& faults = {});
   ~SimulatedCell() override;
 
   Clock& clock() override;

@@ -10,10 +10,10 @@
 //   not to processes the child forks: start children from a thread that lives as long as
 //   they should; the rig's processes start no children of their own.)
 // - The destructor terminates the group (SIGTERM, then SIGKILL after the grace period).
+#include <sys/types.h>
 #include <chrono>
 #include <optional>
 #include <string>
-#include <sys/types.h>
 #include <vector>
 
 namespace granular::rig {

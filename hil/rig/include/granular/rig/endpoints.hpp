@@ -3,11 +3,11 @@
 // uses (a CAN bus, EGM over UDP, a camera image folder). The launcher writes this to
 // DIR/endpoints.yaml once every rig process serves; `granular rig down` and the cell-file
 // writer read it.
+#include <sys/types.h>
 #include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
-#include <sys/types.h>
 
 namespace granular::rig {
 
@@ -45,7 +45,8 @@ void write_endpoints(const std::filesystem::path& path, const RigEndpoints& e);
 
 /// A rig process's ready file: flat `key: value` YAML that the process writes atomically
 /// once it serves (write_ready_file) and the launcher reads (read_ready_file).
-void write_ready_file(const std::filesystem::path& path, const std::map<std::string, std::string>& values);
+void write_ready_file(const std::filesystem::path& path,
+                      const std::map<std::string, std::string>& values);
 [[nodiscard]] std::map<std::string, std::string> read_ready_file(const std::filesystem::path& path);
 
 }  // namespace granular::rig

@@ -45,8 +45,8 @@ class FaultyCanBus final : public can::CanBus {
   CanFaults faults;  ///< change at any time
   /// What was done to frames so far (both directions).
   std::uint64_t dropped = 0, truncated = 0, duplicated = 0, delayed = 0;
-  std::uint64_t swallowed = 0;        ///< sent while silent
-  std::uint64_t lost_bus_off = 0;     ///< received or refused while bus_off
+  std::uint64_t swallowed = 0;     ///< sent while silent
+  std::uint64_t lost_bus_off = 0;  ///< received or refused while bus_off
 
   /// Damages `frame` and queues it on the inner bus (now or when its delay is over).
   /// False while bus_off; true otherwise (a dropped frame was "sent" as far as the sender

@@ -77,7 +77,8 @@ class Rig {
   [[nodiscard]] bool running() { return exited_process().empty(); }
   /// Stops the processes (camera, robot, MCU, then the world): SIGTERM to each group, SIGKILL
   /// after `grace`. Returns the exit status of each by role (0 for a clean stop). Idempotent.
-  std::map<std::string, int> stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+  std::map<std::string, int> stop(
+      std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
 
  private:
   Rig() = default;

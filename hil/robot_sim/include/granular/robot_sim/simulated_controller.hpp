@@ -84,7 +84,8 @@ class SimulatedController {
 class UdpRobotSimulator {
  public:
   /// Throws std::system_error if the socket cannot be bound.
-  UdpRobotSimulator(const egm::Endpoint& local, const egm::Endpoint& host, SimulatedControllerConfig config = {});
+  UdpRobotSimulator(const egm::Endpoint& local, const egm::Endpoint& host,
+                    SimulatedControllerConfig config = {});
   /// Runs until `stop` becomes true (checked every cycle) or `duration` has passed.
   void run(const std::atomic<bool>& stop, Nanoseconds duration = Nanoseconds::max());
   [[nodiscard]] SimulatedController& controller() { return controller_; }

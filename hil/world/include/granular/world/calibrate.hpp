@@ -24,7 +24,7 @@ struct CalibrationRow {
 
 struct CalibrationOptions {
   WorldConfig cell = WorldConfig::defaults();
-  int trials = 8;             ///< per observation (>= 1)
+  int trials = 8;  ///< per observation (>= 1)
   std::uint64_t seed = 1;
 };
 
@@ -37,10 +37,11 @@ std::string format_calibration(const std::vector<CalibrationRow>& rows);
 
 // The individual scenarios (one trial each; exposed for tests). Masses in mg.
 double trial_straight_scoop(const WorldConfig& cell, double container_mg, std::uint64_t seed);
-double trial_scoop_after_piles(const WorldConfig& cell, double container_mg, int pile_strokes, std::uint64_t seed);
+double trial_scoop_after_piles(const WorldConfig& cell, double container_mg, int pile_strokes,
+                               std::uint64_t seed);
 /// Scoops from a deep layer to get a full-ish scoop, then pours into the target at
 /// tilt_deg; returns {in-scoop before the pour, poured into the target}.
-std::pair<double, double> trial_pour(const WorldConfig& cell, double tilt_deg, double accel_deg_per_s2,
-                                     std::uint64_t seed);
+std::pair<double, double> trial_pour(const WorldConfig& cell, double tilt_deg,
+                                     double accel_deg_per_s2, std::uint64_t seed);
 
 }  // namespace granular::world

@@ -24,8 +24,8 @@ struct CameraConfig {
   double centre_v_px = 240.0;
   double inner_radius_px = 200.0;  ///< the container's inner radius in the image
   double rim_width_px = 14.0;
-  double noise_sd = 3.0;           ///< Gaussian pixel noise (8-bit levels)
-  double gradient = 0.12;          ///< relative brightness change across the image
+  double noise_sd = 3.0;   ///< Gaussian pixel noise (8-bit levels)
+  double gradient = 0.12;  ///< relative brightness change across the image
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
 };
@@ -36,7 +36,8 @@ class CameraRenderer {
  public:
   /// `field` gives the geometry only (radius, cells). Throws std::invalid_argument for a
   /// bad camera config.
-  CameraRenderer(const HeightField& field, const MaterialPreset& material, const CameraConfig& camera);
+  CameraRenderer(const HeightField& field, const MaterialPreset& material,
+                 const CameraConfig& camera);
   /// One frame of `field` (same geometry as at construction). `noise_seed` seeds the pixel
   /// noise, so the same field and seed give the same image.
   [[nodiscard]] cv::Mat render(const HeightField& field, std::uint64_t noise_seed) const;

@@ -18,7 +18,9 @@ inline constexpr double kMassQuantumMg = 1e-10;
 using MassQuanta = std::int64_t;
 /// Mass in mg to quanta (rounded to the nearest). Precondition: mass_mg >= 0, finite.
 MassQuanta to_quanta(double mass_mg);
-inline double to_mg(MassQuanta q) { return static_cast<double>(q) * kMassQuantumMg; }
+inline double to_mg(MassQuanta q) {
+  return static_cast<double>(q) * kMassQuantumMg;
+}
 
 class HeightField {
  public:
@@ -31,9 +33,13 @@ class HeightField {
   [[nodiscard]] double radius_mm() const { return radius_mm_; }
   [[nodiscard]] double repose_angle_deg() const { return repose_deg_; }
   [[nodiscard]] int index(int ix, int iy) const { return iy * n_ + ix; }
-  [[nodiscard]] bool in_grid(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < n_ && iy < n_; }
+  [[nodiscard]] bool in_grid(int ix, int iy) const {
+    return ix >= 0 && iy >= 0 && ix < n_ && iy < n_;
+  }
   /// True when the cell's centre is inside the container. Precondition: in_grid.
-  [[nodiscard]] bool inside(int ix, int iy) const { return inside_[static_cast<std::size_t>(index(ix, iy))] != 0; }
+  [[nodiscard]] bool inside(int ix, int iy) const {
+    return inside_[static_cast<std::size_t>(index(ix, iy))] != 0;
+  }
   [[nodiscard]] double cell_x_mm(int ix) const { return (ix + 0.5) * cell_mm_ - half_extent_mm_; }
   [[nodiscard]] double cell_y_mm(int iy) const { return (iy + 0.5) * cell_mm_ - half_extent_mm_; }
   /// Grid column/row containing a coordinate (may be outside the grid).
@@ -43,7 +49,9 @@ class HeightField {
   [[nodiscard]] std::optional<int> cell_at(double x_mm, double y_mm) const;
 
   [[nodiscard]] MassQuanta quanta(int idx) const { return q_[static_cast<std::size_t>(idx)]; }
-  [[nodiscard]] double height_mm(int idx) const { return static_cast<double>(quanta(idx)) * mm_per_quantum_; }
+  [[nodiscard]] double height_mm(int idx) const {
+    return static_cast<double>(quanta(idx)) * mm_per_quantum_;
+  }
   /// Height at a point (0 outside the container).
   [[nodiscard]] double height_at_mm(double x_mm, double y_mm) const;
   /// Quanta that make a cell `h_mm` high.
@@ -61,7 +69,9 @@ class HeightField {
   [[nodiscard]] double max_height_mm() const;
   /// An upper bound of max_height_mm() in O(1): raised by add(), never lowered by
   /// remove() or relax() until max_height_mm() is called.
-  [[nodiscard]] double max_height_bound_mm() const { return static_cast<double>(max_bound_q_) * mm_per_quantum_; }
+  [[nodiscard]] double max_height_bound_mm() const {
+    return static_cast<double>(max_bound_q_) * mm_per_quantum_;
+  }
 
   /// Sandpile relaxation: wherever the height difference between two neighbouring cells
   /// (8-neighbourhood, distance cell or cell*sqrt(2)) exceeds tan(repose) * distance,

@@ -4,8 +4,8 @@
 // The pan is a damped second-order system driven by the load L(t) (mg):
 //   y'' + 2 zeta wn y' + wn^2 y = wn^2 L,
 // integrated in sub-steps of at most 0.5 ms. Defaults (0.8 Hz, zeta 0.8) settle to 2 % of a
-// step within about 1 s and to 0.1 % within 2 s. On top: white noise (noise_sd_mg per sample), a slow Ornstein-
-// Uhlenbeck drift (drift_sd_mg, drift_time_constant_s) and whatever the world adds
+// step within about 1 s and to 0.1 % within 2 s. On top: white noise (noise_sd_mg per sample), a
+// slow Ornstein- Uhlenbeck drift (drift_sd_mg, drift_time_constant_s) and whatever the world adds
 // (impulses of falling grains, motion coupling).
 //
 //   counts = offset_counts + gain_counts_per_mg * (y + drift + noise), rounded, saturated

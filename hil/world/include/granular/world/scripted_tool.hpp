@@ -19,7 +19,8 @@ class ScriptedTool {
  public:
   /// Starts at `start_pose` at time `start`; steps the world every `period` and samples
   /// the scale every millisecond (as the board would).
-  ScriptedTool(World& world, const Eigen::Isometry3d& start_pose, Nanoseconds start = Nanoseconds{0},
+  ScriptedTool(World& world, const Eigen::Isometry3d& start_pose,
+               Nanoseconds start = Nanoseconds{0},
                Nanoseconds period = std::chrono::milliseconds(4));
 
   /// Moves to `pose` in duration_s (> 0) with a smooth (cosine) time profile: position
@@ -28,7 +29,8 @@ class ScriptedTool {
   /// Rotates about the scoop frame's +y (the tilt axis) to the absolute tilt `tilt_deg`
   /// with a trapezoidal speed profile: angular acceleration accel_deg_per_s2 (> 0), speed
   /// at most max_speed_deg_per_s (> 0; 90 as host/motion's pour).
-  void tilt_to(double tilt_deg, double accel_deg_per_s2, double drive_0_1 = 0.0, double max_speed_deg_per_s = 90.0);
+  void tilt_to(double tilt_deg, double accel_deg_per_s2, double drive_0_1 = 0.0,
+               double max_speed_deg_per_s = 90.0);
   /// Holds the pose for duration_s.
   void hold(double duration_s, double drive_0_1 = 0.0);
 
@@ -50,7 +52,8 @@ class ScriptedTool {
 /// A straight scoop: approach above `start`, lower the lip to the floor at `pitch_deg`,
 /// move the lip to `end` at speed_mm_per_s (lip first), lift 25 mm while levelling.
 void scoop_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vector2d& start,
-                  const Eigen::Vector2d& end, double pitch_deg = 25.0, double speed_mm_per_s = 20.0);
+                  const Eigen::Vector2d& end, double pitch_deg = 25.0,
+                  double speed_mm_per_s = 20.0);
 /// A pile-building stroke: the same with the blade steep like a plough (pitch 85 deg),
 /// lifting straight up at the end so the front stays as a pile.
 void pile_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vector2d& start,
@@ -59,6 +62,7 @@ void pile_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vecto
 /// accel_deg_per_s2, holds hold_s, returns level at return_accel_deg_per_s2, waits 0.5 s.
 /// The defaults time it like host/motion's bulk pour (hold 1 s, return at 0.3 x 600).
 void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_deg,
-                      double accel_deg_per_s2, double hold_s = 1.0, double return_accel_deg_per_s2 = 180.0);
+                      double accel_deg_per_s2, double hold_s = 1.0,
+                      double return_accel_deg_per_s2 = 180.0);
 
 }  // namespace granular::world

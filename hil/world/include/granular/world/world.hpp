@@ -38,7 +38,7 @@ struct ScoopGeometry {
   double floor_length_mm = 30.0;  ///< the lip is at x = +length/2
   double floor_width_mm = 18.0;   ///< the blade spans y in [-width/2, width/2]
   double wall_height_mm = 8.0;
-  double capacity_mm3 = 533.0;    ///< heaped bulk volume it holds (~800 mg of sand)
+  double capacity_mm3 = 533.0;  ///< heaped bulk volume it holds (~800 mg of sand)
 };
 
 struct WorldConfig {
@@ -76,7 +76,8 @@ class World {
   /// integrated) but coarser. Throws std::invalid_argument if now goes backwards, the
   /// duty is outside [0, 1] or NaN, or the pose is not finite. A call at the same time as
   /// the previous one only updates the pose.
-  void step(Nanoseconds now, const Eigen::Isometry3d& scoop_pose_in_base_mm, double vibration_duty_0_1);
+  void step(Nanoseconds now, const Eigen::Isometry3d& scoop_pose_in_base_mm,
+            double vibration_duty_0_1);
 
   /// One raw ADC sample of the scale pan at `now` (signed 24-bit counts):
   /// counts = offset + gain * (load_mg + noise), defaults 50000 counts + 100 counts/mg, where
@@ -94,7 +95,7 @@ class World {
   [[nodiscard]] double mass_in_source_mg() const;  ///< field + a front being pushed
   [[nodiscard]] double mass_in_scoop_mg() const;   ///< contents + material riding the blade
   [[nodiscard]] double mass_in_target_mg() const;
-  [[nodiscard]] double mass_lost_mg() const;       ///< fell outside both containers
+  [[nodiscard]] double mass_lost_mg() const;  ///< fell outside both containers
   [[nodiscard]] double initial_mass_mg() const;
   [[nodiscard]] const HeightField& height_field() const { return field_; }
   [[nodiscard]] const ScoopContents& scoop_contents() const { return contents_; }
@@ -104,11 +105,14 @@ class World {
   [[nodiscard]] MassQuanta total_quanta() const;
 
  private:
-  struct Lip { Eigen::Vector3d a, b; };  // blade ends in the source container frame
+  struct Lip {
+    Eigen::Vector3d a, b;
+  };  // blade ends in the source container frame
   [[nodiscard]] Lip lip_in_source(const Eigen::Isometry3d& pose) const;
   void sweep(const Lip& now_lip, double dt_s, double pitch_deg);
   void release_fronts(const Lip& now_lip, double dt_s);
-  void deposit_ahead(MassQuanta q, const Lip& lip, const Eigen::Vector2d& dir, double from_mm, double to_mm);
+  void deposit_ahead(MassQuanta q, const Lip& lip, const Eigen::Vector2d& dir, double from_mm,
+                     double to_mm);
   void land(MassQuanta q, const Eigen::Vector3d& lip_centre_in_base);
   [[nodiscard]] int nearest_inside_cell(double x_mm, double y_mm) const;
 

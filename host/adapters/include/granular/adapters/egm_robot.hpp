@@ -20,7 +20,7 @@ using supervisor::ScoopPath;
 using supervisor::Stroke;
 
 struct EgmRobotSettings {
-  double scoop_pitch_deg = 25.0;   ///< scooping pitch (the world's best capture)
+  double scoop_pitch_deg = 25.0;  ///< scooping pitch (the world's best capture)
   /// Scooping pitch of ScoopDive::keep_load (a part-full scoop gathering more). Its
   /// contents start to pour at a lower tilt the more it holds (silica: from 30 deg empty to
   /// 16 deg full), so at 25 deg a part-full scoop poured out about what each dive took and
@@ -31,7 +31,7 @@ struct EgmRobotSettings {
   std::vector<double> scoop_turns_deg{12.0, -12.0, 24.0, -24.0};
   double shake_amplitude_deg = 1.0;
   double shake_frequency_hz = 3.0;
-  double empty_angle_deg = 80.0;   ///< crash recovery: pour everything back into the source
+  double empty_angle_deg = 80.0;  ///< crash recovery: pour everything back into the source
   /// The EGM keepalive's period between motions (EgmClient::start_keepalive); 0: none.
   Nanoseconds keepalive_period{std::chrono::milliseconds(2)};
   /// Cooperative (the clock's activity: the in-process cell) or a thread of the client
@@ -44,7 +44,8 @@ class EgmRobot final : public RobotPort {
   /// Reads the robot's joints (Throws CellFault if no feedback arrives) and starts the
   /// client's keepalive (settings.keepalive_period). Precondition: client and primitives
   /// outlive the adapter.
-  EgmRobot(egm::EgmClient& client, const motion::Primitives& primitives, EgmRobotSettings settings = {});
+  EgmRobot(egm::EgmClient& client, const motion::Primitives& primitives,
+           EgmRobotSettings settings = {});
   /// Stops the keepalive: the robot's session then ends after its comm timeout.
   ~EgmRobot() override;
   EgmRobot(const EgmRobot&) = delete;

@@ -11,15 +11,15 @@
 namespace granular::adapters {
 using supervisor::CellConfig;
 using supervisor::ModelSet;
-using supervisor::PourParams;
 using supervisor::PourModel;
+using supervisor::PourParams;
 using supervisor::Prediction;
 using supervisor::ScoopModel;
 
 struct GprModelSettings {
   std::size_t min_trials = 8;
-  int fit_starts = 3;        ///< hyperparameter fit restarts
-  int inverse_starts = 2;    ///< local optimisations of the inverse solver
+  int fit_starts = 3;      ///< hyperparameter fit restarts
+  int inverse_starts = 2;  ///< local optimisations of the inverse solver
   /// Online updates refit the hyperparameters after this many new trials (0: never).
   std::size_t refit_every = 25;
 };

@@ -31,10 +31,10 @@ struct BusStatus {
   BusState state = BusState::active;
   std::uint64_t frames_sent = 0;
   std::uint64_t frames_received = 0;
-  std::uint64_t send_failures = 0;     ///< send() returned false
-  std::uint64_t frames_dropped = 0;    ///< received but lost (queue full) or malformed
-  std::uint64_t error_frames = 0;      ///< SocketCAN error frames seen
-  std::string last_error;              ///< human-readable, empty if none
+  std::uint64_t send_failures = 0;   ///< send() returned false
+  std::uint64_t frames_dropped = 0;  ///< received but lost (queue full) or malformed
+  std::uint64_t error_frames = 0;    ///< SocketCAN error frames seen
+  std::string last_error;            ///< human-readable, empty if none
 };
 
 class CanBus {

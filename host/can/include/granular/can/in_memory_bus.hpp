@@ -47,7 +47,8 @@ class InMemoryHub : public std::enable_shared_from_this<InMemoryHub> {
 
  private:
   friend class InMemoryBus;
-  InMemoryHub(std::string name, std::size_t capacity) : name_(std::move(name)), capacity_(capacity) {}
+  InMemoryHub(std::string name, std::size_t capacity)
+      : name_(std::move(name)), capacity_(capacity) {}
   struct Endpoint {
     bool open = true;
     std::deque<protocol::CanFrame> queue;

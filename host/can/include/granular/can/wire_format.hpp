@@ -24,9 +24,9 @@ inline constexpr std::uint32_t kWireErrFlag = 0x20000000U;
 
 enum class WireResult : std::uint8_t {
   ok,
-  wrong_size,       ///< not 16 bytes
-  not_standard,     ///< extended, remote or error frame (not carried by this protocol)
-  bad_length,       ///< len > 8
+  wrong_size,    ///< not 16 bytes
+  not_standard,  ///< extended, remote or error frame (not carried by this protocol)
+  bad_length,    ///< len > 8
 };
 
 /// Parses 16 bytes into `out`; `out` unchanged unless ok.

@@ -60,8 +60,8 @@ class Clock {
   /// the simulated devices (the activities) and the code that waits on them.
   struct ActivityStats {
     std::string name;
-    std::uint64_t runs = 0;       ///< times the activity ran
-    Nanoseconds wall{0};          ///< wall time spent inside it (only while timing is on)
+    std::uint64_t runs = 0;  ///< times the activity ran
+    Nanoseconds wall{0};     ///< wall time spent inside it (only while timing is on)
   };
   /// Measures the wall time of every activity run from now on (two steady-clock reads per
   /// run; off by default).

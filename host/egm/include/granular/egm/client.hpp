@@ -54,11 +54,11 @@ struct EgmClientConfig {
 /// Counters since construction.
 struct EgmClientStats {
   std::uint64_t replies = 0;
-  std::uint64_t foreign_packets = 0;  // from an unexpected address: ignored
-  std::uint64_t bad_packets = 0;      // not an EgmRobot with 6 joints: ignored
+  std::uint64_t foreign_packets = 0;                     // from an unexpected address: ignored
+  std::uint64_t bad_packets = 0;                         // not an EgmRobot with 6 joints: ignored
   std::uint64_t duplicates = 0, stale = 0, skipped = 0;  // skipped: older packets of a burst
-  std::uint64_t lost = 0;             // gaps in the robot's seqno
-  std::uint64_t sessions = 0;         // robot sessions seen start (seqno back to 0)
+  std::uint64_t lost = 0;                                // gaps in the robot's seqno
+  std::uint64_t sessions = 0;           // robot sessions seen start (seqno back to 0)
   std::uint64_t keepalive_replies = 0;  // hold references sent between motions
   std::uint64_t keepalive_refused = 0;  // hold reference too far from the feedback: not sent
 };
@@ -116,7 +116,9 @@ class EgmClient {
                        KeepaliveMode mode = KeepaliveMode::cooperative);
   /// Cancels the keepalive activity (idempotent); the destructor does it too.
   void stop_keepalive();
-  [[nodiscard]] bool keepalive_running() const { return keepalive_.has_value() || keepalive_thread_.joinable(); }
+  [[nodiscard]] bool keepalive_running() const {
+    return keepalive_.has_value() || keepalive_thread_.joinable();
+  }
   /// What the client answers between motions: the last reference sent (or the feedback
   /// adopted at a session start); nullopt before the first packet.
   [[nodiscard]] std::optional<JointsDeg> hold_reference() const {

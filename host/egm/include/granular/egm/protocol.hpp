@@ -33,7 +33,8 @@ struct RobotStatus {
 [[nodiscard]] std::optional<RobotStatus> parse_robot(const std::string& bytes);
 
 /// Builds an EgmSensor correction with planned joints.
-[[nodiscard]] abb::egm::EgmSensor make_sensor(std::uint32_t seqno, std::uint32_t tm_ms, const JointsDeg& joints_deg);
+[[nodiscard]] abb::egm::EgmSensor make_sensor(std::uint32_t seqno, std::uint32_t tm_ms,
+                                              const JointsDeg& joints_deg);
 /// Builds an EgmRobot (for the simulated controller and scripted peers).
 struct RobotMessage {
   std::uint32_t seqno = 0, tm_ms = 0;
@@ -42,7 +43,8 @@ struct RobotMessage {
   Eigen::Isometry3d tool0_in_base = Eigen::Isometry3d::Identity();
   abb::egm::EgmMotorState::MotorStateType motors = abb::egm::EgmMotorState::MOTORS_ON;
   abb::egm::EgmMCIState::MCIStateType mci = abb::egm::EgmMCIState::MCI_RUNNING;
-  abb::egm::EgmRapidCtrlExecState::RapidCtrlExecStateType rapid = abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING;
+  abb::egm::EgmRapidCtrlExecState::RapidCtrlExecStateType rapid =
+      abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING;
   bool convergence_met = false;
 };
 [[nodiscard]] abb::egm::EgmRobot make_robot(const RobotMessage& m);

@@ -112,25 +112,25 @@ struct FaultCounters {
 };
 
 struct FilterSettings {
-  std::uint16_t window_samples = 100;      ///< 1..1000 ADC samples (1 kHz)
-  double stable_band_mg = 0.5;             ///< 0.001..65.535 mg
-  std::uint16_t stable_hold_ms = 200;      ///< 0..65535 ms
-  std::uint8_t telemetry_period_ms = 10;   ///< 5..250 ms (protocol default 10 = 100 Hz)
+  std::uint16_t window_samples = 100;     ///< 1..1000 ADC samples (1 kHz)
+  double stable_band_mg = 0.5;            ///< 0.001..65.535 mg
+  std::uint16_t stable_hold_ms = 200;     ///< 0..65535 ms
+  std::uint8_t telemetry_period_ms = 10;  ///< 5..250 ms (protocol default 10 = 100 Hz)
 };
 
 struct PulseTrain {
-  double duty_0_1 = 1.0;    ///< (0, 1], rounded to whole percent (>= 1 %)
-  double on_time_ms = 1.0;  ///< 0.1..6553.5 ms, rounded to 0.1 ms
-  double off_time_ms = 1.0; ///< 0..6553.5 ms, rounded to 0.1 ms
-  unsigned count = 1;       ///< 1..65535
+  double duty_0_1 = 1.0;     ///< (0, 1], rounded to whole percent (>= 1 %)
+  double on_time_ms = 1.0;   ///< 0.1..6553.5 ms, rounded to 0.1 ms
+  double off_time_ms = 1.0;  ///< 0..6553.5 ms, rounded to 0.1 ms
+  unsigned count = 1;        ///< 1..65535
 };
 
 struct TapPattern {
-  double duty_0_1 = 1.0;       ///< duty of the first tap, (0, 1]
-  unsigned tap_count = 1;      ///< 1..255
-  double tap_on_ms = 5.0;      ///< 0.1..6553.5 ms, rounded to 0.1 ms
-  unsigned tap_period_ms = 100;///< 1..65535, > tap_on_ms
-  double decay_0_1 = 0.0;      ///< each tap's duty = previous * (1 - decay), [0, 1]
+  double duty_0_1 = 1.0;         ///< duty of the first tap, (0, 1]
+  unsigned tap_count = 1;        ///< 1..255
+  double tap_on_ms = 5.0;        ///< 0.1..6553.5 ms, rounded to 0.1 ms
+  unsigned tap_period_ms = 100;  ///< 1..65535, > tap_on_ms
+  double decay_0_1 = 0.0;        ///< each tap's duty = previous * (1 - decay), [0, 1]
 };
 
 struct RawSampleBatch {
@@ -140,8 +140,9 @@ struct RawSampleBatch {
 };
 
 struct ClientTimeouts {
-  Nanoseconds ack{std::chrono::milliseconds(250)};          ///< protocol: 100 ms + transport margin
-  Nanoseconds settling_ack{std::chrono::milliseconds(3500)};///< tare/zero/calibrate (protocol: 3 s)
+  Nanoseconds ack{std::chrono::milliseconds(250)};  ///< protocol: 100 ms + transport margin
+  Nanoseconds settling_ack{
+      std::chrono::milliseconds(3500)};  ///< tare/zero/calibrate (protocol: 3 s)
   Nanoseconds board_lost{std::chrono::milliseconds(protocol::kBoardHeartbeatTimeoutMs)};
   Nanoseconds heartbeat_period{std::chrono::milliseconds(protocol::kHostHeartbeatPeriodMs)};
 };
@@ -218,9 +219,13 @@ class EndEffectorClient {
 
   /// Called for every telemetry frame, as it is received (may run inside the heartbeat
   /// activity). Replaces any earlier listener; pass {} to remove.
-  void on_telemetry(std::function<void(const Telemetry&)> listener) { telemetry_listener_ = std::move(listener); }
+  void on_telemetry(std::function<void(const Telemetry&)> listener) {
+    telemetry_listener_ = std::move(listener);
+  }
   /// Called for every emergency frame as it is received.
-  void on_fault(std::function<void(const FaultReport&)> listener) { fault_listener_ = std::move(listener); }
+  void on_fault(std::function<void(const FaultReport&)> listener) {
+    fault_listener_ = std::move(listener);
+  }
 
   /// Reads every waiting frame and updates the state. Called by every other function;
   /// call it yourself only in a loop that uses none of them.

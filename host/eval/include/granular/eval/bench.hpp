@@ -25,7 +25,8 @@ class RequestRunner {
   /// Dispenses request.target_mg with `strategy` from a source holding request.container_mg
   /// in a world seeded with `seed`. Throws granular::CellFault (or UsageError) when the
   /// dispense fails; the bench records that run as failed and goes on.
-  virtual DispenseResult run(const BenchRequest& request, Strategy strategy, std::uint64_t seed) = 0;
+  virtual DispenseResult run(const BenchRequest& request, Strategy strategy,
+                             std::uint64_t seed) = 0;
 };
 
 /// One run: a request, a strategy, a seed and what came of it.
@@ -33,10 +34,10 @@ struct BenchRow {
   BenchRequest request;
   Strategy strategy = Strategy::gpr;
   std::uint64_t seed = 0;
-  bool completed = false;        ///< the runner returned a result (false: it threw)
-  DispenseResult result;         ///< meaningful when completed
-  std::string message;           ///< the exception's text when not completed
-  double wall_s = 0.0;           ///< wall-clock seconds the run took (the bench's cost)
+  bool completed = false;  ///< the runner returned a result (false: it threw)
+  DispenseResult result;   ///< meaningful when completed
+  std::string message;     ///< the exception's text when not completed
+  double wall_s = 0.0;     ///< wall-clock seconds the run took (the bench's cost)
 };
 
 struct StrategySummary {
@@ -45,8 +46,7 @@ struct StrategySummary {
   int within_tolerance = 0;
   double within_tolerance_rate = 0.0;  ///< within / runs (a failed run counts as a miss)
   // Means over the completed runs; NaN when none completed.
-  double mean_t_o_s = 0.0, median_t_o_s = 0.0, mean_t_p_s = 0.0, mean_t_s_s = 0.0,
-         mean_t_d_s = 0.0;
+  double mean_t_o_s = 0.0, median_t_o_s = 0.0, mean_t_p_s = 0.0, mean_t_s_s = 0.0, mean_t_d_s = 0.0;
   double mean_abs_error_mg = 0.0;
 };
 
@@ -75,7 +75,8 @@ struct BenchOptions {
 /// repeated, or seeds < 1. Exceptions of the runner other than CellFault/UsageError/
 /// std::runtime_error propagate.
 [[nodiscard]] BenchReport run_bench(RequestRunner& runner, const std::vector<BenchRequest>& suite,
-                                    const BenchOptions& options, const BenchProgress& progress = {});
+                                    const BenchOptions& options,
+                                    const BenchProgress& progress = {});
 
 /// Fills report.summary, improvement_vs_baseline and ratio_to_oracle from report.rows.
 void summarise(BenchReport& report);

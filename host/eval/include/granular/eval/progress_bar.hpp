@@ -14,7 +14,8 @@ class ProgressBar {
   /// Ends the line if a bar was drawn.
   void finish();
   /// The text of the bar (without '\r'), `width` cells wide: for tests.
-  [[nodiscard]] static std::string render(int done, int total, const std::string& label, int width = 30);
+  [[nodiscard]] static std::string render(int done, int total, const std::string& label,
+                                          int width = 30);
 
  private:
   std::FILE* out_;

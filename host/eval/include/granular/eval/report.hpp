@@ -28,11 +28,11 @@ struct LearningPoint {
 };
 
 struct ModelEvaluation {
-  std::vector<ModelPoint> scoop, pour;   ///< Fig. 10: every held-out trial
-  std::vector<LearningPoint> curve;      ///< the learning curve, increasing training_trials
+  std::vector<ModelPoint> scoop, pour;        ///< Fig. 10: every held-out trial
+  std::vector<LearningPoint> curve;           ///< the learning curve, increasing training_trials
   int scoop_training = 0, pour_training = 0;  ///< training trials the Fig. 10 models used
-  std::string held_out;                  ///< how Fig. 10's held-out set was chosen (caption)
-  std::string curve_held_out;            ///< the learning curve's held-out set (caption)
+  std::string held_out;                       ///< how Fig. 10's held-out set was chosen (caption)
+  std::string curve_held_out;                 ///< the learning curve's held-out set (caption)
 };
 
 using MakeModels = std::function<std::unique_ptr<supervisor::ModelSet>(
@@ -60,7 +60,8 @@ struct ReportInputs {
 /// The report.html text: summary, Table 3 (time breakdown per request and strategy, the
 /// paper's values beside them for the paper suite), Fig. 10 (svg ids fig10-scoop,
 /// fig10-pour), Fig. 11 (svg id fig11) and the learning curve (svg id learning-curve).
-[[nodiscard]] std::string render_report_html(const BenchReport& report, const ModelEvaluation& models,
+[[nodiscard]] std::string render_report_html(const BenchReport& report,
+                                             const ModelEvaluation& models,
                                              const ReportInputs& inputs);
 
 /// Writes dir/report.html, dir/bench.json (to_json) and dir/suite.csv, each to a temporary

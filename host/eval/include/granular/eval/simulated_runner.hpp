@@ -18,10 +18,10 @@ namespace granular::eval {
 
 struct SimulatedRunnerOptions {
   supervisor::CellConfig cell = supervisor::builtin_simulated_cell();
-  std::string material;               ///< preset name or YAML file; empty: the cell's material
-  std::filesystem::path store_path;   ///< the trial store the models come from and runs go to
-  int train_trials = 100;             ///< training cycles when the models are not ready
-  std::uint64_t train_seed = 1;       ///< seeds the training cycles' worlds and parameters
+  std::string material;              ///< preset name or YAML file; empty: the cell's material
+  std::filesystem::path store_path;  ///< the trial store the models come from and runs go to
+  int train_trials = 100;            ///< training cycles when the models are not ready
+  std::uint64_t train_seed = 1;      ///< seeds the training cycles' worlds and parameters
 };
 
 class SimulatedRunner final : public RequestRunner {
@@ -34,10 +34,10 @@ class SimulatedRunner final : public RequestRunner {
 
   /// Builds the models when a strategy needs them (gpr, oracle); if they are not ready,
   /// first collects `train_trials` training cycles, each on a fresh world with a random
-  /// source mass of 1000-3500 mg and without pile strokes (see simulated_runner.cpp), then refits. `progress(done, total)` after each cycle.
-  /// A cycle that ends in a CellFault keeps the trials it committed and is counted in
-  /// failed_cycles(). Throws CellFault if more than half the cycles fail or the models are
-  /// still not ready after training.
+  /// source mass of 1000-3500 mg and without pile strokes (see simulated_runner.cpp), then refits.
+  /// `progress(done, total)` after each cycle. A cycle that ends in a CellFault keeps the trials it
+  /// committed and is counted in failed_cycles(). Throws CellFault if more than half the cycles
+  /// fail or the models are still not ready after training.
   void prepare(const std::vector<Strategy>& strategies,
                const std::function<void(int done, int total)>& progress = {});
 

@@ -13,10 +13,10 @@
 namespace granular::eval {
 
 struct BenchRequest {
-  int index = 0;                ///< 1-based position in the suite ("case" of Table 3)
-  double target_mg = 0.0;       ///< mass to dispense
-  double container_mg = 0.0;    ///< material in the source container at the start
-  std::uint64_t seed = 1;       ///< the simulated world's seed
+  int index = 0;              ///< 1-based position in the suite ("case" of Table 3)
+  double target_mg = 0.0;     ///< mass to dispense
+  double container_mg = 0.0;  ///< material in the source container at the start
+  std::uint64_t seed = 1;     ///< the simulated world's seed
 };
 
 /// The ten requests of the paper's Table 3 (Kang et al., section 8.2: targets and container

@@ -9,20 +9,21 @@ namespace granular::eval::svg {
 
 struct Series {
   std::string name;
-  std::string colour;          ///< CSS colour
-  std::vector<double> x, y;    ///< same length; NaN values are skipped
-  std::vector<double> y_err;   ///< empty, or the half-height of an error bar per point
+  std::string colour;         ///< CSS colour
+  std::vector<double> x, y;   ///< same length; NaN values are skipped
+  std::vector<double> y_err;  ///< empty, or the half-height of an error bar per point
 };
 
 struct Axes {
-  std::string id;       ///< the svg element's id
+  std::string id;  ///< the svg element's id
   std::string title;
   std::string x_label, y_label;
   int width_px = 560, height_px = 380;
 };
 
 /// Points with vertical error bars; `identity_line` draws y = x over the data range.
-[[nodiscard]] std::string scatter(const Axes& axes, const std::vector<Series>& series, bool identity_line);
+[[nodiscard]] std::string scatter(const Axes& axes, const std::vector<Series>& series,
+                                  bool identity_line);
 /// Polylines with markers.
 [[nodiscard]] std::string lines(const Axes& axes, const std::vector<Series>& series);
 /// Bars grouped by category (`categories[i]` under group i); series[k].y[i] is the bar of

@@ -23,7 +23,7 @@ struct HyperparameterBounds {
 enum class NoiseChoice { kAuto, kHomoscedastic, kHeteroscedastic };
 
 struct FitOptions {
-  int starts = 6;                       ///< optimisations from spread points (>= 1)
+  int starts = 6;  ///< optimisations from spread points (>= 1)
   int max_evaluations_per_start = 300;
   /// Stopping tolerances of each start (NLopt): relative change of the packed parameters
   /// and of the LML between iterations. 1e-6 in the LML is 1e-4 at LML 100 and 2e-3 at
@@ -35,7 +35,7 @@ struct FitOptions {
   /// every scale) of the optimum an earlier start converged to stops there: it would only
   /// find that optimum again. 0 runs every start to its own convergence.
   double join_distance = 1e-2;
-  unsigned vector_storage = 10;         ///< L-BFGS memory (NLopt's default is huge)
+  unsigned vector_storage = 10;  ///< L-BFGS memory (NLopt's default is huge)
   NoiseChoice noise = NoiseChoice::kAuto;
   HyperparameterBounds bounds{};
   /// Used as the first starting point when set (e.g. the previous fit when refitting).
@@ -48,7 +48,7 @@ struct FitReport {
   int evaluations = 0;                   ///< likelihood evaluations over all starts
   int starts = 0;
   NoiseKind noise = NoiseKind::kHomoscedastic;
-  double heteroscedastic_lml_gain = 0.0; ///< LML(hetero) - LML(homo) when both were fitted
+  double heteroscedastic_lml_gain = 0.0;  ///< LML(hetero) - LML(homo) when both were fitted
 };
 
 struct FitResult {

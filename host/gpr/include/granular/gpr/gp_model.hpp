@@ -29,12 +29,12 @@ struct ModelChoices {
 
 /// Prediction at one point. All in physical units (mg; gradients per unit of each input).
 struct Prediction {
-  double mean_mg = 0.0;         ///< E[max(0, y)]
-  double std_mg = 0.0;          ///< SD[max(0, y)] (includes the trial noise)
+  double mean_mg = 0.0;           ///< E[max(0, y)]
+  double std_mg = 0.0;            ///< SD[max(0, y)] (includes the trial noise)
   double gaussian_mean_mg = 0.0;  ///< mean of y = f + noise (= latent mean)
   double gaussian_std_mg = 0.0;   ///< SD of y = sqrt(latent_std^2 + noise_std^2)
-  double latent_std_mg = 0.0;   ///< posterior SD of f alone (scikit-learn's std with alpha)
-  double noise_std_mg = 0.0;    ///< trial noise SD at this input
+  double latent_std_mg = 0.0;     ///< posterior SD of f alone (scikit-learn's std with alpha)
+  double noise_std_mg = 0.0;      ///< trial noise SD at this input
   /// Filled when gradients are requested, one entry per input:
   std::vector<double> dmean_dx, dstd_dx;                    ///< of mean_mg, std_mg
   std::vector<double> dgaussian_mean_dx, dgaussian_std_dx;  ///< of the Gaussian's
@@ -96,7 +96,8 @@ class GpModel {
   void update_alpha();
   // Physical-unit prediction from the scaled latent mean/variance and noise variance; the
   // rectified moments (with their derivatives) into r.
-  Prediction physical_prediction(double mu_s, double var_s, double noise_s, RectifiedMoments& r) const;
+  Prediction physical_prediction(double mu_s, double var_s, double noise_s,
+                                 RectifiedMoments& r) const;
 
   ModelSpec spec_;
   ModelStructure structure_;

@@ -23,8 +23,8 @@ struct InputBounds {
 };
 
 enum class InverseObjective {
-  kMinimiseStd,                        ///< the paper: min std s.t. mean = target
-  kMaximiseProbabilityWithinTolerance, ///< max P(|outcome - target| <= tolerance_mg)
+  kMinimiseStd,                         ///< the paper: min std s.t. mean = target
+  kMaximiseProbabilityWithinTolerance,  ///< max P(|outcome - target| <= tolerance_mg)
 };
 
 struct InverseRequest {
@@ -47,8 +47,8 @@ struct InverseResult {
   bool reachable = false;              ///< some input in the bounds meets mean = target
   double closest_reachable_mg = 0.0;   ///< reachable: = mean_mg; else the nearest reachable mean
   double probability_within_tolerance = 0.0;  ///< P(|outcome - target| <= tolerance_mg)
-  std::string method;                  ///< which step produced the answer
-  int evaluations = 0;                 ///< model predictions used
+  std::string method;                         ///< which step produced the answer
+  int evaluations = 0;                        ///< model predictions used
 };
 
 /// Default bounds of the controllable inputs: angle_deg 30-80 deg (paper eq. 6), every

@@ -36,10 +36,10 @@ struct ModelStructure {
 /// All in scaled units (see Scaling).
 struct Hyperparameters {
   double signal_variance = 1.0;
-  Eigen::VectorXd length_scales;     ///< one per input, > 0
-  double noise_variance = 1e-2;      ///< sigma^2 at x_scaled = 0 (everywhere if homoscedastic)
-  Eigen::VectorXd noise_slopes;      ///< kLogLinear: one per input; otherwise empty
-  Eigen::VectorXd mean_parameters;   ///< MeanFunction::parameter_count() values
+  Eigen::VectorXd length_scales;    ///< one per input, > 0
+  double noise_variance = 1e-2;     ///< sigma^2 at x_scaled = 0 (everywhere if homoscedastic)
+  Eigen::VectorXd noise_slopes;     ///< kLogLinear: one per input; otherwise empty
+  Eigen::VectorXd mean_parameters;  ///< MeanFunction::parameter_count() values
 
   /// Noise variance at scaled input x.
   double noise_variance_at(const Eigen::Ref<const Eigen::VectorXd>& x) const;
@@ -88,8 +88,8 @@ double log_marginal_likelihood(const Factorisation& f, const ReplicateGroups& gr
 struct LikelihoodWorkspace {
   Factorisation factor;
   Eigen::VectorXd xrow, dnoise, inv_ell2;
-  Eigen::ArrayXXd e2;                       ///< per column: squared scaled differences
-  Eigen::ArrayXd r2, profile, sr, w;        ///< per column scratch
+  Eigen::ArrayXXd e2;                 ///< per column: squared scaled differences
+  Eigen::ArrayXd r2, profile, sr, w;  ///< per column scratch
 };
 
 /// Log marginal likelihood at packed theta and, if grad is non-null, its gradient with

@@ -14,10 +14,10 @@ namespace granular::gpr {
 using Objective = std::function<double(const std::vector<double>& x, std::vector<double>& grad)>;
 
 struct OptimiseOutcome {
-  std::vector<double> x;       ///< the best point evaluated (minimisation: lowest value)
-  double value = 0.0;          ///< the objective there
-  int nlopt_code = 0;          ///< NLopt's result code (negative: failure), see below
-  std::string termination;     ///< readable: "converged (xtol_rel)", "line search gave up ..."
+  std::vector<double> x;    ///< the best point evaluated (minimisation: lowest value)
+  double value = 0.0;       ///< the objective there
+  int nlopt_code = 0;       ///< NLopt's result code (negative: failure), see below
+  std::string termination;  ///< readable: "converged (xtol_rel)", "line search gave up ..."
   int evaluations = 0;
   bool ok() const { return nlopt_code > 0 || nlopt_code == -4; }  // success or roundoff
 };
@@ -31,9 +31,9 @@ std::string nlopt_result_text(int code);
 /// std::bad_alloc) are treated the same way. Precondition: x0.size() == opt.get_dimension().
 /// For a maximisation pass a negated objective. When `feasible` is given, only points it
 /// accepts count as "best" (if none does, the last evaluated point is returned).
-OptimiseOutcome run_minimisation(nlopt::opt& opt, const Objective& objective,
-                                 std::vector<double> x0,
-                                 const std::function<bool(const std::vector<double>&)>& feasible = {});
+OptimiseOutcome run_minimisation(
+    nlopt::opt& opt, const Objective& objective, std::vector<double> x0,
+    const std::function<bool(const std::vector<double>&)>& feasible = {});
 
 /// A configured LD_LBFGS with small vector storage (NLopt's default allocates tens of MB
 /// per optimisation), the given bounds and relative tolerances.

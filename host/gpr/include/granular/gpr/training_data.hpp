@@ -20,11 +20,11 @@ struct Trial {
 ///   scoop: inputs score, container_mg (fixed: container_mg) -> scooped_mg
 ///   pour:  inputs angle_deg, accel, inscoop_mg (fixed: inscoop_mg) -> poured_mg
 struct ModelSpec {
-  std::string kind;                       ///< "scoop" or "pour"
-  std::vector<std::string> input_names;   ///< CSV column names, in model order
-  std::vector<bool> controllable;         ///< per input: chosen by the inverse solver?
-  std::string output_name;                ///< CSV column of the outcome
-  std::size_t default_mean_input = 0;     ///< the sigmoid mean's default input
+  std::string kind;                      ///< "scoop" or "pour"
+  std::vector<std::string> input_names;  ///< CSV column names, in model order
+  std::vector<bool> controllable;        ///< per input: chosen by the inverse solver?
+  std::string output_name;               ///< CSV column of the outcome
+  std::size_t default_mean_input = 0;    ///< the sigmoid mean's default input
   std::size_t input_count() const { return input_names.size(); }
   /// Index of an input by name; throws granular::UsageError naming it if unknown.
   std::size_t input_index(std::string_view name) const;
@@ -50,10 +50,10 @@ struct Scaling {
 /// one group with count, mean and within-group sum of squared deviations, which is all the
 /// exact likelihood of the replicates needs.
 struct ReplicateGroups {
-  Eigen::MatrixXd x;         ///< m x d scaled inputs, one row per unique input
-  Eigen::VectorXd count;     ///< m trials per group (>= 1)
-  Eigen::VectorXd mean;      ///< m scaled mean outcome
-  Eigen::VectorXd sum_sq;    ///< m within-group sum of squared deviations (scaled units)
+  Eigen::MatrixXd x;       ///< m x d scaled inputs, one row per unique input
+  Eigen::VectorXd count;   ///< m trials per group (>= 1)
+  Eigen::VectorXd mean;    ///< m scaled mean outcome
+  Eigen::VectorXd sum_sq;  ///< m within-group sum of squared deviations (scaled units)
   std::vector<std::vector<double>> raw_inputs;  ///< m physical inputs (for exact matching)
 
   std::size_t size() const { return static_cast<std::size_t>(x.rows()); }

@@ -20,9 +20,9 @@
 namespace granular::motion {
 
 struct DmpParameters {
-  int basis_count = 150;        // 150 fit the shipped demonstrations to ~0.1 mm
-  double alpha = 100.0;         // spring gain; beta = alpha / 4 (critically damped)
-  double alpha_x = 2.0;         // canonical decay over the duration
+  int basis_count = 150;  // 150 fit the shipped demonstrations to ~0.1 mm
+  double alpha = 100.0;   // spring gain; beta = alpha / 4 (critically damped)
+  double alpha_x = 2.0;   // canonical decay over the duration
   double min_displacement = 1e-3;
   double integration_step_s = 0.0005;
 };
@@ -49,9 +49,9 @@ class Dmp {
   /// duration (n + 1 rows, n = duration / sample_period rounded up). `forcing_scale`
   /// overrides s per dimension when given. Throws std::invalid_argument for wrong sizes or
   /// a non-positive duration/period.
-  [[nodiscard]] std::vector<Eigen::VectorXd> rollout(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
-                                                     double duration_s, double sample_period_s,
-                                                     const std::optional<Eigen::VectorXd>& forcing_scale = {}) const;
+  [[nodiscard]] std::vector<Eigen::VectorXd> rollout(
+      const Eigen::VectorXd& start, const Eigen::VectorXd& goal, double duration_s,
+      double sample_period_s, const std::optional<Eigen::VectorXd>& forcing_scale = {}) const;
 
  private:
   /// f(x) of every dimension into f[0..dims).
@@ -72,7 +72,8 @@ class Dmp {
     std::vector<std::shared_ptr<const ForcingTable>> tables;  // newest last
   };
   static constexpr std::size_t kMaxForcingTables = 8;
-  [[nodiscard]] std::shared_ptr<const ForcingTable> forcing_table(double tau, double h, std::size_t steps) const;
+  [[nodiscard]] std::shared_ptr<const ForcingTable> forcing_table(double tau, double h,
+                                                                  std::size_t steps) const;
   DmpParameters p_;
   double tau_ = 1;
   Eigen::VectorXd y0_, g_;

@@ -79,9 +79,11 @@ class Irb120 {
   /// kUnreachable (out of reach), kSingular (wrist singular: |q5| below
   /// `wrist_singularity_deg`, or shoulder singular), kOutsideLimits (solutions exist but
   /// none within the limits). Never returns NaN.
-  [[nodiscard]] JointsDeg inverse(const Eigen::Isometry3d& tool0_in_base, const JointsDeg& current) const;
+  [[nodiscard]] JointsDeg inverse(const Eigen::Isometry3d& tool0_in_base,
+                                  const JointsDeg& current) const;
   /// inverse() for a desired scoop pose (tool0 = scoop * tcp^-1).
-  [[nodiscard]] JointsDeg inverse_scoop(const Eigen::Isometry3d& scoop_in_base, const JointsDeg& current) const;
+  [[nodiscard]] JointsDeg inverse_scoop(const Eigen::Isometry3d& scoop_in_base,
+                                        const JointsDeg& current) const;
 
   /// Solutions with |q5| below this (deg) are refused as wrist-singular (q4 and q6 are
   /// then ill-defined: only their sum is). Default 0.01 deg.

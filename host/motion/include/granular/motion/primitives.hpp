@@ -31,7 +31,9 @@ struct Container {
   Eigen::Vector3d floor_centre_in_base_mm{400, 0, 100};
   double inner_diameter_mm = 65;
   double wall_height_mm = 30;
-  [[nodiscard]] double rim_z_in_base_mm() const { return floor_centre_in_base_mm.z() + wall_height_mm; }
+  [[nodiscard]] double rim_z_in_base_mm() const {
+    return floor_centre_in_base_mm.z() + wall_height_mm;
+  }
 };
 
 /// The cell layout the primitives need (defaults: docs/conventions.md).
@@ -55,11 +57,11 @@ struct PrimitiveSettings {
   JointLimits move_limits;     // rates joint moves are timed with
   ToolLimits tool_free_space;  // straight moves outside the containers
   ToolLimits tool_in_container;
-  double hover_height_mm = 45;         // scoop floor above the source floor when hovering
-  double transfer_clearance_mm = 40;   // above the highest rim while travelling
-  double home_height_mm = 80;          // scoop floor above the source floor at home
-  double lip_clearance_mm = 0.15;      // blade above the container floor while scraping
-  double wall_clearance_mm = 1.0;      // scoop body from the inner wall
+  double hover_height_mm = 45;        // scoop floor above the source floor when hovering
+  double transfer_clearance_mm = 40;  // above the highest rim while travelling
+  double home_height_mm = 80;         // scoop floor above the source floor at home
+  double lip_clearance_mm = 0.15;     // blade above the container floor while scraping
+  double wall_clearance_mm = 1.0;     // scoop body from the inner wall
   double pour_max_tilt_speed_deg_per_s = 90;
   double pour_max_tilt_accel_deg_per_s2 = 600;  // at acceleration factor 1
   double pour_max_tilt_jerk_deg_per_s3 = 6000;  // at acceleration factor 1
@@ -69,7 +71,8 @@ struct PrimitiveSettings {
   double pour_yaw_deg = -90;  // scoop yaw (lip direction, base frame) for pour and shake
   double shake_max_amplitude_deg = 8, shake_max_frequency_hz = 6;
   int shake_max_count = 50;
-  double empty_tilt_deg = 115, empty_yaw_deg = -90, empty_hold_s = 2.0, empty_height_above_rim_mm = 30;
+  double empty_tilt_deg = 115, empty_yaw_deg = -90, empty_hold_s = 2.0,
+         empty_height_above_rim_mm = 30;
   double level_hold_s = 1.0;
   // pile_stroke(): candidate pitches, yaw offset magnitudes (from heel first), reach
   // fractions, turns about the end point, the largest blade radius, the shortest stroke.
@@ -116,8 +119,9 @@ class StrokePrimitive {
   /// `extra_yaw_deg` turns the scoop about the vertical through the lip's centre, on top of
   /// the demonstrated yaw relative to the stroke direction (the blade's centre still follows
   /// the same floor path). Throws UsageError for a stroke shorter than 1 mm.
-  [[nodiscard]] std::vector<Eigen::Isometry3d> plan(const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                                    double pitch_deg, double duration_s, double min_lip_z_mm,
+  [[nodiscard]] std::vector<Eigen::Isometry3d> plan(const Eigen::Vector2d& start_mm,
+                                                    const Eigen::Vector2d& end_mm, double pitch_deg,
+                                                    double duration_s, double min_lip_z_mm,
                                                     double extra_yaw_deg = 0.0) const;
 
   [[nodiscard]] double demo_duration_s() const { return dmp_.demo_duration_s(); }
@@ -180,22 +184,23 @@ class Primitives {
   /// Home (joint move, via the transfer height when inside a container).
   [[nodiscard]] JointTrajectory home(const JointsDeg& from) const;
   /// Hover: scoop level `hover_height_mm` above `point_mm` of the source, lip along yaw_deg.
-  [[nodiscard]] JointTrajectory approach(const JointsDeg& from, const Eigen::Vector2d& point_mm = {0, 0},
+  [[nodiscard]] JointTrajectory approach(const JointsDeg& from,
+                                         const Eigen::Vector2d& point_mm = {0, 0},
                                          double yaw_deg = 0) const;
   /// Pile-building stroke: the blade touches down at start_mm, rides lip_clearance_mm
   /// above the floor at pitch_deg (10..70) to end_mm, lifts back to hover height. The
   /// scoop's yaw is the demonstration's (heel first) turned by yaw_offset_deg (-60..60).
   [[nodiscard]] JointTrajectory scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
-                                       const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s = 0,
-                                       double yaw_offset_deg = 0) const;
+                                       const Eigen::Vector2d& end_mm, double pitch_deg,
+                                       double duration_s = 0, double yaw_offset_deg = 0) const;
   /// A pile-building stroke the arm can execute that pushes material from start_mm toward
   /// end_mm (perception's stroke, source frame). The start is first pulled radially to
   /// pile_start_max_radius_mm, the end to pile_max_radius_mm (where the pile forms; the
-  /// scoop body leads there, heel first, so it must stay clear of the wall). Candidates, in order, until one plans: each reach fraction (the
-  /// end pulled back toward the start), each yaw offset (the side that turns the lip away
-  /// from the arm's vertical plane through the source first, then the other) and each
-  /// pitch; then the same with the stroke turned about its end point by +/- each turn.
-  /// Physically every candidate is a heel-first plough along (part of) the requested
+  /// scoop body leads there, heel first, so it must stay clear of the wall). Candidates, in order,
+  /// until one plans: each reach fraction (the end pulled back toward the start), each yaw offset
+  /// (the side that turns the lip away from the arm's vertical plane through the source first, then
+  /// the other) and each pitch; then the same with the stroke turned about its end point by +/-
+  /// each turn. Physically every candidate is a heel-first plough along (part of) the requested
   /// segment; the turned ones sweep a neighbouring segment. Throws PlanningError (naming
   /// the last reason) when no candidate plans, UsageError for a stroke shorter than
   /// pile_min_length_mm after clamping.
@@ -204,14 +209,16 @@ class Primitives {
   /// Scoop (Fig. 6): approach, scrape along the bottom from start_mm to end_mm at
   /// pitch_deg (5..60), lift level to hover height.
   [[nodiscard]] JointTrajectory scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm,
-                                      const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s = 0) const;
+                                      const Eigen::Vector2d& end_mm, double pitch_deg,
+                                      double duration_s = 0) const;
   /// Turn the scoop level where it is and hold still for hold_s (< 0: level_hold_s).
   [[nodiscard]] JointTrajectory level_and_hold(const JointsDeg& from, double hold_s = -1) const;
   /// Bulk pour over the source: hover at its centre, lip along pour_yaw_deg, tilt about
   /// the scoop's +y to joint_angle_deg (pour_min..max_angle_deg) with the tilt acceleration
   /// accel_factor (0.1..1) x pour_max_tilt_accel, hold pour_hold_s, return level.
   /// Marks: "tilted", "returning".
-  [[nodiscard]] JointTrajectory bulk_pour(const JointsDeg& from, double joint_angle_deg, double accel_factor) const;
+  [[nodiscard]] JointTrajectory bulk_pour(const JointsDeg& from, double joint_angle_deg,
+                                          double accel_factor) const;
   /// Fine-tune shake over the source: tilt to base_tilt, oscillate (smooth envelope), level.
   [[nodiscard]] JointTrajectory shake(const JointsDeg& from, const ShakeParams& p) const;
   /// Travel to the target container, tilt to empty_tilt_deg, hold, return level above it.
@@ -226,13 +233,17 @@ class Primitives {
   /// Safe travel from `from` to a base-frame scoop pose; returns the trajectory. Above the
   /// rims and within 80 mm: a straight move if it can be followed, else (and otherwise) up
   /// to the transfer height, a joint move, and straight down.
-  [[nodiscard]] JointTrajectory travel(const JointsDeg& from, const Eigen::Isometry3d& goal_in_base) const;
-  [[nodiscard]] JointTrajectory stroke(const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
-                                       const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s,
-                                       const char* what, double extra_yaw_deg, double base_duration_s = 0.0) const;
-  [[nodiscard]] JointTrajectory tilt_about_y(const JointsDeg& from, double to_tilt_deg, double speed, double accel,
-                                             double jerk) const;
-  [[nodiscard]] Eigen::Isometry3d level_pose_in_base(const Eigen::Vector3d& origin_in_base, double yaw_deg) const;
+  [[nodiscard]] JointTrajectory travel(const JointsDeg& from,
+                                       const Eigen::Isometry3d& goal_in_base) const;
+  [[nodiscard]] JointTrajectory stroke(const StrokePrimitive& prim, const JointsDeg& from,
+                                       const Eigen::Vector2d& start_mm,
+                                       const Eigen::Vector2d& end_mm, double pitch_deg,
+                                       double duration_s, const char* what, double extra_yaw_deg,
+                                       double base_duration_s = 0.0) const;
+  [[nodiscard]] JointTrajectory tilt_about_y(const JointsDeg& from, double to_tilt_deg,
+                                             double speed, double accel, double jerk) const;
+  [[nodiscard]] Eigen::Isometry3d level_pose_in_base(const Eigen::Vector3d& origin_in_base,
+                                                     double yaw_deg) const;
 
   CellGeometry cell_;
   PrimitiveSettings settings_;

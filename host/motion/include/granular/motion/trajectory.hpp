@@ -58,7 +58,9 @@ class JointTrajectory {
   [[nodiscard]] bool empty() const { return samples_.empty(); }
   /// (size - 1) * period; zero for 0 or 1 samples.
   [[nodiscard]] Nanoseconds duration() const;
-  [[nodiscard]] double duration_s() const { return std::chrono::duration<double>(duration()).count(); }
+  [[nodiscard]] double duration_s() const {
+    return std::chrono::duration<double>(duration()).count();
+  }
   /// Precondition: !empty().
   [[nodiscard]] const JointsDeg& front() const;
   [[nodiscard]] const JointsDeg& back() const;
@@ -107,7 +109,8 @@ class TrajectoryPlanner {
   /// `speed_override` in (0, 1] slows every move (durations scale by 1/override).
   /// Throws std::invalid_argument for invalid limits or override, or move limits above
   /// the robot's.
-  TrajectoryPlanner(Irb120 robot, JointLimits move_limits, ToolLimits tool_limits, double speed_override = 1.0);
+  TrajectoryPlanner(Irb120 robot, JointLimits move_limits, ToolLimits tool_limits,
+                    double speed_override = 1.0);
 
   [[nodiscard]] const Irb120& robot() const { return robot_; }
   [[nodiscard]] const JointLimits& move_limits() const { return move_limits_; }
@@ -138,9 +141,9 @@ class TrajectoryPlanner {
   void check(const JointTrajectory& t) const;
 
  private:
-  [[nodiscard]] JointTrajectory sample_scaled(const JointsDeg& from,
-                                              const std::function<Eigen::Isometry3d(double u)>& pose_of_s,
-                                              double duration_s) const;
+  [[nodiscard]] JointTrajectory sample_scaled(
+      const JointsDeg& from, const std::function<Eigen::Isometry3d(double u)>& pose_of_s,
+      double duration_s) const;
   Irb120 robot_;
   JointLimits move_limits_;
   ToolLimits tool_limits_;
@@ -150,6 +153,7 @@ class TrajectoryPlanner {
 /// Minimum-jerk time law: s(u) for u in [0, 1] (clamped outside).
 [[nodiscard]] double min_jerk(double u);
 /// Smallest T (s) so that a quintic move of distance d meets v, a, j peaks. 0 for d = 0.
-[[nodiscard]] double min_jerk_duration_s(double distance, double max_speed, double max_accel, double max_jerk);
+[[nodiscard]] double min_jerk_duration_s(double distance, double max_speed, double max_accel,
+                                         double max_jerk);
 
 }  // namespace granular::motion

@@ -24,8 +24,8 @@ struct ClusteringOptions {
 };
 
 struct Cluster {
-  cv::Point2d centroid_mm;             ///< mass centroid of the cluster (container frame)
-  double mass_mg = 0.0;                ///< mass of the pixels nearest this centre
+  cv::Point2d centroid_mm;              ///< mass centroid of the cluster (container frame)
+  double mass_mg = 0.0;                 ///< mass of the pixels nearest this centre
   std::vector<cv::Point2d> contour_mm;  ///< outer contour of its largest patch (simplified)
 };
 

@@ -49,8 +49,8 @@ struct Paths {
   /// Strokes start at most this far from the centre (radius - stroke_wall_margin_mm, at
   /// least usable_radius_mm).
   double stroke_start_radius_mm = 0.0;
-  cv::Point2d wall_point_mm;  ///< the usable-floor point nearest the main centroid
-  Segment scoop;              ///< from the main centroid (clamped) to the wall point
+  cv::Point2d wall_point_mm;    ///< the usable-floor point nearest the main centroid
+  Segment scoop;                ///< from the main centroid (clamped) to the wall point
   std::vector<Stroke> strokes;  ///< in execution order: most mass first
   double strokes_gathered_mg = 0.0;
 };
@@ -59,12 +59,12 @@ struct Paths {
 /// the main centroid meets the usable floor circle (if the centroid is within 1 mm of the
 /// centre the ray points along +x). The scooping path runs from the main centroid (moved
 /// inward along the ray if closer to W than min_scoop_length_mm) to W. Pile-building
-/// strokes start at contour points of the clusters (projected into the disk stroke_wall_margin_mm inside the wall) and end
-/// at W; they are chosen greedily, each the candidate whose swept band (scoop width about
-/// the segment) covers the most mass not yet covered, until max_strokes or the gain falls
-/// below min_gain_fraction of the mass: the most mass with the fewest strokes. The usable
-/// disk is convex, so no path leaves it.
-/// Throws UsageError if the options are not positive or leave no usable floor.
+/// strokes start at contour points of the clusters (projected into the disk stroke_wall_margin_mm
+/// inside the wall) and end at W; they are chosen greedily, each the candidate whose swept band
+/// (scoop width about the segment) covers the most mass not yet covered, until max_strokes or the
+/// gain falls below min_gain_fraction of the mass: the most mass with the fewest strokes. The
+/// usable disk is convex, so no path leaves it. Throws UsageError if the options are not positive
+/// or leave no usable floor.
 Paths plan_paths(const MassMap& mass_map, const Clustering& clustering,
                  const Calibration& calibration, const PathOptions& options = {});
 

@@ -31,7 +31,6 @@ struct DistributionScore {
 /// A function of the image (through the mass map's shape) and the scale's mass alone.
 /// Preconditions: density_mg_per_mm3 > 0; options positive (UsageError otherwise).
 DistributionScore distribution_score(const MassMap& mass_map, const Calibration& calibration,
-                                     double density_mg_per_mm3,
-                                     const ScoreOptions& options = {});
+                                     double density_mg_per_mm3, const ScoreOptions& options = {});
 
 }  // namespace granular::perception

@@ -22,14 +22,14 @@ enum class TrialKind { scoop, stroke, pour, shake };
 ///   pour:   inputs {angle_deg, accel_factor, inscoop_mg}           outcome {poured_mg}
 ///   shake:  inputs {tilt_deg, duty, duration_ms, inscoop_mg}       outcome {removed_mg}
 struct TrialRecord {
-  std::int64_t id = 0;                       ///< assigned by the store
-  std::optional<std::int64_t> dispense_id;   ///< the dispense it belongs to; none in training
+  std::int64_t id = 0;                      ///< assigned by the store
+  std::optional<std::int64_t> dispense_id;  ///< the dispense it belongs to; none in training
   TrialKind kind = TrialKind::scoop;
-  std::string cell;                          ///< cell name (models are per cell + material)
-  std::string material;                      ///< material name
-  bool training = false;                     ///< collected by `granular train`
-  double started_s = 0.0;                    ///< clock time when the action began
-  double duration_s = 0.0;                   ///< action plus the scale wait that measured it
+  std::string cell;         ///< cell name (models are per cell + material)
+  std::string material;     ///< material name
+  bool training = false;    ///< collected by `granular train`
+  double started_s = 0.0;   ///< clock time when the action began
+  double duration_s = 0.0;  ///< action plus the scale wait that measured it
   std::map<std::string, double> inputs;
   std::map<std::string, double> outcome;
 };
@@ -62,9 +62,9 @@ struct DispenseRecord {
   std::string started_utc;   ///< ISO 8601, set by the store
   std::string finished_utc;  ///< empty while running
   // Result (meaningful once state != running).
-  std::string case_kind;              ///< "edge" or "regular"
-  double source_mg = 0.0;             ///< source mass measured at the start
-  double dispensed_mg = 0.0;          ///< settled in-scoop amount before the transfer
+  std::string case_kind;                    ///< "edge" or "regular"
+  double source_mg = 0.0;                   ///< source mass measured at the start
+  double dispensed_mg = 0.0;                ///< settled in-scoop amount before the transfer
   std::optional<double> true_dispensed_mg;  ///< simulated cell only
   double error_mg = 0.0;
   bool within_tolerance = false;

@@ -73,7 +73,7 @@ struct BulkPourDecision {
   PourParams params;
   double desired_pour_mg = 0.0;
   Prediction predicted;
-  double expected_s = 0.0;          ///< expected adjust time of the chosen option
+  double expected_s = 0.0;  ///< expected adjust time of the chosen option
   double expected_shakes_only_s = 0.0;
 };
 
@@ -89,9 +89,9 @@ struct BulkPourDecision {
                                                 const SupervisorSettings& settings);
 
 struct ScoopPlan {
-  double desired_mg = 0.0;   ///< what the scoop aims at
-  double score_needed = 0.0; ///< the distribution score to build the pile to
-  Prediction predicted;      ///< the scoop model's prediction at that score
+  double desired_mg = 0.0;    ///< what the scoop aims at
+  double score_needed = 0.0;  ///< the distribution score to build the pile to
+  Prediction predicted;       ///< the scoop model's prediction at that score
   double expected_s = 0.0;
 };
 

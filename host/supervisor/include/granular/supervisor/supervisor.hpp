@@ -29,11 +29,11 @@ struct DispenseResult {
   std::int64_t dispense_id = 0;
   double target_mg = 0.0;
   double tolerance_mg = 0.0;
-  double source_mg = 0.0;       ///< source mass measured at the start
-  double dispensed_mg = 0.0;    ///< settled in-scoop amount before the transfer (the scale)
+  double source_mg = 0.0;          ///< source mass measured at the start
+  double dispensed_mg = 0.0;       ///< settled in-scoop amount before the transfer (the scale)
   double transfer_check_mg = 0.0;  ///< the source scale's decrease after the transfer
   std::optional<double> true_dispensed_mg;  ///< what the world put in the target (sim only)
-  double error_mg = 0.0;        ///< dispensed - target
+  double error_mg = 0.0;                    ///< dispensed - target
   bool within_tolerance = false;
   DispenseCase dispense_case = DispenseCase::regular;
   Strategy strategy = Strategy::gpr;

@@ -15,11 +15,11 @@ namespace granular::firmware::sim {
 struct PanModelConfig {
   double natural_hz = 2.5;
   double damping = 0.3;
-  double noise_mg = 0.03;             ///< standard deviation of the reading's white noise
-  std::int32_t offset_counts = 12'000; ///< counts with the empty pan
+  double noise_mg = 0.03;               ///< standard deviation of the reading's white noise
+  std::int32_t offset_counts = 12'000;  ///< counts with the empty pan
   double gain_mg_per_count = 0.01;
   std::uint64_t seed = 1;
-  double initial_load_mg = 0.0;       ///< the pan starts at rest with this load
+  double initial_load_mg = 0.0;  ///< the pan starts at rest with this load
 };
 
 class PanModel final : public AdcSampleSource {

@@ -21,7 +21,7 @@ namespace granular::firmware::sim {
 
 struct SimulatedBoardOptions {
   std::uint32_t adc_period_us = 1000;
-  ApplicationConfig application{};   ///< node_id is overridden by the constructor argument
+  ApplicationConfig application{};  ///< node_id is overridden by the constructor argument
   std::uint32_t watchdog_timeout_us = 100'000;
   std::size_t transmit_queue_frames = 512;  ///< at most kMaxTransmitQueue
 };
