@@ -42,8 +42,9 @@ void TimingModel::learn(const std::vector<store::TrialRecord>& strokes,
                         const std::vector<store::TrialRecord>& scoops,
                         const std::vector<store::TrialRecord>& pours,
                         const std::vector<store::TrialRecord>& shakes) {
-  auto tail = [](const std::vector<store::TrialRecord>& v) {
-    return v.size() > 200 ? v.end() - 200 : v.begin();
+  const auto window = static_cast<std::size_t>(settings_.timing_window_trials);
+  auto tail = [window](const std::vector<store::TrialRecord>& v) {
+    return v.size() > window ? v.end() - static_cast<std::ptrdiff_t>(window) : v.begin();
   };
   for (auto* list : {&strokes, &scoops, &pours, &shakes})
     for (auto it = tail(*list); it != list->end(); ++it) observe(*it);
@@ -57,7 +58,8 @@ void TimingModel::observe(const store::TrialRecord& t) {
       const double gain =
           value_or(t.outcome, "score_after", 0) - value_or(t.inputs, "score_before", 0);
       gain_sum_ += gain;
-      score_gain_per_stroke = std::max(0.01, gain_sum_ / ++gains_seen_);
+      score_gain_per_stroke =
+          std::max(settings_.min_score_gain_per_stroke, gain_sum_ / ++gains_seen_);
       break;
     }
     case store::TrialKind::scoop: {
@@ -68,8 +70,10 @@ void TimingModel::observe(const store::TrialRecord& t) {
       if (store::is_scoop_into_empty(t)) {
         first_scoop_dispense_ = t.dispense_id;
         first_scoop_mg_ = scooped;
-      } else if (first_scoop_dispense_ == t.dispense_id && first_scoop_mg_ >= 1.0) {
-        rescoop_fraction_sum_ += std::clamp(scooped / first_scoop_mg_, 0.0, 2.0);
+      } else if (first_scoop_dispense_ == t.dispense_id &&
+                 first_scoop_mg_ >= settings_.rescoop_min_first_scoop_mg) {
+        rescoop_fraction_sum_ +=
+            std::clamp(scooped / first_scoop_mg_, 0.0, settings_.max_rescoop_fraction);
         ++rescoops_seen_;
         const double w = settings_.prior_rescoop_weight;
         rescoop_fraction =
@@ -83,7 +87,8 @@ void TimingModel::observe(const store::TrialRecord& t) {
       const auto predicted = t.inputs.find("predicted_mg");
       const auto poured = t.outcome.find("poured_mg");
       if (predicted != t.inputs.end() && poured != t.outcome.end()) {
-        const double miss = (poured->second - predicted->second) / std::max(5.0, predicted->second);
+        const double miss = (poured->second - predicted->second) /
+                            std::max(settings_.pour_miss_min_predicted_mg, predicted->second);
         pour_miss_square_sum_ += miss * miss;
         ++pour_misses_seen_;
         const double w = settings_.prior_pour_relative_weight;
@@ -99,7 +104,8 @@ void TimingModel::observe(const store::TrialRecord& t) {
       removed_sum_ += std::max(0.0, value_or(t.outcome, "removed_mg", 0));
       ++shakes_seen_;
       shake_s = shake_sum_ / shakes_seen_;
-      removed_per_shake_mg = std::max(0.02, removed_sum_ / shakes_seen_);
+      removed_per_shake_mg =
+          std::max(settings_.min_removed_per_shake_mg, removed_sum_ / shakes_seen_);
       break;
   }
 }
@@ -108,7 +114,7 @@ double TimingModel::fine_tune_s(double excess_mg, double tolerance_mg) const {
   const double to_remove = excess_mg - settings_.stop_above_fraction * tolerance_mg;
   if (to_remove <= 0) return 0.0;
   // The tuner removes a little less per shake as it closes in: one extra shake on average.
-  return shake_s * (to_remove / removed_per_shake_mg + 1.0);
+  return shake_s * (to_remove / removed_per_shake_mg + settings_.fine_tune_extra_shakes);
 }
 
 double TimingModel::pile_s(double score_gain, int max_strokes) const {
@@ -119,12 +125,13 @@ double TimingModel::pile_s(double score_gain, int max_strokes) const {
 }
 
 double TimingModel::pour_sd_mg(const Prediction& predicted, double desired_mg) const {
-  return std::max({predicted.sd_mg, pour_relative_sd * desired_mg, 0.05});
+  return std::max({predicted.sd_mg, pour_relative_sd * desired_mg, settings_.min_prediction_sd_mg});
 }
 
 double TimingModel::adjust_estimate_s(double excess_mg, double tolerance_mg) const {
   const double shakes_only = fine_tune_s(excess_mg, tolerance_mg);
-  const double residual = std::min(excess_mg, 2.0 * pour_residual_sd_mg + tolerance_mg);
+  const double residual =
+      std::min(excess_mg, settings_.pour_leaves_residual_sds * pour_residual_sd_mg + tolerance_mg);
   const double with_pour = pour_s + fine_tune_s(residual, tolerance_mg);
   return std::min(shakes_only, with_pour);
 }
@@ -141,11 +148,12 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
     // The paper's thresholds: shakes only under 5 mg, a bulk pour above 7 mg, and in between
     // a pour only if the model is confident enough not to undershoot.
     if (excess_mg < settings.fallback_fine_tune_below_mg) return d;
-    const double desired = std::max(0.5, excess_mg - settings.fallback_leave_mg);
+    const double desired =
+        std::max(settings.min_pour_aim_mg, excess_mg - settings.fallback_leave_mg);
     const PourParams p = pour_model->params_for(desired, inscoop_mg);
     const Prediction pred = pour_model->predict(p, inscoop_mg);
     if (excess_mg <= settings.fallback_bulk_above_mg &&
-        pred.mean_mg + 2.0 * pred.sd_mg > excess_mg + tolerance_mg)
+        pred.mean_mg + settings.fallback_confident_sds * pred.sd_mg > excess_mg + tolerance_mg)
       return d;
     d.pour = true;
     d.params = p;
@@ -158,20 +166,22 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
   // (poured > excess + tolerance) costs a re-scoop and a second adjustment.
   const double recovery_s =
       timing.scoop_s +
-      timing.adjust_estimate_s(2.0 * timing.pour_residual_sd_mg + 10.0, tolerance_mg);
-  for (double z : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0}) {
+      timing.adjust_estimate_s(settings.undershoot_residual_sds * timing.pour_residual_sd_mg +
+                                   settings.undershoot_extra_mg,
+                               tolerance_mg);
+  for (double z : settings.pour_aim_short_sds) {
     double desired =
         excess_mg - settings.stop_above_fraction * tolerance_mg - z * timing.pour_residual_sd_mg;
     PourParams p{};
     Prediction pred{};
     for (int iteration = 0; iteration < 2; ++iteration) {
-      if (desired < 0.5) break;
+      if (desired < settings.min_pour_aim_mg) break;
       p = pour_model->params_for(desired, inscoop_mg);
       pred = pour_model->predict(p, inscoop_mg);
       desired = excess_mg - settings.stop_above_fraction * tolerance_mg -
                 z * timing.pour_sd_mg(pred, desired);
     }
-    if (desired < 0.5) continue;
+    if (desired < settings.min_pour_aim_mg) continue;
     p = pour_model->params_for(desired, inscoop_mg);
     pred = pour_model->predict(p, inscoop_mg);
     const double sd = timing.pour_sd_mg(pred, desired);
@@ -195,12 +205,10 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
   return d;
 }
 
-// Re-scoops counted at most in a plan's expected time (a cell's max_scoops is about this).
-constexpr double kMaxRescoops = 30.0;
-
 ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score,
                      double tolerance_mg, bool allow_pile, int max_strokes,
                      const ScoopModel& scoop_model, const TimingModel& timing) {
+  const SupervisorSettings& settings = timing.settings();
   ScoopPlan best;
   best.expected_s = std::numeric_limits<double>::infinity();
   const Prediction here = scoop_model.predict(current_score, container_mg);
@@ -209,16 +217,19 @@ ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score
   // scores the inverse gives for aims a growing margin above the target.
   std::vector<double> margins_sd{-1.0};
   if (allow_pile)
-    margins_sd.insert(margins_sd.end(), {0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0});
+    margins_sd.insert(margins_sd.end(), settings.scoop_aim_margin_sds.begin(),
+                      settings.scoop_aim_margin_sds.end());
   for (double margin_sd : margins_sd) {
     const bool as_is = margin_sd < 0.0;
     const double desired =
-        as_is ? here.mean_mg : target_mg + tolerance_mg + margin_sd * std::max(here.sd_mg, 1.0);
+        as_is ? here.mean_mg
+              : target_mg + tolerance_mg +
+                    margin_sd * std::max(here.sd_mg, settings.scoop_margin_min_sd_mg);
     const double score =
         as_is ? current_score
               : std::max(current_score, scoop_model.score_for(desired, container_mg));
     const Prediction pred = as_is ? here : scoop_model.predict(score, container_mg);
-    const double sd = std::max(pred.sd_mg, 0.05);
+    const double sd = std::max(pred.sd_mg, settings.min_prediction_sd_mg);
     double expected = timing.pile_s(score - current_score, max_strokes) + timing.scoop_s;
     double after = 0.0;
     for (double node : kNormalNodes) {
@@ -226,9 +237,10 @@ ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score
       if (scooped < target_mg - tolerance_mg) {
         // Scoop again (each time about the predicted mean) until the target is reached, then
         // adjust what the scoops hold together.
-        const double gain = std::max(timing.rescoop_fraction * pred.mean_mg, 1.0);
-        const double rescoops =
-            std::min(kMaxRescoops, std::ceil((target_mg - tolerance_mg - scooped) / gain));
+        const double gain =
+            std::max(timing.rescoop_fraction * pred.mean_mg, settings.plan_min_rescoop_gain_mg);
+        const double rescoops = std::min(settings.plan_max_rescoops,
+                                         std::ceil((target_mg - tolerance_mg - scooped) / gain));
         after += rescoops * timing.scoop_s +
                  timing.adjust_estimate_s(std::max(0.0, scooped + rescoops * gain - target_mg),
                                           tolerance_mg);

@@ -11,6 +11,7 @@
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/fine_tuner.hpp"
 #include "granular/supervisor/phase_timer.hpp"
+#include "granular/supervisor/scoop_geometry.hpp"
 
 namespace granular::supervisor {
 
@@ -46,6 +47,8 @@ struct Supervisor::Run {
   std::optional<PointMm> pile_point;  ///< where strokes gather and scoops end, once chosen
   ProgressSink progress;
   [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
+  /// The re-scoop decision: the scoop holds too little (under low_mg), scoop (again).
+  [[nodiscard]] bool holds_too_little() const { return inscoop_mg < low_mg; }
   /// What the scoop must still bring: the target less the portions delivered.
   [[nodiscard]] double owed_mg() const { return request.target_mg - delivered_mg; }
   void say(const std::string& line) const {
@@ -117,37 +120,23 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
   // of a dispense fixes the point, and later strokes and scoops end there.
   SceneAssessment s = ports_.perception->assess(container_mg);
   if (!run.pile_point) run.pile_point = s.scoop_path.end;
-  const PointMm w = *run.pile_point;
-  const double short_mm = settings_.pile_stroke_short_mm;
-  for (Stroke& st : s.strokes) {
-    const double dx = w.x_mm - st.from.x_mm, dy = w.y_mm - st.from.y_mm, len = std::hypot(dx, dy);
-    const double k = len > short_mm ? (len - short_mm) / len : 0.0;
-    st.to = {st.from.x_mm + k * dx, st.from.y_mm + k * dy};
-  }
+  const PointMm pile_point = *run.pile_point;
+  for (Stroke& st : s.strokes)
+    st = stroke_toward(st.from, pile_point, settings_.pile_stroke_short_mm);
   s.strokes.erase(std::remove_if(s.strokes.begin(), s.strokes.end(),
                                  [&](const Stroke& st) {
-                                   return std::hypot(st.to.x_mm - st.from.x_mm,
-                                                     st.to.y_mm - st.from.y_mm) <
+                                   return distance_mm(st.to, st.from) <
                                           settings_.pinned_min_path_mm;
                                  }),
                   s.strokes.end());
-  s.scoop_path.end = w;
-  const double dx = w.x_mm - s.scoop_path.start.x_mm, dy = w.y_mm - s.scoop_path.start.y_mm;
-  if (std::hypot(dx, dy) < settings_.pinned_min_path_mm) {
-    const double r = std::max(1e-9, std::hypot(w.x_mm, w.y_mm));
-    s.scoop_path.start = {w.x_mm - w.x_mm / r * settings_.pinned_min_path_mm,
-                          w.y_mm - w.y_mm / r * settings_.pinned_min_path_mm};
-  }
+  s.scoop_path = scoop_path_to(s.scoop_path, pile_point, settings_.pinned_min_path_mm);
   return s;
 }
 
 void Supervisor::pass_over_strokes_made(Run& run) const {
-  const double band_mm = settings_.stroke_band_mm;
   auto made = [&](const Stroke& st) {
-    return std::any_of(run.stroked.begin(), run.stroked.end(), [&](const Stroke& q) {
-      return std::hypot(st.from.x_mm - q.from.x_mm, st.from.y_mm - q.from.y_mm) < band_mm &&
-             std::hypot(st.to.x_mm - q.to.x_mm, st.to.y_mm - q.to.y_mm) < band_mm;
-    });
+    return std::any_of(run.stroked.begin(), run.stroked.end(),
+                       [&](const Stroke& q) { return same_band(st, q, settings_.stroke_band_mm); });
   };
   auto& candidates = run.scene->strokes;
   candidates.erase(std::remove_if(candidates.begin(), candidates.end(), made), candidates.end());
@@ -192,9 +181,10 @@ double Supervisor::start_tilt_deg() const {
   const auto shakes = store_.trials(TrialKind::shake, cell_.name, cell_.material.name);
   for (auto it = shakes.rbegin(); it != shakes.rend(); ++it) {
     const double removed = it->outcome.count("removed_mg") ? it->outcome.at("removed_mg") : 0.0;
-    if (removed >= 0.02 && removed <= settings_.shake_max_removal_mg &&
-        it->inputs.count("tilt_deg"))
-      return it->inputs.at("tilt_deg") - 2.0 * settings_.shake_tilt_step_deg;
+    if (removed >= settings_.shake_remembered_min_removal_mg &&
+        removed <= settings_.shake_max_removal_mg && it->inputs.count("tilt_deg"))
+      return it->inputs.at("tilt_deg") -
+             settings_.shake_remembered_steps_back * settings_.shake_tilt_step_deg;
   }
   return settings_.shake_tilt_start_deg;
 }
@@ -214,7 +204,7 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
   run.progress = progress;
   run.reference_mg = source_mg;
   if (ports_.truth) run.target_truth_before_mg = ports_.truth->in_target_mg();
-  run.low_mg = request.target_mg - 0.8 * cell_.tolerance_mg;
+  run.low_mg = request.target_mg - settings_.low_fraction_of_tolerance * cell_.tolerance_mg;
   run.stop_mg = request.target_mg + settings_.stop_above_fraction * cell_.tolerance_mg;
   DispenseResult& r = run.result;
   r.target_mg = request.target_mg;
@@ -303,148 +293,172 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
 }
 
 void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
-  DispenseResult& r = run.result;
-  const double tol = cell_.tolerance_mg;
-  while (run.inscoop_mg < run.low_mg) {
-    if (r.scoops >= cell_.limits.max_scoops)
-      throw CellFault(fmt::format(
-          "gave up after {} scoops with {:.1f} mg in the scoop and {:.1f} mg "
-          "delivered in {} portion(s) (target {} mg)",
-          r.scoops, run.inscoop_mg, run.delivered_mg, r.portions, run.request.target_mg));
+  while (run.holds_too_little()) {
+    give_up_without_scoops_left(run);
     run.timer.enter(Phase::scoop);
-    const double container_mg = r.scoops == 0 ? r.source_mg : measure_source_mg(run);
+    const double container_mg =
+        run.result.scoops == 0 ? run.result.source_mg : measure_source_mg(run);
     if (!run.scene) run.scene = assess(run, container_mg);
-    const double needed_mg = run.owed_mg() - run.inscoop_mg;
-
-    // How gathered must the material be? baseline: as gathered as strokes make it;
-    // gpr/oracle: the score the scoop model's inverse gives for the expected-time margin.
-    double score_needed = run.scene->score;
-    if (allow_pile) {
-      if (run.uses_models()) {
-        const ScoopPlan plan =
-            plan_scoop(needed_mg, container_mg, run.scene->score, tol, true,
-                       cell_.limits.max_pile_strokes, *ports_.scoop_model, timing_);
-        score_needed = plan.score_needed;
-        run.say(
-            fmt::format("scoop plan: aim {:.1f} mg, score {:.2f} -> {:.2f} (predicted "
-                        "{:.1f} +/- {:.1f} mg, expected {:.0f} s)",
-                        plan.desired_mg, run.scene->score, plan.score_needed,
-                        plan.predicted.mean_mg, plan.predicted.sd_mg, plan.expected_s));
-      } else {
-        score_needed = std::numeric_limits<double>::infinity();
-      }
-      // After a stall the model's score was not enough here: gather as far as strokes can.
-      if (r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
-    }
+    const double score_needed = score_to_build(run, container_mg, allow_pile);
     // A pile stroke tilts the scoop to its scraping pitch, which would pour back whatever
     // an earlier scoop holds: pile only with an empty scoop, later scoops go straight in.
-    const bool scoop_empty = run.inscoop_mg < 0.5 * tol;
-    int strokes = 0, without_gain = 0;
-    while (allow_pile && scoop_empty && run.scene->score < score_needed &&
-           strokes < cell_.limits.max_pile_strokes && without_gain < settings_.pile_patience &&
-           !run.scene->strokes.empty()) {
-      run.timer.enter(Phase::pile);
-      const double started = clock_.now_s();
-      const double before = run.scene->score;
-      // A stroke along one already made in this dispense scrapes a band already scraped:
-      // perception proposes the same stroke while its cluster stays, so those are passed
-      // over for the other candidates; with none left the pile is as built as it gets.
-      pass_over_strokes_made(run);
-      if (run.scene->strokes.empty()) break;
-      try {
-        ports_.robot->stroke(run.scene->strokes.front());
-        run.stroked.push_back(run.scene->strokes.front());
-      } catch (const PlanningRefused& e) {
-        // This stroke cannot be reached: try the next candidate; nothing moved.
-        run.say(std::string("pile stroke skipped: ") + e.what());
-        run.scene->strokes.erase(run.scene->strokes.begin());
-        ++without_gain;
-        continue;
-      }
-      run.scene = assess(run, container_mg);
-      record(run, TrialKind::stroke, started,
-             {{"score_before", before}, {"container_mg", container_mg}},
-             {{"score_after", run.scene->score}});
-      ++strokes;
-      ++r.pile_strokes;
-      without_gain =
-          run.scene->score - before < settings_.pile_min_improvement ? without_gain + 1 : 0;
-      run.say(fmt::format("pile stroke {}: score {:.2f} -> {:.2f}", r.pile_strokes, before,
-                          run.scene->score));
-    }
-    run.timer.enter(Phase::scoop);
-    const double started = clock_.now_s();
-    const double before_mg = run.inscoop_mg;
-    scoop_fresh_band(run);
-    run.inscoop_mg = measure_inscoop_mg(run);
-    if (!run.scooped.empty()) run.scooped.back().gain_mg = run.inscoop_mg - before_mg;
-    ++r.scoops;
-    record(run, TrialKind::scoop, started,
-           {{"score", run.scene->score},
-            {"container_mg", container_mg},
-            {"inscoop_before_mg", before_mg}},
-           {{"scooped_mg", run.inscoop_mg - before_mg}});
-    run.scene.reset();  // the scoop changed the material
-    run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
-    const double missing_mg = run.owed_mg() - run.inscoop_mg;
-    // Stalled: at the recent re-scoops' average gain since the pile was built, the scoops
-    // left cannot make up what is missing. The average of a few, not the last gain: a thin
-    // layer's gains scatter (2-15 mg) and one poor dive proves nothing.
-    const int scoops_left = cell_.limits.max_scoops - r.scoops;
-    const int window =
-        std::min<int>(settings_.portion_window, static_cast<int>(run.scooped.size()) - 1);
-    double recent_gain_mg = 0.0;
-    for (int i = 0; i < window; ++i)
-      recent_gain_mg += run.scooped[run.scooped.size() - 1 - static_cast<std::size_t>(i)].gain_mg;
-    if (window > 0) recent_gain_mg /= window;
-    if (allow_pile && window == settings_.portion_window && run.inscoop_mg > 0.5 * tol &&
-        missing_mg > tol && scoops_left >= 3 && recent_gain_mg * scoops_left < missing_mg &&
-        r.portions < settings_.max_portions) {
-      // Strokes need an empty scoop: deliver what it holds as a portion, then gather again
-      // for the rest. The portion is what the source lost so far, weighed after the
-      // transfer (what fell back into the source on the way is not counted). Its motion
-      // counts as scooping time: t_o is not to look shorter for it.
-      ports_.robot->transfer_to_target();
-      const double portion_mg =
-          run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
-      run.delivered_mg += portion_mg;
-      run.low_mg -= portion_mg;
-      run.stop_mg -= portion_mg;
-      ++r.portions;
-      run.inscoop_mg = measure_inscoop_mg(run);
-      run.scooped.clear();
-      // The scoops took the material near the pile point: the next view gathers toward the
-      // wall point nearest where the rest now lies.
-      run.pile_point.reset();
-      run.say(
-          fmt::format("scoops stalled ({:.1f} mg a re-scoop, {:.1f} mg missing): emptied {:.2f} mg "
-                      "into the target as portion {}, {:.2f} mg still owed",
-                      recent_gain_mg, missing_mg, portion_mg, r.portions, run.owed_mg()));
+    if (allow_pile && scoop_counts_empty(run)) build_pile(run, container_mg, score_needed);
+    scoop_once(run, container_mg);
+    if (allow_pile) {
+      if (const std::optional<Stall> stall = stalled(run)) deliver_portion(run, *stall);
     }
   }
 }
 
-ScoopPath radial_path(const ScoopPath& path, double min_length_mm) {
-  const double end_r = std::hypot(path.end.x_mm, path.end.y_mm);
-  if (end_r <= 1e-6) return path;
-  const double len = std::max(
-      min_length_mm, std::hypot(path.end.x_mm - path.start.x_mm, path.end.y_mm - path.start.y_mm));
-  const double k = std::max(0.0, end_r - len) / end_r;
-  return {{k * path.end.x_mm, k * path.end.y_mm}, path.end};
+void Supervisor::give_up_without_scoops_left(const Run& run) const {
+  const DispenseResult& r = run.result;
+  if (r.scoops >= cell_.limits.max_scoops)
+    throw CellFault(
+        fmt::format("gave up after {} scoops with {:.1f} mg in the scoop and {:.1f} mg "
+                    "delivered in {} portion(s) (target {} mg)",
+                    r.scoops, run.inscoop_mg, run.delivered_mg, r.portions, run.request.target_mg));
 }
 
-namespace {
-ScoopPath rotated(const ScoopPath& p, double deg) {
-  const double a = deg * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
-  auto r = [&](const PointMm& q) {
-    return PointMm{c * q.x_mm - sn * q.y_mm, sn * q.x_mm + c * q.y_mm};
-  };
-  return {r(p.start), r(p.end)};
+bool Supervisor::scoop_counts_empty(const Run& run) const {
+  return run.inscoop_mg < settings_.empty_scoop_fraction_of_tolerance * cell_.tolerance_mg;
 }
-double distance_mm(const PointMm& a, const PointMm& b) {
-  return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
+
+bool Supervisor::scoop_holds_material(const Run& run) const {
+  return run.inscoop_mg > settings_.empty_scoop_fraction_of_tolerance * cell_.tolerance_mg;
 }
-}  // namespace
+
+double Supervisor::score_to_build(Run& run, double container_mg, bool allow_pile) {
+  const DispenseResult& r = run.result;
+  const double tol = cell_.tolerance_mg;
+  const double needed_mg = run.owed_mg() - run.inscoop_mg;
+
+  // How gathered must the material be? baseline: as gathered as strokes make it;
+  // gpr/oracle: the score the scoop model's inverse gives for the expected-time margin.
+  double score_needed = run.scene->score;
+  if (allow_pile) {
+    if (run.uses_models()) {
+      const ScoopPlan plan =
+          plan_scoop(needed_mg, container_mg, run.scene->score, tol, true,
+                     cell_.limits.max_pile_strokes, *ports_.scoop_model, timing_);
+      score_needed = plan.score_needed;
+      run.say(
+          fmt::format("scoop plan: aim {:.1f} mg, score {:.2f} -> {:.2f} (predicted "
+                      "{:.1f} +/- {:.1f} mg, expected {:.0f} s)",
+                      plan.desired_mg, run.scene->score, plan.score_needed, plan.predicted.mean_mg,
+                      plan.predicted.sd_mg, plan.expected_s));
+    } else {
+      score_needed = std::numeric_limits<double>::infinity();
+    }
+    // After a stall the model's score was not enough here: gather as far as strokes can.
+    if (r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
+  }
+  return score_needed;
+}
+
+void Supervisor::build_pile(Run& run, double container_mg, double score_needed) {
+  int strokes = 0, without_gain = 0;
+  while (run.scene->score < score_needed && strokes < cell_.limits.max_pile_strokes &&
+         without_gain < settings_.pile_patience && !run.scene->strokes.empty()) {
+    run.timer.enter(Phase::pile);
+    // A stroke along one already made in this dispense scrapes a band already scraped:
+    // perception proposes the same stroke while its cluster stays, so those are passed
+    // over for the other candidates; with none left the pile is as built as it gets.
+    pass_over_strokes_made(run);
+    if (run.scene->strokes.empty()) break;
+    const std::optional<double> score_gain = stroke_once(run, container_mg);
+    if (!score_gain) {
+      ++without_gain;
+      continue;
+    }
+    ++strokes;
+    without_gain = *score_gain < settings_.pile_min_improvement ? without_gain + 1 : 0;
+  }
+}
+
+std::optional<double> Supervisor::stroke_once(Run& run, double container_mg) {
+  DispenseResult& r = run.result;
+  const double started = clock_.now_s();
+  const double before = run.scene->score;
+  try {
+    ports_.robot->stroke(run.scene->strokes.front());
+    run.stroked.push_back(run.scene->strokes.front());
+  } catch (const PlanningRefused& e) {
+    // This stroke cannot be reached: try the next candidate; nothing moved.
+    run.say(std::string("pile stroke skipped: ") + e.what());
+    run.scene->strokes.erase(run.scene->strokes.begin());
+    return std::nullopt;
+  }
+  run.scene = assess(run, container_mg);
+  record(run, TrialKind::stroke, started,
+         {{"score_before", before}, {"container_mg", container_mg}},
+         {{"score_after", run.scene->score}});
+  ++r.pile_strokes;
+  run.say(fmt::format("pile stroke {}: score {:.2f} -> {:.2f}", r.pile_strokes, before,
+                      run.scene->score));
+  return run.scene->score - before;
+}
+
+void Supervisor::scoop_once(Run& run, double container_mg) {
+  DispenseResult& r = run.result;
+  run.timer.enter(Phase::scoop);
+  const double started = clock_.now_s();
+  const double before_mg = run.inscoop_mg;
+  scoop_fresh_band(run);
+  run.inscoop_mg = measure_inscoop_mg(run);
+  if (!run.scooped.empty()) run.scooped.back().gain_mg = run.inscoop_mg - before_mg;
+  ++r.scoops;
+  record(run, TrialKind::scoop, started,
+         {{"score", run.scene->score},
+          {"container_mg", container_mg},
+          {"inscoop_before_mg", before_mg}},
+         {{"scooped_mg", run.inscoop_mg - before_mg}});
+  run.scene.reset();  // the scoop changed the material
+  run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
+}
+
+std::optional<Supervisor::Stall> Supervisor::stalled(const Run& run) const {
+  const DispenseResult& r = run.result;
+  const double tol = cell_.tolerance_mg;
+  const double missing_mg = run.owed_mg() - run.inscoop_mg;
+  // Stalled: at the recent re-scoops' average gain since the pile was built, the scoops
+  // left cannot make up what is missing. The average of a few, not the last gain: a thin
+  // layer's gains scatter (2-15 mg) and one poor dive proves nothing.
+  const int scoops_left = cell_.limits.max_scoops - r.scoops;
+  const int window =
+      std::min<int>(settings_.portion_window, static_cast<int>(run.scooped.size()) - 1);
+  double recent_gain_mg = 0.0;
+  for (int i = 0; i < window; ++i)
+    recent_gain_mg += run.scooped[run.scooped.size() - 1 - static_cast<std::size_t>(i)].gain_mg;
+  if (window > 0) recent_gain_mg /= window;
+  if (window == settings_.portion_window && scoop_holds_material(run) && missing_mg > tol &&
+      scoops_left >= settings_.portion_min_scoops_left &&
+      recent_gain_mg * scoops_left < missing_mg && r.portions < settings_.max_portions)
+    return Stall{recent_gain_mg, missing_mg};
+  return std::nullopt;
+}
+
+void Supervisor::deliver_portion(Run& run, const Stall& stall) {
+  DispenseResult& r = run.result;
+  // Strokes need an empty scoop: deliver what it holds as a portion, then gather again
+  // for the rest. The portion is what the source lost so far, weighed after the
+  // transfer (what fell back into the source on the way is not counted). Its motion
+  // counts as scooping time: t_o is not to look shorter for it.
+  ports_.robot->transfer_to_target();
+  const double portion_mg = run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
+  run.delivered_mg += portion_mg;
+  run.low_mg -= portion_mg;
+  run.stop_mg -= portion_mg;
+  ++r.portions;
+  run.inscoop_mg = measure_inscoop_mg(run);
+  run.scooped.clear();
+  // The scoops took the material near the pile point: the next view gathers toward the
+  // wall point nearest where the rest now lies.
+  run.pile_point.reset();
+  run.say(
+      fmt::format("scoops stalled ({:.1f} mg a re-scoop, {:.1f} mg missing): emptied {:.2f} mg "
+                  "into the target as portion {}, {:.2f} mg still owed",
+                  stall.recent_gain_mg, stall.missing_mg, portion_mg, r.portions, run.owed_mg()));
+}
 
 void Supervisor::scoop_fresh_band(Run& run) {
   // Perception aims at the main centroid. When the material is spread evenly that stays
@@ -458,9 +472,7 @@ void Supervisor::scoop_fresh_band(Run& run) {
   const ScoopPath& seen = run.scene->scoop_path;
   auto taken = [&](const ScoopPath& p) {
     for (const Run::Band& band : run.scooped) {
-      const ScoopPath& q = band.path;
-      if (distance_mm(p.start, q.start) < settings_.scoop_band_start_mm &&
-          distance_mm(p.end, q.end) < settings_.scoop_band_end_mm &&
+      if (same_band(p, band.path, settings_.scoop_band_start_mm, settings_.scoop_band_end_mm) &&
           band.gain_mg < settings_.scoop_band_min_gain_mg)
         return true;
     }
@@ -468,7 +480,7 @@ void Supervisor::scoop_fresh_band(Run& run) {
   };
   // A part-full scoop gathering toward a target still far off dives shallower, so that it
   // keeps its load; a top-up (an undershoot by a few mg) dives as usual: it wants a little.
-  const bool part_full = run.inscoop_mg > 0.5 * cell_.tolerance_mg;
+  const bool part_full = scoop_holds_material(run);
   const ScoopDive dive = part_full && run.owed_mg() - run.inscoop_mg > settings_.keep_load_above_mg
                              ? ScoopDive::keep_load
                              : ScoopDive::capture;
@@ -485,22 +497,20 @@ void Supervisor::scoop_fresh_band(Run& run) {
   const bool seen_taken = taken(seen);
   if (seen_taken) {
     for (int k = 1; k <= settings_.scoop_band_tries; ++k) {
-      const ScoopPath p = rotated(seen, 137.508 * k);
+      const ScoopPath p = golden_turn(seen, k);
       if (taken(p)) continue;
       if (attempt(p)) {
         run.say(fmt::format("scooped a fresh band: path turned by {:.0f} deg",
-                            std::fmod(137.508 * k, 360.0)));
+                            std::fmod(golden_turn_deg(k), 360.0)));
         return;
       }
     }
   }
   if (attempt(seen)) return;
   std::vector<ScoopPath> fallbacks;
-  if (std::hypot(seen.end.x_mm, seen.end.y_mm) > 1e-6)
-    fallbacks.push_back(radial_path(seen, settings_.pinned_min_path_mm));
+  if (!at_centre(seen.end)) fallbacks.push_back(radial_path(seen, settings_.pinned_min_path_mm));
   if (!seen_taken)
-    for (int k = 1; k <= settings_.scoop_band_tries; ++k)
-      fallbacks.push_back(rotated(seen, 137.508 * k));
+    for (int k = 1; k <= settings_.scoop_band_tries; ++k) fallbacks.push_back(golden_turn(seen, k));
   for (std::size_t i = 0; i + 1 < fallbacks.size(); ++i)
     if (attempt(fallbacks[i])) return;
   const ScoopPath last = fallbacks.empty() ? seen : fallbacks.back();
@@ -520,7 +530,7 @@ void Supervisor::adjust(Run& run) {
   int pours_since_scoop = 0;
   for (;;) {
     run.timer.enter(Phase::adjust);
-    if (run.inscoop_mg < run.low_mg) {
+    if (run.holds_too_little()) {
       // Undershoot: never reported as success; scoop again and adjust what is there then.
       ++r.undershoots;
       run.say(fmt::format("undershoot: {:.2f} mg in the scoop, scooping again", run.inscoop_mg));
@@ -532,7 +542,7 @@ void Supervisor::adjust(Run& run) {
     const double excess = run.inscoop_mg - run.owed_mg();
     if (run.inscoop_mg <= run.stop_mg) break;
 
-    if (run.uses_models() && pours_since_scoop < 2) {
+    if (run.uses_models() && pours_since_scoop < settings_.max_bulk_pours_per_scoop) {
       const BulkPourDecision d =
           decide_bulk_pour(excess, run.inscoop_mg, tol, ports_.pour_model, timing_, settings_);
       if (d.pour) {
@@ -555,7 +565,8 @@ void Supervisor::adjust(Run& run) {
                         before - run.inscoop_mg, run.inscoop_mg));
         continue;
       }
-      pours_since_scoop = 2;  // decided against pouring: shake from here on
+      pours_since_scoop =
+          settings_.max_bulk_pours_per_scoop;  // decided against pouring: shake from here on
     }
 
     if (r.shakes >= cell_.limits.max_shakes)
@@ -597,7 +608,8 @@ void Supervisor::transfer(Run& run) {
     r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
   r.error_mg = r.dispensed_mg - run.request.target_mg;
   r.within_tolerance = std::abs(r.error_mg) <= tol;
-  if (std::abs(r.transfer_check_mg - r.dispensed_mg) > 0.5 * tol) {
+  if (std::abs(r.transfer_check_mg - r.dispensed_mg) >
+      settings_.transfer_check_fraction_of_tolerance * tol) {
     r.within_tolerance = false;
     r.message = fmt::format(
         "transfer check failed: the scoop held {:.2f} mg but the source "

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "granular/supervisor/scoop_geometry.hpp"
+
 namespace granular::supervisor {
 
 using store::TrialKind;

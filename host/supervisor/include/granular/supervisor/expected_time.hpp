@@ -18,7 +18,7 @@ class TimingModel {
  public:
   explicit TimingModel(const SupervisorSettings& settings);
   /// Replaces the priors by the means of the given trials (a kind without trials keeps its
-  /// prior). Uses at most the last 200 trials of each kind.
+  /// prior). Uses at most the last `timing_window_trials` (200) trials of each kind.
   void learn(const std::vector<store::TrialRecord>& strokes,
              const std::vector<store::TrialRecord>& scoops,
              const std::vector<store::TrialRecord>& pours,
@@ -53,6 +53,8 @@ class TimingModel {
   /// True once the store has measured pours and shakes (the fallback thresholds apply until
   /// then).
   [[nodiscard]] bool measured() const { return pours_seen_ > 0 && shakes_seen_ > 0; }
+  /// The settings it was made with (priors, floors, the scoop plan's candidates).
+  [[nodiscard]] const SupervisorSettings& settings() const { return settings_; }
 
  private:
   int strokes_seen_ = 0, scoops_seen_ = 0, pours_seen_ = 0, shakes_seen_ = 0, gains_seen_ = 0;

@@ -32,11 +32,6 @@ struct ScoopPath {
   PointMm end;
 };
 
-/// The same end reached straight in from the centre's side (radial, the scoop's body clear
-/// of the wall), as long as `path` and at least `min_length_mm`: what a path that meets the
-/// wall at a slant falls back to. `path` itself if its end is at the centre.
-ScoopPath radial_path(const ScoopPath& path, double min_length_mm);
-
 /// Bulk-pour parameters (the paper's joint angle and acceleration factor).
 struct PourParams {
   double angle_deg = 0.0;

@@ -1,6 +1,9 @@
 #pragma once
 // The dispensing method's tuning: primitive parameters it chooses between and the priors of
-// its expected-time model before the store holds measurements. Defaults documented inline.
+// its expected-time model before the store holds measurements, and the thresholds its
+// decisions compare against. Defaults documented inline; every name carries its unit
+// (`_mg`, `_mm`, `_deg`, `_s`) or says what it is a fraction or a count of.
+#include <array>
 #include <chrono>
 
 #include "granular/common/clock.hpp"
@@ -8,6 +11,20 @@
 namespace granular::supervisor {
 
 struct SupervisorSettings {
+  // What the scoop holds, against the cell's tolerance (limits.tolerance_mg).
+  /// Under target - low_fraction_of_tolerance x tolerance the scoop holds too little: scoop
+  /// again (at the first scoop, after an undershoot by a pour or a shake, never a success).
+  double low_fraction_of_tolerance = 0.8;
+  /// Under empty_scoop_fraction_of_tolerance x tolerance the scoop counts as empty (pile
+  /// strokes may run, a scoop dives as into an empty scoop); above it, as holding material
+  /// (a part-full scoop keeps its load, a stalled one is delivered as a portion).
+  double empty_scoop_fraction_of_tolerance = 0.5;
+  /// After the transfer the source's decrease must agree with the result within
+  /// transfer_check_fraction_of_tolerance x tolerance, else the dispense fails.
+  double transfer_check_fraction_of_tolerance = 0.5;
+  /// Bulk pours after one scoop before only shakes follow (a count).
+  int max_bulk_pours_per_scoop = 2;
+
   // Consolidation ("finger tapping"): vibrate with the scoop level before the adjustment.
   double consolidate_duty = 0.4;  ///< the board's thermal limit: average duty <= 0.5 over 1 s
   Nanoseconds consolidate_duration = std::chrono::milliseconds(1500);
@@ -21,6 +38,24 @@ struct SupervisorSettings {
   double shake_tilt_max_deg = 70.0;
   double shake_tilt_step_deg = 1.5;
   double shake_max_removal_mg = 3.0;  ///< the most one shake aims to remove
+  double shake_min_aim_mg = 0.05;     ///< the least one shake aims to remove
+  /// A shake aims to remove this fraction of the excess (within the two bounds above).
+  double shake_aim_fraction_of_excess = 0.5;
+  /// The tuner's feedback, against the shake's aim: more than too_much_fraction_of_aim x
+  /// aim fell, or more than the excess + too_much_fraction_of_tolerance x tolerance (the
+  /// scoop went that far under the target): one step less tilt. Under
+  /// nothing_fraction_of_aim x aim: one step more; under little_fraction_of_aim x aim:
+  /// little_step_fraction of a step more.
+  double shake_too_much_fraction_of_aim = 2.0;
+  double shake_too_much_fraction_of_tolerance = 0.5;
+  double shake_nothing_fraction_of_aim = 0.1;
+  double shake_little_fraction_of_aim = 0.5;
+  double shake_little_step_fraction = 0.5;
+  /// The first tilt of a dispense is the tilt of the store's latest shake that removed at
+  /// least this (and at most shake_max_removal_mg), mg, ...
+  double shake_remembered_min_removal_mg = 0.02;
+  /// ... less this many tilt steps (it starts a little low and adapts up).
+  double shake_remembered_steps_back = 2.0;
   /// Shaking stops once in-scoop <= target + stop_above_fraction * tolerance; the result
   /// counts as within tolerance from target - tolerance to target + tolerance.
   double stop_above_fraction = 0.5;
@@ -29,6 +64,22 @@ struct SupervisorSettings {
   double fallback_fine_tune_below_mg = 5.0;  ///< excess under this: shakes only
   double fallback_bulk_above_mg = 7.0;       ///< excess above this: bulk pour first
   double fallback_leave_mg = 5.0;            ///< a fallback pour aims to leave this excess
+  /// Between the two: a fallback pour only if its predicted mean + this many sd stays
+  /// within the excess + tolerance.
+  double fallback_confident_sds = 2.0;
+
+  // Bulk pour by expected time (once the store has measured pours and shakes).
+  /// The pour's aims tried: the excess less the stop band less z standard deviations of
+  /// the pour, for each z here; the one of least expected time wins (or shaking only).
+  std::array<double, 7> pour_aim_short_sds = {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0};
+  double min_pour_aim_mg = 0.5;  ///< no pour is aimed at less than this, mg
+  /// An undershoot's cost: a scoop and the adjustment of this many pour residual sd plus
+  /// undershoot_extra_mg.
+  double undershoot_residual_sds = 2.0;
+  double undershoot_extra_mg = 10.0;
+  /// The rough adjustment estimate a scoop plan uses: a pour leaves at most this many pour
+  /// residual sd plus the tolerance to shake off.
+  double pour_leaves_residual_sds = 2.0;
 
   // Pile building: stop when the score does not improve by this much `pile_patience`
   // strokes in a row.
@@ -56,6 +107,9 @@ struct SupervisorSettings {
   // gathered; under half the target it measured slower on the paper suite, 292.8 s
   // against 182.7 s for 60 mg from 1020 mg.)
   int portion_window = 3;
+  // ... and only while at least this many scoops are left (limits.max_scoops) and more than
+  // the tolerance is missing.
+  int portion_min_scoops_left = 3;
   // A part-full scoop dives with ScoopDive::keep_load while more than this is missing, mg
   // (a top-up after an undershoot dives as usual: at the shallow pitch it took 15-40 mg
   // where 1 mg was missing, and the pour that followed undershot again).
@@ -69,6 +123,34 @@ struct SupervisorSettings {
   // beyond the scoop's reach (the scoop ends at the point too).
   double pile_stroke_short_mm = 4.0;
   int scoop_band_tries = 8;
+
+  // Scoop plan (edge case): the aims tried are the view as it is and the target +
+  // tolerance + each of these margins x the prediction's sd (at least scoop_margin_min_sd_mg).
+  std::array<double, 9> scoop_aim_margin_sds = {0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0};
+  double scoop_margin_min_sd_mg = 1.0;
+  /// A plan counts a re-scoop as gaining at least this, mg, and at most this many re-scoops
+  /// (a cell's limits.max_scoops is about this).
+  double plan_min_rescoop_gain_mg = 1.0;
+  double plan_max_rescoops = 30.0;
+
+  // The expected-time model's learning.
+  /// A prediction's sd is taken as at least this in a plan (a scoop's or a pour's), mg.
+  double min_prediction_sd_mg = 0.05;
+  /// Times and rates are learned from at most this many of the store's latest trials of
+  /// each kind.
+  int timing_window_trials = 200;
+  /// Floors of the learned rates: score gain per stroke, and mg removed per shake.
+  double min_score_gain_per_stroke = 0.01;
+  double min_removed_per_shake_mg = 0.02;
+  /// A re-scoop's gain is counted against its dispense's first scoop only if that took at
+  /// least this, mg, and at most max_rescoop_fraction of it.
+  double rescoop_min_first_scoop_mg = 1.0;
+  double max_rescoop_fraction = 2.0;
+  /// A pour's miss is taken relative to what it was predicted to pour, or to this if less,
+  /// mg (a tiny pour's relative miss says nothing of a big one's).
+  double pour_miss_min_predicted_mg = 5.0;
+  /// Shakes the tuner takes beyond excess / removal rate as it closes in (a count).
+  double fine_tune_extra_shakes = 1.0;
 
   // Priors of the expected-time model (replaced by the store's measurements as they come).
   double prior_stroke_s = 5.0;

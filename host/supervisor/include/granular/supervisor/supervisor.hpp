@@ -81,10 +81,42 @@ class Supervisor {
   double measure_inscoop_mg(const Run& run);
   void record(Run& run, store::TrialKind kind, double started_s,
               std::map<std::string, double> inputs, std::map<std::string, double> outcome);
+  /// Scoops until the scoop no longer holds too little: each round a view, the score to
+  /// build, a pile (edge case, empty scoop), one scoop, and (edge case) a stalled source's
+  /// portion. Throws CellFault when the cell's scoops run out.
   void pile_and_scoop(Run& run, bool allow_pile);
+  /// Throws CellFault once the cell's limits.max_scoops scoops have been made.
+  void give_up_without_scoops_left(const Run& run) const;
+  /// The scoop counts as empty (under SupervisorSettings::empty_scoop_fraction_of_tolerance
+  /// x tolerance); as holding material above it.
+  [[nodiscard]] bool scoop_counts_empty(const Run& run) const;
+  [[nodiscard]] bool scoop_holds_material(const Run& run) const;
+  /// The distribution score to build the pile to before the next scoop: the present score
+  /// (regular case), the scoop plan's (gpr, oracle), or as far as strokes go (baseline, and
+  /// after a portion).
+  double score_to_build(Run& run, double container_mg, bool allow_pile);
+  /// Pile strokes until the score reaches `score_needed`, stops improving
+  /// (`pile_patience`), the cell's strokes run out or no candidate stroke is left.
+  void build_pile(Run& run, double container_mg, double score_needed);
+  /// One pile stroke (the first candidate), re-scored and recorded: the score's gain, or
+  /// nothing if the arm refused it (the candidate is dropped; nothing moved).
+  std::optional<double> stroke_once(Run& run, double container_mg);
+  /// One scoop into a fresh band, weighed and recorded; the view is stale after it.
+  void scoop_once(Run& run, double container_mg);
   /// Scoops along perception's path, or, if a scoop of this dispense already took that
   /// band, along the path turned about the centre to an untaken band (see supervisor.cpp).
   void scoop_fresh_band(Run& run);
+  /// Why the source counts as stalled: the recent re-scoops' mean gain and what is missing.
+  struct Stall {
+    double recent_gain_mg = 0.0;
+    double missing_mg = 0.0;
+  };
+  /// The stall decision (edge case): the last `portion_window` re-scoops gain so little that
+  /// the scoops left cannot make up what is missing, and a portion is still allowed.
+  [[nodiscard]] std::optional<Stall> stalled(const Run& run) const;
+  /// Empties the scoop into the target as a portion (weighed as the source's loss) and lets
+  /// the next view choose a new pile point; the dispense then owes the rest.
+  void deliver_portion(Run& run, const Stall& stall);
   /// Drops the candidate strokes of the current view that repeat a stroke of this dispense.
   void pass_over_strokes_made(Run& run) const;
   void consolidate(Run& run);

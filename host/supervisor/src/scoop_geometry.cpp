@@ -1,0 +1,80 @@
+#include "granular/supervisor/scoop_geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace granular::supervisor {
+
+namespace {
+// Under this a point counts as the container's centre (no direction to go radially), mm.
+constexpr double kAtCentreMm = 1e-6;
+// The least radius a direction is taken from (avoids dividing by zero at the centre), mm.
+constexpr double kMinRadiusMm = 1e-9;
+}  // namespace
+
+double golden_turn_deg(int k) {
+  return golden_angle_deg * k;
+}
+
+bool at_centre(const PointMm& point) {
+  return std::hypot(point.x_mm, point.y_mm) <= kAtCentreMm;
+}
+
+double distance_mm(const PointMm& a, const PointMm& b) {
+  return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
+}
+
+ScoopPath rotated_about_centre(const ScoopPath& path, double angle_deg) {
+  const double a = angle_deg * std::numbers::pi / 180.0, c = std::cos(a), sn = std::sin(a);
+  auto r = [&](const PointMm& q) {
+    return PointMm{c * q.x_mm - sn * q.y_mm, sn * q.x_mm + c * q.y_mm};
+  };
+  return {r(path.start), r(path.end)};
+}
+
+ScoopPath golden_turn(const ScoopPath& path, int k) {
+  return rotated_about_centre(path, golden_turn_deg(k));
+}
+
+ScoopPath radial_path(const ScoopPath& path, double min_length_mm) {
+  if (at_centre(path.end)) return path;
+  const double end_r = std::hypot(path.end.x_mm, path.end.y_mm);
+  const double len = std::max(min_length_mm, distance_mm(path.end, path.start));
+  const double k = std::max(0.0, end_r - len) / end_r;
+  return {{k * path.end.x_mm, k * path.end.y_mm}, path.end};
+}
+
+bool ends_within(const PointMm& a_start, const PointMm& a_end, const PointMm& b_start,
+                 const PointMm& b_end, double start_within_mm, double end_within_mm) {
+  return distance_mm(a_start, b_start) < start_within_mm &&
+         distance_mm(a_end, b_end) < end_within_mm;
+}
+
+bool same_band(const Stroke& a, const Stroke& b, double within_mm) {
+  return ends_within(a.from, a.to, b.from, b.to, within_mm, within_mm);
+}
+
+bool same_band(const ScoopPath& a, const ScoopPath& b, double start_within_mm,
+               double end_within_mm) {
+  return ends_within(a.start, a.end, b.start, b.end, start_within_mm, end_within_mm);
+}
+
+Stroke stroke_toward(const PointMm& from, const PointMm& pile_point, double short_mm) {
+  const double dx = pile_point.x_mm - from.x_mm, dy = pile_point.y_mm - from.y_mm,
+               len = std::hypot(dx, dy);
+  const double k = len > short_mm ? (len - short_mm) / len : 0.0;
+  return {from, {from.x_mm + k * dx, from.y_mm + k * dy}};
+}
+
+ScoopPath scoop_path_to(const ScoopPath& path, const PointMm& pile_point, double min_length_mm) {
+  const PointMm& w = pile_point;
+  ScoopPath p{path.start, w};
+  if (distance_mm(w, p.start) < min_length_mm) {
+    const double r = std::max(kMinRadiusMm, std::hypot(w.x_mm, w.y_mm));
+    p.start = {w.x_mm - w.x_mm / r * min_length_mm, w.y_mm - w.y_mm / r * min_length_mm};
+  }
+  return p;
+}
+
+}  // namespace granular::supervisor
