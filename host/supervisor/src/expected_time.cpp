@@ -174,7 +174,7 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
         excess_mg - settings.stop_above_fraction * tolerance_mg - z * timing.pour_residual_sd_mg;
     PourParams p{};
     Prediction pred{};
-    for (int iteration = 0; iteration < 2; ++iteration) {
+    for (int iteration = 0; iteration < settings.pour_aim_iterations; ++iteration) {
       if (desired < settings.min_pour_aim_mg) break;
       p = pour_model->params_for(desired, inscoop_mg);
       pred = pour_model->predict(p, inscoop_mg);

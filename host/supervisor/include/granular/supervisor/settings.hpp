@@ -11,7 +11,7 @@
 namespace granular::supervisor {
 
 struct SupervisorSettings {
-  // What the scoop holds, against the cell's tolerance (limits.tolerance_mg).
+  // What the scoop holds, against the cell's tolerance (CellConfig::tolerance_mg).
   /// Under target - low_fraction_of_tolerance x tolerance the scoop holds too little: scoop
   /// again (at the first scoop, after an undershoot by a pour or a shake, never a success).
   double low_fraction_of_tolerance = 0.8;
@@ -73,6 +73,8 @@ struct SupervisorSettings {
   /// the pour, for each z here; the one of least expected time wins (or shaking only).
   std::array<double, 7> pour_aim_short_sds = {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0};
   double min_pour_aim_mg = 0.5;  ///< no pour is aimed at less than this, mg
+  /// Times each aim is refined with the sd predicted at the previous aim (a count).
+  int pour_aim_iterations = 2;
   /// An undershoot's cost: a scoop and the adjustment of this many pour residual sd plus
   /// undershoot_extra_mg.
   double undershoot_residual_sds = 2.0;
