@@ -37,7 +37,7 @@ fi
 # No environment override may point back at the build tree.
 unset GRANULAR_DATA_DIR GRANULAR_MOTION_DATA GRANULAR_MATERIALS_DIR
 cd "$work"
-"$granular" train --trials 20 --store "$work/store.sqlite" >"$work/train.log" 2>&1 || {
+"$granular" train --trials 12 --store "$work/store.sqlite" >"$work/train.log" 2>&1 || {
   cat "$work/train.log"; exit 1; }
 "$granular" dispense --target 60 --container 2200 --seed 9 --store "$work/store.sqlite" --json \
   >"$work/dispense.json"

@@ -4,7 +4,6 @@
 
 namespace granular::firmware {
 namespace {
-constexpr std::uint64_t kNever = 0xFFFFFFFFFFFFFFFFULL;
 using protocol::ErrorCode;
 using protocol::NodeState;
 }  // namespace

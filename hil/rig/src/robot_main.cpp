@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
       rig::PoseInBase p;
       for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c)
-          p.rotation[static_cast<std::size_t>(r * 3 + c)] = pose.linear()(r, c);
+          p.rotation[static_cast<std::size_t>(r) * 3 + static_cast<std::size_t>(c)] =
+              pose.linear()(r, c);
         p.translation_mm[static_cast<std::size_t>(r)] = pose.translation()(r);
       }
       link.publish_scoop_pose(p);

@@ -16,7 +16,7 @@ constexpr int kMaxLevelsUp = 6;
 
 std::filesystem::path data_directory() {
   if (const char* env = std::getenv("GRANULAR_DATA_DIR"); env != nullptr && *env != '\0') {
-    const std::filesystem::path dir(env);
+    std::filesystem::path dir(env);
     if (!std::filesystem::is_directory(dir)) {
       throw UsageError("GRANULAR_DATA_DIR=" + dir.string() + " is not a directory");
     }
@@ -27,7 +27,7 @@ std::filesystem::path data_directory() {
   if (ec) throw UsageError("cannot find the data directory: /proc/self/exe: " + ec.message());
   std::filesystem::path dir = exe.parent_path();
   for (int level = 0; level <= kMaxLevelsUp && !dir.empty(); ++level) {
-    const std::filesystem::path candidate = dir / "share" / "granular";
+    std::filesystem::path candidate = dir / "share" / "granular";
     if (std::filesystem::is_directory(candidate, ec)) return candidate;
     if (dir == dir.root_path()) break;
     dir = dir.parent_path();

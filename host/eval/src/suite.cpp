@@ -36,7 +36,7 @@ const std::array<PaperRow, 10> kPaperTable3{{
     {200, 3004, {200.3, 67, 21, 6, 40}},
 }};
 
-std::string trim(std::string s) {
+std::string trim(const std::string& s) {
   const auto first = s.find_first_not_of(" \t\r");
   if (first == std::string::npos) return {};
   const auto last = s.find_last_not_of(" \t\r");

@@ -67,7 +67,7 @@ Eigen::Isometry3d default_scoop_tcp() {
 
 Irb120::Irb120() : Irb120(JointLimits{}, default_scoop_tcp()) {}
 
-Irb120::Irb120(JointLimits limits, Eigen::Isometry3d tcp)
+Irb120::Irb120(JointLimits limits, const Eigen::Isometry3d& tcp)
     : limits_(limits), tcp_(tcp), tcp_inverse_(tcp.inverse()) {
   limits_.validate();
 }

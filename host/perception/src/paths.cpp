@@ -24,7 +24,8 @@ std::vector<MassCell> coarse_cells(const MassMap& mass_map, const Calibration& c
     const float* p = mass_map.mass_mg.ptr<float>(r);
     for (int c = 0; c < mass_map.mass_mg.cols; ++c) {
       if (p[c] <= 0.0F) continue;
-      const auto i = static_cast<size_t>((r / factor) * cols + c / factor);
+      const auto i = static_cast<size_t>(r / factor) * static_cast<size_t>(cols) +
+                     static_cast<size_t>(c / factor);
       const double w = p[c];
       m[i] += w;
       su[i] += w * c;

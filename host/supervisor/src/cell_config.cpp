@@ -66,7 +66,7 @@ class MapReader {
   std::string text(const std::string& key) {
     YAML::Node n = get(key);
     if (!n.IsScalar()) fail(key_path(key) + " must be a string");
-    const std::string s = n.as<std::string>();
+    std::string s = n.as<std::string>();
     if (s.empty()) fail(key_path(key) + " must not be empty");
     return s;
   }

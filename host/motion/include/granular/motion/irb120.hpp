@@ -59,7 +59,7 @@ class Irb120 {
   /// Default limits and the default scoop TCP.
   Irb120();
   /// Throws std::invalid_argument for invalid limits.
-  Irb120(JointLimits limits, Eigen::Isometry3d tcp);
+  Irb120(JointLimits limits, const Eigen::Isometry3d& tcp);
 
   [[nodiscard]] const JointLimits& limits() const { return limits_; }
   [[nodiscard]] const Eigen::Isometry3d& tcp() const { return tcp_; }
