@@ -92,6 +92,30 @@ std::string generate_dbc(std::uint8_t node_id) {
   return out;
 }
 
+/// `text` as lines of at most `width` columns, broken between words (a word longer than
+/// `width` stands on a line of its own).
+std::string wrapped(const std::string& text, std::size_t width) {
+  std::string out;
+  std::size_t line = 0;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::size_t word = end - start;
+    if (line != 0 && line + 1 + word > width) {
+      out += '\n';
+      line = 0;
+    } else if (line != 0) {
+      out += ' ';
+      ++line;
+    }
+    out.append(text, start, word);
+    line += word;
+    start = end + 1;
+  }
+  return out;
+}
+
 std::string generate_message_tables() {
   std::string out;
   out += "### Overview\n\n";
@@ -106,13 +130,17 @@ std::string generate_message_tables() {
   }
   for (const MessageDescriptor& m : kMessages) {
     out += "\n### " + std::string(m.name) + "\n\n";
-    out += "<a id=\"" + std::string(m.name) + "\"></a>Function code " + hex(m.function_code, 2) +
-           ", id " + hex(static_cast<unsigned>(m.function_code) << kNodeIdBits, 3) +
-           " + node id, " +
-           (m.direction == Direction::board_to_host ? "board -> host" : "host -> board") +
-           ", exactly " + std::to_string(m.length) + " data byte" + (m.length == 1 ? "" : "s") +
-           (m.is_command ? ", a command (answered by Ack)" : "") + ". " + sentence(m.comment) +
-           ".\n\n";
+    out += "<a id=\"" + std::string(m.name) + "\"></a>\n";
+    out +=
+        wrapped("Function code " + hex(m.function_code, 2) + ", id " +
+                    hex(static_cast<unsigned>(m.function_code) << kNodeIdBits, 3) + " + node id, " +
+                    (m.direction == Direction::board_to_host ? "board -> host" : "host -> board") +
+                    ", exactly " + std::to_string(m.length) + " data byte" +
+                    (m.length == 1 ? "" : "s") +
+                    (m.is_command ? ", a command (answered by Ack)" : "") + ". " +
+                    sentence(m.comment) + ".",
+                100) +
+        "\n\n";
     out += "| signal | bits | type | raw range | scaling | unit | meaning |\n";
     out += "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (std::uint8_t i = 0; i < m.signal_count; ++i) {

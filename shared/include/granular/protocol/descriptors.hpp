@@ -284,7 +284,7 @@ inline constexpr MessageDescriptor kMessages[kMessageCount] = {
      detail::kSequenceOnly, 1, "stop any vibration at once"},
     {MessageKind::host_heartbeat, "HostHeartbeat", 0x03, detail::kToBoard, false, 8,
      detail::kHostHeartbeat, detail::n(detail::kHostHeartbeat),
-     "every 100 ms; keeps the board's actuators enabled (failsafe after 200 ms without)"},
+     "every 50 ms; keeps the board's actuators enabled (failsafe after 200 ms without)"},
     {MessageKind::board_heartbeat, "BoardHeartbeat", 0x04, detail::kToHost, false, 8,
      detail::kBoardHeartbeat, detail::n(detail::kBoardHeartbeat), "every 100 ms"},
     {MessageKind::ack, "Ack", 0x05, detail::kToHost, false, 8, detail::kAck,
