@@ -13,6 +13,7 @@ add_library(granular_gpr STATIC
   src/training_data.cpp
   src/nlopt_seam.cpp
   src/likelihood.cpp
+  src/halton.cpp
   src/fit.cpp
   src/gp_model.cpp
   src/inverse_solver.cpp

@@ -5,21 +5,12 @@
 #include <limits>
 #include <vector>
 
+#include "granular/gpr/halton.hpp"
 #include "granular/gpr/nlopt_seam.hpp"
 
 namespace granular::gpr {
 
 namespace {
-
-double halton(std::size_t index, std::size_t base) {
-  double f = 1.0, r = 0.0;
-  while (index > 0) {
-    f /= static_cast<double>(base);
-    r += f * static_cast<double>(index % base);
-    index /= base;
-  }
-  return r;
-}
 
 constexpr std::size_t kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
 

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "granular/common/errors.hpp"
+#include "granular/gpr/halton.hpp"
 #include "granular/gpr/nlopt_seam.hpp"
 
 namespace granular::gpr {
@@ -133,16 +134,6 @@ double constraint_trampoline(unsigned n, const double* x, double* grad, void* da
     std::copy(g.begin(), g.end(), grad);
   }
   return p->residual(u);
-}
-
-double halton(std::size_t index, std::size_t base) {
-  double f = 1.0, r = 0.0;
-  while (index > 0) {
-    f /= static_cast<double>(base);
-    r += f * static_cast<double>(index % base);
-    index /= base;
-  }
-  return r;
 }
 
 std::vector<std::vector<double>> scan_points(std::size_t k) {
