@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "granular/common/angles.hpp"
 #include "granular/supervisor/ports.hpp"
 
 namespace fake {
@@ -111,8 +112,8 @@ class FakeCell : public gsv::ScalePort,
                     wall_point_}};
     } else {
       for (int k = 0; k < 8; ++k) {
-        const double a = (45.0 * k + 20.0 * static_cast<double>(scoop_paths.size())) *
-                         3.14159265358979323846 / 180.0;
+        const double a = granular::deg_to_rad_stepwise(
+            45.0 * k + 20.0 * static_cast<double>(scoop_paths.size()));
         s.strokes.push_back({{-22.0 * std::cos(a), -22.0 * std::sin(a)}, wall_point_});
       }
     }

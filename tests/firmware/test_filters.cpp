@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 
 #include "fwtest/fwtest.hpp"
 #include "granular/firmware/calibration.hpp"
@@ -76,7 +77,7 @@ FW_TEST(ButterworthLowPass, MatchesCookbookDesignInDoublePrecision) {
   // Independent reference: the audio-EQ-cookbook low-pass (Q = 1/sqrt(2)) is the same
   // bilinear Butterworth design, derived through sin/cos instead of tan.
   const double fc = 10.0, fs = 1000.0;
-  const double w0 = 2.0 * 3.14159265358979323846 * fc / fs;
+  const double w0 = 2.0 * std::numbers::pi * fc / fs;
   const double alpha = std::sin(w0) / (2.0 / std::sqrt(2.0));
   const double a0 = 1.0 + alpha;
   const double b0 = (1.0 - std::cos(w0)) / 2.0 / a0, b1 = (1.0 - std::cos(w0)) / a0, b2 = b0;
@@ -111,7 +112,7 @@ FW_TEST(ButterworthLowPass, CornerIsMinus3dBAndDcGainIsOne) {
   FW_ASSERT_TRUE(filter.configure(10.0F, 1000.0F));
   double peak = 0.0;
   for (int i = 0; i < 4000; ++i) {
-    const double x = std::sin(2.0 * 3.14159265358979323846 * 10.0 * i / 1000.0);
+    const double x = std::sin(2.0 * std::numbers::pi * 10.0 * i / 1000.0);
     const double y = filter.filter(static_cast<float>(x));
     if (i > 2000) peak = std::max(peak, std::fabs(y));
   }
@@ -133,7 +134,7 @@ FW_TEST(ButterworthLowPass, RampLagEqualsDocumentedGroupDelay) {
     lag_samples = (x - y) / slope_per_sample;
   }
   // Group delay at DC of the analogue prototype: sqrt(2) / (2 pi f_c) = 22.5 ms.
-  FW_EXPECT_NEAR(lag_samples * 1e-3, std::sqrt(2.0) / (2.0 * 3.14159265358979323846 * 10.0), 2e-4);
+  FW_EXPECT_NEAR(lag_samples * 1e-3, std::sqrt(2.0) / (2.0 * std::numbers::pi * 10.0), 2e-4);
   FW_EXPECT_NEAR(filter.group_delay_s(), 0.0225079, 1e-5);
 }
 

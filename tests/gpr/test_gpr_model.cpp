@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/gpr/csv.hpp"
 #include "granular/gpr/gp_model.hpp"
@@ -140,7 +141,7 @@ TEST(Prediction, RectifiedMomentsAreThoseOfMaxZeroY) {
     for (int i = 0; i < n; ++i) {
       const double y = mu - 12.0 * s + 24.0 * s * (i + 0.5) / n;
       const double w = std::exp(-0.5 * ((y - mu) / s) * ((y - mu) / s)) /
-                       (s * std::sqrt(2 * M_PI)) * 24.0 * s / n;
+                       (s * std::sqrt(2 * pi)) * 24.0 * s / n;
       e += std::max(y, 0.0) * w;
       e2 += std::max(y, 0.0) * std::max(y, 0.0) * w;
     }

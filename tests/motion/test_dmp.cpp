@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "granular/common/angles.hpp"
 #include "granular/motion/dmp.hpp"
 #include "granular/motion/primitives.hpp"
 
@@ -14,7 +15,7 @@ Demonstration synthetic() {
     const double t = k * 0.01;
     Eigen::VectorXd y(2);
     const double u = t / 3.0, s = u * u * u * (10 - 15 * u + 6 * u * u);
-    y << 10 + 20 * s + 5 * std::sin(3.14159 * u), -3 * std::sin(2 * 3.14159 * u);
+    y << 10 + 20 * s + 5 * std::sin(granular::pi * u), -3 * std::sin(2 * granular::pi * u);
     d.t_s.push_back(t);
     d.y.push_back(y);
   }
@@ -79,8 +80,7 @@ TEST(StrokePrimitive, ReproducesTheShippedDemonstrations) {
       const auto& p = poses[std::min(k, poses.size() - 1)];
       worst_mm = std::max(worst_mm, (p.translation() - d.pose.translation()).norm());
       worst_deg =
-          std::max(worst_deg, Eigen::AngleAxisd(p.linear().transpose() * d.pose.linear()).angle() *
-                                  180 / 3.14159265);
+          std::max(worst_deg, granular::rad_to_deg(Eigen::AngleAxisd(p.linear().transpose() * d.pose.linear()).angle()));
     }
     EXPECT_LT(worst_mm, 1.0) << file;
     EXPECT_LT(worst_deg, 1.0) << file;
@@ -106,7 +106,7 @@ TEST(StrokePrimitive, GeneralisesToANewStrokeAndKeepsTheBladeOffTheFloor) {
       if (!seen) first_contact = lip.head<2>();
       seen = true;
       last_contact = lip.head<2>();
-      const double tilt = std::asin(-p.linear().col(0).z()) * 180 / 3.14159265;
+      const double tilt = granular::rad_to_deg(std::asin(-p.linear().col(0).z()));
       max_contact_pitch = std::max(max_contact_pitch, tilt);
     }
   }

@@ -5,23 +5,24 @@
 #include <cmath>
 #include <random>
 
+#include "granular/common/angles.hpp"
 #include "granular/motion/irb120.hpp"
 
 using namespace granular::motion;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using granular::deg_to_rad;
+using granular::pi;
 
 Eigen::Isometry3d dh_forward(const JointsDeg& q) {
   struct Row {
     double a, alpha, d, offset;
   };
-  const Row rows[6] = {{0, -kPi / 2, 290, 0}, {270, 0, 0, -kPi / 2}, {70, -kPi / 2, 0, 0},
-                       {0, kPi / 2, 302, 0},  {0, -kPi / 2, 0, 0},   {0, 0, 72, kPi}};
+  const Row rows[6] = {{0, -pi / 2, 290, 0}, {270, 0, 0, -pi / 2}, {70, -pi / 2, 0, 0},
+                       {0, pi / 2, 302, 0},  {0, -pi / 2, 0, 0},   {0, 0, 72, pi}};
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   for (std::size_t i = 0; i < 6; ++i) {
-    const double th = q[i] * kDeg + rows[i].offset;
+    const double th = deg_to_rad(q[i]) + rows[i].offset;
     Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
     a.linear() = (Eigen::AngleAxisd(th, Eigen::Vector3d::UnitZ())).toRotationMatrix();
     Eigen::Isometry3d tz = Eigen::Isometry3d::Identity();

@@ -6,13 +6,13 @@
 
 #include <cmath>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/motion/primitives.hpp"
 
 using namespace granular::motion;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 const Primitives& prims() {
   static const Primitives p = Primitives::load_default();
@@ -20,7 +20,8 @@ const Primitives& prims() {
 }
 
 Eigen::Vector2d polar(double r_mm, double deg) {
-  return {r_mm * std::cos(deg * kPi / 180), r_mm * std::sin(deg * kPi / 180)};
+  return {r_mm * std::cos(granular::deg_to_rad_stepwise(deg)),
+          r_mm * std::sin(granular::deg_to_rad_stepwise(deg))};
 }
 
 double distance_to_line(const Eigen::Vector2d& p, const Eigen::Vector2d& a,

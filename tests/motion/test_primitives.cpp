@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/motion/primitives.hpp"
 
@@ -15,11 +16,11 @@ const Primitives& prims() {
 }
 
 double tilt_deg(const Eigen::Isometry3d& scoop) {  // angle the lip is lowered by
-  return std::atan2(-scoop.linear().col(0).z(), scoop.linear().col(0).head<2>().norm()) * 180 /
-         3.14159265358979;
+  return granular::rad_to_deg(
+      std::atan2(-scoop.linear().col(0).z(), scoop.linear().col(0).head<2>().norm()));
 }
 double level_error_deg(const Eigen::Isometry3d& scoop) {
-  return std::acos(std::clamp(scoop.linear().col(2).z(), -1.0, 1.0)) * 180 / 3.14159265358979;
+  return granular::rad_to_deg(std::acos(std::clamp(scoop.linear().col(2).z(), -1.0, 1.0)));
 }
 
 // Every primitive: starts at `from`, 4 ms samples, inside the robot limits (own finite
@@ -188,7 +189,7 @@ TEST(Primitives, TransferEmptiesPastVerticalOverTheTarget) {
   for (const auto& q : t.samples()) {
     const Eigen::Isometry3d s = prims().robot().scoop_pose_in_base(q);
     const double tilt =
-        std::acos(std::clamp(s.linear().col(2).z(), -1.0, 1.0)) * 180 / 3.14159265358979;
+        granular::rad_to_deg(std::acos(std::clamp(s.linear().col(2).z(), -1.0, 1.0)));
     if (tilt > max_tilt && tilt > 5) {
       max_tilt = tilt;
       EXPECT_LT((s.translation() - target).head<2>().norm(), 1e-6);

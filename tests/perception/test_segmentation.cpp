@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "granular/common/angles.hpp"
 #include "granular/perception/analysis.hpp"
 #include "scene.hpp"
 
@@ -109,7 +110,7 @@ TEST(MassMap, UniformHeightSpreadsTheScaleMassOverTheCoveredArea) {
   const auto seg = gp::segment_material(scene.render(), cal);
   const auto map = gp::build_mass_map(seg, cal, 1000.0, 1.5);
   EXPECT_NEAR(map.total_mass_mg, 1000.0, 0.01);
-  const double true_area = 3.14159265 * 100.0;
+  const double true_area = granular::pi * 100.0;
   // The 3x3 smoothing widens a sharp edge by about a pixel: +3 % on a 10 mm disk.
   EXPECT_NEAR(map.covered_area_mm2, true_area, 0.05 * true_area);
   EXPECT_NEAR(map.uniform_height_mm, 1000.0 / (1.5 * map.covered_area_mm2), 1e-9);

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <random>
 
+#include "granular/common/angles.hpp"
 #include "granular/world/height_field.hpp"
 #include "granular/world/initial_state.hpp"
 
@@ -24,7 +25,7 @@ TEST(HeightField, ColumnOfMaterialRelaxesToReposeAndConservesMass) {
   EXPECT_GT(f.max_neighbour_slope(), 10.0);  // a 1333 mm column: far too steep
   f.relax();
   EXPECT_EQ(f.total_quanta(), q);
-  const double tan_r = std::tan(32.0 * std::numbers::pi / 180.0);
+  const double tan_r = std::tan(granular::deg_to_rad_stepwise(32.0));
   EXPECT_LE(f.max_neighbour_slope(), tan_r + f.slope_tolerance());
   // It became a cone: the centre is the highest point, and it is about at the repose angle.
   EXPECT_NEAR(f.height_mm(c), f.max_height_mm(), 1e-9);
@@ -47,7 +48,7 @@ TEST(HeightField, RandomDisturbancesNeverLeaveASlopeAboveRepose) {
       }
       if (auto c = f.cell_at(pos(rng), pos(rng))) added -= f.remove(*c, gw::to_quanta(mass(rng)));
       f.relax();
-      const double tan_r = std::tan(repose * std::numbers::pi / 180.0);
+      const double tan_r = std::tan(granular::deg_to_rad_stepwise(repose));
       ASSERT_LE(f.max_neighbour_slope(), tan_r + f.slope_tolerance())
           << "repose " << repose << " step " << i;
       ASSERT_EQ(f.total_quanta(), added);
@@ -81,7 +82,7 @@ TEST(InitialState, ExactMassAndDeterministicForEveryLayout) {
     EXPECT_TRUE(same) << gw::to_string(layout);
     EXPECT_TRUE(differs) << gw::to_string(layout);
     EXPECT_LE(a.max_neighbour_slope(),
-              std::tan(32.0 * std::numbers::pi / 180.0) + a.slope_tolerance());
+              std::tan(granular::deg_to_rad_stepwise(32.0)) + a.slope_tolerance());
   }
   EXPECT_THROW(gw::parse_initial_layout("heap"), std::invalid_argument);
   EXPECT_EQ(gw::parse_initial_layout("streaks"), gw::InitialLayout::streaks);

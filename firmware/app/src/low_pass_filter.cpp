@@ -1,10 +1,10 @@
 #include "granular/firmware/low_pass_filter.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace granular::firmware {
 namespace {
-constexpr float kPi = 3.14159265358979F;
 constexpr float kSqrt2 = 1.41421356237F;
 }  // namespace
 
@@ -13,7 +13,7 @@ bool ButterworthLowPass::configure(float corner_hz, float sample_rate_hz) {
       sample_rate_hz <= 0.0F || corner_hz >= 0.45F * sample_rate_hz) {
     return false;
   }
-  const float k = std::tan(kPi * corner_hz / sample_rate_hz);  // pre-warped analogue corner
+  const float k = std::tan(std::numbers::pi_v<float> * corner_hz / sample_rate_hz);  // pre-warped analogue corner
   const float k2 = k * k;
   const float norm = 1.0F / (1.0F + kSqrt2 * k + k2);
   a1_ = 2.0F * (k2 - 1.0F) * norm;
@@ -30,7 +30,7 @@ bool ButterworthLowPass::configure(float corner_hz, float sample_rate_hz) {
 }
 
 float ButterworthLowPass::group_delay_s() const {
-  return corner_hz_ > 0.0F ? kSqrt2 / (2.0F * kPi * corner_hz_) : 0.0F;
+  return corner_hz_ > 0.0F ? kSqrt2 / (2.0F * std::numbers::pi_v<float> * corner_hz_) : 0.0F;
 }
 
 float ButterworthLowPass::filter(float input) {

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <numeric>
 #include <stdexcept>
 
+#include "granular/common/angles.hpp"
 #include "granular/world/scripted_tool.hpp"
 
 namespace granular::world {
@@ -65,8 +65,8 @@ double trial_scoop_after_piles(const WorldConfig& cell, double container_mg, int
   // stroke, fanning out: they gather a pile where the scoop will end.
   const Eigen::Vector2d wall_point(22.0, 0.0);
   for (int i = 0; i < pile_strokes; ++i) {
-    const double a = (pile_strokes == 1 ? 0.0 : -60.0 + 120.0 * i / (pile_strokes - 1)) *
-                     std::numbers::pi / 180.0;
+    const double a = deg_to_rad_stepwise(
+        pile_strokes == 1 ? 0.0 : -60.0 + 120.0 * i / (pile_strokes - 1));
     const Eigen::Vector2d from = wall_point - 46.0 * Eigen::Vector2d(std::cos(a), std::sin(a));
     pile_stroke(tool, cell, from, wall_point);
   }

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "granular/common/angles.hpp"
+
 namespace granular::world {
 
 MassQuanta to_quanta(double mass_mg) {
@@ -24,7 +26,7 @@ HeightField::HeightField(double radius_mm, double cell_mm, double density_mg_per
   n_ = static_cast<int>(std::ceil(2.0 * radius_mm / cell_mm));
   half_extent_mm_ = 0.5 * n_ * cell_mm;
   mm_per_quantum_ = kMassQuantumMg / (density_mg_per_mm3 * cell_mm * cell_mm);
-  const double tan_r = std::tan(repose_angle_deg * std::numbers::pi / 180.0);
+  const double tan_r = std::tan(deg_to_rad_stepwise(repose_angle_deg));
   max_diff_orth_ = static_cast<MassQuanta>(tan_r * cell_mm / mm_per_quantum_);
   max_diff_diag_ = static_cast<MassQuanta>(tan_r * cell_mm * std::numbers::sqrt2 / mm_per_quantum_);
   tolerance_q_ = std::max<MassQuanta>(16, static_cast<MassQuanta>(1e-6 / mm_per_quantum_));

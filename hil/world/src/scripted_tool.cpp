@@ -1,19 +1,16 @@
 #include "granular/world/scripted_tool.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
-namespace granular::world {
-namespace {
-constexpr double kRad = std::numbers::pi / 180.0;
-}
+#include "granular/common/angles.hpp"
 
+namespace granular::world {
 Eigen::Isometry3d scoop_pose_with_lip_at(const Eigen::Vector3d& lip, double heading_deg,
                                          double tilt_deg, const ScoopGeometry& scoop) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = (Eigen::AngleAxisd(heading_deg * kRad, Eigen::Vector3d::UnitZ()) *
-                   Eigen::AngleAxisd(tilt_deg * kRad, Eigen::Vector3d::UnitY()))
+  pose.linear() = (Eigen::AngleAxisd(deg_to_rad(heading_deg), Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(deg_to_rad(tilt_deg), Eigen::Vector3d::UnitY()))
                       .toRotationMatrix();
   pose.translation() = lip - pose.linear() * Eigen::Vector3d(scoop.floor_length_mm / 2.0, 0.0, 0.0);
   return pose;
@@ -45,7 +42,7 @@ void ScriptedTool::move_to(const Eigen::Isometry3d& target, double duration_s, d
   const int steps = std::max(1, static_cast<int>(std::ceil(duration_s / period_s)));
   for (int i = 1; i <= steps; ++i) {
     const double u = static_cast<double>(i) / steps;
-    const double s = 0.5 - 0.5 * std::cos(std::numbers::pi * u);
+    const double s = 0.5 - 0.5 * std::cos(pi * u);
     Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
     p.linear() = q0.slerp(s, q1).toRotationMatrix();
     p.translation() = from.translation() + s * (target.translation() - from.translation());
@@ -57,7 +54,7 @@ void ScriptedTool::tilt_to(double tilt_deg, double accel, double drive, double m
   if (!(accel > 0.0) || !(max_speed > 0.0))
     throw std::invalid_argument("ScriptedTool::tilt_to: acceleration and speed must be > 0");
   const Eigen::Vector3d ex = pose_.linear().col(0), ez = pose_.linear().col(2);
-  const double current = std::atan2(-ex.z(), ez.z()) / kRad;
+  const double current = rad_to_deg(std::atan2(-ex.z(), ez.z()));
   const double delta = tilt_deg - current, dist = std::abs(delta);
   // Trapezoidal (or triangular) speed profile.
   const double v_peak = std::min(max_speed, std::sqrt(dist * accel));
@@ -78,7 +75,7 @@ void ScriptedTool::tilt_to(double tilt_deg, double accel, double drive, double m
       angle = dist - 0.5 * accel * (total_s - t) * (total_s - t);
     Eigen::Isometry3d p = from;
     p.linear() = from.linear() *
-                 Eigen::AngleAxisd(std::copysign(angle, delta) * kRad, Eigen::Vector3d::UnitY());
+                 Eigen::AngleAxisd(deg_to_rad(std::copysign(angle, delta)), Eigen::Vector3d::UnitY());
     tick(p, drive);
   }
 }
@@ -98,7 +95,7 @@ Eigen::Vector3d in_base(const WorldConfig& cell, const Eigen::Vector2d& xy, doub
 void scoop_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vector2d& start,
                   const Eigen::Vector2d& end, double pitch_deg, double speed_mm_per_s) {
   const Eigen::Vector2d d = end - start;
-  const double heading = std::atan2(d.y(), d.x()) / kRad;
+  const double heading = rad_to_deg(std::atan2(d.y(), d.x()));
   const ScoopGeometry& g = cell.scoop;
   tool.move_to(scoop_pose_with_lip_at(in_base(cell, start, 15.0), heading, pitch_deg, g), 1.0);
   tool.move_to(scoop_pose_with_lip_at(in_base(cell, start, 0.0), heading, pitch_deg, g), 0.5);
@@ -110,7 +107,7 @@ void scoop_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vect
 void pile_stroke(ScriptedTool& tool, const WorldConfig& cell, const Eigen::Vector2d& start,
                  const Eigen::Vector2d& end, double speed_mm_per_s) {
   const Eigen::Vector2d d = end - start;
-  const double heading = std::atan2(d.y(), d.x()) / kRad;
+  const double heading = rad_to_deg(std::atan2(d.y(), d.x()));
   const ScoopGeometry& g = cell.scoop;
   const double plough = 85.0;
   tool.move_to(scoop_pose_with_lip_at(in_base(cell, start, 15.0), heading, plough, g), 1.0);
@@ -126,7 +123,7 @@ void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_d
                                 Eigen::Vector3d(0, 0, cell.target.wall_height_mm + 15.0);
   const Eigen::Vector3d src = cell.source.floor_centre_in_base_mm;
   const double heading =
-      std::atan2(above.y() - src.y(), above.x() - src.x()) * 180.0 / std::numbers::pi;
+      rad_to_deg_stepwise(std::atan2(above.y() - src.y(), above.x() - src.x()));
   tool.move_to(scoop_pose_with_lip_at(above, heading, 0.0, cell.scoop), 2.0);
   tool.hold(0.2);
   tool.tilt_to(tilt_deg, accel);

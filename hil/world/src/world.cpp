@@ -2,15 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <vector>
+
+#include "granular/common/angles.hpp"
 
 namespace granular::world {
 namespace {
 
 constexpr double kGravityMmPerS2 = 9810.0;
-constexpr double kDeg = 180.0 / std::numbers::pi;
 constexpr double kLiftReleaseMm = 1.0;    // lip this far above the surface: lifted
 constexpr double kStopSpeedMmPerS = 2.0;  // blade slower than this ...
 constexpr double kStopTimeS = 0.15;       // ... for this long: stopped
@@ -45,7 +45,7 @@ std::pair<double, double> project(const Eigen::Vector2d& p, const Eigen::Vector2
 double tilt_of(const Eigen::Isometry3d& pose) {
   // Lip-down rotation about the scoop's +y: past 90 deg the floor's normal points down.
   const Eigen::Vector3d ex = pose.linear().col(0), ez = pose.linear().col(2);
-  return std::atan2(-ex.z(), ez.z()) * kDeg;
+  return std::atan2(-ex.z(), ez.z()) * kDegPerRad;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 
 namespace granular::adapters {
@@ -98,7 +99,7 @@ void EgmRobot::scoop(const ScoopPath& p, ScoopDive dive) {
       // at a slower replay: the same path turned a little about the container's centre
       // (the nearest wall points on either side) before the scoop is refused.
       for (const double turn_deg : settings_.scoop_turns_deg) {
-        const Eigen::Rotation2Dd turn(turn_deg * 3.14159265358979323846 / 180.0);
+        const Eigen::Rotation2Dd turn(deg_to_rad_stepwise(turn_deg));
         try {
           return plan_stroke(plan, turn * a, turn * b);
         } catch (const motion::RateLimitError&) {

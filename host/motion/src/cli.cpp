@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/motion/primitives.hpp"
 
@@ -14,7 +15,7 @@ namespace {
 
 nlohmann::json pose_json(const Eigen::Isometry3d& p) {
   const Eigen::Quaterniond q(p.linear());
-  const Eigen::Vector3d zyx = p.linear().eulerAngles(2, 1, 0) * 180.0 / 3.14159265358979323846;
+  const Eigen::Vector3d zyx = p.linear().eulerAngles(2, 1, 0).unaryExpr(&rad_to_deg_stepwise);
   return {{"position_mm", {p.translation().x(), p.translation().y(), p.translation().z()}},
           {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
           {"euler_zyx_deg", {zyx.x(), zyx.y(), zyx.z()}}};
@@ -135,16 +136,15 @@ void add_motion_commands(CLI::App& app) {
       if (q.norm() < 1e-9) throw UsageError("ik: zero quaternion");
       p.linear() = q.normalized().toRotationMatrix();
     } else if (!ika->zyx.empty()) {
-      const double d = 3.14159265358979323846 / 180.0;
-      p.linear() = (Eigen::AngleAxisd(ika->zyx[0] * d, Eigen::Vector3d::UnitZ()) *
-                    Eigen::AngleAxisd(ika->zyx[1] * d, Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(ika->zyx[2] * d, Eigen::Vector3d::UnitX()))
+      p.linear() = (Eigen::AngleAxisd(deg_to_rad(ika->zyx[0]), Eigen::Vector3d::UnitZ()) *
+                    Eigen::AngleAxisd(deg_to_rad(ika->zyx[1]), Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(deg_to_rad(ika->zyx[2]), Eigen::Vector3d::UnitX()))
                        .toRotationMatrix();
     } else if (ika->scoop) {
       // level scoop, lip along +x: identity
     } else {
       p.linear() =
-          Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitY()).toRotationMatrix();
+          Eigen::AngleAxisd(pi, Eigen::Vector3d::UnitY()).toRotationMatrix();
     }
     const JointsDeg near =
         ika->near.empty() ? JointsDeg{0, 0, 0, 0, 60, 0} : to_joints(ika->near, "--near");

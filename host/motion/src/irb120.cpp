@@ -7,11 +7,9 @@
 #include <cmath>
 #include <limits>
 
+#include "granular/common/angles.hpp"
 namespace granular::motion {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 // OPW parameters (mm), reference sheet.
 constexpr double kA1 = 0.0;
@@ -21,12 +19,12 @@ constexpr double kC1 = 290.0;
 constexpr double kC2 = 270.0;
 constexpr double kC3 = 302.0;
 constexpr double kC4 = 72.0;
-constexpr std::array<double, 6> kOffsetRad{0, 0, -kPi / 2, 0, 0, 0};
+constexpr std::array<double, 6> kOffsetRad{0, 0, -pi / 2, 0, 0, 0};
 
 double wrap_pi(double a) {
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a <= 0) a += 2 * kPi;
-  return a - kPi;
+  a = std::fmod(a + pi, 2 * pi);
+  if (a <= 0) a += 2 * pi;
+  return a - pi;
 }
 
 Eigen::Isometry3d rot(const Eigen::Vector3d& axis, double angle_rad) {
@@ -62,7 +60,7 @@ void JointLimits::validate() const {
 }
 
 Eigen::Isometry3d default_scoop_tcp() {
-  return trans(0, 0, 140.0) * rot(Eigen::Vector3d::UnitY(), kPi);
+  return trans(0, 0, 140.0) * rot(Eigen::Vector3d::UnitY(), pi);
 }
 
 Irb120::Irb120() : Irb120(JointLimits{}, default_scoop_tcp()) {}
@@ -75,9 +73,10 @@ Irb120::Irb120(JointLimits limits, Eigen::Isometry3d tcp)
 Eigen::Isometry3d Irb120::forward(const JointsDeg& q) const {
   const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
                         z = Eigen::Vector3d::UnitZ();
-  return rot(z, q[0] * kDeg) * trans(0, 0, 290) * rot(y, q[1] * kDeg) * trans(0, 0, 270) *
-         rot(y, q[2] * kDeg) * trans(0, 0, 70) * rot(x, q[3] * kDeg) * trans(302, 0, 0) *
-         rot(y, q[4] * kDeg) * trans(72, 0, 0) * rot(x, q[5] * kDeg) * rot(y, kPi / 2);
+  return rot(z, deg_to_rad(q[0])) * trans(0, 0, 290) * rot(y, deg_to_rad(q[1])) *
+         trans(0, 0, 270) * rot(y, deg_to_rad(q[2])) * trans(0, 0, 70) * rot(x, deg_to_rad(q[3])) *
+         trans(302, 0, 0) * rot(y, deg_to_rad(q[4])) * trans(72, 0, 0) * rot(x, deg_to_rad(q[5])) *
+         rot(y, pi / 2);
 }
 
 Eigen::Isometry3d Irb120::scoop_pose_in_base(const JointsDeg& q) const {
@@ -99,7 +98,7 @@ std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const 
   const double t1 = std::atan2(c.y(), c.x());
   const double t2 = std::atan2(kB, nx1 + kA1);
   const double th1_a = t1 - t2;
-  const double th1_b = t1 + t2 - kPi;
+  const double th1_b = t1 + t2 - pi;
   const double dz = c.z() - kC1;
   const double s1sq = nx1 * nx1 + dz * dz;
   const double s2sq = (nx1 + 2 * kA1) * (nx1 + 2 * kA1) + dz * dz;
@@ -141,10 +140,10 @@ std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const 
     const double th6 = std::atan2(r(0, 1) * s23 * cs1 + r(1, 1) * s23 * sn1 + r(2, 1) * c23,
                                   -r(0, 0) * s23 * cs1 - r(1, 0) * s23 * sn1 - r(2, 0) * c23);
     const std::array<std::array<double, 6>, 2> wrists{
-        {{a.th1, a.th2, a.th3, th4, th5, th6}, {a.th1, a.th2, a.th3, th4 + kPi, -th5, th6 - kPi}}};
+        {{a.th1, a.th2, a.th3, th4, th5, th6}, {a.th1, a.th2, a.th3, th4 + pi, -th5, th6 - pi}}};
     for (const auto& w : wrists) {
       JointsDeg q{};
-      for (std::size_t i = 0; i < 6; ++i) q[i] = wrap_pi(w[i] + kOffsetRad[i]) / kDeg;
+      for (std::size_t i = 0; i < 6; ++i) q[i] = rad_to_deg(wrap_pi(w[i] + kOffsetRad[i]));
       bool finite = true;
       for (double v : q) finite = finite && std::isfinite(v);
       if (finite) out.push_back(q);

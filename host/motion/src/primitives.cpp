@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 
 namespace granular::motion {
@@ -14,9 +15,6 @@ namespace {
 constexpr double kStrokeSlowdown = 1.25;
 constexpr double kStrokeMaxSlowdown = 2.0;
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-
 double wrap_deg(double a) {
   a = std::fmod(a + 180.0, 360.0);
   if (a < 0) a += 360.0;
@@ -24,17 +22,17 @@ double wrap_deg(double a) {
 }
 
 Eigen::Matrix3d yaw_tilt(double yaw_deg, double tilt_deg) {
-  return (Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(tilt_deg * kDeg, Eigen::Vector3d::UnitY()))
+  return (Eigen::AngleAxisd(deg_to_rad(yaw_deg), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(deg_to_rad(tilt_deg), Eigen::Vector3d::UnitY()))
       .toRotationMatrix();
 }
 
 /// yaw (about base z) and tilt (about the scoop's y) of a roll-free scoop orientation.
 void decompose(const Eigen::Matrix3d& r, double& yaw_deg, double& tilt_deg, double& roll_error) {
-  yaw_deg = std::atan2(-r(0, 1), r(1, 1)) / kDeg;
+  yaw_deg = rad_to_deg(std::atan2(-r(0, 1), r(1, 1)));
   const Eigen::Matrix3d m =
-      Eigen::AngleAxisd(-yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
-  tilt_deg = std::atan2(m(0, 2), m(0, 0)) / kDeg;
+      Eigen::AngleAxisd(deg_to_rad(-yaw_deg), Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
+  tilt_deg = rad_to_deg(std::atan2(m(0, 2), m(0, 0)));
   roll_error =
       std::max({std::abs(m(1, 0)), std::abs(m(1, 2)), std::abs(m(0, 1)), std::abs(m(2, 1))});
 }
@@ -71,7 +69,7 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   for (const auto& s : demo) {
     double yaw = 0, tilt = 0, roll = 0;
     decompose(s.pose.linear(), yaw, tilt, roll);
-    require(roll < std::sin(2 * kDeg),
+    require(roll < std::sin(deg_to_rad(2)),
             fmt::format("stroke demonstration: roll at t = {:.3f} s", s.t_s));
     lips.push_back(s.pose * lip_local);
     yaws.push_back(yaw);
@@ -98,7 +96,7 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   demo_end_ = lips[last].head<2>();
   const Eigen::Vector2d d = demo_end_ - demo_start_;
   require(d.norm() > 1.0, "stroke demonstration: the stroke along the floor is shorter than 1 mm");
-  const double dir_deg = std::atan2(d.y(), d.x()) / kDeg;
+  const double dir_deg = rad_to_deg(std::atan2(d.y(), d.x()));
   yaw_offset_deg_ = wrap_deg(yaws.front() - dir_deg);
   std::vector<double> contact(tilts.begin() + static_cast<long>(first),
                               tilts.begin() + static_cast<long>(last) + 1);
@@ -107,7 +105,7 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   demo_pitch_deg_ = contact[contact.size() / 2];
   require(std::abs(demo_pitch_deg_) > 1.0,
           "stroke demonstration: pitch during contact below 1 deg");
-  const Eigen::Rotation2Dd to_stroke(-dir_deg * kDeg);
+  const Eigen::Rotation2Dd to_stroke(deg_to_rad(-dir_deg));
   Demonstration dm;
   for (std::size_t k = 0; k < demo.size(); ++k) {
     const Eigen::Vector2d xy = to_stroke * (lips[k].head<2>() - demo_start_);
@@ -134,7 +132,7 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
     throw UsageError(fmt::format("stroke shorter than 1 mm ({:.3f} mm)", length));
   const double demo_length = (demo_end_ - demo_start_).norm();
   const double stretch = length / demo_length;
-  const double dir_deg = std::atan2(d.y(), d.x()) / kDeg;
+  const double dir_deg = rad_to_deg(std::atan2(d.y(), d.x()));
   const double tau = duration_s > 0 ? duration_s : dmp_.demo_duration_s();
   Eigen::VectorXd y0 = dmp_.demo_start(), g = dmp_.demo_goal(), scale(4);
   y0[0] *= stretch;
@@ -147,7 +145,7 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
   }
   const auto rows =
       dmp_.rollout(y0, g, tau, std::chrono::duration<double>(kEgmPeriod).count(), scale);
-  const Eigen::Rotation2Dd to_container(dir_deg * kDeg);
+  const Eigen::Rotation2Dd to_container(deg_to_rad(dir_deg));
   const double yaw = dir_deg + yaw_offset_deg_ + extra_yaw_deg;
   std::vector<Eigen::Isometry3d> out;
   out.reserve(rows.size());
@@ -353,15 +351,14 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
                       s.pile_max_radius_mm));
   // Which way to turn the scoop first: away from the arm's vertical plane through the
   // source (where the lip points along the arm, the wrist meets its singularity or limit).
-  const double arm_deg = std::atan2(cell_.source.floor_centre_in_base_mm.y(),
-                                    cell_.source.floor_centre_in_base_mm.x()) /
-                         kDeg;
+  const double arm_deg = rad_to_deg(std::atan2(cell_.source.floor_centre_in_base_mm.y(),
+                                               cell_.source.floor_centre_in_base_mm.x()));
   PileStrokePlan plan;
   std::string last_error = "no candidate";
   auto attempt = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, double turn) -> bool {
     const Eigen::Vector2d d = p1 - p0;
     if (d.norm() < s.pile_min_length_mm) return false;
-    const double lip_deg = std::atan2(d.y(), d.x()) / kDeg + scrape_->yaw_offset_deg();
+    const double lip_deg = rad_to_deg(std::atan2(d.y(), d.x())) + scrape_->yaw_offset_deg();
     double rel = wrap_deg(lip_deg - arm_deg);  // lip relative to the arm's plane
     if (rel > 90) rel -= 180;
     if (rel <= -90) rel += 180;
@@ -397,7 +394,7 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
   for (double turn : turns) {
     // The start swung about the end point (the pile's place stays), kept inside the radius.
     const Eigen::Vector2d p0 =
-        clamp_radius(b + Eigen::Rotation2Dd(turn * kDeg) * (a - b), s.pile_start_max_radius_mm);
+        clamp_radius(b + Eigen::Rotation2Dd(deg_to_rad(turn)) * (a - b), s.pile_start_max_radius_mm);
     for (double f : s.pile_reach_fractions)
       if (attempt(p0, p0 + f * (b - p0), turn)) return plan;
   }
@@ -503,7 +500,7 @@ JointTrajectory Primitives::shake(const JointsDeg& from, const ShakeParams& p) c
     const double env = std::min({1.0, min_jerk(t / ramp), min_jerk((total - t) / ramp)});
     Eigen::Isometry3d q = Eigen::Isometry3d::Identity();
     q.linear() = yaw_tilt(
-        yaw, p.base_tilt_deg + p.amplitude_deg * env * std::sin(2 * kPi * p.frequency_hz * t));
+        yaw, p.base_tilt_deg + p.amplitude_deg * env * std::sin(2 * pi * p.frequency_hz * t));
     q.translation() = origin;
     return q;
   };

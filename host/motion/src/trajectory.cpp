@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granular/common/angles.hpp"
 namespace granular::motion {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 double period_s(Nanoseconds p) {
   return std::chrono::duration<double>(p).count();
@@ -189,7 +189,7 @@ JointTrajectory TrajectoryPlanner::linear_move(const JointsDeg& from, const Eige
   const Eigen::Vector3d p0 = start.translation(), p1 = goal.translation();
   const Eigen::Quaterniond q0(start.linear()), q1(goal.linear());
   const double dist = (p1 - p0).norm();
-  const double angle_deg = q0.angularDistance(q1) * 180.0 / kPi;
+  const double angle_deg = rad_to_deg_stepwise(q0.angularDistance(q1));
   double t = std::max(
       min_jerk_duration_s(dist, tl.max_speed_mm_per_s, tl.max_accel_mm_per_s2,
                           tl.max_jerk_mm_per_s3),

@@ -1,6 +1,7 @@
 #include "granular/firmware/sim/pan_model.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace granular::firmware::sim {
 
@@ -12,7 +13,7 @@ PanModel::PanModel(const PanModelConfig& config)
 
 void PanModel::advance(double dt_s) {
   // Exact solution of the underdamped oscillator about the equilibrium load over dt.
-  const double wn = 2.0 * 3.14159265358979323846 * config_.natural_hz;
+  const double wn = 2.0 * std::numbers::pi * config_.natural_hz;
   const double zeta = config_.damping;
   const double sigma = zeta * wn;
   const double wd = wn * std::sqrt(1.0 - zeta * zeta);
@@ -39,9 +40,9 @@ double PanModel::gaussian() {
   };
   const double u1 = uniform(), u2 = uniform();
   const double radius = std::sqrt(-2.0 * std::log(u1));
-  spare_ = radius * std::sin(2.0 * 3.14159265358979323846 * u2);
+  spare_ = radius * std::sin(2.0 * std::numbers::pi * u2);
   have_spare_ = true;
-  return radius * std::cos(2.0 * 3.14159265358979323846 * u2);
+  return radius * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 std::int32_t PanModel::sample_counts(std::uint64_t t_us) {
