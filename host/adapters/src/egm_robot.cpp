@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
@@ -26,16 +27,24 @@ EgmRobot::~EgmRobot() {
   if (settings_.keepalive_period > Nanoseconds{0}) client_.stop_keepalive();
 }
 
-void EgmRobot::run(const char* what, const std::function<motion::JointTrajectory()>& plan) {
-  motion::JointTrajectory t;
+void EgmRobot::run(const char* what,
+                   const std::function<motion::Planned<motion::JointTrajectory>()>& plan) {
+  if (const supervisor::Refusal refused = try_run(what, plan)) throw PlanningRefused(*refused);
+}
+
+supervisor::Refusal EgmRobot::try_run(
+    const char* what, const std::function<motion::Planned<motion::JointTrajectory>()>& plan) {
+  std::optional<motion::Planned<motion::JointTrajectory>> planned;
   try {
-    t = plan();
+    planned.emplace(plan());
   } catch (const CellFault&) {
     throw;
-  } catch (const std::exception& e) {
-    throw PlanningRefused(fmt::format("robot: cannot plan the {}: {}", what, e.what()));
+  } catch (const std::exception& e) {  // the throwing primitives, UsageError
+    return fmt::format("robot: cannot plan the {}: {}", what, e.what());
   }
-  if (t.empty()) return;
+  if (!*planned) return fmt::format("robot: cannot plan the {}: {}", what, planned->failure().reason);
+  const motion::JointTrajectory& t = **planned;
+  if (t.empty()) return std::nullopt;
   try {
     const egm::ExecuteResult r = client_.execute(t);
     q_ = t.back();
@@ -47,27 +56,32 @@ void EgmRobot::run(const char* what, const std::function<motion::JointTrajectory
     if (const auto h = client_.hold_reference()) q_ = *h;
     throw CellFault(fmt::format("robot: the {} failed: {}", what, e.what()));
   }
+  return std::nullopt;
 }
 
 namespace {
-/// Plans a floor stroke; when the scoop body would touch the wall, pulls both ends toward
-/// the container centre (10 % per try, at most 8 tries) before giving up.
-motion::JointTrajectory plan_stroke(
-    const std::function<motion::JointTrajectory(Eigen::Vector2d, Eigen::Vector2d)>& plan,
+using PlannedTrajectory = motion::Planned<motion::JointTrajectory>;
+
+/// Plans a floor stroke; when it cannot be planned (e.g. the scoop body would touch the
+/// wall), pulls both ends toward the container centre (10 % per try, at most 8 tries) before
+/// giving up with the last try's failure.
+PlannedTrajectory plan_stroke(
+    const std::function<PlannedTrajectory(Eigen::Vector2d, Eigen::Vector2d)>& plan,
     Eigen::Vector2d from, Eigen::Vector2d to) {
   // The scoop body (30 mm long) must stay clear of the wall at both ends of the stroke.
   constexpr double kMaxRadiusMm = 16.0;
   if (from.norm() > kMaxRadiusMm) from *= kMaxRadiusMm / from.norm();
   if (to.norm() > kMaxRadiusMm) to *= kMaxRadiusMm / to.norm();
   for (int attempt = 0;; ++attempt) {
-    try {
-      return plan(from, to);
-    } catch (const std::exception&) {
-      if (attempt >= 8) throw;
-      from *= 0.9;
-      to *= 0.9;
-    }
+    PlannedTrajectory t = plan(from, to);
+    if (t || attempt >= 8) return t;
+    from *= 0.9;
+    to *= 0.9;
   }
+}
+
+bool rate_limited(const PlannedTrajectory& t) {
+  return !t && t.failure().kind == motion::PlanFailureKind::kRateLimit;
 }
 }  // namespace
 
@@ -76,45 +90,55 @@ void EgmRobot::go_home() {
 }
 
 void EgmRobot::stroke(const Stroke& s) {
-  // host/motion chooses a plannable heel-first plough along the stroke (pitch, the scoop's
-  // yaw about the vertical, reach); PlanningRefused only if no candidate plans.
-  run("pile stroke", [&] {
-    return primitives_.pile_stroke(q_, {s.from.x_mm, s.from.y_mm}, {s.to.x_mm, s.to.y_mm})
-        .trajectory;
-  });
+  if (const supervisor::Refusal refused = try_stroke(s)) throw PlanningRefused(*refused);
 }
 
 void EgmRobot::scoop(const ScoopPath& p, ScoopDive dive) {
-  const double pitch_deg =
-      dive == ScoopDive::keep_load ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
-  run("scoop", [&] {
-    auto plan = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
-      return primitives_.scoop(q_, a, b, pitch_deg);
-    };
-    const Eigen::Vector2d a{p.start.x_mm, p.start.y_mm}, b{p.end.x_mm, p.end.y_mm};
-    try {
-      return plan_stroke(plan, a, b);
-    } catch (const motion::RateLimitError&) {
-      // Toward the arm's base the lip points along the arm and the wrist turns fast even
-      // at a slower replay: the same path turned a little about the container's centre
-      // (the nearest wall points on either side) before the scoop is refused.
-      for (const double turn_deg : settings_.scoop_turns_deg) {
-        const Eigen::Rotation2Dd turn(deg_to_rad_stepwise(turn_deg));
-        try {
-          return plan_stroke(plan, turn * a, turn * b);
-        } catch (const motion::RateLimitError&) {
-        }
-      }
-      throw;
-    }
-  });
+  if (const supervisor::Refusal refused = try_scoop(p, dive)) throw PlanningRefused(*refused);
 }
 
 void EgmRobot::pour(const PourParams& p) {
+  if (const supervisor::Refusal refused = try_pour(p)) throw PlanningRefused(*refused);
+}
+
+supervisor::Refusal EgmRobot::try_stroke(const Stroke& s) {
+  // host/motion chooses a plannable heel-first plough along the stroke (pitch, the scoop's
+  // yaw about the vertical, reach); refused only if no candidate plans.
+  return try_run("pile stroke", [&]() -> PlannedTrajectory {
+    motion::Planned<motion::PileStrokePlan> plan =
+        primitives_.try_pile_stroke(q_, {s.from.x_mm, s.from.y_mm}, {s.to.x_mm, s.to.y_mm});
+    if (!plan) return plan.failure();
+    return std::move(plan).value().trajectory;
+  });
+}
+
+supervisor::Refusal EgmRobot::try_scoop(const ScoopPath& p, ScoopDive dive) {
+  const double pitch_deg =
+      dive == ScoopDive::keep_load ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
+  return try_run("scoop", [&] {
+    auto plan = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
+      return primitives_.try_scoop(q_, a, b, pitch_deg);
+    };
+    const Eigen::Vector2d a{p.start.x_mm, p.start.y_mm}, b{p.end.x_mm, p.end.y_mm};
+    PlannedTrajectory straight = plan_stroke(plan, a, b);
+    if (!rate_limited(straight)) return straight;
+    // Toward the arm's base the lip points along the arm and the wrist turns fast even at a
+    // slower replay: the same path turned a little about the container's centre (the
+    // nearest wall points on either side) before the scoop is refused with the first reason.
+    for (const double turn_deg : settings_.scoop_turns_deg) {
+      const Eigen::Rotation2Dd turn(deg_to_rad_stepwise(turn_deg));
+      PlannedTrajectory turned = plan_stroke(plan, turn * a, turn * b);
+      if (!rate_limited(turned)) return turned;
+    }
+    return straight;
+  });
+}
+
+supervisor::Refusal EgmRobot::try_pour(const PourParams& p) {
   const auto& s = primitives_.settings();
   const double angle = std::clamp(p.angle_deg, s.pour_min_angle_deg, s.pour_max_angle_deg);
   const double accel = std::clamp(p.accel_factor, 0.1, 1.0);
-  run("bulk pour", [&] { return primitives_.bulk_pour(q_, angle, accel); });
+  return try_run("bulk pour", [&] { return primitives_.bulk_pour(q_, angle, accel); });
 }
 
 void EgmRobot::tilt_and_hold(double tilt_deg, Nanoseconds hold) {

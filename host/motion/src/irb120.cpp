@@ -21,6 +21,15 @@ constexpr double kC3 = 302.0;
 constexpr double kC4 = 72.0;
 constexpr std::array<double, 6> kOffsetRad{0, 0, -pi / 2, 0, 0, 0};
 
+/// The KinematicsError a failure of the inverse kinematics stands for.
+[[noreturn]] void throw_kinematics_error(const PlanFailure& f) {
+  const KinematicsError::Kind kind = f.kind == PlanFailureKind::kSingular ? KinematicsError::Kind::kSingular
+                                     : f.kind == PlanFailureKind::kOutsideLimits
+                                         ? KinematicsError::Kind::kOutsideLimits
+                                         : KinematicsError::Kind::kUnreachable;
+  throw KinematicsError(kind, f.reason);
+}
+
 double wrap_pi(double a) {
   a = std::fmod(a + pi, 2 * pi);
   if (a <= 0) a += 2 * pi;
@@ -84,16 +93,22 @@ Eigen::Isometry3d Irb120::scoop_pose_in_base(const JointsDeg& q) const {
 }
 
 std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const {
+  Planned<std::vector<JointsDeg>> all = try_inverse_all(pose);
+  if (!all) throw_kinematics_error(all.failure());
+  return std::move(all).value();
+}
+
+Planned<std::vector<JointsDeg>> Irb120::try_inverse_all(const Eigen::Isometry3d& pose) const {
   const Eigen::Matrix3d r = pose.linear();
   const Eigen::Vector3d c = pose.translation() - kC4 * r.col(2);  // wrist centre
   if (!c.allFinite() || !r.allFinite())
-    throw KinematicsError(KinematicsError::Kind::kUnreachable, "pose is not finite");
+    return PlanFailure{PlanFailureKind::kUnreachable, "pose is not finite"};
   const double horiz2 = c.x() * c.x() + c.y() * c.y();
   if (std::sqrt(horiz2) < 1e-6)
-    throw KinematicsError(
-        KinematicsError::Kind::kSingular,
+    return PlanFailure{
+        PlanFailureKind::kSingular,
         fmt::format("shoulder singularity: wrist centre ({:.3f}, {:.3f}, {:.3f}) mm on axis 1",
-                    c.x(), c.y(), c.z()));
+                    c.x(), c.y(), c.z())};
   const double nx1 = std::sqrt(horiz2 - kB * kB) - kA1;
   const double t1 = std::atan2(c.y(), c.x());
   const double t2 = std::atan2(kB, nx1 + kA1);
@@ -153,12 +168,21 @@ std::vector<JointsDeg> Irb120::inverse_all(const Eigen::Isometry3d& pose) const 
 }
 
 JointsDeg Irb120::inverse(const Eigen::Isometry3d& pose, const JointsDeg& current) const {
-  const std::vector<JointsDeg> all = inverse_all(pose);
+  Planned<JointsDeg> q = try_inverse(pose, current);
+  if (!q) throw_kinematics_error(q.failure());
+  return *q;
+}
+
+Planned<JointsDeg> Irb120::try_inverse(const Eigen::Isometry3d& pose,
+                                       const JointsDeg& current) const {
+  const Planned<std::vector<JointsDeg>> solved = try_inverse_all(pose);
+  if (!solved) return solved.failure();
+  const std::vector<JointsDeg>& all = *solved;
   const Eigen::Vector3d p = pose.translation();
   if (all.empty())
-    throw KinematicsError(KinematicsError::Kind::kUnreachable,
-                          fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm is out of reach",
-                                      p.x(), p.y(), p.z()));
+    return PlanFailure{PlanFailureKind::kUnreachable,
+                       fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm is out of reach",
+                                   p.x(), p.y(), p.z())};
   bool singular_seen = false;
   double best_distance = std::numeric_limits<double>::infinity();
   JointsDeg best{};
@@ -181,19 +205,24 @@ JointsDeg Irb120::inverse(const Eigen::Isometry3d& pose, const JointsDeg& curren
   }
   if (std::isfinite(best_distance)) return best;
   if (singular_seen)
-    throw KinematicsError(
-        KinematicsError::Kind::kSingular,
+    return PlanFailure{
+        PlanFailureKind::kSingular,
         fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm is wrist-singular (|q5| < {} deg)",
-                    p.x(), p.y(), p.z(), wrist_singularity_deg_));
-  throw KinematicsError(
-      KinematicsError::Kind::kOutsideLimits,
+                    p.x(), p.y(), p.z(), wrist_singularity_deg_)};
+  return PlanFailure{
+      PlanFailureKind::kOutsideLimits,
       fmt::format("tool0 pose at ({:.2f}, {:.2f}, {:.2f}) mm: no solution within the joint limits",
-                  p.x(), p.y(), p.z()));
+                  p.x(), p.y(), p.z())};
 }
 
 JointsDeg Irb120::inverse_scoop(const Eigen::Isometry3d& scoop_in_base,
                                 const JointsDeg& current) const {
   return inverse(scoop_in_base * tcp_inverse_, current);
+}
+
+Planned<JointsDeg> Irb120::try_inverse_scoop(const Eigen::Isometry3d& scoop_in_base,
+                                             const JointsDeg& current) const {
+  return try_inverse(scoop_in_base * tcp_inverse_, current);
 }
 
 Eigen::Isometry3d scoop_pose_in_base(const JointsDeg& q) {

@@ -41,13 +41,13 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw UsageError(what);
 }
 
-JointsDeg ik(const Irb120& robot, const Eigen::Isometry3d& scoop_in_base, const JointsDeg& near,
-             const char* what) {
-  try {
-    return robot.inverse_scoop(scoop_in_base, near);
-  } catch (const KinematicsError& e) {
-    throw PlanningError(fmt::format("{}: {}", what, e.what()));
-  }
+/// The joints for a scoop pose nearest `near`, or why there are none (the reason prefixed
+/// with `what`).
+Planned<JointsDeg> try_ik(const Irb120& robot, const Eigen::Isometry3d& scoop_in_base,
+                          const JointsDeg& near, const char* what) {
+  Planned<JointsDeg> q = robot.try_inverse_scoop(scoop_in_base, near);
+  if (q) return q;
+  return PlanFailure{q.failure().kind, fmt::format("{}: {}", what, q.failure().reason)};
 }
 
 JointLimits combine(const JointLimits& positions, const JointLimits& rates) {
@@ -187,7 +187,8 @@ Primitives::Primitives(CellGeometry cell, PrimitiveSettings settings)
       std::make_shared<StrokePrimitive>(load_pose_csv(settings_.scrape_demo), settings_.scoop);
   const Eigen::Vector3d home_origin =
       cell_.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, settings_.home_height_mm);
-  home_ = ik(robot(), level_pose_in_base(home_origin, 0.0), JointsDeg{0, 0, 0, 0, 60, 0}, "home");
+  home_ = try_ik(robot(), level_pose_in_base(home_origin, 0.0), JointsDeg{0, 0, 0, 0, 60, 0}, "home")
+              .value_or_throw();
 }
 
 Primitives Primitives::load_default() {
@@ -216,6 +217,11 @@ Eigen::Isometry3d Primitives::level_pose_in_base(const Eigen::Vector3d& origin,
 }
 
 void Primitives::check_container_clearance(const Eigen::Isometry3d& pose, const char* what) const {
+  if (const auto touch = clearance_failure(pose, what)) throw_plan_failure(*touch);
+}
+
+std::optional<PlanFailure> Primitives::clearance_failure(const Eigen::Isometry3d& pose,
+                                                         const char* what) const {
   const ScoopGeometry& g = settings_.scoop;
   const double hx = g.floor_length_mm / 2, hy = g.floor_width_mm / 2;
   const double r = cell_.source.inner_diameter_mm / 2 - settings_.wall_clearance_mm;
@@ -224,17 +230,26 @@ void Primitives::check_container_clearance(const Eigen::Isometry3d& pose, const 
       for (double y : {-hy, hy}) {
         const Eigen::Vector3d p = pose * Eigen::Vector3d(x, y, z);
         if (p.z() < cell_.source.wall_height_mm && p.head<2>().norm() > r)
-          throw PlanningError(
+          return PlanFailure{
+              PlanFailureKind::kClearance,
               fmt::format("{}: the scoop would touch the source container's wall (corner at "
                           "({:.1f}, {:.1f}, {:.1f}) mm, usable radius {:.1f} mm)",
-                          what, p.x(), p.y(), p.z(), r));
+                          what, p.x(), p.y(), p.z(), r)};
         if (p.z() < settings_.lip_clearance_mm - 1e-6)
-          throw PlanningError(fmt::format(
-              "{}: the scoop would go below the floor clearance ({:.3f} mm)", what, p.z()));
+          return PlanFailure{
+              PlanFailureKind::kClearance,
+              fmt::format("{}: the scoop would go below the floor clearance ({:.3f} mm)", what,
+                          p.z())};
       }
+  return std::nullopt;
 }
 
 JointTrajectory Primitives::travel(const JointsDeg& from, const Eigen::Isometry3d& goal) const {
+  return try_travel(from, goal).value_or_throw();
+}
+
+Planned<JointTrajectory> Primitives::try_travel(const JointsDeg& from,
+                                                const Eigen::Isometry3d& goal) const {
   const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
   const double transfer_z =
       std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) +
@@ -245,24 +260,33 @@ JointTrajectory Primitives::travel(const JointsDeg& from, const Eigen::Isometry3
     // A short move above the rim: straight. If the straight line cannot be followed (a big
     // turn of the scoop about the vertical can take the wrist through a configuration
     // change), go the long way below: up to the transfer height, a joint move, down.
-    try {
-      return planner_.linear_move(from, goal);
-    } catch (const PlanningError&) {
-    }
+    Planned<JointTrajectory> straight = planner_.try_linear_move(from, goal);
+    if (straight) return straight;
   }
   JointTrajectory out(kEgmPeriod, {from});
   JointsDeg q = from;
   if (cur.translation().z() < transfer_z - 1e-6) {
     Eigen::Isometry3d up = cur;
     up.translation().z() = transfer_z;
-    out.append(planner_.linear_move(q, up, &settings_.tool_in_container));
+    const Planned<JointTrajectory> rise =
+        planner_.try_linear_move(q, up, &settings_.tool_in_container);
+    if (!rise) return rise.failure();
+    out.append(*rise);
     q = out.back();
   }
   Eigen::Isometry3d above = goal;
   above.translation().z() = std::max(goal.translation().z(), transfer_z);
-  out.append(planner_.joint_move(q, ik(robot(), above, q, "travel")));
+  const Planned<JointsDeg> over = try_ik(robot(), above, q, "travel");
+  if (!over) return over.failure();
+  const Planned<JointTrajectory> across = planner_.try_joint_move(q, *over);
+  if (!across) return across.failure();
+  out.append(*across);
   q = out.back();
-  if (goal.translation().z() < transfer_z - 1e-6) out.append(planner_.linear_move(q, goal));
+  if (goal.translation().z() < transfer_z - 1e-6) {
+    const Planned<JointTrajectory> down = planner_.try_linear_move(q, goal);
+    if (!down) return down.failure();
+    out.append(*down);
+  }
   return out;
 }
 
@@ -285,15 +309,20 @@ JointTrajectory Primitives::approach(const JointsDeg& from, const Eigen::Vector2
   return travel(from, hover);
 }
 
-JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg& from,
-                                   const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                   double pitch_deg, double duration_s, const char* what,
-                                   double extra_yaw_deg, double base_duration_s) const {
+Planned<JointTrajectory> Primitives::try_stroke(const StrokePrimitive& prim, const JointsDeg& from,
+                                                const Eigen::Vector2d& start_mm,
+                                                const Eigen::Vector2d& end_mm, double pitch_deg,
+                                                double duration_s, const char* what,
+                                                double extra_yaw_deg,
+                                                double base_duration_s) const {
   if (base_duration_s <= 0.0) base_duration_s = duration_s;
   const std::vector<Eigen::Isometry3d> poses =
       prim.plan(start_mm, end_mm, pitch_deg, duration_s, settings_.lip_clearance_mm, extra_yaw_deg);
-  for (const auto& p : poses) check_container_clearance(p, what);
-  JointTrajectory out = travel(from, source_to_base(poses.front()));
+  for (const auto& p : poses)
+    if (auto touch = clearance_failure(p, what)) return *std::move(touch);
+  Planned<JointTrajectory> to_start = try_travel(from, source_to_base(poses.front()));
+  if (!to_start) return to_start;
+  JointTrajectory out = std::move(to_start).value();
   const double dt = std::chrono::duration<double>(kEgmPeriod).count();
   const double total = dt * static_cast<double>(poses.size() - 1);
   auto pose_at = [&](double t) {
@@ -301,15 +330,17 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
     return source_to_base(poses[k]);
   };
   out.mark(std::string(what) + ":stroke");
-  try {
-    out.append(planner_.tool_path(out.back(), pose_at, total));
-  } catch (const RateLimitError&) {
+  const Planned<JointTrajectory> along = planner_.try_tool_path(out.back(), pose_at, total);
+  if (!along) {
     // Some directions (toward the robot's base) turn the wrist fast at the demonstration's
     // pace: replay slower, up to twice the duration, before the path is refused.
-    if (duration_s * kStrokeSlowdown > kStrokeMaxSlowdown * base_duration_s) throw;
-    return stroke(prim, from, start_mm, end_mm, pitch_deg, duration_s * kStrokeSlowdown, what,
-                  extra_yaw_deg, base_duration_s);
+    if (along.failure().kind != PlanFailureKind::kRateLimit ||
+        duration_s * kStrokeSlowdown > kStrokeMaxSlowdown * base_duration_s)
+      return along.failure();
+    return try_stroke(prim, from, start_mm, end_mm, pitch_deg, duration_s * kStrokeSlowdown, what,
+                      extra_yaw_deg, base_duration_s);
   }
+  out.append(*along);
   out.mark(std::string(what) + ":lifted");
   // Up to hover height, level, over the end of the stroke.
   Eigen::Isometry3d last = poses.back();
@@ -319,24 +350,40 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
       Eigen::Vector3d(last.translation().x(), last.translation().y(),
                       std::max(settings_.hover_height_mm, last.translation().z())),
       yaw);
-  out.append(planner_.linear_move(out.back(), source_to_base(hover), &settings_.tool_in_container));
+  const Planned<JointTrajectory> lift =
+      planner_.try_linear_move(out.back(), source_to_base(hover), &settings_.tool_in_container);
+  if (!lift) return lift.failure();
+  out.append(*lift);
   return out;
 }
 
 JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                    const Eigen::Vector2d& end_mm, double pitch_deg,
                                    double duration_s, double yaw_offset_deg) const {
+  return try_scrape(from, start_mm, end_mm, pitch_deg, duration_s, yaw_offset_deg)
+      .value_or_throw();
+}
+
+Planned<JointTrajectory> Primitives::try_scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
+                                   const Eigen::Vector2d& end_mm, double pitch_deg,
+                                   double duration_s, double yaw_offset_deg) const {
   require(pitch_deg >= 10 && pitch_deg <= 70,
           fmt::format("scrape: pitch {} deg outside 10..70", pitch_deg));
   require(std::abs(yaw_offset_deg) <= 60,
           fmt::format("scrape: yaw offset {} deg outside -60..60", yaw_offset_deg));
-  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg,
-                duration_s > 0 ? duration_s : settings_.scrape_duration_s, "scrape",
-                yaw_offset_deg);
+  return try_stroke(*scrape_, from, start_mm, end_mm, pitch_deg,
+                    duration_s > 0 ? duration_s : settings_.scrape_duration_s, "scrape",
+                    yaw_offset_deg);
 }
 
 PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                        const Eigen::Vector2d& end_mm) const {
+  return try_pile_stroke(from, start_mm, end_mm).value_or_throw();
+}
+
+Planned<PileStrokePlan> Primitives::try_pile_stroke(const JointsDeg& from,
+                                                    const Eigen::Vector2d& start_mm,
+                                                    const Eigen::Vector2d& end_mm) const {
   const PrimitiveSettings& s = settings_;
   auto clamp_radius = [&](Eigen::Vector2d p, double max_r) {
     const double r = p.norm();
@@ -370,12 +417,12 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
     for (double yaw : yaws)
       for (double pitch : s.pile_pitches_deg) {
         ++plan.attempts;
-        try {
-          plan.trajectory = scrape(from, p0, p1, pitch, 0, yaw);
-        } catch (const PlanningError& e) {
-          last_error = e.what();
+        Planned<JointTrajectory> t = try_scrape(from, p0, p1, pitch, 0, yaw);
+        if (!t) {
+          last_error = t.failure().reason;
           continue;
         }
+        plan.trajectory = std::move(t).value();
         plan.start_mm = p0;
         plan.end_mm = p1;
         plan.pitch_deg = pitch;
@@ -398,18 +445,27 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
     for (double f : s.pile_reach_fractions)
       if (attempt(p0, p0 + f * (b - p0), turn)) return plan;
   }
-  throw PlanningError(fmt::format(
-      "pile stroke ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm: none of {} candidates plans; last: {}",
-      start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), plan.attempts, last_error));
+  return PlanFailure{
+      PlanFailureKind::kNoCandidate,
+      fmt::format("pile stroke ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm: none of {} candidates "
+                  "plans; last: {}",
+                  start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), plan.attempts, last_error)};
 }
 
 JointTrajectory Primitives::scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                   const Eigen::Vector2d& end_mm, double pitch_deg,
                                   double duration_s) const {
+  return try_scoop(from, start_mm, end_mm, pitch_deg, duration_s).value_or_throw();
+}
+
+Planned<JointTrajectory> Primitives::try_scoop(const JointsDeg& from,
+                                               const Eigen::Vector2d& start_mm,
+                                               const Eigen::Vector2d& end_mm, double pitch_deg,
+                                               double duration_s) const {
   require(pitch_deg >= 5 && pitch_deg <= 60,
           fmt::format("scoop: pitch {} deg outside 5..60", pitch_deg));
-  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg,
-                duration_s > 0 ? duration_s : settings_.scoop_duration_s, "scoop", 0.0);
+  return try_stroke(*scoop_, from, start_mm, end_mm, pitch_deg,
+                    duration_s > 0 ? duration_s : settings_.scoop_duration_s, "scoop", 0.0);
 }
 
 JointTrajectory Primitives::level_and_hold(const JointsDeg& from, double hold_s) const {

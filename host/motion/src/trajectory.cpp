@@ -12,9 +12,12 @@ double period_s(Nanoseconds p) {
   return std::chrono::duration<double>(p).count();
 }
 
-std::size_t periods_for(double duration_s, Nanoseconds period) {
+/// Whole periods in duration_s (rounded up), or kInvalidPath for a negative or not finite
+/// duration.
+Planned<std::size_t> periods_for(double duration_s, Nanoseconds period) {
   if (!(duration_s >= 0) || !std::isfinite(duration_s))
-    throw PlanningError(fmt::format("invalid duration {} s", duration_s));
+    return PlanFailure{PlanFailureKind::kInvalidPath,
+                       fmt::format("invalid duration {} s", duration_s)};
   const double n = std::ceil(duration_s / period_s(period) - 1e-9);
   return static_cast<std::size_t>(std::max(0.0, n));
 }
@@ -125,16 +128,24 @@ TrajectoryPlanner::TrajectoryPlanner(Irb120 robot, JointLimits move_limits, Tool
 }
 
 JointTrajectory TrajectoryPlanner::joint_move(const JointsDeg& from, const JointsDeg& to) const {
+  return try_joint_move(from, to).value_or_throw();
+}
+
+Planned<JointTrajectory> TrajectoryPlanner::try_joint_move(const JointsDeg& from,
+                                                           const JointsDeg& to) const {
   const JointLimits& lim = robot_.limits();
   if (!lim.within(from, 1e-9) || !lim.within(to, 1e-9))
-    throw PlanningError("joint_move: start or goal outside the joint limits");
+    return PlanFailure{PlanFailureKind::kOutsideLimits,
+                       "joint_move: start or goal outside the joint limits"};
   double t = 0;
   for (std::size_t i = 0; i < 6; ++i)
     t = std::max(t, min_jerk_duration_s(to[i] - from[i], move_limits_.max_speed_deg_per_s[i],
                                         move_limits_.max_accel_deg_per_s2[i],
                                         move_limits_.max_jerk_deg_per_s3[i]));
   t /= speed_override_;
-  const std::size_t n = periods_for(t, kEgmPeriod);
+  const Planned<std::size_t> periods = periods_for(t, kEgmPeriod);
+  if (!periods) return periods.failure();
+  const std::size_t n = *periods;
   std::vector<JointsDeg> samples;
   samples.reserve(n + 1);
   for (std::size_t k = 0; k <= n; ++k) {
@@ -144,14 +155,16 @@ JointTrajectory TrajectoryPlanner::joint_move(const JointsDeg& from, const Joint
     samples.push_back(q);
   }
   JointTrajectory out(kEgmPeriod, std::move(samples));
-  check(out);
+  if (auto broken = violation(out)) return *std::move(broken);
   return out;
 }
 
-JointTrajectory TrajectoryPlanner::sample_scaled(
+Planned<JointTrajectory> TrajectoryPlanner::try_sample_scaled(
     const JointsDeg& from, const std::function<Eigen::Isometry3d(double)>& pose_of_s,
     double duration_s) const {
-  const std::size_t n = periods_for(duration_s, kEgmPeriod);
+  const Planned<std::size_t> periods = periods_for(duration_s, kEgmPeriod);
+  if (!periods) return periods.failure();
+  const std::size_t n = *periods;
   std::vector<JointsDeg> samples;
   samples.reserve(n + 1);
   samples.push_back(from);
@@ -163,20 +176,24 @@ JointTrajectory TrajectoryPlanner::sample_scaled(
     // step earlier or later along the path (deviation < 30 % of one 4 ms step's motion).
     bool solved = false;
     for (double nudge : {0.0, -0.05, 0.05, -0.15, 0.15, -0.3, 0.3}) {
-      try {
-        q = robot_.inverse_scoop(
-            pose_of_s(std::clamp(u + nudge / static_cast<double>(n), 0.0, 1.0)), q);
+      const Planned<JointsDeg> ik = robot_.try_inverse_scoop(
+          pose_of_s(std::clamp(u + nudge / static_cast<double>(n), 0.0, 1.0)), q);
+      if (ik) {
+        q = *ik;
         solved = true;
         break;
-      } catch (const KinematicsError& e) {
-        if (e.kind() != KinematicsError::Kind::kSingular || nudge == 0.3 || k == n)
-          throw PlanningError(fmt::format("tool path sample {} of {}: {}", k, n, e.what()));
       }
+      if (ik.failure().kind != PlanFailureKind::kSingular || nudge == 0.3 || k == n)
+        return PlanFailure{ik.failure().kind, fmt::format("tool path sample {} of {}: {}", k, n,
+                                                          ik.failure().reason)};
     }
-    if (!solved) throw PlanningError(fmt::format("tool path sample {} of {}: singular", k, n));
+    if (!solved)
+      return PlanFailure{PlanFailureKind::kSingular,
+                         fmt::format("tool path sample {} of {}: singular", k, n)};
     if (max_joint_distance_deg(q, samples.back()) > 30.0)
-      throw PlanningError(
-          fmt::format("tool path sample {}: inverse kinematics switched configuration", k));
+      return PlanFailure{
+          PlanFailureKind::kConfigurationSwitch,
+          fmt::format("tool path sample {}: inverse kinematics switched configuration", k)};
     samples.push_back(q);
   }
   return JointTrajectory(kEgmPeriod, std::move(samples));
@@ -184,6 +201,12 @@ JointTrajectory TrajectoryPlanner::sample_scaled(
 
 JointTrajectory TrajectoryPlanner::linear_move(const JointsDeg& from, const Eigen::Isometry3d& goal,
                                                const ToolLimits* tool) const {
+  return try_linear_move(from, goal, tool).value_or_throw();
+}
+
+Planned<JointTrajectory> TrajectoryPlanner::try_linear_move(const JointsDeg& from,
+                                                            const Eigen::Isometry3d& goal,
+                                                            const ToolLimits* tool) const {
   const ToolLimits& tl = tool ? *tool : tool_limits_;
   const Eigen::Isometry3d start = robot_.scoop_pose_in_base(from);
   const Eigen::Vector3d p0 = start.translation(), p1 = goal.translation();
@@ -204,52 +227,75 @@ JointTrajectory TrajectoryPlanner::linear_move(const JointsDeg& from, const Eige
     return p;
   };
   for (int attempt = 0; attempt < 8; ++attempt) {
-    JointTrajectory out = sample_scaled(from, pose_of_u, t);
-    const RateReport r = measure_rates(out, move_limits_);
+    Planned<JointTrajectory> out = try_sample_scaled(from, pose_of_u, t);
+    if (!out) return out;
+    const RateReport r = measure_rates(*out, move_limits_);
     const double ratio = std::max(
         {r.worst_speed_ratio, std::sqrt(r.worst_accel_ratio), std::cbrt(r.worst_jerk_ratio)});
     if (ratio <= 1.0) {
-      check(out);
+      if (auto broken = violation(*out)) return *std::move(broken);
       return out;
     }
     t *= ratio * 1.05;
   }
-  throw PlanningError(
-      "linear_move: could not meet the joint limits (path close to a singularity?)");
+  return PlanFailure{PlanFailureKind::kLimitsUnmet,
+                     "linear_move: could not meet the joint limits (path close to a singularity?)"};
 }
 
 JointTrajectory TrajectoryPlanner::tool_path(const JointsDeg& from,
                                              const std::function<Eigen::Isometry3d(double)>& pose,
                                              double duration_s) const {
+  return try_tool_path(from, pose, duration_s).value_or_throw();
+}
+
+Planned<JointTrajectory> TrajectoryPlanner::try_tool_path(
+    const JointsDeg& from, const std::function<Eigen::Isometry3d(double)>& pose,
+    double duration_s) const {
   const Eigen::Isometry3d start = robot_.scoop_pose_in_base(from), p0 = pose(0.0);
   if ((start.translation() - p0.translation()).norm() > 0.01 ||
       Eigen::Quaterniond(start.linear()).angularDistance(Eigen::Quaterniond(p0.linear())) > 1e-4)
-    throw PlanningError("tool_path: the path does not start at the scoop pose of the start joints");
-  const std::size_t n = periods_for(duration_s, kEgmPeriod);
+    return PlanFailure{PlanFailureKind::kInvalidPath,
+                       "tool_path: the path does not start at the scoop pose of the start joints"};
+  const Planned<std::size_t> periods = periods_for(duration_s, kEgmPeriod);
+  if (!periods) return periods.failure();
+  const std::size_t n = *periods;
   const double total = n == 0 ? 0.0 : static_cast<double>(n) * period_s(kEgmPeriod);
-  JointTrajectory out = sample_scaled(
+  Planned<JointTrajectory> out = try_sample_scaled(
       from, [&](double u) { return pose(u * total); }, total);
-  check(out);
+  if (!out) return out;
+  if (auto broken = violation(*out)) return *std::move(broken);
   return out;
 }
 
 JointTrajectory TrajectoryPlanner::hold(const JointsDeg& at, double duration_s) const {
-  const std::size_t n = periods_for(duration_s, kEgmPeriod);
+  const std::size_t n = periods_for(duration_s, kEgmPeriod).value_or_throw();
   return JointTrajectory(kEgmPeriod, std::vector<JointsDeg>(n + 1, at));
 }
 
 void TrajectoryPlanner::check(const JointTrajectory& t) const {
+  if (const auto broken = violation(t)) throw_plan_failure(*broken);
+}
+
+std::optional<PlanFailure> TrajectoryPlanner::violation(const JointTrajectory& t) const {
   const JointLimits& lim = robot_.limits();
   for (std::size_t k = 0; k < t.size(); ++k)
     if (!lim.within(t.samples()[k], 1e-9))
-      throw PlanningError(fmt::format("sample {} (t = {:.3f} s) is outside the joint limits", k,
-                                      static_cast<double>(k) * period_s(t.period())));
+      return PlanFailure{PlanFailureKind::kOutsideLimits,
+                         fmt::format("sample {} (t = {:.3f} s) is outside the joint limits", k,
+                                     static_cast<double>(k) * period_s(t.period()))};
   const RateReport r = measure_rates(t, lim);
   if (r.worst_speed_ratio > 1.0 + 1e-9 || r.worst_accel_ratio > 1.05 || r.worst_jerk_ratio > 1.05)
-    throw RateLimitError(
+    return PlanFailure{
+        PlanFailureKind::kRateLimit,
         fmt::format("trajectory exceeds the robot's rate limits: speed x{:.3f}, acceleration "
                     "x{:.3f}, jerk x{:.3f} of the limit",
-                    r.worst_speed_ratio, r.worst_accel_ratio, r.worst_jerk_ratio));
+                    r.worst_speed_ratio, r.worst_accel_ratio, r.worst_jerk_ratio)};
+  return std::nullopt;
+}
+
+void throw_plan_failure(const PlanFailure& failure) {
+  if (failure.kind == PlanFailureKind::kRateLimit) throw RateLimitError(failure.reason);
+  throw PlanningError(failure.reason);
 }
 
 }  // namespace granular::motion

@@ -351,16 +351,14 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
       // over for the other candidates; with none left the pile is as built as it gets.
       pass_over_strokes_made(run);
       if (run.scene->strokes.empty()) break;
-      try {
-        ports_.robot->stroke(run.scene->strokes.front());
-        run.stroked.push_back(run.scene->strokes.front());
-      } catch (const PlanningRefused& e) {
+      if (const Refusal refused = ports_.robot->try_stroke(run.scene->strokes.front())) {
         // This stroke cannot be reached: try the next candidate; nothing moved.
-        run.say(std::string("pile stroke skipped: ") + e.what());
+        run.say("pile stroke skipped: " + *refused);
         run.scene->strokes.erase(run.scene->strokes.begin());
         ++without_gain;
         continue;
       }
+      run.stroked.push_back(run.scene->strokes.front());
       run.scene = assess(run, container_mg);
       record(run, TrialKind::stroke, started,
              {{"score_before", before}, {"container_mg", container_mg}},
@@ -473,10 +471,8 @@ void Supervisor::scoop_fresh_band(Run& run) {
                              ? ScoopDive::keep_load
                              : ScoopDive::capture;
   auto attempt = [&](const ScoopPath& p) {
-    try {
-      ports_.robot->scoop(p, dive);
-    } catch (const PlanningRefused& e) {
-      run.say(std::string("scoop path passed over: ") + e.what());
+    if (const Refusal refused = ports_.robot->try_scoop(p, dive)) {
+      run.say("scoop path passed over: " + *refused);
       return false;
     }
     run.scooped.push_back({p});

@@ -42,10 +42,8 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   for (int i = 0; i < strokes && !scene.strokes.empty(); ++i) {
     const double started = clock_.now_s();
     const double score_before = scene.score;
-    try {
-      robot.stroke(scene.strokes.front());
-    } catch (const PlanningRefused&) {
-      scene.strokes.erase(scene.strokes.begin());  // unreachable: nothing moved
+    if (robot.try_stroke(scene.strokes.front())) {
+      scene.strokes.erase(scene.strokes.begin());  // refused, unreachable: nothing moved
       continue;
     }
     scene = ports_.perception->assess(container_mg);
@@ -55,11 +53,9 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   }
 
   double started = clock_.now_s();
-  try {
-    robot.scoop(scene.scoop_path, ScoopDive::capture);
-  } catch (const PlanningRefused&) {
-    // A path that meets the wall at a slant: the same end straight in, as the supervisor
-    // does (if that is refused too, the cycle ends in a cell fault; nothing moved).
+  if (robot.try_scoop(scene.scoop_path, ScoopDive::capture)) {
+    // Refused, a path that meets the wall at a slant: the same end straight in, as the
+    // supervisor does (if that is refused too, the cycle ends in a cell fault; nothing moved).
     robot.scoop(radial_path(scene.scoop_path, settings_.pinned_min_path_mm), ScoopDive::capture);
   }
   double inscoop = container_mg - scale.settled_mass_mg();
@@ -82,11 +78,7 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
     for (int attempt = 0; attempt < 4 && !poured; ++attempt) {
       p = PourParams{angle(rng), accel(rng)};
       started = clock_.now_s();
-      try {
-        robot.pour(p);
-        poured = true;
-      } catch (const PlanningRefused&) {
-      }
+      poured = !robot.try_pour(p);  // refused: nothing moved
     }
     if (!poured) {
       robot.empty_into_source();

@@ -54,6 +54,10 @@ class EgmRobot final : public RobotPort {
   void stroke(const Stroke& stroke) override;
   void scoop(const ScoopPath& path, ScoopDive dive) override;
   void pour(const PourParams& params) override;
+  /// The motions above planned without exceptions: the refusal when no candidate plans.
+  supervisor::Refusal try_stroke(const Stroke& stroke) override;
+  supervisor::Refusal try_scoop(const ScoopPath& path, ScoopDive dive) override;
+  supervisor::Refusal try_pour(const PourParams& params) override;
   void tilt_and_hold(double tilt_deg, Nanoseconds hold) override;
   void hold(Nanoseconds hold) override;
   void transfer_to_target() override;
@@ -61,10 +65,15 @@ class EgmRobot final : public RobotPort {
   [[nodiscard]] const motion::JointsDeg& joints() const { return q_; }
 
  private:
-  /// Streams `t`; planning and EGM errors become CellFault naming `what`. After a failed
-  /// motion the joints the next plan starts from are the hold reference the robot was
-  /// left converging to.
-  void run(const char* what, const std::function<motion::JointTrajectory()>& plan);
+  /// Plans and streams a motion. Returns the refusal (naming `what`) when it cannot be
+  /// planned (a PlanFailure, or an error of a throwing primitive such as UsageError):
+  /// nothing moved. EGM errors throw CellFault naming `what`; after a failed motion the
+  /// joints the next plan starts from are the hold reference the robot was left
+  /// converging to.
+  supervisor::Refusal try_run(
+      const char* what, const std::function<motion::Planned<motion::JointTrajectory>()>& plan);
+  /// try_run() that throws the refusal as PlanningRefused.
+  void run(const char* what, const std::function<motion::Planned<motion::JointTrajectory>()>& plan);
   egm::EgmClient& client_;
   const motion::Primitives& primitives_;
   EgmRobotSettings settings_;

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "granular/motion/planned.hpp"
+
 namespace granular::motion {
 
 /// Six joint angles, degrees, axis 1 first (ABB and ROS numbers are the same).
@@ -73,6 +75,10 @@ class Irb120 {
   /// normalised to (-180, 180]. Empty when the wrist centre is out of reach. Throws
   /// KinematicsError(kSingular) when the wrist centre lies on axis 1 (shoulder singularity).
   [[nodiscard]] std::vector<JointsDeg> inverse_all(const Eigen::Isometry3d& tool0_in_base) const;
+  /// inverse_all() without exceptions: the solutions (maybe none), or a PlanFailure kSingular
+  /// (shoulder singularity) or kUnreachable (a pose that is not finite).
+  [[nodiscard]] Planned<std::vector<JointsDeg>> try_inverse_all(
+      const Eigen::Isometry3d& tool0_in_base) const;
 
   /// The solution nearest `current` (max joint distance) inside the joint limits; axis 6
   /// uses its whole +/-400 deg range (+/-360 deg candidates). Throws KinematicsError:
@@ -84,6 +90,13 @@ class Irb120 {
   /// inverse() for a desired scoop pose (tool0 = scoop * tcp^-1).
   [[nodiscard]] JointsDeg inverse_scoop(const Eigen::Isometry3d& scoop_in_base,
                                         const JointsDeg& current) const;
+  /// inverse() without exceptions, for searches: the same solution, or a PlanFailure of kind
+  /// kUnreachable, kSingular or kOutsideLimits with the message inverse() would throw.
+  [[nodiscard]] Planned<JointsDeg> try_inverse(const Eigen::Isometry3d& tool0_in_base,
+                                               const JointsDeg& current) const;
+  /// try_inverse() for a desired scoop pose.
+  [[nodiscard]] Planned<JointsDeg> try_inverse_scoop(const Eigen::Isometry3d& scoop_in_base,
+                                                     const JointsDeg& current) const;
 
   /// Solutions with |q5| below this (deg) are refused as wrist-singular (q4 and q6 are
   /// then ill-defined: only their sum is). Default 0.01 deg.

@@ -17,11 +17,13 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "granular/motion/dmp.hpp"
 #include "granular/motion/irb120.hpp"
+#include "granular/motion/planned.hpp"
 #include "granular/motion/trajectory.hpp"
 
 namespace granular::motion {
@@ -180,7 +182,10 @@ class Primitives {
   [[nodiscard]] Eigen::Isometry3d scoop_in_source(const JointsDeg& q) const;
 
   // All primitives throw PlanningError (unreachable, limit, container clearance) or
-  // UsageError (parameter outside its documented range).
+  // UsageError (parameter outside its documented range). The ones that searches try with
+  // several candidates (scrape, pile_stroke, scoop) have a try_* form that returns the plan
+  // or the PlanFailure (planned.hpp) instead of throwing it; it still throws UsageError for a
+  // parameter outside its range. The throwing forms are try_*(...).value_or_throw().
   /// Home (joint move, via the transfer height when inside a container).
   [[nodiscard]] JointTrajectory home(const JointsDeg& from) const;
   /// Hover: scoop level `hover_height_mm` above `point_mm` of the source, lip along yaw_deg.
@@ -193,6 +198,13 @@ class Primitives {
   [[nodiscard]] JointTrajectory scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                        const Eigen::Vector2d& end_mm, double pitch_deg,
                                        double duration_s = 0, double yaw_offset_deg = 0) const;
+  /// scrape() without exceptions for planning failures (kClearance, an IK kind, kRateLimit
+  /// after the slower replays, ...).
+  [[nodiscard]] Planned<JointTrajectory> try_scrape(const JointsDeg& from,
+                                                    const Eigen::Vector2d& start_mm,
+                                                    const Eigen::Vector2d& end_mm, double pitch_deg,
+                                                    double duration_s = 0,
+                                                    double yaw_offset_deg = 0) const;
   /// A pile-building stroke the arm can execute that pushes material from start_mm toward
   /// end_mm (perception's stroke, source frame). The start is first pulled radially to
   /// pile_start_max_radius_mm, the end to pile_max_radius_mm (where the pile forms; the
@@ -206,11 +218,24 @@ class Primitives {
   /// pile_min_length_mm after clamping.
   [[nodiscard]] PileStrokePlan pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                            const Eigen::Vector2d& end_mm) const;
+  /// pile_stroke() without exceptions when no candidate plans: PlanFailure kNoCandidate
+  /// naming the last candidate's reason. Throws UsageError as pile_stroke() does.
+  [[nodiscard]] Planned<PileStrokePlan> try_pile_stroke(const JointsDeg& from,
+                                                        const Eigen::Vector2d& start_mm,
+                                                        const Eigen::Vector2d& end_mm) const;
   /// Scoop (Fig. 6): approach, scrape along the bottom from start_mm to end_mm at
-  /// pitch_deg (5..60), lift level to hover height.
+  /// pitch_deg (5..60), lift level to hover height. A scoop that breaks the rate limits is
+  /// replayed 1.25x slower, up to twice its duration, before it fails with RateLimitError.
   [[nodiscard]] JointTrajectory scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                       const Eigen::Vector2d& end_mm, double pitch_deg,
                                       double duration_s = 0) const;
+  /// scoop() without exceptions for planning failures: kRateLimit when even the slowest
+  /// replay breaks the rate limits (the same path turned a little may plan), kClearance, an
+  /// IK kind, ... Throws UsageError for a pitch outside 5..60 or a stroke shorter than 1 mm.
+  [[nodiscard]] Planned<JointTrajectory> try_scoop(const JointsDeg& from,
+                                                   const Eigen::Vector2d& start_mm,
+                                                   const Eigen::Vector2d& end_mm, double pitch_deg,
+                                                   double duration_s = 0) const;
   /// Turn the scoop level where it is and hold still for hold_s (< 0: level_hold_s).
   [[nodiscard]] JointTrajectory level_and_hold(const JointsDeg& from, double hold_s = -1) const;
   /// Bulk pour over the source: hover at its centre, lip along pour_yaw_deg, tilt about
@@ -228,6 +253,10 @@ class Primitives {
   /// frame) would touch a container: below its rim but outside its inner radius less the
   /// clearance, or the blade below lip_clearance_mm - 1e-6 above the floor.
   void check_container_clearance(const Eigen::Isometry3d& scoop_in_source, const char* what) const;
+  /// check_container_clearance() without exceptions: nullopt when clear, else kClearance
+  /// with the message it would throw.
+  [[nodiscard]] std::optional<PlanFailure> clearance_failure(
+      const Eigen::Isometry3d& scoop_in_source, const char* what) const;
 
  private:
   /// Safe travel from `from` to a base-frame scoop pose; returns the trajectory. Above the
@@ -235,11 +264,14 @@ class Primitives {
   /// to the transfer height, a joint move, and straight down.
   [[nodiscard]] JointTrajectory travel(const JointsDeg& from,
                                        const Eigen::Isometry3d& goal_in_base) const;
-  [[nodiscard]] JointTrajectory stroke(const StrokePrimitive& prim, const JointsDeg& from,
-                                       const Eigen::Vector2d& start_mm,
-                                       const Eigen::Vector2d& end_mm, double pitch_deg,
-                                       double duration_s, const char* what, double extra_yaw_deg,
-                                       double base_duration_s = 0.0) const;
+  [[nodiscard]] Planned<JointTrajectory> try_travel(const JointsDeg& from,
+                                                    const Eigen::Isometry3d& goal_in_base) const;
+  /// A learned stroke: travel to its start, the stroke, up to hover height. Replayed
+  /// kStrokeSlowdown slower while only the rate limits fail, up to twice base_duration_s.
+  [[nodiscard]] Planned<JointTrajectory> try_stroke(
+      const StrokePrimitive& prim, const JointsDeg& from, const Eigen::Vector2d& start_mm,
+      const Eigen::Vector2d& end_mm, double pitch_deg, double duration_s, const char* what,
+      double extra_yaw_deg, double base_duration_s = 0.0) const;
   [[nodiscard]] JointTrajectory tilt_about_y(const JointsDeg& from, double to_tilt_deg,
                                              double speed, double accel, double jerk) const;
   [[nodiscard]] Eigen::Isometry3d level_pose_in_base(const Eigen::Vector3d& origin_in_base,

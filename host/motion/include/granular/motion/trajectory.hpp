@@ -13,12 +13,14 @@
 
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "granular/common/clock.hpp"
 #include "granular/motion/irb120.hpp"
+#include "granular/motion/planned.hpp"
 
 namespace granular::motion {
 
@@ -26,7 +28,8 @@ namespace granular::motion {
 inline constexpr Nanoseconds kEgmPeriod{std::chrono::milliseconds(4)};
 
 /// A motion cannot be planned (unreachable pose, a limit that would be exceeded, a path
-/// that leaves the container). The message says which sample and which limit.
+/// that leaves the container). The message says which sample and which limit. Thrown by the
+/// throwing planning functions; the try_* ones return the same as a PlanFailure.
 class PlanningError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -119,12 +122,20 @@ class TrajectoryPlanner {
 
   /// Joint-space rest-to-rest move. Throws PlanningError if either end is outside the limits.
   [[nodiscard]] JointTrajectory joint_move(const JointsDeg& from, const JointsDeg& to) const;
+  /// joint_move() without exceptions: the move, or why not (kOutsideLimits, kRateLimit).
+  [[nodiscard]] Planned<JointTrajectory> try_joint_move(const JointsDeg& from,
+                                                        const JointsDeg& to) const;
   /// Tool-space straight line of the scoop origin with orientation slerp, from the scoop
   /// pose at `from` to `goal` (base frame), timed with `tool` (default: tool_limits()) and
   /// slowed until the joint move limits hold. Throws PlanningError (unreachable or
   /// singular on the way, or limits unmet).
   [[nodiscard]] JointTrajectory linear_move(const JointsDeg& from, const Eigen::Isometry3d& goal,
                                             const ToolLimits* tool = nullptr) const;
+  /// linear_move() without exceptions: the move, or why not (an IK kind of a sample,
+  /// kConfigurationSwitch, kLimitsUnmet, kOutsideLimits, kRateLimit).
+  [[nodiscard]] Planned<JointTrajectory> try_linear_move(const JointsDeg& from,
+                                                         const Eigen::Isometry3d& goal,
+                                                         const ToolLimits* tool = nullptr) const;
   /// Samples an arbitrary scoop path pose(t_s), t in [0, duration_s], at the EGM period,
   /// solving IK from `from` (pose(0) must be the scoop pose at `from` within 0.01 mm /
   /// 1e-4 rad). The duration is NOT changed: throws PlanningError if the result breaks the
@@ -133,15 +144,24 @@ class TrajectoryPlanner {
   [[nodiscard]] JointTrajectory tool_path(const JointsDeg& from,
                                           const std::function<Eigen::Isometry3d(double t_s)>& pose,
                                           double duration_s) const;
-  /// Standing still at `at` for `duration_s` (rounded up to whole periods).
+  /// tool_path() without exceptions: the path, or why not; kRateLimit when only the rate
+  /// limits are broken (a slower replay may hold them).
+  [[nodiscard]] Planned<JointTrajectory> try_tool_path(
+      const JointsDeg& from, const std::function<Eigen::Isometry3d(double t_s)>& pose,
+      double duration_s) const;
+  /// Standing still at `at` for `duration_s` (rounded up to whole periods). Throws
+  /// PlanningError for a negative or not finite duration.
   [[nodiscard]] JointTrajectory hold(const JointsDeg& at, double duration_s) const;
   /// Throws PlanningError naming the first sample outside the joint position limits, or the
   /// worst rate above the robot's hard velocity/acceleration/jerk limits (5 % margin for
   /// the finite-difference estimate of acceleration and jerk).
   void check(const JointTrajectory& t) const;
+  /// check() without exceptions: nullopt when `t` holds the robot's limits, else the first
+  /// violation (kOutsideLimits, or kRateLimit for the rates).
+  [[nodiscard]] std::optional<PlanFailure> violation(const JointTrajectory& t) const;
 
  private:
-  [[nodiscard]] JointTrajectory sample_scaled(
+  [[nodiscard]] Planned<JointTrajectory> try_sample_scaled(
       const JointsDeg& from, const std::function<Eigen::Isometry3d(double u)>& pose_of_s,
       double duration_s) const;
   Irb120 robot_;

@@ -7,6 +7,7 @@
 // Every call blocks in the cell's Clock (never in wall time of its own) and throws
 // granular::CellFault when the cell fails (timeout, refused command, fault reported).
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "granular/common/clock.hpp"
@@ -71,12 +72,31 @@ class PlanningRefused : public CellFault {
 /// re-scoops gathering toward the target; it takes more than a capture dive would keep).
 enum class ScoopDive { capture, keep_load };
 
+/// Why a motion was refused (it cannot be planned; nothing moved), or nullopt: it ran.
+using Refusal = std::optional<std::string>;
+
 /// The robot with the scoop, driven by motion primitives planned in the container frame.
 /// Every primitive ends with the scoop level at the home pose above the source container
-/// unless it says otherwise.
+/// unless it says otherwise. Every motion throws PlanningRefused when it cannot be planned
+/// (nothing moved) and CellFault when the robot fails; the try_* forms, for callers that go
+/// on to another candidate, return the refusal instead of throwing it.
 class RobotPort {
  public:
   virtual ~RobotPort() = default;
+  /// stroke(), reporting a refusal instead of throwing PlanningRefused. Throws CellFault.
+  /// The default runs stroke() and reports its PlanningRefused; adapters that plan
+  /// without exceptions override it.
+  virtual Refusal try_stroke(const Stroke& stroke) {
+    return refusal_of([&] { this->stroke(stroke); });
+  }
+  /// scoop(), reporting a refusal instead of throwing it (as try_stroke()).
+  virtual Refusal try_scoop(const ScoopPath& path, ScoopDive dive) {
+    return refusal_of([&] { scoop(path, dive); });
+  }
+  /// pour(), reporting a refusal instead of throwing it (as try_stroke()).
+  virtual Refusal try_pour(const PourParams& params) {
+    return refusal_of([&] { pour(params); });
+  }
   /// Moves to the home pose (scoop level above the source).
   virtual void go_home() = 0;
   /// One pile-building scrape along `stroke`.
@@ -94,6 +114,18 @@ class RobotPort {
   virtual void transfer_to_target() = 0;
   /// Empties the scoop into the source container and returns home (crash recovery).
   virtual void empty_into_source() = 0;
+
+ protected:
+  /// Runs `motion`; its PlanningRefused becomes the refusal (the default try_* forms).
+  template <class Motion>
+  static Refusal refusal_of(Motion&& motion) {
+    try {
+      motion();
+    } catch (const PlanningRefused& e) {
+      return e.what();
+    }
+    return std::nullopt;
+  }
 };
 
 /// What the camera and perception make of the source container.
