@@ -140,8 +140,8 @@ TEST(Prediction, RectifiedMomentsAreThoseOfMaxZeroY) {
     const int n = 200000;
     for (int i = 0; i < n; ++i) {
       const double y = mu - 12.0 * s + 24.0 * s * (i + 0.5) / n;
-      const double w = std::exp(-0.5 * ((y - mu) / s) * ((y - mu) / s)) /
-                       (s * std::sqrt(2 * pi)) * 24.0 * s / n;
+      const double w =
+          std::exp(-0.5 * ((y - mu) / s) * ((y - mu) / s)) / (s * std::sqrt(2 * pi)) * 24.0 * s / n;
       e += std::max(y, 0.0) * w;
       e2 += std::max(y, 0.0) * std::max(y, 0.0) * w;
     }

@@ -79,8 +79,9 @@ TEST(StrokePrimitive, ReproducesTheShippedDemonstrations) {
       const auto k = static_cast<std::size_t>(std::llround((d.t_s - demo.front().t_s) / 0.004));
       const auto& p = poses[std::min(k, poses.size() - 1)];
       worst_mm = std::max(worst_mm, (p.translation() - d.pose.translation()).norm());
-      worst_deg =
-          std::max(worst_deg, granular::rad_to_deg(Eigen::AngleAxisd(p.linear().transpose() * d.pose.linear()).angle()));
+      worst_deg = std::max(
+          worst_deg, granular::rad_to_deg(
+                         Eigen::AngleAxisd(p.linear().transpose() * d.pose.linear()).angle()));
     }
     EXPECT_LT(worst_mm, 1.0) << file;
     EXPECT_LT(worst_deg, 1.0) << file;

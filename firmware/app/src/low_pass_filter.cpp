@@ -13,7 +13,8 @@ bool ButterworthLowPass::configure(float corner_hz, float sample_rate_hz) {
       sample_rate_hz <= 0.0F || corner_hz >= 0.45F * sample_rate_hz) {
     return false;
   }
-  const float k = std::tan(std::numbers::pi_v<float> * corner_hz / sample_rate_hz);  // pre-warped analogue corner
+  // pre-warped analogue corner
+  const float k = std::tan(std::numbers::pi_v<float> * corner_hz / sample_rate_hz);
   const float k2 = k * k;
   const float norm = 1.0F / (1.0F + kSqrt2 * k + k2);
   a1_ = 2.0F * (k2 - 1.0F) * norm;

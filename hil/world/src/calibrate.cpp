@@ -65,8 +65,8 @@ double trial_scoop_after_piles(const WorldConfig& cell, double container_mg, int
   // stroke, fanning out: they gather a pile where the scoop will end.
   const Eigen::Vector2d wall_point(22.0, 0.0);
   for (int i = 0; i < pile_strokes; ++i) {
-    const double a = deg_to_rad_stepwise(
-        pile_strokes == 1 ? 0.0 : -60.0 + 120.0 * i / (pile_strokes - 1));
+    const double a =
+        deg_to_rad_stepwise(pile_strokes == 1 ? 0.0 : -60.0 + 120.0 * i / (pile_strokes - 1));
     const Eigen::Vector2d from = wall_point - 46.0 * Eigen::Vector2d(std::cos(a), std::sin(a));
     pile_stroke(tool, cell, from, wall_point);
   }

@@ -74,8 +74,8 @@ void ScriptedTool::tilt_to(double tilt_deg, double accel, double drive, double m
     else
       angle = dist - 0.5 * accel * (total_s - t) * (total_s - t);
     Eigen::Isometry3d p = from;
-    p.linear() = from.linear() *
-                 Eigen::AngleAxisd(deg_to_rad(std::copysign(angle, delta)), Eigen::Vector3d::UnitY());
+    p.linear() = from.linear() * Eigen::AngleAxisd(deg_to_rad(std::copysign(angle, delta)),
+                                                   Eigen::Vector3d::UnitY());
     tick(p, drive);
   }
 }
@@ -122,8 +122,7 @@ void pour_into_target(ScriptedTool& tool, const WorldConfig& cell, double tilt_d
   const Eigen::Vector3d above = cell.target.floor_centre_in_base_mm +
                                 Eigen::Vector3d(0, 0, cell.target.wall_height_mm + 15.0);
   const Eigen::Vector3d src = cell.source.floor_centre_in_base_mm;
-  const double heading =
-      rad_to_deg_stepwise(std::atan2(above.y() - src.y(), above.x() - src.x()));
+  const double heading = rad_to_deg_stepwise(std::atan2(above.y() - src.y(), above.x() - src.x()));
   tool.move_to(scoop_pose_with_lip_at(above, heading, 0.0, cell.scoop), 2.0);
   tool.hold(0.2);
   tool.tilt_to(tilt_deg, accel);

@@ -42,7 +42,8 @@ supervisor::Refusal EgmRobot::try_run(
   } catch (const std::exception& e) {  // the throwing primitives, UsageError
     return fmt::format("robot: cannot plan the {}: {}", what, e.what());
   }
-  if (!*planned) return fmt::format("robot: cannot plan the {}: {}", what, planned->failure().reason);
+  if (!*planned)
+    return fmt::format("robot: cannot plan the {}: {}", what, planned->failure().reason);
   const motion::JointTrajectory& t = **planned;
   if (t.empty()) return std::nullopt;
   try {

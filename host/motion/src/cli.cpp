@@ -143,8 +143,7 @@ void add_motion_commands(CLI::App& app) {
     } else if (ika->scoop) {
       // level scoop, lip along +x: identity
     } else {
-      p.linear() =
-          Eigen::AngleAxisd(pi, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      p.linear() = Eigen::AngleAxisd(pi, Eigen::Vector3d::UnitY()).toRotationMatrix();
     }
     const JointsDeg near =
         ika->near.empty() ? JointsDeg{0, 0, 0, 0, 60, 0} : to_joints(ika->near, "--near");

@@ -23,10 +23,10 @@ constexpr std::array<double, 6> kOffsetRad{0, 0, -pi / 2, 0, 0, 0};
 
 /// The KinematicsError a failure of the inverse kinematics stands for.
 [[noreturn]] void throw_kinematics_error(const PlanFailure& f) {
-  const KinematicsError::Kind kind = f.kind == PlanFailureKind::kSingular ? KinematicsError::Kind::kSingular
-                                     : f.kind == PlanFailureKind::kOutsideLimits
-                                         ? KinematicsError::Kind::kOutsideLimits
-                                         : KinematicsError::Kind::kUnreachable;
+  const KinematicsError::Kind kind =
+      f.kind == PlanFailureKind::kSingular        ? KinematicsError::Kind::kSingular
+      : f.kind == PlanFailureKind::kOutsideLimits ? KinematicsError::Kind::kOutsideLimits
+                                                  : KinematicsError::Kind::kUnreachable;
   throw KinematicsError(kind, f.reason);
 }
 
@@ -82,10 +82,9 @@ Irb120::Irb120(JointLimits limits, Eigen::Isometry3d tcp)
 Eigen::Isometry3d Irb120::forward(const JointsDeg& q) const {
   const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
                         z = Eigen::Vector3d::UnitZ();
-  return rot(z, deg_to_rad(q[0])) * trans(0, 0, 290) * rot(y, deg_to_rad(q[1])) *
-         trans(0, 0, 270) * rot(y, deg_to_rad(q[2])) * trans(0, 0, 70) * rot(x, deg_to_rad(q[3])) *
-         trans(302, 0, 0) * rot(y, deg_to_rad(q[4])) * trans(72, 0, 0) * rot(x, deg_to_rad(q[5])) *
-         rot(y, pi / 2);
+  return rot(z, deg_to_rad(q[0])) * trans(0, 0, 290) * rot(y, deg_to_rad(q[1])) * trans(0, 0, 270) *
+         rot(y, deg_to_rad(q[2])) * trans(0, 0, 70) * rot(x, deg_to_rad(q[3])) * trans(302, 0, 0) *
+         rot(y, deg_to_rad(q[4])) * trans(72, 0, 0) * rot(x, deg_to_rad(q[5])) * rot(y, pi / 2);
 }
 
 Eigen::Isometry3d Irb120::scoop_pose_in_base(const JointsDeg& q) const {

@@ -187,8 +187,9 @@ Primitives::Primitives(CellGeometry cell, PrimitiveSettings settings)
       std::make_shared<StrokePrimitive>(load_pose_csv(settings_.scrape_demo), settings_.scoop);
   const Eigen::Vector3d home_origin =
       cell_.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, settings_.home_height_mm);
-  home_ = try_ik(robot(), level_pose_in_base(home_origin, 0.0), JointsDeg{0, 0, 0, 0, 60, 0}, "home")
-              .value_or_throw();
+  home_ =
+      try_ik(robot(), level_pose_in_base(home_origin, 0.0), JointsDeg{0, 0, 0, 0, 60, 0}, "home")
+          .value_or_throw();
 }
 
 Primitives Primitives::load_default() {
@@ -360,13 +361,13 @@ Planned<JointTrajectory> Primitives::try_stroke(const StrokePrimitive& prim, con
 JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                    const Eigen::Vector2d& end_mm, double pitch_deg,
                                    double duration_s, double yaw_offset_deg) const {
-  return try_scrape(from, start_mm, end_mm, pitch_deg, duration_s, yaw_offset_deg)
-      .value_or_throw();
+  return try_scrape(from, start_mm, end_mm, pitch_deg, duration_s, yaw_offset_deg).value_or_throw();
 }
 
-Planned<JointTrajectory> Primitives::try_scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
-                                   const Eigen::Vector2d& end_mm, double pitch_deg,
-                                   double duration_s, double yaw_offset_deg) const {
+Planned<JointTrajectory> Primitives::try_scrape(const JointsDeg& from,
+                                                const Eigen::Vector2d& start_mm,
+                                                const Eigen::Vector2d& end_mm, double pitch_deg,
+                                                double duration_s, double yaw_offset_deg) const {
   require(pitch_deg >= 10 && pitch_deg <= 70,
           fmt::format("scrape: pitch {} deg outside 10..70", pitch_deg));
   require(std::abs(yaw_offset_deg) <= 60,
@@ -440,8 +441,8 @@ Planned<PileStrokePlan> Primitives::try_pile_stroke(const JointsDeg& from,
     }
   for (double turn : turns) {
     // The start swung about the end point (the pile's place stays), kept inside the radius.
-    const Eigen::Vector2d p0 =
-        clamp_radius(b + Eigen::Rotation2Dd(deg_to_rad(turn)) * (a - b), s.pile_start_max_radius_mm);
+    const Eigen::Vector2d p0 = clamp_radius(b + Eigen::Rotation2Dd(deg_to_rad(turn)) * (a - b),
+                                            s.pile_start_max_radius_mm);
     for (double f : s.pile_reach_fractions)
       if (attempt(p0, p0 + f * (b - p0), turn)) return plan;
   }

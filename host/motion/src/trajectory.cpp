@@ -184,8 +184,8 @@ Planned<JointTrajectory> TrajectoryPlanner::try_sample_scaled(
         break;
       }
       if (ik.failure().kind != PlanFailureKind::kSingular || nudge == 0.3 || k == n)
-        return PlanFailure{ik.failure().kind, fmt::format("tool path sample {} of {}: {}", k, n,
-                                                          ik.failure().reason)};
+        return PlanFailure{ik.failure().kind,
+                           fmt::format("tool path sample {} of {}: {}", k, n, ik.failure().reason)};
     }
     if (!solved)
       return PlanFailure{PlanFailureKind::kSingular,

@@ -24,10 +24,14 @@ inline constexpr double kRadPerDeg = pi / 180.0;
 inline constexpr double kDegPerRad = 180.0 / pi;
 
 /// Radians in `angle_deg`: angle_deg * kRadPerDeg. Never fails (NaN and inf pass through).
-[[nodiscard]] constexpr double deg_to_rad(double angle_deg) { return angle_deg * kRadPerDeg; }
+[[nodiscard]] constexpr double deg_to_rad(double angle_deg) {
+  return angle_deg * kRadPerDeg;
+}
 /// Degrees in `angle_rad`: angle_rad / kRadPerDeg (so rad_to_deg(deg_to_rad(a)) == a for
 /// most a, within an ulp always). Never fails.
-[[nodiscard]] constexpr double rad_to_deg(double angle_rad) { return angle_rad / kRadPerDeg; }
+[[nodiscard]] constexpr double rad_to_deg(double angle_rad) {
+  return angle_rad / kRadPerDeg;
+}
 /// Radians in `angle_deg` computed as (angle_deg * pi) / 180: the rounding of call sites
 /// written that way, kept so that their results do not change. Never fails.
 [[nodiscard]] constexpr double deg_to_rad_stepwise(double angle_deg) {

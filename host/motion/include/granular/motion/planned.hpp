@@ -43,7 +43,7 @@ struct PlanFailure {
 template <class T>
 class Planned {
  public:
-  Planned(T value) : v_(std::in_place_index<0>, std::move(value)) {}          // NOLINT: implicit
+  Planned(T value) : v_(std::in_place_index<0>, std::move(value)) {}  // NOLINT: implicit
   Planned(PlanFailure failure) : v_(std::in_place_index<1>, std::move(failure)) {}  // NOLINT
 
   /// True when it holds a plan.
