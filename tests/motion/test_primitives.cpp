@@ -104,6 +104,42 @@ TEST(Primitives, ScoopScrapesTheBottomAtThePitchAndLifts) {
   EXPECT_THROW((void)prims().scoop(from, {-30, 0}, {30, 0}, 25), PlanningError);  // hits the wall
 }
 
+TEST(Primitives, TryScoopReturnsThePlanOrWhyNot) {
+  const auto& demo = prims().scoop_demo();
+  const JointsDeg from = prims().approach(prims().home_joints()).back();
+  const Planned<JointTrajectory> ok =
+      prims().try_scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 30);
+  ASSERT_TRUE(ok.ok());
+  const JointTrajectory thrown = prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 30);
+  EXPECT_EQ(ok->samples(), thrown.samples());  // the throwing form is the same plan
+  const Planned<JointTrajectory> wall = prims().try_scoop(from, {-30, 0}, {30, 0}, 25);
+  ASSERT_FALSE(wall.ok());
+  EXPECT_EQ(wall.failure().kind, PlanFailureKind::kClearance);
+  EXPECT_NE(wall.failure().reason.find("wall"), std::string::npos);
+  try {
+    (void)prims().scoop(from, {-30, 0}, {30, 0}, 25);
+    ADD_FAILURE() << "scoop() planned a path through the wall";
+  } catch (const PlanningError& e) {
+    EXPECT_EQ(e.what(), wall.failure().reason);  // the same message as the failure
+  }
+  EXPECT_THROW((void)prims().try_scoop(from, {0, 0}, {10, 0}, 80), granular::UsageError);
+}
+
+TEST(Planned, ValueOrThrowThrowsTheKindsException) {
+  EXPECT_EQ(Planned<int>(4).value_or_throw(), 4);
+  EXPECT_THROW(
+      (void)Planned<int>(PlanFailure{PlanFailureKind::kRateLimit, "fast"}).value_or_throw(),
+      RateLimitError);
+  try {
+    (void)Planned<int>(PlanFailure{PlanFailureKind::kClearance, "wall"}).value_or_throw();
+    ADD_FAILURE() << "no exception";
+  } catch (const RateLimitError&) {
+    ADD_FAILURE() << "a clearance failure is not a rate limit";
+  } catch (const PlanningError& e) {
+    EXPECT_STREQ(e.what(), "wall");
+  }
+}
+
 TEST(Primitives, ScrapeBuildsAPileWithTheBladeJustOverTheFloor) {
   const auto& demo = prims().scrape_demo();
   EXPECT_NEAR(std::abs(demo.yaw_offset_deg()), 180, 1);  // heel first
