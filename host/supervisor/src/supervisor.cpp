@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/fine_tuner.hpp"
 #include "granular/supervisor/phase_timer.hpp"
@@ -282,7 +283,8 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     r.message = e.what();
     try {
       ports_.scale->stop_vibration();
-    } catch (const std::exception&) {
+    } catch (const std::exception& stop) {  // the fault above is what is reported
+      run.say(std::string("after the fault, the vibration motor did not stop: ") + stop.what());
     }
     // A fault before the final transfer: the target holds the portions delivered (weighed
     // as the source's loss at each), not nothing; what the scoop still holds is not in it.
@@ -292,7 +294,8 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
       try {
         if (run.target_truth_before_mg)
           r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
-      } catch (const std::exception&) {
+      } catch (const std::exception& probe) {  // no truth: the result keeps the weighed mass
+        run.say(std::string("after the fault, the target's true mass is unknown: ") + probe.what());
       }
     }
     finish(store::DispenseState::failed);
@@ -433,7 +436,7 @@ ScoopPath radial_path(const ScoopPath& path, double min_length_mm) {
 
 namespace {
 ScoopPath rotated(const ScoopPath& p, double deg) {
-  const double a = deg * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
+  const double a = deg_to_rad_stepwise(deg), c = std::cos(a), sn = std::sin(a);
   auto r = [&](const PointMm& q) {
     return PointMm{c * q.x_mm - sn * q.y_mm, sn * q.x_mm + c * q.y_mm};
   };
