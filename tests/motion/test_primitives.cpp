@@ -203,7 +203,10 @@ TEST(Primitives, ShakeOscillatesAroundTheBaseTilt) {
   int crossings = 0;
   double prev = 0;
   for (std::size_t k = start; k <= end; ++k) {
-    const double d = tilt_deg(prims().scoop_in_source(t.samples()[k])) - p.base_tilt_deg;
+    // At the ends of the envelope the tilt is the base tilt to rounding (1e-14 deg): that
+    // is no crossing.
+    double d = tilt_deg(prims().scoop_in_source(t.samples()[k])) - p.base_tilt_deg;
+    if (std::abs(d) < 1e-9) d = 0.0;
     lo = std::min(lo, d);
     hi = std::max(hi, d);
     if (k > start && prev < 0 && d >= 0) ++crossings;
