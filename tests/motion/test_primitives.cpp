@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/motion/primitives.hpp"
 
@@ -15,11 +16,11 @@ const Primitives& prims() {
 }
 
 double tilt_deg(const Eigen::Isometry3d& scoop) {  // angle the lip is lowered by
-  return std::atan2(-scoop.linear().col(0).z(), scoop.linear().col(0).head<2>().norm()) * 180 /
-         3.14159265358979;
+  return granular::rad_to_deg(
+      std::atan2(-scoop.linear().col(0).z(), scoop.linear().col(0).head<2>().norm()));
 }
 double level_error_deg(const Eigen::Isometry3d& scoop) {
-  return std::acos(std::clamp(scoop.linear().col(2).z(), -1.0, 1.0)) * 180 / 3.14159265358979;
+  return granular::rad_to_deg(std::acos(std::clamp(scoop.linear().col(2).z(), -1.0, 1.0)));
 }
 
 // Every primitive: starts at `from`, 4 ms samples, inside the robot limits (own finite
@@ -103,6 +104,42 @@ TEST(Primitives, ScoopScrapesTheBottomAtThePitchAndLifts) {
   EXPECT_THROW((void)prims().scoop(from, {-30, 0}, {30, 0}, 25), PlanningError);  // hits the wall
 }
 
+TEST(Primitives, TryScoopReturnsThePlanOrWhyNot) {
+  const auto& demo = prims().scoop_demo();
+  const JointsDeg from = prims().approach(prims().home_joints()).back();
+  const Planned<JointTrajectory> ok =
+      prims().try_scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 30);
+  ASSERT_TRUE(ok.ok());
+  const JointTrajectory thrown = prims().scoop(from, demo.demo_start_mm(), demo.demo_end_mm(), 30);
+  EXPECT_EQ(ok->samples(), thrown.samples());  // the throwing form is the same plan
+  const Planned<JointTrajectory> wall = prims().try_scoop(from, {-30, 0}, {30, 0}, 25);
+  ASSERT_FALSE(wall.ok());
+  EXPECT_EQ(wall.failure().kind, PlanFailureKind::kClearance);
+  EXPECT_NE(wall.failure().reason.find("wall"), std::string::npos);
+  try {
+    (void)prims().scoop(from, {-30, 0}, {30, 0}, 25);
+    ADD_FAILURE() << "scoop() planned a path through the wall";
+  } catch (const PlanningError& e) {
+    EXPECT_EQ(e.what(), wall.failure().reason);  // the same message as the failure
+  }
+  EXPECT_THROW((void)prims().try_scoop(from, {0, 0}, {10, 0}, 80), granular::UsageError);
+}
+
+TEST(Planned, ValueOrThrowThrowsTheKindsException) {
+  EXPECT_EQ(Planned<int>(4).value_or_throw(), 4);
+  EXPECT_THROW(
+      (void)Planned<int>(PlanFailure{PlanFailureKind::kRateLimit, "fast"}).value_or_throw(),
+      RateLimitError);
+  try {
+    (void)Planned<int>(PlanFailure{PlanFailureKind::kClearance, "wall"}).value_or_throw();
+    ADD_FAILURE() << "no exception";
+  } catch (const RateLimitError&) {
+    ADD_FAILURE() << "a clearance failure is not a rate limit";
+  } catch (const PlanningError& e) {
+    EXPECT_STREQ(e.what(), "wall");
+  }
+}
+
 TEST(Primitives, ScrapeBuildsAPileWithTheBladeJustOverTheFloor) {
   const auto& demo = prims().scrape_demo();
   EXPECT_NEAR(std::abs(demo.yaw_offset_deg()), 180, 1);  // heel first
@@ -166,7 +203,10 @@ TEST(Primitives, ShakeOscillatesAroundTheBaseTilt) {
   int crossings = 0;
   double prev = 0;
   for (std::size_t k = start; k <= end; ++k) {
-    const double d = tilt_deg(prims().scoop_in_source(t.samples()[k])) - p.base_tilt_deg;
+    // At the ends of the envelope the tilt is the base tilt to rounding (1e-14 deg): that
+    // is no crossing.
+    double d = tilt_deg(prims().scoop_in_source(t.samples()[k])) - p.base_tilt_deg;
+    if (std::abs(d) < 1e-9) d = 0.0;
     lo = std::min(lo, d);
     hi = std::max(hi, d);
     if (k > start && prev < 0 && d >= 0) ++crossings;
@@ -188,7 +228,7 @@ TEST(Primitives, TransferEmptiesPastVerticalOverTheTarget) {
   for (const auto& q : t.samples()) {
     const Eigen::Isometry3d s = prims().robot().scoop_pose_in_base(q);
     const double tilt =
-        std::acos(std::clamp(s.linear().col(2).z(), -1.0, 1.0)) * 180 / 3.14159265358979;
+        granular::rad_to_deg(std::acos(std::clamp(s.linear().col(2).z(), -1.0, 1.0)));
     if (tilt > max_tilt && tilt > 5) {
       max_tilt = tilt;
       EXPECT_LT((s.translation() - target).head<2>().norm(), 1e-6);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 
 namespace granular::motion {
@@ -14,9 +15,6 @@ namespace {
 constexpr double kStrokeSlowdown = 1.25;
 constexpr double kStrokeMaxSlowdown = 2.0;
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-
 double wrap_deg(double a) {
   a = std::fmod(a + 180.0, 360.0);
   if (a < 0) a += 360.0;
@@ -24,17 +22,17 @@ double wrap_deg(double a) {
 }
 
 Eigen::Matrix3d yaw_tilt(double yaw_deg, double tilt_deg) {
-  return (Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(tilt_deg * kDeg, Eigen::Vector3d::UnitY()))
+  return (Eigen::AngleAxisd(deg_to_rad(yaw_deg), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(deg_to_rad(tilt_deg), Eigen::Vector3d::UnitY()))
       .toRotationMatrix();
 }
 
 /// yaw (about base z) and tilt (about the scoop's y) of a roll-free scoop orientation.
 void decompose(const Eigen::Matrix3d& r, double& yaw_deg, double& tilt_deg, double& roll_error) {
-  yaw_deg = std::atan2(-r(0, 1), r(1, 1)) / kDeg;
+  yaw_deg = rad_to_deg(std::atan2(-r(0, 1), r(1, 1)));
   const Eigen::Matrix3d m =
-      Eigen::AngleAxisd(-yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
-  tilt_deg = std::atan2(m(0, 2), m(0, 0)) / kDeg;
+      Eigen::AngleAxisd(deg_to_rad(-yaw_deg), Eigen::Vector3d::UnitZ()).toRotationMatrix() * r;
+  tilt_deg = rad_to_deg(std::atan2(m(0, 2), m(0, 0)));
   roll_error =
       std::max({std::abs(m(1, 0)), std::abs(m(1, 2)), std::abs(m(0, 1)), std::abs(m(2, 1))});
 }
@@ -43,13 +41,13 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw UsageError(what);
 }
 
-JointsDeg ik(const Irb120& robot, const Eigen::Isometry3d& scoop_in_base, const JointsDeg& near,
-             const char* what) {
-  try {
-    return robot.inverse_scoop(scoop_in_base, near);
-  } catch (const KinematicsError& e) {
-    throw PlanningError(fmt::format("{}: {}", what, e.what()));
-  }
+/// The joints for a scoop pose nearest `near`, or why there are none (the reason prefixed
+/// with `what`).
+Planned<JointsDeg> try_ik(const Irb120& robot, const Eigen::Isometry3d& scoop_in_base,
+                          const JointsDeg& near, const char* what) {
+  Planned<JointsDeg> q = robot.try_inverse_scoop(scoop_in_base, near);
+  if (q) return q;
+  return PlanFailure{q.failure().kind, fmt::format("{}: {}", what, q.failure().reason)};
 }
 
 JointLimits combine(const JointLimits& positions, const JointLimits& rates) {
@@ -71,7 +69,7 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   for (const auto& s : demo) {
     double yaw = 0, tilt = 0, roll = 0;
     decompose(s.pose.linear(), yaw, tilt, roll);
-    require(roll < std::sin(2 * kDeg),
+    require(roll < std::sin(deg_to_rad(2)),
             fmt::format("stroke demonstration: roll at t = {:.3f} s", s.t_s));
     lips.push_back(s.pose * lip_local);
     yaws.push_back(yaw);
@@ -98,7 +96,7 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   demo_end_ = lips[last].head<2>();
   const Eigen::Vector2d d = demo_end_ - demo_start_;
   require(d.norm() > 1.0, "stroke demonstration: the stroke along the floor is shorter than 1 mm");
-  const double dir_deg = std::atan2(d.y(), d.x()) / kDeg;
+  const double dir_deg = rad_to_deg(std::atan2(d.y(), d.x()));
   yaw_offset_deg_ = wrap_deg(yaws.front() - dir_deg);
   std::vector<double> contact(tilts.begin() + static_cast<long>(first),
                               tilts.begin() + static_cast<long>(last) + 1);
@@ -107,7 +105,7 @@ StrokePrimitive::StrokePrimitive(const std::vector<PoseSample>& demo, const Scoo
   demo_pitch_deg_ = contact[contact.size() / 2];
   require(std::abs(demo_pitch_deg_) > 1.0,
           "stroke demonstration: pitch during contact below 1 deg");
-  const Eigen::Rotation2Dd to_stroke(-dir_deg * kDeg);
+  const Eigen::Rotation2Dd to_stroke(deg_to_rad(-dir_deg));
   Demonstration dm;
   for (std::size_t k = 0; k < demo.size(); ++k) {
     const Eigen::Vector2d xy = to_stroke * (lips[k].head<2>() - demo_start_);
@@ -134,7 +132,7 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
     throw UsageError(fmt::format("stroke shorter than 1 mm ({:.3f} mm)", length));
   const double demo_length = (demo_end_ - demo_start_).norm();
   const double stretch = length / demo_length;
-  const double dir_deg = std::atan2(d.y(), d.x()) / kDeg;
+  const double dir_deg = rad_to_deg(std::atan2(d.y(), d.x()));
   const double tau = duration_s > 0 ? duration_s : dmp_.demo_duration_s();
   Eigen::VectorXd y0 = dmp_.demo_start(), g = dmp_.demo_goal(), scale(4);
   y0[0] *= stretch;
@@ -147,7 +145,7 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
   }
   const auto rows =
       dmp_.rollout(y0, g, tau, std::chrono::duration<double>(kEgmPeriod).count(), scale);
-  const Eigen::Rotation2Dd to_container(dir_deg * kDeg);
+  const Eigen::Rotation2Dd to_container(deg_to_rad(dir_deg));
   const double yaw = dir_deg + yaw_offset_deg_ + extra_yaw_deg;
   std::vector<Eigen::Isometry3d> out;
   out.reserve(rows.size());
@@ -189,7 +187,9 @@ Primitives::Primitives(CellGeometry cell, PrimitiveSettings settings)
       std::make_shared<StrokePrimitive>(load_pose_csv(settings_.scrape_demo), settings_.scoop);
   const Eigen::Vector3d home_origin =
       cell_.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, settings_.home_height_mm);
-  home_ = ik(robot(), level_pose_in_base(home_origin, 0.0), JointsDeg{0, 0, 0, 0, 60, 0}, "home");
+  home_ =
+      try_ik(robot(), level_pose_in_base(home_origin, 0.0), JointsDeg{0, 0, 0, 0, 60, 0}, "home")
+          .value_or_throw();
 }
 
 Primitives Primitives::load_default() {
@@ -218,6 +218,11 @@ Eigen::Isometry3d Primitives::level_pose_in_base(const Eigen::Vector3d& origin,
 }
 
 void Primitives::check_container_clearance(const Eigen::Isometry3d& pose, const char* what) const {
+  if (const auto touch = clearance_failure(pose, what)) throw_plan_failure(*touch);
+}
+
+std::optional<PlanFailure> Primitives::clearance_failure(const Eigen::Isometry3d& pose,
+                                                         const char* what) const {
   const ScoopGeometry& g = settings_.scoop;
   const double hx = g.floor_length_mm / 2, hy = g.floor_width_mm / 2;
   const double r = cell_.source.inner_diameter_mm / 2 - settings_.wall_clearance_mm;
@@ -226,17 +231,26 @@ void Primitives::check_container_clearance(const Eigen::Isometry3d& pose, const 
       for (double y : {-hy, hy}) {
         const Eigen::Vector3d p = pose * Eigen::Vector3d(x, y, z);
         if (p.z() < cell_.source.wall_height_mm && p.head<2>().norm() > r)
-          throw PlanningError(
+          return PlanFailure{
+              PlanFailureKind::kClearance,
               fmt::format("{}: the scoop would touch the source container's wall (corner at "
                           "({:.1f}, {:.1f}, {:.1f}) mm, usable radius {:.1f} mm)",
-                          what, p.x(), p.y(), p.z(), r));
+                          what, p.x(), p.y(), p.z(), r)};
         if (p.z() < settings_.lip_clearance_mm - 1e-6)
-          throw PlanningError(fmt::format(
-              "{}: the scoop would go below the floor clearance ({:.3f} mm)", what, p.z()));
+          return PlanFailure{
+              PlanFailureKind::kClearance,
+              fmt::format("{}: the scoop would go below the floor clearance ({:.3f} mm)", what,
+                          p.z())};
       }
+  return std::nullopt;
 }
 
 JointTrajectory Primitives::travel(const JointsDeg& from, const Eigen::Isometry3d& goal) const {
+  return try_travel(from, goal).value_or_throw();
+}
+
+Planned<JointTrajectory> Primitives::try_travel(const JointsDeg& from,
+                                                const Eigen::Isometry3d& goal) const {
   const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
   const double transfer_z =
       std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) +
@@ -247,24 +261,33 @@ JointTrajectory Primitives::travel(const JointsDeg& from, const Eigen::Isometry3
     // A short move above the rim: straight. If the straight line cannot be followed (a big
     // turn of the scoop about the vertical can take the wrist through a configuration
     // change), go the long way below: up to the transfer height, a joint move, down.
-    try {
-      return planner_.linear_move(from, goal);
-    } catch (const PlanningError&) {
-    }
+    Planned<JointTrajectory> straight = planner_.try_linear_move(from, goal);
+    if (straight) return straight;
   }
   JointTrajectory out(kEgmPeriod, {from});
   JointsDeg q = from;
   if (cur.translation().z() < transfer_z - 1e-6) {
     Eigen::Isometry3d up = cur;
     up.translation().z() = transfer_z;
-    out.append(planner_.linear_move(q, up, &settings_.tool_in_container));
+    const Planned<JointTrajectory> rise =
+        planner_.try_linear_move(q, up, &settings_.tool_in_container);
+    if (!rise) return rise.failure();
+    out.append(*rise);
     q = out.back();
   }
   Eigen::Isometry3d above = goal;
   above.translation().z() = std::max(goal.translation().z(), transfer_z);
-  out.append(planner_.joint_move(q, ik(robot(), above, q, "travel")));
+  const Planned<JointsDeg> over = try_ik(robot(), above, q, "travel");
+  if (!over) return over.failure();
+  const Planned<JointTrajectory> across = planner_.try_joint_move(q, *over);
+  if (!across) return across.failure();
+  out.append(*across);
   q = out.back();
-  if (goal.translation().z() < transfer_z - 1e-6) out.append(planner_.linear_move(q, goal));
+  if (goal.translation().z() < transfer_z - 1e-6) {
+    const Planned<JointTrajectory> down = planner_.try_linear_move(q, goal);
+    if (!down) return down.failure();
+    out.append(*down);
+  }
   return out;
 }
 
@@ -287,15 +310,20 @@ JointTrajectory Primitives::approach(const JointsDeg& from, const Eigen::Vector2
   return travel(from, hover);
 }
 
-JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg& from,
-                                   const Eigen::Vector2d& start_mm, const Eigen::Vector2d& end_mm,
-                                   double pitch_deg, double duration_s, const char* what,
-                                   double extra_yaw_deg, double base_duration_s) const {
+Planned<JointTrajectory> Primitives::try_stroke(const StrokePrimitive& prim, const JointsDeg& from,
+                                                const Eigen::Vector2d& start_mm,
+                                                const Eigen::Vector2d& end_mm, double pitch_deg,
+                                                double duration_s, const char* what,
+                                                double extra_yaw_deg,
+                                                double base_duration_s) const {
   if (base_duration_s <= 0.0) base_duration_s = duration_s;
   const std::vector<Eigen::Isometry3d> poses =
       prim.plan(start_mm, end_mm, pitch_deg, duration_s, settings_.lip_clearance_mm, extra_yaw_deg);
-  for (const auto& p : poses) check_container_clearance(p, what);
-  JointTrajectory out = travel(from, source_to_base(poses.front()));
+  for (const auto& p : poses)
+    if (auto touch = clearance_failure(p, what)) return *std::move(touch);
+  Planned<JointTrajectory> to_start = try_travel(from, source_to_base(poses.front()));
+  if (!to_start) return to_start;
+  JointTrajectory out = std::move(to_start).value();
   const double dt = std::chrono::duration<double>(kEgmPeriod).count();
   const double total = dt * static_cast<double>(poses.size() - 1);
   auto pose_at = [&](double t) {
@@ -303,15 +331,17 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
     return source_to_base(poses[k]);
   };
   out.mark(std::string(what) + ":stroke");
-  try {
-    out.append(planner_.tool_path(out.back(), pose_at, total));
-  } catch (const RateLimitError&) {
+  const Planned<JointTrajectory> along = planner_.try_tool_path(out.back(), pose_at, total);
+  if (!along) {
     // Some directions (toward the robot's base) turn the wrist fast at the demonstration's
     // pace: replay slower, up to twice the duration, before the path is refused.
-    if (duration_s * kStrokeSlowdown > kStrokeMaxSlowdown * base_duration_s) throw;
-    return stroke(prim, from, start_mm, end_mm, pitch_deg, duration_s * kStrokeSlowdown, what,
-                  extra_yaw_deg, base_duration_s);
+    if (along.failure().kind != PlanFailureKind::kRateLimit ||
+        duration_s * kStrokeSlowdown > kStrokeMaxSlowdown * base_duration_s)
+      return along.failure();
+    return try_stroke(prim, from, start_mm, end_mm, pitch_deg, duration_s * kStrokeSlowdown, what,
+                      extra_yaw_deg, base_duration_s);
   }
+  out.append(*along);
   out.mark(std::string(what) + ":lifted");
   // Up to hover height, level, over the end of the stroke.
   Eigen::Isometry3d last = poses.back();
@@ -321,24 +351,40 @@ JointTrajectory Primitives::stroke(const StrokePrimitive& prim, const JointsDeg&
       Eigen::Vector3d(last.translation().x(), last.translation().y(),
                       std::max(settings_.hover_height_mm, last.translation().z())),
       yaw);
-  out.append(planner_.linear_move(out.back(), source_to_base(hover), &settings_.tool_in_container));
+  const Planned<JointTrajectory> lift =
+      planner_.try_linear_move(out.back(), source_to_base(hover), &settings_.tool_in_container);
+  if (!lift) return lift.failure();
+  out.append(*lift);
   return out;
 }
 
 JointTrajectory Primitives::scrape(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                    const Eigen::Vector2d& end_mm, double pitch_deg,
                                    double duration_s, double yaw_offset_deg) const {
+  return try_scrape(from, start_mm, end_mm, pitch_deg, duration_s, yaw_offset_deg).value_or_throw();
+}
+
+Planned<JointTrajectory> Primitives::try_scrape(const JointsDeg& from,
+                                                const Eigen::Vector2d& start_mm,
+                                                const Eigen::Vector2d& end_mm, double pitch_deg,
+                                                double duration_s, double yaw_offset_deg) const {
   require(pitch_deg >= 10 && pitch_deg <= 70,
           fmt::format("scrape: pitch {} deg outside 10..70", pitch_deg));
   require(std::abs(yaw_offset_deg) <= 60,
           fmt::format("scrape: yaw offset {} deg outside -60..60", yaw_offset_deg));
-  return stroke(*scrape_, from, start_mm, end_mm, pitch_deg,
-                duration_s > 0 ? duration_s : settings_.scrape_duration_s, "scrape",
-                yaw_offset_deg);
+  return try_stroke(*scrape_, from, start_mm, end_mm, pitch_deg,
+                    duration_s > 0 ? duration_s : settings_.scrape_duration_s, "scrape",
+                    yaw_offset_deg);
 }
 
 PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                        const Eigen::Vector2d& end_mm) const {
+  return try_pile_stroke(from, start_mm, end_mm).value_or_throw();
+}
+
+Planned<PileStrokePlan> Primitives::try_pile_stroke(const JointsDeg& from,
+                                                    const Eigen::Vector2d& start_mm,
+                                                    const Eigen::Vector2d& end_mm) const {
   const PrimitiveSettings& s = settings_;
   auto clamp_radius = [&](Eigen::Vector2d p, double max_r) {
     const double r = p.norm();
@@ -353,15 +399,14 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
                       s.pile_max_radius_mm));
   // Which way to turn the scoop first: away from the arm's vertical plane through the
   // source (where the lip points along the arm, the wrist meets its singularity or limit).
-  const double arm_deg = std::atan2(cell_.source.floor_centre_in_base_mm.y(),
-                                    cell_.source.floor_centre_in_base_mm.x()) /
-                         kDeg;
+  const double arm_deg = rad_to_deg(std::atan2(cell_.source.floor_centre_in_base_mm.y(),
+                                               cell_.source.floor_centre_in_base_mm.x()));
   PileStrokePlan plan;
   std::string last_error = "no candidate";
   auto attempt = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, double turn) -> bool {
     const Eigen::Vector2d d = p1 - p0;
     if (d.norm() < s.pile_min_length_mm) return false;
-    const double lip_deg = std::atan2(d.y(), d.x()) / kDeg + scrape_->yaw_offset_deg();
+    const double lip_deg = rad_to_deg(std::atan2(d.y(), d.x())) + scrape_->yaw_offset_deg();
     double rel = wrap_deg(lip_deg - arm_deg);  // lip relative to the arm's plane
     if (rel > 90) rel -= 180;
     if (rel <= -90) rel += 180;
@@ -373,12 +418,12 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
     for (double yaw : yaws)
       for (double pitch : s.pile_pitches_deg) {
         ++plan.attempts;
-        try {
-          plan.trajectory = scrape(from, p0, p1, pitch, 0, yaw);
-        } catch (const PlanningError& e) {
-          last_error = e.what();
+        Planned<JointTrajectory> t = try_scrape(from, p0, p1, pitch, 0, yaw);
+        if (!t) {
+          last_error = t.failure().reason;
           continue;
         }
+        plan.trajectory = std::move(t).value();
         plan.start_mm = p0;
         plan.end_mm = p1;
         plan.pitch_deg = pitch;
@@ -396,23 +441,32 @@ PileStrokePlan Primitives::pile_stroke(const JointsDeg& from, const Eigen::Vecto
     }
   for (double turn : turns) {
     // The start swung about the end point (the pile's place stays), kept inside the radius.
-    const Eigen::Vector2d p0 =
-        clamp_radius(b + Eigen::Rotation2Dd(turn * kDeg) * (a - b), s.pile_start_max_radius_mm);
+    const Eigen::Vector2d p0 = clamp_radius(b + Eigen::Rotation2Dd(deg_to_rad(turn)) * (a - b),
+                                            s.pile_start_max_radius_mm);
     for (double f : s.pile_reach_fractions)
       if (attempt(p0, p0 + f * (b - p0), turn)) return plan;
   }
-  throw PlanningError(fmt::format(
-      "pile stroke ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm: none of {} candidates plans; last: {}",
-      start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), plan.attempts, last_error));
+  return PlanFailure{
+      PlanFailureKind::kNoCandidate,
+      fmt::format("pile stroke ({:.1f}, {:.1f}) -> ({:.1f}, {:.1f}) mm: none of {} candidates "
+                  "plans; last: {}",
+                  start_mm.x(), start_mm.y(), end_mm.x(), end_mm.y(), plan.attempts, last_error)};
 }
 
 JointTrajectory Primitives::scoop(const JointsDeg& from, const Eigen::Vector2d& start_mm,
                                   const Eigen::Vector2d& end_mm, double pitch_deg,
                                   double duration_s) const {
+  return try_scoop(from, start_mm, end_mm, pitch_deg, duration_s).value_or_throw();
+}
+
+Planned<JointTrajectory> Primitives::try_scoop(const JointsDeg& from,
+                                               const Eigen::Vector2d& start_mm,
+                                               const Eigen::Vector2d& end_mm, double pitch_deg,
+                                               double duration_s) const {
   require(pitch_deg >= 5 && pitch_deg <= 60,
           fmt::format("scoop: pitch {} deg outside 5..60", pitch_deg));
-  return stroke(*scoop_, from, start_mm, end_mm, pitch_deg,
-                duration_s > 0 ? duration_s : settings_.scoop_duration_s, "scoop", 0.0);
+  return try_stroke(*scoop_, from, start_mm, end_mm, pitch_deg,
+                    duration_s > 0 ? duration_s : settings_.scoop_duration_s, "scoop", 0.0);
 }
 
 JointTrajectory Primitives::level_and_hold(const JointsDeg& from, double hold_s) const {
@@ -503,7 +557,7 @@ JointTrajectory Primitives::shake(const JointsDeg& from, const ShakeParams& p) c
     const double env = std::min({1.0, min_jerk(t / ramp), min_jerk((total - t) / ramp)});
     Eigen::Isometry3d q = Eigen::Isometry3d::Identity();
     q.linear() = yaw_tilt(
-        yaw, p.base_tilt_deg + p.amplitude_deg * env * std::sin(2 * kPi * p.frequency_hz * t));
+        yaw, p.base_tilt_deg + p.amplitude_deg * env * std::sin(2 * pi * p.frequency_hz * t));
     q.translation() = origin;
     return q;
   };

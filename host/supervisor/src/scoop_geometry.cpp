@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
+
+#include "granular/common/angles.hpp"
 
 namespace granular::supervisor {
 
@@ -26,7 +27,7 @@ double distance_mm(const PointMm& a, const PointMm& b) {
 }
 
 ScoopPath rotated_about_centre(const ScoopPath& path, double angle_deg) {
-  const double a = angle_deg * std::numbers::pi / 180.0, c = std::cos(a), sn = std::sin(a);
+  const double a = deg_to_rad_stepwise(angle_deg), c = std::cos(a), sn = std::sin(a);
   auto r = [&](const PointMm& q) {
     return PointMm{c * q.x_mm - sn * q.y_mm, sn * q.x_mm + c * q.y_mm};
   };

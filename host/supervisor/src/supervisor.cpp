@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/fine_tuner.hpp"
 #include "granular/supervisor/phase_timer.hpp"
@@ -272,7 +273,8 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     r.message = e.what();
     try {
       ports_.scale->stop_vibration();
-    } catch (const std::exception&) {
+    } catch (const std::exception& stop) {  // the fault above is what is reported
+      run.say(std::string("after the fault, the vibration motor did not stop: ") + stop.what());
     }
     // A fault before the final transfer: the target holds the portions delivered (weighed
     // as the source's loss at each), not nothing; what the scoop still holds is not in it.
@@ -282,7 +284,8 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
       try {
         if (run.target_truth_before_mg)
           r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
-      } catch (const std::exception&) {
+      } catch (const std::exception& probe) {  // no truth: the result keeps the weighed mass
+        run.say(std::string("after the fault, the target's true mass is unknown: ") + probe.what());
       }
     }
     finish(store::DispenseState::failed);
@@ -379,15 +382,13 @@ std::optional<double> Supervisor::stroke_once(Run& run, double container_mg) {
   DispenseResult& r = run.result;
   const double started = clock_.now_s();
   const double before = run.scene->score;
-  try {
-    ports_.robot->stroke(run.scene->strokes.front());
-    run.stroked.push_back(run.scene->strokes.front());
-  } catch (const PlanningRefused& e) {
+  if (const Refusal refused = ports_.robot->try_stroke(run.scene->strokes.front())) {
     // This stroke cannot be reached: try the next candidate; nothing moved.
-    run.say(std::string("pile stroke skipped: ") + e.what());
+    run.say("pile stroke skipped: " + *refused);
     run.scene->strokes.erase(run.scene->strokes.begin());
     return std::nullopt;
   }
+  run.stroked.push_back(run.scene->strokes.front());
   run.scene = assess(run, container_mg);
   record(run, TrialKind::stroke, started,
          {{"score_before", before}, {"container_mg", container_mg}},
@@ -485,10 +486,8 @@ void Supervisor::scoop_fresh_band(Run& run) {
                              ? ScoopDive::keep_load
                              : ScoopDive::capture;
   auto attempt = [&](const ScoopPath& p) {
-    try {
-      ports_.robot->scoop(p, dive);
-    } catch (const PlanningRefused& e) {
-      run.say(std::string("scoop path passed over: ") + e.what());
+    if (const Refusal refused = ports_.robot->try_scoop(p, dive)) {
+      run.say("scoop path passed over: " + *refused);
       return false;
     }
     run.scooped.push_back({p});
