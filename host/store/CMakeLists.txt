@@ -1,5 +1,6 @@
 # host/store: the SQLite trial store (every scoop, stroke, pour and shake, every dispense).
-add_library(granular_store STATIC src/store.cpp src/sqlite_handle.cpp src/csv_export.cpp)
+add_library(granular_store STATIC src/store.cpp src/sqlite_handle.cpp src/csv_export.cpp
+  src/trial_columns.cpp)
 add_library(granular::store ALIAS granular_store)
 target_include_directories(granular_store PUBLIC include PRIVATE src)
 target_compile_features(granular_store PUBLIC cxx_std_20)

@@ -14,12 +14,13 @@ std::vector<gpr::Trial> trials_of(const store::TrialStore& store, store::TrialKi
   for (const auto& t : store.trials(kind, cell, material)) {
     if (kind == store::TrialKind::scoop && !store::is_scoop_into_empty(t)) continue;
     gpr::Trial g;
-    if (kind == store::TrialKind::scoop) {
-      g.inputs = {t.inputs.at("score"), t.inputs.at("container_mg")};
-      g.outcome_mg = t.outcome.at("scooped_mg");
+    if (const auto* scoop = t.get_if<store::ScoopTrial>()) {
+      g.inputs = {scoop->score, scoop->container_mg};
+      g.outcome_mg = scoop->scooped_mg;
     } else {
-      g.inputs = {t.inputs.at("angle_deg"), t.inputs.at("accel_factor"), t.inputs.at("inscoop_mg")};
-      g.outcome_mg = t.outcome.at("poured_mg");
+      const auto& pour = t.get<store::PourTrial>();
+      g.inputs = {pour.angle_deg, pour.accel_factor, pour.inscoop_mg};
+      g.outcome_mg = pour.poured_mg;
     }
     bool finite = std::isfinite(g.outcome_mg);
     for (double x : g.inputs) finite = finite && std::isfinite(x);

@@ -18,11 +18,6 @@ using store::TrialRecord;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double value(const std::map<std::string, double>& m, const char* key) {
-  const auto it = m.find(key);
-  return it == m.end() ? kNaN : it->second;
-}
-
 struct Split {
   std::vector<TrialRecord> train, test;
 };
@@ -95,11 +90,9 @@ std::vector<ModelPoint> predict_scoop(supervisor::ModelSet& models,
   if (!models.scoop().ready()) return out;
   for (const auto& t : test) {
     if (!store::is_scoop_into_empty(t)) continue;  // what the model predicts (records.hpp)
-    const double score = value(t.inputs, "score"), container = value(t.inputs, "container_mg");
-    const double actual = value(t.outcome, "scooped_mg");
-    if (!std::isfinite(score) || !std::isfinite(container) || !std::isfinite(actual)) continue;
-    const auto p = models.scoop().predict(score, container);
-    out.push_back({actual, p.mean_mg, p.sd_mg});
+    const auto& scoop = t.get<store::ScoopTrial>();
+    const auto p = models.scoop().predict(scoop.score, scoop.container_mg);
+    out.push_back({scoop.scooped_mg, p.mean_mg, p.sd_mg});
   }
   return out;
 }
@@ -109,14 +102,11 @@ std::vector<ModelPoint> predict_pour(supervisor::ModelSet& models,
   std::vector<ModelPoint> out;
   if (!models.pour().ready()) return out;
   for (const auto& t : test) {
-    const supervisor::PourParams params{value(t.inputs, "angle_deg"),
-                                        value(t.inputs, "accel_factor")};
-    const double inscoop = value(t.inputs, "inscoop_mg"), actual = value(t.outcome, "poured_mg");
-    if (!std::isfinite(params.angle_deg) || !std::isfinite(params.accel_factor) ||
-        !std::isfinite(inscoop) || !std::isfinite(actual))
-      continue;
-    const auto p = models.pour().predict(params, inscoop);
-    out.push_back({actual, p.mean_mg, p.sd_mg});
+    const auto* pour = t.get_if<store::PourTrial>();
+    if (!pour) continue;
+    const auto p = models.pour().predict(
+        supervisor::PourParams{pour->angle_deg, pour->accel_factor}, pour->inscoop_mg);
+    out.push_back({pour->poured_mg, p.mean_mg, p.sd_mg});
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "granular/store/store.hpp"
+#include "trial_columns.hpp"
 
 namespace granular::store {
 
@@ -28,26 +29,30 @@ std::string number(double value) {
 
 void TrialStore::export_trials_csv(std::ostream& out) const {
   const std::vector<TrialRecord> all = all_trials();
+  std::vector<detail::NamedValues> values;
   std::set<std::string> input_names, outcome_names;
   for (const TrialRecord& t : all) {
-    for (const auto& [k, v] : t.inputs) input_names.insert(k);
-    for (const auto& [k, v] : t.outcome) outcome_names.insert(k);
+    values.push_back(detail::named_values(t.data));
+    for (const auto& [k, v] : values.back().inputs) input_names.insert(k);
+    for (const auto& [k, v] : values.back().outcome) outcome_names.insert(k);
   }
   out << "id,dispense_id,kind,cell,material,training,started_s,duration_s";
   for (const std::string& n : input_names) out << ',' << quoted("in_" + n);
   for (const std::string& n : outcome_names) out << ',' << quoted("out_" + n);
   out << '\n';
-  for (const TrialRecord& t : all) {
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const TrialRecord& t = all[i];
+    const detail::NamedValues& v = values[i];
     out << t.id << ',' << (t.dispense_id ? std::to_string(*t.dispense_id) : "") << ','
-        << to_string(t.kind) << ',' << quoted(t.cell) << ',' << quoted(t.material) << ','
+        << to_string(t.kind()) << ',' << quoted(t.cell) << ',' << quoted(t.material) << ','
         << (t.training ? 1 : 0) << ',' << number(t.started_s) << ',' << number(t.duration_s);
     for (const std::string& n : input_names) {
-      auto it = t.inputs.find(n);
-      out << ',' << (it == t.inputs.end() ? "" : number(it->second));
+      auto it = v.inputs.find(n);
+      out << ',' << (it == v.inputs.end() ? "" : number(it->second));
     }
     for (const std::string& n : outcome_names) {
-      auto it = t.outcome.find(n);
-      out << ',' << (it == t.outcome.end() ? "" : number(it->second));
+      auto it = v.outcome.find(n);
+      out << ',' << (it == v.outcome.end() ? "" : number(it->second));
     }
     out << '\n';
   }

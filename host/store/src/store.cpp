@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "granular/common/errors.hpp"
 #include "sqlite_handle.hpp"
+#include "trial_columns.hpp"
 
 namespace granular::store {
 
@@ -89,35 +89,21 @@ DispenseRecord read_dispense(const Statement& s) {
   return r;
 }
 
-std::map<std::string, double> parse_values(const std::string& text) {
-  std::map<std::string, double> values;
-  const nlohmann::json j = nlohmann::json::parse(text);
-  for (const auto& [key, value] : j.items()) values[key] = value.get<double>();
-  return values;
-}
-
-std::string format_values(const std::map<std::string, double>& values) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& [key, value] : values) {
-    if (!std::isfinite(value))
-      throw std::invalid_argument(fmt::format("trial value {} is not finite", key));
-    j[key] = value;
-  }
-  return j.dump();
-}
-
 TrialRecord read_trial(const Statement& s) {
   TrialRecord t;
   t.id = s.column_int(0);
   if (!s.column_is_null(1)) t.dispense_id = s.column_int(1);
-  t.kind = trial_kind_from_string(s.column_text(2));
+  const TrialKind kind = trial_kind_from_string(s.column_text(2));
   t.cell = s.column_text(3);
   t.material = s.column_text(4);
   t.training = s.column_int(5) != 0;
   t.started_s = s.column_double(6);
   t.duration_s = s.column_double(7);
-  t.inputs = parse_values(s.column_text(8));
-  t.outcome = parse_values(s.column_text(9));
+  try {
+    t.data = detail::trial_data_from_columns(kind, s.column_text(8), s.column_text(9));
+  } catch (const std::exception& e) {
+    throw CellFault(fmt::format("trial {} in the store cannot be read: {}", t.id, e.what()));
+  }
   return t;
 }
 
@@ -283,8 +269,9 @@ std::optional<DispenseRecord> TrialStore::dispense(std::int64_t id) const {
 std::int64_t TrialStore::add_trial(const TrialRecord& t) {
   if (!std::isfinite(t.started_s) || !std::isfinite(t.duration_s))
     throw std::invalid_argument("trial time is not finite");
-  const std::string inputs = format_values(t.inputs);
-  const std::string outcome = format_values(t.outcome);
+  const detail::NamedValues values = detail::named_values(t.data);
+  const std::string inputs = detail::column_text(values.inputs);
+  const std::string outcome = detail::column_text(values.outcome);
   Statement s(db_->get(),
               "INSERT INTO trials (dispense_id, kind, cell, material, training, started_s, "
               "duration_s, inputs, outcome, recorded_utc) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
@@ -292,7 +279,7 @@ std::int64_t TrialStore::add_trial(const TrialRecord& t) {
     s.bind(1, *t.dispense_id);
   else
     s.bind_null(1);
-  s.bind(2, std::string(to_string(t.kind))).bind(3, t.cell).bind(4, t.material);
+  s.bind(2, std::string(to_string(t.kind()))).bind(3, t.cell).bind(4, t.material);
   s.bind(5, t.training ? 1 : 0).bind(6, t.started_s).bind(7, t.duration_s).bind(8, inputs);
   s.bind(9, outcome).bind(10, utc_now_iso());
   s.run();

@@ -9,11 +9,6 @@ namespace granular::supervisor {
 
 namespace {
 
-double value_or(const std::map<std::string, double>& m, const char* key, double fallback) {
-  auto it = m.find(key);
-  return it == m.end() ? fallback : it->second;
-}
-
 /// Quantiles of the standard normal at the midpoints of 16 equal-probability bins: the
 /// expectation of f(X) is approximated by the mean of f at these points.
 constexpr std::array<double, 16> kNormalNodes = {
@@ -50,12 +45,12 @@ void TimingModel::learn(const std::vector<store::TrialRecord>& strokes,
 }
 
 void TimingModel::observe(const store::TrialRecord& t) {
-  switch (t.kind) {
+  switch (t.kind()) {
     case store::TrialKind::stroke: {
       stroke_sum_ += t.duration_s;
       stroke_s = stroke_sum_ / ++strokes_seen_;
-      const double gain =
-          value_or(t.outcome, "score_after", 0) - value_or(t.inputs, "score_before", 0);
+      const auto& stroke = t.get<store::StrokeTrial>();
+      const double gain = stroke.score_after - stroke.score_before;
       gain_sum_ += gain;
       score_gain_per_stroke = std::max(0.01, gain_sum_ / ++gains_seen_);
       break;
@@ -63,7 +58,7 @@ void TimingModel::observe(const store::TrialRecord& t) {
     case store::TrialKind::scoop: {
       scoop_sum_ += t.duration_s;
       scoop_s = scoop_sum_ / ++scoops_seen_;
-      const double scooped = value_or(t.outcome, "scooped_mg", 0);
+      const double scooped = t.get<store::ScoopTrial>().scooped_mg;
       if (!t.dispense_id) break;
       if (store::is_scoop_into_empty(t)) {
         first_scoop_dispense_ = t.dispense_id;
@@ -80,10 +75,10 @@ void TimingModel::observe(const store::TrialRecord& t) {
     case store::TrialKind::pour: {
       pour_sum_ += t.duration_s;
       pour_s = pour_sum_ / ++pours_seen_;
-      const auto predicted = t.inputs.find("predicted_mg");
-      const auto poured = t.outcome.find("poured_mg");
-      if (predicted != t.inputs.end() && poured != t.outcome.end()) {
-        const double miss = (poured->second - predicted->second) / std::max(5.0, predicted->second);
+      const auto& pour = t.get<store::PourTrial>();
+      if (pour.predicted_mg) {
+        const double predicted_mg = *pour.predicted_mg;
+        const double miss = (pour.poured_mg - predicted_mg) / std::max(5.0, predicted_mg);
         pour_miss_square_sum_ += miss * miss;
         ++pour_misses_seen_;
         const double w = settings_.prior_pour_relative_weight;
@@ -96,7 +91,7 @@ void TimingModel::observe(const store::TrialRecord& t) {
     }
     case store::TrialKind::shake:
       shake_sum_ += t.duration_s;
-      removed_sum_ += std::max(0.0, value_or(t.outcome, "removed_mg", 0));
+      removed_sum_ += std::max(0.0, t.get<store::ShakeTrial>().removed_mg);
       ++shakes_seen_;
       shake_s = shake_sum_ / shakes_seen_;
       removed_per_shake_mg = std::max(0.02, removed_sum_ / shakes_seen_);

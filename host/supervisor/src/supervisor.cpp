@@ -163,38 +163,32 @@ double Supervisor::measure_inscoop_mg(const Run& run) {
   return run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
 }
 
-void Supervisor::record(Run& run, TrialKind kind, double started_s,
-                        std::map<std::string, double> inputs,
-                        std::map<std::string, double> outcome) {
-  store::TrialRecord t;
-  t.dispense_id = run.result.dispense_id;
-  t.kind = kind;
-  t.cell = cell_.name;
-  t.material = cell_.material.name;
-  t.started_s = started_s;
-  t.duration_s = clock_.now_s() - started_s;
-  t.inputs = std::move(inputs);
-  t.outcome = std::move(outcome);
+void Supervisor::record(Run& run, double started_s, store::TrialData data) {
+  store::TrialRecord t{{.dispense_id = run.result.dispense_id,
+                        .cell = cell_.name,
+                        .material = cell_.material.name,
+                        .started_s = started_s,
+                        .duration_s = clock_.now_s() - started_s},
+                       std::move(data)};
   t.id = store_.add_trial(t);
   timing_.observe(t);
   // Online update: the models take each scoop and pour as it happens, so the next plan of
   // this same dispense already knows it (a pour that moved far more than predicted is not
   // repeated on the same belief).
-  if (t.kind == TrialKind::scoop && ports_.scoop_model && store::is_scoop_into_empty(t))
-    ports_.scoop_model->add(t.inputs.at("score"), t.inputs.at("container_mg"),
-                            t.outcome.at("scooped_mg"));
-  if (t.kind == TrialKind::pour && ports_.pour_model)
-    ports_.pour_model->add(PourParams{t.inputs.at("angle_deg"), t.inputs.at("accel_factor")},
-                           t.inputs.at("inscoop_mg"), t.outcome.at("poured_mg"));
+  if (const auto* scoop = t.get_if<store::ScoopTrial>();
+      scoop && ports_.scoop_model && store::is_scoop_into_empty(t))
+    ports_.scoop_model->add(scoop->score, scoop->container_mg, scoop->scooped_mg);
+  if (const auto* pour = t.get_if<store::PourTrial>(); pour && ports_.pour_model)
+    ports_.pour_model->add(PourParams{pour->angle_deg, pour->accel_factor}, pour->inscoop_mg,
+                           pour->poured_mg);
 }
 
 double Supervisor::start_tilt_deg() const {
   const auto shakes = store_.trials(TrialKind::shake, cell_.name, cell_.material.name);
   for (auto it = shakes.rbegin(); it != shakes.rend(); ++it) {
-    const double removed = it->outcome.count("removed_mg") ? it->outcome.at("removed_mg") : 0.0;
-    if (removed >= 0.02 && removed <= settings_.shake_max_removal_mg &&
-        it->inputs.count("tilt_deg"))
-      return it->inputs.at("tilt_deg") - 2.0 * settings_.shake_tilt_step_deg;
+    const auto& shake = it->get<store::ShakeTrial>();
+    if (shake.removed_mg >= 0.02 && shake.removed_mg <= settings_.shake_max_removal_mg)
+      return shake.tilt_deg - 2.0 * settings_.shake_tilt_step_deg;
   }
   return settings_.shake_tilt_start_deg;
 }
@@ -362,9 +356,10 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
         continue;
       }
       run.scene = assess(run, container_mg);
-      record(run, TrialKind::stroke, started,
-             {{"score_before", before}, {"container_mg", container_mg}},
-             {{"score_after", run.scene->score}});
+      record(run, started,
+             store::StrokeTrial{.score_before = before,
+                                .container_mg = container_mg,
+                                .score_after = run.scene->score});
       ++strokes;
       ++r.pile_strokes;
       without_gain =
@@ -379,11 +374,11 @@ void Supervisor::pile_and_scoop(Run& run, bool allow_pile) {
     run.inscoop_mg = measure_inscoop_mg(run);
     if (!run.scooped.empty()) run.scooped.back().gain_mg = run.inscoop_mg - before_mg;
     ++r.scoops;
-    record(run, TrialKind::scoop, started,
-           {{"score", run.scene->score},
-            {"container_mg", container_mg},
-            {"inscoop_before_mg", before_mg}},
-           {{"scooped_mg", run.inscoop_mg - before_mg}});
+    record(run, started,
+           store::ScoopTrial{.score = run.scene->score,
+                             .container_mg = container_mg,
+                             .inscoop_before_mg = before_mg,
+                             .scooped_mg = run.inscoop_mg - before_mg});
     run.scene.reset();  // the scoop changed the material
     run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
     const double missing_mg = run.owed_mg() - run.inscoop_mg;
@@ -542,12 +537,12 @@ void Supervisor::adjust(Run& run) {
         run.inscoop_mg = measure_inscoop_mg(run);
         ++r.bulk_pours;
         ++pours_since_scoop;
-        record(run, TrialKind::pour, started,
-               {{"angle_deg", d.params.angle_deg},
-                {"accel_factor", d.params.accel_factor},
-                {"inscoop_mg", before},
-                {"predicted_mg", d.predicted.mean_mg}},
-               {{"poured_mg", before - run.inscoop_mg}});
+        record(run, started,
+               store::PourTrial{.angle_deg = d.params.angle_deg,
+                                .accel_factor = d.params.accel_factor,
+                                .inscoop_mg = before,
+                                .predicted_mg = d.predicted.mean_mg,
+                                .poured_mg = before - run.inscoop_mg});
         run.say(
             fmt::format("bulk pour {}: aimed {:.1f} mg (predicted {:.1f} +/- {:.1f}), "
                         "poured {:.2f} mg, {:.2f} mg left",
@@ -571,12 +566,13 @@ void Supervisor::adjust(Run& run) {
     run.inscoop_mg = measure_inscoop_mg(run);
     ++r.shakes;
     const double removed = before - run.inscoop_mg;
-    record(run, TrialKind::shake, started,
-           {{"tilt_deg", cmd.tilt_deg},
-            {"duty", cmd.duty_0_1},
-            {"duration_ms", std::chrono::duration<double, std::milli>(cmd.hold).count()},
-            {"inscoop_mg", before}},
-           {{"removed_mg", removed}});
+    record(run, started,
+           store::ShakeTrial{
+               .tilt_deg = cmd.tilt_deg,
+               .duty = cmd.duty_0_1,
+               .duration_ms = std::chrono::duration<double, std::milli>(cmd.hold).count(),
+               .inscoop_mg = before,
+               .removed_mg = removed});
     run.tuner.observe(excess, removed, tol);
     run.say(fmt::format("shake {} at {:.1f} deg: removed {:.2f} mg, {:.2f} mg in the scoop",
                         r.shakes, cmd.tilt_deg, removed, run.inscoop_mg));

@@ -4,8 +4,6 @@
 
 namespace granular::supervisor {
 
-using store::TrialKind;
-
 Trainer::Trainer(Clock& clock, CellConfig cell, CellPorts ports, store::TrialStore& store,
                  SupervisorSettings settings)
     : clock_(clock), cell_(std::move(cell)), ports_(ports), store_(store), settings_(settings) {
@@ -13,18 +11,13 @@ Trainer::Trainer(Clock& clock, CellConfig cell, CellPorts ports, store::TrialSto
     throw std::invalid_argument("Trainer: scale, robot and perception ports are required");
 }
 
-void Trainer::record(TrialKind kind, double started_s, std::map<std::string, double> inputs,
-                     std::map<std::string, double> outcome) {
-  store::TrialRecord t;
-  t.kind = kind;
-  t.cell = cell_.name;
-  t.material = cell_.material.name;
-  t.training = true;
-  t.started_s = started_s;
-  t.duration_s = clock_.now_s() - started_s;
-  t.inputs = std::move(inputs);
-  t.outcome = std::move(outcome);
-  store_.add_trial(t);
+void Trainer::record(double started_s, store::TrialData data) {
+  store_.add_trial(store::TrialRecord{{.cell = cell_.name,
+                                       .material = cell_.material.name,
+                                       .training = true,
+                                       .started_s = started_s,
+                                       .duration_s = clock_.now_s() - started_s},
+                                      std::move(data)});
   ++added_;
 }
 
@@ -49,9 +42,9 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
       continue;
     }
     scene = ports_.perception->assess(container_mg);
-    record(TrialKind::stroke, started,
-           {{"score_before", score_before}, {"container_mg", container_mg}},
-           {{"score_after", scene.score}});
+    record(started, store::StrokeTrial{.score_before = score_before,
+                                       .container_mg = container_mg,
+                                       .score_after = scene.score});
   }
 
   double started = clock_.now_s();
@@ -63,9 +56,10 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
     robot.scoop(radial_path(scene.scoop_path, settings_.pinned_min_path_mm), ScoopDive::capture);
   }
   double inscoop = container_mg - scale.settled_mass_mg();
-  record(TrialKind::scoop, started,
-         {{"score", scene.score}, {"container_mg", container_mg}, {"inscoop_before_mg", 0.0}},
-         {{"scooped_mg", inscoop}});
+  record(started, store::ScoopTrial{.score = scene.score,
+                                    .container_mg = container_mg,
+                                    .inscoop_before_mg = 0.0,
+                                    .scooped_mg = inscoop});
 
   scale.start_vibration(settings_.consolidate_duty, settings_.consolidate_duration);
   robot.hold(settings_.consolidate_duration);
@@ -93,9 +87,10 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
       return added_ - before;
     }
     const double after = container_mg - scale.settled_mass_mg();
-    record(TrialKind::pour, started,
-           {{"angle_deg", p.angle_deg}, {"accel_factor", p.accel_factor}, {"inscoop_mg", inscoop}},
-           {{"poured_mg", inscoop - after}});
+    record(started, store::PourTrial{.angle_deg = p.angle_deg,
+                                     .accel_factor = p.accel_factor,
+                                     .inscoop_mg = inscoop,
+                                     .poured_mg = inscoop - after});
     inscoop = after;
   }
   std::uniform_real_distribution<double> tilt(settings_.shake_tilt_start_deg - 6.0,
@@ -106,13 +101,13 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
     scale.start_vibration(settings_.shake_duty, settings_.shake_hold);
     robot.tilt_and_hold(tilt_deg, settings_.shake_hold);
     const double after = container_mg - scale.settled_mass_mg();
-    record(
-        TrialKind::shake, started,
-        {{"tilt_deg", tilt_deg},
-         {"duty", settings_.shake_duty},
-         {"duration_ms", std::chrono::duration<double, std::milli>(settings_.shake_hold).count()},
-         {"inscoop_mg", inscoop}},
-        {{"removed_mg", inscoop - after}});
+    record(started, store::ShakeTrial{
+                        .tilt_deg = tilt_deg,
+                        .duty = settings_.shake_duty,
+                        .duration_ms =
+                            std::chrono::duration<double, std::milli>(settings_.shake_hold).count(),
+                        .inscoop_mg = inscoop,
+                        .removed_mg = inscoop - after});
     inscoop = after;
   }
   robot.empty_into_source();

@@ -1,9 +1,14 @@
 #pragma once
 // The records the trial store holds. Plain values; the store owns no behaviour beyond them.
+//
+// A trial is a TrialRecord: the fields every trial has (TrialHeader) and its kind's typed
+// inputs and outcome (TrialData, one struct per kind). How they are written to and read from
+// the store's columns is the store's business (host/store/src/trial_columns.cpp), so no
+// caller names a field by a string.
 #include <cstdint>
-#include <map>
 #include <optional>
 #include <string>
+#include <variant>
 
 namespace granular::store {
 
@@ -15,33 +20,86 @@ enum class TrialKind { scoop, stroke, pour, shake };
 /// Inverse of to_string(). Throws std::invalid_argument for an unknown name.
 [[nodiscard]] TrialKind trial_kind_from_string(const std::string& name);
 
-/// One physical action with its inputs and its measured outcome. Inputs and outcomes are
-/// named values whose names carry their unit, by kind:
-///   scoop:  inputs {score, container_mg, inscoop_before_mg}        outcome {scooped_mg}
-///   stroke: inputs {score_before, container_mg}                    outcome {score_after}
-///   pour:   inputs {angle_deg, accel_factor, inscoop_mg}           outcome {poured_mg}
-///   shake:  inputs {tilt_deg, duty, duration_ms, inscoop_mg}       outcome {removed_mg}
-struct TrialRecord {
-  std::int64_t id = 0;                      ///< assigned by the store
-  std::optional<std::int64_t> dispense_id;  ///< the dispense it belongs to; none in training
-  TrialKind kind = TrialKind::scoop;
-  std::string cell;         ///< cell name (models are per cell + material)
-  std::string material;     ///< material name
-  bool training = false;    ///< collected by `granular train`
-  double started_s = 0.0;   ///< clock time when the action began
-  double duration_s = 0.0;  ///< action plus the scale wait that measured it
-  std::map<std::string, double> inputs;
-  std::map<std::string, double> outcome;
+/// What every trial has, whatever its kind.
+struct TrialHeader {
+  std::int64_t id = 0;                        ///< assigned by the store
+  std::optional<std::int64_t> dispense_id{};  ///< the dispense it belongs to; none in training
+  std::string cell{};                         ///< cell name (models are per cell + material)
+  std::string material{};                     ///< material name
+  bool training = false;                      ///< collected by `granular train`
+  double started_s = 0.0;                     ///< clock time when the action began
+  double duration_s = 0.0;                    ///< action plus the scale wait that measured it
+};
+
+/// A scoop along the planned path. Inputs: the view's pile score, the source mass, what the
+/// scoop already held; outcome: what the scoop gained.
+struct ScoopTrial {
+  double score = 0.0;              ///< distribution score of the view scooped
+  double container_mg = 0.0;       ///< source container mass before the scoop
+  double inscoop_before_mg = 0.0;  ///< in the scoop before it (0: into an empty scoop)
+  double scooped_mg = 0.0;         ///< outcome: what the scoop gained
+};
+
+/// A pile stroke. Inputs: the score before it and the source mass; outcome: the score after.
+struct StrokeTrial {
+  double score_before = 0.0;  ///< distribution score before the stroke
+  double container_mg = 0.0;  ///< source container mass
+  double score_after = 0.0;   ///< outcome: distribution score after the stroke
+};
+
+/// A bulk pour. Inputs: angle, acceleration factor, what the scoop held (and, in a
+/// dispense, what the pour model predicted); outcome: what it poured off.
+struct PourTrial {
+  double angle_deg = 0.0;
+  double accel_factor = 0.0;
+  double inscoop_mg = 0.0;               ///< in the scoop before the pour
+  std::optional<double> predicted_mg{};  ///< the pour model's mean; none in training
+  double poured_mg = 0.0;                ///< outcome: what the scoop lost
+};
+
+/// A shake (vibration at a tilt). Inputs: tilt, motor duty, hold, what the scoop held;
+/// outcome: what it removed.
+struct ShakeTrial {
+  double tilt_deg = 0.0;
+  double duty = 0.0;         ///< vibration motor duty, 0-1
+  double duration_ms = 0.0;  ///< hold at the tilt
+  double inscoop_mg = 0.0;   ///< in the scoop before the shake
+  double removed_mg = 0.0;   ///< outcome: what the scoop lost
+};
+
+/// A trial's kind-specific inputs and outcome; the alternatives are in TrialKind's order.
+using TrialData = std::variant<ScoopTrial, StrokeTrial, PourTrial, ShakeTrial>;
+
+/// The kind whose struct `data` holds.
+[[nodiscard]] inline TrialKind kind_of(const TrialData& data) {
+  return static_cast<TrialKind>(data.index());
+}
+
+/// One physical action: the common fields (TrialHeader) and its typed inputs and outcome.
+/// Build one as `TrialRecord{header, ScoopTrial{...}}`.
+struct TrialRecord : TrialHeader {
+  TrialData data{};
+
+  [[nodiscard]] TrialKind kind() const { return kind_of(data); }
+  /// The kind's struct, or nullptr if the trial is of another kind.
+  template <class Trial>
+  [[nodiscard]] const Trial* get_if() const {
+    return std::get_if<Trial>(&data);
+  }
+  /// The kind's struct. Throws std::bad_variant_access if the trial is of another kind.
+  template <class Trial>
+  [[nodiscard]] const Trial& get() const {
+    return std::get<Trial>(data);
+  }
 };
 
 /// A scoop trial into an empty scoop: what the scoop model predicts from the pile score.
 /// A re-scoop's gain into a part-full scoop is another process (the load spills, the dive
-/// is shallower) and stays out of it. Scoop trials without `inscoop_before_mg` count as
-/// into an empty scoop (training trials always are).
+/// is shallower) and stays out of it. Stored scoop trials without `inscoop_before_mg` read
+/// as 0, into an empty scoop (training trials always are).
 [[nodiscard]] inline bool is_scoop_into_empty(const TrialRecord& t) {
-  if (t.kind != TrialKind::scoop) return false;
-  const auto it = t.inputs.find("inscoop_before_mg");
-  return it == t.inputs.end() || it->second < 0.5;
+  const auto* scoop = t.get_if<ScoopTrial>();
+  return scoop && scoop->inscoop_before_mg < 0.5;
 }
 
 /// The state of a dispense in the store.

@@ -55,16 +55,20 @@ class TrialStore {
   /// Appends a trial (its id is set by the store) and returns the id. Committed before it
   /// returns. Throws std::invalid_argument if a value is not finite.
   std::int64_t add_trial(const TrialRecord& trial);
-  /// Trials of `kind` recorded on `cell` with `material`, oldest first.
+  /// Trials of `kind` recorded on `cell` with `material`, oldest first. The stored columns
+  /// keep schema 1's layout (src/trial_columns.hpp): a scoop stored without
+  /// `inscoop_before_mg` reads as into an empty scoop. Throws granular::CellFault naming the
+  /// trial if one cannot be read (a value of its kind missing, a column not a JSON object).
   [[nodiscard]] std::vector<TrialRecord> trials(TrialKind kind, const std::string& cell,
                                                 const std::string& material) const;
-  /// All trials, oldest first.
+  /// All trials, oldest first. Throws as trials() does.
   [[nodiscard]] std::vector<TrialRecord> all_trials() const;
   [[nodiscard]] std::size_t trial_count(TrialKind kind, const std::string& cell,
                                         const std::string& material) const;
 
   /// Writes all trials as CSV (header + one row per trial; inputs and outcomes flattened to
-  /// one column per name that occurs, empty where a trial lacks it).
+  /// one column per stored name that occurs, `in_NAME` and `out_NAME`, empty where a trial
+  /// lacks it: another kind's name, or a pour without `predicted_mg`). Throws as trials().
   void export_trials_csv(std::ostream& out) const;
   /// Writes all dispenses as CSV (header + one row per dispense).
   void export_dispenses_csv(std::ostream& out) const;

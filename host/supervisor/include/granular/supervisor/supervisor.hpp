@@ -79,8 +79,9 @@ class Supervisor {
   SceneAssessment assess(Run& run, double container_mg);
   double measure_source_mg(const Run& run);
   double measure_inscoop_mg(const Run& run);
-  void record(Run& run, store::TrialKind kind, double started_s,
-              std::map<std::string, double> inputs, std::map<std::string, double> outcome);
+  /// Commits a trial of this dispense that began at `started_s` and ends now, then lets the
+  /// timing model and (scoops into an empty scoop, pours) the models take it.
+  void record(Run& run, double started_s, store::TrialData data);
   void pile_and_scoop(Run& run, bool allow_pile);
   /// Scoops along perception's path, or, if a scoop of this dispense already took that
   /// band, along the path turned about the centre to an untaken band (see supervisor.cpp).

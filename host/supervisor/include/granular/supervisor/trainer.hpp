@@ -24,8 +24,8 @@ class Trainer {
   int run_cycle(std::mt19937_64& rng);
 
  private:
-  void record(store::TrialKind kind, double started_s, std::map<std::string, double> inputs,
-              std::map<std::string, double> outcome);
+  /// Commits a training trial that began at `started_s` and ends now.
+  void record(double started_s, store::TrialData data);
   Clock& clock_;
   CellConfig cell_;
   CellPorts ports_;
