@@ -9,6 +9,7 @@ add_library(granular_supervisor STATIC
   src/fine_tuner.cpp
   src/phase_timer.cpp
   src/result_json.cpp
+  src/result_record.cpp
   src/strategy.cpp
   src/supervisor.cpp
   src/trainer.cpp)

@@ -27,23 +27,21 @@ TEST(GprModels, FitFromTheStoreAndInvert) {
       accel(0.2, 1.0), inscoop(100, 400);
   std::normal_distribution<double> noise(0.0, 1.0);
   for (int i = 0; i < 40; ++i) {
-    gs::TrialRecord s;
-    s.kind = gs::TrialKind::scoop;
-    s.cell = "c";
-    s.material = "m";
+    const gs::TrialHeader header{.cell = "c", .material = "m"};
     const double sc = score(rng), ms = mass(rng);
-    s.inputs = {{"score", sc}, {"container_mg", ms}};
-    s.outcome = {{"scooped_mg", fake::scoop_mean_mg(sc, ms) * (1 + 0.1 * noise(rng))}};
-    store.add_trial(s);
-    gs::TrialRecord q;
-    q.kind = gs::TrialKind::pour;
-    q.cell = "c";
-    q.material = "m";
+    store.add_trial(gs::TrialRecord{
+        header,
+        gs::ScoopTrial{.score = sc,
+                       .container_mg = ms,
+                       .scooped_mg = fake::scoop_mean_mg(sc, ms) * (1 + 0.1 * noise(rng))}});
     const gsv::PourParams pp{angle(rng), accel(rng)};
     const double in = inscoop(rng);
-    q.inputs = {{"angle_deg", pp.angle_deg}, {"accel_factor", pp.accel_factor}, {"inscoop_mg", in}};
-    q.outcome = {{"poured_mg", std::max(0.0, in * fake::pour_fraction(pp) + noise(rng))}};
-    store.add_trial(q);
+    store.add_trial(gs::TrialRecord{
+        header,
+        gs::PourTrial{.angle_deg = pp.angle_deg,
+                      .accel_factor = pp.accel_factor,
+                      .inscoop_mg = in,
+                      .poured_mg = std::max(0.0, in * fake::pour_fraction(pp) + noise(rng))}});
   }
   models.refit(store, "c", "m");
   ASSERT_TRUE(models.scoop().ready());

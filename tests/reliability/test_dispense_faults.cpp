@@ -18,6 +18,8 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <type_traits>
+#include <variant>
 
 #include "granular/adapters/gpr_models.hpp"
 #include "granular/cell/simulated_cell.hpp"
@@ -197,9 +199,18 @@ Outcome dispense_under(const Faults& faults) {
   }
   const auto trials = store.all_trials();
   for (std::size_t k = trials_before; k < trials.size(); ++k) {
-    EXPECT_FALSE(trials[k].inputs.empty()) << "trial " << trials[k].id << " has no inputs";
-    EXPECT_FALSE(trials[k].outcome.empty()) << "trial " << trials[k].id << " has no outcome";
-    for (const auto& [name, v] : trials[k].outcome) EXPECT_TRUE(std::isfinite(v)) << name;
+    // Every trial read back whole (the store refuses to read one that lacks a value of its
+    // kind) and with a finite outcome.
+    const double outcome = std::visit(
+        [](const auto& d) {
+          using T = std::decay_t<decltype(d)>;
+          if constexpr (std::is_same_v<T, granular::store::ScoopTrial>) return d.scooped_mg;
+          if constexpr (std::is_same_v<T, granular::store::StrokeTrial>) return d.score_after;
+          if constexpr (std::is_same_v<T, granular::store::PourTrial>) return d.poured_mg;
+          if constexpr (std::is_same_v<T, granular::store::ShakeTrial>) return d.removed_mg;
+        },
+        trials[k].data);
+    EXPECT_TRUE(std::isfinite(outcome)) << "trial " << trials[k].id;
   }
   out.robot_comm_timeouts = cell.robot_comm_timeouts();
   EXPECT_NO_THROW(granular::store::TrialStore{ts.path}) << "integrity check after the dispense";

@@ -33,13 +33,8 @@ TEST(TrialStoreCrash, KillNineLosesNoCommittedTrialAndLeavesTheDispenseRunning) 
     const std::int64_t d = store.begin_dispense(req);
     if (::write(fds[1], &d, sizeof d) != sizeof d) ::_exit(3);
     for (int i = 0;; ++i) {
-      gs::TrialRecord t;
-      t.kind = gs::TrialKind::shake;
-      t.cell = "sim";
-      t.material = "silica";
-      t.dispense_id = d;
-      t.inputs = {{"tilt_deg", i}};
-      t.outcome = {{"removed_mg", 0.1}};
+      gs::TrialRecord t{{.dispense_id = d, .cell = "sim", .material = "silica"},
+                        gs::ShakeTrial{.tilt_deg = static_cast<double>(i), .removed_mg = 0.1}};
       const std::int64_t id = store.add_trial(t);
       if (::write(fds[1], &id, sizeof id) != sizeof id) ::_exit(3);
     }

@@ -14,21 +14,14 @@ namespace gs = granular::store;
 
 namespace {
 
-gs::TrialRecord trial(gs::TrialKind kind, double duration_s, std::map<std::string, double> in,
-                      std::map<std::string, double> out) {
-  gs::TrialRecord t;
-  t.kind = kind;
-  t.duration_s = duration_s;
-  t.inputs = std::move(in);
-  t.outcome = std::move(out);
-  return t;
+gs::TrialRecord trial(double duration_s, gs::TrialData data) {
+  return gs::TrialRecord{{.duration_s = duration_s}, std::move(data)};
 }
 
 gsv::TimingModel measured_timing(double shake_s, double removed_mg) {
   gsv::TimingModel timing{gsv::SupervisorSettings{}};
-  timing.learn({}, {trial(gs::TrialKind::scoop, 8, {}, {})},
-               {trial(gs::TrialKind::pour, 5, {}, {})},
-               {trial(gs::TrialKind::shake, shake_s, {}, {{"removed_mg", removed_mg}})});
+  timing.learn({}, {trial(8, gs::ScoopTrial{})}, {trial(5, gs::PourTrial{})},
+               {trial(shake_s, gs::ShakeTrial{.removed_mg = removed_mg})});
   return timing;
 }
 
@@ -39,11 +32,11 @@ TEST(TimingModel, LearnsMeansFromTrialsAndKeepsPriorsOtherwise) {
   gsv::TimingModel t{s};
   EXPECT_FALSE(t.measured());
   EXPECT_DOUBLE_EQ(t.shake_s, s.prior_shake_s);
-  t.learn({trial(gs::TrialKind::stroke, 4, {{"score_before", 1.0}}, {{"score_after", 1.6}}),
-           trial(gs::TrialKind::stroke, 6, {{"score_before", 1.6}}, {{"score_after", 2.0}})},
-          {}, {trial(gs::TrialKind::pour, 7, {}, {})},
-          {trial(gs::TrialKind::shake, 2, {}, {{"removed_mg", 0.4}}),
-           trial(gs::TrialKind::shake, 4, {}, {{"removed_mg", 0.2}})});
+  t.learn(
+      {trial(4, gs::StrokeTrial{.score_before = 1.0, .score_after = 1.6}),
+       trial(6, gs::StrokeTrial{.score_before = 1.6, .score_after = 2.0})},
+      {}, {trial(7, gs::PourTrial{})},
+      {trial(2, gs::ShakeTrial{.removed_mg = 0.4}), trial(4, gs::ShakeTrial{.removed_mg = 0.2})});
   EXPECT_TRUE(t.measured());
   EXPECT_DOUBLE_EQ(t.stroke_s, 5.0);
   EXPECT_NEAR(t.score_gain_per_stroke, 0.5, 1e-12);
@@ -69,24 +62,15 @@ TEST(TimingModel, LearnsTheReScoopGainAndThePourMissesOfDispenses) {
   };
   // Dispense 1: first scoop 40 mg, two re-scoops of 10 mg; a training re-scoop (no
   // dispense) and dispense 2's re-scoop without a first scoop of its own are not counted.
-  t.learn(
-      {},
-      {in_dispense(
-           trial(gs::TrialKind::scoop, 6, {{"inscoop_before_mg", 0.0}}, {{"scooped_mg", 40.0}}), 1),
-       in_dispense(
-           trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 40.0}}, {{"scooped_mg", 10.0}}),
-           1),
-       in_dispense(
-           trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 50.0}}, {{"scooped_mg", 10.0}}),
-           1),
-       trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 30.0}}, {{"scooped_mg", 30.0}}),
-       in_dispense(
-           trial(gs::TrialKind::scoop, 5, {{"inscoop_before_mg", 30.0}}, {{"scooped_mg", 30.0}}),
-           2)},
-      {in_dispense(trial(gs::TrialKind::pour, 5, {{"predicted_mg", 100.0}}, {{"poured_mg", 105.0}}),
-                   1),
-       trial(gs::TrialKind::pour, 5, {}, {{"poured_mg", 50.0}})},
-      {});
+  t.learn({},
+          {in_dispense(trial(6, gs::ScoopTrial{.inscoop_before_mg = 0.0, .scooped_mg = 40.0}), 1),
+           in_dispense(trial(5, gs::ScoopTrial{.inscoop_before_mg = 40.0, .scooped_mg = 10.0}), 1),
+           in_dispense(trial(5, gs::ScoopTrial{.inscoop_before_mg = 50.0, .scooped_mg = 10.0}), 1),
+           trial(5, gs::ScoopTrial{.inscoop_before_mg = 30.0, .scooped_mg = 30.0}),
+           in_dispense(trial(5, gs::ScoopTrial{.inscoop_before_mg = 30.0, .scooped_mg = 30.0}), 2)},
+          {in_dispense(trial(5, gs::PourTrial{.predicted_mg = 100.0, .poured_mg = 105.0}), 1),
+           trial(5, gs::PourTrial{.poured_mg = 50.0})},
+          {});
   const double w = s.prior_rescoop_weight;
   EXPECT_NEAR(t.rescoop_fraction, (w * s.prior_rescoop_fraction + 0.25 + 0.25) / (w + 2), 1e-12);
   const double pw = s.prior_pour_relative_weight, p0 = s.prior_pour_relative_sd;

@@ -64,11 +64,11 @@ TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
   for (const auto& t : trials) {
     EXPECT_EQ(t.dispense_id, r.dispense_id);
     EXPECT_GT(t.duration_s, 0);
-    scoops += t.kind == gs::TrialKind::scoop;
+    scoops += t.kind() == gs::TrialKind::scoop;
     scoops_into_empty += gs::is_scoop_into_empty(t);
-    strokes += t.kind == gs::TrialKind::stroke;
-    pours += t.kind == gs::TrialKind::pour;
-    shakes += t.kind == gs::TrialKind::shake;
+    strokes += t.kind() == gs::TrialKind::stroke;
+    pours += t.kind() == gs::TrialKind::pour;
+    shakes += t.kind() == gs::TrialKind::shake;
   }
   EXPECT_EQ(scoops, r.scoops);
   EXPECT_EQ(strokes, r.pile_strokes);

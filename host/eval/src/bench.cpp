@@ -190,20 +190,13 @@ std::string to_json(const BenchReport& report) {
         {"message", row.completed ? r.message : row.message},
     };
     if (row.completed) {
-      o["dispensed_mg"] = number(r.dispensed_mg);
-      o["true_dispensed_mg"] = number(r.true_dispensed_mg);
-      o["error_mg"] = number(r.error_mg);
-      o["case"] = supervisor::to_string(r.dispense_case);
-      o["t_o_s"] = number(r.t_o_s);
-      o["t_p_s"] = number(r.t_p_s);
-      o["t_s_s"] = number(r.t_s_s);
-      o["t_d_s"] = number(r.t_d_s);
-      o["t_t_s"] = number(r.t_t_s);
-      o["scoops"] = r.scoops;
-      o["pile_strokes"] = r.pile_strokes;
-      o["bulk_pours"] = r.bulk_pours;
-      o["shakes"] = r.shakes;
-      o["portions"] = r.portions;
+      // The result's own JSON (supervisor::to_json, what `granular dispense --json` prints),
+      // of which a row keeps these keys.
+      const nlohmann::json result = nlohmann::json::parse(supervisor::to_json(r));
+      for (const char* key :
+           {"dispensed_mg", "true_dispensed_mg", "error_mg", "case", "t_o_s", "t_p_s", "t_s_s",
+            "t_d_s", "t_t_s", "scoops", "pile_strokes", "bulk_pours", "shakes", "portions"})
+        o[key] = result.at(key);
     }
     o["wall_s"] = number(row.wall_s);
     rows.push_back(o);

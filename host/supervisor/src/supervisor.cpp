@@ -216,15 +216,8 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
   r.source_mg = source_mg;
   r.strategy = request.strategy;
 
-  store::DispenseRecord record;
-  record.cell = cell_.name;
-  record.material = cell_.material.name;
-  record.strategy = to_string(request.strategy);
-  record.target_mg = request.target_mg;
-  record.tolerance_mg = cell_.tolerance_mg;
-  record.source_mg = source_mg;
-  r.dispense_id = store_.begin_dispense(record);
-  record.id = r.dispense_id;
+  r.dispense_id = store_.begin_dispense(
+      to_dispense_record(r, cell_.name, cell_.material.name, store::DispenseState::running));
 
   auto finish = [&](store::DispenseState state) {
     run.timer.stop();
@@ -233,23 +226,7 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     r.t_d_s = run.timer.seconds(Phase::adjust);
     r.t_t_s = run.timer.seconds(Phase::transfer);
     r.t_o_s = r.t_p_s + r.t_s_s + r.t_d_s;
-    record.state = state;
-    record.case_kind = to_string(r.dispense_case);
-    record.dispensed_mg = r.dispensed_mg;
-    record.true_dispensed_mg = r.true_dispensed_mg;
-    record.error_mg = r.error_mg;
-    record.within_tolerance = r.within_tolerance;
-    record.t_p_s = r.t_p_s;
-    record.t_s_s = r.t_s_s;
-    record.t_d_s = r.t_d_s;
-    record.t_t_s = r.t_t_s;
-    record.t_o_s = r.t_o_s;
-    record.scoops = r.scoops;
-    record.pile_strokes = r.pile_strokes;
-    record.bulk_pours = r.bulk_pours;
-    record.shakes = r.shakes;
-    record.message = r.message;
-    store_.finish_dispense(record);
+    store_.finish_dispense(to_dispense_record(r, cell_.name, cell_.material.name, state));
   };
 
   try {

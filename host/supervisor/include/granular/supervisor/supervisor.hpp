@@ -101,9 +101,19 @@ class Supervisor {
   TimingModel timing_;
 };
 
+/// The store's record of `result`, a dispense on `cell` with `material` now in `state`: the
+/// request (strategy, target, tolerance, source), the result fields and the message; its id is
+/// `result.dispense_id`. The one place a DispenseResult becomes a DispenseRecord (the store
+/// sets the start and finish times). Does not fail.
+[[nodiscard]] store::DispenseRecord to_dispense_record(const DispenseResult& result,
+                                                       const std::string& cell,
+                                                       const std::string& material,
+                                                       store::DispenseState state);
+
 /// The JSON object `granular dispense --json` prints (keys: target_mg, dispensed_mg,
 /// true_dispensed_mg, error_mg, within_tolerance, case, strategy, t_o_s, t_p_s, t_s_s, t_d_s,
-/// t_t_s, scoops, pile_strokes, bulk_pours, shakes, and more).
+/// t_t_s, scoops, pile_strokes, bulk_pours, shakes, and more; a value that is not finite is
+/// null). The one place a DispenseResult becomes JSON; the bench's rows reuse it.
 [[nodiscard]] std::string to_json(const DispenseResult& result);
 
 }  // namespace granular::supervisor
