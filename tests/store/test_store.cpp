@@ -226,7 +226,7 @@ TEST(TrialStore, ExportsCsvWithOneColumnPerNamedValue) {
 }
 
 // One round trip per trial kind: every typed field is written to the columns and read back
-// bit for bit, with the header.
+// bit for bit (operator== compares every field exactly), with the header.
 TEST(TrialStore, ScoopTrialRoundTrips) {
   const gs::TrialRecord in{header(true), gs::ScoopTrial{.score = 2.0 / 3.0,
                                                         .container_mg = 2086.0,
@@ -234,12 +234,7 @@ TEST(TrialStore, ScoopTrialRoundTrips) {
                                                         .scooped_mg = 12.345678901234567}};
   const gs::TrialRecord out = round_trip("rt-scoop.sqlite", in);
   ASSERT_NE(out.get_if<gs::ScoopTrial>(), nullptr);
-  const auto& a = in.get<gs::ScoopTrial>();
-  const auto& b = out.get<gs::ScoopTrial>();
-  EXPECT_EQ(b.score, a.score);
-  EXPECT_EQ(b.container_mg, a.container_mg);
-  EXPECT_EQ(b.inscoop_before_mg, a.inscoop_before_mg);
-  EXPECT_EQ(b.scooped_mg, a.scooped_mg);
+  EXPECT_TRUE(out.data == in.data);
   EXPECT_FALSE(gs::is_scoop_into_empty(out));
 }
 
@@ -249,9 +244,7 @@ TEST(TrialStore, StrokeTrialRoundTrips) {
       gs::StrokeTrial{.score_before = 1.0 / 7.0, .container_mg = 1500.5, .score_after = 2.25}};
   const gs::TrialRecord out = round_trip("rt-stroke.sqlite", in);
   ASSERT_NE(out.get_if<gs::StrokeTrial>(), nullptr);
-  EXPECT_EQ(out.get<gs::StrokeTrial>().score_before, 1.0 / 7.0);
-  EXPECT_EQ(out.get<gs::StrokeTrial>().container_mg, 1500.5);
-  EXPECT_EQ(out.get<gs::StrokeTrial>().score_after, 2.25);
+  EXPECT_TRUE(out.data == in.data);
   EXPECT_EQ(out.get_if<gs::ScoopTrial>(), nullptr);
 }
 
@@ -263,20 +256,16 @@ TEST(TrialStore, PourTrialRoundTripsWithAndWithoutAPrediction) {
                                                        .poured_mg = 98.5}};
   const gs::TrialRecord out = round_trip("rt-pour.sqlite", in);
   ASSERT_NE(out.get_if<gs::PourTrial>(), nullptr);
-  const auto& b = out.get<gs::PourTrial>();
-  EXPECT_EQ(b.angle_deg, 47.25);
-  EXPECT_EQ(b.accel_factor, 0.1 * 3);
-  EXPECT_EQ(b.inscoop_mg, 512.0);
-  EXPECT_EQ(b.predicted_mg, std::optional<double>(93.4));
-  EXPECT_EQ(b.poured_mg, 98.5);
+  EXPECT_TRUE(out.data == in.data);
+  EXPECT_EQ(out.get<gs::PourTrial>().predicted_mg, std::optional<double>(93.4));
 
   gs::TrialRecord training{
       header(),
       gs::PourTrial{.angle_deg = 60, .accel_factor = 0.8, .inscoop_mg = 300, .poured_mg = 42}};
   const gs::TrialRecord back = round_trip("rt-pour-training.sqlite", training);
   ASSERT_NE(back.get_if<gs::PourTrial>(), nullptr);
+  EXPECT_TRUE(back.data == training.data);
   EXPECT_FALSE(back.get<gs::PourTrial>().predicted_mg.has_value());
-  EXPECT_EQ(back.get<gs::PourTrial>().poured_mg, 42);
 }
 
 TEST(TrialStore, ShakeTrialRoundTrips) {
@@ -287,12 +276,7 @@ TEST(TrialStore, ShakeTrialRoundTrips) {
                                                         .removed_mg = -0.0125}};
   const gs::TrialRecord out = round_trip("rt-shake.sqlite", in);
   ASSERT_NE(out.get_if<gs::ShakeTrial>(), nullptr);
-  const auto& b = out.get<gs::ShakeTrial>();
-  EXPECT_EQ(b.tilt_deg, 23.5);
-  EXPECT_EQ(b.duty, 0.65);
-  EXPECT_EQ(b.duration_ms, 400.0);
-  EXPECT_EQ(b.inscoop_mg, 61.25);
-  EXPECT_EQ(b.removed_mg, -0.0125);
+  EXPECT_TRUE(out.data == in.data);
 }
 
 // A store written before the typed records (the same schema 1 columns, JSON objects of named

@@ -29,6 +29,9 @@ struct TrialHeader {
   bool training = false;                      ///< collected by `granular train`
   double started_s = 0.0;                     ///< clock time when the action began
   double duration_s = 0.0;                    ///< action plus the scale wait that measured it
+
+  /// Equal when every field is (exactly).
+  friend bool operator==(const TrialHeader&, const TrialHeader&) = default;
 };
 
 /// A scoop along the planned path. Inputs: the view's pile score, the source mass, what the
@@ -38,6 +41,9 @@ struct ScoopTrial {
   double container_mg = 0.0;       ///< source container mass before the scoop
   double inscoop_before_mg = 0.0;  ///< in the scoop before it (0: into an empty scoop)
   double scooped_mg = 0.0;         ///< outcome: what the scoop gained
+
+  /// Equal when every field is (exactly).
+  friend bool operator==(const ScoopTrial&, const ScoopTrial&) = default;
 };
 
 /// A pile stroke. Inputs: the score before it and the source mass; outcome: the score after.
@@ -45,6 +51,9 @@ struct StrokeTrial {
   double score_before = 0.0;  ///< distribution score before the stroke
   double container_mg = 0.0;  ///< source container mass
   double score_after = 0.0;   ///< outcome: distribution score after the stroke
+
+  /// Equal when every field is (exactly).
+  friend bool operator==(const StrokeTrial&, const StrokeTrial&) = default;
 };
 
 /// A bulk pour. Inputs: angle, acceleration factor, what the scoop held (and, in a
@@ -55,6 +64,9 @@ struct PourTrial {
   double inscoop_mg = 0.0;               ///< in the scoop before the pour
   std::optional<double> predicted_mg{};  ///< the pour model's mean; none in training
   double poured_mg = 0.0;                ///< outcome: what the scoop lost
+
+  /// Equal when every field is (exactly).
+  friend bool operator==(const PourTrial&, const PourTrial&) = default;
 };
 
 /// A shake (vibration at a tilt). Inputs: tilt, motor duty, hold, what the scoop held;
@@ -65,6 +77,9 @@ struct ShakeTrial {
   double duration_ms = 0.0;  ///< hold at the tilt
   double inscoop_mg = 0.0;   ///< in the scoop before the shake
   double removed_mg = 0.0;   ///< outcome: what the scoop lost
+
+  /// Equal when every field is (exactly).
+  friend bool operator==(const ShakeTrial&, const ShakeTrial&) = default;
 };
 
 /// A trial's kind-specific inputs and outcome; the alternatives are in TrialKind's order.
