@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
@@ -13,7 +14,7 @@ namespace granular::adapters {
 
 EgmRobot::EgmRobot(egm::EgmClient& client, const motion::Primitives& primitives,
                    EgmRobotSettings settings)
-    : client_(client), primitives_(primitives), settings_(settings) {
+    : client_(client), primitives_(primitives), settings_(std::move(settings)) {
   try {
     q_ = client_.read_feedback();
   } catch (const std::exception& e) {
@@ -117,7 +118,7 @@ supervisor::Refusal EgmRobot::try_scoop(const ScoopPath& p, ScoopDive dive) {
   const double pitch_deg =
       dive == ScoopDive::keep_load ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
   return try_run("scoop", [&] {
-    auto plan = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
+    auto plan = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
       return primitives_.try_scoop(q_, a, b, pitch_deg);
     };
     const Eigen::Vector2d a{p.start.x_mm, p.start.y_mm}, b{p.end.x_mm, p.end.y_mm};

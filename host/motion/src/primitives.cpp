@@ -386,7 +386,7 @@ Planned<PileStrokePlan> Primitives::try_pile_stroke(const JointsDeg& from,
                                                     const Eigen::Vector2d& start_mm,
                                                     const Eigen::Vector2d& end_mm) const {
   const PrimitiveSettings& s = settings_;
-  auto clamp_radius = [&](Eigen::Vector2d p, double max_r) {
+  auto clamp_radius = [&](const Eigen::Vector2d& p, double max_r) {
     const double r = p.norm();
     return r > max_r ? Eigen::Vector2d(p * (max_r / r)) : p;
   };

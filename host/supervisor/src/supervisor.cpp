@@ -153,13 +153,13 @@ double Supervisor::measure_inscoop_mg(const Run& run) {
   return run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
 }
 
-void Supervisor::record(Run& run, double started_s, store::TrialData data) {
+void Supervisor::record(Run& run, double started_s, const store::TrialData& data) {
   store::TrialRecord t{{.dispense_id = run.result.dispense_id,
                         .cell = cell_.name,
                         .material = cell_.material.name,
                         .started_s = started_s,
                         .duration_s = clock_.now_s() - started_s},
-                       std::move(data)};
+                       data};
   t.id = store_.add_trial(t);
   timing_.observe(t);
   // Online update: the models take each scoop and pour as it happens, so the next plan of

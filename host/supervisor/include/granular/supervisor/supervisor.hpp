@@ -81,7 +81,7 @@ class Supervisor {
   double measure_inscoop_mg(const Run& run);
   /// Commits a trial of this dispense that began at `started_s` and ends now, then lets the
   /// timing model and (scoops into an empty scoop, pours) the models take it.
-  void record(Run& run, double started_s, store::TrialData data);
+  void record(Run& run, double started_s, const store::TrialData& data);
   /// Scoops until the scoop no longer holds too little: each round a view, the score to
   /// build, a pile (edge case, empty scoop), one scoop, and (edge case) a stalled source's
   /// portion. Throws CellFault when the cell's scoops run out.
