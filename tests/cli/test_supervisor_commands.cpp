@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/cli_runner.hpp"
 #include "common/fake_cell.hpp"
 #include "common/scratch.hpp"
 #include "granular/cli/supervisor_commands.hpp"
@@ -67,20 +68,9 @@ struct Cli {
     };
   }
   /// Runs the command line; returns stdout.
-  std::string run(std::vector<std::string> args) {
-    std::vector<const char*> argv{"granular"};
-    for (auto& a : args) argv.push_back(a.c_str());
-    // A fresh program per command line, as in a process.
-    CLI::App app{"granular"};
-    granular::cli::add_supervisor_commands(app, b);
-    testing::internal::CaptureStdout();
-    try {
-      app.parse(static_cast<int>(argv.size()), const_cast<char**>(argv.data()));
-    } catch (...) {
-      testing::internal::GetCapturedStdout();
-      throw;
-    }
-    return testing::internal::GetCapturedStdout();
+  std::string run(const std::vector<std::string>& args) {
+    return granular::testing::run_cli(
+        [this](CLI::App& app) { granular::cli::add_supervisor_commands(app, b); }, args);
   }
   gsv::CellBackends b;
   std::string store;

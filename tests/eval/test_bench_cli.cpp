@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/cli_runner.hpp"
 #include "fake_backends.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/eval/commands.hpp"
@@ -16,23 +17,13 @@ namespace {
 
 struct Cli {
   Backends fake;
-  std::string run(std::vector<std::string> args) {
-    std::vector<const char*> argv{"granular"};
-    for (auto& a : args) argv.push_back(a.c_str());
-    CLI::App app{"granular"};
-    granular::eval::add_eval_commands(app, fake.b);
-    testing::internal::CaptureStdout();
-    try {
-      app.parse(static_cast<int>(argv.size()), const_cast<char**>(argv.data()));
-    } catch (...) {
-      testing::internal::GetCapturedStdout();
-      throw;
-    }
-    return testing::internal::GetCapturedStdout();
+  std::string run(const std::vector<std::string>& args) {
+    return granular::testing::run_cli(
+        [this](CLI::App& app) { granular::eval::add_eval_commands(app, fake.b); }, args);
   }
-  std::string error_of(std::vector<std::string> args) {
+  std::string error_of(const std::vector<std::string>& args) {
     try {
-      run(std::move(args));
+      run(args);
     } catch (const granular::UsageError& e) {
       return e.what();
     }

@@ -10,6 +10,8 @@
 #include <random>
 #include <vector>
 
+#include "granular/perception/calibration.hpp"
+
 namespace granular::perception::testing {
 
 struct Shape {
@@ -124,5 +126,14 @@ struct Scene {
     return img;
   }
 };
+
+/// The calibration that matches a scene exactly (its centre, radius and scale).
+inline Calibration calibration_of(const Scene& s) {
+  Calibration c;
+  c.centre_px = s.centre_px;
+  c.radius_px = s.radius_px;
+  c.mm_per_px = s.mm_per_px;
+  return c;
+}
 
 }  // namespace granular::perception::testing

@@ -8,19 +8,12 @@
 #include "scene.hpp"
 
 namespace gp = granular::perception;
+using gp::testing::calibration_of;
 using gp::testing::Scene;
 using gp::testing::Shape;
 using Kind = Shape::Kind;
 
 namespace {
-
-gp::Calibration calibration_of(const Scene& s) {
-  gp::Calibration c;
-  c.centre_px = s.centre_px;
-  c.radius_px = s.radius_px;
-  c.mm_per_px = s.mm_per_px;
-  return c;
-}
 
 gp::Analysis analyse_scene(const Scene& scene, double mass_mg) {
   return gp::analyse(scene.render(), mass_mg, 1.5, calibration_of(scene));

@@ -9,19 +9,12 @@
 #include "scene.hpp"
 
 namespace gp = granular::perception;
+using gp::testing::calibration_of;
 using gp::testing::Scene;
 using gp::testing::Shape;
 using Kind = Shape::Kind;
 
 namespace {
-
-gp::Calibration calibration_of(const Scene& s) {
-  gp::Calibration c;
-  c.centre_px = s.centre_px;
-  c.radius_px = s.radius_px;
-  c.mm_per_px = s.mm_per_px;
-  return c;
-}
 
 // The same rendered scene analysed with uniform height and with intensity-to-thickness, and
 // each one's mass-centroid error against the scene's truth.

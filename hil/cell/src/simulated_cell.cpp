@@ -61,20 +61,6 @@ world::MaterialPreset load_material(const std::string& name) {
   }
 }
 
-motion::Primitives make_primitives(const supervisor::CellConfig& c) {
-  motion::CellGeometry g;
-  auto container = [](const supervisor::ContainerGeometry& k) {
-    return motion::Container{
-        Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
-                        k.floor_centre_in_base_mm[2]),
-        k.inner_diameter_mm, k.wall_height_mm};
-  };
-  g.source = container(c.source);
-  g.target = container(c.target);
-  return motion::Primitives(
-      g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
-}
-
 /// The simulated camera: renders the world at the clock's time.
 class WorldCamera final : public perception::Camera {
  public:
@@ -104,7 +90,7 @@ struct SimulatedCell::Parts {
         board(adc, static_cast<std::uint8_t>(c.can.node_id)),
         client(clock, host_can ? *host_can : *host_bus, static_cast<std::uint8_t>(c.can.node_id)),
         truth(world),
-        primitives(make_primitives(c)),
+        primitives(adapters::primitives_for(c)),
         robot_egm(network.endpoint(kRobotEgm)),
         host_egm(network.endpoint(kHostEgm)),
         host_egm_link(faults.wrap_host_egm ? faults.wrap_host_egm(*host_egm, clock) : nullptr),

@@ -170,4 +170,18 @@ void EgmRobot::empty_into_source() {
       [&] { return primitives_.bulk_pour(q_, settings_.empty_angle_deg, 1.0); });
 }
 
+motion::Primitives primitives_for(const supervisor::CellConfig& cell) {
+  auto container = [](const supervisor::ContainerGeometry& k) {
+    return motion::Container{
+        Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
+                        k.floor_centre_in_base_mm[2]),
+        k.inner_diameter_mm, k.wall_height_mm};
+  };
+  motion::CellGeometry g;
+  g.source = container(cell.source);
+  g.target = container(cell.target);
+  return motion::Primitives(
+      g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
+}
+
 }  // namespace granular::adapters

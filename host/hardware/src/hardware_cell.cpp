@@ -19,20 +19,6 @@
 namespace granular::hardware {
 namespace {
 
-motion::Primitives make_primitives(const supervisor::CellConfig& c) {
-  auto container = [](const supervisor::ContainerGeometry& k) {
-    return motion::Container{
-        Eigen::Vector3d(k.floor_centre_in_base_mm[0], k.floor_centre_in_base_mm[1],
-                        k.floor_centre_in_base_mm[2]),
-        k.inner_diameter_mm, k.wall_height_mm};
-  };
-  motion::CellGeometry g;
-  g.source = container(c.source);
-  g.target = container(c.target);
-  return motion::Primitives(
-      g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
-}
-
 std::unique_ptr<perception::Camera> open_camera(const supervisor::CameraConfig& c) {
   if (c.device == "sim")
     throw UsageError("camera device \"sim\" exists only in the simulated cell");
@@ -55,7 +41,7 @@ struct HardwareCell::Parts {
       : config(c),
         bus(can::open_bus(c.can.interface)),
         client(clock, *bus, static_cast<std::uint8_t>(c.can.node_id)),
-        primitives(make_primitives(c)),
+        primitives(adapters::primitives_for(c)),
         egm_transport("0.0.0.0", static_cast<std::uint16_t>(c.robot.egm_port)),
         egm_client(clock, egm_transport, egm_config(c)),
         camera(open_camera(c.camera)),

@@ -9,6 +9,7 @@
 
 #include "granular/egm/client.hpp"
 #include "granular/motion/primitives.hpp"
+#include "granular/supervisor/cell_config.hpp"
 #include "granular/supervisor/ports.hpp"
 
 namespace granular::adapters {
@@ -79,5 +80,11 @@ class EgmRobot final : public RobotPort {
   EgmRobotSettings settings_;
   motion::JointsDeg q_{};
 };
+
+/// The motion primitives of a cell: its source and target containers (floor centre in the
+/// robot base frame, inner diameter, wall height) and the primitive settings of
+/// default_motion_data_dir()/primitives.yaml. Throws granular::UsageError when the settings
+/// cannot be read.
+[[nodiscard]] motion::Primitives primitives_for(const supervisor::CellConfig& cell);
 
 }  // namespace granular::adapters
