@@ -13,13 +13,13 @@ Trainer::Trainer(Clock& clock, CellConfig cell, CellPorts ports, store::TrialSto
     throw std::invalid_argument("Trainer: scale, robot and perception ports are required");
 }
 
-void Trainer::record(double started_s, store::TrialData data) {
+void Trainer::record(double started_s, const store::TrialData& data) {
   store_.add_trial(store::TrialRecord{{.cell = cell_.name,
                                        .material = cell_.material.name,
                                        .training = true,
                                        .started_s = started_s,
                                        .duration_s = clock_.now_s() - started_s},
-                                      std::move(data)});
+                                      data});
   ++added_;
 }
 

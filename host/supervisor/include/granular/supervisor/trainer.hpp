@@ -25,7 +25,7 @@ class Trainer {
 
  private:
   /// Commits a training trial that began at `started_s` and ends now.
-  void record(double started_s, store::TrialData data);
+  void record(double started_s, const store::TrialData& data);
   Clock& clock_;
   CellConfig cell_;
   CellPorts ports_;
