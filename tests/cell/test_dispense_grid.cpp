@@ -80,7 +80,11 @@ TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
   EXPECT_NEAR(*r.true_dispensed_mg, g.target_mg, 1.0) << gsv::to_json(r);
   EXPECT_NEAR(cell.world().mass_in_target_mg(), *r.true_dispensed_mg, 1e-9);
   EXPECT_TRUE(r.within_tolerance) << r.message;
-  EXPECT_EQ(r.dispense_case, g.source_mg < 3000 ? gsv::DispenseCase::edge : r.dispense_case);
+  // Under the cell's edge-case limit a source is an edge case whatever the models say. A
+  // fuller one can be an edge case too (when the scoop model predicts that a scoop of the
+  // view takes too little, as for seed 3's layouts here), so that side asserts nothing.
+  if (g.source_mg < cell.config().limits.edge_case_below_mg)
+    EXPECT_EQ(r.dispense_case, gsv::DispenseCase::edge);
 }
 
 INSTANTIATE_TEST_SUITE_P(TargetsSourcesSeeds, DispenseGrid,

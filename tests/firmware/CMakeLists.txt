@@ -13,8 +13,8 @@ set(GRANULAR_FIRMWARE_TESTS
 
 if(CMAKE_CROSSCOMPILING)
   foreach(test IN LISTS GRANULAR_FIRMWARE_TESTS)
-    string(REPLACE "test_" "test_firmware_" target_test ${test})
-    granular_add_qemu_test(${target_test} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${test}.cpp)
+    # Registered as firmware_target_<test> (firmware/boards/qemu_mps2).
+    granular_add_qemu_test(${test} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${test}.cpp)
   endforeach()
 else()
   foreach(test IN LISTS GRANULAR_FIRMWARE_TESTS)

@@ -265,6 +265,7 @@ TEST(DispenseFaults, DuplicatedCanFrames) {
   const Outcome o = dispense_under(f);
   ASSERT_NE(o.can, nullptr);
   EXPECT_GT(o.can->duplicated, 10u);
+  EXPECT_TRUE(o.succeeded) << "a duplicate frame is recognised by its sequence: " << o.message;
 }
 
 TEST(DispenseFaults, DelayedCanFrames) {
@@ -274,6 +275,7 @@ TEST(DispenseFaults, DelayedCanFrames) {
   const Outcome o = dispense_under(f);
   ASSERT_NE(o.can, nullptr);
   EXPECT_GT(o.can->delayed, 100u);
+  EXPECT_TRUE(o.succeeded) << "delays under the command timeout change nothing: " << o.message;
 }
 
 TEST(DispenseFaults, BusOffInTheMiddle) {
@@ -282,6 +284,7 @@ TEST(DispenseFaults, BusOffInTheMiddle) {
   f.bus_off_for = 1s;
   const Outcome o = dispense_under(f);
   EXPECT_GE(o.bus_off_ms, 990) << "the dispense ended before the bus-off";
+  EXPECT_TRUE(o.succeeded) << "commands lost in a 1 s bus-off are re-sent: " << o.message;
 }
 
 TEST(DispenseFaults, FivePercentEgmPacketLoss) {
@@ -290,4 +293,6 @@ TEST(DispenseFaults, FivePercentEgmPacketLoss) {
   const Outcome o = dispense_under(f);
   ASSERT_NE(o.egm, nullptr);
   EXPECT_GT(o.egm->dropped, 100u);
+  EXPECT_TRUE(o.succeeded) << "the robot holds its last reference through lost packets: "
+                           << o.message;
 }
