@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "common/cli_runner.hpp"
@@ -50,6 +52,22 @@ class FakeModels : public gsv::ModelSet {
   }
   fake::FakeScoopModel scoop_;
   fake::FakePourModel pour_;
+};
+
+/// A hardware session that counts how many are open at once (shared counters).
+class CountedSession : public FakeSession {
+ public:
+  CountedSession(const gsv::CellConfig& c, std::shared_ptr<int> open, std::shared_ptr<int> most)
+      : FakeSession(c, 2500.0, 7), open_(std::move(open)) {
+    ++*open_;
+    *most = std::max(*most, *open_);
+  }
+  ~CountedSession() override { --*open_; }
+  CountedSession(const CountedSession&) = delete;
+  CountedSession& operator=(const CountedSession&) = delete;
+
+ private:
+  std::shared_ptr<int> open_;
 };
 
 struct Cli {
@@ -178,3 +196,36 @@ TEST(Commands, StatusAndTrain) {
   EXPECT_NE(trained.find("models ready"), std::string::npos) << trained;
   EXPECT_THROW(cli.run({"train", "--trials", "-1", "--store", cli.store}), granular::UsageError);
 }
+
+namespace {
+
+// A hardware cell's transports (the EGM port the controller streams to) serve one session at a
+// time, as the real HardwareCell's bind does: a dispense on a store without trained models
+// trains first and must not hold its own session open while training opens another.
+TEST(SupervisorCommands, ADispenseThatTrainsFirstOpensOneHardwareSessionAtATime) {
+  Cli cli;
+  auto open = std::make_shared<int>(0);
+  auto most = std::make_shared<int>(0);
+  auto opened = std::make_shared<int>(0);
+  cli.b.open_hardware = [open, most,
+                         opened](const gsv::CellConfig& c) -> std::unique_ptr<gsv::CellSession> {
+    if (*open > 0) throw granular::CellFault("EGM UDP: bind 0.0.0.0:6511: Address already in use");
+    ++*opened;
+    return std::make_unique<CountedSession>(c, open, most);
+  };
+  gsv::CellConfig hw = gsv::builtin_simulated_cell();
+  hw.kind = "hardware";
+  hw.name = "lab";
+  const std::string hw_file = write_file("hw-train.yaml", gsv::to_yaml(hw));
+  try {
+    cli.run({"dispense", "--target", "50", "--cell", hw_file, "--store", cli.store,
+             "--train-trials", "4", "--json"});
+  } catch (const granular::CellFault& e) {
+    EXPECT_EQ(std::string(e.what()).find("already in use"), std::string::npos) << e.what();
+  }
+  EXPECT_GE(*opened, 3) << "the dispense's first session, training's, and the dispense's own";
+  EXPECT_EQ(*most, 1) << "two hardware sessions were open at once";
+  EXPECT_EQ(*open, 0) << "a session outlived the command";
+}
+
+}  // namespace

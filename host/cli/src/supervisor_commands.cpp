@@ -158,6 +158,10 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
                    "granular: no trained models for %s / %s: collecting %d training "
                    "trials first\n",
                    cell.name.c_str(), cell.material.name.c_str(), d.train_trials);
+      // The cell is closed while training opens its own, and opened again after: a hardware
+      // cell's transports (its EGM port, its CAN socket) serve one session at a time.
+      ports = CellPorts{};
+      session.reset();
       train(backends, config, o, store, d.train_trials, show);
       models->refit(store, cell.name, cell.material.name);
       session = open_session(backends, config, o);  // a fresh cell for the dispense itself
