@@ -41,19 +41,6 @@ class FakeSession : public gsv::CellSession {
   fake::FakeCell cell_;
 };
 
-class FakeModels : public gsv::ModelSet {
- public:
-  explicit FakeModels(bool ready) { scoop_.is_ready = ready; }
-  gsv::ScoopModel& scoop() override { return scoop_; }
-  gsv::PourModel& pour() override { return pour_; }
-  void refit(const granular::store::TrialStore& store, const std::string& cell,
-             const std::string& material) override {
-    scoop_.is_ready = store.trial_count(granular::store::TrialKind::scoop, cell, material) >= 3;
-  }
-  fake::FakeScoopModel scoop_;
-  fake::FakePourModel pour_;
-};
-
 /// A hardware session that counts how many are open at once (shared counters).
 class CountedSession : public FakeSession {
  public:
@@ -80,7 +67,7 @@ struct Cli {
       return std::make_unique<FakeSession>(c, o.container_mg, static_cast<unsigned>(o.seed));
     };
     b.make_models = [this](const granular::store::TrialStore& s, const gsv::CellConfig& c) {
-      auto m = std::make_unique<FakeModels>(false);
+      auto m = std::make_unique<fake::FakeModels>();
       m->refit(s, c.name, c.material.name);
       return m;
     };

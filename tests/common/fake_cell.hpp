@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "granular/common/angles.hpp"
+#include "granular/store/store.hpp"
 #include "granular/supervisor/ports.hpp"
+#include "granular/supervisor/session.hpp"
 
 namespace fake {
 
@@ -196,6 +198,22 @@ class FakePourModel : public gsv::PourModel {
   void add(const gsv::PourParams&, double, double) override { ++added; }
   int added = 0;
   mutable std::vector<int> known_at_plan;  ///< how many pours the model had taken at each plan
+};
+
+/// The stand-in models as a ModelSet: ready once the store holds 3 scoop trials of the cell
+/// and material (refit), counting the refits.
+class FakeModels : public gsv::ModelSet {
+ public:
+  gsv::ScoopModel& scoop() override { return scoop_; }
+  gsv::PourModel& pour() override { return pour_; }
+  void refit(const granular::store::TrialStore& store, const std::string& cell,
+             const std::string& material) override {
+    scoop_.is_ready = store.trial_count(granular::store::TrialKind::scoop, cell, material) >= 3;
+    ++refits;
+  }
+  FakeScoopModel scoop_;
+  FakePourModel pour_;
+  int refits = 0;
 };
 
 }  // namespace fake

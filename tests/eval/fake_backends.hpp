@@ -32,20 +32,6 @@ class FakeSession : public gsv::CellSession {
   fake::FakeCell cell_;
 };
 
-class FakeModels : public gsv::ModelSet {
- public:
-  gsv::ScoopModel& scoop() override { return scoop_; }
-  gsv::PourModel& pour() override { return pour_; }
-  void refit(const granular::store::TrialStore& store, const std::string& cell,
-             const std::string& material) override {
-    scoop_.is_ready = store.trial_count(granular::store::TrialKind::scoop, cell, material) >= 3;
-    ++refits;
-  }
-  fake::FakeScoopModel scoop_;
-  fake::FakePourModel pour_;
-  int refits = 0;
-};
-
 struct Backends {
   Backends() {
     b.open_simulated = [this](const gsv::CellConfig& c, const gsv::SimulatedCellOptions& o) {
@@ -54,7 +40,7 @@ struct Backends {
       return std::make_unique<FakeSession>(c, o.container_mg, static_cast<unsigned>(o.seed));
     };
     b.make_models = [this](const granular::store::TrialStore& s, const gsv::CellConfig& c) {
-      auto m = std::make_unique<FakeModels>();
+      auto m = std::make_unique<fake::FakeModels>();
       m->refit(s, c.name, c.material.name);
       ++models_made;
       return m;
