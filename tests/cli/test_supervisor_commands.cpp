@@ -31,6 +31,7 @@ class FakeSession : public gsv::CellSession {
     if (!config_.simulated()) p.truth = nullptr;
     return p;
   }
+  gsv::TruthProbe* referee() override { return config_.simulated() ? &cell_ : nullptr; }
   std::vector<std::pair<std::string, std::string>> status() override {
     return {{"scale", fmt::format("{:.1f} mg", cell_.in_source_mg())}};
   }

@@ -2,7 +2,9 @@
 // defines them, failures, seeds, the JSON keys and the text tables.
 #include <gtest/gtest.h>
 
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "granular/common/errors.hpp"
 #include "granular/eval/bench.hpp"
@@ -14,12 +16,17 @@ using granular::UsageError;
 
 namespace {
 
-/// Times per strategy: gpr t_o = 20 + index, baseline 50 + 2 index, oracle 15 + index;
-/// request 3 with baseline fails; request 2 with gpr misses its tolerance.
+/// Times per strategy: gpr t_o = 20 + index, baseline 50 + 2 index, gpr-no-pour 30 + index,
+/// oracle 15 + index; request 3 with baseline fails; request 2 with gpr misses its tolerance.
+/// With `truth`, results carry a true dispensed mass: 0.2 mg under the scale's, except
+/// baseline's request 1, where the truth is 1.3 mg over the target (the scale said +0.5).
 class ScriptedRunner : public RequestRunner {
  public:
   DispenseResult run(const BenchRequest& q, Strategy s, std::uint64_t seed) override {
-    calls.push_back({q.index, s, seed});
+    {
+      const std::lock_guard lock(mutex);
+      calls.push_back({q.index, s, seed});
+    }
     if (q.index == 3 && s == Strategy::baseline) throw CellFault("scoops ran out");
     DispenseResult r;
     r.target_mg = q.target_mg;
@@ -27,13 +34,22 @@ class ScriptedRunner : public RequestRunner {
     const double i = q.index;
     r.t_p_s = 1.0 * i;
     r.t_s_s = 5.0;
-    r.t_d_s = (s == Strategy::gpr ? 15.0 : s == Strategy::baseline ? 45.0 + i : 10.0);
+    r.t_d_s = (s == Strategy::gpr           ? 15.0
+               : s == Strategy::baseline    ? 45.0 + i
+               : s == Strategy::gpr_no_pour ? 25.0
+                                            : 10.0);
     r.t_o_s = r.t_p_s + r.t_s_s + r.t_d_s;
+    r.tolerance_mg = 1.0;
     r.within_tolerance = !(q.index == 2 && s == Strategy::gpr);
     r.error_mg = r.within_tolerance ? 0.5 : 1.5;
     r.dispensed_mg = q.target_mg + r.error_mg;
+    if (truth)
+      r.true_dispensed_mg =
+          q.index == 1 && s == Strategy::baseline ? q.target_mg + 1.3 : r.dispensed_mg - 0.2;
     return r;
   }
+  bool truth = false;
+  std::mutex mutex;
   struct Call {
     int index;
     Strategy strategy;
@@ -58,14 +74,21 @@ TEST(Bench, RunsEveryRequestStrategyAndSeedInOrder) {
   const auto report = run_bench(runner, three(), o, [&](int done, int total, const BenchRow&) {
     progress.emplace_back(done, total);
   });
+  // Each strategy's runs in the suite's order (its lane), one strategy after the other.
   ASSERT_EQ(runner.calls.size(), 12u);
   EXPECT_EQ(runner.calls[0].index, 1);
   EXPECT_EQ(runner.calls[0].strategy, Strategy::gpr);
   EXPECT_EQ(runner.calls[0].seed, 11u);
-  EXPECT_EQ(runner.calls[1].strategy, Strategy::baseline);
-  EXPECT_EQ(runner.calls[1].seed, 11u);  // both strategies on the same world
-  EXPECT_EQ(runner.calls[2].seed, 111u);
-  EXPECT_EQ(runner.calls[4].index, 2);
+  EXPECT_EQ(runner.calls[1].seed, 111u);
+  EXPECT_EQ(runner.calls[2].index, 2);
+  EXPECT_EQ(runner.calls[6].strategy, Strategy::baseline);
+  EXPECT_EQ(runner.calls[6].seed, 11u);  // both strategies on the same world
+  // The rows in the suite's order: request, seed, strategy.
+  EXPECT_EQ(report.rows[0].strategy, Strategy::gpr);
+  EXPECT_EQ(report.rows[1].strategy, Strategy::baseline);
+  EXPECT_EQ(report.rows[1].seed, 11u);
+  EXPECT_EQ(report.rows[2].seed, 111u);
+  EXPECT_EQ(report.rows[4].request.index, 2);
   ASSERT_EQ(report.rows.size(), 12u);
   ASSERT_EQ(progress.size(), 13u);
   EXPECT_EQ(progress.front(), std::make_pair(0, 12));
@@ -124,14 +147,20 @@ TEST(Bench, JsonHasExactlyTheDocumentedKeys) {
   const auto j = nlohmann::json::parse(to_json(r));
   std::set<std::string> top;
   for (const auto& [k, v] : j.items()) top.insert(k);
-  EXPECT_EQ(top, (std::set<std::string>{"strategies", "improvement_vs_baseline", "ratio_to_oracle",
-                                        "requests"}));
+  EXPECT_EQ(top, (std::set<std::string>{"strategies", "improvement_vs", "strongest_baseline",
+                                        "improvement_vs_strongest", "improvement_vs_baseline",
+                                        "ratio_to_oracle", "requests"}));
   for (const char* s : {"gpr", "baseline"}) {
     std::set<std::string> keys;
     for (const auto& [k, v] : j["strategies"][s].items()) keys.insert(k);
-    EXPECT_EQ(keys, (std::set<std::string>{"within_tolerance_rate", "mean_t_o_s", "median_t_o_s",
-                                           "mean_t_p_s", "mean_t_s_s", "mean_t_d_s"}));
+    EXPECT_EQ(keys, (std::set<std::string>{
+                        "runs", "completed", "scored_by", "within_tolerance_rate",
+                        "mean_abs_error_mg", "max_abs_error_mg", "scale_within_tolerance_rate",
+                        "scale_mean_abs_error_mg", "scale_max_abs_error_mg", "mean_t_o_s",
+                        "median_t_o_s", "mean_t_p_s", "mean_t_s_s", "mean_t_d_s"}));
   }
+  EXPECT_EQ(j["strongest_baseline"], "baseline");
+  EXPECT_NEAR(j["improvement_vs"]["baseline"].get<double>(), 31.0 / 53.0, 1e-12);
   EXPECT_DOUBLE_EQ(j["strategies"]["baseline"]["mean_t_o_s"].get<double>(), 53.0);
   EXPECT_NEAR(j["improvement_vs_baseline"].get<double>(), 31.0 / 53.0, 1e-12);
   ASSERT_EQ(j["requests"].size(), 6u);
@@ -163,6 +192,76 @@ TEST(Bench, TextShowsRowsSummaryAndImprovement) {
       << t;
 }
 
+TEST(Bench, AccuracyIsScoredByTheTruthWithTheScalesViewBeside) {
+  ScriptedRunner runner;
+  runner.truth = true;
+  BenchOptions o;
+  o.strategies = {Strategy::gpr, Strategy::baseline};
+  const auto r = run_bench(runner, three(), o);
+  const auto& b = r.summary.at(Strategy::baseline);
+  EXPECT_EQ(b.scored_by, "truth");
+  // The scale said requests 1 and 2 landed (+0.5 mg); the truth of request 1 is +1.3 mg.
+  EXPECT_NEAR(b.scale_within_tolerance_rate, 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(b.within_tolerance_rate, 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(b.max_abs_error_mg, 1.3, 1e-9);
+  EXPECT_NEAR(b.mean_abs_error_mg, (1.3 + 0.3) / 2.0, 1e-9);
+  EXPECT_NEAR(b.scale_max_abs_error_mg, 0.5, 1e-12);
+  // gpr's request 2: the scale +1.5 mg, the truth +1.3 mg: a miss either way.
+  const auto& g = r.summary.at(Strategy::gpr);
+  EXPECT_NEAR(g.within_tolerance_rate, 2.0 / 3.0, 1e-12);
+  const auto j = nlohmann::json::parse(to_json(r));
+  EXPECT_FALSE(j["requests"][1]["within_tolerance"].get<bool>());  // baseline, request 1
+  EXPECT_TRUE(j["requests"][1]["scale_within_tolerance"].get<bool>());
+  EXPECT_NEAR(j["requests"][1]["true_error_mg"].get<double>(), 1.3, 1e-9);
+  // Without truth the scale scores, and says so.
+  ScriptedRunner plain;
+  const auto p = run_bench(plain, three(), o);
+  EXPECT_EQ(p.summary.at(Strategy::baseline).scored_by, "scale");
+  EXPECT_NEAR(p.summary.at(Strategy::baseline).within_tolerance_rate, 2.0 / 3.0, 1e-12);
+}
+
+TEST(Bench, ImprovementAgainstEachComparisonAndTheStrongest) {
+  ScriptedRunner runner;
+  BenchOptions o;
+  o.strategies = {Strategy::gpr, Strategy::baseline, Strategy::gpr_no_pour, Strategy::oracle};
+  const auto r = run_bench(runner, three(), o);
+  // gpr 22 s; baseline 53 s (two completed); gpr-no-pour t_o = i + 5 + 25: 32 s.
+  ASSERT_EQ(r.improvement_vs.size(), 2u);  // the oracle is not a comparison
+  EXPECT_NEAR(r.improvement_vs.at(Strategy::baseline), 31.0 / 53.0, 1e-12);
+  EXPECT_NEAR(r.improvement_vs.at(Strategy::gpr_no_pour), 10.0 / 32.0, 1e-12);
+  ASSERT_TRUE(r.strongest_comparison.has_value());
+  EXPECT_EQ(*r.strongest_comparison, Strategy::gpr_no_pour);
+  const auto j = nlohmann::json::parse(to_json(r));
+  EXPECT_EQ(j["strongest_baseline"], "gpr-no-pour");
+  EXPECT_NEAR(j["improvement_vs_strongest"].get<double>(), 10.0 / 32.0, 1e-12);
+  EXPECT_NEAR(j["improvement_vs"]["gpr-no-pour"].get<double>(), 10.0 / 32.0, 1e-12);
+  const std::string t = to_text(r);
+  EXPECT_NE(t.find("improvement of gpr over gpr-no-pour (t_gpr-no-pour - t_gpr) / t_gpr-no-pour: "
+                   "31.2 % (the strongest comparison)"),
+            std::string::npos)
+      << t;
+}
+
+TEST(Bench, StrategiesOnSeveralThreadsGiveTheSameRows) {
+  BenchOptions o;
+  o.strategies = {Strategy::gpr, Strategy::baseline, Strategy::gpr_no_pour, Strategy::oracle};
+  o.seeds = 2;
+  ScriptedRunner one, two;
+  const auto a = run_bench(one, three(), o);
+  o.jobs = 2;
+  const auto b = run_bench(two, three(), o);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    EXPECT_EQ(a.rows[i].strategy, b.rows[i].strategy);
+    EXPECT_EQ(a.rows[i].seed, b.rows[i].seed);
+    EXPECT_EQ(a.rows[i].completed, b.rows[i].completed);
+    EXPECT_DOUBLE_EQ(a.rows[i].result.t_o_s, b.rows[i].result.t_o_s);
+  }
+  EXPECT_EQ(two.calls.size(), one.calls.size());
+  o.jobs = 0;
+  EXPECT_THROW((void)run_bench(one, three(), o), UsageError);
+}
+
 TEST(Bench, RejectsBadOptions) {
   ScriptedRunner runner;
   BenchOptions o;
@@ -185,6 +284,9 @@ TEST(Bench, ParseStrategies) {
   EXPECT_THROW((void)parse_strategies("gpr,,baseline"), UsageError);
   EXPECT_THROW((void)parse_strategies("gpr,gpr"), UsageError);
   EXPECT_THROW((void)parse_strategies("gpr,magic"), UsageError);
+  EXPECT_EQ(parse_strategies("all").size(), 5u);
+  EXPECT_EQ(parse_strategies("baseline-saturate,gpr-no-pour"),
+            (std::vector<Strategy>{Strategy::baseline_saturate, Strategy::gpr_no_pour}));
 }
 
 TEST(ProgressBar, RendersTheFraction) {

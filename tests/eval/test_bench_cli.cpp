@@ -9,9 +9,13 @@
 #include "fake_backends.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/eval/commands.hpp"
+#include "granular/eval/seed_streams.hpp"
+#include "granular/eval/suite.hpp"
 
 using evalfake::Backends;
 using evalfake::TempPath;
+using granular::eval::kReplicateStride;
+using granular::eval::paper_suite;
 
 namespace {
 
@@ -52,21 +56,24 @@ TEST(BenchCli, PaperSuiteJsonWithEveryStrategy) {
   ASSERT_GE(cli.fake.opened.size(), 30u);
   const auto& last = cli.fake.opened.back();
   EXPECT_DOUBLE_EQ(last.container_mg, 3004);  // request 10 of Table 3
-  EXPECT_EQ(last.seed, 10u);
+  EXPECT_EQ(last.seed, paper_suite()[9].seed);
 }
 
 TEST(BenchCli, CsvSuiteSeedsAndTextTables) {
   Cli cli;
   TempPath suite("suite.csv"), store("store.sqlite");
   write(suite, "target_mg,container_mg,seed\n40,2000,5\n120,3000,6\n");
-  const auto out = cli.run({"bench", "--suite", suite.path.string(), "--strategy", "baseline",
-                            "--seeds", "3", "--store", store.path.string()});
+  const auto out =
+      cli.run({"bench", "--suite", suite.path.string(), "--strategy", "baseline", "--seeds", "3",
+               "--store", store.path.string(), "--train-trials", "12"});
   EXPECT_NE(out.find("baseline"), std::string::npos);
   EXPECT_NE(out.find("mean t_o"), std::string::npos);
-  EXPECT_EQ(cli.fake.opened.size(), 1u + 6u);  // the probe + 2 requests x 3 seeds
-  EXPECT_EQ(cli.fake.opened[1].seed, 5u);
-  EXPECT_EQ(cli.fake.opened[2].seed, 5u + 1000003u);
-  EXPECT_EQ(cli.fake.models_made, 0);  // baseline only: no models, no training
+  // The probe, 12 training cycles (the baseline learns its timing from the store too), then
+  // 2 requests x 3 seeds, the replicates kReplicateStride apart.
+  ASSERT_EQ(cli.fake.opened.size(), 1u + 12u + 6u);
+  EXPECT_EQ(cli.fake.opened[13].seed, 5u);
+  EXPECT_EQ(cli.fake.opened[14].seed, 5u + kReplicateStride);
+  EXPECT_EQ(cli.fake.models_made, 1);  // the training check; the baseline's lane has none
 }
 
 TEST(BenchCli, OutWritesTheReportAndTheStoreBesideIt) {
@@ -82,7 +89,14 @@ TEST(BenchCli, OutWritesTheReportAndTheStoreBesideIt) {
 TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
   Cli cli;
   TempPath suite("bad.csv"), store("store.sqlite"), cell("hw.yaml");
-  EXPECT_THROW(cli.run({"bench"}), CLI::RequiredError);
+  EXPECT_NE(cli.error_of({"bench"}).find("--suite is required"), std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--mismatch", "gravity"}).find("gravity"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--jobs", "0"}).find("--jobs 0"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--baseline-pile-score", "11"})
+                .find("--baseline-pile-score 11"),
+            std::string::npos);
   EXPECT_THROW(cli.run({"bench", "--suite", "paper", "--seeds", "x"}), CLI::ParseError);
   write(suite, "target_mg,container_mg,seed\n40,lots,5\n");
   EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()})

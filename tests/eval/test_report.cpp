@@ -50,10 +50,11 @@ struct SmallBench {
 
 TEST(ModelEvaluation, HoldsOutTheBenchTrialsAndBuildsALearningCurve) {
   SmallBench bench;
-  const std::size_t trials_before = bench.runner->store().all_trials().size();
-  const auto ev =
-      evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
-  EXPECT_EQ(bench.runner->store().all_trials().size(), trials_before);  // nothing written to it
+  // gpr's own store: the training trials, then gpr's runs' trials.
+  const granular::store::TrialStore& store = *bench.runner->lane_store(Strategy::gpr);
+  const std::size_t trials_before = store.all_trials().size();
+  const auto ev = evaluate_models(store, bench.runner->cell(), bench.fake.b.make_models);
+  EXPECT_EQ(store.all_trials().size(), trials_before);  // nothing written to it
   EXPECT_GE(ev.scoop_training, 12);
   EXPECT_FALSE(ev.scoop.empty());
   for (const auto& p : ev.scoop) {
@@ -65,9 +66,8 @@ TEST(ModelEvaluation, HoldsOutTheBenchTrialsAndBuildsALearningCurve) {
   for (std::size_t i = 1; i < ev.curve.size(); ++i)
     EXPECT_GT(ev.curve[i].training_trials, ev.curve[i - 1].training_trials);
   // The curve's pool: the first three quarters of all the store's scoop (or pour) trials.
-  const auto all_scoops =
-      bench.runner->store().trials(granular::store::TrialKind::scoop, bench.runner->cell().name,
-                                   bench.runner->cell().material.name);
+  const auto all_scoops = store.trials(granular::store::TrialKind::scoop, bench.runner->cell().name,
+                                       bench.runner->cell().material.name);
   const std::size_t pool = all_scoops.size() - all_scoops.size() / 4;
   EXPECT_GE(static_cast<std::size_t>(ev.curve.back().training_trials), pool);
   for (const auto& p : ev.curve) EXPECT_TRUE(std::isfinite(p.scoop_rmse_mg)) << p.training_trials;
@@ -89,7 +89,10 @@ TEST(Report, HtmlHasEveryFigureAndTable3WithThePaperRows) {
   SmallBench bench;
   const auto ev =
       evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
-  ReportInputs in{"paper", bench.runner->cell(), true};
+  ReportInputs in;
+  in.suite_name = "paper";
+  in.cell = bench.runner->cell();
+  in.paper_suite = true;
   const std::string html = render_report_html(bench.report, ev, in);
   for (const char* id :
        {"id=\"fig10-scoop\"", "id=\"fig10-pour\"", "id=\"fig11\"", "id=\"learning-curve\"",
@@ -111,8 +114,10 @@ TEST(Report, WriteReportWritesThreeFilesAndNoTemporaries) {
   std::filesystem::create_directories(dir.path);
   const auto ev =
       evaluate_models(bench.runner->store(), bench.runner->cell(), bench.fake.b.make_models);
-  write_report(dir.path, bench.report, ev, {"x.csv", bench.runner->cell(), false},
-               {{1, 50, 2086, 1}, {2, 30, 1035, 2}});
+  ReportInputs in;
+  in.suite_name = "x.csv";
+  in.cell = bench.runner->cell();
+  write_report(dir.path, bench.report, ev, in, {{1, 50, 2086, 1}, {2, 30, 1035, 2}});
   std::vector<std::string> names;
   for (const auto& e : std::filesystem::directory_iterator(dir.path))
     names.push_back(e.path().filename());

@@ -38,7 +38,8 @@ TEST(SimulatedRunner, TrainsWhenTheStoreHasNoModelsThenDispensesOnFreshWorlds) {
   const auto b = runner.run({1, 60, 1800, 42}, Strategy::baseline, 42);
   EXPECT_EQ(fake.opened.size(), opened_before + 2);
   EXPECT_EQ(b.strategy, Strategy::baseline);
-  EXPECT_EQ(runner.store().dispenses().size(), 2u);
+  // The runs went to the strategies' own stores, not the trained one.
+  EXPECT_TRUE(runner.store().dispenses().empty());
 }
 
 TEST(SimulatedRunner, ASecondBenchOnTheSameStoreDoesNotRetrain) {
@@ -57,14 +58,18 @@ TEST(SimulatedRunner, ASecondBenchOnTheSameStoreDoesNotRetrain) {
   EXPECT_EQ(second.trained_cycles(), 0);
 }
 
-TEST(SimulatedRunner, BaselineNeedsNoModels) {
+TEST(SimulatedRunner, TheBaselineLaneHasNoModelsAndAStrategyNotPreparedIsRefused) {
   Backends fake;
   TempPath store("store.sqlite");
   SimulatedRunnerOptions o;
   o.store_path = store.path;
+  o.train_trials = 3;
   SimulatedRunner runner(fake.b, o);
   runner.prepare({Strategy::baseline});
-  EXPECT_EQ(fake.models_made, 0);
+  // The store is trained (the baseline's timing and start tilt come from it too); the only
+  // models made are the training check's: the baseline's lane fits none.
+  EXPECT_EQ(runner.trained_cycles(), 3);
+  EXPECT_EQ(fake.models_made, 1);
   EXPECT_NO_THROW((void)runner.run({1, 40, 2000, 1}, Strategy::baseline, 1));
   EXPECT_THROW((void)runner.run({1, 40, 2000, 1}, Strategy::gpr, 1), granular::UsageError);
 }
@@ -158,4 +163,49 @@ TEST(SimulatedRunner, TrainingCyclesThatFaultAreSkippedUntilTooManyFail) {
       }
     }
   }
+}
+
+TEST(SimulatedRunner, StrategiesThatMustNotReadTheTruthNeverDoButTheirResultsAreScoredByIt) {
+  Backends fake;
+  fake.failing_truth = true;  // a decision that reads ports().truth fails this test
+  TempPath store("store.sqlite");
+  SimulatedRunnerOptions o;
+  o.store_path = store.path;
+  o.train_trials = 4;
+  const std::vector<Strategy> honest{Strategy::gpr, Strategy::baseline, Strategy::baseline_saturate,
+                                     Strategy::gpr_no_pour};
+  SimulatedRunner runner(fake.b, o);
+  runner.prepare(honest);
+  for (Strategy s : honest) {
+    const auto r = runner.run({1, 60, 1800, 42}, s, 42);
+    ASSERT_TRUE(r.true_dispensed_mg.has_value()) << granular::supervisor::to_string(s);
+    // The referee saw what arrived: the scale's result within what the transfer spills.
+    EXPECT_NEAR(*r.true_dispensed_mg, r.dispensed_mg, 0.2) << granular::supervisor::to_string(s);
+  }
+}
+
+TEST(SimulatedRunner, EachStrategyLearnsInItsOwnCopyOfTheTrainedStore) {
+  Backends fake;
+  TempPath store("store.sqlite");
+  SimulatedRunnerOptions o;
+  o.store_path = store.path;
+  o.train_trials = 4;
+  SimulatedRunner runner(fake.b, o);
+  runner.prepare({Strategy::gpr, Strategy::baseline});
+  const auto gpr_before = runner.digest(Strategy::gpr);
+  const auto baseline_before = runner.digest(Strategy::baseline);
+  ASSERT_TRUE(gpr_before && baseline_before);
+  EXPECT_EQ(gpr_before->sha256, baseline_before->sha256);  // both start from the trained store
+  EXPECT_EQ(gpr_before->sha256.size(), 64u);
+  const std::string trained = runner.store().trials_sha256();
+  EXPECT_EQ(gpr_before->sha256, trained);
+
+  (void)runner.run({1, 60, 1800, 42}, Strategy::gpr, 42);
+  const auto gpr_after = runner.digest(Strategy::gpr);
+  EXPECT_NE(gpr_after->sha256, gpr_before->sha256);
+  EXPECT_GT(gpr_after->trials, gpr_before->trials);
+  // Nothing gpr did reached the baseline's store or the trained one.
+  EXPECT_EQ(runner.digest(Strategy::baseline)->sha256, baseline_before->sha256);
+  EXPECT_EQ(runner.store().trials_sha256(), trained);
+  EXPECT_TRUE(runner.store().dispenses().empty());
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "granular/common/errors.hpp"
+#include "granular/eval/seed_streams.hpp"
 #include "granular/eval/suite.hpp"
 
 using granular::UsageError;
@@ -45,7 +46,7 @@ TEST(Suite, PaperSuiteIsTable3OfThePaper) {
   for (std::size_t k = 0; k < suite.size(); ++k) {
     EXPECT_DOUBLE_EQ(suite[k].target_mg, from_file[k].target_mg) << k;
     EXPECT_DOUBLE_EQ(suite[k].container_mg, from_file[k].container_mg) << k;
-    EXPECT_EQ(suite[k].seed, k + 1);
+    EXPECT_EQ(suite[k].seed, world_seed(SeedStream::paper, 1, k + 1));
     EXPECT_EQ(suite[k].index, static_cast<int>(k) + 1);
   }
   double sum = 0;

@@ -48,8 +48,7 @@ TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
   EXPECT_EQ(r.dispense_case, gsv::DispenseCase::edge);
   EXPECT_TRUE(r.within_tolerance) << r.message;
   EXPECT_NEAR(r.dispensed_mg, 60.0, 1.0);
-  ASSERT_TRUE(r.true_dispensed_mg.has_value());
-  EXPECT_NEAR(*r.true_dispensed_mg, 60.0, 1.0);
+  EXPECT_NEAR(rig.cell.in_target_mg(), 60.0, 1.0);
   EXPECT_GE(r.scoops, 1);
   EXPECT_GE(r.pile_strokes, 1);  // score 0.5 at 1500 mg scoops ~6 mg: a pile is quicker
   EXPECT_NEAR(r.t_o_s, r.t_p_s + r.t_s_s + r.t_d_s, 1e-9);
@@ -94,7 +93,7 @@ TEST(Supervisor, RegularCaseScoopsWithoutPileBuilding) {
   EXPECT_EQ(r.pile_strokes, 0);
   EXPECT_DOUBLE_EQ(r.t_p_s, 0.0);
   EXPECT_TRUE(r.within_tolerance) << r.message;
-  EXPECT_NEAR(*r.true_dispensed_mg, 45.0, 1.0);
+  EXPECT_NEAR(rig.cell.in_target_mg(), 45.0, 1.0);
   EXPECT_GE(r.bulk_pours, 1);  // ~170 mg scooped for 45 mg: pouring beats 400 shakes
 }
 
@@ -114,7 +113,7 @@ TEST(Supervisor, BaselineOnlyShakesAndStillMeetsTolerance) {
   EXPECT_EQ(r.bulk_pours, 0);
   EXPECT_GT(r.shakes, 0);
   EXPECT_TRUE(r.within_tolerance) << r.message;
-  EXPECT_NEAR(*r.true_dispensed_mg, 30.0, 1.0);
+  EXPECT_NEAR(rig.cell.in_target_mg(), 30.0, 1.0);
 }
 
 TEST(Supervisor, BaselineNeedsNoModels) {
@@ -133,7 +132,7 @@ TEST(Supervisor, OracleReadsTheTruthAndNeedsIt) {
   gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
   const auto r = sv.dispense({50.0, gsv::Strategy::oracle});
   EXPECT_TRUE(r.within_tolerance) << r.message;
-  EXPECT_NEAR(*r.true_dispensed_mg, 50.0, 1.0);
+  EXPECT_NEAR(rig.cell.in_target_mg(), 50.0, 1.0);
 }
 
 TEST(Supervisor, RefusesBadTargetsBeforeAnythingMoves) {
@@ -165,7 +164,7 @@ TEST(Supervisor, UndershootIsRecoveredByScoopingAgainNeverReportedAsSuccess) {
   EXPECT_GE(r.undershoots, 1);
   EXPECT_GE(r.scoops, 2);
   EXPECT_TRUE(r.within_tolerance) << r.message;
-  EXPECT_NEAR(*r.true_dispensed_mg, 40.0, 1.0);
+  EXPECT_NEAR(rig.cell.in_target_mg(), 40.0, 1.0);
   // Each pour was planned on a model that had taken every earlier pour of this dispense
   // (not only at its end): the plans saw 0, 1, ... pours, never fewer than were made.
   const auto& known = rig.pour_model.known_at_plan;
@@ -251,9 +250,8 @@ TEST(Supervisor, AStalledThinSourceIsDeliveredInPortions) {
   EXPECT_TRUE(r.within_tolerance) << r.message;
   EXPECT_GE(r.portions, 1);
   EXPECT_EQ(rig.cell.transfers, r.portions + 1);
-  ASSERT_TRUE(r.true_dispensed_mg.has_value());
-  EXPECT_NEAR(*r.true_dispensed_mg, 150.0, 1.0);
-  EXPECT_NEAR(r.dispensed_mg, *r.true_dispensed_mg, 0.2);
+  EXPECT_NEAR(rig.cell.in_target_mg(), 150.0, 1.0);
+  EXPECT_NEAR(r.dispensed_mg, rig.cell.in_target_mg(), 0.2);
   for (double mg : rig.cell.inscoop_at_strokes) EXPECT_EQ(mg, 0.0);
   ASSERT_EQ(rig.cell.scoop_dives.size(), static_cast<std::size_t>(r.scoops));
   EXPECT_EQ(rig.cell.scoop_dives.front(), gsv::ScoopDive::capture);
@@ -305,8 +303,8 @@ TEST(Supervisor, AFaultAfterPortionsRecordsWhatTheTargetHolds) {
   EXPECT_EQ(all[0].state, gs::DispenseState::failed);
   EXPECT_GT(all[0].dispensed_mg, 1.0);
   EXPECT_NEAR(all[0].dispensed_mg, rig.cell.in_target_mg(), 0.2);
-  ASSERT_TRUE(all[0].true_dispensed_mg.has_value());
-  EXPECT_NEAR(*all[0].true_dispensed_mg, rig.cell.in_target_mg(), 1e-9);
+  // The supervisor never reads the truth (that is the referee's, around a dispense).
+  EXPECT_FALSE(all[0].true_dispensed_mg.has_value());
   EXPECT_NE(message.find("delivered in"), std::string::npos) << message;
 }
 
@@ -338,7 +336,7 @@ TEST(Supervisor, RecoversAnUnfinishedDispenseBeforeTheNextRequest) {
   EXPECT_EQ(rig.cell.empties, 1);
   EXPECT_EQ(rig.store.dispense(crashed_id)->state, gs::DispenseState::recovered);
   EXPECT_TRUE(r.within_tolerance) << r.message;
-  EXPECT_NEAR(*r.true_dispensed_mg, 50.0, 1.0);  // the leftover 35 mg went back, not along
+  EXPECT_NEAR(rig.cell.in_target_mg(), 50.0, 1.0);  // the leftover 35 mg went back, not along
   EXPECT_TRUE(rig.store.unfinished_dispenses().empty());
 }
 

@@ -219,6 +219,10 @@ supervisor::CellPorts SimulatedCell::ports() {
   return p;
 }
 
+supervisor::TruthProbe* SimulatedCell::referee() {
+  return &parts_->truth;
+}
+
 std::vector<std::pair<std::string, std::string>> SimulatedCell::status() {
   std::vector<std::pair<std::string, std::string>> lines;
   Parts& p = *parts_;

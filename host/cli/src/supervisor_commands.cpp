@@ -136,7 +136,7 @@ void print_summary(const DispenseResult& r) {
 void run_dispense(const CellBackends& backends, const CommonOptions& o, const DispenseOptions& d) {
   const Strategy strategy = strategy_from_string(d.strategy);
   const CellConfig config = load_config(o);
-  if (strategy == Strategy::oracle && !config.simulated())
+  if (reads_truth(strategy) && !config.simulated())
     throw UsageError("the oracle strategy needs the simulated cell (it reads the world's truth)");
   if (!(d.target_mg >= config.limits.min_target_mg && d.target_mg <= config.limits.max_target_mg))
     throw UsageError(fmt::format("target {} mg is outside {}-{} mg", d.target_mg,
@@ -149,7 +149,7 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
 
   std::unique_ptr<ModelSet> models;
   CellPorts ports = session->ports();
-  if (strategy != Strategy::baseline) {
+  if (uses_models(strategy)) {
     if (!backends.make_models) throw CellFault("this build has no models");
     models = backends.make_models(store, cell);
     if (!models->scoop().ready() || !models->pour().ready()) {
@@ -170,11 +170,11 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
     ports.scoop_model = &models->scoop();
     ports.pour_model = &models->pour();
   }
-  Supervisor supervisor(session->clock(), cell, ports, store);
   ProgressSink progress;
   if (show)
     progress = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
-  const DispenseResult r = supervisor.dispense(DispenseRequest{d.target_mg, strategy}, progress);
+  const DispenseResult r = dispense_refereed(*session, ports, cell, store,
+                                             DispenseRequest{d.target_mg, strategy}, {}, progress);
   if (d.json)
     std::printf("%s\n", to_json(r).c_str());
   else
@@ -249,7 +249,8 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
         "dispense", "Dispense a target mass into the target container (the main job)");
     cmd->add_option("--target", d->target_mg, "Target mass, mg (20-200 by default)")->required();
     cmd->add_option("--strategy", d->strategy,
-                    "gpr (default), baseline or oracle (simulated cell only)");
+                    "gpr (default), baseline, baseline-saturate, gpr-no-pour, or oracle (simulated "
+                    "cell only); see docs/evaluation.md");
     cmd->add_flag("--json", d->json, "Print one JSON object with the result");
     cmd->add_option("--train-trials", d->train_trials,
                     "Training trials collected on first use when no models exist (default 100)");

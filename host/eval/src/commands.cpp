@@ -3,15 +3,26 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
+#include <thread>
 
 #include "granular/common/errors.hpp"
 #include "granular/eval/bench.hpp"
 #include "granular/eval/progress_bar.hpp"
 #include "granular/eval/report.hpp"
+#include "granular/eval/results_tables.hpp"
 #include "granular/eval/simulated_runner.hpp"
 
 namespace granular::eval {
@@ -28,23 +39,74 @@ struct BenchOptionsCli {
   std::string cell_file;
   std::string store_file;
   int train_trials = 100;
+  std::uint64_t train_seed = 1;
+  std::string mismatches;
+  bool list_mismatches = false;
+  int jobs = 1;
+  std::optional<double> baseline_pile_score;
 };
 
-/// A store file that is removed when the bench ends (no --store and no --out).
+/// A store file and its strategies' lanes, removed when the bench ends (no --store and no
+/// --out).
 struct TemporaryStore {
   std::filesystem::path path;
+  std::filesystem::path lanes;
   ~TemporaryStore() {
-    if (path.empty()) return;
     std::error_code ec;
+    if (!lanes.empty()) std::filesystem::remove_all(lanes, ec);
+    if (path.empty()) return;
     for (const char* suffix : {"", "-wal", "-shm", "-journal"})
       std::filesystem::remove(path.string() + suffix, ec);
   }
 };
 
+/// `--mismatch a,b` or `all`, checked against what the simulated cell offers.
+std::vector<std::string> parse_mismatches(const supervisor::CellBackends& backends,
+                                          const std::string& list) {
+  std::vector<std::string> names;
+  if (list.empty()) return names;
+  std::string valid;
+  for (const auto& m : backends.mismatches) valid += (valid.empty() ? "" : ", ") + m.name;
+  std::istringstream in(list);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    if (name == "all") {
+      for (const auto& m : backends.mismatches) names.push_back(m.name);
+      continue;
+    }
+    const bool known =
+        std::any_of(backends.mismatches.begin(), backends.mismatches.end(),
+                    [&](const supervisor::MismatchInfo& m) { return m.name == name; });
+    if (!known)
+      throw UsageError(fmt::format("--mismatch {}: unknown mismatch '{}' (expected all or {})",
+                                   list, name,
+                                   valid.empty() ? "none: this build has none" : valid));
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  if (names.empty()) throw UsageError("--mismatch " + list + ": no mismatch named");
+  return names;
+}
+
+void list_mismatches(const supervisor::CellBackends& backends) {
+  for (const auto& m : backends.mismatches) std::printf("%s\n", m.name.c_str());
+  std::fflush(stdout);
+}
+
 void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
+  if (o.list_mismatches) {
+    list_mismatches(backends);
+    return;
+  }
+  if (o.suite.empty()) throw UsageError("--suite is required (or --list-mismatches)");
   const auto suite = load_suite(o.suite);
   BenchOptions options;
   options.strategies = parse_strategies(o.strategies);
+  if (o.jobs < 1 || o.jobs > 64) throw UsageError(fmt::format("--jobs {}: must be 1..64", o.jobs));
+  options.jobs = o.jobs;
+  const std::vector<std::string> mismatches = parse_mismatches(backends, o.mismatches);
+  if (o.baseline_pile_score && !(*o.baseline_pile_score >= 0 && *o.baseline_pile_score <= 10))
+    throw UsageError(fmt::format("--baseline-pile-score {}: must be 0..10 (perception's score)",
+                                 *o.baseline_pile_score));
   if (o.seeds < 1 || o.seeds > 1000)
     throw UsageError(fmt::format("--seeds {}: must be 1..1000", o.seeds));
   options.seeds = o.seeds;
@@ -88,6 +150,16 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   ro.material = o.material;
   ro.store_path = store_path;
   ro.train_trials = o.train_trials;
+  ro.train_seed = o.train_seed;
+  ro.mismatches = mismatches;
+  if (o.baseline_pile_score) ro.settings.baseline_pile_score = *o.baseline_pile_score;
+  if (!out_dir.empty()) {
+    ro.lanes_dir = out_dir / "lanes";
+  } else if (!temporary.path.empty()) {
+    temporary.lanes =
+        std::filesystem::temp_directory_path() / fmt::format("granular-bench-{}-lanes", ::getpid());
+    ro.lanes_dir = temporary.lanes;
+  }
   SimulatedRunner runner(backends, ro);
 
   const bool tty = ::isatty(STDERR_FILENO) != 0;
@@ -110,8 +182,23 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
       });
   bar.finish();
 
+  nlohmann::json described = {
+      {"suite", o.suite},
+      {"material", o.material},
+      {"material_name", runner.cell().material.name},
+      {"cell", runner.cell().name},
+      {"mismatches", mismatches},
+      {"strategies", nlohmann::json::array()},
+      {"seeds", o.seeds},
+      {"train_trials", o.train_trials},
+      {"train_seed", o.train_seed},
+      {"trained_cycles", runner.trained_cycles()},
+      {"baseline_pile_score", ro.settings.baseline_pile_score},
+  };
+  for (Strategy s : options.strategies) described["strategies"].push_back(supervisor::to_string(s));
+  const std::string inputs_json = described.dump();
   if (o.json)
-    std::printf("%s\n", to_json(report).c_str());
+    std::printf("%s\n", bench_json(report, inputs_json).c_str());
   else
     std::fputs(to_text(report).c_str(), stdout);
   std::fflush(stdout);
@@ -121,12 +208,179 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
     inputs.suite_name = o.suite;
     inputs.cell = runner.cell();
     inputs.paper_suite = o.suite == "paper";
+    inputs.mismatches = mismatches;
+    inputs.inputs_json = inputs_json;
+    // The models' evaluation on gpr's own store (the training trials, then gpr's runs' trials
+    // held out), else on the trained store.
+    const store::TrialStore* evaluated = runner.lane_store(Strategy::gpr);
+    if (!evaluated) evaluated = &runner.store();
     const ModelEvaluation evaluation =
-        backends.make_models ? evaluate_models(runner.store(), runner.cell(), backends.make_models)
+        backends.make_models ? evaluate_models(*evaluated, runner.cell(), backends.make_models)
                              : ModelEvaluation{};
     write_report(out_dir, report, evaluation, inputs, suite);
     if (!o.json) std::printf("\nreport: %s\n", (out_dir / "report.html").c_str());
   }
+}
+
+struct SweepOptionsCli {
+  std::string suite = "tuning:40";
+  std::string scores = "2:8:1";
+  std::string material;
+  std::string out_dir;
+  int train_trials = 100;
+  int jobs = 1;
+  bool json = false;
+};
+
+/// "A:B:STEP" or "x,y,z" -> the thresholds, each in 0..10.
+std::vector<double> parse_scores(const std::string& text) {
+  std::vector<double> out;
+  auto number = [&](const std::string& t) {
+    double v = 0;
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (t.empty() || ec != std::errc{} || p != t.data() + t.size() || !(v >= 0 && v <= 10))
+      throw UsageError("--scores " + text + ": '" + t + "' is not a score in 0..10");
+    return v;
+  };
+  if (std::count(text.begin(), text.end(), ':') == 2) {
+    const auto a = text.find(':'), b = text.find(':', a + 1);
+    const double lo = number(text.substr(0, a)), hi = number(text.substr(a + 1, b - a - 1));
+    const double step = std::stod(text.substr(b + 1));
+    if (!(step > 0) || hi < lo) throw UsageError("--scores " + text + ": expected LOW:HIGH:STEP");
+    for (int k = 0; lo + k * step <= hi + 1e-9 && k < 101; ++k) out.push_back(lo + k * step);
+  } else {
+    std::istringstream in(text);
+    std::string t;
+    while (std::getline(in, t, ',')) out.push_back(number(t));
+  }
+  if (out.empty() || out.size() > 100)
+    throw UsageError("--scores " + text + ": give 1 to 100 thresholds");
+  return out;
+}
+
+void run_sweep(const supervisor::CellBackends& backends, const SweepOptionsCli& o) {
+  const auto suite = load_suite(o.suite);
+  const std::vector<double> scores = parse_scores(o.scores);
+  if (o.jobs < 1 || o.jobs > 64) throw UsageError(fmt::format("--jobs {}: must be 1..64", o.jobs));
+  if (o.train_trials < 1) throw UsageError("--train-trials must be at least 1");
+  std::filesystem::path dir = o.out_dir;
+  TemporaryStore temporary;
+  if (dir.empty()) {
+    dir = std::filesystem::temp_directory_path() / fmt::format("granular-sweep-{}", ::getpid());
+    temporary.lanes = dir;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw UsageError("--out " + dir.string() + ": cannot create the directory");
+  // One runner per threshold, all on the one trained store (trained by the first), each
+  // with its own lane; the benches then run `jobs` at a time.
+  std::vector<std::unique_ptr<SimulatedRunner>> runners;
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  ProgressBar bar(stderr, tty);
+  for (double score : scores) {
+    SimulatedRunnerOptions ro;
+    ro.material = o.material;
+    ro.store_path = dir / "bench-store.sqlite";
+    ro.lanes_dir = dir / "lanes" / fmt::format("score-{:.2f}", score);
+    ro.train_trials = o.train_trials;
+    ro.settings.baseline_pile_score = score;
+    runners.push_back(std::make_unique<SimulatedRunner>(backends, ro));
+    runners.back()->prepare({Strategy::baseline},
+                            [&](int done, int total) { bar.update(done, total, "training"); });
+  }
+  bar.finish();
+  std::vector<BenchReport> reports(scores.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> finished{0};
+  std::mutex mutex;
+  std::exception_ptr failure;
+  auto work = [&] {
+    try {
+      for (std::size_t i = next++; i < scores.size(); i = next++) {
+        BenchOptions bo;
+        bo.strategies = {Strategy::baseline};
+        reports[i] = run_bench(*runners[i], suite, bo);
+        const std::lock_guard lock(mutex);
+        bar.update(++finished, static_cast<int>(scores.size()),
+                   fmt::format("threshold {:.2f} done", scores[i]));
+      }
+    } catch (...) {
+      const std::lock_guard lock(mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::min<int>(o.jobs, static_cast<int>(scores.size())); ++t)
+    threads.emplace_back(work);
+  for (auto& t : threads) t.join();
+  bar.finish();
+  if (failure) std::rethrow_exception(failure);
+
+  // The rule: the highest within-tolerance rate by truth, then the least mean t_o.
+  std::size_t best = 0;
+  nlohmann::json rows = nlohmann::json::array();
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    const auto& s = reports[i].summary.at(Strategy::baseline);
+    const auto& b = reports[best].summary.at(Strategy::baseline);
+    if (s.within_tolerance_rate > b.within_tolerance_rate ||
+        (s.within_tolerance_rate == b.within_tolerance_rate && s.mean_t_o_s < b.mean_t_o_s))
+      best = i;
+    auto finite = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+    rows.push_back({{"score", scores[i]},
+                    {"runs", s.runs},
+                    {"completed", s.completed},
+                    {"within_tolerance_rate", finite(s.within_tolerance_rate)},
+                    {"mean_t_o_s", finite(s.mean_t_o_s)},
+                    {"mean_t_p_s", finite(s.mean_t_p_s)},
+                    {"mean_t_s_s", finite(s.mean_t_s_s)},
+                    {"mean_t_d_s", finite(s.mean_t_d_s)},
+                    {"max_abs_error_mg", finite(s.max_abs_error_mg)}});
+  }
+  const nlohmann::json sweep = {
+      {"suite", o.suite},
+      {"material", o.material},
+      {"train_trials", o.train_trials},
+      {"rule", "highest within-tolerance rate by truth, then least mean t_o"},
+      {"scores", rows},
+      {"best_score", scores[best]},
+  };
+  if (!o.out_dir.empty()) write_file_atomically(dir / "sweep.json", sweep.dump(2) + "\n");
+  if (o.json) {
+    std::printf("%s\n", sweep.dump(2).c_str());
+  } else {
+    std::printf("%9s %7s %9s %9s %9s\n", "threshold", "within", "mean t_o", "mean t_p", "mean t_d");
+    for (const auto& r : rows)
+      std::printf("%9.2f %6.1f%% %9.1f %9.1f %9.1f%s\n", r["score"].get<double>(),
+                  100.0 * r["within_tolerance_rate"].get<double>(), r["mean_t_o_s"].get<double>(),
+                  r["mean_t_p_s"].get<double>(), r["mean_t_d_s"].get<double>(),
+                  r["score"] == scores[best] ? "  <- chosen" : "");
+  }
+  std::fflush(stdout);
+}
+
+void run_results(const std::string& root_text, bool check) {
+  const std::filesystem::path root = root_text;
+  const ResultSet set = load_results(root / "docs" / "results");
+  const auto sections = render_result_tables(set);
+  std::vector<std::string> stale;
+  for (const char* file : {"README.md", "docs/results.md"}) {
+    const std::filesystem::path path = root / file;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw UsageError("cannot read " + path.string());
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string updated = replace_sections(text.str(), sections, path.string());
+    if (updated == text.str()) continue;
+    stale.push_back(file);
+    if (!check) write_file_atomically(path, updated);
+  }
+  if (check && !stale.empty()) {
+    std::string list;
+    for (const auto& f : stale) list += " " + f;
+    throw CellFault("the generated tables of" + list +
+                    " differ from docs/results/ (run `granular results` to regenerate them)");
+  }
+  std::printf("%s\n", stale.empty() ? "tables up to date" : (check ? "" : "tables regenerated"));
 }
 
 }  // namespace
@@ -136,26 +390,67 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
   auto o = std::make_shared<BenchOptionsCli>();
   CLI::App* cmd = app.add_subcommand(
       "bench", "Run a suite of dispensing requests on the simulated cell and compare strategies");
-  cmd->add_option(
-         "--suite", o->suite,
-         "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3) or random:N[:SEED]")
-      ->required();
+  cmd->add_option("--suite", o->suite,
+                  "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3), "
+                  "random:N[:SEED], heldout:N (the held-out suite) or tuning:N[:SEED]");
   cmd->add_option("--strategy", o->strategies,
-                  "Comma-separated strategies: gpr,baseline,oracle (default gpr,baseline)");
+                  "Comma-separated strategies: gpr, baseline, baseline-saturate, gpr-no-pour, "
+                  "oracle, or all (default gpr,baseline); each runs on its own copy of the store");
   cmd->add_option("--material", o->material, "Material preset name or preset YAML file");
-  cmd->add_option("--seeds", o->seeds,
-                  "Worlds per request (seeds seed, seed+1000003, ...; default 1)");
+  cmd->add_option("--seeds", o->seeds, "Worlds per request (replicates; default 1)");
+  cmd->add_option("--mismatch", o->mismatches,
+                  "World mismatches, comma-separated, or all: the simulated world disagrees with "
+                  "the product's models in these named ways (see --list-mismatches)");
+  cmd->add_flag("--list-mismatches", o->list_mismatches,
+                "Print the names of the world mismatches, one a line, and exit");
+  cmd->add_option("--jobs", o->jobs,
+                  "Strategies run on this many threads at once (default 1; results do not "
+                  "depend on it)");
+  cmd->add_option("--baseline-pile-score", o->baseline_pile_score,
+                  "The baseline's fixed pile score threshold, 0-10 (default: the swept value, "
+                  "see docs/evaluation.md)");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of the tables");
   cmd->add_option("--out", o->out_dir,
-                  "Write report.html, bench.json and suite.csv into this directory");
+                  "Write report.html, bench.json and suite.csv into this directory (the trained "
+                  "store and the strategies' copies of it go there too)");
   cmd->add_option("--cell", o->cell_file,
                   "Cell file (a simulated cell); default: the built-in one");
   cmd->add_option("--store", o->store_file,
                   "Trial store to train in and read models from (default: DIR/bench-store.sqlite "
-                  "with --out, else a temporary one)");
+                  "with --out, else a temporary one); never written by the strategies' runs");
   cmd->add_option("--train-trials", o->train_trials,
                   "Training cycles collected first when the store has no models (default 100)");
+  cmd->add_option("--train-seed", o->train_seed,
+                  "Seed of the training cycles' worlds (training stream; default 1)");
   cmd->callback([shared_backends, o] { run(*shared_backends, *o); });
+
+  auto w = std::make_shared<SweepOptionsCli>();
+  CLI::App* sweep = app.add_subcommand(
+      "sweep-baseline",
+      "Choose the baseline's fixed pile score threshold: run the baseline on a suite once per "
+      "threshold and pick the most accurate, then fastest");
+  sweep->add_option("--suite", w->suite,
+                    "Suite to sweep on (default tuning:40: worlds no evaluation suite uses)");
+  sweep->add_option("--scores", w->scores, "Thresholds: LOW:HIGH:STEP or a,b,c (default 2:8:1)");
+  sweep->add_option("--material", w->material, "Material preset name or preset YAML file");
+  sweep->add_option("--train-trials", w->train_trials,
+                    "Training cycles collected first (default 100; the baseline's timing and "
+                    "start tilt come from the store)");
+  sweep->add_option("--jobs", w->jobs, "Thresholds run on this many threads at once (default 1)");
+  sweep->add_option("--out", w->out_dir, "Write DIR/sweep.json (and the store and lanes)");
+  sweep->add_flag("--json", w->json, "Print the sweep as JSON");
+  sweep->callback([shared_backends, w] { run_sweep(*shared_backends, *w); });
+
+  auto root = std::make_shared<std::string>(".");
+  auto check = std::make_shared<bool>(false);
+  CLI::App* results = app.add_subcommand(
+      "results",
+      "Regenerate the tables of README.md and docs/results.md from the bench runs committed in "
+      "docs/results/ (or check them)");
+  results->add_option("--root", *root, "The repository's top directory (default .)");
+  results->add_flag("--check", *check,
+                    "Change nothing; exit 1 when a table differs from what the runs give");
+  results->callback([root, check] { run_results(*root, *check); });
 }
 
 }  // namespace granular::eval

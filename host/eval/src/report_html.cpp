@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "granular/common/errors.hpp"
 #include "granular/eval/report.hpp"
@@ -25,6 +26,10 @@ const char* colour(Strategy s) {
       return "#d62728";
     case Strategy::oracle:
       return "#2ca02c";
+    case Strategy::baseline_saturate:
+      return "#9467bd";
+    case Strategy::gpr_no_pour:
+      return "#ff7f0e";
   }
   return "#000";
 }
@@ -52,35 +57,84 @@ std::vector<BenchRequest> requests_of(const BenchReport& r) {
 
 std::string summary_table(const BenchReport& r) {
   std::string s =
-      "<table id=\"summary\"><tr><th>strategy</th><th>runs</th><th>within &plusmn;tol</th>"
+      "<table id=\"summary\"><tr><th>strategy</th><th>runs</th><th>within &plusmn;tol (truth)</th>"
+      "<th>mean |error| (mg)</th><th>max |error| (mg)</th><th>within by the scale</th>"
       "<th>mean t<sub>o</sub> (s)</th><th>median t<sub>o</sub> (s)</th><th>mean t<sub>p</sub></th>"
-      "<th>mean t<sub>s</sub></th><th>mean t<sub>d</sub></th><th>mean |error| (mg)</th></tr>\n";
+      "<th>mean t<sub>s</sub></th><th>mean t<sub>d</sub></th></tr>\n";
   for (Strategy st : r.strategies) {
     const auto& m = r.summary.at(st);
     s += fmt::format(
-        "<tr><td>{}</td><td>{}</td><td>{}&nbsp;%</td><td>{}</td><td>{}</td><td>{}</td>"
-        "<td>{}</td><td>{}</td><td>{}</td></tr>\n",
+        "<tr><td>{}</td><td>{}</td><td>{}&nbsp;%{}</td><td>{}</td><td>{}</td><td>{}&nbsp;%</td>"
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
         supervisor::to_string(st), m.runs, num(100 * m.within_tolerance_rate, 1),
+        m.scored_by == "truth" ? "" : " (scale)", num(m.mean_abs_error_mg, 3),
+        num(m.max_abs_error_mg, 3), num(100 * m.scale_within_tolerance_rate, 1),
         num(m.mean_t_o_s, 1), num(m.median_t_o_s, 1), num(m.mean_t_p_s, 1), num(m.mean_t_s_s, 1),
-        num(m.mean_t_d_s, 1), num(m.mean_abs_error_mg, 3));
+        num(m.mean_t_d_s, 1));
   }
   s += "</table>\n<p>";
-  if (r.improvement_vs_baseline)
+  for (const auto& [other, value] : r.improvement_vs) {
+    const std::string name = supervisor::to_string(other);
     s += fmt::format(
-        "Improvement of gpr over baseline, (t<sub>baseline</sub> &minus; t<sub>gpr</sub>) / "
-        "t<sub>baseline</sub> on mean t<sub>o</sub>: <b id=\"improvement\">{:.1f}&nbsp;%</b> "
-        "(the paper: 55.2&nbsp;%). ",
-        100 * *r.improvement_vs_baseline);
+        "Improvement of gpr over {0}, (t<sub>{0}</sub> &minus; t<sub>gpr</sub>) / t<sub>{0}</sub> "
+        "on mean t<sub>o</sub>: <b id=\"{1}\">{2:.1f}&nbsp;%</b>{3}. ",
+        name, other == Strategy::baseline ? "improvement" : "improvement-" + name, 100 * value,
+        r.strongest_comparison && *r.strongest_comparison == other
+            ? " (the strongest comparison; the paper: 55.2&nbsp;% against its benchmark)"
+            : "");
+  }
   if (r.ratio_to_oracle)
     s += fmt::format("gpr / oracle on mean t<sub>o</sub>: <b id=\"ratio-oracle\">{:.2f}</b>.",
                      *r.ratio_to_oracle);
   return s + "</p>\n";
 }
 
+/// The oracle takes gpr's decisions on the world's true masses with the same motions; the
+/// requests on which gpr was faster anyway, and why.
+std::string oracle_notes(const BenchReport& r) {
+  if (!r.summary.count(Strategy::gpr) || !r.summary.count(Strategy::oracle)) return {};
+  std::string s;
+  int n = 0;
+  for (const auto& q : requests_of(r)) {
+    const double g = mean_of(r, q.index, Strategy::gpr, &DispenseResult::t_o_s);
+    const double o = mean_of(r, q.index, Strategy::oracle, &DispenseResult::t_o_s);
+    if (!(std::isfinite(g) && std::isfinite(o)) || g >= o) continue;
+    const BenchRow* gr = nullptr;
+    const BenchRow* orow = nullptr;
+    for (const auto& row : r.rows) {
+      if (row.request.index != q.index || !row.completed) continue;
+      if (row.strategy == Strategy::gpr && !gr) gr = &row;
+      if (row.strategy == Strategy::oracle && !orow) orow = &row;
+    }
+    ++n;
+    s += fmt::format(
+        "<li>request {}: gpr {:.1f} s, oracle {:.1f} s. gpr: {} scoop(s), {} pile stroke(s), {} "
+        "pour(s), {} shake(s); oracle: {} scoop(s), {} pile stroke(s), {} pour(s), {} "
+        "shake(s).</li>\n",
+        q.index, g, o, gr->result.scoops, gr->result.pile_strokes, gr->result.bulk_pours,
+        gr->result.shakes, orow->result.scoops, orow->result.pile_strokes, orow->result.bulk_pours,
+        orow->result.shakes);
+  }
+  std::string h =
+      "<p>The oracle is gpr's own method with the world's truth in place of the scale: it knows "
+      "the source's and the scoop's true masses at every decision (no settling waits, no "
+      "estimation error) and moves exactly as gpr does. It is a reference for what the scale's "
+      "waits and the mass estimates cost, not a lower bound: its decisions go through the same "
+      "models, its online updates differ from gpr's, and every scoop's capture and every pour's "
+      "flow is a fresh random draw of the world, so on a single request gpr can be faster.";
+  if (n == 0) return h + " On this suite it never was.</p>\n";
+  return h +
+         fmt::format(
+             " Here gpr was faster on {} request(s): the counts show where the runs "
+             "parted (a lucky scoop, fewer shakes).</p>\n<ul id=\"oracle-notes\">\n",
+             n) +
+         s + "</ul>\n";
+}
+
 std::string table3(const BenchReport& r, bool paper) {
   std::string s =
       "<table id=\"table3\"><tr><th>case</th><th>requested (mg)</th><th>in container (mg)</th>"
-      "<th>strategy</th><th>seed</th><th>result (mg)</th><th>error (mg)</th>"
+      "<th>strategy</th><th>seed</th><th>result (mg, truth)</th><th>error (mg)</th>"
       "<th>t<sub>o</sub> (s)</th><th>t<sub>p</sub></th><th>t<sub>s</sub></th><th>t<sub>d</sub></th>"
       "<th>scoops / pours / shakes</th></tr>\n";
   const auto& paper_rows = paper_results();
@@ -107,12 +161,14 @@ std::string table3(const BenchReport& r, bool paper) {
     }
     const auto& d = row.result;
     s += fmt::format(
-        "<tr{}><td>{}</td><td>{:g}</td><td>{:g}</td><td>{}</td><td>{}</td><td>{:.2f}</td>"
+        "<tr{}><td>{}</td><td>{:g}</td><td>{:g}</td><td>{}</td><td>{:x}</td><td>{}</td>"
         "<td>{:+.2f}</td><td>{:.1f}</td><td>{:.1f}</td><td>{:.1f}</td><td>{:.1f}</td>"
         "<td>{} / {} / {}</td></tr>\n",
-        d.within_tolerance ? "" : " class=\"miss\"", row.request.index, row.request.target_mg,
-        row.request.container_mg, supervisor::to_string(row.strategy), row.seed, d.dispensed_mg,
-        d.error_mg, d.t_o_s, d.t_p_s, d.t_s_s, d.t_d_s, d.scoops, d.bulk_pours, d.shakes);
+        within_by_truth(row) ? "" : " class=\"miss\"", row.request.index, row.request.target_mg,
+        row.request.container_mg, supervisor::to_string(row.strategy), row.seed,
+        d.true_dispensed_mg ? fmt::format("{:.2f}", *d.true_dispensed_mg)
+                            : fmt::format("{:.2f} (scale)", d.dispensed_mg),
+        truth_error_mg(row), d.t_o_s, d.t_p_s, d.t_s_s, d.t_d_s, d.scoops, d.bulk_pours, d.shakes);
   }
   return s + "</table>\n";
 }
@@ -180,6 +236,13 @@ std::string model_stats(const std::vector<ModelPoint>& pts) {
       pts.size(), std::sqrt(se / n), sd / n, 100.0 * inside / n);
 }
 
+std::string mismatch_list(const std::vector<std::string>& names) {
+  if (names.empty()) return "none";
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 }  // namespace
 
 std::string render_report_html(const BenchReport& r, const ModelEvaluation& ev,
@@ -195,11 +258,15 @@ std::string render_report_html(const BenchReport& r, const ModelEvaluation& ev,
       "figcaption{font-size:12px;max-width:560px}\n</style></head><body>\n";
   h += fmt::format(
       "<h1>granular bench</h1>\n<p>Suite <code>{}</code> on cell <b>{}</b>, material <b>{}</b>; "
-      "tolerance &plusmn;{:g} mg; {} runs. Times are the simulated cell's clock.</p>\n",
+      "tolerance &plusmn;{:g} mg; {} runs. Times are the simulated cell's clock. World "
+      "mismatches: <b id=\"mismatches\">{}</b>. Accuracy is scored by the world's truth (what "
+      "arrived in the target container); every strategy ran on its own copy of the trained "
+      "store.</p>\n",
       svg::escape(in.suite_name), svg::escape(in.cell.name), svg::escape(in.cell.material.name),
-      in.cell.tolerance_mg, r.rows.size());
+      in.cell.tolerance_mg, r.rows.size(), svg::escape(mismatch_list(in.mismatches)));
   h += "<h2>Summary</h2>\n" + summary_table(r);
-  h += "<h2>Fig. 11: gpr against baseline per request</h2>\n<figure>" + fig11(r) +
+  h += "<h2>The oracle</h2>\n" + oracle_notes(r);
+  h += "<h2>Fig. 11: t<sub>o</sub> per request and strategy</h2>\n<figure>" + fig11(r) +
        "<figcaption>Mean t<sub>o</sub> = t<sub>p</sub> + t<sub>s</sub> + t<sub>d</sub> per request "
        "(over its seeds) for each strategy.</figcaption></figure>\n";
   h += "<h2>Fig. 10: predicted against actual</h2>\n";
@@ -239,11 +306,18 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   }
 }
 
+std::string bench_json(const BenchReport& report, const std::string& inputs_json) {
+  if (inputs_json.empty()) return to_json(report);
+  nlohmann::json j = nlohmann::json::parse(to_json(report));
+  j["inputs"] = nlohmann::json::parse(inputs_json);
+  return j.dump(2);
+}
+
 void write_report(const std::filesystem::path& dir, const BenchReport& report,
                   const ModelEvaluation& models, const ReportInputs& inputs,
                   const std::vector<BenchRequest>& suite) {
   write_file_atomically(dir / "suite.csv", to_csv(suite));
-  write_file_atomically(dir / "bench.json", to_json(report) + "\n");
+  write_file_atomically(dir / "bench.json", bench_json(report, inputs.inputs_json) + "\n");
   write_file_atomically(dir / "report.html", render_report_html(report, models, inputs));
 }
 

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "granular/common/errors.hpp"
+#include "granular/eval/seed_streams.hpp"
 
 namespace granular::eval {
 
@@ -80,7 +81,8 @@ std::vector<BenchRequest> paper_suite() {
   int i = 0;
   for (const auto& row : kPaperTable3) {
     ++i;
-    suite.push_back({i, row.target_mg, row.container_mg, static_cast<std::uint64_t>(i)});
+    suite.push_back({i, row.target_mg, row.container_mg,
+                     world_seed(SeedStream::paper, 1, static_cast<std::uint64_t>(i))});
   }
   return suite;
 }
@@ -94,10 +96,17 @@ const std::vector<PaperResult>& paper_results() {
   return results;
 }
 
-std::vector<BenchRequest> random_suite(int n, std::uint64_t seed) {
+namespace {
+
+std::vector<BenchRequest> drawn_suite(SeedStream stream, int n, std::uint64_t seed) {
   if (n < 1 || n > 100000)
-    throw UsageError(fmt::format("random suite: {} requests: must be 1..100000", n));
-  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + 11);
+    throw UsageError(fmt::format("{} suite: {} requests: must be 1..100000", to_string(stream), n));
+  (void)world_seed(stream, seed, 0);  // refuses a seed out of the stream's range
+  // The draw of targets and containers has a stream of its own too (the random stream keeps
+  // the draw it always had).
+  const std::uint64_t mix =
+      stream == SeedStream::random ? 0 : static_cast<std::uint64_t>(stream) * 0xD1B54A32D192ED03ULL;
+  std::mt19937_64 rng((seed * 0x9E3779B97F4A7C15ULL + 11) ^ mix);
   std::uniform_real_distribution<double> target(20.0, 200.0);
   std::uniform_real_distribution<double> edge(1000.0, 3000.0);
   std::uniform_real_distribution<double> regular(3000.0, 3500.0);
@@ -105,9 +114,23 @@ std::vector<BenchRequest> random_suite(int n, std::uint64_t seed) {
   for (int i = 1; i <= n; ++i) {
     const double t = std::round(target(rng) * 10.0) / 10.0;
     const double c = std::round((i % 5 == 0 ? regular(rng) : edge(rng)));
-    suite.push_back({i, t, c, seed * 100000 + static_cast<std::uint64_t>(i)});
+    suite.push_back({i, t, c, world_seed(stream, seed, static_cast<std::uint64_t>(i))});
   }
   return suite;
+}
+
+}  // namespace
+
+std::vector<BenchRequest> random_suite(int n, std::uint64_t seed) {
+  return drawn_suite(SeedStream::random, n, seed);
+}
+
+std::vector<BenchRequest> heldout_suite(int n) {
+  return drawn_suite(SeedStream::heldout, n, 1);
+}
+
+std::vector<BenchRequest> tuning_suite(int n, std::uint64_t seed) {
+  return drawn_suite(SeedStream::tuning, n, seed);
 }
 
 std::vector<BenchRequest> parse_suite_csv(const std::string& text, const std::string& origin) {
@@ -170,16 +193,26 @@ std::vector<BenchRequest> parse_suite_csv(const std::string& text, const std::st
 
 std::vector<BenchRequest> load_suite(const std::string& spec) {
   if (spec == "paper") return paper_suite();
-  if (spec.rfind("random:", 0) == 0) {
-    const std::string rest = spec.substr(7);
+  // NAME:N[:SEED] for the drawn suites.
+  for (const char* name : {"random", "heldout", "tuning"}) {
+    const std::string prefix = std::string(name) + ":";
+    if (spec.rfind(prefix, 0) != 0) continue;
+    const std::string rest = spec.substr(prefix.size());
     const auto colon = rest.find(':');
     const std::string n_text = rest.substr(0, colon);
     const std::string seed_text = colon == std::string::npos ? "1" : rest.substr(colon + 1);
     int n = 0;
     const auto [p, ec] = std::from_chars(n_text.data(), n_text.data() + n_text.size(), n);
     if (n_text.empty() || ec != std::errc{} || p != n_text.data() + n_text.size())
-      throw UsageError("--suite " + spec + ": expected random:N or random:N:SEED with N a count");
-    return random_suite(n, parse_seed(seed_text, "--suite " + spec + " seed"));
+      throw UsageError(fmt::format("--suite {}: expected {}:N{} with N a count", spec, name,
+                                   prefix == "heldout:" ? "" : " or " + prefix + "N:SEED"));
+    if (prefix == "heldout:") {
+      if (colon != std::string::npos)
+        throw UsageError("--suite " + spec + ": the held-out suite has one stream: heldout:N");
+      return heldout_suite(n);
+    }
+    const std::uint64_t seed = parse_seed(seed_text, "--suite " + spec + " seed");
+    return prefix == "random:" ? random_suite(n, seed) : tuning_suite(n, seed);
   }
   std::ifstream file(spec);
   if (!file)

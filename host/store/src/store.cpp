@@ -2,9 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <openssl/sha.h>
+#include <sqlite3.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
+#include <sstream>
 #include <stdexcept>
 
 #include "granular/common/errors.hpp"
@@ -320,6 +325,39 @@ std::filesystem::path default_store_path() {
   if (const char* home = std::getenv("HOME"); home && *home)
     return std::filesystem::path(home) / ".local" / "share" / "granular" / "store.sqlite";
   return "granular-store.sqlite";
+}
+
+}  // namespace granular::store
+
+namespace granular::store {
+
+void TrialStore::copy_to(const std::filesystem::path& destination) const {
+  std::error_code ec;
+  if (std::filesystem::exists(destination, ec))
+    throw UsageError(
+        fmt::format("cannot copy the store to {}: the file exists", destination.string()));
+  if (destination.has_parent_path())
+    std::filesystem::create_directories(destination.parent_path(), ec);
+  sqlite3_stmt* raw = nullptr;
+  if (sqlite3_prepare_v2(db_->get(), "VACUUM INTO ?1", -1, &raw, nullptr) != SQLITE_OK)
+    throw CellFault(fmt::format("store {}: {}", path_.string(), sqlite3_errmsg(db_->get())));
+  std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> stmt(raw, sqlite3_finalize);
+  const std::string target = destination.string();
+  sqlite3_bind_text(stmt.get(), 1, target.c_str(), -1, SQLITE_TRANSIENT);
+  if (sqlite3_step(stmt.get()) != SQLITE_DONE)
+    throw CellFault(fmt::format("copying store {} to {}: {}", path_.string(), target,
+                                sqlite3_errmsg(db_->get())));
+}
+
+std::string TrialStore::trials_sha256() const {
+  std::ostringstream csv;
+  export_trials_csv(csv);
+  const std::string text = csv.str();
+  unsigned char digest[SHA256_DIGEST_LENGTH];
+  SHA256(reinterpret_cast<const unsigned char*>(text.data()), text.size(), digest);
+  std::string hex;
+  for (unsigned char byte : digest) hex += fmt::format("{:02x}", byte);
+  return hex;
 }
 
 }  // namespace granular::store

@@ -42,12 +42,13 @@ struct Supervisor::Run {
     double gain_mg =
         std::numeric_limits<double>::infinity();  ///< what it gained (inf until weighed)
   };
-  std::vector<Band> scooped;                     ///< the paths scooped so far (bands taken)
-  std::vector<Stroke> stroked;                   ///< the pile strokes made so far
-  std::optional<double> target_truth_before_mg;  ///< the target container before (simulation)
+  std::vector<Band> scooped;          ///< the paths scooped so far (bands taken)
+  std::vector<Stroke> stroked;        ///< the pile strokes made so far
   std::optional<PointMm> pile_point;  ///< where strokes gather and scoops end, once chosen
   ProgressSink progress;
-  [[nodiscard]] bool uses_models() const { return request.strategy != Strategy::baseline; }
+  [[nodiscard]] bool uses_models() const { return supervisor::uses_models(request.strategy); }
+  [[nodiscard]] bool bulk_pours() const { return supervisor::bulk_pours(request.strategy); }
+  [[nodiscard]] bool reads_truth() const { return supervisor::reads_truth(request.strategy); }
   /// The re-scoop decision: the scoop holds too little (under low_mg), scoop (again).
   [[nodiscard]] bool holds_too_little() const { return inscoop_mg < low_mg; }
   /// What the scoop must still bring: the target less the portions delivered.
@@ -97,9 +98,9 @@ double Supervisor::check_request(const DispenseRequest& request) {
       request.target_mg > limits.max_target_mg)
     throw UsageError(fmt::format("target {} mg is outside {}-{} mg", request.target_mg,
                                  limits.min_target_mg, limits.max_target_mg));
-  if (request.strategy == Strategy::oracle && ports_.truth == nullptr)
+  if (reads_truth(request.strategy) && ports_.truth == nullptr)
     throw UsageError("the oracle strategy needs the simulated cell (it reads the world's truth)");
-  if (request.strategy != Strategy::baseline &&
+  if (uses_models(request.strategy) &&
       (!ports_.scoop_model || !ports_.pour_model || !ports_.scoop_model->ready() ||
        !ports_.pour_model->ready()))
     throw UsageError(
@@ -144,12 +145,12 @@ void Supervisor::pass_over_strokes_made(Run& run) const {
 }
 
 double Supervisor::measure_source_mg(const Run& run) {
-  if (run.request.strategy == Strategy::oracle) return ports_.truth->in_source_mg();
+  if (run.reads_truth()) return ports_.truth->in_source_mg();
   return ports_.scale->settled_mass_mg();
 }
 
 double Supervisor::measure_inscoop_mg(const Run& run) {
-  if (run.request.strategy == Strategy::oracle) return ports_.truth->in_scoop_mg();
+  if (run.reads_truth()) return ports_.truth->in_scoop_mg();
   return run.reference_mg - run.delivered_mg - ports_.scale->settled_mass_mg();
 }
 
@@ -198,7 +199,6 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
   Run run(clock_, request, settings_, start_tilt_deg());
   run.progress = progress;
   run.reference_mg = source_mg;
-  if (ports_.truth) run.target_truth_before_mg = ports_.truth->in_target_mg();
   run.low_mg = request.target_mg - settings_.low_fraction_of_tolerance * cell_.tolerance_mg;
   run.stop_mg = request.target_mg + settings_.stop_above_fraction * cell_.tolerance_mg;
   DispenseResult& r = run.result;
@@ -252,12 +252,6 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     if (!run.transferring) {
       r.dispensed_mg = run.delivered_mg;
       r.error_mg = r.dispensed_mg - request.target_mg;
-      try {
-        if (run.target_truth_before_mg)
-          r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
-      } catch (const std::exception& probe) {  // no truth: the result keeps the weighed mass
-        run.say(std::string("after the fault, the target's true mass is unknown: ") + probe.what());
-      }
     }
     finish(store::DispenseState::failed);
     throw;
@@ -306,8 +300,9 @@ double Supervisor::score_to_build(Run& run, double container_mg, bool allow_pile
   const double tol = cell_.tolerance_mg;
   const double needed_mg = run.owed_mg() - run.inscoop_mg;
 
-  // How gathered must the material be? baseline: as gathered as strokes make it;
-  // gpr/oracle: the score the scoop model's inverse gives for the expected-time margin.
+  // How gathered must the material be? gpr, gpr-no-pour, oracle: the score the scoop model's
+  // inverse gives for the expected-time margin; baseline: its fixed threshold;
+  // baseline-saturate: as gathered as strokes make it.
   double score_needed = run.scene->score;
   if (allow_pile) {
     if (run.uses_models()) {
@@ -320,6 +315,8 @@ double Supervisor::score_to_build(Run& run, double container_mg, bool allow_pile
                       "{:.1f} +/- {:.1f} mg, expected {:.0f} s)",
                       plan.desired_mg, run.scene->score, plan.score_needed, plan.predicted.mean_mg,
                       plan.predicted.sd_mg, plan.expected_s));
+    } else if (run.request.strategy == Strategy::baseline) {
+      score_needed = settings_.baseline_pile_score;
     } else {
       score_needed = std::numeric_limits<double>::infinity();
     }
@@ -513,7 +510,7 @@ void Supervisor::adjust(Run& run) {
     const double excess = run.inscoop_mg - run.owed_mg();
     if (run.inscoop_mg <= run.stop_mg) break;
 
-    if (run.uses_models() && pours_since_scoop < settings_.max_bulk_pours_per_scoop) {
+    if (run.bulk_pours() && pours_since_scoop < settings_.max_bulk_pours_per_scoop) {
       const BulkPourDecision d =
           decide_bulk_pour(excess, run.inscoop_mg, tol, ports_.pour_model, timing_, settings_);
       if (d.pour) {
@@ -576,8 +573,6 @@ void Supervisor::transfer(Run& run) {
   r.dispensed_mg = run.reference_mg - ports_.scale->settled_mass_mg();
   ports_.robot->transfer_to_target();
   r.transfer_check_mg = run.reference_mg - ports_.scale->settled_mass_mg();
-  if (run.target_truth_before_mg)
-    r.true_dispensed_mg = ports_.truth->in_target_mg() - *run.target_truth_before_mg;
   r.error_mg = r.dispensed_mg - run.request.target_mg;
   r.within_tolerance = std::abs(r.error_mg) <= tol;
   if (std::abs(r.transfer_check_mg - r.dispensed_mg) >
@@ -593,6 +588,23 @@ void Supervisor::transfer(Run& run) {
   }
   run.say(fmt::format("transferred {:.2f} mg (source decreased by {:.2f} mg)", r.dispensed_mg,
                       r.transfer_check_mg));
+}
+
+}  // namespace granular::supervisor
+
+namespace granular::supervisor {
+
+DispenseResult dispense_refereed(CellSession& session, CellPorts ports, const CellConfig& cell,
+                                 store::TrialStore& store, const DispenseRequest& request,
+                                 const SupervisorSettings& settings, const ProgressSink& progress) {
+  // Only a strategy that reads the truth gets the probe; the others run as on a real cell.
+  if (!reads_truth(request.strategy)) ports.truth = nullptr;
+  TruthProbe* referee = session.referee();
+  const double before_mg = referee ? referee->in_target_mg() : 0.0;
+  Supervisor supervisor(session.clock(), cell, ports, store, settings);
+  DispenseResult r = supervisor.dispense(request, progress);
+  if (referee) r.true_dispensed_mg = referee->in_target_mg() - before_mg;
+  return r;
 }
 
 }  // namespace granular::supervisor

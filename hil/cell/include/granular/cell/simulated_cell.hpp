@@ -51,6 +51,7 @@ class SimulatedCell final : public supervisor::CellSession {
   Clock& clock() override;
   [[nodiscard]] const supervisor::CellConfig& config() const override;
   supervisor::CellPorts ports() override;
+  supervisor::TruthProbe* referee() override;
   std::vector<std::pair<std::string, std::string>> status() override;
 
   /// The world, for tests and benchmarks that check results against its truth.

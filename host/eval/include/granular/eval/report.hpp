@@ -52,10 +52,17 @@ using MakeModels = std::function<std::unique_ptr<supervisor::ModelSet>(
                                               const MakeModels& make_models);
 
 struct ReportInputs {
-  std::string suite_name;       ///< what --suite said
-  supervisor::CellConfig cell;  ///< the cell as in force (name, material)
-  bool paper_suite = false;     ///< show the paper's Table 3 rows beside ours
+  std::string suite_name;               ///< what --suite said
+  supervisor::CellConfig cell;          ///< the cell as in force (name, material)
+  bool paper_suite = false;             ///< show the paper's Table 3 rows beside ours
+  std::vector<std::string> mismatches;  ///< the world mismatches the bench ran with
+  /// A JSON object describing the run (suite, material, mismatches, strategies, training),
+  /// written into bench.json as its "inputs" key; empty: none.
+  std::string inputs_json;
 };
+
+/// to_json(report) with `inputs_json` (a JSON object, if not empty) as its "inputs" key.
+[[nodiscard]] std::string bench_json(const BenchReport& report, const std::string& inputs_json);
 
 /// The report.html text: summary, Table 3 (time breakdown per request and strategy, the
 /// paper's values beside them for the paper suite), Fig. 10 (svg ids fig10-scoop,
@@ -64,8 +71,9 @@ struct ReportInputs {
                                              const ModelEvaluation& models,
                                              const ReportInputs& inputs);
 
-/// Writes dir/report.html, dir/bench.json (to_json) and dir/suite.csv, each to a temporary
-/// file renamed into place (never half-written). Throws UsageError if dir cannot be written.
+/// Writes dir/report.html, dir/bench.json (bench_json with inputs.inputs_json) and dir/suite.csv,
+/// each to a temporary file renamed into place (never half-written). Throws UsageError if dir
+/// cannot be written.
 void write_report(const std::filesystem::path& dir, const BenchReport& report,
                   const ModelEvaluation& models, const ReportInputs& inputs,
                   const std::vector<BenchRequest>& suite);

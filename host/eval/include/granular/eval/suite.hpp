@@ -4,7 +4,10 @@
 // A suite is a list of requests (target mass, source container mass, world seed). It comes
 // from a CSV file with the header `target_mg,container_mg,seed` (columns in any order, extra
 // columns ignored, blank lines and lines starting with '#' skipped), from the paper's
-// Table 3 (`paper`), or is drawn at random (`random:N[:SEED]`).
+// Table 3 (`paper`), or is drawn at random: `random:N[:SEED]` (development and CI runs),
+// `heldout:N` (the held-out suite: a seed stream no test and no tuning uses) and
+// `tuning:N[:SEED]` (worlds for tuning the baselines). Each has its own seed stream
+// (seed_streams.hpp), as do the training cycles.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -20,7 +23,7 @@ struct BenchRequest {
 };
 
 /// The ten requests of the paper's Table 3 (Kang et al., section 8.2: targets and container
-/// masses), seeds 1..10.
+/// masses), world seeds 1..10 of the paper stream.
 [[nodiscard]] std::vector<BenchRequest> paper_suite();
 
 /// The paper's measured results for the paper suite, same order as paper_suite().
@@ -30,9 +33,16 @@ struct PaperResult {
 [[nodiscard]] const std::vector<PaperResult>& paper_results();
 
 /// `n` requests drawn with `seed`: targets uniform 20-200 mg, containers uniform
-/// 1000-3000 mg, and one in five a regular case (container 3000-3500 mg). Reproducible.
-/// Throws granular::UsageError unless 1 <= n <= 100000.
+/// 1000-3000 mg, and one in five a regular case (container 3000-3500 mg); world seeds from the
+/// random stream. Reproducible. Throws granular::UsageError unless 1 <= n <= 100000 and the
+/// seed is within the stream's range.
 [[nodiscard]] std::vector<BenchRequest> random_suite(int n, std::uint64_t seed);
+/// The held-out suite: `n` requests drawn as random_suite draws them, from the held-out
+/// stream. Used by no test and no tuning.
+[[nodiscard]] std::vector<BenchRequest> heldout_suite(int n);
+/// `n` requests drawn as random_suite draws them, from the tuning stream (the baseline's
+/// threshold sweep).
+[[nodiscard]] std::vector<BenchRequest> tuning_suite(int n, std::uint64_t seed);
 
 /// Parses suite CSV text. `origin` names the file in messages. Throws granular::UsageError
 /// naming the file, line and column: missing header column, a value that is not a number,
@@ -41,8 +51,8 @@ struct PaperResult {
 [[nodiscard]] std::vector<BenchRequest> parse_suite_csv(const std::string& text,
                                                         const std::string& origin);
 
-/// `paper`, `random:N[:SEED]` or the path of a CSV file. Throws granular::UsageError for a
-/// file that cannot be read or parsed, or a malformed random spec.
+/// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]` or the path of a CSV file. Throws
+/// granular::UsageError for a file that cannot be read or parsed, or a malformed random spec.
 [[nodiscard]] std::vector<BenchRequest> load_suite(const std::string& spec);
 
 /// The suite as CSV (header target_mg,container_mg,seed); parse_suite_csv reads it back.

@@ -73,6 +73,14 @@ class TrialStore {
   /// Writes all dispenses as CSV (header + one row per dispense).
   void export_dispenses_csv(std::ostream& out) const;
 
+  /// A copy of the whole store at `destination` (SQLite's VACUUM INTO: consistent, compact).
+  /// Throws granular::UsageError if `destination` exists, CellFault if SQLite fails.
+  void copy_to(const std::filesystem::path& destination) const;
+  /// The SHA-256 (64 hex digits) of the trials' content: the trials CSV (export_trials_csv),
+  /// which holds every trial's cell, material, kind, times and values. Two stores with the
+  /// same trials have the same digest whatever their files' bytes.
+  [[nodiscard]] std::string trials_sha256() const;
+
  private:
   std::filesystem::path path_;
   std::unique_ptr<SqliteHandle> db_;

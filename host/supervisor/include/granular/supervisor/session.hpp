@@ -27,6 +27,10 @@ class CellSession {
   /// Scale, robot and perception (and the truth probe on the simulated cell). Valid while
   /// the session lives. The models are not part of a session.
   virtual CellPorts ports() = 0;
+  /// The evaluation's referee: the world's truth, read only around a dispense to score it
+  /// (dispense_refereed), never handed to a decision. The simulated cell's world; null (the
+  /// default) on a real cell.
+  virtual TruthProbe* referee() { return nullptr; }
   /// Status lines for `granular status`: connection, firmware and protocol version, scale
   /// reading, robot state. Throws CellFault if the cell does not answer.
   virtual std::vector<std::pair<std::string, std::string>> status() = 0;
@@ -37,6 +41,14 @@ struct SimulatedCellOptions {
   double container_mg = 2000.0;  ///< material in the source container at the start
   std::string material;          ///< preset name or YAML file; empty: the cell file's material
   std::uint64_t seed = 1;
+  std::vector<std::string>
+      mismatches;  ///< world mismatch names (see CellBackends::mismatches); empty: none
+};
+
+/// A way the simulated world can disagree with the product's models (a world setting).
+struct MismatchInfo {
+  std::string name;
+  std::string description;
 };
 
 /// The scoop and pour models of one cell and material.
@@ -59,6 +71,8 @@ struct CellBackends {
   std::function<std::unique_ptr<CellSession>(const CellConfig&)> open_hardware;
   /// Builds the models of a cell and material from the store (fitted, or not ready).
   std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)> make_models;
+  /// The world mismatches the simulated cell offers, for `granular bench --list-mismatches`.
+  std::vector<MismatchInfo> mismatches;
 };
 
 }  // namespace granular::supervisor

@@ -12,6 +12,7 @@
 #include "granular/supervisor/cell_config.hpp"
 #include "granular/supervisor/expected_time.hpp"
 #include "granular/supervisor/ports.hpp"
+#include "granular/supervisor/session.hpp"
 #include "granular/supervisor/settings.hpp"
 #include "granular/supervisor/strategy.hpp"
 
@@ -32,8 +33,10 @@ struct DispenseResult {
   double source_mg = 0.0;          ///< source mass measured at the start
   double dispensed_mg = 0.0;       ///< settled in-scoop amount before the transfer (the scale)
   double transfer_check_mg = 0.0;  ///< the source scale's decrease after the transfer
-  std::optional<double> true_dispensed_mg;  ///< what the world put in the target (sim only)
-  double error_mg = 0.0;                    ///< dispensed - target
+  /// What the world put in the target: measured by the caller's referee around the
+  /// dispense (dispense_refereed), never by the supervisor; empty on a real cell.
+  std::optional<double> true_dispensed_mg;
+  double error_mg = 0.0;  ///< dispensed - target
   bool within_tolerance = false;
   DispenseCase dispense_case = DispenseCase::regular;
   Strategy strategy = Strategy::gpr;
@@ -49,7 +52,8 @@ using ProgressSink = std::function<void(const std::string& line)>;
 class Supervisor {
  public:
   /// `ports` must stay valid for the supervisor's life; scale, robot, perception are
-  /// required, the models are required for the gpr and oracle strategies, truth for oracle.
+  /// required, the models are required for the strategies that use them (uses_models), truth
+  /// for oracle (no other strategy reads it; the supervisor never reads it otherwise).
   /// Loads the expected-time model from the store's trials of this cell and material.
   /// Throws std::invalid_argument if a required port is missing.
   Supervisor(Clock& clock, CellConfig cell, CellPorts ports, store::TrialStore& store,
@@ -132,6 +136,16 @@ class Supervisor {
   SupervisorSettings settings_;
   TimingModel timing_;
 };
+
+/// One dispense as the CLI and the bench run it: the supervisor gets `ports` without the truth
+/// probe unless the strategy reads the truth (oracle), so gpr and the baselines decide as on a
+/// real cell; the session's referee (the simulated world's truth, if any) measures
+/// result.true_dispensed_mg around the dispense. Throws as Supervisor::dispense does.
+[[nodiscard]] DispenseResult dispense_refereed(CellSession& session, CellPorts ports,
+                                               const CellConfig& cell, store::TrialStore& store,
+                                               const DispenseRequest& request,
+                                               const SupervisorSettings& settings = {},
+                                               const ProgressSink& progress = {});
 
 /// The store's record of `result`, a dispense on `cell` with `material` now in `state`: the
 /// request (strategy, target, tolerance, source), the result fields and the message; its id is

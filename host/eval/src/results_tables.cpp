@@ -1,0 +1,258 @@
+#include "granular/eval/results_tables.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "granular/common/errors.hpp"
+
+namespace granular::eval {
+
+namespace {
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError("cannot read " + path.string());
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json read_json(const std::filesystem::path& path) {
+  try {
+    return nlohmann::json::parse(read_text(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(fmt::format("{}: not JSON: {}", path.string(), e.what()));
+  }
+}
+
+double num(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_number()) return std::nan("");
+  return j[key].get<double>();
+}
+
+std::string fixed(double x, int decimals, const char* unit = "") {
+  return std::isfinite(x) ? fmt::format("{:.{}f}{}", x, decimals, unit) : std::string("-");
+}
+std::string percent(double x) { return std::isfinite(x) ? fmt::format("{:.1f} %", 100.0 * x) : "-"; }
+
+const nlohmann::json& inputs(const ResultRun& r) { return r.bench.at("inputs"); }
+std::string suite_of(const ResultRun& r) { return inputs(r).value("suite", ""); }
+std::string material_of(const ResultRun& r) { return inputs(r).value("material", ""); }
+std::vector<std::string> mismatches_of(const ResultRun& r) {
+  return inputs(r).value("mismatches", std::vector<std::string>{});
+}
+bool nominal(const ResultRun& r) { return mismatches_of(r).empty(); }
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+/// What a run measured, in words: suite, material, mismatches.
+std::string label(const ResultRun& r) {
+  std::string s = suite_of(r) == "paper" ? "paper suite" : suite_of(r);
+  s += ", " + inputs(r).value("material_name", material_of(r));
+  if (!nominal(r)) s += ", mismatch " + join(mismatches_of(r));
+  return s;
+}
+
+const nlohmann::json* strategy(const ResultRun& r, const char* name) {
+  const auto& s = r.bench.at("strategies");
+  return s.contains(name) ? &s[name] : nullptr;
+}
+
+int requests_of(const ResultRun& r) {
+  const auto* g = strategy(r, "gpr");
+  return g ? g->value("runs", 0) : 0;
+}
+
+std::string headline(const ResultSet& set) {
+  std::string t =
+      "| run | requests | gpr within +/-1 mg (truth) | gpr mean t_o | strongest baseline | its "
+      "mean t_o | gpr faster by | gpr / oracle |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : set.runs) {
+    const auto* g = strategy(r, "gpr");
+    if (!g) continue;
+    const std::string strongest = r.bench.value("strongest_baseline", nlohmann::json()).is_string()
+                                      ? r.bench["strongest_baseline"].get<std::string>()
+                                      : "";
+    const auto* b = strongest.empty() ? nullptr : strategy(r, strongest.c_str());
+    t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", label(r), requests_of(r),
+                     percent(num(*g, "within_tolerance_rate")), fixed(num(*g, "mean_t_o_s"), 1, " s"),
+                     strongest.empty() ? "-" : strongest,
+                     b ? fixed(num(*b, "mean_t_o_s"), 1, " s") : "-",
+                     percent(num(r.bench, "improvement_vs_strongest")),
+                     fixed(num(r.bench, "ratio_to_oracle"), 2));
+  }
+  return t;
+}
+
+std::string runs_tables(const ResultSet& set) {
+  std::string t;
+  for (const auto& r : set.runs) {
+    t += fmt::format("\n#### {} (`docs/results/{}/`)\n\n", label(r), r.name);
+    t += "| strategy | runs | within +/-1 mg (truth) | mean abs error | max abs error | within (scale) "
+         "| mean t_o | median t_o | mean t_p | mean t_s | mean t_d |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& [name, s] : r.bench.at("strategies").items())
+      t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
+                       s.value("runs", 0), percent(num(s, "within_tolerance_rate")),
+                       fixed(num(s, "mean_abs_error_mg"), 3, " mg"),
+                       fixed(num(s, "max_abs_error_mg"), 3, " mg"),
+                       percent(num(s, "scale_within_tolerance_rate")),
+                       fixed(num(s, "mean_t_o_s"), 1, " s"), fixed(num(s, "median_t_o_s"), 1, " s"),
+                       fixed(num(s, "mean_t_p_s"), 1, " s"), fixed(num(s, "mean_t_s_s"), 1, " s"),
+                       fixed(num(s, "mean_t_d_s"), 1, " s"));
+    std::string impr;
+    for (const auto& [name, v] : r.bench.value("improvement_vs", nlohmann::json::object()).items())
+      impr += fmt::format("{}{} {}", impr.empty() ? "" : "; ", name,
+                          percent(v.is_number() ? v.get<double>() : std::nan("")));
+    if (!impr.empty()) t += "\ngpr faster than: " + impr + ".\n";
+  }
+  return t;
+}
+
+std::string goals(const ResultSet& set) {
+  std::string t = "| goal | measured | met |\n|---|---|---|\n";
+  // Accuracy: every run, gpr, by the truth.
+  double worst = 1.0;
+  std::string worst_run;
+  int n = 0;
+  for (const auto& r : set.runs) {
+    const auto* g = strategy(r, "gpr");
+    if (!g) continue;
+    ++n;
+    const double w = num(*g, "within_tolerance_rate");
+    if (!(w >= worst)) worst = w, worst_run = label(r);
+  }
+  t += fmt::format("| gpr 100 % within +/-1 mg by truth on every run ({} runs: suites, materials, "
+                   "mismatches) | lowest {}{} | {} |\n",
+                   n, percent(worst), worst_run.empty() ? "" : " (" + worst_run + ")",
+                   worst >= 1.0 ? "yes" : "no");
+  for (const auto& r : set.runs) {
+    if (!nominal(r) || !material_of(r).empty()) continue;
+    const double impr = num(r.bench, "improvement_vs_strongest");
+    const std::string strongest = r.bench.value("strongest_baseline", nlohmann::json()).is_string()
+                                      ? r.bench["strongest_baseline"].get<std::string>()
+                                      : "-";
+    t += fmt::format("| gpr at least 55 % faster than the strongest baseline, {} | {} (against {}) "
+                     "| {} |\n",
+                     label(r), percent(impr), strongest, impr >= 0.55 ? "yes" : "no");
+    const double ratio = num(r.bench, "ratio_to_oracle");
+    t += fmt::format("| gpr at most 1.3x the oracle's mean t_o, {} | {} | {} |\n", label(r),
+                     fixed(ratio, 2), ratio <= 1.3 ? "yes" : "no");
+    if (suite_of(r) == "paper") {
+      const double t_o = num(*strategy(r, "gpr"), "mean_t_o_s");
+      t += fmt::format("| gpr mean t_o under 40 s on the paper suite | {} | {} |\n",
+                       fixed(t_o, 1, " s"), t_o < 40.0 ? "yes" : "no");
+    }
+  }
+  return t;
+}
+
+std::string sweep_table(const ResultSet& set) {
+  if (set.sweep.is_null()) return "No sweep committed.\n";
+  std::string t = fmt::format(
+      "Suite `{}`, baseline only, one run per threshold; chosen: the threshold with the least mean "
+      "t_o among those with the highest within-tolerance rate (by truth).\n\n"
+      "| pile score threshold | within +/-1 mg (truth) | mean t_o | mean t_p | mean t_d | chosen |\n"
+      "|---|---|---|---|---|---|\n",
+      set.sweep.value("suite", ""));
+  const double best = num(set.sweep, "best_score");
+  for (const auto& row : set.sweep.at("scores"))
+    t += fmt::format("| {} | {} | {} | {} | {} | {} |\n", fixed(num(row, "score"), 2),
+                     percent(num(row, "within_tolerance_rate")), fixed(num(row, "mean_t_o_s"), 1, " s"),
+                     fixed(num(row, "mean_t_p_s"), 1, " s"), fixed(num(row, "mean_t_d_s"), 1, " s"),
+                     num(row, "score") == best ? "yes" : "");
+  return t;
+}
+
+}  // namespace
+
+ResultSet load_results(const std::filesystem::path& results_dir) {
+  ResultSet set;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(results_dir, ec))
+    throw UsageError(results_dir.string() + ": not a directory");
+  for (const auto& entry : std::filesystem::directory_iterator(results_dir)) {
+    const auto bench = entry.path() / "bench.json";
+    if (!entry.is_directory() || !std::filesystem::exists(bench)) continue;
+    ResultRun run;
+    run.name = entry.path().filename().string();
+    run.bench = read_json(bench);
+    if (!run.bench.contains("inputs") || !run.bench["inputs"].is_object())
+      throw UsageError(bench.string() + ": no \"inputs\" object (written by granular bench --out)");
+    std::istringstream command(read_text(entry.path() / "command.txt"));
+    std::string line;
+    while (std::getline(command, line))
+      if (line.rfind("commit:", 0) == 0) {
+        std::istringstream words(line.substr(7));
+        words >> run.commit;
+      }
+    if (run.commit.empty())
+      throw UsageError((entry.path() / "command.txt").string() + ": no \"commit:\" line");
+    set.runs.push_back(std::move(run));
+  }
+  std::sort(set.runs.begin(), set.runs.end(),
+            [](const ResultRun& a, const ResultRun& b) { return a.name < b.name; });
+  const auto sweep = results_dir / "baseline-sweep" / "sweep.json";
+  if (std::filesystem::exists(sweep)) set.sweep = read_json(sweep);
+  return set;
+}
+
+std::map<std::string, std::string> render_result_tables(const ResultSet& set) {
+  std::string commit;
+  for (const auto& r : set.runs) {
+    if (commit.empty()) commit = r.commit;
+    if (r.commit != commit)
+      throw UsageError(fmt::format("docs/results: run {} is from commit {}, the others from {}: "
+                                   "the tables need every run from one commit",
+                                   r.name, r.commit, commit));
+  }
+  const std::string from = fmt::format("\nAll runs from commit {}.\n", commit.empty() ? "-" : commit);
+  return {{"headline", headline(set) + from},
+          {"goals", goals(set) + from},
+          {"runs", runs_tables(set)},
+          {"sweep", sweep_table(set)}};
+}
+
+std::string replace_sections(const std::string& text,
+                             const std::map<std::string, std::string>& sections,
+                             const std::string& origin) {
+  const std::string begin_tag = "<!-- results:";
+  std::string out;
+  std::size_t pos = 0;
+  for (;;) {
+    const std::size_t b = text.find(begin_tag, pos);
+    if (b == std::string::npos) break;
+    const std::size_t name_end = text.find(' ', b + begin_tag.size());
+    const std::string name = text.substr(b + begin_tag.size(), name_end - b - begin_tag.size());
+    const std::size_t line_end = text.find('\n', b);
+    if (name_end == std::string::npos || line_end == std::string::npos ||
+        text.compare(name_end, 7, " begin ") != 0)
+      throw UsageError(fmt::format("{}: a results marker that is not '<!-- results:NAME begin ... "
+                                   "-->' (offset {})",
+                                   origin, b));
+    const std::string end_tag = "<!-- results:" + name + " end -->";
+    const std::size_t e = text.find(end_tag, line_end);
+    if (e == std::string::npos)
+      throw UsageError(fmt::format("{}: results section '{}' has no end marker", origin, name));
+    const auto it = sections.find(name);
+    if (it == sections.end())
+      throw UsageError(fmt::format("{}: unknown results section '{}'", origin, name));
+    out += text.substr(pos, line_end + 1 - pos);
+    out += it->second;
+    if (!it->second.empty() && it->second.back() != '\n') out += "\n";
+    pos = e;
+    out += end_tag;
+    pos = e + end_tag.size();
+  }
+  return out + text.substr(pos);
+}
+
+}  // namespace granular::eval

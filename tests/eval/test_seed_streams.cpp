@@ -1,0 +1,59 @@
+// The evaluation's world seeds come from separate streams: no world is both trained on and
+// measured on, and the held-out suite shares a world with nothing else.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "granular/common/errors.hpp"
+#include "granular/eval/seed_streams.hpp"
+#include "granular/eval/suite.hpp"
+
+using namespace granular::eval;
+
+TEST(SeedStreams, NoWorldSeedRepeatsAcrossTrainingTuningAndEverySuite) {
+  // Which use each seed belongs to; a second use of a seed fails.
+  std::map<std::uint64_t, std::string> used;
+  auto use = [&](std::uint64_t seed, const std::string& who) {
+    const auto [it, fresh] = used.emplace(seed, who);
+    EXPECT_TRUE(fresh) << "world seed " << seed << " of " << who << " is also one of "
+                       << it->second;
+  };
+  // Training cycles as the bench and `granular train` run them (train seeds 1-3, far more
+  // cycles than any run uses), and each replicate of every suite the bench offers.
+  for (std::uint64_t train_seed = 1; train_seed <= 3; ++train_seed)
+    for (std::uint64_t i = 0; i < 2000; ++i)
+      use(world_seed(SeedStream::training, train_seed, i), "training");
+  for (int k = 0; k < 3; ++k) {
+    const std::uint64_t shift = static_cast<std::uint64_t>(k) * kReplicateStride;
+    for (const auto& r : paper_suite()) use(r.seed + shift, "paper");
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      for (const auto& r : random_suite(500, seed)) use(r.seed + shift, "random");
+      for (const auto& r : tuning_suite(200, seed)) use(r.seed + shift, "tuning");
+    }
+    for (const auto& r : load_suite("heldout:1000")) use(r.seed + shift, "heldout");
+  }
+  EXPECT_EQ(used.size(), 3u * 2000u + 3u * (10u + 3u * 700u + 1000u));
+}
+
+TEST(SeedStreams, EachStreamDrawsItsOwnRequests) {
+  // Same size, same stream seed: different targets (a held-out suite is not the random one
+  // under other seeds).
+  const auto random = random_suite(20, 1);
+  const auto heldout = heldout_suite(20);
+  const auto tuning = tuning_suite(20, 1);
+  int same = 0;
+  for (std::size_t i = 0; i < 20; ++i)
+    same += random[i].target_mg == heldout[i].target_mg || tuning[i].target_mg == heldout[i].target_mg;
+  EXPECT_LT(same, 3);
+  EXPECT_EQ(load_suite("heldout:20").size(), 20u);
+  EXPECT_EQ(load_suite("tuning:5:2")[0].seed, world_seed(SeedStream::tuning, 2, 1));
+}
+
+TEST(SeedStreams, RefusesSeedsAndIndicesOutsideTheirFields) {
+  EXPECT_THROW((void)world_seed(SeedStream::random, kMaxStreamSeed + 1, 0), granular::UsageError);
+  EXPECT_THROW((void)world_seed(SeedStream::random, 1, kMaxStreamIndex + 1), granular::UsageError);
+  EXPECT_THROW((void)load_suite("random:5:2000000"), granular::UsageError);
+  EXPECT_THROW((void)load_suite("heldout:5:2"), granular::UsageError);
+  EXPECT_THROW((void)load_suite("heldout:x"), granular::UsageError);
+}
