@@ -1,5 +1,5 @@
 granular_add_gtest(test_eval_bench
-  SOURCES test_seed_streams.cpp test_suite.cpp test_bench.cpp test_simulated_runner.cpp test_report.cpp test_bench_cli.cpp
+  SOURCES test_seed_streams.cpp test_results_tables.cpp test_suite.cpp test_bench.cpp test_simulated_runner.cpp test_report.cpp test_bench_cli.cpp
   LIBS granular::eval granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
   LABELS unit)
 
@@ -8,3 +8,8 @@ granular_add_gtest(test_eval_report_browser
   SOURCES test_report_browser.cpp
   LIBS granular::eval granular::supervisor granular::store fmt::fmt
   LABELS integration TIMEOUT 120)
+
+# The tables of README.md and docs/results.md against the runs committed in docs/results/.
+add_test(NAME results.tables_match_their_runs
+  COMMAND granular results --check --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(results.tables_match_their_runs PROPERTIES LABELS unit TIMEOUT 60)

@@ -44,7 +44,8 @@ TEST(SeedStreams, EachStreamDrawsItsOwnRequests) {
   const auto tuning = tuning_suite(20, 1);
   int same = 0;
   for (std::size_t i = 0; i < 20; ++i)
-    same += random[i].target_mg == heldout[i].target_mg || tuning[i].target_mg == heldout[i].target_mg;
+    same +=
+        random[i].target_mg == heldout[i].target_mg || tuning[i].target_mg == heldout[i].target_mg;
   EXPECT_LT(same, 3);
   EXPECT_EQ(load_suite("heldout:20").size(), 20u);
   EXPECT_EQ(load_suite("tuning:5:2")[0].seed, world_seed(SeedStream::tuning, 2, 1));

@@ -126,6 +126,12 @@ std::string materials_directory() {
 
 MaterialPreset load_material_preset(const std::string& name_or_path) {
   if (name_or_path.empty()) throw std::invalid_argument("material preset: empty name");
+  // "heldout/NAME": a preset of the materials directory's held-out folder, kept out of
+  // material_preset_names() (no test and no tuning runs on them; only the held-out bench).
+  if (name_or_path.rfind("heldout/", 0) == 0 && !name_or_path.ends_with(".yaml")) {
+    const auto path = std::filesystem::path(materials_directory()) / (name_or_path + ".yaml");
+    if (std::filesystem::exists(path)) return load_material_preset_file(path.string());
+  }
   const bool is_path =
       name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml");
   if (is_path) return load_material_preset_file(name_or_path);

@@ -56,18 +56,20 @@ int main(int argc, char** argv) {
       "file every command runs on the built-in simulated cell."};
   app.set_version_flag("--version", version_text(), "Print the product and protocol versions");
   app.require_subcommand(0, 1);
-  granular::gpr::add_gpr_commands(app);
-  granular::motion::add_motion_commands(app);
-  granular::perception::add_perception_commands(app);
-  granular::rig::add_rig_commands(app);
-  add_sim_commands(app);
-  // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
-  const granular::supervisor::CellBackends cell_backends =
-      granular::hardware::with_hardware_cell(granular::cell::cell_backends());
-  granular::eval::add_eval_commands(app, cell_backends);
-  granular::cli::add_supervisor_commands(app, cell_backends);
 
   try {
+    // Registering reads installed data (the cell defaults): inside the try, so that a missing
+    // data directory is an error message, not an abort.
+    granular::gpr::add_gpr_commands(app);
+    granular::motion::add_motion_commands(app);
+    granular::perception::add_perception_commands(app);
+    granular::rig::add_rig_commands(app);
+    add_sim_commands(app);
+    // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
+    const granular::supervisor::CellBackends cell_backends =
+        granular::hardware::with_hardware_cell(granular::cell::cell_backends());
+    granular::eval::add_eval_commands(app, cell_backends);
+    granular::cli::add_supervisor_commands(app, cell_backends);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::fputs(app.help().c_str(), stdout);

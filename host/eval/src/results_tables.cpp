@@ -37,15 +37,25 @@ double num(const nlohmann::json& j, const char* key) {
 std::string fixed(double x, int decimals, const char* unit = "") {
   return std::isfinite(x) ? fmt::format("{:.{}f}{}", x, decimals, unit) : std::string("-");
 }
-std::string percent(double x) { return std::isfinite(x) ? fmt::format("{:.1f} %", 100.0 * x) : "-"; }
+std::string percent(double x) {
+  return std::isfinite(x) ? fmt::format("{:.1f} %", 100.0 * x) : "-";
+}
 
-const nlohmann::json& inputs(const ResultRun& r) { return r.bench.at("inputs"); }
-std::string suite_of(const ResultRun& r) { return inputs(r).value("suite", ""); }
-std::string material_of(const ResultRun& r) { return inputs(r).value("material", ""); }
+const nlohmann::json& inputs(const ResultRun& r) {
+  return r.bench.at("inputs");
+}
+std::string suite_of(const ResultRun& r) {
+  return inputs(r).value("suite", "");
+}
+std::string material_of(const ResultRun& r) {
+  return inputs(r).value("material", "");
+}
 std::vector<std::string> mismatches_of(const ResultRun& r) {
   return inputs(r).value("mismatches", std::vector<std::string>{});
 }
-bool nominal(const ResultRun& r) { return mismatches_of(r).empty(); }
+bool nominal(const ResultRun& r) {
+  return mismatches_of(r).empty();
+}
 
 std::string join(const std::vector<std::string>& v) {
   std::string out;
@@ -83,8 +93,8 @@ std::string headline(const ResultSet& set) {
                                       : "";
     const auto* b = strongest.empty() ? nullptr : strategy(r, strongest.c_str());
     t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", label(r), requests_of(r),
-                     percent(num(*g, "within_tolerance_rate")), fixed(num(*g, "mean_t_o_s"), 1, " s"),
-                     strongest.empty() ? "-" : strongest,
+                     percent(num(*g, "within_tolerance_rate")),
+                     fixed(num(*g, "mean_t_o_s"), 1, " s"), strongest.empty() ? "-" : strongest,
                      b ? fixed(num(*b, "mean_t_o_s"), 1, " s") : "-",
                      percent(num(r.bench, "improvement_vs_strongest")),
                      fixed(num(r.bench, "ratio_to_oracle"), 2));
@@ -96,20 +106,21 @@ std::string runs_tables(const ResultSet& set) {
   std::string t;
   for (const auto& r : set.runs) {
     t += fmt::format("\n#### {} (`docs/results/{}/`)\n\n", label(r), r.name);
-    t += "| strategy | runs | within +/-1 mg (truth) | mean abs error | max abs error | within (scale) "
+    t += "| strategy | runs | within +/-1 mg (truth) | mean abs error | max abs error | within "
+         "(scale) "
          "| mean t_o | median t_o | mean t_p | mean t_s | mean t_d |\n"
          "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [name, s] : r.bench.at("strategies").items())
-      t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
-                       s.value("runs", 0), percent(num(s, "within_tolerance_rate")),
-                       fixed(num(s, "mean_abs_error_mg"), 3, " mg"),
-                       fixed(num(s, "max_abs_error_mg"), 3, " mg"),
-                       percent(num(s, "scale_within_tolerance_rate")),
-                       fixed(num(s, "mean_t_o_s"), 1, " s"), fixed(num(s, "median_t_o_s"), 1, " s"),
-                       fixed(num(s, "mean_t_p_s"), 1, " s"), fixed(num(s, "mean_t_s_s"), 1, " s"),
-                       fixed(num(s, "mean_t_d_s"), 1, " s"));
+      t += fmt::format(
+          "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name, s.value("runs", 0),
+          percent(num(s, "within_tolerance_rate")), fixed(num(s, "mean_abs_error_mg"), 3, " mg"),
+          fixed(num(s, "max_abs_error_mg"), 3, " mg"),
+          percent(num(s, "scale_within_tolerance_rate")), fixed(num(s, "mean_t_o_s"), 1, " s"),
+          fixed(num(s, "median_t_o_s"), 1, " s"), fixed(num(s, "mean_t_p_s"), 1, " s"),
+          fixed(num(s, "mean_t_s_s"), 1, " s"), fixed(num(s, "mean_t_d_s"), 1, " s"));
     std::string impr;
-    for (const auto& [name, v] : r.bench.value("improvement_vs", nlohmann::json::object()).items())
+    const nlohmann::json improvement = r.bench.value("improvement_vs", nlohmann::json::object());
+    for (const auto& [name, v] : improvement.items())
       impr += fmt::format("{}{} {}", impr.empty() ? "" : "; ", name,
                           percent(v.is_number() ? v.get<double>() : std::nan("")));
     if (!impr.empty()) t += "\ngpr faster than: " + impr + ".\n";
@@ -130,19 +141,21 @@ std::string goals(const ResultSet& set) {
     const double w = num(*g, "within_tolerance_rate");
     if (!(w >= worst)) worst = w, worst_run = label(r);
   }
-  t += fmt::format("| gpr 100 % within +/-1 mg by truth on every run ({} runs: suites, materials, "
-                   "mismatches) | lowest {}{} | {} |\n",
-                   n, percent(worst), worst_run.empty() ? "" : " (" + worst_run + ")",
-                   worst >= 1.0 ? "yes" : "no");
+  t += fmt::format(
+      "| gpr 100 % within +/-1 mg by truth on every run ({} runs: suites, materials, "
+      "mismatches) | lowest {}{} | {} |\n",
+      n, percent(worst), worst_run.empty() ? "" : " (" + worst_run + ")",
+      worst >= 1.0 ? "yes" : "no");
   for (const auto& r : set.runs) {
     if (!nominal(r) || !material_of(r).empty()) continue;
     const double impr = num(r.bench, "improvement_vs_strongest");
     const std::string strongest = r.bench.value("strongest_baseline", nlohmann::json()).is_string()
                                       ? r.bench["strongest_baseline"].get<std::string>()
                                       : "-";
-    t += fmt::format("| gpr at least 55 % faster than the strongest baseline, {} | {} (against {}) "
-                     "| {} |\n",
-                     label(r), percent(impr), strongest, impr >= 0.55 ? "yes" : "no");
+    t += fmt::format(
+        "| gpr at least 55 % faster than the strongest baseline, {} | {} (against {}) "
+        "| {} |\n",
+        label(r), percent(impr), strongest, impr >= 0.55 ? "yes" : "no");
     const double ratio = num(r.bench, "ratio_to_oracle");
     t += fmt::format("| gpr at most 1.3x the oracle's mean t_o, {} | {} | {} |\n", label(r),
                      fixed(ratio, 2), ratio <= 1.3 ? "yes" : "no");
@@ -160,15 +173,17 @@ std::string sweep_table(const ResultSet& set) {
   std::string t = fmt::format(
       "Suite `{}`, baseline only, one run per threshold; chosen: the threshold with the least mean "
       "t_o among those with the highest within-tolerance rate (by truth).\n\n"
-      "| pile score threshold | within +/-1 mg (truth) | mean t_o | mean t_p | mean t_d | chosen |\n"
+      "| pile score threshold | within +/-1 mg (truth) | mean t_o | mean t_p | mean t_d | chosen "
+      "|\n"
       "|---|---|---|---|---|---|\n",
       set.sweep.value("suite", ""));
   const double best = num(set.sweep, "best_score");
   for (const auto& row : set.sweep.at("scores"))
-    t += fmt::format("| {} | {} | {} | {} | {} | {} |\n", fixed(num(row, "score"), 2),
-                     percent(num(row, "within_tolerance_rate")), fixed(num(row, "mean_t_o_s"), 1, " s"),
-                     fixed(num(row, "mean_t_p_s"), 1, " s"), fixed(num(row, "mean_t_d_s"), 1, " s"),
-                     num(row, "score") == best ? "yes" : "");
+    t +=
+        fmt::format("| {} | {} | {} | {} | {} | {} |\n", fixed(num(row, "score"), 2),
+                    percent(num(row, "within_tolerance_rate")),
+                    fixed(num(row, "mean_t_o_s"), 1, " s"), fixed(num(row, "mean_t_p_s"), 1, " s"),
+                    fixed(num(row, "mean_t_d_s"), 1, " s"), num(row, "score") == best ? "yes" : "");
   return t;
 }
 
@@ -210,11 +225,13 @@ std::map<std::string, std::string> render_result_tables(const ResultSet& set) {
   for (const auto& r : set.runs) {
     if (commit.empty()) commit = r.commit;
     if (r.commit != commit)
-      throw UsageError(fmt::format("docs/results: run {} is from commit {}, the others from {}: "
-                                   "the tables need every run from one commit",
-                                   r.name, r.commit, commit));
+      throw UsageError(
+          fmt::format("docs/results: run {} is from commit {}, the others from {}: "
+                      "the tables need every run from one commit",
+                      r.name, r.commit, commit));
   }
-  const std::string from = fmt::format("\nAll runs from commit {}.\n", commit.empty() ? "-" : commit);
+  const std::string from =
+      fmt::format("\nAll runs from commit {}.\n", commit.empty() ? "-" : commit);
   return {{"headline", headline(set) + from},
           {"goals", goals(set) + from},
           {"runs", runs_tables(set)},
@@ -235,9 +252,10 @@ std::string replace_sections(const std::string& text,
     const std::size_t line_end = text.find('\n', b);
     if (name_end == std::string::npos || line_end == std::string::npos ||
         text.compare(name_end, 7, " begin ") != 0)
-      throw UsageError(fmt::format("{}: a results marker that is not '<!-- results:NAME begin ... "
-                                   "-->' (offset {})",
-                                   origin, b));
+      throw UsageError(
+          fmt::format("{}: a results marker that is not '<!-- results:NAME begin ... "
+                      "-->' (offset {})",
+                      origin, b));
     const std::string end_tag = "<!-- results:" + name + " end -->";
     const std::size_t e = text.find(end_tag, line_end);
     if (e == std::string::npos)

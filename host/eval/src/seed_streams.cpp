@@ -27,8 +27,8 @@ std::uint64_t world_seed(SeedStream stream, std::uint64_t stream_seed, std::uint
     throw UsageError(fmt::format("{} seed {}: must be at most {}", to_string(stream), stream_seed,
                                  kMaxStreamSeed));
   if (index > kMaxStreamIndex)
-    throw UsageError(fmt::format("{} world {}: must be at most {}", to_string(stream), index,
-                                 kMaxStreamIndex));
+    throw UsageError(
+        fmt::format("{} world {}: must be at most {}", to_string(stream), index, kMaxStreamIndex));
   return (static_cast<std::uint64_t>(stream) << 56) | (stream_seed << 24) | index;
 }
 

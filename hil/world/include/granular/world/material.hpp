@@ -61,11 +61,13 @@ struct MaterialPreset {
 MaterialPreset load_material_preset_file(const std::string& path);
 
 /// Loads a preset by name ("silica_sand_70mesh", ...) from the materials directory:
-/// $GRANULAR_MATERIALS_DIR if set, else data_directory()/materials (host/common). A name
-/// that contains '/' or ends in ".yaml" is taken as a path. Throws std::invalid_argument.
+/// $GRANULAR_MATERIALS_DIR if set, else data_directory()/materials (host/common).
+/// "heldout/NAME" names a held-out preset (the directory's heldout/ folder: presets no test
+/// and no tuning uses, only the held-out bench). Any other name that contains '/' or ends
+/// in ".yaml" is taken as a path. Throws std::invalid_argument.
 MaterialPreset load_material_preset(const std::string& name_or_path);
 
-/// Names of the presets in the materials directory, sorted.
+/// Names of the presets in the materials directory, sorted (not the held-out ones).
 std::vector<std::string> material_preset_names();
 
 /// The directory load_material_preset() searches.

@@ -21,9 +21,9 @@
 namespace granular::eval {
 
 struct ResultRun {
-  std::string name;        ///< the directory's name
-  nlohmann::json bench;    ///< bench.json
-  std::string commit;      ///< the "commit:" line of command.txt (first word)
+  std::string name;      ///< the directory's name
+  nlohmann::json bench;  ///< bench.json
+  std::string commit;    ///< the "commit:" line of command.txt (first word)
 };
 
 struct ResultSet {

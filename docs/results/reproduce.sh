@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Runs every bench whose results docs/results/ holds, from the current commit, and
+# regenerates the tables of README.md and docs/results.md from them (`granular results`).
+#
+#   bash docs/results/reproduce.sh [--jobs N] [--only NAME[,NAME]]
+#
+# Needs a built tree (build/host/bin/granular) and a clean work tree: each run's command.txt
+# names the commit, and the tables refuse runs of different commits. Takes about 40 minutes
+# on two cores (--jobs 2: two benches at a time; each bench itself runs its strategies on
+# one thread so the two share the cores). The stores the benches train in are not kept.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+granular=build/host/bin/granular
+jobs=2
+only=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --jobs) jobs="$2"; shift 2 ;;
+    --only) only="$2"; shift 2 ;;
+    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
+    *) echo "reproduce.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
+  esac
+done
+[[ -x $granular ]] || { echo "reproduce.sh: build first ($granular is missing)" >&2; exit 2; }
+if [[ -n $(git status --porcelain --untracked-files=no) ]]; then
+  echo "reproduce.sh: the work tree has changes: commit them first (runs name their commit)" >&2
+  exit 2
+fi
+commit=$(git rev-parse --short=12 HEAD)
+subject=$(git log -1 --format=%s)
+
+# name | arguments of `granular bench` (all write DIR with --out)
+runs=(
+  "baseline-sweep|--suite tuning:40 --scores 2:9:1 --jobs 2"
+  "paper|--suite paper --strategy all"
+  "heldout-200|--suite heldout:200 --strategy all --jobs 2"
+)
+for m in coarse_salt fine_powder_cohesive light_flakes heldout/glass_beads_fine heldout/granulated_sugar; do
+  runs+=("material-${m#heldout/}|--suite paper --strategy all --material $m")
+done
+for m in $($granular bench --list-mismatches) all; do
+  runs+=("mismatch-$m|--suite paper --strategy gpr --mismatch $m")
+done
+
+run_one() {
+  local name="$1" args="$2" dir="docs/results/$1"
+  local tmp="$dir.tmp" cmd=bench
+  [[ $name == baseline-sweep ]] && cmd=sweep-baseline
+  rm -rf "$tmp" && mkdir -p "$tmp"
+  echo "reproduce.sh: $name: granular $cmd $args" >&2
+  local start=$SECONDS
+  # shellcheck disable=SC2086
+  $granular $cmd $args --json --out "$tmp" > /dev/null
+  rm -rf "$tmp/bench-store.sqlite"* "$tmp/lanes"
+  cat > "$tmp/command.txt" <<TXT
+commit:  $commit ($subject)
+date:    $(date -u +%Y-%m-%d)
+command: granular $cmd $args --json --out docs/results/$name
+seconds: $((SECONDS - start)) (wall clock of this run; simulated times do not depend on it)
+files:   bench.json, report.html and suite.csv as the command wrote them (the stores not kept)
+TXT
+  rm -rf "$dir" && mv "$tmp" "$dir"
+  echo "reproduce.sh: $name done in $((SECONDS - start)) s" >&2
+}
+export -f run_one
+export granular commit subject
+
+selected=()
+for r in "${runs[@]}"; do
+  name="${r%%|*}"
+  if [[ -z $only || ",$only," == *",$name,"* ]]; then selected+=("$r"); fi
+done
+printf '%s\n' "${selected[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c 'r="$1"; run_one "${r%%|*}" "${r#*|}"' _ {}
+$granular results

@@ -1,0 +1,82 @@
+// The generated tables: read from a results directory, put between their markers, and a
+// changed figure or a run of another commit noticed.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "fake_backends.hpp"
+#include "granular/common/errors.hpp"
+#include "granular/eval/results_tables.hpp"
+
+using namespace granular::eval;
+using evalfake::TempPath;
+
+namespace {
+
+nlohmann::json bench(double gpr_t_o, double baseline_t_o, double gpr_within) {
+  return {
+      {"inputs", {{"suite", "paper"}, {"material", ""}, {"material_name", "silica_sand_70mesh"},
+                  {"mismatches", nlohmann::json::array()}}},
+      {"strategies",
+       {{"gpr", {{"runs", 10}, {"within_tolerance_rate", gpr_within}, {"mean_t_o_s", gpr_t_o}}},
+        {"baseline", {{"runs", 10}, {"within_tolerance_rate", 1.0}, {"mean_t_o_s", baseline_t_o}}},
+        {"oracle", {{"runs", 10}, {"within_tolerance_rate", 1.0}, {"mean_t_o_s", 30.0}}}}},
+      {"improvement_vs", {{"baseline", (baseline_t_o - gpr_t_o) / baseline_t_o}}},
+      {"strongest_baseline", "baseline"},
+      {"improvement_vs_strongest", (baseline_t_o - gpr_t_o) / baseline_t_o},
+      {"ratio_to_oracle", gpr_t_o / 30.0},
+  };
+}
+
+void write_run(const std::filesystem::path& dir, const nlohmann::json& j, const std::string& commit) {
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "bench.json") << j.dump(2);
+  std::ofstream(dir / "command.txt") << "commit:  " << commit << " (subject)\ncommand: granular bench\n";
+}
+
+}  // namespace
+
+TEST(ResultsTables, TablesComeFromTheRunsAndAChangedFigureShows) {
+  TempPath root("results");
+  write_run(root.path / "paper", bench(36.0, 120.0, 1.0), "abc123");
+  const auto sections = render_result_tables(load_results(root.path));
+  const std::string& headline = sections.at("headline");
+  EXPECT_NE(headline.find("| paper suite, silica_sand_70mesh | 10 | 100.0 % | 36.0 s | baseline | "
+                          "120.0 s | 70.0 % | 1.20 |"),
+            std::string::npos)
+      << headline;
+  EXPECT_NE(headline.find("commit abc123"), std::string::npos);
+  const std::string& goals = sections.at("goals");
+  EXPECT_NE(goals.find("| gpr mean t_o under 40 s on the paper suite | 36.0 s | yes |"),
+            std::string::npos)
+      << goals;
+  const std::string doc = "# Results\n<!-- results:headline begin (generated) -->\nold\n"
+                          "<!-- results:headline end -->\ntail\n";
+  const std::string updated = replace_sections(doc, sections, "README.md");
+  EXPECT_NE(updated.find(headline), std::string::npos);
+  EXPECT_EQ(updated.find("old"), std::string::npos);
+  EXPECT_EQ(replace_sections(updated, sections, "README.md"), updated);  // stable
+  // A figure of the run changes: the tables no longer match.
+  write_run(root.path / "paper", bench(44.0, 120.0, 0.9), "abc123");
+  const auto changed = render_result_tables(load_results(root.path));
+  EXPECT_NE(replace_sections(updated, changed, "README.md"), updated);
+  EXPECT_NE(changed.at("goals").find("| 44.0 s | no |"), std::string::npos) << changed.at("goals");
+}
+
+TEST(ResultsTables, RunsOfDifferentCommitsAndBrokenMarkersAreRefused) {
+  TempPath root("results");
+  write_run(root.path / "a", bench(36.0, 120.0, 1.0), "abc123");
+  write_run(root.path / "b", bench(36.0, 120.0, 1.0), "def456");
+  EXPECT_THROW((void)render_result_tables(load_results(root.path)), granular::UsageError);
+  const std::map<std::string, std::string> sections{{"headline", "x\n"}};
+  EXPECT_THROW((void)replace_sections("<!-- results:headline begin x -->\nno end\n", sections, "f"),
+               granular::UsageError);
+  EXPECT_THROW((void)replace_sections("<!-- results:other begin x -->\n<!-- results:other end -->",
+                                      sections, "f"),
+               granular::UsageError);
+  std::filesystem::create_directories(root.path / "c");
+  std::ofstream(root.path / "c" / "bench.json") << "{\"strategies\": {}}";
+  std::ofstream(root.path / "c" / "command.txt") << "commit: abc123\n";
+  EXPECT_THROW((void)load_results(root.path), granular::UsageError);  // no inputs
+}
