@@ -108,3 +108,47 @@ TEST(CellConfig, FeedbackTimeoutIsOptionalWithADefaultAndRangeChecked) {
   EXPECT_NE(error_of(bad).find("robot.feedback_timeout_ms must be in 20..10000"), std::string::npos)
       << error_of(bad);
 }
+
+TEST(CellConfig, ControllerKeysAreOptionalWithTheShippedModulesDefaults) {
+  // Without the keys: the values of host/hardware/controller's RAPID module.
+  std::string text = builtin_text();
+  for (const char* key : {"egm_device", "comm_timeout_s", "convergence_band_deg"}) {
+    ASSERT_NE(text.find(std::string("  ") + key + ": "), std::string::npos) << key << "\n" << text;
+    text = std::regex_replace(text, std::regex(std::string("  ") + key + ": .*\n"), "");
+  }
+  const auto c = gsv::parse_cell_yaml(text, "x");
+  EXPECT_EQ(c.robot.egm_device, "EGM_CELL");
+  EXPECT_DOUBLE_EQ(c.robot.comm_timeout_s, 1.0);
+  for (const double band : c.robot.convergence_band_deg) EXPECT_DOUBLE_EQ(band, 0.1);
+
+  // Set, they are read and written back.
+  gsv::CellConfig other = gsv::builtin_simulated_cell();
+  other.robot.egm_device = "UCdevice";
+  other.robot.comm_timeout_s = 2.5;
+  other.robot.convergence_band_deg = {0.1, 0.1, 0.2, 0.3, 0.3, 0.5};
+  const auto back = gsv::parse_cell_yaml(gsv::to_yaml(other), "x");
+  EXPECT_EQ(back.robot.egm_device, "UCdevice");
+  EXPECT_DOUBLE_EQ(back.robot.comm_timeout_s, 2.5);
+  EXPECT_EQ(back.robot.convergence_band_deg, other.robot.convergence_band_deg);
+}
+
+TEST(CellConfig, ControllerKeysAreChecked) {
+  const std::string full = builtin_text();
+  auto with = [&](const std::string& key, const std::string& value) {
+    return std::regex_replace(full, std::regex("  " + key + ": .*\n"),
+                              "  " + key + ": " + value + "\n");
+  };
+  EXPECT_EQ(error_of(with("egm_device", "\"EGM CELL\"")),
+            "cell file c.yaml: robot.egm_device must be 1..32 letters, digits or _, starting with "
+            "a letter, not EGM CELL");
+  EXPECT_NE(error_of(with("egm_device", "\"1st\"")).find("robot.egm_device must be"),
+            std::string::npos);
+  EXPECT_EQ(error_of(with("comm_timeout_s", "0")),
+            "cell file c.yaml: robot.comm_timeout_s must be in 0.1..60");
+  EXPECT_EQ(error_of(with("comm_timeout_s", "soon")),
+            "cell file c.yaml: robot.comm_timeout_s must be a number");
+  EXPECT_EQ(error_of(with("convergence_band_deg", "[0.1, 0.1, 0.1]")),
+            "cell file c.yaml: robot.convergence_band_deg must be a list of 6 numbers");
+  EXPECT_EQ(error_of(with("convergence_band_deg", "[0.1, 0.1, 0.1, 0.1, 0.1, -0.1]")),
+            "cell file c.yaml: robot.convergence_band_deg must be 6 numbers in (0, 5]");
+}

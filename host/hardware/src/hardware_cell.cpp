@@ -1,6 +1,7 @@
 #include "granular/hardware/hardware_cell.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <optional>
@@ -142,6 +143,11 @@ std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
       "robot",
       fmt::format("EGM on port {}, joints ({:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
                   p.config.robot.egm_port, q[0], q[1], q[2], q[3], q[4], q[5]));
+  // What the cell file says the controller is set up with, to compare with the controller.
+  lines.emplace_back("controller",
+                     fmt::format("UDPUC device {}, comm timeout {} s, convergence +/-{} deg",
+                                 p.config.robot.egm_device, p.config.robot.comm_timeout_s,
+                                 fmt::join(p.config.robot.convergence_band_deg, "/")));
   const cv::Mat image = p.camera->capture();
   lines.emplace_back("camera",
                      fmt::format("{} ({}x{})", p.config.camera.device, image.cols, image.rows));

@@ -1,5 +1,6 @@
 # The built-in simulated cell, written out (granular uses it when no --cell is given).
-# Every key is required; an unknown key is an error. Units are in the names.
+# Every key is required unless marked optional; an unknown key is an error. Units are in the
+# names.
 name: simulated              # models and trials are kept per cell name and material
 kind: simulated              # simulated: the in-process cell; hardware: CAN/EGM/camera below
 source:                      # the source container, on the scale
@@ -26,6 +27,11 @@ robot:
   address: "127.0.0.1"       # the IRC5 (EGM over UDP)
   egm_port: 6510             # the UDP port the host listens on
   feedback_timeout_ms: 200    # optional (default 200): a motion fails after this long without feedback
+  # Optional, what the controller is set up with (host/hardware/controller); the defaults
+  # are the shipped RAPID module's. The simulated controller ignores them.
+  egm_device: "EGM_CELL"      # the UDPUC device (transmission protocol) the RAPID module uses
+  comm_timeout_s: 1           # the RAPID module's \CommTimeout
+  convergence_band_deg: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]  # +/- per joint, the module's J1..J6 bands
 camera:
   device: "sim"              # sim | a V4L2 device such as /dev/video0 | a folder of PNGs
   width_px: 640

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -100,6 +102,14 @@ class MapReader {
   std::set<std::string> seen_;
 };
 
+/// A name the controller's configuration and RAPID accept: a letter, then letters, digits, _.
+bool is_controller_name(const std::string& s) {
+  if (s.empty() || s.size() > 32 || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
+  return std::all_of(s.begin(), s.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_';
+  });
+}
+
 ContainerGeometry read_container(MapReader m) {
   ContainerGeometry c;
   c.floor_centre_in_base_mm = m.vector<3>("floor_centre_in_base_mm");
@@ -169,6 +179,23 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
     c.robot.egm_port = m.integer("egm_port", 1, 65535);
     if (m.has("feedback_timeout_ms"))
       c.robot.feedback_timeout_ms = m.integer("feedback_timeout_ms", 20, 10000);
+    if (m.has("egm_device")) {
+      c.robot.egm_device = m.text("egm_device");
+      if (!is_controller_name(c.robot.egm_device))
+        m.fail("robot.egm_device must be 1..32 letters, digits or _, starting with a letter, not " +
+               c.robot.egm_device);
+    }
+    if (m.has("comm_timeout_s")) {
+      c.robot.comm_timeout_s = m.number("comm_timeout_s");
+      if (!(c.robot.comm_timeout_s >= 0.1 && c.robot.comm_timeout_s <= 60))
+        m.fail("robot.comm_timeout_s must be in 0.1..60");
+    }
+    if (m.has("convergence_band_deg")) {
+      c.robot.convergence_band_deg = m.vector<6>("convergence_band_deg");
+      for (const double band : c.robot.convergence_band_deg)
+        if (!(band > 0 && band <= 5))
+          m.fail("robot.convergence_band_deg must be 6 numbers in (0, 5]");
+    }
     m.finish();
   }
   {
@@ -231,6 +258,8 @@ std::string to_yaml(const CellConfig& c) {
   out += fmt::format("can:\n  interface: \"{}\"\n  node_id: {}\n", c.can.interface, c.can.node_id);
   out += fmt::format("robot:\n  address: \"{}\"\n  egm_port: {}\n  feedback_timeout_ms: {}\n",
                      c.robot.address, c.robot.egm_port, c.robot.feedback_timeout_ms);
+  out += fmt::format("  egm_device: \"{}\"\n  comm_timeout_s: {}\n  convergence_band_deg: {}\n",
+                     c.robot.egm_device, c.robot.comm_timeout_s, vec(c.robot.convergence_band_deg));
   out += fmt::format(
       "camera:\n  device: \"{}\"\n  width_px: {}\n  height_px: {}\n  container_centre_px: {}\n  "
       "mm_per_px: {}\n",

@@ -40,6 +40,16 @@ struct RobotConfig {
   /// rig, whose simulated controller is a process that a loaded machine can starve, uses
   /// its controller's comm timeout (1000).
   int feedback_timeout_ms = 200;
+  // What the controller is set up with (host/hardware/controller: the RAPID module and the
+  // configuration files); each optional, with the shipped module's value as the default.
+  /// The controller's UDPUC device (its transmission protocol's name, which the RAPID module
+  /// names in EGMSetupUC): letters, digits and _, starting with a letter, at most 32.
+  std::string egm_device = "EGM_CELL";
+  /// The RAPID module's \CommTimeout (0.1..60 s): the controller ends the EGM session when
+  /// the host has not answered for this long.
+  double comm_timeout_s = 1.0;
+  /// The RAPID module's convergence band per joint, +/- this many degrees (each in (0, 5]).
+  std::array<double, 6> convergence_band_deg{0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
 };
 
 struct CameraConfig {
@@ -81,9 +91,10 @@ struct CellConfig {
 /// The built-in simulated cell: the defaults of docs/conventions.md, material silica sand.
 [[nodiscard]] CellConfig builtin_simulated_cell();
 
-/// Parses a cell file's text. Every key of the schema is required and no other key is
-/// allowed; values are checked (positive sizes, node id 0..15, port 1..65535, a target
-/// range inside 0..1000 mg, tolerance > 0). `origin` names the file in messages.
+/// Parses a cell file's text. Every key of the schema is required (except the robot's
+/// optional ones, which keep their defaults) and no other key is allowed; values are
+/// checked (positive sizes, node id 0..15, port 1..65535, a target range inside 0..1000 mg,
+/// tolerance > 0). `origin` names the file in messages.
 /// Throws granular::UsageError naming the file and the key (e.g. "cell file c.yaml: missing
 /// key limits.reserve_mg", "...: unknown key camera.fps", "...: source.inner_diameter_mm must
 /// be > 0").
