@@ -8,7 +8,8 @@ include(GNUInstallDirs)
 set(GRANULAR_DATA_FOLDERS
   motion=${PROJECT_SOURCE_DIR}/host/motion/data
   materials=${PROJECT_SOURCE_DIR}/hil/world/materials
-  cells=${PROJECT_SOURCE_DIR}/host/supervisor/cells)
+  cells=${PROJECT_SOURCE_DIR}/host/supervisor/cells
+  controller=${PROJECT_SOURCE_DIR}/host/hardware/controller)
 
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/granular)
 foreach(entry IN LISTS GRANULAR_DATA_FOLDERS)

@@ -29,6 +29,10 @@ done
 [[ -f "$work/root/usr/share/granular/motion/primitives.yaml" ]] || { echo "missing motion data"; exit 1; }
 [[ -f "$work/root/usr/share/granular/materials/silica_sand_70mesh.yaml" ]] || {
   echo "missing material presets"; exit 1; }
+for file in controller/rapid/GranularEgm.mod controller/rw6/SIO.cfg controller/rw6/MOC.cfg \
+            controller/README.md cells/hardware-example.yaml; do
+  [[ -f "$work/root/usr/share/granular/$file" ]] || { echo "missing $file"; exit 1; }
+done
 if grep -q --binary-files=text "$source_dir/host/motion/data" "$granular"; then
   echo "the installed granular names the source tree's motion data"; exit 1
 fi

@@ -1,6 +1,6 @@
 # The built-in simulated cell, written out (granular uses it when no --cell is given).
 # Every key is required unless marked optional; an unknown key is an error. Units are in the
-# names.
+# names. A real cell's example: hardware-example.yaml.
 name: simulated              # models and trials are kept per cell name and material
 kind: simulated              # simulated: the in-process cell; hardware: CAN/EGM/camera below
 source:                      # the source container, on the scale
