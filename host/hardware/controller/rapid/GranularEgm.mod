@@ -47,7 +47,8 @@ MODULE GranularEgm
   LOCAL CONST egm_minmax band_j6:=[-0.1,0.1];
 
   LOCAL VAR egmident egm_id;
-  ! Comm timeouts since the program started (shown on the FlexPendant now and then).
+  ! Comm timeouts since the program started (shown on the FlexPendant now and then; it
+  ! starts again at 1 after a million, to stay an exact integer).
   LOCAL VAR num comm_timeouts:=0;
 
   PROC main()
@@ -67,6 +68,7 @@ MODULE GranularEgm
       ! EGMActJoint and EGMRunJoint, which waits for the host again. (RETRY would run
       ! EGMRunJoint again on an identity that was reset and is no longer activated.)
       comm_timeouts:=comm_timeouts+1;
+      IF comm_timeouts>=1000000 comm_timeouts:=1;
       IF comm_timeouts=1 OR comm_timeouts MOD 60=0 THEN
         TPWrite "GranularEgm: no EGM data from the host; waiting. Timeouts:"\Num:=comm_timeouts;
       ENDIF
