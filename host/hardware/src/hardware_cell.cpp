@@ -145,9 +145,9 @@ std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
                   p.config.robot.egm_port, q[0], q[1], q[2], q[3], q[4], q[5]));
   // What the cell file says the controller is set up with, to compare with the controller.
   lines.emplace_back("controller",
-                     fmt::format("UDPUC device {}, comm timeout {} s, convergence +/-{} deg",
+                     fmt::format("UDPUC device {}, comm timeout {} s, convergence +/-({}) deg",
                                  p.config.robot.egm_device, p.config.robot.comm_timeout_s,
-                                 fmt::join(p.config.robot.convergence_band_deg, "/")));
+                                 fmt::join(p.config.robot.convergence_band_deg, ", ")));
   const cv::Mat image = p.camera->capture();
   lines.emplace_back("camera",
                      fmt::format("{} ({}x{})", p.config.camera.device, image.cols, image.rows));
