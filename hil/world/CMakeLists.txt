@@ -11,7 +11,8 @@ add_library(granular_world STATIC
   src/camera.cpp
   src/world.cpp
   src/scripted_tool.cpp
-  src/calibrate.cpp)
+  src/calibrate.cpp
+  src/mismatch.cpp)
 add_library(granular::world ALIAS granular_world)
 target_include_directories(granular_world PUBLIC include)
 target_link_libraries(granular_world

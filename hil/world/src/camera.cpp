@@ -15,10 +15,29 @@ void CameraConfig::validate() const {
   if (!(rim_width_px >= 0.0))
     throw std::invalid_argument("CameraConfig: rim_width_px must be >= 0");
   if (!(noise_sd >= 0.0)) throw std::invalid_argument("CameraConfig: noise_sd must be >= 0");
+  for (const double level : floor_bgr)
+    if (!(level >= 0.0 && level <= 255.0))
+      throw std::invalid_argument("CameraConfig: floor_bgr levels must be in [0, 255]");
+  if (!(coverage_gamma_shape == 0.0 ||
+        (coverage_gamma_shape >= 0.1 && coverage_gamma_shape <= 1000.0)))
+    throw std::invalid_argument("CameraConfig: coverage_gamma_shape must be 0 or in [0.1, 1000]");
+  if (!(vignetting_corner_loss >= 0.0 && vignetting_corner_loss <= 0.9))
+    throw std::invalid_argument("CameraConfig: vignetting_corner_loss must be in [0, 0.9]");
+  if (!std::isfinite(lamp_u_px) || !std::isfinite(lamp_v_px) ||
+      !(lamp_height_px >= 0.0 && std::isfinite(lamp_height_px)))
+    throw std::invalid_argument(
+        "CameraConfig: lamp_u_px, lamp_v_px must be finite and lamp_height_px >= 0");
+  if (!(glare_peak_levels >= 0.0 && glare_peak_levels <= 2000.0))
+    throw std::invalid_argument("CameraConfig: glare_peak_levels must be in [0, 2000]");
+  if (!std::isfinite(glare_u_px) || !std::isfinite(glare_v_px) ||
+      !(glare_radius_px > 0.0 && std::isfinite(glare_radius_px)))
+    throw std::invalid_argument(
+        "CameraConfig: glare_u_px, glare_v_px must be finite and glare_radius_px > 0");
+  if (!(exposure_gain > 0.0 && exposure_gain <= 10.0))
+    throw std::invalid_argument("CameraConfig: exposure_gain must be in (0, 10]");
 }
 
 namespace {
-constexpr float kFloorBgr[3] = {45.0f, 40.0f, 38.0f};
 constexpr float kTableBgr[3] = {112.0f, 110.0f, 104.0f};
 constexpr float kRimLevel = 150.0f;
 }  // namespace
@@ -33,20 +52,53 @@ CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& m
       static_cast<std::size_t>(cam.width_px) * static_cast<std::size_t>(cam.height_px), -1);
   background_ = cv::Mat(cam.height_px, cam.width_px, CV_32FC3);
   light_ = cv::Mat(cam.height_px, cam.width_px, CV_32FC1);
+  // Vignetting: cos^4 of the angle off the optical axis, tan = r / f, with f such that the
+  // corners lose vignetting_corner_loss.
+  const double half_w = 0.5 * cam.width_px, half_h = 0.5 * cam.height_px;
+  const double corner2 = half_w * half_w + half_h * half_h;
+  const double focal2 = cam.vignetting_corner_loss > 0.0
+                            ? corner2 / (1.0 / std::sqrt(1.0 - cam.vignetting_corner_loss) - 1.0)
+                            : 0.0;
+  // The lamp: irradiance (H / d)^3 (inverse square times the cosine of incidence),
+  // relative to the container centre's.
+  auto lamp = [&cam](double u_px, double v_px) {
+    const double du = u_px - cam.lamp_u_px, dv = v_px - cam.lamp_v_px;
+    return std::pow(
+        cam.lamp_height_px / std::sqrt(du * du + dv * dv + cam.lamp_height_px * cam.lamp_height_px),
+        3.0);
+  };
+  const double lamp_centre =
+      cam.lamp_height_px > 0.0 ? lamp(cam.centre_u_px, cam.centre_v_px) : 1.0;
+  if (cam.glare_peak_levels > 0.0) glare_ = cv::Mat(cam.height_px, cam.width_px, CV_32FC1);
+  const cv::Vec3f floor_bgr(static_cast<float>(cam.floor_bgr[0]),
+                            static_cast<float>(cam.floor_bgr[1]),
+                            static_cast<float>(cam.floor_bgr[2]));
   for (int v = 0; v < cam.height_px; ++v) {
     auto* bg = background_.ptr<cv::Vec3f>(v);
     auto* li = light_.ptr<float>(v);
     for (int u = 0; u < cam.width_px; ++u) {
       const double du = u - cam.centre_u_px, dv = v - cam.centre_v_px;
       const double r_px = std::hypot(du, dv);
-      li[u] = static_cast<float>(1.0 + cam.gradient *
-                                           (-(du / cam.width_px) - 0.5 * (dv / cam.height_px)));
+      double light = 1.0 + cam.gradient * (-(du / cam.width_px) - 0.5 * (dv / cam.height_px));
+      if (focal2 > 0.0) {
+        const double ou = u - half_w, ov = v - half_h;
+        const double t = 1.0 + (ou * ou + ov * ov) / focal2;
+        light /= t * t;
+      }
+      if (cam.lamp_height_px > 0.0) light *= lamp(u, v) / lamp_centre;
+      li[u] = static_cast<float>(light);
+      if (!glare_.empty()) {
+        const double gu = u - cam.glare_u_px, gv = v - cam.glare_v_px;
+        glare_.ptr<float>(v)[u] = static_cast<float>(
+            cam.glare_peak_levels *
+            std::exp(-(gu * gu + gv * gv) / (2.0 * cam.glare_radius_px * cam.glare_radius_px)));
+      }
       if (r_px <= cam.inner_radius_px) {
         const auto c = field.cell_at(du * mm_per_px, -dv * mm_per_px);
         // Floor pixels whose point falls in an edge cell outside the field: bare floor.
         pixel_cell_[static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width_px) +
                     static_cast<std::size_t>(u)] = c ? *c : -2;
-        bg[u] = cv::Vec3f(kFloorBgr[0], kFloorBgr[1], kFloorBgr[2]);
+        bg[u] = floor_bgr;
       } else if (r_px <= cam.inner_radius_px + cam.rim_width_px) {
         // The rim, with a glare on the side toward the light (upper left).
         const double glare = std::max(0.0, (-du - dv) / (r_px * std::numbers::sqrt2));
@@ -77,7 +129,10 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
     for (int ix = 0; ix < n; ++ix) {
       if (!field.inside(ix, iy)) continue;
       const double h = field.height_mm(field.index(ix, iy));
-      const double alpha = 1.0 - std::exp(-h / material_.camera_h0_mm);
+      const double shape = camera_.coverage_gamma_shape;
+      const double alpha = shape > 0.0
+                               ? 1.0 - std::pow(1.0 + h / (shape * material_.camera_h0_mm), -shape)
+                               : 1.0 - std::exp(-h / material_.camera_h0_mm);
       const double gx = (h_at(ix + 1, iy) - h_at(ix - 1, iy)) / (2 * cell);
       const double gy = (h_at(ix, iy + 1) - h_at(ix, iy - 1)) / (2 * cell);
       const double shade = std::clamp(1.0 + 0.35 * (lx * gx + ly * gy) * alpha, 0.7, 1.3);
@@ -86,7 +141,7 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
       for (int k = 0; k < 3; ++k)
         c[k] = static_cast<float>(alpha * material_.colour_bgr[static_cast<std::size_t>(k)] *
                                       thick * shade +
-                                  (1.0 - alpha) * static_cast<double>(kFloorBgr[k]));
+                                  (1.0 - alpha) * camera_.floor_bgr[static_cast<std::size_t>(k)]);
       colour[static_cast<std::size_t>(field.index(ix, iy))] = c;
     }
   cv::Mat img(camera_.height_px, camera_.width_px, CV_32FC3);
@@ -100,6 +155,10 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
       const cv::Vec3f& base = pc[u] >= 0 ? colour[static_cast<std::size_t>(pc[u])] : bg[u];
       out[u] = base * li[u];
     }
+    if (!glare_.empty()) {
+      const auto* gl = glare_.ptr<float>(v);
+      for (int u = 0; u < camera_.width_px; ++u) out[u] += cv::Vec3f(gl[u], gl[u], gl[u]);
+    }
   }
   if (camera_.noise_sd > 0.0) {
     cv::Mat noise(img.size(), CV_32FC3);
@@ -107,6 +166,7 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
     rng.fill(noise, cv::RNG::NORMAL, 0.0, camera_.noise_sd);
     img += noise;
   }
+  if (camera_.exposure_gain != 1.0) img *= camera_.exposure_gain;
   cv::Mat bgr;
   img.convertTo(bgr, CV_8UC3);  // rounds and saturates to 0..255
   return bgr;

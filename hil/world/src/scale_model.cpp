@@ -17,6 +17,8 @@ void ScaleConfig::validate() const {
   if (!(noise_sd_mg >= 0.0)) bad("noise_sd_mg must be >= 0");
   if (!(drift_sd_mg >= 0.0)) bad("drift_sd_mg must be >= 0");
   if (!(drift_time_constant_s > 0.0)) bad("drift_time_constant_s must be > 0");
+  if (!(std::abs(drift_ramp_mg_per_min) <= 1000.0))
+    bad("drift_ramp_mg_per_min must be in [-1000, 1000]");
   if (!(gain_counts_per_mg > 0.0)) bad("gain_counts_per_mg must be > 0");
   if (!std::isfinite(offset_counts)) bad("offset_counts must be finite");
   if (!(container_mass_mg >= 0.0)) bad("container_mass_mg must be >= 0");
@@ -44,6 +46,8 @@ void ScaleModel::advance_to(Nanoseconds now) {
     std::normal_distribution<double> n(0.0, 1.0);
     drift_mg_ = drift_mg_ * a + config_.drift_sd_mg * std::sqrt(1.0 - a * a) * n(rng_);
   }
+  if (config_.drift_ramp_mg_per_min != 0.0)
+    ramp_mg_ = config_.drift_ramp_mg_per_min * std::chrono::duration<double>(t_).count() / 60.0;
 }
 
 void ScaleModel::add_impulse_mg_s(double impulse_mg_s) {
@@ -56,7 +60,7 @@ std::int32_t ScaleModel::sample_counts(Nanoseconds now) {
   if (config_.noise_sd_mg > 0.0)
     noise = std::normal_distribution<double>(0.0, config_.noise_sd_mg)(rng_);
   const double counts =
-      config_.offset_counts + config_.gain_counts_per_mg * (y_mg_ + drift_mg_ + noise);
+      config_.offset_counts + config_.gain_counts_per_mg * (y_mg_ + drift_mg() + noise);
   const double clamped =
       std::clamp(std::round(counts), static_cast<double>(kAdcMin), static_cast<double>(kAdcMax));
   return static_cast<std::int32_t>(clamped);

@@ -6,6 +6,12 @@
 // from the preset, mixed with the floor by alpha = 1 - exp(-h / h0), brighter where thicker
 // and shaded by the surface slope; a lighting gradient and Gaussian pixel noise on top.
 // The scoop is not drawn (images are taken with the scoop away from the container).
+//
+// Beyond that nominal camera, CameraConfig can make the image depart from what the host's
+// perception assumes (the world mismatches of mismatch.hpp): another floor colour, another
+// coverage law, vignetting and an off-centre lamp, a specular glare spot, a camera gain.
+// Their defaults are the nominal camera, bit for bit.
+#include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -26,6 +32,36 @@ struct CameraConfig {
   double rim_width_px = 14.0;
   double noise_sd = 3.0;   ///< Gaussian pixel noise (8-bit levels)
   double gradient = 0.12;  ///< relative brightness change across the image
+
+  // ---- Departures from the nominal camera (defaults: none; see mismatch.hpp) -------------
+  /// Colour of the bare container floor under the reference light (BGR, 8-bit levels).
+  std::array<double, 3> floor_bgr{45.0, 40.0, 38.0};
+  /// Coverage law. 0: alpha = 1 - exp(-h / h0) (Beer-Lambert through a layer of uniform
+  /// thickness h; what perception inverts). n > 0: alpha = 1 - (1 + h / (n h0))^-n, the
+  /// same law averaged over a local thickness that is Gamma distributed with shape n about
+  /// its mean h (a patchy layer: gaps between grain clusters keep showing the floor).
+  /// Equal slope at h = 0; n -> infinity gives back the exponential.
+  double coverage_gamma_shape = 0.0;
+  /// Natural vignetting (cos^4 law): the fraction of the brightness lost at the image
+  /// corners, relative to the optical centre (the image centre). 0: none; < 1.
+  double vignetting_corner_loss = 0.0;
+  /// A point lamp above the image plane at (lamp_u_px, lamp_v_px), lamp_height_px above
+  /// it: the irradiance (lamp_height / distance)^3, relative to its value at the container
+  /// centre, multiplies the light. lamp_height_px 0: no lamp (the nominal diffuse light).
+  double lamp_u_px = 0.0;
+  double lamp_v_px = 0.0;
+  double lamp_height_px = 0.0;
+  /// A specular glare: white light added to every channel, glare_peak_levels (8-bit levels)
+  /// at (glare_u_px, glare_v_px), a Gaussian of standard deviation glare_radius_px; the
+  /// core saturates at 255. glare_peak_levels 0: none.
+  double glare_peak_levels = 0.0;
+  double glare_u_px = 0.0;
+  double glare_v_px = 0.0;
+  double glare_radius_px = 20.0;
+  /// Gain (exposure) of the camera: every pixel, noise included, times this before the
+  /// 8-bit rounding and saturation. 1: nominal.
+  double exposure_gain = 1.0;
+
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
 };
@@ -48,7 +84,8 @@ class CameraRenderer {
   int cells_ = 0;
   std::vector<int> pixel_cell_;  // cell under each pixel, -1 outside the floor
   cv::Mat background_;           // CV_32FC3, lit rim and table (floor pixels unused)
-  cv::Mat light_;                // CV_32FC1, the lighting gradient
+  cv::Mat light_;                // CV_32FC1, the lighting gradient (vignetting, lamp)
+  cv::Mat glare_;                // CV_32FC1, the glare's added levels; empty: none
 };
 
 /// Renders one frame (builds a CameraRenderer each time; use the class for many frames).
