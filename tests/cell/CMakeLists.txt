@@ -26,3 +26,8 @@ gtest_discover_tests(test_cell_grid
   PROPERTIES LABELS slow TIMEOUT 1200 FIXTURES_REQUIRED cell_grid_store
              ENVIRONMENT "GRANULAR_GRID_STORE=${GRANULAR_GRID_STORE}"
   DISCOVERY_TIMEOUT 60)
+
+# World mismatches on the simulated cell: opens cells and looks at their world and board
+# (no dispense; under 2 s).
+granular_add_gtest(test_cell_mismatch SOURCES test_mismatch.cpp
+  LIBS granular::cell granular::supervisor granular::world LABELS unit)

@@ -4,12 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <cstdio>
+#include <numbers>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "common/pan_identification.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/world/mismatch.hpp"
 
@@ -299,8 +300,8 @@ TEST(MismatchCamera, GlareSaturatesABlobOnTheFloorAndNothingFarFromIt) {
   EXPECT_EQ(saturated_n, 0);
   // A saturated disk of about 1.2 SD radius (floor at ~45 levels, +450 at the centre).
   const double r = 1.2 * sd;
-  EXPECT_GT(saturated_m, 0.7 * M_PI * r * r);
-  EXPECT_LT(saturated_m, 1.4 * M_PI * r * r);
+  EXPECT_GT(saturated_m, 0.7 * std::numbers::pi * r * r);
+  EXPECT_LT(saturated_m, 1.4 * std::numbers::pi * r * r);
   EXPECT_LT(far_radius, 1.5 * sd);
   EXPECT_EQ(far_changed, 0);
 }
@@ -335,42 +336,6 @@ TEST(MismatchCamera, CameraGainBrightensEveryPixelBy18PercentSaturatingAt255) {
 
 namespace {
 
-struct Identified {
-  double natural_frequency_hz, damping_ratio;
-};
-
-/// Identifies the pan from a noise-free 100 mg step: a second-order ARX fit
-/// y[k+1] = a1 y[k] + a2 y[k-1] + b to samples every 5 ms, its poles back to (wn, zeta).
-Identified identify_pan(gw::ScaleModel pan) {
-  constexpr double dt = 0.005;
-  auto t = std::chrono::duration_cast<granular::Nanoseconds>(1s);
-  pan.advance_to(t);
-  const double start = pan.displacement_mg();
-  pan.set_load_mg(start + 100.0);
-  std::vector<double> y;
-  for (int k = 0; k < 800; ++k) {
-    y.push_back(pan.displacement_mg() - start);
-    t += 5ms;
-    pan.advance_to(t);
-  }
-  cv::Mat ata = cv::Mat::zeros(3, 3, CV_64F), atb = cv::Mat::zeros(3, 1, CV_64F);
-  for (std::size_t k = 1; k + 1 < y.size(); ++k) {
-    const double row[3] = {y[k], y[k - 1], 1.0};
-    for (int i = 0; i < 3; ++i) {
-      atb.at<double>(i) += row[i] * y[k + 1];
-      for (int j = 0; j < 3; ++j) ata.at<double>(i, j) += row[i] * row[j];
-    }
-  }
-  cv::Mat p;
-  cv::solve(ata, atb, p, cv::DECOMP_SVD);
-  const double a1 = p.at<double>(0), a2 = p.at<double>(1);
-  // Poles of z^2 - a1 z - a2; s = ln(z) / dt.
-  const std::complex<double> z = 0.5 * (a1 + std::sqrt(std::complex<double>(a1 * a1 + 4.0 * a2)));
-  const std::complex<double> s = std::log(z) / dt;
-  const double wn = std::abs(s);
-  return {wn / (2.0 * M_PI), -s.real() / wn};
-}
-
 gw::ScaleConfig quiet(gw::ScaleConfig s) {
   s.noise_sd_mg = 0.0;
   s.drift_sd_mg = 0.0;
@@ -381,8 +346,8 @@ gw::ScaleConfig quiet(gw::ScaleConfig s) {
 
 TEST(MismatchScale, PanOffRespondsTenPercentSlowerThanNominal) {
   const gw::ScaleConfig sn = quiet(nominal().scale), sm = quiet(with("pan-off").scale);
-  const Identified idn = identify_pan(gw::ScaleModel(sn, 1, 12000.0));
-  const Identified idm = identify_pan(gw::ScaleModel(sm, 1, 12000.0));
+  const auto idn = granular::testing::identify_pan(gw::ScaleModel(sn, 1, 12000.0));
+  const auto idm = granular::testing::identify_pan(gw::ScaleModel(sm, 1, 12000.0));
   std::printf("identified pan: %.4f Hz, zeta %.4f (nominal %.4f Hz, zeta %.4f)\n",
               idm.natural_frequency_hz, idm.damping_ratio, idn.natural_frequency_hz,
               idn.damping_ratio);

@@ -1,7 +1,9 @@
 #include "granular/cell/simulated_cell.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "granular/adapters/board_scale.hpp"
@@ -19,6 +21,7 @@
 #include "granular/motion/primitives.hpp"
 #include "granular/perception/camera.hpp"
 #include "granular/robot_sim/simulated_controller.hpp"
+#include "granular/world/mismatch.hpp"
 
 namespace granular::cell {
 
@@ -126,11 +129,12 @@ struct SimulatedCell::Parts {
   std::optional<adapters::EgmRobot> robot;
   WorldCamera camera;
   adapters::CameraPerception perception;
+  std::vector<std::string> mismatches;  // the world's mismatches in force, in table order
 
   /// Installation: the board zeroed with the empty source container on the pan (the
-  /// calibration page a commissioning engineer would have written), the pan's dynamics.
-  void commission_board() {
-    const world::ScaleConfig& s = world.config().scale;
+  /// calibration page a commissioning engineer would have written), the pan's dynamics as
+  /// identified on the nominal cell (`s`: the world's scale before any mismatch).
+  void commission_board(const world::ScaleConfig& s) {
     firmware::PersistentCalibration cal;
     cal.scale.offset_counts = static_cast<std::int32_t>(
         std::lround(s.offset_counts + s.gain_counts_per_mg * s.container_mass_mg));
@@ -168,8 +172,12 @@ SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
   supervisor::CellConfig effective = config;
   effective.material.name = material.name;
   effective.material.density_mg_per_mm3 = material.bulk_density_mg_per_mm3;
-  world::WorldConfig wc =
+  const world::WorldConfig nominal =
       world_config(effective, material, options.container_mg, world::InitialLayout::random);
+  // The world departs from the cell it was built from by the mismatches; the host side (the
+  // config it is given, the board's commissioning, perception, motion) keeps the nominal.
+  world::WorldConfig wc = nominal;
+  world::apply_mismatches(wc, options.mismatches);
   try {
     wc.validate();
   } catch (const std::invalid_argument& e) {
@@ -177,7 +185,9 @@ SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
   }
   parts_ = std::make_unique<Parts>(effective, wc, options.seed, faults);
   Parts& p = *parts_;
-  p.commission_board();
+  for (const world::Mismatch* m : world::resolve_mismatches(options.mismatches))
+    p.mismatches.emplace_back(m->name);
+  p.commission_board(nominal.scale);
   // Order of the activities at one instant: the controller moves the joints, the world
   // follows the scoop, the board samples the pan.
   p.controller.start();
@@ -209,6 +219,17 @@ std::array<double, 6> SimulatedCell::robot_joints_deg() const {
 std::uint64_t SimulatedCell::robot_comm_timeouts() const {
   return parts_->controller.comm_timeouts();
 }
+SimulatedCell::PanCalibration SimulatedCell::board_pan_calibration() const {
+  std::uint8_t page[firmware::kCalibrationPageBytes];
+  const auto& flash = parts_->board.flash_page();
+  std::copy_n(flash.begin(), firmware::kCalibrationPageBytes, std::begin(page));
+  const firmware::CalibrationLoad load = firmware::decode_calibration(page);
+  return {static_cast<double>(load.calibration.pan_natural_hz),
+          static_cast<double>(load.calibration.pan_damping)};
+}
+const std::vector<std::string>& SimulatedCell::mismatches() const {
+  return parts_->mismatches;
+}
 
 supervisor::CellPorts SimulatedCell::ports() {
   supervisor::CellPorts p;
@@ -237,6 +258,8 @@ std::vector<std::pair<std::string, std::string>> SimulatedCell::status() {
                                           q[3], q[4], q[5]));
   lines.emplace_back("material", fmt::format("{} ({} mg/mm^3)", p.config.material.name,
                                              p.config.material.density_mg_per_mm3));
+  if (!p.mismatches.empty())
+    lines.emplace_back("world mismatches", fmt::format("{}", fmt::join(p.mismatches, ", ")));
   return lines;
 }
 
@@ -249,6 +272,8 @@ supervisor::CellBackends cell_backends() {
   b.open_simulated = [](const supervisor::CellConfig& c, const supervisor::SimulatedCellOptions& o)
       -> std::unique_ptr<supervisor::CellSession> { return std::make_unique<SimulatedCell>(c, o); };
   b.make_models = adapters::make_gpr_models;
+  for (const world::Mismatch& m : world::mismatches())
+    b.mismatches.push_back({std::string(m.name), std::string(m.description)});
   return b;
 }
 

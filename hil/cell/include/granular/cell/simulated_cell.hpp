@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "granular/can/can_bus.hpp"
 #include "granular/common/clock.hpp"
@@ -40,10 +42,12 @@ class SimulatedCell final : public supervisor::CellSession {
  public:
   /// Builds the world from the cell's geometry, `options.material` (a preset name or file;
   /// empty: the cell file's material), `options.container_mg` spread by a seeded layout,
-  /// and connects everything (the board is zeroed with the empty container, as at
-  /// installation; the host connects to it and the robot goes to its start pose).
-  /// Throws granular::UsageError for an unknown material or bad options, CellFault if a
-  /// component fails to come up.
+  /// then applies `options.mismatches` to the world only (world::apply_mismatches; the
+  /// host side, config() and the board's commissioning, keep the nominal cell), and
+  /// connects everything (the board is zeroed with the empty container and given the
+  /// nominal pan dynamics, as at installation; the host connects to it and the robot goes
+  /// to its start pose). Throws granular::UsageError for an unknown material, an unknown
+  /// mismatch or bad options, CellFault if a component fails to come up.
   SimulatedCell(const supervisor::CellConfig& config,
                 const supervisor::SimulatedCellOptions& options, const LinkFaults& faults = {});
   ~SimulatedCell() override;
@@ -62,13 +66,24 @@ class SimulatedCell final : public supervisor::CellSession {
   [[nodiscard]] std::array<double, 6> robot_joints_deg() const;
   [[nodiscard]] std::uint64_t robot_comm_timeouts() const;
 
+  /// The pan dynamics the board was commissioned with (read back from its calibration
+  /// page): the nominal cell's, whatever the world's pan does.
+  struct PanCalibration {
+    double natural_frequency_hz = 0.0;
+    double damping_ratio = 0.0;
+  };
+  [[nodiscard]] PanCalibration board_pan_calibration() const;
+  /// The world mismatches in force (world/mismatch.hpp names, in the table's order).
+  [[nodiscard]] const std::vector<std::string>& mismatches() const;
+
  private:
   struct Parts;
   std::unique_ptr<Parts> parts_;
 };
 
 /// The backends of the `granular` CLI: the simulated cell, the GPR models, and the hardware
-/// cell (CAN, EGM over UDP, camera) built from the same host-side adapters.
+/// cell (CAN, EGM over UDP, camera) built from the same host-side adapters; `mismatches`
+/// lists world::mismatches().
 [[nodiscard]] supervisor::CellBackends cell_backends();
 
 }  // namespace granular::cell

@@ -37,6 +37,14 @@ struct SimulatedCellOptions {
   double container_mg = 2000.0;  ///< material in the source container at the start
   std::string material;          ///< preset name or YAML file; empty: the cell file's material
   std::uint64_t seed = 1;
+  /// World mismatch names (see CellBackends::mismatches); empty: none.
+  std::vector<std::string> mismatches;
+};
+
+/// A way the simulated world can depart from what the host assumes about it.
+struct MismatchInfo {
+  std::string name;
+  std::string description;
 };
 
 /// The scoop and pour models of one cell and material.
@@ -59,6 +67,8 @@ struct CellBackends {
   std::function<std::unique_ptr<CellSession>(const CellConfig&)> open_hardware;
   /// Builds the models of a cell and material from the store (fitted, or not ready).
   std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)> make_models;
+  /// The world mismatches the simulated cell offers, for `granular bench --list-mismatches`.
+  std::vector<MismatchInfo> mismatches;
 };
 
 }  // namespace granular::supervisor
