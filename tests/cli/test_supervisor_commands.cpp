@@ -173,6 +173,28 @@ TEST(Commands, BaselineAndTheStoreExport) {
                granular::UsageError);
 }
 
+TEST(Commands, MismatchNamesReachTheSimulatedCellAndAHardwareCellRefusesThem) {
+  Cli cli;
+  cli.b.mismatches = {{"glare", "a glare"}, {"pan-off", "the pan"}};
+  (void)cli.run({"dispense", "--target", "40", "--strategy", "baseline", "--mismatch",
+                 "glare,pan-off", "--store", cli.store});
+  EXPECT_EQ(cli.last_options.mismatches, (std::vector<std::string>{"glare", "pan-off"}));
+  (void)cli.run({"status", "--mismatch", "all", "--mismatch", "glare"});
+  EXPECT_EQ(cli.last_options.mismatches, (std::vector<std::string>{"all", "glare"}));
+  (void)cli.run({"status"});
+  EXPECT_TRUE(cli.last_options.mismatches.empty());
+  gsv::CellConfig hw = gsv::builtin_simulated_cell();
+  hw.kind = "hardware";
+  hw.name = "lab";
+  const std::string hw_file = write_file("hw-mismatch.yaml", gsv::to_yaml(hw));
+  try {
+    cli.run({"status", "--cell", hw_file, "--mismatch", "glare"});
+    FAIL();
+  } catch (const granular::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--mismatch"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Commands, StatusAndTrain) {
   Cli cli;
   const std::string status = cli.run({"status", "--container", "1234"});

@@ -9,6 +9,8 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/supervisor.hpp"
@@ -28,6 +30,7 @@ struct CommonOptions {
   std::optional<double> container_mg;
   std::string material;
   std::optional<std::uint64_t> seed;
+  std::vector<std::string> mismatches;
 };
 
 struct DispenseOptions {
@@ -37,7 +40,9 @@ struct DispenseOptions {
   int train_trials = kDefaultTrainingTrials;
 };
 
-void add_cell_options(CLI::App* cmd, CommonOptions& o, bool simulated_options) {
+/// `mismatch_names`: the simulated cell's world mismatches, for the help text.
+void add_cell_options(CLI::App* cmd, CommonOptions& o, bool simulated_options,
+                      const std::string& mismatch_names) {
   cmd->add_option("--cell", o.cell_file, "Cell file (YAML); default: the built-in simulated cell");
   cmd->add_option(
       "--store", o.store_file,
@@ -49,6 +54,12 @@ void add_cell_options(CLI::App* cmd, CommonOptions& o, bool simulated_options) {
     cmd->add_option("--material", o.material,
                     "Simulated cell: material preset name or preset YAML file");
     cmd->add_option("--seed", o.seed, "Simulated cell: the world's seed (default 1)");
+    cmd->add_option("--mismatch", o.mismatches,
+                    "Simulated cell: world mismatches NAME[,NAME] (all: every one): the world "
+                    "departs from the cell file, the host keeps its assumptions (also in the "
+                    "worlds a first-use training runs on): " +
+                        mismatch_names)
+        ->delimiter(',');
   }
 }
 
@@ -68,12 +79,13 @@ std::unique_ptr<CellSession> open_session(const CellBackends& backends, const Ce
     }
     sim.material = o.material;
     if (o.seed) sim.seed = *o.seed;
+    sim.mismatches = o.mismatches;
     if (!backends.open_simulated) throw CellFault("this build has no simulated cell");
     return backends.open_simulated(config, sim);
   }
-  if (o.container_mg || !o.material.empty() || o.seed)
+  if (o.container_mg || !o.material.empty() || o.seed || !o.mismatches.empty())
     throw UsageError(
-        "--container, --material and --seed apply to the simulated cell only (cell "
+        "--container, --material, --seed and --mismatch apply to the simulated cell only (cell "
         "file " +
         o.cell_file + " is a hardware cell)");
   if (!backends.open_hardware) throw CellFault("this build has no drivers for a hardware cell");
@@ -241,6 +253,10 @@ void run_export(const CommonOptions& o, bool csv, const std::string& table,
 
 void add_supervisor_commands(CLI::App& app, CellBackends backends) {
   auto shared_backends = std::make_shared<CellBackends>(std::move(backends));
+  std::string mismatch_names;
+  for (const MismatchInfo& m : shared_backends->mismatches)
+    mismatch_names += (mismatch_names.empty() ? "" : ", ") + m.name;
+  if (mismatch_names.empty()) mismatch_names = "none in this build";
 
   {
     auto o = std::make_shared<CommonOptions>();
@@ -253,14 +269,14 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
     cmd->add_flag("--json", d->json, "Print one JSON object with the result");
     cmd->add_option("--train-trials", d->train_trials,
                     "Training trials collected on first use when no models exist (default 100)");
-    add_cell_options(cmd, *o, true);
+    add_cell_options(cmd, *o, true, mismatch_names);
     cmd->callback([shared_backends, o, d] { run_dispense(*shared_backends, *o, *d); });
   }
   {
     auto o = std::make_shared<CommonOptions>();
     CLI::App* cmd = app.add_subcommand(
         "status", "Cell connection, firmware and protocol version, scale reading, robot state");
-    add_cell_options(cmd, *o, true);
+    add_cell_options(cmd, *o, true, mismatch_names);
     cmd->callback([shared_backends, o] { run_status(*shared_backends, *o); });
   }
   {
@@ -271,7 +287,7 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
         "train", "Collect randomised training trials on the cell and refit the models");
     cmd->add_option("--trials", *trials, "Training cycles (each a scoop and a pour; default 100)");
     cmd->add_flag("--refit-only", *refit, "Only refit the models to the store's trials");
-    add_cell_options(cmd, *o, true);
+    add_cell_options(cmd, *o, true, mismatch_names);
     cmd->callback(
         [shared_backends, o, trials, refit] { run_train(*shared_backends, *o, *trials, *refit); });
   }
