@@ -41,11 +41,11 @@ struct SimulatedCellOptions {
   double container_mg = 2000.0;  ///< material in the source container at the start
   std::string material;          ///< preset name or YAML file; empty: the cell file's material
   std::uint64_t seed = 1;
-  std::vector<std::string>
-      mismatches;  ///< world mismatch names (see CellBackends::mismatches); empty: none
+  /// World mismatch names (see CellBackends::mismatches); empty: none.
+  std::vector<std::string> mismatches;
 };
 
-/// A way the simulated world can disagree with the product's models (a world setting).
+/// A way the simulated world can depart from what the host assumes about it.
 struct MismatchInfo {
   std::string name;
   std::string description;
