@@ -2,22 +2,26 @@
 # Runs every bench whose results docs/results/ holds, from the current commit, and
 # regenerates the tables of README.md and docs/results.md from them (`granular results`).
 #
-#   bash docs/results/reproduce.sh [--jobs N] [--only NAME[,NAME]]
+#   bash docs/results/reproduce.sh [--jobs N] [--only NAME[,NAME]] [--with-sweep]
 #
 # Needs a built tree (build/host/bin/granular) and a clean work tree: each run's command.txt
 # names the commit, and the tables refuse runs of different commits. Takes about 40 minutes
 # on two cores (--jobs 2: two benches at a time; each bench itself runs its strategies on
 # one thread so the two share the cores). The stores the benches train in are not kept.
+# The baseline's threshold sweep (baseline-sweep, about 20 minutes more) runs only with
+# --with-sweep: its result is written into the code, so it is run when the baseline changes.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 granular=build/host/bin/granular
 jobs=2
 only=""
+sweep=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --jobs) jobs="$2"; shift 2 ;;
     --only) only="$2"; shift 2 ;;
-    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
+    --with-sweep) sweep=1; shift ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -30,10 +34,11 @@ commit=$(git rev-parse --short=12 HEAD)
 subject=$(git log -1 --format=%s)
 
 # name | arguments of `granular bench` (all write DIR with --out)
-runs=(
-  "baseline-sweep|--suite tuning:40 --scores 2:9:1 --jobs 2"
-  "paper|--suite paper --strategy all"
+runs=()
+[[ $sweep == 1 ]] && runs+=("baseline-sweep|--suite tuning:40 --scores 2:9:1 --jobs 2")
+runs+=(
   "heldout-200|--suite heldout:200 --strategy all --jobs 2"
+  "paper|--suite paper --strategy all"
 )
 for m in coarse_salt fine_powder_cohesive light_flakes heldout/glass_beads_fine heldout/granulated_sugar; do
   runs+=("material-${m#heldout/}|--suite paper --strategy all --material $m")

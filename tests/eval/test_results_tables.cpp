@@ -16,8 +16,11 @@ namespace {
 
 nlohmann::json bench(double gpr_t_o, double baseline_t_o, double gpr_within) {
   return {
-      {"inputs", {{"suite", "paper"}, {"material", ""}, {"material_name", "silica_sand_70mesh"},
-                  {"mismatches", nlohmann::json::array()}}},
+      {"inputs",
+       {{"suite", "paper"},
+        {"material", ""},
+        {"material_name", "silica_sand_70mesh"},
+        {"mismatches", nlohmann::json::array()}}},
       {"strategies",
        {{"gpr", {{"runs", 10}, {"within_tolerance_rate", gpr_within}, {"mean_t_o_s", gpr_t_o}}},
         {"baseline", {{"runs", 10}, {"within_tolerance_rate", 1.0}, {"mean_t_o_s", baseline_t_o}}},
@@ -29,10 +32,12 @@ nlohmann::json bench(double gpr_t_o, double baseline_t_o, double gpr_within) {
   };
 }
 
-void write_run(const std::filesystem::path& dir, const nlohmann::json& j, const std::string& commit) {
+void write_run(const std::filesystem::path& dir, const nlohmann::json& j,
+               const std::string& commit) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "bench.json") << j.dump(2);
-  std::ofstream(dir / "command.txt") << "commit:  " << commit << " (subject)\ncommand: granular bench\n";
+  std::ofstream(dir / "command.txt")
+      << "commit:  " << commit << " (subject)\ncommand: granular bench\n";
 }
 
 }  // namespace
@@ -51,8 +56,9 @@ TEST(ResultsTables, TablesComeFromTheRunsAndAChangedFigureShows) {
   EXPECT_NE(goals.find("| gpr mean t_o under 40 s on the paper suite | 36.0 s | yes |"),
             std::string::npos)
       << goals;
-  const std::string doc = "# Results\n<!-- results:headline begin (generated) -->\nold\n"
-                          "<!-- results:headline end -->\ntail\n";
+  const std::string doc =
+      "# Results\n<!-- results:headline begin (generated) -->\nold\n"
+      "<!-- results:headline end -->\ntail\n";
   const std::string updated = replace_sections(doc, sections, "README.md");
   EXPECT_NE(updated.find(headline), std::string::npos);
   EXPECT_EQ(updated.find("old"), std::string::npos);

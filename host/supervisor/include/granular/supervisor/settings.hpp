@@ -91,7 +91,7 @@ struct SupervisorSettings {
   // (perception's 0-10 scale), or as far as strokes get it, then scoops. Chosen by the sweep
   // over training worlds in docs/results/baseline-sweep/ (the threshold with the least mean
   // t_o among those that landed every request).
-  double baseline_pile_score = 5.0;
+  double baseline_pile_score = 6.0;
   // A pile stroke whose start and end lie within this of a stroke already made in this
   // dispense is passed over (it would scrape a band already scraped), mm. Perception
   // proposes the same stroke while its cluster stays: on thin sources the same stroke ran
