@@ -4,6 +4,7 @@
 add_subdirectory(common)
 add_subdirectory(can)
 add_subdirectory(endeffector)
+add_subdirectory(balance)
 add_subdirectory(gpr)
 add_subdirectory(motion)
 add_subdirectory(egm)

@@ -47,7 +47,7 @@ function(granular_add_gtest name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
-foreach(component common protocol firmware can endeffector gpr motion egm perception world robot_sim
+foreach(component common protocol firmware can endeffector balance gpr motion egm perception world robot_sim
                   cell store supervisor adapters hardware cli rig vm eval reliability install)
   add_subdirectory(${component})
 endforeach()

@@ -24,3 +24,17 @@ add_test(NAME fuzz_protocol_decoder
          COMMAND fuzz_protocol_decoder -max_total_time=${GRANULAR_FUZZ_SECONDS} -seed=1
                  -print_final_stats=1 ${CMAKE_CURRENT_BINARY_DIR}/corpus_protocol_decoder)
 set_tests_properties(fuzz_protocol_decoder PROPERTIES LABELS fuzz TIMEOUT 240)
+
+# The MT-SICS line parser of host/balance (protocol.cpp uses the standard library alone).
+add_executable(fuzz_balance_parser fuzz_balance_parser.cpp
+               ${PROJECT_SOURCE_DIR}/host/balance/src/protocol.cpp)
+target_include_directories(fuzz_balance_parser PRIVATE ${PROJECT_SOURCE_DIR}/host/balance/include)
+target_compile_options(fuzz_balance_parser PRIVATE ${GRANULAR_FUZZ_FLAGS} -UNDEBUG)
+target_link_options(fuzz_balance_parser PRIVATE ${GRANULAR_FUZZ_FLAGS})
+granular_werror(fuzz_balance_parser)
+
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus_balance_parser)
+add_test(NAME fuzz_balance_parser
+         COMMAND fuzz_balance_parser -max_total_time=${GRANULAR_FUZZ_SECONDS} -seed=1
+                 -print_final_stats=1 ${CMAKE_CURRENT_BINARY_DIR}/corpus_balance_parser)
+set_tests_properties(fuzz_balance_parser PROPERTIES LABELS fuzz TIMEOUT 240)

@@ -1,0 +1,4 @@
+granular_add_gtest(test_balance_protocol SOURCES test_balance_protocol.cpp
+                   LIBS granular::balance LABELS unit)
+granular_add_gtest(test_balance_client SOURCES test_balance_client.cpp
+                   LIBS granular::balance LABELS unit)
