@@ -24,10 +24,10 @@ struct Script {
   std::function<std::string(const std::string&)> answer;
   std::vector<std::string> commands;  ///< every command received, over all links
   int links_opened = 0;
-  bool silent = false;               ///< swallow commands, answer nothing
-  int break_reads = 0;               ///< the next N reads fail as a broken link
-  int refuse_opens = 0;              ///< the next N opens fail
-  std::string streamed;              ///< sent on every read while SIR runs
+  bool silent = false;   ///< swallow commands, answer nothing
+  int break_reads = 0;   ///< the next N reads fail as a broken link
+  int refuse_opens = 0;  ///< the next N opens fail
+  std::string streamed;  ///< sent on every read while SIR runs
   bool sir = false;
 };
 
@@ -246,8 +246,9 @@ TEST_F(BalanceClient, AnotherBalanceAfterAReconnectIsRefused) {
 
 TEST_F(BalanceClient, GarbageOnTheLineIsCountedAndSkipped) {
   script.answer = [](const std::string& cmd) {
-    if (cmd == "S") return std::string("\x01\x02zz\r\nS S 12.x g\r\n") + std::string(400, '#') +
-                           "\r\nS S     12.3456 g\r\n";
+    if (cmd == "S")
+      return std::string("\x01\x02zz\r\nS S 12.x g\r\n") + std::string(400, '#') +
+             "\r\nS S     12.3456 g\r\n";
     return standard_answer(cmd);
   };
   client.connect();

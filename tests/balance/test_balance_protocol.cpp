@@ -65,12 +65,34 @@ TEST(BalanceProtocol, ZeroTareAndIdentificationAnswers) {
 }
 
 TEST(BalanceProtocol, GarbageIsNeverAWeight) {
-  for (const std::string line :
-       {"", " ", "S", "S S", "S S g", "S S 12.3", "S S 12..3 g", "S S 1e3 g", "S S nan g",
-        "S S inf g", "S S 0x10 g", "S S --1 g", "S S 1.2.3 g", "S S 12.3 g extra", "S X 1.0 g",
-        "s s 1.0 g", "S D 12.3 \"g\"", "S S 1.0 g\x01", "S S \xff 1.0 g", "I4 A \"unterminated",
-        "ES ES", "S I 1.0 g", "S + 3", "\"S\" S 1.0 g", "S S 1.0 g\"x\"", "S S - g",
-        "S S . g", "S S 12345678901234567 g"}) {
+  for (const std::string line : {"",
+                                 " ",
+                                 "S",
+                                 "S S",
+                                 "S S g",
+                                 "S S 12.3",
+                                 "S S 12..3 g",
+                                 "S S 1e3 g",
+                                 "S S nan g",
+                                 "S S inf g",
+                                 "S S 0x10 g",
+                                 "S S --1 g",
+                                 "S S 1.2.3 g",
+                                 "S S 12.3 g extra",
+                                 "S X 1.0 g",
+                                 "s s 1.0 g",
+                                 "S D 12.3 \"g\"",
+                                 "S S 1.0 g\x01",
+                                 "S S \xff 1.0 g",
+                                 "I4 A \"unterminated",
+                                 "ES ES",
+                                 "S I 1.0 g",
+                                 "S + 3",
+                                 "\"S\" S 1.0 g",
+                                 "S S 1.0 g\"x\"",
+                                 "S S - g",
+                                 "S S . g",
+                                 "S S 12345678901234567 g"}) {
     const auto r = parse_response(line);
     const bool weight =
         r && (r->kind == ResponseKind::weight_stable || r->kind == ResponseKind::weight_dynamic);

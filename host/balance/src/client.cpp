@@ -30,7 +30,9 @@ MtSicsClient::MtSicsClient(Clock& clock, Connector connector, std::string descri
       description_(std::move(description)),
       settings_(settings) {}
 
-std::uint64_t MtSicsClient::garbled_lines() const { return garbled_ + lines_.overlong_lines(); }
+std::uint64_t MtSicsClient::garbled_lines() const {
+  return garbled_ + lines_.overlong_lines();
+}
 
 std::optional<Response> MtSicsClient::next_response(Nanoseconds deadline) {
   for (;;) {
@@ -75,8 +77,8 @@ void MtSicsClient::open_and_reset() {
                                    description_, kind_text(*r)));
   if (!identity_.serial.empty() && r->texts[0] != identity_.serial)
     throw BalanceFault(FaultKind::identity,
-                       fmt::format("{}: another balance answered (serial {}, was {})",
-                                   description_, r->texts[0], identity_.serial));
+                       fmt::format("{}: another balance answered (serial {}, was {})", description_,
+                                   r->texts[0], identity_.serial));
   identity_.serial = r->texts[0];
   streaming_ = false;
 }
@@ -89,19 +91,18 @@ void MtSicsClient::connect() {
   // I2 A "<type> <capacity> <unit>": the last two words are the capacity.
   const std::string& text = i2.texts[0];
   const auto unit_at = text.find_last_of(' ');
-  const auto value_at = unit_at == std::string::npos ? std::string::npos
-                                                     : text.find_last_of(' ', unit_at - 1);
+  const auto value_at =
+      unit_at == std::string::npos ? std::string::npos : text.find_last_of(' ', unit_at - 1);
   std::optional<double> capacity_mg;
   if (value_at != std::string::npos && unit_at > value_at + 1) {
-    const auto probe =
-        parse_response("S S " + text.substr(value_at + 1, unit_at - value_at - 1) + " " +
-                       text.substr(unit_at + 1));
+    const auto probe = parse_response("S S " + text.substr(value_at + 1, unit_at - value_at - 1) +
+                                      " " + text.substr(unit_at + 1));
     if (probe) capacity_mg = to_mg(*probe->value, probe->unit);
   }
   if (!capacity_mg)
-    throw BalanceFault(FaultKind::identity,
-                       fmt::format("{}: balance data (I2) '{}' has no capacity in g or mg",
-                                   description_, text));
+    throw BalanceFault(
+        FaultKind::identity,
+        fmt::format("{}: balance data (I2) '{}' has no capacity in g or mg", description_, text));
   identity_.model = text.substr(0, value_at);
   identity_.model.erase(identity_.model.find_last_not_of(' ') + 1);
   identity_.capacity_g = *capacity_mg / 1000.0;
@@ -133,9 +134,8 @@ void MtSicsClient::reconnect(const std::string& why) {
     }
   }
   link_.reset();
-  throw BalanceFault(
-      FaultKind::link,
-      fmt::format("{} (gave up after {} reconnects)", last, settings_.reconnect_attempts));
+  throw BalanceFault(FaultKind::link, fmt::format("{} (gave up after {} reconnects)", last,
+                                                  settings_.reconnect_attempts));
 }
 
 Response MtSicsClient::transact(const std::string& command, const std::string& answer,
@@ -161,13 +161,12 @@ void MtSicsClient::fail_on(const Response& r, const std::string& command) const 
     case ResponseKind::overload:
       throw BalanceFault(FaultKind::overload, head + ": overload (S +): more than the capacity");
     case ResponseKind::underload:
-      throw BalanceFault(FaultKind::underload,
-                         head + ": underload (S -): is the pan in place?");
+      throw BalanceFault(FaultKind::underload, head + ": underload (S -): is the pan in place?");
     case ResponseKind::weight_not_possible:
     case ResponseKind::not_executable:
-      throw BalanceFault(FaultKind::not_executable,
-                         fmt::format("{}: not executable now ({}): no stability or busy", head,
-                                     kind_text(r)));
+      throw BalanceFault(
+          FaultKind::not_executable,
+          fmt::format("{}: not executable now ({}): no stability or busy", head, kind_text(r)));
     case ResponseKind::over_range:
     case ResponseKind::under_range:
       throw BalanceFault(FaultKind::out_of_range,

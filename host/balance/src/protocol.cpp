@@ -52,7 +52,9 @@ void LineSplitter::clear() {
 
 namespace {
 
-bool upper_or_digit(char c) { return (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9'); }
+bool upper_or_digit(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
+}
 
 /// A decimal number: optional sign, digits with at most one point, at least one digit.
 std::optional<double> parse_number(std::string_view s) {
@@ -79,8 +81,7 @@ std::optional<double> parse_number(std::string_view s) {
 bool valid_unit(std::string_view u) {
   if (u.empty() || u.size() > 8) return false;
   for (const char c : u)
-    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '%' || c == '/'))
-      return false;
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '%' || c == '/')) return false;
   return true;
 }
 

@@ -60,11 +60,11 @@ struct Reading {
 };
 
 struct ClientSettings {
-  int connect_timeout_ms = 2000;  ///< TCP connect
-  int response_timeout_ms = 1000; ///< an answer to a command; the gap between SIR lines
-  int stable_timeout_ms = 10000;  ///< `S` (the balance waits for stability itself)
-  int reconnect_attempts = 2;     ///< after a broken link or silence, before a fault
-  int reconnect_backoff_ms = 100; ///< pause before each reconnect
+  int connect_timeout_ms = 2000;   ///< TCP connect
+  int response_timeout_ms = 1000;  ///< an answer to a command; the gap between SIR lines
+  int stable_timeout_ms = 10000;   ///< `S` (the balance waits for stability itself)
+  int reconnect_attempts = 2;      ///< after a broken link or silence, before a fault
+  int reconnect_backoff_ms = 100;  ///< pause before each reconnect
 };
 
 class MtSicsClient {

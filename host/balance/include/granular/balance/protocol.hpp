@@ -42,29 +42,29 @@ class LineSplitter {
 
 /// What a line says, by its command and status (the second token).
 enum class ResponseKind {
-  weight_stable,       ///< `S S <value> <unit>` (answer to S, SI, SIR)
-  weight_dynamic,      ///< `S D <value> <unit>` (SI, SIR)
-  weight_not_possible, ///< `S I`: no stable value now (taring, no stability in time)
-  overload,            ///< `S +`
-  underload,           ///< `S -`
-  syntax_error,        ///< `ES`: the balance did not know the command
-  transmission_error,  ///< `ET`
-  logical_error,       ///< `EL`: the command cannot be executed with these parameters
-  done,                ///< `<cmd> A [params]`: executed (Z A, TAC A, I2 A "...", I4 A "...")
-  not_executable,      ///< `<cmd> I`: not executable now (Z I, T I, ...)
-  over_range,          ///< `<cmd> +` (not S): e.g. Z +, T +
-  under_range,         ///< `<cmd> -` (not S)
-  tare_stable,         ///< `T S <value> <unit>`: tared, the tare weight
-  other,               ///< a well-formed answer of another kind (e.g. `I0 B ...`, `L`)
+  weight_stable,        ///< `S S <value> <unit>` (answer to S, SI, SIR)
+  weight_dynamic,       ///< `S D <value> <unit>` (SI, SIR)
+  weight_not_possible,  ///< `S I`: no stable value now (taring, no stability in time)
+  overload,             ///< `S +`
+  underload,            ///< `S -`
+  syntax_error,         ///< `ES`: the balance did not know the command
+  transmission_error,   ///< `ET`
+  logical_error,        ///< `EL`: the command cannot be executed with these parameters
+  done,                 ///< `<cmd> A [params]`: executed (Z A, TAC A, I2 A "...", I4 A "...")
+  not_executable,       ///< `<cmd> I`: not executable now (Z I, T I, ...)
+  over_range,           ///< `<cmd> +` (not S): e.g. Z +, T +
+  under_range,          ///< `<cmd> -` (not S)
+  tare_stable,          ///< `T S <value> <unit>`: tared, the tare weight
+  other,                ///< a well-formed answer of another kind (e.g. `I0 B ...`, `L`)
 };
 
 struct Response {
   ResponseKind kind = ResponseKind::other;
-  std::string command;              ///< first token: S, Z, T, I2, I4, ES, ...
-  std::string status;               ///< second token (A, S, D, I, +, -, B, L); empty for E*
-  std::optional<double> value;      ///< the number of a weight (in `unit`)
-  std::string unit;                 ///< the unit as sent (g, mg, kg, ...)
-  std::vector<std::string> texts;   ///< quoted parameters, unquoted
+  std::string command;             ///< first token: S, Z, T, I2, I4, ES, ...
+  std::string status;              ///< second token (A, S, D, I, +, -, B, L); empty for E*
+  std::optional<double> value;     ///< the number of a weight (in `unit`)
+  std::string unit;                ///< the unit as sent (g, mg, kg, ...)
+  std::vector<std::string> texts;  ///< quoted parameters, unquoted
 };
 
 /// Parses one line (without CR LF). nullopt when it is not a well-formed answer: empty,
