@@ -152,3 +152,64 @@ TEST(CellConfig, ControllerKeysAreChecked) {
   EXPECT_EQ(error_of(with("convergence_band_deg", "[0.1, 0.1, 0.1, 0.1, 0.1, -0.1]")),
             "cell file c.yaml: robot.convergence_band_deg must be 6 numbers in (0, 5]");
 }
+
+TEST(CellConfig, ScaleIsOptionalTheBoardByDefaultOrAnMtSicsBalance) {
+  const std::string full = builtin_text();
+  ASSERT_NE(full.find("scale:\n  kind: board\n"), std::string::npos) << full;
+  EXPECT_EQ(gsv::parse_cell_yaml(full, "x").scale.kind, "board");
+  const std::string without = std::regex_replace(full, std::regex("scale:\n  kind: board\n"), "");
+  EXPECT_EQ(gsv::parse_cell_yaml(without, "x").scale.kind, "board") << "absent: the board";
+
+  const std::string hardware =
+      std::regex_replace(without, std::regex("kind: simulated"), "kind: hardware");
+  auto with_scale = [&](const std::string& scale) { return hardware + "scale: " + scale + "\n"; };
+  const auto serial =
+      gsv::parse_cell_yaml(with_scale("{kind: mt-sics, device: /dev/ttyUSB0, baud: 19200}"), "x");
+  EXPECT_TRUE(serial.scale.mt_sics());
+  EXPECT_EQ(serial.scale.device, "/dev/ttyUSB0");
+  EXPECT_EQ(serial.scale.baud, 19200);
+  EXPECT_EQ(gsv::parse_cell_yaml(with_scale("{kind: mt-sics, device: /dev/ttyS0}"), "x").scale.baud,
+            9600);
+  const auto tcp = gsv::parse_cell_yaml(with_scale("{kind: mt-sics, tcp: 10.0.0.5:4001}"), "x");
+  EXPECT_EQ(tcp.scale.tcp, "10.0.0.5:4001");
+  // Written back and read again.
+  EXPECT_EQ(gsv::parse_cell_yaml(gsv::to_yaml(tcp), "x").scale.tcp, "10.0.0.5:4001");
+  const auto serial_back = gsv::parse_cell_yaml(gsv::to_yaml(serial), "x");
+  EXPECT_EQ(serial_back.scale.device, "/dev/ttyUSB0");
+  EXPECT_EQ(serial_back.scale.baud, 19200);
+}
+
+TEST(CellConfig, ScaleKeysAreChecked) {
+  const std::string hardware = std::regex_replace(
+      std::regex_replace(builtin_text(), std::regex("scale:\n  kind: board\n"), ""),
+      std::regex("kind: simulated"), "kind: hardware");
+  auto err = [&](const std::string& scale) {
+    return error_of(hardware + "scale: " + scale + "\n");
+  };
+  EXPECT_EQ(err("{kind: mt-sics, tcp: h:1, colour: red}"),
+            "cell file c.yaml: unknown key scale.colour");
+  EXPECT_EQ(err("{kind: board, device: /dev/ttyUSB0}"),
+            "cell file c.yaml: unknown key scale.device");
+  EXPECT_EQ(err("{kind: mt-sics, tcp: h:1, baud: 9600}"),
+            "cell file c.yaml: unknown key scale.baud");
+  EXPECT_EQ(err("{kind: scales}"),
+            "cell file c.yaml: scale.kind must be board or mt-sics, not scales");
+  EXPECT_EQ(
+      err("{kind: mt-sics}"),
+      "cell file c.yaml: scale of kind mt-sics needs exactly one of scale.device or scale.tcp");
+  EXPECT_EQ(
+      err("{kind: mt-sics, device: /dev/ttyUSB0, tcp: h:1}"),
+      "cell file c.yaml: scale of kind mt-sics needs exactly one of scale.device or scale.tcp");
+  EXPECT_NE(
+      err("{kind: mt-sics, device: /dev/ttyUSB0, baud: 9601}").find("scale.baud must be one of"),
+      std::string::npos);
+  EXPECT_EQ(err("{kind: mt-sics, tcp: nohost}"),
+            "cell file c.yaml: scale.tcp must be HOST:PORT with a port 1..65535, not nohost");
+  EXPECT_EQ(err("{kind: mt-sics, tcp: h:99999}"),
+            "cell file c.yaml: scale.tcp must be HOST:PORT with a port 1..65535, not h:99999");
+  EXPECT_EQ(err("{kind}"), "cell file c.yaml: missing key scale.kind");
+  const std::string simulated = std::regex_replace(
+      builtin_text(), std::regex("scale:\n  kind: board\n"), "scale: {kind: mt-sics, tcp: h:1}\n");
+  EXPECT_EQ(error_of(simulated),
+            "cell file c.yaml: scale.kind mt-sics needs a cell of kind hardware");
+}

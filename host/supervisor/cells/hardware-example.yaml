@@ -42,6 +42,9 @@ camera:
   height_px: 480
   container_centre_px: [320, 240]  # the source container's centre in the image: calibrate
   mm_per_px: 0.1625          # calibrate
+scale:                       # optional (default board): the board's load cell over CAN, or a
+  kind: board                # balance: {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600} or
+                             # {kind: mt-sics, tcp: HOST:PORT} (the board still vibrates)
 limits:
   min_target_mg: 20
   max_target_mg: 200

@@ -38,6 +38,12 @@ camera:
   height_px: 480
   container_centre_px: [320, 240]
   mm_per_px: 0.1625
+scale:                       # optional: what weighs the source container
+  kind: board                # board (default): the end-effector board's load cell, over CAN
+  # A hardware cell may weigh on a laboratory balance that speaks MT-SICS instead (the
+  # board still drives the vibration motor), on a serial port or on Ethernet:
+  #   scale: {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600}   (baud optional, default 9600)
+  #   scale: {kind: mt-sics, tcp: 192.168.1.50:4001}
 limits:
   min_target_mg: 20
   max_target_mg: 200

@@ -110,6 +110,51 @@ bool is_controller_name(const std::string& s) {
   });
 }
 
+/// HOST:PORT with a port 1..65535.
+bool is_host_port(const std::string& s) {
+  const auto colon = s.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == s.size()) return false;
+  const std::string port = s.substr(colon + 1);
+  if (port.size() > 5 || !std::all_of(port.begin(), port.end(), [](char ch) {
+        return std::isdigit(static_cast<unsigned char>(ch)) != 0;
+      }))
+    return false;
+  const int p = std::stoi(port);
+  return p >= 1 && p <= 65535;
+}
+
+ScaleConfig read_scale(MapReader m, bool hardware) {
+  ScaleConfig scale;
+  scale.kind = m.text("kind");
+  if (scale.kind == "mt-sics") {
+    if (!hardware) m.fail("scale.kind mt-sics needs a cell of kind hardware");
+    const bool serial = m.has("device"), tcp = m.has("tcp");
+    if (serial == tcp)
+      m.fail("scale of kind mt-sics needs exactly one of scale.device or scale.tcp");
+    if (serial) {
+      scale.device = m.text("device");
+      if (m.has("baud")) {
+        scale.baud = m.integer("baud", 1, 1000000);
+        static constexpr int kRates[] = {1200,  2400,  4800,   9600,  19200,
+                                         38400, 57600, 115200, 230400};
+        if (std::find(std::begin(kRates), std::end(kRates), scale.baud) == std::end(kRates))
+          m.fail(
+              fmt::format("scale.baud must be one of 1200, 2400, 4800, 9600, 19200, 38400, "
+                          "57600, 115200, 230400, not {}",
+                          scale.baud));
+      }
+    } else {
+      scale.tcp = m.text("tcp");
+      if (!is_host_port(scale.tcp))
+        m.fail("scale.tcp must be HOST:PORT with a port 1..65535, not " + scale.tcp);
+    }
+  } else if (scale.kind != "board") {
+    m.fail("scale.kind must be board or mt-sics, not " + scale.kind);
+  }
+  m.finish();
+  return scale;
+}
+
 ContainerGeometry read_container(MapReader m) {
   ContainerGeometry c;
   c.floor_centre_in_base_mm = m.vector<3>("floor_centre_in_base_mm");
@@ -221,6 +266,7 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
     c.limits.max_shakes = m.integer("max_shakes", 1, 100000);
     m.finish();
   }
+  if (top.has("scale")) c.scale = read_scale(top.map("scale"), c.kind == "hardware");
   c.tolerance_mg = top.positive("tolerance_mg");
   top.finish();
   return c;
@@ -265,6 +311,16 @@ std::string to_yaml(const CellConfig& c) {
       "mm_per_px: {}\n",
       c.camera.device, c.camera.width_px, c.camera.height_px, vec(c.camera.container_centre_px),
       c.camera.mm_per_px);
+  if (c.scale.mt_sics()) {
+    out += "scale:\n  kind: mt-sics\n";
+    if (!c.scale.tcp.empty()) {
+      out += fmt::format("  tcp: \"{}\"\n", c.scale.tcp);
+    } else {
+      out += fmt::format("  device: \"{}\"\n  baud: {}\n", c.scale.device, c.scale.baud);
+    }
+  } else {
+    out += "scale:\n  kind: board\n";
+  }
   out += fmt::format(
       "limits:\n  min_target_mg: {}\n  max_target_mg: {}\n  edge_case_below_mg: {}\n  "
       "reserve_mg: {}\n  max_scoops: {}\n  max_pile_strokes: {}\n  max_shakes: {}\n",

@@ -60,6 +60,20 @@ struct CameraConfig {
   double mm_per_px = 0;
 };
 
+/// What weighs the source container. Optional in the file (`scale:`), default the board.
+///   scale: {kind: board}                                    the end-effector board's load cell
+///   scale: {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600} a balance on a serial port
+///   scale: {kind: mt-sics, tcp: HOST:PORT}                  a balance on Ethernet
+/// With an MT-SICS balance the board still drives the vibration motor.
+struct ScaleConfig {
+  std::string kind = "board";  ///< "board" or "mt-sics"
+  std::string device;          ///< mt-sics over serial: the device path
+  int baud = 9600;             ///< mt-sics over serial (optional, default 9600)
+  std::string tcp;             ///< mt-sics over TCP: HOST:PORT
+
+  [[nodiscard]] bool mt_sics() const { return kind == "mt-sics"; }
+};
+
 struct LimitsConfig {
   double min_target_mg = 0;
   double max_target_mg = 0;
@@ -82,6 +96,7 @@ struct CellConfig {
   CanConfig can;
   RobotConfig robot;
   CameraConfig camera;
+  ScaleConfig scale;
   LimitsConfig limits;
   double tolerance_mg = 0;
 
@@ -94,7 +109,9 @@ struct CellConfig {
 /// Parses a cell file's text. Every key of the schema is required (except the robot's
 /// optional ones, which keep their defaults) and no other key is allowed; values are
 /// checked (positive sizes, node id 0..15, port 1..65535, a target range inside 0..1000 mg,
-/// tolerance > 0). `origin` names the file in messages.
+/// tolerance > 0; the optional `scale` section: kind board or mt-sics, mt-sics with exactly
+/// one of device (with an optional standard baud rate) or tcp HOST:PORT, only on a hardware
+/// cell). `origin` names the file in messages.
 /// Throws granular::UsageError naming the file and the key (e.g. "cell file c.yaml: missing
 /// key limits.reserve_mg", "...: unknown key camera.fps", "...: source.inner_diameter_mm must
 /// be > 0").
