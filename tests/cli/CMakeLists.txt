@@ -2,3 +2,7 @@ granular_add_gtest(test_cli_supervisor_commands
   SOURCES test_supervisor_commands.cpp
   LIBS granular::cli_commands granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
   LABELS unit)
+granular_add_gtest(test_cli_scale_commands
+  SOURCES test_scale_commands.cpp
+  LIBS granular::cli_commands granular::balance_sim granular::supervisor nlohmann_json::nlohmann_json
+  LABELS unit)
