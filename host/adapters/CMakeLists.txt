@@ -1,9 +1,11 @@
 # host/adapters: the supervisor's ports over the real host code: the scale and motor over the
-# end-effector board's client (BoardScale), the robot over EGM and motion primitives
+# end-effector board's client (BoardScale) or over an MT-SICS balance with the board's motor
+# (BalanceScale), the robot over EGM and motion primitives
 # (EgmRobot), perception over a camera (CameraPerception), and the scoop and pour models over
 # host/gpr (GprModelSet). The in-process simulated cell, the HIL rig and a real cell all use
 # these same adapters.
 add_library(granular_adapters STATIC
+  src/balance_scale.cpp
   src/board_scale.cpp
   src/camera_perception.cpp
   src/egm_robot.cpp
@@ -13,6 +15,6 @@ target_include_directories(granular_adapters PUBLIC include)
 target_compile_features(granular_adapters PUBLIC cxx_std_20)
 target_link_libraries(granular_adapters
   PUBLIC granular::supervisor granular::endeffector granular::egm granular::motion granular::perception
-         granular::gpr
+         granular::gpr granular::balance
   PRIVATE fmt::fmt)
 granular_warnings(granular_adapters)

@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <optional>
 
+#include "granular/adapters/balance_scale.hpp"
 #include "granular/adapters/board_scale.hpp"
 #include "granular/adapters/camera_perception.hpp"
 #include "granular/adapters/egm_robot.hpp"
+#include "granular/balance/client.hpp"
 #include "granular/can/bus_factory.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/egm/client.hpp"
@@ -27,6 +29,12 @@ std::unique_ptr<perception::Camera> open_camera(const supervisor::CameraConfig& 
     return std::make_unique<perception::FileCamera>(c.device);
   }
   return std::make_unique<perception::V4l2Camera>(c.device, c.width_px, c.height_px);
+}
+
+/// The balance a cell file's `scale: {kind: mt-sics, ...}` names.
+balance::Endpoint balance_endpoint(const supervisor::ScaleConfig& s) {
+  if (!s.tcp.empty()) return balance::parse_tcp_endpoint(s.tcp);
+  return balance::serial_endpoint(s.device, s.baud);
 }
 
 egm::EgmClientConfig egm_config(const supervisor::CellConfig& c) {
@@ -52,7 +60,10 @@ struct HardwareCell::Parts {
   SteadyClock clock;
   std::unique_ptr<can::CanBus> bus;
   endeffector::EndEffectorClient client;
-  std::optional<adapters::BoardScale> scale;
+  std::optional<adapters::BoardScale> scale;  ///< the board: its load cell and its motor
+  /// With `scale.kind: mt-sics`: the laboratory balance weighs, the board still vibrates.
+  std::optional<balance::MtSicsClient> balance;
+  std::optional<adapters::BalanceScale> balance_scale;
   motion::Primitives primitives;
   egm::UdpTransport egm_transport;
   egm::EgmClient egm_client;
@@ -96,6 +107,11 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
         throw CellFault(fmt::format("{} ({} attempts)", e.what(), kConnectAttempts));
     }
   }
+  if (config.scale.mt_sics()) {
+    p.balance.emplace(p.clock, balance_endpoint(config.scale));
+    p.balance->connect();  // reset and identification; a CellFault if it does not answer
+    p.balance_scale.emplace(p.clock, *p.balance, *p.scale);
+  }
   // Real time: the keepalive answers the robot on its own thread, also while the host plans
   // a motion for seconds (a real IRC5 ends the session after 1 s without replies).
   adapters::EgmRobotSettings robot_settings;
@@ -119,7 +135,8 @@ const supervisor::CellConfig& HardwareCell::config() const {
 
 supervisor::CellPorts HardwareCell::ports() {
   supervisor::CellPorts ports;
-  ports.scale = &*parts_->scale;
+  ports.scale = parts_->balance_scale ? static_cast<supervisor::ScalePort*>(&*parts_->balance_scale)
+                                      : &*parts_->scale;
   ports.robot = &*parts_->robot;
   ports.perception = &parts_->perception;
   return ports;  // no truth probe: a hardware cell has no oracle
@@ -137,7 +154,15 @@ std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
                     id->firmware_minor, id->firmware_patch, protocol::to_string(id->board_kind),
                     id->protocol_major, id->protocol_minor));
   }
-  lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
+  if (p.balance) {
+    const balance::Identity& id = p.balance->identity();
+    lines.emplace_back(
+        "scale", fmt::format("{:.2f} mg (settled), MT-SICS balance {} serial {} ({} g) on {}",
+                             p.balance_scale->settled_mass_mg(), id.model, id.serial, id.capacity_g,
+                             p.balance->description()));
+  } else {
+    lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
+  }
   const auto q = p.egm_client.read_feedback();
   lines.emplace_back(
       "robot",

@@ -17,12 +17,14 @@ class HardwareCell final : public supervisor::CellSession {
   /// Opens the CAN bus (config.can.interface) and connects to the board (identity and
   /// protocol check, heartbeat with the actuators enabled), binds the EGM port
   /// (config.robot.egm_port on all addresses) and reads the robot's feedback, and opens the
-  /// camera: a folder or image file (FileCamera), else a V4L2 device. Throws
+  /// camera: a folder or image file (FileCamera), else a V4L2 device; with an MT-SICS
+  /// scale (config.scale), connects to the balance, which then weighs (BalanceScale) while
+  /// the board keeps the vibration motor. Throws
   /// granular::UsageError for a simulated cell file and granular::CellFault when the board
   /// does not answer kConnectAttempts identity requests (250 ms each) or filter
   /// configurations (the scale's, made kConnectAttempts times), refuses the host's
-  /// protocol version, the robot does not answer (within 2 s) or a transport cannot be
-  /// opened.
+  /// protocol version, the robot or the balance does not answer (within 2 s / 1 s) or a
+  /// transport cannot be opened.
   explicit HardwareCell(const supervisor::CellConfig& config);
   ~HardwareCell() override;
 
