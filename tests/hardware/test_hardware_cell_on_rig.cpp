@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 
+#include "granular/balance_sim/simulated_balance.hpp"
 #include "granular/hardware/hardware_cell.hpp"
 #include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"
@@ -53,6 +54,45 @@ TEST(HardwareCellOnRig, StatusScaleRobotAndCameraOverTheCellsTransports) {
 
   const auto scene = ports.perception->assess(1500.0);
   EXPECT_GT(scene.covered_fraction, 0.0) << "the camera sees material";
+}
+
+// A cell file with `scale: {kind: mt-sics, tcp: ...}`: the balance (hil/balance_sim, on TCP)
+// weighs, the rig's board still drives the vibration motor (the world's PWM duty shows it).
+TEST(HardwareCellOnRig, AnMtSicsBalanceWeighsWhileTheBoardVibrates) {
+  auto settings = test::test_settings("hwcell-balance", true, true);
+  settings.initial_mass_mg = 1500.0;
+  Rig rig = Rig::start(settings);
+  balance_sim::SimulatedBalanceSettings bs;
+  bs.load_mg = [] { return 1234.56; };  // not the board's 1500 mg: the reading says who weighed
+  bs.update_rate_hz = 50.0;
+  bs.settle_ms = 100;
+  bs.serial = "RIG-BAL-1";
+  balance_sim::SimulatedBalance balance(bs);
+  const int port = balance.listen_tcp(0);
+  balance.start();
+
+  supervisor::CellConfig config = rig_cell_config(rig.endpoints());
+  config.scale.kind = "mt-sics";
+  config.scale.tcp = "127.0.0.1:" + std::to_string(port);
+  hardware::HardwareCell cell(config);
+  std::map<std::string, std::string> status;
+  for (const auto& [k, v] : cell.status()) status[k] = v;
+  std::printf("scale: %s\n", status["scale"].c_str());
+  EXPECT_NE(status["scale"].find("serial RIG-BAL-1"), std::string::npos) << status["scale"];
+
+  auto ports = cell.ports();
+  EXPECT_NEAR(ports.scale->settled_mass_mg(), 1234.6, 1e-6) << "the balance weighs";
+
+  SteadyClock clock;
+  auto link = WorldLink::open(rig.dir() / "world.link", clock);
+  ports.scale->start_vibration(0.5, 2s);
+  const auto deadline = clock.now() + 2s;
+  while (link.vibration_duty() <= 0.0 && clock.now() < deadline) clock.sleep_for(10ms);
+  EXPECT_GT(link.vibration_duty(), 0.0) << "the board runs the motor";
+  ports.scale->stop_vibration();
+  const auto stop_deadline = clock.now() + 2s;
+  while (link.vibration_duty() > 0.0 && clock.now() < stop_deadline) clock.sleep_for(10ms);
+  EXPECT_EQ(link.vibration_duty(), 0.0);
 }
 
 }  // namespace
