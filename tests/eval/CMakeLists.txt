@@ -13,3 +13,8 @@ granular_add_gtest(test_eval_report_browser
 add_test(NAME results.tables_match_their_runs
   COMMAND granular results --check --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(results.tables_match_their_runs PROPERTIES LABELS unit TIMEOUT 60)
+
+# `granular bench` end to end on the simulated cell, a short suite of each kind.
+add_test(NAME eval.bench_short_suites
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_short_suites.sh $<TARGET_FILE:granular>)
+set_tests_properties(eval.bench_short_suites PROPERTIES LABELS integration TIMEOUT 300)

@@ -67,7 +67,11 @@ std::string join(const std::vector<std::string>& v) {
 std::string label(const ResultRun& r) {
   std::string s = suite_of(r) == "paper" ? "paper suite" : suite_of(r);
   s += ", " + inputs(r).value("material_name", material_of(r));
-  if (!nominal(r)) s += ", mismatch " + join(mismatches_of(r));
+  // Every mismatch at once is "all" (as `--mismatch all` says it), not a list of eight.
+  if (!nominal(r))
+    s += ", mismatch " + (mismatches_of(r).size() > 3
+                              ? fmt::format("all ({})", mismatches_of(r).size())
+                              : join(mismatches_of(r)));
   return s;
 }
 
@@ -85,9 +89,11 @@ std::string headline(const ResultSet& set) {
   std::string t =
       "| run | requests | gpr within +/-1 mg (truth) | gpr mean t_o | strongest baseline | its "
       "mean t_o | gpr faster by | gpr / oracle |\n|---|---|---|---|---|---|---|---|\n";
+  // The nominal runs and the one with every mismatch at once; each mismatch alone is in the
+  // goals and the runs tables of docs/results.md.
   for (const auto& r : set.runs) {
     const auto* g = strategy(r, "gpr");
-    if (!g) continue;
+    if (!g || (!nominal(r) && mismatches_of(r).size() <= 3)) continue;
     const std::string strongest = r.bench.value("strongest_baseline", nlohmann::json()).is_string()
                                       ? r.bench["strongest_baseline"].get<std::string>()
                                       : "";
@@ -130,22 +136,24 @@ std::string runs_tables(const ResultSet& set) {
 
 std::string goals(const ResultSet& set) {
   std::string t = "| goal | measured | met |\n|---|---|---|\n";
-  // Accuracy: every run, gpr, by the truth.
-  double worst = 1.0;
-  std::string worst_run;
-  int n = 0;
+  // Accuracy: every run, gpr, by the truth; the runs below 100 % named.
+  int n = 0, all_in = 0;
+  std::string below;
   for (const auto& r : set.runs) {
     const auto* g = strategy(r, "gpr");
     if (!g) continue;
     ++n;
     const double w = num(*g, "within_tolerance_rate");
-    if (!(w >= worst)) worst = w, worst_run = label(r);
+    if (w >= 1.0) {
+      ++all_in;
+    } else {
+      below += fmt::format("{}{}: {}", below.empty() ? "" : "; ", label(r), percent(w));
+    }
   }
   t += fmt::format(
-      "| gpr 100 % within +/-1 mg by truth on every run ({} runs: suites, materials, "
-      "mismatches) | lowest {}{} | {} |\n",
-      n, percent(worst), worst_run.empty() ? "" : " (" + worst_run + ")",
-      worst >= 1.0 ? "yes" : "no");
+      "| gpr 100 % within +/-1 mg by truth on every run (suites, materials, "
+      "mismatches) | {} of {} runs at 100 %{} | {} |\n",
+      all_in, n, below.empty() ? "" : "; below: " + below, all_in == n ? "yes" : "no");
   for (const auto& r : set.runs) {
     if (!nominal(r) || !material_of(r).empty()) continue;
     const double impr = num(r.bench, "improvement_vs_strongest");

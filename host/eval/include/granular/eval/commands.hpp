@@ -12,7 +12,8 @@
 
 namespace granular::eval {
 
-/// Registers `bench`, `sweep-baseline` and `results` on `app`; `backends` supplies the simulated cell and the models.
+/// Registers `bench`, `sweep-baseline` and `results` on `app`; `backends` supplies the simulated
+/// cell and the models.
 void add_eval_commands(CLI::App& app, supervisor::CellBackends backends);
 
 }  // namespace granular::eval
