@@ -1,6 +1,6 @@
 #pragma once
 // The supervisor's CLI commands:
-//   granular dispense --target MG [--cell FILE] [--strategy gpr|baseline|oracle]
+//   granular dispense --target MG [--cell FILE] [--strategy NAME]
 //                     [--container MG] [--material NAME|FILE] [--seed N] [--store FILE] [--json]
 //   granular status [--cell FILE]
 //   granular train --trials N [--cell FILE] [--material NAME|FILE] [--seed N] [--store FILE]
