@@ -74,8 +74,9 @@ TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
   gsv::CellPorts ports = cell.ports();
   ports.scoop_model = &models_->scoop();
   ports.pour_model = &models_->pour();
-  gsv::Supervisor sv(cell.clock(), cell.config(), ports, *store_);
-  const gsv::DispenseResult r = sv.dispense({g.target_mg, gsv::Strategy::gpr});
+  // As the CLI and the bench run it: the referee measures the true result around it.
+  const gsv::DispenseResult r = gsv::dispense_refereed(cell, ports, cell.config(), *store_,
+                                                       {g.target_mg, gsv::Strategy::gpr});
   ASSERT_TRUE(r.true_dispensed_mg.has_value());
   EXPECT_NEAR(*r.true_dispensed_mg, g.target_mg, 1.0) << gsv::to_json(r);
   EXPECT_NEAR(cell.world().mass_in_target_mg(), *r.true_dispensed_mg, 1e-9);

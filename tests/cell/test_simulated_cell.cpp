@@ -42,12 +42,13 @@ TEST(SimulatedCell, BaselineDispenseEndToEnd) {
   o.seed = 3;
   granular::cell::SimulatedCell cell(gsv::builtin_simulated_cell(), o);
   granular::store::TrialStore store(temp_store("baseline.sqlite"));
-  gsv::Supervisor sv(cell.clock(), cell.config(), cell.ports(), store);
   const auto wall = std::chrono::steady_clock::now();
   gsv::DispenseResult r;
   try {
-    r = sv.dispense({50.0, gsv::Strategy::baseline},
-                    [](const std::string& l) { std::printf("  %s\n", l.c_str()); });
+    // As the CLI and the bench run it: the referee measures the true result around it.
+    r = gsv::dispense_refereed(cell, cell.ports(), cell.config(), store,
+                               {50.0, gsv::Strategy::baseline}, {},
+                               [](const std::string& l) { std::printf("  %s\n", l.c_str()); });
   } catch (const std::exception& e) {
     FAIL() << e.what();
   }
