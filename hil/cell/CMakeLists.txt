@@ -7,5 +7,6 @@ target_include_directories(granular_cell PUBLIC include)
 target_compile_features(granular_cell PUBLIC cxx_std_20)
 target_link_libraries(granular_cell
   PUBLIC granular::supervisor granular::adapters granular::world granular::can granular::egm
-  PRIVATE granular::firmware_sim granular::endeffector granular::motion granular::robot_sim granular::perception fmt::fmt)
+         granular::robot_sim
+  PRIVATE granular::firmware_sim granular::endeffector granular::motion granular::perception fmt::fmt)
 granular_warnings(granular_cell)

@@ -5,7 +5,7 @@ add_library(granular_hardware STATIC src/hardware_cell.cpp)
 add_library(granular::hardware ALIAS granular_hardware)
 target_include_directories(granular_hardware PUBLIC include)
 target_compile_features(granular_hardware PUBLIC cxx_std_20)
-target_link_libraries(granular_hardware PUBLIC granular::supervisor
+target_link_libraries(granular_hardware PUBLIC granular::supervisor granular::egm
   PRIVATE granular::adapters granular::balance granular::can granular::endeffector granular::egm granular::motion
           granular::perception fmt::fmt)
 granular_warnings(granular_hardware)

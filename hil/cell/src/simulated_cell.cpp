@@ -97,16 +97,29 @@ struct SimulatedCell::Parts {
         robot_egm(network.endpoint(kRobotEgm)),
         host_egm(network.endpoint(kHostEgm)),
         host_egm_link(faults.wrap_host_egm ? faults.wrap_host_egm(*host_egm, clock) : nullptr),
-        controller(clock, *robot_egm, kHostEgm, controller_config(primitives)),
-        egm_client(clock, host_egm_link ? *host_egm_link : *host_egm,
-                   egm::EgmClientConfig{kRobotEgm}),
+        controller(clock, *robot_egm, kHostEgm, controller_config(c, primitives, faults)),
+        egm_client(clock, host_egm_link ? *host_egm_link : *host_egm, egm_config(c)),
         camera(world, clock),
         perception(camera, c) {}
 
-  static robot_sim::SimulatedControllerConfig controller_config(const motion::Primitives& p) {
+  /// The controller set up as the cell file says (the RAPID module's comm timeout and
+  /// convergence bands), at home, then as the caller adjusts it (delay, CondTime, ...).
+  static robot_sim::SimulatedControllerConfig controller_config(const supervisor::CellConfig& c,
+                                                                const motion::Primitives& p,
+                                                                const LinkFaults& faults) {
     robot_sim::SimulatedControllerConfig cfg;
     cfg.initial_joints_deg = p.home_joints();
+    cfg.comm_timeout = std::chrono::duration_cast<Nanoseconds>(
+        std::chrono::duration<double>(c.robot.comm_timeout_s));
+    cfg.convergence_band_deg = c.robot.convergence_band_deg;
+    if (faults.adjust_controller) faults.adjust_controller(cfg);
     return cfg;
+  }
+  static egm::EgmClientConfig egm_config(const supervisor::CellConfig& c) {
+    egm::EgmClientConfig e;
+    e.robot = kRobotEgm;
+    e.max_reference_deviation_deg = c.robot.max_reference_deviation_deg;
+    return e;
   }
 
   supervisor::CellConfig config;
@@ -218,6 +231,15 @@ std::array<double, 6> SimulatedCell::robot_joints_deg() const {
 }
 std::uint64_t SimulatedCell::robot_comm_timeouts() const {
   return parts_->controller.comm_timeouts();
+}
+std::uint64_t SimulatedCell::robot_sessions_started() const {
+  return parts_->controller.sessions_started();
+}
+std::uint64_t SimulatedCell::robot_sessions_converged() const {
+  return parts_->controller.sessions_converged();
+}
+egm::EgmClientStats SimulatedCell::egm_stats() const {
+  return parts_->egm_client.stats();
 }
 SimulatedCell::PanCalibration SimulatedCell::board_pan_calibration() const {
   std::uint8_t page[firmware::kCalibrationPageBytes];

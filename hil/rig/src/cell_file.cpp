@@ -1,5 +1,6 @@
 #include "granular/rig/cell_file.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <stdexcept>
 
@@ -27,6 +28,10 @@ supervisor::CellConfig rig_cell_config(const RigEndpoints& e) {
   // The rig's controller is a process on a shared machine: a host-side feedback timeout of
   // its own comm timeout, not the 200 ms a real IRC5 warrants (see hil/rig/README.md).
   c.robot.feedback_timeout_ms = 1000;
+  // The feedback trails the reference by the servo lag and the link's delay: at the fastest
+  // planned joint speed (160 deg/s) every 5 ms of delay is 0.8 deg more; 0.2 deg per ms
+  // leaves room.
+  c.robot.max_reference_deviation_deg = std::min(45.0, 10.0 + 0.2 * e.egm_delay_ms);
   if (!e.camera_dir.empty()) c.camera.device = e.camera_dir.string();
   c.camera.width_px = static_cast<int>(w.at("camera_width_px"));
   c.camera.height_px = static_cast<int>(w.at("camera_height_px"));

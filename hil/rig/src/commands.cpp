@@ -158,6 +158,19 @@ void add_rig_commands(CLI::App& app) {
                  "The simulated controller's EGM comm timeout (RAPID \\CommTimeout)")
       ->check(CLI::Range(0.1, 60.0))
       ->capture_default_str();
+  up->add_option("--egm-cond-time-s", s.egm_cond_time_s,
+                 "The simulated controller's RAPID \\CondTime: a session ends after every joint "
+                 "has been converged this long")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  up->add_option("--egm-delay-ms", s.egm_delay_ms,
+                 "End-to-end EGM transport delay of the simulated controller's link, ms")
+      ->check(CLI::Range(0.0, 200.0))
+      ->capture_default_str();
+  up->add_option("--egm-jitter-ms", s.egm_jitter_ms,
+                 "Most extra EGM delay per packet and direction (uniform), ms")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   up->add_option("--seed", s.seed, "World seed")->capture_default_str();
   up->add_option("--material", s.material, "Material preset of the world (hil/world/materials)");
   up->add_option("--mass-mg", s.initial_mass_mg, "Material initially in the source container")
@@ -186,6 +199,12 @@ void add_rig_commands(CLI::App& app) {
                                        std::to_string(o->settings.seed),
                                        "--egm-comm-timeout-s",
                                        fmt::format("{}", o->settings.egm_comm_timeout_s),
+                                       "--egm-cond-time-s",
+                                       fmt::format("{}", o->settings.egm_cond_time_s),
+                                       "--egm-delay-ms",
+                                       fmt::format("{}", o->settings.egm_delay_ms),
+                                       "--egm-jitter-ms",
+                                       fmt::format("{}", o->settings.egm_jitter_ms),
                                        "--camera-period-s",
                                        fmt::format("{}", o->settings.camera_period_s)};
       if (!o->cell_file.empty())

@@ -29,6 +29,7 @@ void write_endpoints(const std::filesystem::path& path, const RigEndpoints& e) {
   out << YAML::Key << "can" << YAML::Value << e.can_uri;
   out << YAML::Key << "node_id" << YAML::Value << static_cast<int>(e.node_id);
   out << YAML::Key << "egm_host_port" << YAML::Value << e.egm_host_port;
+  out << YAML::Key << "egm_delay_ms" << YAML::Value << e.egm_delay_ms;
   out << YAML::Key << "camera_dir" << YAML::Value << e.camera_dir.string();
   out << YAML::Key << "material" << YAML::Value << e.material;
   out << YAML::Key << "initial_mass_mg" << YAML::Value << e.initial_mass_mg;
@@ -52,6 +53,7 @@ RigEndpoints read_endpoints(const std::filesystem::path& path) {
     if (node < 0 || node > 15) throw std::runtime_error("node_id out of range");
     e.node_id = static_cast<std::uint8_t>(node);
     e.egm_host_port = n["egm_host_port"].as<std::uint16_t>();
+    if (n["egm_delay_ms"]) e.egm_delay_ms = n["egm_delay_ms"].as<double>();
     e.camera_dir = n["camera_dir"].as<std::string>();
     e.material = n["material"].as<std::string>();
     e.initial_mass_mg = n["initial_mass_mg"].as<double>();

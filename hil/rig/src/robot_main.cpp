@@ -30,6 +30,15 @@ int main(int argc, char** argv) {
     app.add_option("--comm-timeout-s", comm_timeout_s,
                    "EGM communication timeout (RAPID's \\CommTimeout; ABB's default 1 s)")
         ->check(CLI::Range(0.1, 60.0));
+    double cond_time_s = 600.0, delay_ms = 0.0, jitter_ms = 0.0;
+    app.add_option("--cond-time-s", cond_time_s,
+                   "RAPID's EGMRunJoint \\CondTime: every joint converged this long ends a "
+                   "session (the RAPID loop starts the next)")
+        ->check(CLI::Range(0.1, 3600.0));
+    app.add_option("--delay-ms", delay_ms, "End-to-end EGM transport delay, ms")
+        ->check(CLI::Range(0.0, 200.0));
+    app.add_option("--jitter-ms", jitter_ms, "Most extra delay per packet and direction, ms")
+        ->check(CLI::Range(0.0, 100.0));
     CLI11_PARSE(app, argc, argv);
     rig::detail::install_stop_signals();
 
@@ -38,6 +47,9 @@ int main(int argc, char** argv) {
     egm::UdpTransport transport("127.0.0.1", static_cast<std::uint16_t>(robot_port));
     robot_sim::SimulatedControllerConfig config;
     config.comm_timeout = Nanoseconds{static_cast<std::int64_t>(comm_timeout_s * 1e9)};
+    config.cond_time = Nanoseconds{static_cast<std::int64_t>(cond_time_s * 1e9)};
+    config.transport_delay = Nanoseconds{static_cast<std::int64_t>(delay_ms * 1e6)};
+    config.transport_jitter = Nanoseconds{static_cast<std::int64_t>(jitter_ms * 1e6)};
     robot_sim::SimulatedController controller(
         clock, transport, egm::Endpoint{"127.0.0.1", static_cast<std::uint16_t>(host_port)},
         config);
@@ -61,7 +73,7 @@ int main(int argc, char** argv) {
         std::chrono::milliseconds(1));
     // Session events as they happen (an operator's and the reliability tests' view of the
     // controller's state): every comm timeout and session start, at most one line per cycle.
-    std::uint64_t logged_timeouts = 0, logged_sessions = 0;
+    std::uint64_t logged_timeouts = 0, logged_sessions = 0, logged_converged = 0;
     clock.schedule_periodic(
         "robot.events", std::chrono::milliseconds(4),
         [&](Nanoseconds now) {
@@ -71,6 +83,12 @@ int main(int argc, char** argv) {
                          std::chrono::duration<double>(now).count(),
                          static_cast<unsigned long long>(logged_timeouts),
                          controller.last_error().c_str());
+          }
+          if (controller.sessions_converged() != logged_converged) {
+            logged_converged = controller.sessions_converged();
+            std::fprintf(stderr, "robot at %.3f s: EGM session ended converged (%llu)\n",
+                         std::chrono::duration<double>(now).count(),
+                         static_cast<unsigned long long>(logged_converged));
           }
           if (controller.sessions_started() != logged_sessions) {
             logged_sessions = controller.sessions_started();

@@ -180,8 +180,21 @@ motion::Primitives primitives_for(const supervisor::CellConfig& cell) {
   motion::CellGeometry g;
   g.source = container(cell.source);
   g.target = container(cell.target);
-  return motion::Primitives(
-      g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
+  // The tool is the cell's: its TCP and scoop dimensions come from the cell file's scooper
+  // section (primitives.yaml's scoop section is only the default for code without a cell).
+  g.scoop_tcp = motion::scoop_tcp(cell.scooper.tcp_offset_mm);
+  motion::PrimitiveSettings settings =
+      motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml");
+  settings.scoop.floor_length_mm = cell.scooper.floor_length_mm;
+  settings.scoop.floor_width_mm = cell.scooper.floor_width_mm;
+  settings.scoop.wall_height_mm = cell.scooper.wall_height_mm;
+  try {
+    return motion::Primitives(g, std::move(settings));
+  } catch (const motion::PlanningError& e) {
+    throw UsageError(fmt::format("cell {}: the motion primitives cannot be set up for its "
+                                 "geometry (containers, scooper): {}",
+                                 cell.name, e.what()));
+  }
 }
 
 }  // namespace granular::adapters

@@ -87,10 +87,16 @@ void EgmClient::keepalive_tick() {
   ++stats_.keepalive_replies;
 }
 
+bool EgmClient::from_robot(const Endpoint& from) {
+  if (robot_) return from == *robot_;
+  if (config_.robot_address) return from.address == *config_.robot_address;
+  return true;  // the first valid sender becomes the robot (poll())
+}
+
 std::optional<EgmClient::Packet> EgmClient::poll() {
   std::optional<Packet> newest;
   while (auto d = transport_.receive()) {
-    if (robot_ && !(d->from == *robot_)) {
+    if (!from_robot(d->from)) {
       ++stats_.foreign_packets;
       continue;
     }
@@ -99,7 +105,7 @@ std::optional<EgmClient::Packet> EgmClient::poll() {
       ++stats_.bad_packets;
       continue;
     }
-    if (!robot_) robot_ = d->from;
+    if (!robot_ && !config_.robot_address) robot_ = d->from;
     const PacketKind kind = sequencer_.classify(s->seqno);
     if (kind == PacketKind::kNewSession) ++stats_.sessions;
     if (kind == PacketKind::kDuplicate) {
@@ -111,21 +117,30 @@ std::optional<EgmClient::Packet> EgmClient::poll() {
       continue;
     }
     if (newest) ++stats_.skipped;
+    const bool previous_converged = session_converged_;
+    session_converged_ = s->convergence_met;
     // A new session anywhere in the burst stays visible to the caller.
-    const PacketKind k =
-        (newest && newest->kind == PacketKind::kNewSession) ? PacketKind::kNewSession : kind;
-    newest = Packet{*s, k, d->from};
+    if (newest && newest->kind == PacketKind::kNewSession) {
+      newest = Packet{*s, PacketKind::kNewSession, d->from, newest->previous_session_converged};
+    } else {
+      newest = Packet{*s, kind, d->from, previous_converged};
+    }
   }
   stats_.lost = sequencer_.lost();
   if (newest) last_feedback_ = newest->status.feedback_deg;
   return newest;
 }
 
-void EgmClient::require_ready(const RobotStatus& s) const {
+bool EgmClient::require_ready(const RobotStatus& s) {
   if (!s.motors_on) throw CellFault("EGM: the robot's motors are off");
   if (!s.rapid_running) throw CellFault("EGM: the robot's RAPID program is stopped");
   if (s.mci_error) throw CellFault("EGM: the robot reports an EGM error (session ended)");
-  if (!s.mci_running) throw CellFault("EGM: EGM is not running on the robot");
+  if (s.mci_running) return true;
+  if (s.convergence_met) {  // EGMRunJoint returned on \CondTime; RAPID loops to the next
+    ++stats_.between_sessions;
+    return false;
+  }
+  throw CellFault("EGM: EGM is not running on the robot");
 }
 
 void EgmClient::reply(const Endpoint& to, const JointsDeg& q) {
@@ -141,8 +156,7 @@ JointsDeg EgmClient::read_feedback(Nanoseconds timeout) {
   const BusyScope busy(*this);
   const Nanoseconds deadline = clock_.now() + timeout;
   while (clock_.now() < deadline) {
-    if (auto p = poll()) {
-      require_ready(p->status);
+    if (auto p = poll(); p && require_ready(p->status)) {
       reply(p->from, hold_for(*p));
       return p->status.feedback_deg;
     }
@@ -164,11 +178,22 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
   bool first = true;
   Nanoseconds last_packet = start;
   std::optional<Nanoseconds> all_sent_at;
+  std::optional<Nanoseconds> session_ended_at;  // between two sessions since
   for (;;) {
     if (auto p = poll()) {
       const Nanoseconds now = clock_.now();
       last_packet = now;
-      require_ready(p->status);
+      if (!require_ready(p->status)) {
+        if (!session_ended_at) session_ended_at = now;
+        if (now - *session_ended_at > config_.session_restart_timeout)
+          throw CellFault(fmt::format(
+              "EGM: the robot's session ended (converged) and no new one started within {} ms",
+              std::chrono::duration_cast<std::chrono::milliseconds>(
+                  config_.session_restart_timeout)
+                  .count()));
+        continue;
+      }
+      session_ended_at.reset();
       const JointsDeg& fb = p->status.feedback_deg;
       if (first) {
         const double d = motion::max_joint_distance_deg(fb, t.front());
@@ -183,8 +208,20 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
           continue;
         }
       } else if (p->kind == PacketKind::kNewSession) {
-        throw CellFault(
-            "EGM: the robot restarted its session during the motion (comm timeout or error)");
+        // The RAPID loop's next session after one that ended converged: the arm held at
+        // the last reference, so the motion goes on from there. Any other restart (a comm
+        // timeout or an error in the middle of a motion) fails it.
+        if (!p->previous_session_converged)
+          throw CellFault(
+              "EGM: the robot restarted its session during the motion (comm timeout or error)");
+        const double d = hold_ ? motion::max_joint_distance_deg(fb, *hold_) : 0.0;
+        if (d > config_.start_tolerance_deg)
+          throw CellFault(fmt::format(
+              "EGM: the robot's new session starts {:.3f} deg from the last reference", d));
+        reply(p->from, fb);  // a session starts from the robot's own feedback
+        ++r.references_sent;
+        ++stats_.sessions_resumed;
+        continue;
       }
       const JointsDeg& ref = t.samples()[std::min(next, t.size() - 1)];
       const double dev = motion::max_joint_distance_deg(ref, fb);

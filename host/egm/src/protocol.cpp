@@ -17,6 +17,7 @@ std::optional<RobotStatus> parse_robot(const std::string& bytes) {
   s.mci_error = m.has_mcistate() && m.mcistate().state() == abb::egm::EgmMCIState::MCI_ERROR;
   s.rapid_running = !m.has_rapidexecstate() ||
                     m.rapidexecstate().state() == abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING;
+  s.convergence_met = m.has_mciconvergencemet() && m.mciconvergencemet();
   return s;
 }
 

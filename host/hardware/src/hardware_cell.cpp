@@ -37,13 +37,15 @@ balance::Endpoint balance_endpoint(const supervisor::ScaleConfig& s) {
   return balance::serial_endpoint(s.device, s.baud);
 }
 
-egm::EgmClientConfig egm_config(const supervisor::CellConfig& c) {
+}  // namespace
+
+egm::EgmClientConfig egm_client_config(const supervisor::CellConfig& c) {
   egm::EgmClientConfig e;
   e.feedback_timeout = std::chrono::milliseconds(c.robot.feedback_timeout_ms);
+  e.robot_address = c.robot.address;  // the controller sends from a port of its choosing
+  e.max_reference_deviation_deg = c.robot.max_reference_deviation_deg;
   return e;
 }
-
-}  // namespace
 
 struct HardwareCell::Parts {
   explicit Parts(const supervisor::CellConfig& c)
@@ -52,7 +54,7 @@ struct HardwareCell::Parts {
         client(clock, *bus, static_cast<std::uint8_t>(c.can.node_id)),
         primitives(adapters::primitives_for(c)),
         egm_transport("0.0.0.0", static_cast<std::uint16_t>(c.robot.egm_port)),
-        egm_client(clock, egm_transport, egm_config(c)),
+        egm_client(clock, egm_transport, egm_client_config(c)),
         camera(open_camera(c.camera)),
         perception(*camera, c) {}
 
@@ -168,6 +170,12 @@ std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
       "robot",
       fmt::format("EGM on port {}, joints ({:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg",
                   p.config.robot.egm_port, q[0], q[1], q[2], q[3], q[4], q[5]));
+  const egm::EgmClientStats egm = p.egm_client.stats();
+  lines.emplace_back(
+      "egm", fmt::format("from {}: {} sessions ({} resumed in a motion), {} lost packets; {} "
+                         "packets from other senders ignored, {} malformed",
+                         p.config.robot.address, egm.sessions, egm.sessions_resumed, egm.lost,
+                         egm.foreign_packets, egm.bad_packets));
   // What the cell file says the controller is set up with, to compare with the controller.
   lines.emplace_back("controller",
                      fmt::format("UDPUC device {}, comm timeout {} s, convergence +/-({}) deg",

@@ -69,7 +69,13 @@ void JointLimits::validate() const {
 }
 
 Eigen::Isometry3d default_scoop_tcp() {
-  return trans(0, 0, 140.0) * rot(Eigen::Vector3d::UnitY(), pi);
+  return scoop_tcp(140.0);
+}
+
+Eigen::Isometry3d scoop_tcp(double offset_mm) {
+  if (!(offset_mm > 0 && offset_mm <= 1000))
+    throw std::invalid_argument(fmt::format("scoop TCP offset {} mm: must be in (0, 1000]", offset_mm));
+  return trans(0, 0, offset_mm) * rot(Eigen::Vector3d::UnitY(), pi);
 }
 
 Irb120::Irb120() : Irb120(JointLimits{}, default_scoop_tcp()) {}

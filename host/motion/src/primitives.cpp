@@ -180,7 +180,7 @@ std::vector<Eigen::Isometry3d> StrokePrimitive::plan(const Eigen::Vector2d& star
 Primitives::Primitives(CellGeometry cell, PrimitiveSettings settings)
     : cell_(std::move(cell)),
       settings_(std::move(settings)),
-      planner_(Irb120(combine(JointLimits{}, settings_.robot_limits), default_scoop_tcp()),
+      planner_(Irb120(combine(JointLimits{}, settings_.robot_limits), cell_.scoop_tcp),
                combine(JointLimits{}, settings_.move_limits), settings_.tool_free_space) {
   scoop_ = std::make_shared<StrokePrimitive>(load_pose_csv(settings_.scoop_demo), settings_.scoop);
   scrape_ =

@@ -3,11 +3,16 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <arpa/inet.h>
+
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
+#include <vector>
 
 #include "granular/common/errors.hpp"
 
@@ -15,13 +20,49 @@ namespace granular::supervisor {
 
 namespace {
 
-/// Reads one YAML map, remembering which keys were read, so the rest can be reported.
+/// The keys each section of the cell file may hold ("" is the top level): the schema. A key
+/// of the file that its section does not list is an error naming it, before anything of
+/// that section is read. To add a key: list it here and read it in parse_cell_yaml.
+const std::map<std::string, std::vector<std::string>>& known_keys() {
+  static const std::map<std::string, std::vector<std::string>> keys = {
+      {"",
+       {"name", "kind", "source", "target", "material", "scooper", "can", "robot", "camera",
+        "scale", "limits", "tolerance_mg"}},
+      {"source", {"floor_centre_in_base_mm", "inner_diameter_mm", "wall_height_mm"}},
+      {"target", {"floor_centre_in_base_mm", "inner_diameter_mm", "wall_height_mm"}},
+      {"material", {"name", "density_mg_per_mm3"}},
+      {"scooper",
+       {"floor_length_mm", "floor_width_mm", "wall_height_mm", "tcp_offset_mm", "capacity_mg"}},
+      {"can", {"interface", "node_id"}},
+      {"robot",
+       {"address", "egm_port", "feedback_timeout_ms", "egm_device", "comm_timeout_s",
+        "convergence_band_deg", "max_reference_deviation_deg"}},
+      {"camera", {"device", "width_px", "height_px", "container_centre_px", "mm_per_px"}},
+      {"scale", {"kind", "device", "baud", "tcp"}},
+      {"limits",
+       {"min_target_mg", "max_target_mg", "edge_case_below_mg", "reserve_mg", "max_scoops",
+        "max_pile_strokes", "max_shakes"}},
+  };
+  return keys;
+}
+
+/// Reads one YAML map of the schema (known_keys()): refuses a key the section does not list,
+/// and remembers which keys were read.
 class MapReader {
  public:
   MapReader(const YAML::Node& node, std::string path, const std::string& origin)
       : node_(node), path_(std::move(path)), origin_(origin) {
     if (!node_.IsMap())
       fail(path_.empty() ? "the file must be a YAML map" : path_ + " must be a map");
+    const auto section = known_keys().find(path_);
+    if (section == known_keys().end())
+      throw std::logic_error("cell file schema: no key list for section " + path_);
+    known_ = &section->second;
+    for (const auto& entry : node_) {
+      const std::string key = entry.first.as<std::string>();
+      if (std::find(known_->begin(), known_->end(), key) == known_->end())
+        fail("unknown key " + key_path(key));
+    }
   }
   [[noreturn]] void fail(const std::string& what) const {
     throw UsageError(fmt::format("cell file {}: {}", origin_, what));
@@ -30,6 +71,8 @@ class MapReader {
     return path_.empty() ? key : path_ + "." + key;
   }
   YAML::Node get(const std::string& key) {
+    if (std::find(known_->begin(), known_->end(), key) == known_->end())
+      throw std::logic_error("cell file schema: " + key_path(key) + " is not listed");
     seen_.insert(key);
     YAML::Node child = node_[key];
     if (!child.IsDefined() || child.IsNull()) fail("missing key " + key_path(key));
@@ -99,6 +142,7 @@ class MapReader {
   YAML::Node node_;
   std::string path_;
   const std::string& origin_;
+  const std::vector<std::string>* known_ = nullptr;
   std::set<std::string> seen_;
 };
 
@@ -108,6 +152,12 @@ bool is_controller_name(const std::string& s) {
   return std::all_of(s.begin(), s.end(), [](char ch) {
     return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_';
   });
+}
+
+/// A dotted IPv4 address (what the EGM client compares the sender's address with).
+bool is_ipv4(const std::string& s) {
+  in_addr a{};
+  return ::inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
 
 /// HOST:PORT with a port 1..65535.
@@ -221,6 +271,9 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
   {
     MapReader m = top.map("robot");
     c.robot.address = m.text("address");
+    if (!is_ipv4(c.robot.address))
+      m.fail("robot.address must be the controller's IPv4 address such as 192.168.125.1, not " +
+             c.robot.address);
     c.robot.egm_port = m.integer("egm_port", 1, 65535);
     if (m.has("feedback_timeout_ms"))
       c.robot.feedback_timeout_ms = m.integer("feedback_timeout_ms", 20, 10000);
@@ -240,6 +293,12 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
       for (const double band : c.robot.convergence_band_deg)
         if (!(band > 0 && band <= 5))
           m.fail("robot.convergence_band_deg must be 6 numbers in (0, 5]");
+    }
+    if (m.has("max_reference_deviation_deg")) {
+      c.robot.max_reference_deviation_deg = m.number("max_reference_deviation_deg");
+      if (!(c.robot.max_reference_deviation_deg >= 0.5 &&
+            c.robot.max_reference_deviation_deg <= 45))
+        m.fail("robot.max_reference_deviation_deg must be in 0.5..45");
     }
     m.finish();
   }
@@ -306,6 +365,7 @@ std::string to_yaml(const CellConfig& c) {
                      c.robot.address, c.robot.egm_port, c.robot.feedback_timeout_ms);
   out += fmt::format("  egm_device: \"{}\"\n  comm_timeout_s: {}\n  convergence_band_deg: {}\n",
                      c.robot.egm_device, c.robot.comm_timeout_s, vec(c.robot.convergence_band_deg));
+  out += fmt::format("  max_reference_deviation_deg: {}\n", c.robot.max_reference_deviation_deg);
   out += fmt::format(
       "camera:\n  device: \"{}\"\n  width_px: {}\n  height_px: {}\n  container_centre_px: {}\n  "
       "mm_per_px: {}\n",

@@ -21,7 +21,9 @@
 
 #include "granular/can/can_bus.hpp"
 #include "granular/common/clock.hpp"
+#include "granular/egm/client.hpp"
 #include "granular/egm/transport.hpp"
+#include "granular/robot_sim/simulated_controller.hpp"
 #include "granular/supervisor/session.hpp"
 #include "granular/world/world.hpp"
 
@@ -36,6 +38,9 @@ struct LinkFaults {
   std::function<std::unique_ptr<can::CanBus>(can::CanBus& host_bus, Clock& clock)> wrap_host_can;
   std::function<std::unique_ptr<egm::EgmTransport>(egm::EgmTransport& host_egm, Clock& clock)>
       wrap_host_egm;
+  /// Changes the simulated controller's settings before it starts (its RAPID \CondTime,
+  /// the network's delay and jitter, ...): the cell file's comm timeout and bands are in.
+  std::function<void(robot_sim::SimulatedControllerConfig&)> adjust_controller;
 };
 
 class SimulatedCell final : public supervisor::CellSession {
@@ -66,6 +71,11 @@ class SimulatedCell final : public supervisor::CellSession {
   [[nodiscard]] double vibration_duty() const;
   [[nodiscard]] std::array<double, 6> robot_joints_deg() const;
   [[nodiscard]] std::uint64_t robot_comm_timeouts() const;
+  /// The controller's EGM sessions: started, and ended by convergence (\CondTime).
+  [[nodiscard]] std::uint64_t robot_sessions_started() const;
+  [[nodiscard]] std::uint64_t robot_sessions_converged() const;
+  /// The host's EGM client's counters (sessions seen, resumed in a motion, ...).
+  [[nodiscard]] egm::EgmClientStats egm_stats() const;
 
   /// The pan dynamics the board was commissioned with (read back from its calibration
   /// page): the nominal cell's, whatever the world's pan does.

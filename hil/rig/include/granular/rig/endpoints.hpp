@@ -20,6 +20,8 @@ struct RigEndpoints {
   /// The host (EGM sensor) must bind this UDP port on 127.0.0.1: the simulated controller
   /// sends its EgmRobot packets there and takes the host's replies from it. 0: no robot.
   std::uint16_t egm_host_port = 0;
+  /// The most end-to-end delay of the controller's EGM link (delay + jitter), ms.
+  double egm_delay_ms = 0.0;
   /// Folder the simulated camera writes its PNG frames to; empty: no camera.
   std::filesystem::path camera_dir;
   /// Material preset and initial mass in the source container of the world.

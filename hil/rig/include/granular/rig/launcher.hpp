@@ -43,6 +43,14 @@ struct RigSettings {
   /// The host's EGM keepalive answers every robot packet between motions, so a session
   /// ends only when the host really stops replying.
   double egm_comm_timeout_s = 1.0;
+  /// The controller's RAPID \CondTime (s): a session ends when every joint has been inside
+  /// its band this long (the shipped module's 600 s; short values end a session at every
+  /// wait of the host, which rides through them).
+  double egm_cond_time_s = 600.0;
+  /// End-to-end EGM transport delay and the most extra jitter per packet, ms (0..200,
+  /// 0..100), as a real controller's network and pipeline add them.
+  double egm_delay_ms = 0.0;
+  double egm_jitter_ms = 0.0;
   /// Run the camera; seconds between frames.
   bool camera = true;
   double camera_period_s = 0.5;

@@ -82,9 +82,10 @@ class EgmRobot final : public RobotPort {
 };
 
 /// The motion primitives of a cell: its source and target containers (floor centre in the
-/// robot base frame, inner diameter, wall height) and the primitive settings of
+/// robot base frame, inner diameter, wall height), its scooper (the TCP from tcp_offset_mm,
+/// the scoop's floor length, width and wall height) and the other primitive settings of
 /// default_motion_data_dir()/primitives.yaml. Throws granular::UsageError when the settings
-/// cannot be read.
+/// cannot be read or home cannot be reached with this geometry.
 [[nodiscard]] motion::Primitives primitives_for(const supervisor::CellConfig& cell);
 
 }  // namespace granular::adapters

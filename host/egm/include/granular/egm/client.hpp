@@ -34,8 +34,12 @@
 namespace granular::egm {
 
 struct EgmClientConfig {
-  /// Accept packets only from this address (nullopt: lock on to the first sender).
+  /// Accept packets only from this address and port (nullopt: see robot_address).
   std::optional<Endpoint> robot;
+  /// Without `robot`: accept packets only from this IPv4 address, from any port (a real
+  /// controller sends from a port of its own choosing; the cell file's robot.address).
+  /// Neither set: lock on to the first sender.
+  std::optional<std::string> robot_address{};
   /// No valid robot packet for this long during a motion: the motion fails.
   Nanoseconds feedback_timeout{std::chrono::milliseconds(200)};
   /// Waiting for the first packet of a motion at most this long.
@@ -49,6 +53,9 @@ struct EgmClientConfig {
   double final_tolerance_deg = 0.05;
   /// ... within this long, else the motion fails.
   Nanoseconds settle_timeout{std::chrono::seconds(2)};
+  /// A session that ended by convergence (the RAPID module's EGMRunJoint returned after
+  /// \CondTime) must be followed by a new one within this, else the motion fails.
+  Nanoseconds session_restart_timeout{std::chrono::seconds(2)};
 };
 
 /// Counters since construction.
@@ -59,6 +66,8 @@ struct EgmClientStats {
   std::uint64_t duplicates = 0, stale = 0, skipped = 0;  // skipped: older packets of a burst
   std::uint64_t lost = 0;                                // gaps in the robot's seqno
   std::uint64_t sessions = 0;           // robot sessions seen start (seqno back to 0)
+  std::uint64_t sessions_resumed = 0;   // new sessions in a motion, after one ended converged
+  std::uint64_t between_sessions = 0;   // packets between two sessions (MCI stopped, converged)
   std::uint64_t keepalive_replies = 0;  // hold references sent between motions
   std::uint64_t keepalive_refused = 0;  // hold reference too far from the feedback: not sent
 };
@@ -75,11 +84,15 @@ class EgmClient {
   /// Precondition: clock and transport outlive the client.
   EgmClient(Clock& clock, EgmTransport& transport, EgmClientConfig config = {});
 
-  /// Streams `t` and returns when the robot has followed it. Throws granular::CellFault:
-  /// no packet within start_timeout / feedback_timeout; motors off; EGM (MCI) not running
-  /// or in error; RAPID stopped; the robot restarted its session during the motion; the
-  /// trajectory does not start at the robot's position; a reference too far from the
-  /// feedback; no convergence within settle_timeout. Throws std::invalid_argument for an
+  /// Streams `t` and returns when the robot has followed it. Rides through the end of a
+  /// session by convergence (packets with MCI stopped and mciConvergenceMet: it waits, at
+  /// most session_restart_timeout, and answers the new session's first packet with the
+  /// robot's feedback, then goes on with the trajectory where it was). Throws
+  /// granular::CellFault: no packet within start_timeout / feedback_timeout; motors off;
+  /// EGM (MCI) not running (and not converged) or in error; RAPID stopped; the robot
+  /// restarted its session during the motion after one that did not end converged, or away
+  /// from the last reference; the trajectory does not start at the robot's position; a
+  /// reference too far from the feedback; no convergence within settle_timeout. Throws std::invalid_argument for an
   /// empty trajectory or one whose period is not 4 ms.
   ExecuteResult execute(const motion::JointTrajectory& t);
 
@@ -88,9 +101,10 @@ class EgmClient {
     const std::lock_guard<std::mutex> lock(mutex_);
     return last_feedback_;
   }
-  /// Waits (up to `timeout`) for a robot packet and returns its feedback, replying with
-  /// the hold reference (see hold_reference(); the feedback itself before any motion or at
-  /// a session start). Throws CellFault on timeout or a robot not ready.
+  /// Waits (up to `timeout`) for a robot packet of a running session and returns its
+  /// feedback, replying with the hold reference (see hold_reference(); the feedback itself
+  /// before any motion or at a session start); packets between two sessions are waited
+  /// through. Throws CellFault on timeout or a robot not ready.
   JointsDeg read_feedback(Nanoseconds timeout = std::chrono::seconds(2));
   /// A snapshot of the counters.
   [[nodiscard]] EgmClientStats stats() const {
@@ -135,10 +149,15 @@ class EgmClient {
     RobotStatus status;
     PacketKind kind;
     Endpoint from;
+    bool previous_session_converged = false;  // kNewSession: how the last one ended
   };
   /// Drains the transport; returns the newest valid packet, if any.
   std::optional<Packet> poll();
-  void require_ready(const RobotStatus& s) const;
+  /// Whether a packet comes from the robot (config's robot, robot_address, or the first).
+  bool from_robot(const Endpoint& from);
+  /// Throws CellFault for a robot that cannot be guided; false between two sessions (the
+  /// last one ended by convergence and the RAPID loop starts the next), true when running.
+  bool require_ready(const RobotStatus& s);
   void reply(const Endpoint& to, const JointsDeg& q);
   /// The hold reference for packet `p` (adopts the feedback at a session start or before
   /// any reference was sent).
@@ -152,6 +171,7 @@ class EgmClient {
   EgmClientConfig config_;
   SensorSequencer sequencer_;
   std::optional<Endpoint> robot_;
+  bool session_converged_ = false;  // the newest packet of the current session converged
   std::optional<JointsDeg> last_feedback_;
   std::optional<JointsDeg> hold_;
   std::optional<Clock::ActivityId> keepalive_;

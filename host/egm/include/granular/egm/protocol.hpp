@@ -26,6 +26,8 @@ struct RobotStatus {
   bool mci_running = false;
   bool mci_error = false;
   bool rapid_running = false;
+  /// mciConvergenceMet: every joint inside its convergence band (EGMActJoint's \J1..\J6).
+  bool convergence_met = false;
 };
 
 /// Parses and checks an EgmRobot datagram. nullopt if it is not a valid EgmRobot with a

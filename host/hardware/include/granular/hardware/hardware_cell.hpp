@@ -6,6 +6,7 @@
 // backend (with_hardware_cell()).
 #include <memory>
 
+#include "granular/egm/client.hpp"
 #include "granular/supervisor/cell_config.hpp"
 #include "granular/supervisor/session.hpp"
 
@@ -37,6 +38,10 @@ class HardwareCell final : public supervisor::CellSession {
   struct Parts;
   std::unique_ptr<Parts> parts_;
 };
+
+/// The EGM client's settings of a cell file's robot section: packets only from
+/// robot.address (any port), its feedback timeout and reference-to-feedback bound.
+[[nodiscard]] egm::EgmClientConfig egm_client_config(const supervisor::CellConfig& config);
 
 /// `backends` with open_hardware set to HardwareCell when it has none.
 [[nodiscard]] supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends);

@@ -54,6 +54,9 @@ struct JointLimits {
 /// pose with joint 6 at 0), the scoop is level (scoop +z = base +z) and its lip points
 /// along base +x. So the flange sits 140 mm above the scoop floor along the scoop's +z.
 [[nodiscard]] Eigen::Isometry3d default_scoop_tcp();
+/// The same TCP with the flange `offset_mm` above the scoop floor (a cell file's
+/// scooper.tcp_offset_mm). Throws std::invalid_argument unless 0 < offset_mm <= 1000.
+[[nodiscard]] Eigen::Isometry3d scoop_tcp(double offset_mm);
 
 /// The arm model. Immutable after construction; cheap to copy.
 class Irb120 {

@@ -42,6 +42,8 @@ struct Container {
 struct CellGeometry {
   Container source{{400, 0, 100}, 65, 30};
   Container target{{300, 220, 100}, 50, 40};
+  /// The scoop frame in tool0 (the tool the arm carries): scoop_tcp(offset) of irb120.hpp.
+  Eigen::Isometry3d scoop_tcp = default_scoop_tcp();
 };
 
 /// Scoop dimensions (scoop frame: origin at the floor centre, lip at +x).

@@ -33,7 +33,7 @@ struct CanConfig {
 };
 
 struct RobotConfig {
-  std::string address;  ///< the IRC5's address for EGM (UDP)
+  std::string address;  ///< the controller's IPv4 address: EGM packets from others are ignored
   int egm_port = 0;     ///< the UDP port the host listens on for EGM, 1..65535
   /// Optional (default 200, 20..10000): a motion fails when the robot's EGM feedback stops
   /// for longer than this. An IRC5 sends every 4 ms, so 200 ms is 50 lost packets; the HIL
@@ -50,6 +50,10 @@ struct RobotConfig {
   double comm_timeout_s = 1.0;
   /// The RAPID module's convergence band per joint, +/- this many degrees (each in (0, 5]).
   std::array<double, 6> convergence_band_deg{0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
+  /// Optional (default 10, 0.5..45): the host refuses to send a reference further than this
+  /// from the robot's feedback (any joint). The feedback trails the reference by the servo
+  /// lag and the network's delay, so a cell with a long end-to-end delay needs more.
+  double max_reference_deviation_deg = 10.0;
 };
 
 struct CameraConfig {
