@@ -3,6 +3,9 @@
 // stopped robot, motors off, an EGM error, foreign senders, and recorded packets.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
+
 #include "faulty_transport.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/egm/client.hpp"
@@ -233,4 +236,148 @@ TEST(EgmClient, OverLoopbackUdpWithLoss) {
   EXPECT_LE(r.final_error_deg, 0.05);
   EXPECT_GT(client.stats().lost, 0U);
   EXPECT_LT(motion::max_joint_distance_deg(sim.joints_deg(), t.back()), 0.06);
+}
+
+namespace {
+/// A move, a still hold of `hold_s` (constant references), and a move back.
+motion::JointTrajectory move_hold_move(const JointsDeg& a, const JointsDeg& b, double hold_s) {
+  motion::JointTrajectory t = move(a, b);
+  std::vector<JointsDeg> still(static_cast<std::size_t>(hold_s / 0.004) + 1, b);
+  t.append(motion::JointTrajectory(motion::kEgmPeriod, still));
+  t.append(move(b, a));
+  return t;
+}
+}  // namespace
+
+// The shipped RAPID module ends a session when the arm has been converged for \CondTime and
+// loops to the next: the client waits through the gap, answers the new session's first
+// packet with the feedback and goes on with the motion, in a motion and between motions.
+TEST(EgmClient, RidesThroughSessionsThatEndByConvergence) {
+  Cell c;
+  robot_sim::SimulatedControllerConfig cfg;
+  cfg.cond_time = std::chrono::milliseconds(300);
+  robot_sim::SimulatedController sim(c.clock, *c.robot, kHost, cfg);
+  sim.start();
+  test::RecordingTransport rec(*c.host);
+  EgmClient client(c.clock, rec, {.robot = kRobot});
+  const JointsDeg there{10, -5, 8, 0, 50, 20};
+  const auto t = move_hold_move(kStart, there, 1.0);
+  const ExecuteResult r = client.execute(t);
+  EXPECT_LE(r.final_error_deg, 0.05);
+  EXPECT_GE(sim.sessions_converged(), 2U) << "1 s held still with a 0.3 s CondTime";
+  EXPECT_EQ(client.stats().sessions_resumed, sim.sessions_converged());
+  EXPECT_GT(client.stats().between_sessions, 0U);
+  EXPECT_EQ(sim.comm_timeouts(), 0U);
+  EXPECT_LE(max_step(rec.sent), 1.0) << "no jump across a session restart";
+  // Between motions: the keepalive holds through several session ends, the next motion runs.
+  client.start_keepalive();
+  c.clock.sleep_for(std::chrono::seconds(2));
+  const std::uint64_t ended = sim.sessions_converged();
+  EXPECT_GE(ended, 4U);
+  EXPECT_NO_THROW(client.execute(move(kStart, there)));
+  EXPECT_LT(motion::max_joint_distance_deg(sim.joints_deg(), there), 0.05);
+  // A restart in a motion after a session that did not end converged is still a fault: the
+  // controller timed out while the arm was moving.
+  client.stop_keepalive();
+  // The sequence: running packets not converged (a moving arm), then seqno 0.
+  VirtualClock clock;
+  InMemoryNetwork net;
+  auto host = net.endpoint(kHost), robot = net.endpoint(kRobot);
+  std::uint32_t seq = 0;
+  int n = 0;
+  clock.schedule_periodic("robot", std::chrono::milliseconds(4), [&](Nanoseconds now) {
+    RobotMessage m;
+    if (++n == 60) seq = 0;  // a new session in the middle of the motion
+    m.seqno = seq++;
+    m.tm_ms = static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
+    m.joints_deg = kStart;
+    m.convergence_met = false;
+    robot->send(make_robot(m).SerializeAsString(), kHost);
+  });
+  EgmClient strict(clock, *host, {.robot = kRobot});
+  try {
+    strict.execute(move(kStart, {0.5, 0, 0, 0, 60, 0}));
+    FAIL() << "no error";
+  } catch (const CellFault& e) {
+    EXPECT_NE(std::string(e.what()).find("restarted its session during the motion"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// 80 ms end to end plus jitter: the feedback trails the references by the delay, so the
+// reference-to-feedback bound (a cell setting) must allow for it; with it the motion runs.
+TEST(EgmClient, ADelayedLinkNeedsTheCellsLargerReferenceBound) {
+  robot_sim::SimulatedControllerConfig delayed;
+  delayed.transport_delay = std::chrono::milliseconds(80);
+  delayed.transport_jitter = std::chrono::milliseconds(20);
+  motion::JointLimits fast;
+  fast.max_speed_deg_per_s = {90, 90, 90, 120, 120, 160};  // primitives.yaml's move limits
+  fast.max_accel_deg_per_s2 = {180, 180, 180, 270, 270, 360};
+  fast.max_jerk_deg_per_s3 = {1600, 1600, 1600, 2400, 2400, 3200};
+  motion::JointLimits controller;  // primitives.yaml's robot limits
+  controller.max_accel_deg_per_s2 = {1500, 1500, 1500, 2500, 2500, 3000};
+  controller.max_jerk_deg_per_s3 = {60000, 60000, 60000, 100000, 100000, 120000};
+  const auto t = motion::TrajectoryPlanner(motion::Irb120(controller, motion::default_scoop_tcp()),
+                                           fast, motion::ToolLimits{})
+                     .joint_move(kStart, {60, 10, -10, 40, 30, 90});
+  auto run = [&](const robot_sim::SimulatedControllerConfig& link, double bound_deg) {
+    Cell c;
+    robot_sim::SimulatedController sim(c.clock, *c.robot, kHost, link);
+    sim.start();
+    EgmClientConfig cfg{.robot = kRobot};
+    cfg.max_reference_deviation_deg = bound_deg;
+    EgmClient client(c.clock, *c.host, cfg);
+    const ExecuteResult r = client.execute(t);
+    EXPECT_LT(motion::max_joint_distance_deg(sim.joints_deg(), t.back()), 0.05);
+    return r;
+  };
+  const double bound_deg = 5;  // measured: 3 deg holds the servo lag, 8 deg not the delay
+  const ExecuteResult direct = run({}, bound_deg);  // no delay: the servo lag fits
+  EXPECT_THROW(run(delayed, bound_deg), CellFault) << "the delay adds to the lag";
+  const ExecuteResult r = run(delayed, 30);  // the rig's cell file at 100 ms
+  EXPECT_LE(r.final_error_deg, 0.05);
+  // Longer: the round trip, and jittered packets that arrive together are answered once
+  // (the robot sets the pace), so the motion is slower, never faster or jumping.
+  EXPECT_GT(r.elapsed, direct.elapsed + std::chrono::milliseconds(80));
+  std::printf("joint move of %.2f s: %.2f s direct, %.2f s over 80 ms + 20 ms jitter\n",
+              t.duration_s(), std::chrono::duration<double>(direct.elapsed).count(),
+              std::chrono::duration<double>(r.elapsed).count());
+}
+
+// robot_address (a cell file's robot.address): packets from another address are counted and
+// ignored, whatever they say; the robot's own, from any port, are followed.
+TEST(EgmClient, RobotAddressFiltersSendersOverUdp) {
+  SteadyClock clock;
+  UdpTransport host("127.0.0.1", 0);
+  robot_sim::UdpRobotSimulator robot({"127.0.0.1", 0}, host.local());
+  std::atomic<bool> stop{false};
+  std::thread real([&] { robot.run(stop); });
+  // An intruder on another loopback address claims the arm is elsewhere and running.
+  UdpTransport intruder("127.0.0.2", 0);
+  std::thread fake([&] {
+    SteadyClock own;
+    for (std::uint32_t k = 0; !stop.load(); ++k) {
+      RobotMessage m;
+      m.seqno = k;
+      m.joints_deg = {45, 10, 10, 0, 30, 0};
+      intruder.send(make_robot(m).SerializeAsString(), host.local());
+      own.sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  EgmClientConfig cfg;
+  cfg.robot_address = "127.0.0.1";
+  cfg.feedback_timeout = std::chrono::milliseconds(1000);
+  EgmClient client(clock, host, cfg);
+  const JointsDeg here = client.read_feedback();
+  EXPECT_LT(motion::max_joint_distance_deg(here, kStart), 1e-9) << "the robot's, not the intruder's";
+  const auto t = move(kStart, {3, 2, -2, 0, 58, 5});
+  const auto r = client.execute(t);
+  stop = true;
+  real.join();
+  fake.join();
+  EXPECT_LE(r.final_error_deg, 0.05);
+  EXPECT_GT(client.stats().foreign_packets, 50U);
+  EXPECT_EQ(client.stats().sessions, 1U) << "the intruder's seqnos never counted";
 }
