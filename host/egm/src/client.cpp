@@ -8,6 +8,10 @@
 #include "granular/common/errors.hpp"
 
 namespace granular::egm {
+namespace {
+/// How far back (samples, 4 ms each) a resumed motion looks for where the arm is: 8 s.
+constexpr std::size_t kResumeSearch = 2000;
+}  // namespace
 
 /// Marks the client busy (execute / read_feedback own the packets) for a scope.
 class EgmClient::BusyScope {
@@ -177,7 +181,8 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
   std::size_t next = 0;  // next sample to send
   bool first = true;
   Nanoseconds last_packet = start;
-  std::optional<Nanoseconds> all_sent_at;
+  bool all_sent = false;  // every sample sent, since all_sent_at
+  Nanoseconds all_sent_at{0};
   std::optional<Nanoseconds> session_ended_at;  // between two sessions since
   for (;;) {
     if (auto p = poll()) {
@@ -214,10 +219,24 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
         if (!p->previous_session_converged)
           throw CellFault(
               "EGM: the robot restarted its session during the motion (comm timeout or error)");
-        const double d = hold_ ? motion::max_joint_distance_deg(fb, *hold_) : 0.0;
-        if (d > config_.start_tolerance_deg)
+        // The controller ignored what was sent after its session ended (the host learns of
+        // the end a network delay late): go on from the sample the arm is at, the latest of
+        // those sent that is nearest its feedback, so nothing is skipped.
+        std::size_t resume = next > 0 ? next - 1 : 0;
+        double nearest = motion::max_joint_distance_deg(fb, t.samples()[resume]);
+        for (std::size_t k = resume; k-- > 0 && resume - k < kResumeSearch;) {
+          const double d = motion::max_joint_distance_deg(fb, t.samples()[k]);
+          if (d < nearest) {
+            nearest = d;
+            resume = k;
+          }
+        }
+        if (nearest > config_.start_tolerance_deg)
           throw CellFault(fmt::format(
-              "EGM: the robot's new session starts {:.3f} deg from the last reference", d));
+              "EGM: the robot's new session starts {:.3f} deg from the motion's references",
+              nearest));
+        next = resume + 1;
+        if (next < t.size()) all_sent = false;
         reply(p->from, fb);  // a session starts from the robot's own feedback
         ++r.references_sent;
         ++stats_.sessions_resumed;
@@ -232,15 +251,18 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
       reply(p->from, ref);
       ++r.references_sent;
       if (next < t.size()) ++next;
-      if (next >= t.size() && !all_sent_at) all_sent_at = now;
-      if (all_sent_at) {
+      if (next >= t.size() && !all_sent) {
+        all_sent = true;
+        all_sent_at = now;
+      }
+      if (all_sent) {
         r.final_error_deg = motion::max_joint_distance_deg(fb, t.back());
         if (r.final_error_deg <= config_.final_tolerance_deg) {
           r.final_feedback_deg = fb;
           r.elapsed = now - start;
           return r;
         }
-        if (now - *all_sent_at > config_.settle_timeout)
+        if (now - all_sent_at > config_.settle_timeout)
           throw CellFault(
               fmt::format("EGM: the robot did not reach the end of the trajectory ({:.3f} deg off)",
                           r.final_error_deg));
