@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <regex>
 
+#include "granular/common/data_directory.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/supervisor/cell_config.hpp"
 
@@ -212,4 +214,63 @@ TEST(CellConfig, ScaleKeysAreChecked) {
       builtin_text(), std::regex("scale:\n  kind: board\n"), "scale: {kind: mt-sics, tcp: h:1}\n");
   EXPECT_EQ(error_of(simulated),
             "cell file c.yaml: scale.kind mt-sics needs a cell of kind hardware");
+}
+
+// Each section's keys are a list (the schema): a key the section does not list is named as
+// unknown before anything else of that section is read, so a misspelt required key says so
+// rather than "missing".
+TEST(CellConfig, AMisspeltKeyIsNamedAsUnknown) {
+  const std::string full = builtin_text();
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  address: "), "  adress: ")),
+            "cell file c.yaml: unknown key robot.adress");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  tcp_offset_mm: "), "  tcp_offset: ")),
+            "cell file c.yaml: unknown key scooper.tcp_offset");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("\nlimits:\n"), "\nlimit:\n")),
+            "cell file c.yaml: unknown key limit");
+}
+
+TEST(CellConfig, TheRobotsAddressAndReferenceBound) {
+  const std::string full = builtin_text();
+  auto with_robot = [&](const std::string& from, const std::string& to) {
+    return std::regex_replace(full, std::regex(from), to);
+  };
+  EXPECT_EQ(error_of(with_robot("  address: \"127.0.0.1\"", "  address: \"robot.local\"")),
+            "cell file c.yaml: robot.address must be the controller's IPv4 address such as "
+            "192.168.125.1, not robot.local");
+  EXPECT_DOUBLE_EQ(gsv::builtin_simulated_cell().robot.max_reference_deviation_deg, 10.0);
+  const auto wide = gsv::parse_cell_yaml(
+      with_robot("  max_reference_deviation_deg: 10\n", "  max_reference_deviation_deg: 27.5\n"),
+      "x");
+  EXPECT_DOUBLE_EQ(wide.robot.max_reference_deviation_deg, 27.5);
+  EXPECT_DOUBLE_EQ(gsv::parse_cell_yaml(gsv::to_yaml(wide), "x").robot.max_reference_deviation_deg,
+                   27.5);
+  EXPECT_EQ(error_of(with_robot("  max_reference_deviation_deg: 10\n",
+                                "  max_reference_deviation_deg: 90\n")),
+            "cell file c.yaml: robot.max_reference_deviation_deg must be in 0.5..45");
+  EXPECT_DOUBLE_EQ(
+      gsv::parse_cell_yaml(with_robot("  max_reference_deviation_deg: 10\n", ""), "x")
+          .robot.max_reference_deviation_deg,
+      10.0)
+      << "optional, default 10";
+}
+
+// The shipped cell files parse, and the real cell's example explains every value it sets
+// (a comment on the key's line: the unit, the range, how to measure it).
+TEST(CellConfig, TheShippedExamplesParseAndTheRealCellsExplainsEveryKey) {
+  const auto dir = granular::data_directory() / "cells";
+  for (const char* file : {"simulated.yaml", "hardware-example.yaml"})
+    EXPECT_NO_THROW((void)gsv::load_cell_file(dir / file)) << file;
+  const gsv::CellConfig real = gsv::load_cell_file(dir / "hardware-example.yaml");
+  EXPECT_FALSE(real.simulated());
+  EXPECT_NE(real.robot.address, "127.0.0.1");
+  std::ifstream in(dir / "hardware-example.yaml");
+  std::string line;
+  int keys = 0;
+  const std::regex key_with_value(R"(^\s*[a-z_]+: *[^ #].*)");
+  while (std::getline(in, line)) {
+    if (!std::regex_match(line, key_with_value)) continue;
+    ++keys;
+    EXPECT_NE(line.find(" # "), std::string::npos) << "no comment: " << line;
+  }
+  EXPECT_EQ(keys, 37) << "the example sets every key of the schema but the balance's three";
 }
