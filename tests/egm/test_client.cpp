@@ -371,7 +371,8 @@ TEST(EgmClient, RobotAddressFiltersSendersOverUdp) {
   cfg.feedback_timeout = std::chrono::milliseconds(1000);
   EgmClient client(clock, host, cfg);
   const JointsDeg here = client.read_feedback();
-  EXPECT_LT(motion::max_joint_distance_deg(here, kStart), 1e-9) << "the robot's, not the intruder's";
+  EXPECT_LT(motion::max_joint_distance_deg(here, kStart), 1e-9)
+      << "the robot's, not the intruder's";
   const auto t = move(kStart, {3, 2, -2, 0, 58, 5});
   const auto r = client.execute(t);
   stop = true;

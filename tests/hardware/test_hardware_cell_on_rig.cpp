@@ -3,11 +3,16 @@
 // the material, robot motion over EGM and a camera image.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <regex>
+#include <thread>
 
 #include "granular/balance_sim/simulated_balance.hpp"
+#include "granular/egm/protocol.hpp"
+#include "granular/egm/transport.hpp"
 #include "granular/hardware/hardware_cell.hpp"
 #include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"
@@ -93,6 +98,55 @@ TEST(HardwareCellOnRig, AnMtSicsBalanceWeighsWhileTheBoardVibrates) {
   const auto stop_deadline = clock.now() + 2s;
   while (link.vibration_duty() > 0.0 && clock.now() < stop_deadline) clock.sleep_for(10ms);
   EXPECT_EQ(link.vibration_duty(), 0.0);
+}
+
+// The cell file's robot.address filters EGM senders: an intruder on another address that
+// streams EgmRobot packets (another arm pose, its own sessions) to the host's EGM port is
+// counted and ignored; the robot's motion and feedback are the rig controller's alone.
+TEST(HardwareCellOnRig, EgmPacketsFromAnotherAddressAreCountedAndIgnored) {
+  auto settings = test::test_settings("hwcell-intruder", true, true);
+  settings.initial_mass_mg = 1500.0;
+  Rig rig = Rig::start(settings);
+  const supervisor::CellConfig config = rig_cell_config(rig.endpoints());
+  ASSERT_EQ(config.robot.address, "127.0.0.1");
+  std::atomic<bool> stop{false};
+  std::atomic<int> sent{0};
+  egm::UdpTransport intruder("127.0.0.2", 0);
+  std::thread fake([&] {
+    SteadyClock own;
+    for (std::uint32_t k = 0; !stop.load(); ++k) {
+      egm::RobotMessage m;
+      m.seqno = k % 100;  // restarts its "sessions" every 100 packets
+      m.joints_deg = {40, 20, 10, 0, 30, 0};
+      intruder.send(egm::make_robot(m).SerializeAsString(),
+                    {"127.0.0.1", rig.endpoints().egm_host_port});
+      ++sent;
+      own.sleep_for(3ms);
+    }
+  });
+  SteadyClock clock;
+  auto link = WorldLink::open(rig.dir() / "world.link", clock);
+  std::string egm_line;
+  {
+    hardware::HardwareCell cell(config);
+    auto ports = cell.ports();
+    ports.robot->go_home();
+    const auto at = link.scoop_pose().translation_mm;
+    EXPECT_NEAR(at[0], config.source.floor_centre_in_base_mm[0], 30.0) << "home above the source";
+    EXPECT_NEAR(at[1], config.source.floor_centre_in_base_mm[1], 30.0);
+    for (const auto& [k, v] : cell.status())
+      if (k == "egm") egm_line = v;
+  }
+  stop = true;
+  fake.join();
+  std::printf("intruder sent %d packets; egm: %s\n", sent.load(), egm_line.c_str());
+  ASSERT_GT(sent.load(), 100);
+  const std::regex ignored(R"(, (\d+) packets from other senders ignored)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(egm_line, m, ignored)) << egm_line;
+  EXPECT_GT(std::stoi(m[1]), 100);
+  EXPECT_NE(egm_line.find(": 1 sessions"), std::string::npos)
+      << "the intruder's restarts never counted: " << egm_line;
 }
 
 }  // namespace

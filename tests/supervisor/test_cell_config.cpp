@@ -247,10 +247,9 @@ TEST(CellConfig, TheRobotsAddressAndReferenceBound) {
   EXPECT_EQ(error_of(with_robot("  max_reference_deviation_deg: 10\n",
                                 "  max_reference_deviation_deg: 90\n")),
             "cell file c.yaml: robot.max_reference_deviation_deg must be in 0.5..45");
-  EXPECT_DOUBLE_EQ(
-      gsv::parse_cell_yaml(with_robot("  max_reference_deviation_deg: 10\n", ""), "x")
-          .robot.max_reference_deviation_deg,
-      10.0)
+  EXPECT_DOUBLE_EQ(gsv::parse_cell_yaml(with_robot("  max_reference_deviation_deg: 10\n", ""), "x")
+                       .robot.max_reference_deviation_deg,
+                   10.0)
       << "optional, default 10";
 }
 

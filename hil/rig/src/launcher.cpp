@@ -169,10 +169,10 @@ Rig Rig::start(const RigSettings& s) {
 
     if (s.robot) {
       const std::uint16_t egm = s.egm_host_port != 0 ? s.egm_host_port : find_free_udp_ports(2);
-      launch("robot", {"--egm-host-port", std::to_string(egm), "--comm-timeout-s",
-                       number(s.egm_comm_timeout_s), "--cond-time-s", number(s.egm_cond_time_s),
-                       "--delay-ms", number(s.egm_delay_ms), "--jitter-ms",
-                       number(s.egm_jitter_ms)});
+      launch("robot",
+             {"--egm-host-port", std::to_string(egm), "--comm-timeout-s",
+              number(s.egm_comm_timeout_s), "--cond-time-s", number(s.egm_cond_time_s),
+              "--delay-ms", number(s.egm_delay_ms), "--jitter-ms", number(s.egm_jitter_ms)});
       rig.endpoints_.egm_host_port = egm;
       rig.endpoints_.egm_delay_ms = s.egm_delay_ms + s.egm_jitter_ms;
     }

@@ -118,8 +118,8 @@ void SimulatedController::apply_reference(Nanoseconds now, const JointsDeg& ref)
     std::size_t bad = 0;
     for (std::size_t i = 0; i < 6; ++i)
       if (!finite || ref[i] < cfg_.limits.min_deg[i] || ref[i] > cfg_.limits.max_deg[i]) bad = i;
-    last_error_ = fmt::format("reference outside the joint limits: joint {} = {:.3f} deg", bad + 1,
-                              ref[bad]);
+    last_error_ =
+        fmt::format("reference outside the joint limits: joint {} = {:.3f} deg", bad + 1, ref[bad]);
   } else if (motors_on_) {
     reference_ = ref;
   }

@@ -191,9 +191,10 @@ motion::Primitives primitives_for(const supervisor::CellConfig& cell) {
   try {
     return motion::Primitives(g, std::move(settings));
   } catch (const motion::PlanningError& e) {
-    throw UsageError(fmt::format("cell {}: the motion primitives cannot be set up for its "
-                                 "geometry (containers, scooper): {}",
-                                 cell.name, e.what()));
+    throw UsageError(
+        fmt::format("cell {}: the motion primitives cannot be set up for its "
+                    "geometry (containers, scooper): {}",
+                    cell.name, e.what()));
   }
 }
 

@@ -193,8 +193,7 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
         if (now - *session_ended_at > config_.session_restart_timeout)
           throw CellFault(fmt::format(
               "EGM: the robot's session ended (converged) and no new one started within {} ms",
-              std::chrono::duration_cast<std::chrono::milliseconds>(
-                  config_.session_restart_timeout)
+              std::chrono::duration_cast<std::chrono::milliseconds>(config_.session_restart_timeout)
                   .count()));
         continue;
       }

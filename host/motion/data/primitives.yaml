@@ -3,6 +3,8 @@
 # Units are in the key names (deg, mm, s). Positions of the containers come from the cell
 # configuration (docs/conventions.md defaults), not from here.
 
+# The default scoop, for code without a cell file (benchmarks, `granular robot`): a cell's
+# primitives take the scoop's dimensions and TCP from the cell file's scooper section.
 scoop:                      # the scoop frame's geometry (origin: centre of the floor)
   floor_length_mm: 30       # lip at +15 mm
   floor_width_mm: 18

@@ -74,7 +74,8 @@ Eigen::Isometry3d default_scoop_tcp() {
 
 Eigen::Isometry3d scoop_tcp(double offset_mm) {
   if (!(offset_mm > 0 && offset_mm <= 1000))
-    throw std::invalid_argument(fmt::format("scoop TCP offset {} mm: must be in (0, 1000]", offset_mm));
+    throw std::invalid_argument(
+        fmt::format("scoop TCP offset {} mm: must be in (0, 1000]", offset_mm));
   return trans(0, 0, offset_mm) * rot(Eigen::Vector3d::UnitY(), pi);
 }
 

@@ -28,10 +28,12 @@ robot:
   egm_port: 6510             # the UDP port the host listens on
   feedback_timeout_ms: 200    # optional (default 200): a motion fails after this long without feedback
   # Optional, what the controller is set up with (host/hardware/controller); the defaults
-  # are the shipped RAPID module's. The simulated controller ignores them.
+  # are the shipped RAPID module's. The simulated controller runs with this comm timeout and
+  # these bands.
   egm_device: "EGM_CELL"      # the UDPUC device (transmission protocol) the RAPID module uses
   comm_timeout_s: 1           # the RAPID module's \CommTimeout
   convergence_band_deg: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]  # +/- per joint, the module's J1..J6 bands
+  max_reference_deviation_deg: 10  # optional (default 10): the host's bound, reference to feedback
 camera:
   device: "sim"              # sim | a V4L2 device such as /dev/video0 | a folder of PNGs
   width_px: 640

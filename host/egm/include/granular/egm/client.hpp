@@ -92,8 +92,8 @@ class EgmClient {
   /// EGM (MCI) not running (and not converged) or in error; RAPID stopped; the robot
   /// restarted its session during the motion after one that did not end converged, or away
   /// from the last reference; the trajectory does not start at the robot's position; a
-  /// reference too far from the feedback; no convergence within settle_timeout. Throws std::invalid_argument for an
-  /// empty trajectory or one whose period is not 4 ms.
+  /// reference too far from the feedback; no convergence within settle_timeout. Throws
+  /// std::invalid_argument for an empty trajectory or one whose period is not 4 ms.
   ExecuteResult execute(const motion::JointTrajectory& t);
 
   /// The last valid feedback received (nullopt before any).
