@@ -141,7 +141,7 @@ TEST(HardwareCellOnRig, EgmPacketsFromAnotherAddressAreCountedAndIgnored) {
   fake.join();
   std::printf("intruder sent %d packets; egm: %s\n", sent.load(), egm_line.c_str());
   ASSERT_GT(sent.load(), 100);
-  const std::regex ignored(R"(, (\d+) packets from other senders ignored)");
+  const std::regex ignored(R"((\d+) packets from other senders ignored)");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(egm_line, m, ignored)) << egm_line;
   EXPECT_GT(std::stoi(m[1]), 100);

@@ -27,6 +27,6 @@ add_dependencies(test_rig_full ${GRANULAR_RIG_PROGRAMS})
 # RigCanFaults' dispense (tests/reliability) for the same reason.
 granular_add_gtest(test_rig_cli SOURCES test_rig_cli.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can nlohmann_json::nlohmann_json
-                   LABELS hil slow TIMEOUT 1000
+                   LABELS hil slow TIMEOUT 1800
                    PROPERTIES RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE)
 add_dependencies(test_rig_cli granular)

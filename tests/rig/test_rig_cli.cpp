@@ -181,7 +181,8 @@ RigDispense dispense_on_rig(const std::filesystem::path& dir, const std::vector<
 // dispenses in the same process (the training session's EGM port and CAN socket are free
 // again before the dispense opens its own), while the controller ends an EGM session at
 // every half second the host holds still (RAPID \CondTime 0.5 s) and its loop starts the
-// next. Ten training cycles (the models need 8 trials of each kind) and no pile strokes:
+// next. 16 training cycles (the models need 8 trials of each kind; a cycle whose scoop
+// comes up (nearly) empty makes no pour trial) and no pile strokes:
 // the rig's cell file with limits.max_pile_strokes 0, a regular case (3500 mg).
 TEST_F(RigCli, AFreshStoreTrainsThenDispensesInOneProcessWithSessionsEndingEveryHalfSecond) {
   if (!has_command("dispense", dir_)) GTEST_SKIP() << "no dispense command";
@@ -199,11 +200,11 @@ TEST_F(RigCli, AFreshStoreTrainsThenDispensesInOneProcessWithSessionsEndingEvery
   const RigDispense d =
       dispense_on_rig(dir_,
                       {"dispense", "--cell", cell.string(), "--target", "50", "--train-trials",
-                       "10", "--store", (dir_ / "fresh.sqlite").string(), "--json"},
-                      900000ms);
+                       "16", "--store", (dir_ / "fresh.sqlite").string(), "--json"},
+                      1500000ms);
   EXPECT_EQ(d.run.output.find("Address already in use"), std::string::npos);
   ASSERT_EQ(d.run.status, 0) << d.run.output;
-  EXPECT_NE(d.run.output.find("collecting 10 training"), std::string::npos) << d.run.output;
+  EXPECT_NE(d.run.output.find("collecting 16 training"), std::string::npos) << d.run.output;
   EXPECT_NEAR(d.delivered_mg, 50.0, 1.0) << "within tolerance by the world's truth";
   const std::string robot_log = read_text(dir_ / "robot.log");
   EXPECT_NE(robot_log.find("ended converged"), std::string::npos)
