@@ -31,3 +31,10 @@ gtest_discover_tests(test_cell_grid
 # (no dispense; under 2 s).
 granular_add_gtest(test_cell_mismatch SOURCES test_mismatch.cpp
   LIBS granular::cell granular::supervisor granular::world LABELS unit)
+
+# The camera calibrated on chessboards rendered through the world's camera (turned, a
+# distorting lens), perception through the calibration, and two dispenses with it.
+granular_add_gtest(test_cell_camera SOURCES test_camera_calibration.cpp
+  LIBS granular::cell granular::adapters granular::supervisor granular::world granular::perception
+       granular::opencv_imgcodecs
+  LABELS integration)

@@ -107,7 +107,7 @@ TEST(CellMismatch, CameraMismatchesChangeTheImageNotTheCameraThePerceptionIsGive
   SimulatedCell nominal(builtin, options({}));
   const cv::Mat reference = nominal.world().render_camera_bgr(nominal.clock().now());
   for (const std::string name :
-       {"coverage-curve", "floor-colour", "uneven-light", "glare", "camera-gain"}) {
+       {"coverage-curve", "floor-colour", "uneven-light", "glare", "camera-gain", "camera-lens"}) {
     SimulatedCell cell(builtin, options({name}));
     const cv::Mat img = cell.world().render_camera_bgr(cell.clock().now());
     ASSERT_EQ(img.size(), reference.size());

@@ -19,9 +19,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const std::vector<std::string> kNames{"coverage-curve", "floor-colour",  "uneven-light",
-                                      "glare",          "camera-gain",   "pan-off",
-                                      "scale-drift",    "scoop-geometry"};
+const std::vector<std::string> kNames{"coverage-curve", "floor-colour", "uneven-light",
+                                      "glare",          "camera-gain",  "camera-lens",
+                                      "pan-off",        "scale-drift",  "scoop-geometry"};
 
 /// The built-in world, camera without pixel noise so that images compare exactly.
 gw::WorldConfig nominal() {
@@ -404,4 +404,48 @@ TEST(MismatchScoop, TheTrueScoopIsFivePercentLargerInEveryDimension) {
   const gw::World wn(n, 1), wm(m, 1);
   EXPECT_NEAR(wm.scoop_contents().capacity_mg() / wn.scoop_contents().capacity_mg(), 1.157625,
               1e-9);
+}
+
+TEST(MismatchCamera, CameraLensShowsAPatchWhereTheTurnedDistortedCameraSeesIt) {
+  const gw::WorldConfig n = nominal(), m = with("camera-lens");
+  EXPECT_FALSE(n.camera.has_lens_model());
+  ASSERT_TRUE(m.camera.has_lens_model());
+  EXPECT_EQ(m.camera.rotation_deg, 6.0);
+  gw::HeightField f = empty_field(n);
+  const double x_mm = 18.0, y_mm = 8.0;
+  add_plateau(f, x_mm, y_mm, 4.0, 2.0);
+  const cv::Mat img = render(m, f);
+  // The patch's centroid (bright pixels) against the camera's own projection of its centre:
+  // turned by -6 deg into image axes, 2 % fewer pixels per mm, then distorted.
+  double su = 0, sv = 0, count = 0;
+  for (int v = 0; v < img.rows; ++v)
+    for (int u = 0; u < img.cols; ++u)
+      if (std::hypot(u - 320.0, v - 240.0) < 170.0 && level_sum(img, {u, v}) > 300.0) {
+        su += u;
+        sv += v;
+        ++count;
+      }
+  ASSERT_GT(count, 100.0);
+  const double radius_mm = m.source.inner_diameter_mm / 2.0;
+  const double px_per_mm = m.camera.inner_radius_px / radius_mm;
+  const double a = -6.0 * std::numbers::pi / 180.0;
+  const cv::Point2d ideal{
+      m.camera.centre_u_px + px_per_mm * (std::cos(a) * x_mm - std::sin(a) * y_mm),
+      m.camera.centre_v_px - px_per_mm * (std::sin(a) * x_mm + std::cos(a) * y_mm)};
+  const cv::Point2d raw = m.camera.distort_px(ideal);
+  std::printf("patch centroid (%.2f, %.2f) px, projected (%.2f, %.2f), nominal (%d, %d)\n",
+              su / count, sv / count, raw.x, raw.y, pixel(n, x_mm, y_mm).x, pixel(n, x_mm, y_mm).y);
+  EXPECT_NEAR(su / count, raw.x, 1.0);
+  EXPECT_NEAR(sv / count, raw.y, 1.0);
+  // And the camera's own map agrees: undistort inverts distort, raw_px_to_mm finds the point.
+  const cv::Point2d back = m.camera.undistort_px(raw);
+  EXPECT_NEAR(back.x, ideal.x, 1e-4);
+  EXPECT_NEAR(back.y, ideal.y, 1e-4);
+  const cv::Point2d p = m.camera.raw_px_to_mm(raw, radius_mm);
+  EXPECT_NEAR(p.x, x_mm, 1e-4);
+  EXPECT_NEAR(p.y, y_mm, 1e-4);
+  // The nominal camera is unchanged by the new geometry: its map is the old one.
+  const cv::Point2d q = n.camera.raw_px_to_mm({400.0, 200.0}, radius_mm);
+  EXPECT_NEAR(q.x, 80.0 * radius_mm / n.camera.inner_radius_px, 1e-9);
+  EXPECT_NEAR(q.y, 40.0 * radius_mm / n.camera.inner_radius_px, 1e-9);
 }

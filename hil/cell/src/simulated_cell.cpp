@@ -11,6 +11,7 @@
 #include "granular/adapters/egm_robot.hpp"
 #include "granular/adapters/gpr_models.hpp"
 #include "granular/can/in_memory_bus.hpp"
+#include "granular/cell/simulated_camera.hpp"
 #include "granular/cell/world_links.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/egm/client.hpp"
@@ -174,15 +175,7 @@ SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
   effective.material.density_mg_per_mm3 = material.bulk_density_mg_per_mm3;
   const world::WorldConfig nominal =
       world_config(effective, material, options.container_mg, world::InitialLayout::random);
-  // The world departs from the cell it was built from by the mismatches; the host side (the
-  // config it is given, the board's commissioning, perception, motion) keeps the nominal.
-  world::WorldConfig wc = nominal;
-  world::apply_mismatches(wc, options.mismatches);
-  try {
-    wc.validate();
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("simulated cell: ") + e.what());
-  }
+  const world::WorldConfig wc = simulated_world_config(config, options);
   parts_ = std::make_unique<Parts>(effective, wc, options.seed, faults);
   Parts& p = *parts_;
   for (const world::Mismatch* m : world::resolve_mismatches(options.mismatches))
@@ -270,6 +263,107 @@ std::vector<std::pair<std::string, std::string>> SimulatedCell::status() {
 }  // namespace granular::cell
 
 namespace granular::cell {
+
+world::WorldConfig simulated_world_config(const supervisor::CellConfig& cell,
+                                          const supervisor::SimulatedCellOptions& options) {
+  if (!cell.simulated()) throw UsageError("cell " + cell.name + " is not a simulated cell");
+  if (!(options.container_mg > 0))
+    throw UsageError("the source must hold some material (--container > 0)");
+  const world::MaterialPreset material =
+      load_material(options.material.empty() ? cell.material.name : options.material);
+  // The world is built from the cell's nominal description (the camera section's
+  // container_centre_px and mm_per_px, never its calibration) and departs from it by the
+  // mismatches; the host side (the config it is given, the board's commissioning,
+  // perception, motion) keeps the nominal.
+  world::WorldConfig wc =
+      world_config(cell, material, options.container_mg, world::InitialLayout::random);
+  world::apply_mismatches(wc, options.mismatches);
+  try {
+    wc.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("simulated cell: ") + e.what());
+  }
+  return wc;
+}
+
+namespace {
+
+/// A camera on a world of its own, at time zero.
+class StillWorldCamera final : public perception::Camera {
+ public:
+  StillWorldCamera(const world::WorldConfig& config, std::uint64_t seed) : world_(config, seed) {}
+  cv::Mat capture() override { return world_.render_camera_bgr(Nanoseconds{0}); }
+
+ private:
+  world::World world_;
+};
+
+}  // namespace
+
+std::unique_ptr<perception::Camera> open_simulated_camera(
+    const supervisor::CellConfig& cell, const supervisor::SimulatedCellOptions& options) {
+  return std::make_unique<StillWorldCamera>(simulated_world_config(cell, options), options.seed);
+}
+
+std::vector<cv::Mat> render_calibration_boards(const supervisor::CellConfig& cell,
+                                               const supervisor::SimulatedCellOptions& options,
+                                               int cols, int rows, double square_mm, int count) {
+  if (count < 1 || count > 50) throw UsageError("--count must be 1..50");
+  if (cols < 2 || rows < 2 || cols > 64 || rows > 64 || !(square_mm > 0))
+    throw UsageError("the board needs 2..64 inner corners each way and square_mm > 0");
+  const world::WorldConfig wc = simulated_world_config(cell, options);
+  const double radius_mm = 0.5 * cell.source.inner_diameter_mm;
+  // The view's half extent on the plane (nominal scale), and the board's with its margin.
+  const double mm_per_px = radius_mm / wc.camera.inner_radius_px;
+  const double view_x = 0.5 * wc.camera.width_px * mm_per_px;
+  const double view_y = 0.5 * wc.camera.height_px * mm_per_px;
+  const double board_x = 0.5 * (cols + 3) * square_mm, board_y = 0.5 * (rows + 3) * square_mm;
+  const double room_x = 0.85 * view_x - board_x, room_y = 0.85 * view_y - board_y;
+  if (room_x < 0 || room_y < 0)
+    throw UsageError(fmt::format(
+        "a {}x{} board of {} mm squares ({:.0f} x {:.0f} mm with its margin) does not fit in "
+        "the view ({:.0f} x {:.0f} mm)",
+        cols, rows, square_mm, 2 * board_x, 2 * board_y, 2 * view_x, 2 * view_y));
+  // The centre, then the corners and edges of the room the board has, in turn.
+  static constexpr double kOffsets[][2] = {
+      {0, 0}, {1, 1},  {-1, -1},   {1, -1},      {-1, 1},     {1, 0},     {-1, 0},
+      {0, 1}, {0, -1}, {0.5, 0.5}, {-0.5, -0.5}, {0.5, -0.5}, {-0.5, 0.5}};
+  std::vector<cv::Mat> images;
+  for (int n = 0; n < count; ++n) {
+    const auto& o = kOffsets[static_cast<std::size_t>(n) % std::size(kOffsets)];
+    world::ChessboardPose pose;
+    pose.cols = cols;
+    pose.rows = rows;
+    pose.square_mm = square_mm;
+    pose.centre_mm = {o[0] * room_x, o[1] * room_y};
+    images.push_back(world::render_chessboard_bgr(
+        wc.camera, radius_mm, pose, options.seed * 1000 + static_cast<std::uint64_t>(n)));
+  }
+  return images;
+}
+
+perception::CameraBackends camera_backends() {
+  auto options_of = [](const perception::SimulatedCameraOptions& o) {
+    supervisor::SimulatedCellOptions s;
+    s.mismatches = o.mismatches;
+    s.seed = o.seed;
+    s.container_mg = o.container_mg;
+    s.material = o.material;
+    return s;
+  };
+  perception::CameraBackends b;
+  b.open_simulated = [options_of](const std::filesystem::path& file,
+                                  const perception::SimulatedCameraOptions& o) {
+    return open_simulated_camera(supervisor::load_cell_file(file), options_of(o));
+  };
+  b.render_boards = [options_of](const std::filesystem::path& file,
+                                 const perception::SimulatedCameraOptions& o,
+                                 const perception::BoardSpec& board, int count) {
+    return render_calibration_boards(supervisor::load_cell_file(file), options_of(o), board.cols,
+                                     board.rows, board.square_mm, count);
+  };
+  return b;
+}
 
 supervisor::CellBackends cell_backends() {
   supervisor::CellBackends b;

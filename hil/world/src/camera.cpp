@@ -35,6 +35,71 @@ void CameraConfig::validate() const {
         "CameraConfig: glare_u_px, glare_v_px must be finite and glare_radius_px > 0");
   if (!(exposure_gain > 0.0 && exposure_gain <= 10.0))
     throw std::invalid_argument("CameraConfig: exposure_gain must be in (0, 10]");
+  if (!std::isfinite(rotation_deg) || std::abs(rotation_deg) > 180.0)
+    throw std::invalid_argument("CameraConfig: rotation_deg must be in [-180, 180]");
+  if (!(focal_px >= 10.0 && focal_px <= 1e5))
+    throw std::invalid_argument("CameraConfig: focal_px must be in [10, 1e5]");
+  if (std::isinf(principal_u_px) || std::isinf(principal_v_px))
+    throw std::invalid_argument(
+        "CameraConfig: principal_u_px, principal_v_px must be finite or NaN");
+  for (const double k : distortion)
+    if (!(std::abs(k) <= 2.0))
+      throw std::invalid_argument("CameraConfig: distortion coefficients must be in [-2, 2]");
+}
+
+bool CameraConfig::has_lens_model() const {
+  return rotation_deg != 0.0 ||
+         std::any_of(distortion.begin(), distortion.end(), [](double k) { return k != 0.0; });
+}
+
+namespace {
+
+struct LensCentre {
+  double u = 0.0, v = 0.0;
+};
+LensCentre principal_point(const CameraConfig& c) {
+  return {std::isnan(c.principal_u_px) ? c.centre_u_px : c.principal_u_px,
+          std::isnan(c.principal_v_px) ? c.centre_v_px : c.principal_v_px};
+}
+
+// The distortion of a normalised ideal point (OpenCV's radial-tangential model).
+cv::Point2d distort_normalised(const std::array<double, 5>& d, cv::Point2d p) {
+  const double r2 = p.x * p.x + p.y * p.y;
+  const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+  return {p.x * radial + 2.0 * d[2] * p.x * p.y + d[3] * (r2 + 2.0 * p.x * p.x),
+          p.y * radial + d[2] * (r2 + 2.0 * p.y * p.y) + 2.0 * d[3] * p.x * p.y};
+}
+
+}  // namespace
+
+cv::Point2d CameraConfig::distort_px(cv::Point2d ideal_px) const {
+  const LensCentre c = principal_point(*this);
+  const cv::Point2d n = distort_normalised(
+      distortion, {(ideal_px.x - c.u) / focal_px, (ideal_px.y - c.v) / focal_px});
+  return {c.u + focal_px * n.x, c.v + focal_px * n.y};
+}
+
+cv::Point2d CameraConfig::undistort_px(cv::Point2d raw_px) const {
+  const LensCentre c = principal_point(*this);
+  const cv::Point2d target{(raw_px.x - c.u) / focal_px, (raw_px.y - c.v) / focal_px};
+  // Newton-free fixed point: p <- p + (target - distort(p)); converges for the mild
+  // distortions of a real lens inside its image.
+  cv::Point2d p = target;
+  for (int i = 0; i < 100; ++i) {
+    const cv::Point2d step = target - distort_normalised(distortion, p);
+    p += step;
+    if (std::abs(step.x) + std::abs(step.y) < 1e-6 / focal_px) break;
+  }
+  return {c.u + focal_px * p.x, c.v + focal_px * p.y};
+}
+
+cv::Point2d CameraConfig::raw_px_to_mm(cv::Point2d raw_px, double radius_mm) const {
+  const cv::Point2d ideal = undistort_px(raw_px);
+  const double gu = ideal.x - centre_u_px, gv = ideal.y - centre_v_px;
+  const double a = rotation_deg * std::numbers::pi / 180.0;
+  const double mm_per_px = radius_mm / inner_radius_px;
+  return {mm_per_px * (std::cos(a) * gu + std::sin(a) * gv),
+          mm_per_px * (std::sin(a) * gu - std::cos(a) * gv)};
 }
 
 namespace {
@@ -73,12 +138,24 @@ CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& m
   const cv::Vec3f floor_bgr(static_cast<float>(cam.floor_bgr[0]),
                             static_cast<float>(cam.floor_bgr[1]),
                             static_cast<float>(cam.floor_bgr[2]));
+  const bool lens = cam.has_lens_model();
+  const double turn = cam.rotation_deg * std::numbers::pi / 180.0;
+  const double cos_turn = std::cos(turn), sin_turn = std::sin(turn);
   for (int v = 0; v < cam.height_px; ++v) {
     auto* bg = background_.ptr<cv::Vec3f>(v);
     auto* li = light_.ptr<float>(v);
     for (int u = 0; u < cam.width_px; ++u) {
       const double du = u - cam.centre_u_px, dv = v - cam.centre_v_px;
-      const double r_px = std::hypot(du, dv);
+      // Where the pixel looks, in container axes (px): the nominal camera sees (du, -dv).
+      double x_px = du, y_px = -dv, r_px = std::hypot(du, dv);
+      if (lens) {
+        const cv::Point2d ideal =
+            cam.undistort_px({static_cast<double>(u), static_cast<double>(v)});
+        const double gu = ideal.x - cam.centre_u_px, gv = ideal.y - cam.centre_v_px;
+        x_px = cos_turn * gu + sin_turn * gv;
+        y_px = sin_turn * gu - cos_turn * gv;
+        r_px = std::hypot(gu, gv);
+      }
       double light = 1.0 + cam.gradient * (-(du / cam.width_px) - 0.5 * (dv / cam.height_px));
       if (focal2 > 0.0) {
         const double ou = u - half_w, ov = v - half_h;
@@ -94,14 +171,14 @@ CameraRenderer::CameraRenderer(const HeightField& field, const MaterialPreset& m
             std::exp(-(gu * gu + gv * gv) / (2.0 * cam.glare_radius_px * cam.glare_radius_px)));
       }
       if (r_px <= cam.inner_radius_px) {
-        const auto c = field.cell_at(du * mm_per_px, -dv * mm_per_px);
+        const auto c = field.cell_at(x_px * mm_per_px, y_px * mm_per_px);
         // Floor pixels whose point falls in an edge cell outside the field: bare floor.
         pixel_cell_[static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width_px) +
                     static_cast<std::size_t>(u)] = c ? *c : -2;
         bg[u] = floor_bgr;
       } else if (r_px <= cam.inner_radius_px + cam.rim_width_px) {
         // The rim, with a glare on the side toward the light (upper left).
-        const double glare = std::max(0.0, (-du - dv) / (r_px * std::numbers::sqrt2));
+        const double glare = std::max(0.0, (-x_px + y_px) / (r_px * std::numbers::sqrt2));
         const auto level =
             static_cast<float>(static_cast<double>(kRimLevel) + 60.0 * std::pow(glare, 8.0));
         bg[u] = cv::Vec3f(level, level, level);
@@ -169,6 +246,64 @@ cv::Mat CameraRenderer::render(const HeightField& field, std::uint64_t noise_see
   if (camera_.exposure_gain != 1.0) img *= camera_.exposure_gain;
   cv::Mat bgr;
   img.convertTo(bgr, CV_8UC3);  // rounds and saturates to 0..255
+  return bgr;
+}
+
+cv::Mat render_chessboard_bgr(const CameraConfig& cam, double radius_mm,
+                              const ChessboardPose& board, std::uint64_t noise_seed) {
+  cam.validate();
+  if (board.cols < 2 || board.rows < 2 || board.cols > 64 || board.rows > 64)
+    throw std::invalid_argument("chessboard: 2..64 inner corners each way");
+  if (!(board.square_mm > 0.0 && std::isfinite(board.square_mm)))
+    throw std::invalid_argument("chessboard: square_mm must be > 0");
+  if (!(radius_mm > 0.0)) throw std::invalid_argument("chessboard: radius_mm must be > 0");
+  constexpr int kSub = 3;
+  constexpr double kBlack = 35.0, kWhite = 205.0;
+  const double s = board.square_mm;
+  const double width_mm = (board.cols + 1) * s, height_mm = (board.rows + 1) * s;
+  const double a = board.angle_deg * std::numbers::pi / 180.0;
+  const double ca = std::cos(a), sa = std::sin(a);
+  cv::Mat img(cam.height_px, cam.width_px, CV_32FC3);
+  for (int v = 0; v < cam.height_px; ++v) {
+    auto* out = img.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < cam.width_px; ++u) {
+      double grey = 0.0;
+      int table = 0;
+      for (int i = 0; i < kSub; ++i)
+        for (int j = 0; j < kSub; ++j) {
+          const cv::Point2d p =
+              cam.raw_px_to_mm({u + (i + 0.5) / kSub - 0.5, v + (j + 0.5) / kSub - 0.5}, radius_mm);
+          const cv::Point2d d = p - board.centre_mm;
+          const double bx = ca * d.x + sa * d.y + 0.5 * width_mm;
+          const double by = -sa * d.x + ca * d.y + 0.5 * height_mm;
+          if (bx < -s || by < -s || bx > width_mm + s || by > height_mm + s) {
+            ++table;
+          } else if (bx < 0 || by < 0 || bx >= width_mm || by >= height_mm) {
+            grey += kWhite;
+          } else {
+            const auto sx = static_cast<long>(std::floor(bx / s));
+            const auto sy = static_cast<long>(std::floor(by / s));
+            grey += ((sx + sy) % 2 == 0) ? kBlack : kWhite;
+          }
+        }
+      const double n = kSub * kSub;
+      cv::Vec3f c(static_cast<float>(grey / n), static_cast<float>(grey / n),
+                  static_cast<float>(grey / n));
+      c += cv::Vec3f(kTableBgr[0], kTableBgr[1], kTableBgr[2]) * static_cast<float>(table / n);
+      const double du = u - cam.centre_u_px, dv = v - cam.centre_v_px;
+      const double light = 1.0 + cam.gradient * (-(du / cam.width_px) - 0.5 * (dv / cam.height_px));
+      out[u] = c * static_cast<float>(light);
+    }
+  }
+  if (cam.noise_sd > 0.0) {
+    cv::Mat noise(img.size(), CV_32FC3);
+    cv::RNG rng(noise_seed ^ 0xb0a2dull);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, cam.noise_sd);
+    img += noise;
+  }
+  if (cam.exposure_gain != 1.0) img *= cam.exposure_gain;
+  cv::Mat bgr;
+  img.convertTo(bgr, CV_8UC3);
   return bgr;
 }
 

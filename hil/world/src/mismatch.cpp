@@ -48,6 +48,20 @@ constexpr double kDriftTimeConstantS = 60.0;
 // scoop-geometry: every dimension of the true scoop 5 % larger than the cell file's.
 constexpr double kScoopScale = 1.05;
 
+// camera-lens: the camera turned 6 deg about its axis, 2 % farther from the container
+// (2 % more mm per pixel) and a barrel lens (k1 = -0.2, k2 = 0.05 at a 640 px focal length:
+// -1.8 % at the container's rim, -7 % at the image corners).
+constexpr double kLensRotationDeg = 6.0;
+constexpr double kLensScale = 1.02;
+constexpr double kLensK1 = -0.2, kLensK2 = 0.05, kLensFocalPx = 640.0;
+
+void camera_lens(WorldConfig& c) {
+  c.camera.rotation_deg = kLensRotationDeg;
+  c.camera.inner_radius_px /= kLensScale;
+  c.camera.focal_px = kLensFocalPx;
+  c.camera.distortion = {kLensK1, kLensK2, 0.0, 0.0, 0.0};
+}
+
 void coverage_curve(WorldConfig& c) {
   c.camera.coverage_gamma_shape = kCoverageGammaShape;
 }
@@ -94,7 +108,7 @@ void scoop_geometry(WorldConfig& c) {
   c.scoop.capacity_mm3 *= kScoopScale * kScoopScale * kScoopScale;
 }
 
-constexpr std::array<Mismatch, 8> kMismatches{{
+constexpr std::array<Mismatch, 9> kMismatches{{
     {"coverage-curve",
      "the camera's coverage law is alpha = h / (h + h0) (a patchy layer) instead of the "
      "1 - exp(-h / h0) perception inverts: the same at h = 0, 0.50 instead of 0.63 at h0, 0.75 "
@@ -115,6 +129,11 @@ constexpr std::array<Mismatch, 8> kMismatches{{
     {"camera-gain",
      "the camera's gain is 18 % higher: every pixel 1.18x brighter, saturating at 255",
      camera_gain},
+    {"camera-lens",
+     "the camera is turned 6 deg about its axis, 2 % farther away and has a barrel lens "
+     "(k1 -0.2, k2 0.05 at 640 px): the rim 1.8 % in; the host knows it only by `granular "
+     "camera calibrate`",
+     camera_lens},
     {"pan-off",
      "the scale pan's natural frequency and damping ratio are 10 % below what the board was "
      "commissioned with (0.72 Hz, 0.72 instead of 0.8 Hz, 0.8)",

@@ -4,11 +4,40 @@
 
 namespace granular::adapters {
 
+namespace {
+
+std::optional<perception::Rectifier> rectifier_for(const CellConfig& cell) {
+  const auto& k = cell.camera.calibration;
+  if (!k) return std::nullopt;
+  perception::LensCalibration lens;
+  lens.mm_per_px = k->mm_per_px;
+  lens.rotation_deg = k->rotation_deg;
+  lens.camera_matrix = k->camera_matrix;
+  lens.distortion = k->distortion;
+  return perception::Rectifier(
+      lens, {cell.camera.container_centre_px[0], cell.camera.container_centre_px[1]},
+      cell.source.inner_diameter_mm);
+}
+
+}  // namespace
+
 CameraPerception::CameraPerception(perception::Camera& camera, const CellConfig& cell)
-    : camera_(camera), density_mg_per_mm3_(cell.material.density_mg_per_mm3) {
-  calibration_.centre_px = {cell.camera.container_centre_px[0], cell.camera.container_centre_px[1]};
-  calibration_.mm_per_px = cell.camera.mm_per_px;
-  calibration_.radius_px = 0.5 * cell.source.inner_diameter_mm / cell.camera.mm_per_px;
+    : camera_(camera),
+      rectifier_(rectifier_for(cell)),
+      density_mg_per_mm3_(cell.material.density_mg_per_mm3) {
+  if (rectifier_) {
+    calibration_ = rectifier_->calibration();
+  } else {
+    calibration_.centre_px = {cell.camera.container_centre_px[0],
+                              cell.camera.container_centre_px[1]};
+    calibration_.mm_per_px = cell.camera.mm_per_px;
+    calibration_.radius_px = 0.5 * cell.source.inner_diameter_mm / cell.camera.mm_per_px;
+  }
+}
+
+cv::Mat CameraPerception::frame() {
+  cv::Mat raw = camera_.capture();
+  return rectifier_ ? rectifier_->rectify(raw) : raw;
 }
 
 SceneAssessment CameraPerception::assess(double source_mass_mg) {
@@ -16,7 +45,7 @@ SceneAssessment CameraPerception::assess(double source_mass_mg) {
   try {
     perception::AnalysisOptions options;
     options.mass_map.model = perception::MassModel::intensity_thickness;
-    a = perception::analyse(camera_.capture(), std::max(0.0, source_mass_mg), density_mg_per_mm3_,
+    a = perception::analyse(frame(), std::max(0.0, source_mass_mg), density_mg_per_mm3_,
                             calibration_, options);
   } catch (const std::exception& e) {
     throw CellFault(std::string("perception: ") + e.what());

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "granular/adapters/gpr_models.hpp"
+#include "granular/cell/simulated_camera.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/cli/scale_commands.hpp"
 #include "granular/cli/supervisor_commands.hpp"
@@ -17,6 +18,7 @@
 #include "granular/gpr/cli.hpp"
 #include "granular/hardware/hardware_cell.hpp"
 #include "granular/motion/cli.hpp"
+#include "granular/perception/camera_commands.hpp"
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
@@ -64,6 +66,7 @@ int main(int argc, char** argv) {
     granular::gpr::add_gpr_commands(app);
     granular::motion::add_motion_commands(app);
     granular::perception::add_perception_commands(app);
+    granular::perception::add_camera_commands(app, granular::cell::camera_backends());
     granular::rig::add_rig_commands(app);
     granular::cli::add_scale_commands(app);
     add_sim_commands(app);

@@ -28,7 +28,12 @@ std::unique_ptr<perception::Camera> open_camera(const supervisor::CameraConfig& 
   if (std::filesystem::exists(c.device) && !c.device.starts_with("/dev/")) {
     return std::make_unique<perception::FileCamera>(c.device);
   }
-  return std::make_unique<perception::V4l2Camera>(c.device, c.width_px, c.height_px);
+  perception::V4l2Settings settings;
+  settings.width_px = c.width_px;
+  settings.height_px = c.height_px;
+  settings.exposure_ms = c.exposure_ms;
+  settings.white_balance_k = c.white_balance_k;
+  return std::make_unique<perception::V4l2Camera>(c.device, settings);
 }
 
 /// The balance a cell file's `scale: {kind: mt-sics, ...}` names.

@@ -62,10 +62,16 @@ cv::Mat FileCamera::capture() {
 struct V4l2Camera::Impl {
   cv::VideoCapture capture;
   std::string device;
+  int flush_frames = 4;
 };
 
 V4l2Camera::V4l2Camera(const std::string& device, int width_px, int height_px)
+    : V4l2Camera(device, V4l2Settings{width_px, height_px, 0.0, 0, 4}) {}
+
+V4l2Camera::V4l2Camera(const std::string& device, const V4l2Settings& settings)
     : impl_(std::make_unique<Impl>()) {
+  const int width_px = settings.width_px, height_px = settings.height_px;
+  impl_->flush_frames = std::max(0, settings.flush_frames);
   impl_->device = device;
   const bool is_index =
       !device.empty() && std::all_of(device.begin(), device.end(),
@@ -77,11 +83,34 @@ V4l2Camera::V4l2Camera(const std::string& device, int width_px, int height_px)
   }
   impl_->capture.set(cv::CAP_PROP_FRAME_WIDTH, width_px);
   impl_->capture.set(cv::CAP_PROP_FRAME_HEIGHT, height_px);
+  impl_->capture.set(cv::CAP_PROP_BUFFERSIZE, 1);
+  // Locks: with the V4L2 backend, auto exposure 1 is V4L2_EXPOSURE_MANUAL, and
+  // CAP_PROP_EXPOSURE is exposure_time_absolute (100 us units).
+  if (settings.exposure_ms > 0.0) {
+    if (!impl_->capture.set(cv::CAP_PROP_AUTO_EXPOSURE, 1) ||
+        !impl_->capture.set(cv::CAP_PROP_EXPOSURE, settings.exposure_ms * 10.0)) {
+      throw PerceptionError(fmt::format("camera {}: refuses a manual exposure of {} ms", device,
+                                        settings.exposure_ms));
+    }
+  }
+  if (settings.white_balance_k > 0) {
+    if (!impl_->capture.set(cv::CAP_PROP_AUTO_WB, 0) ||
+        !impl_->capture.set(cv::CAP_PROP_WB_TEMPERATURE, settings.white_balance_k)) {
+      throw PerceptionError(fmt::format("camera {}: refuses a manual white balance of {} K", device,
+                                        settings.white_balance_k));
+    }
+  }
 }
 
 V4l2Camera::~V4l2Camera() = default;
 
 cv::Mat V4l2Camera::capture() {
+  // Drop what the driver queued before now, then take the next frame.
+  for (int i = 0; i < impl_->flush_frames; ++i) {
+    if (!impl_->capture.grab()) {
+      throw PerceptionError(fmt::format("camera {} delivered no frame", impl_->device));
+    }
+  }
   cv::Mat frame;
   if (!impl_->capture.read(frame) || frame.empty()) {
     throw PerceptionError(fmt::format("camera {} delivered no frame", impl_->device));

@@ -66,7 +66,7 @@ PerceptionCellConfig load_perception_config(const std::filesystem::path& cell_fi
   if (const YAML::Node camera = root["camera"]) {
     reject_unknown_keys(cell_file, camera, "camera",
                         {"centre_px", "container_centre_px", "radius_px", "mm_per_px", "device",
-                         "width_px", "height_px"});
+                         "width_px", "height_px", "exposure_ms", "white_balance_k", "calibration"});
     if (camera["centre_px"] && camera["container_centre_px"]) {
       fail(cell_file, "section 'camera' has both 'centre_px' and 'container_centre_px'");
     }
@@ -91,6 +91,42 @@ PerceptionCellConfig load_perception_config(const std::filesystem::path& cell_fi
                                       : config.inner_diameter_mm.value_or(65.0) / 2.0 / c.mm_per_px;
     c.source = CalibrationSource::given;
     config.camera = c;
+    try {
+      if (camera["device"]) config.device = camera["device"].as<std::string>();
+      if (camera["width_px"]) config.v4l2.width_px = camera["width_px"].as<int>();
+      if (camera["height_px"]) config.v4l2.height_px = camera["height_px"].as<int>();
+      if (camera["white_balance_k"])
+        config.v4l2.white_balance_k = camera["white_balance_k"].as<int>();
+    } catch (const YAML::Exception&) {
+      fail(cell_file, "camera device, width_px, height_px, white_balance_k: wrong type");
+    }
+    if (camera["exposure_ms"])
+      config.v4l2.exposure_ms = positive_number(cell_file, camera["exposure_ms"], "exposure_ms");
+    if (const YAML::Node k = camera["calibration"]) {
+      reject_unknown_keys(cell_file, k, "camera.calibration",
+                          {"mm_per_px", "rotation_deg", "camera_matrix", "distortion", "rms_px",
+                           "images", "calibrated_utc"});
+      LensCalibration lens;
+      for (const char* key : {"mm_per_px", "rotation_deg", "camera_matrix", "distortion"})
+        if (!k[key]) fail(cell_file, fmt::format("section 'camera.calibration' lacks '{}'", key));
+      lens.mm_per_px = positive_number(cell_file, k["mm_per_px"], "calibration.mm_per_px");
+      try {
+        lens.rotation_deg = k["rotation_deg"].as<double>();
+        const YAML::Node m = k["camera_matrix"], d = k["distortion"];
+        if (!m.IsSequence() || m.size() != 4 || !d.IsSequence() || d.size() != 5)
+          fail(cell_file, "camera.calibration: camera_matrix needs 4 numbers, distortion 5");
+        for (std::size_t i = 0; i < 4; ++i) lens.camera_matrix[i] = m[i].as<double>();
+        for (std::size_t i = 0; i < 5; ++i) lens.distortion[i] = d[i].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(cell_file, "camera.calibration: rotation_deg, camera_matrix, distortion: numbers");
+      }
+      try {
+        lens.validate();
+      } catch (const UsageError& e) {
+        fail(cell_file, e.what());
+      }
+      config.lens = lens;
+    }
   }
   if (const YAML::Node material = root["material"]) {
     reject_unknown_keys(cell_file, material, "material", {"density_mg_per_mm3", "name"});

@@ -12,6 +12,7 @@
 #include "granular/perception/analysis.hpp"
 #include "granular/perception/camera.hpp"
 #include "granular/perception/cell_config.hpp"
+#include "granular/perception/lens.hpp"
 
 namespace granular::perception {
 namespace {
@@ -38,9 +39,17 @@ void run_perceive(const PerceiveArgs& args) {
   if (!(density > 0.0)) throw UsageError("--density must be > 0");
   if (args.mass_mg < 0.0) throw UsageError("--mass must be >= 0");
   FileCamera camera(args.image);
-  const cv::Mat image = camera.capture();
+  cv::Mat image = camera.capture();
+  // A calibrated camera (camera.calibration): the frame undistorted and turned to the base
+  // axes first, analysed with the rectified image's calibration.
+  std::optional<Rectifier> rectifier;
+  if (config.lens && config.camera)
+    rectifier.emplace(*config.lens, config.camera->centre_px,
+                      config.inner_diameter_mm.value_or(65.0));
+  if (rectifier) image = rectifier->rectify(image);
   const Calibration calibration =
-      config.camera
+      rectifier ? rectifier->calibration()
+      : config.camera
           ? *config.camera
           : detect_container(image, DetectionOptions{config.inner_diameter_mm.value_or(65.0)});
   const Analysis analysis = analyse(image, args.mass_mg, density, calibration);

@@ -40,8 +40,11 @@ camera:
   device: "/dev/video0"      # a V4L2 device (or a folder of PNGs)
   width_px: 640
   height_px: 480
-  container_centre_px: [320, 240]  # the source container's centre in the image: calibrate
-  mm_per_px: 0.1625          # calibrate
+  container_centre_px: [320, 240]  # the source container's centre in the raw image: measure
+  mm_per_px: 0.1625          # the nominal scale, used until `granular camera calibrate` has run
+  exposure_ms: 10            # optional: lock the exposure (V4L2 units of 100 us: 100 here)
+  white_balance_k: 4500      # optional: lock the white balance
+  # calibration: {...}       # optional: written by `granular camera calibrate` (docs/real-cell.md)
 scale:                       # optional (default board): the board's load cell over CAN, or a
   kind: board                # balance: {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600} or
                              # {kind: mt-sics, tcp: HOST:PORT} (the board still vibrates)

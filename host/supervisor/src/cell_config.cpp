@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -155,6 +156,26 @@ ScaleConfig read_scale(MapReader m, bool hardware) {
   return scale;
 }
 
+CameraCalibration read_camera_calibration(MapReader m) {
+  CameraCalibration k;
+  k.mm_per_px = m.positive("mm_per_px");
+  k.rotation_deg = m.number("rotation_deg");
+  if (!(std::abs(k.rotation_deg) <= 180))
+    m.fail("camera.calibration.rotation_deg must be in -180..180");
+  k.camera_matrix = m.vector<4>("camera_matrix");
+  for (const double v : k.camera_matrix)
+    if (!(std::isfinite(v) && v > 0))
+      m.fail("camera.calibration.camera_matrix must be 4 numbers > 0 (fx, fy, cx, cy)");
+  k.distortion = m.vector<5>("distortion");
+  for (const double v : k.distortion)
+    if (!std::isfinite(v)) m.fail("camera.calibration.distortion must be 5 finite numbers");
+  if (m.has("rms_px")) k.rms_px = m.number("rms_px");
+  if (m.has("images")) k.images = m.integer("images", 1, 10000);
+  if (m.has("calibrated_utc")) k.calibrated_utc = m.text("calibrated_utc");
+  m.finish();
+  return k;
+}
+
 ContainerGeometry read_container(MapReader m) {
   ContainerGeometry c;
   c.floor_centre_in_base_mm = m.vector<3>("floor_centre_in_base_mm");
@@ -176,7 +197,7 @@ CellConfig builtin_simulated_cell() {
   c.scooper = {30.0, 18.0, 8.0, 140.0, 800.0};
   c.can = {"mem:cell", 1};
   c.robot = {"127.0.0.1", 6510};
-  c.camera = {"sim", 640, 480, {320.0, 240.0}, 32.5 / 200.0};
+  c.camera = {"sim", 640, 480, {320.0, 240.0}, 32.5 / 200.0, 0.0, 0, std::nullopt};
   c.limits = {20.0, 200.0, 3000.0, 300.0, 30, 12, 400};
   c.tolerance_mg = 1.0;
   return c;
@@ -250,6 +271,13 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
     c.camera.height_px = m.integer("height_px", 16, 16384);
     c.camera.container_centre_px = m.vector<2>("container_centre_px");
     c.camera.mm_per_px = m.positive("mm_per_px");
+    if (m.has("exposure_ms")) {
+      c.camera.exposure_ms = m.positive("exposure_ms");
+      if (c.camera.exposure_ms > 10000) m.fail("camera.exposure_ms must be at most 10000");
+    }
+    if (m.has("white_balance_k"))
+      c.camera.white_balance_k = m.integer("white_balance_k", 1000, 15000);
+    if (m.has("calibration")) c.camera.calibration = read_camera_calibration(m.map("calibration"));
     m.finish();
   }
   {
@@ -311,6 +339,18 @@ std::string to_yaml(const CellConfig& c) {
       "mm_per_px: {}\n",
       c.camera.device, c.camera.width_px, c.camera.height_px, vec(c.camera.container_centre_px),
       c.camera.mm_per_px);
+  if (c.camera.exposure_ms > 0) out += fmt::format("  exposure_ms: {}\n", c.camera.exposure_ms);
+  if (c.camera.white_balance_k > 0)
+    out += fmt::format("  white_balance_k: {}\n", c.camera.white_balance_k);
+  if (const auto& k = c.camera.calibration) {
+    out += fmt::format(
+        "  calibration:\n    mm_per_px: {}\n    rotation_deg: {}\n    camera_matrix: {}\n    "
+        "distortion: {}\n    rms_px: {}\n    images: {}\n",
+        k->mm_per_px, k->rotation_deg, vec(k->camera_matrix), vec(k->distortion), k->rms_px,
+        std::max(1, k->images));
+    if (!k->calibrated_utc.empty())
+      out += fmt::format("    calibrated_utc: \"{}\"\n", k->calibrated_utc);
+  }
   if (c.scale.mt_sics()) {
     out += "scale:\n  kind: mt-sics\n";
     if (!c.scale.tcp.empty()) {

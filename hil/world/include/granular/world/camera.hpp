@@ -11,8 +11,18 @@
 // perception assumes (the world mismatches of mismatch.hpp): another floor colour, another
 // coverage law, vignetting and an off-centre lamp, a specular glare spot, a camera gain.
 // Their defaults are the nominal camera, bit for bit.
+//
+// The camera's own geometry (its lens and how it is turned) is the world's too: the host
+// learns it only by calibrating on a chessboard (`granular camera calibrate`), never from
+// these settings. A raw pixel (u, v) goes through the inverse of the lens distortion
+// (OpenCV's radial-tangential model k1, k2, p1, p2, k3 about the principal point, with
+// focal length focal_px) to an ideal pixel (u', v'); the container point it sees is
+//   [x, y] = mm_per_px * R(rotation_deg) * [u' - centre_u_px, -(v' - centre_v_px)],
+// mm_per_px = container radius / inner_radius_px, R a turn counter-clockwise seen from above.
+// Zero distortion and rotation (the defaults) give the nominal camera, bit for bit.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -62,9 +72,51 @@ struct CameraConfig {
   /// 8-bit rounding and saturation. 1: nominal.
   double exposure_gain = 1.0;
 
+  // ---- The camera's geometry (defaults: the nominal, aligned, distortion-free camera) -----
+  /// The direction of the image's u axis (right) in the container frame, counter-clockwise
+  /// from +x seen from above (the image's up, -v, is 90 deg further on).
+  double rotation_deg = 0.0;
+  /// Focal length (px) that normalises the distortion: normalised x = (u' - cx) / focal_px.
+  double focal_px = 640.0;
+  /// The principal point (the distortion's centre); NaN: the container's centre pixel.
+  double principal_u_px = std::numeric_limits<double>::quiet_NaN();
+  double principal_v_px = std::numeric_limits<double>::quiet_NaN();
+  /// Lens distortion, OpenCV's order: k1, k2, p1, p2, k3 (ideal -> distorted).
+  std::array<double, 5> distortion{0.0, 0.0, 0.0, 0.0, 0.0};
+
+  /// Whether the geometry differs from the aligned, distortion-free camera.
+  [[nodiscard]] bool has_lens_model() const;
+  /// The ideal (undistorted) pixel of a raw pixel: the lens distortion inverted by
+  /// fixed-point iteration (to 1e-6 px).
+  [[nodiscard]] cv::Point2d undistort_px(cv::Point2d raw_px) const;
+  /// The raw pixel of an ideal pixel (the distortion applied).
+  [[nodiscard]] cv::Point2d distort_px(cv::Point2d ideal_px) const;
+  /// The container-plane point (container frame, mm) a raw pixel sees, for a container of
+  /// inner radius `radius_mm`.
+  [[nodiscard]] cv::Point2d raw_px_to_mm(cv::Point2d raw_px, double radius_mm) const;
+
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
 };
+
+/// A printed chessboard laid flat on the source container's plane, for camera calibration:
+/// `cols` x `rows` inner corners, squares of `square_mm`, its rows of corners along the
+/// container's +x turned by `angle_deg`, its centre at `centre_mm` (container frame); white
+/// squares at the corners and a white margin of one square around it.
+struct ChessboardPose {
+  int cols = 9;
+  int rows = 6;
+  double square_mm = 6.0;
+  cv::Point2d centre_mm{0.0, 0.0};
+  double angle_deg = 0.0;
+};
+
+/// The image of a chessboard on the container plane through `camera` (its geometry, its
+/// lighting gradient and noise; supersampled 3x3 per pixel); around it the table.
+/// `radius_mm` is the container's inner radius (sets the camera's scale).
+/// Throws std::invalid_argument for a bad camera or board.
+cv::Mat render_chessboard_bgr(const CameraConfig& camera, double radius_mm,
+                              const ChessboardPose& board, std::uint64_t noise_seed);
 
 /// Renders frames of one container geometry fast: the pixel-to-cell map and the static
 /// background (rim, table, lighting) are computed once at construction.

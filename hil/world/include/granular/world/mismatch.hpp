@@ -28,7 +28,7 @@ struct Mismatch {
 inline constexpr std::string_view kAllMismatches = "all";
 
 /// Every mismatch, in a fixed order: coverage-curve, floor-colour, uneven-light, glare,
-/// camera-gain, pan-off, scale-drift, scoop-geometry.
+/// camera-gain, camera-lens, pan-off, scale-drift, scoop-geometry.
 [[nodiscard]] std::span<const Mismatch> mismatches();
 
 /// The table's entries for `names`, in the table's order, each once; "all" stands for every

@@ -3,6 +3,9 @@
 // simulated camera, a folder of images and a V4L2 camera.
 #include "granular/perception/analysis.hpp"
 #include "granular/perception/camera.hpp"
+#include "granular/perception/lens.hpp"
+
+#include <optional>
 #include "granular/supervisor/cell_config.hpp"
 #include "granular/supervisor/ports.hpp"
 
@@ -13,13 +16,21 @@ using supervisor::SceneAssessment;
 
 class CameraPerception final : public PerceptionPort {
  public:
-  /// Calibration from the cell file's camera section.
+  /// Calibration from the cell file's camera section: with `camera.calibration` (from
+  /// `granular camera calibrate`) every frame is undistorted and turned to the base axes
+  /// first (perception::Rectifier); without, the camera is taken as aligned with the base
+  /// axes, distortion-free, at the section's mm_per_px.
   CameraPerception(perception::Camera& camera, const CellConfig& cell);
   /// Captures and analyses; CellFault if the camera or the analysis fails.
   SceneAssessment assess(double source_mass_mg) override;
+  /// One frame as perception analyses it (rectified when calibrated).
+  [[nodiscard]] cv::Mat frame();
+  /// The calibration of frame()'s image.
+  [[nodiscard]] const perception::Calibration& calibration() const { return calibration_; }
 
  private:
   perception::Camera& camera_;
+  std::optional<perception::Rectifier> rectifier_;
   perception::Calibration calibration_;
   double density_mg_per_mm3_;
 };

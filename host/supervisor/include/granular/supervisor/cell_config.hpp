@@ -4,6 +4,7 @@
 // and the example host/supervisor/cells/simulated.yaml (the built-in cell written out).
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace granular::supervisor {
@@ -52,12 +53,30 @@ struct RobotConfig {
   std::array<double, 6> convergence_band_deg{0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
 };
 
+/// The camera model `granular camera calibrate` measured on a chessboard laid on the
+/// container plane (cell file `camera.calibration`). When present, perception undistorts and
+/// turns every frame with it; the camera section's own mm_per_px is then not used.
+struct CameraCalibration {
+  double mm_per_px = 0;     ///< on the container plane, of the undistorted image
+  double rotation_deg = 0;  ///< the image's u axis in the base frame, counter-clockwise from +x
+  std::array<double, 4> camera_matrix{};  ///< fx, fy, cx, cy (px)
+  std::array<double, 5> distortion{};     ///< k1, k2, p1, p2, k3 (OpenCV's model)
+  double rms_px = 0;                      ///< optional: the fit's reprojection error
+  int images = 0;                         ///< optional: how many views it used
+  std::string calibrated_utc;             ///< optional: when
+};
+
 struct CameraConfig {
   std::string device;  ///< "sim" (the simulated cell's renderer), a V4L2 device path or a folder
   int width_px = 0;
   int height_px = 0;
-  std::array<double, 2> container_centre_px{};  ///< (u, v) of the source container's centre
-  double mm_per_px = 0;
+  /// (u, v) of the source container's centre in the raw (as captured) image.
+  std::array<double, 2> container_centre_px{};
+  double mm_per_px = 0;  ///< the nominal scale, used while there is no calibration
+  /// Optional V4L2 settings locked before every capture (absent: the camera's automatic).
+  double exposure_ms = 0;   ///< > 0: manual exposure of this long
+  int white_balance_k = 0;  ///< > 0: manual white balance at this colour temperature
+  std::optional<CameraCalibration> calibration;  ///< optional: from `granular camera calibrate`
 };
 
 /// What weighs the source container. Optional in the file (`scale:`), default the board.
