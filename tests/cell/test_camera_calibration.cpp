@@ -19,6 +19,7 @@
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/perception/camera_calibration.hpp"
+#include "granular/perception/camera_commands.hpp"
 #include "granular/perception/errors.hpp"
 #include "granular/store/store.hpp"
 #include "granular/supervisor/supervisor.hpp"
@@ -290,4 +291,44 @@ TEST(CameraCalibration, DispensesWithATurnedDistortedCameraLandWithinTolerance) 
     EXPECT_NEAR(*r.true_dispensed_mg, target, 1.0);
     EXPECT_TRUE(r.within_tolerance) << r.message;
   }
+}
+
+TEST(CameraCommands, RenderBoardCalibrateCaptureAndCheckThroughTheCli) {
+  // The commands as `granular camera ...` runs them, on a simulated cell's file.
+  const std::filesystem::path cell = granular::testing::scratch_file("cli-cell.yaml");
+  {
+    std::ofstream f(cell);
+    f << gsv::to_yaml(gsv::builtin_simulated_cell());
+  }
+  const std::filesystem::path boards = granular::testing::scratch_file("cli-boards");
+  const std::filesystem::path frame = granular::testing::scratch_file("frame.png");
+  auto run = [](const std::vector<std::string>& words) {
+    CLI::App app;
+    gp::add_camera_commands(app, granular::cell::camera_backends());
+    std::vector<std::string> args(words.rbegin(), words.rend());
+    app.parse(args);
+  };
+  run({"camera", "render-board", "--cell", cell.string(), "--out", boards.string(), "--count", "4",
+       "--mismatch", "camera-lens"});
+  EXPECT_TRUE(std::filesystem::exists(boards / "board-03.png"));
+  // Uncalibrated, the check sees the lens: the container 3.6 % small.
+  EXPECT_THROW(run({"camera", "check", "--cell", cell.string(), "--mismatch", "camera-lens"}),
+               granular::CellFault);
+  run({"camera", "calibrate", "--cell", cell.string(), "--images", boards.string(), "--board",
+       "9x6", "--square-mm", "6"});
+  ASSERT_TRUE(gsv::load_cell_file(cell).camera.calibration.has_value());
+  EXPECT_TRUE(std::filesystem::exists(cell.string() + ".bak"));
+  EXPECT_NO_THROW(run({"camera", "check", "--cell", cell.string(), "--mismatch", "camera-lens"}));
+  run({"camera", "capture", "--cell", cell.string(), "--out", frame.string(), "--mismatch",
+       "camera-lens"});
+  const cv::Mat rectified = cv::imread(frame.string());
+  EXPECT_EQ(rectified.cols, rectified.rows);  // the rectified, container-centred square
+  run({"camera", "capture", "--cell", cell.string(), "--out", frame.string(), "--raw"});
+  EXPECT_EQ(cv::imread(frame.string()).size(), cv::Size(640, 480));
+  // Bad input: nothing written, a usage error.
+  EXPECT_THROW(run({"camera", "capture", "--cell", cell.string(), "--out", "f.jpg"}),
+               granular::UsageError);
+  EXPECT_THROW(run({"camera", "calibrate", "--cell", cell.string(), "--images", "/nonexistent",
+                    "--board", "9x6", "--square-mm", "6"}),
+               granular::UsageError);
 }

@@ -213,3 +213,35 @@ TEST(CellConfig, ScaleKeysAreChecked) {
   EXPECT_EQ(error_of(simulated),
             "cell file c.yaml: scale.kind mt-sics needs a cell of kind hardware");
 }
+
+TEST(CellConfig, CameraLocksAndCalibrationAreOptionalAndRoundTrip) {
+  EXPECT_FALSE(gsv::builtin_simulated_cell().camera.calibration.has_value());
+  const std::string calibrated = std::regex_replace(
+      builtin_text(), std::regex("  mm_per_px: 0.1625\n"),
+      "  mm_per_px: 0.1625\n  exposure_ms: 12.5\n  white_balance_k: 4500\n  calibration:\n"
+      "    mm_per_px: 0.16575\n    rotation_deg: 6.01\n    camera_matrix: [640, 640, 320, 240]\n"
+      "    distortion: [-0.2, 0.05, 0, 0, 0]\n    rms_px: 0.07\n    images: 7\n"
+      "    calibrated_utc: \"2026-12-20T00:00:00Z\"\n");
+  const gsv::CellConfig c = gsv::parse_cell_yaml(calibrated, "c.yaml");
+  EXPECT_DOUBLE_EQ(c.camera.exposure_ms, 12.5);
+  EXPECT_EQ(c.camera.white_balance_k, 4500);
+  ASSERT_TRUE(c.camera.calibration.has_value());
+  EXPECT_DOUBLE_EQ(c.camera.calibration->rotation_deg, 6.01);
+  EXPECT_DOUBLE_EQ(c.camera.calibration->distortion[0], -0.2);
+  EXPECT_EQ(c.camera.calibration->images, 7);
+  const gsv::CellConfig back = gsv::parse_cell_yaml(gsv::to_yaml(c), "back.yaml");
+  EXPECT_EQ(gsv::to_yaml(back), gsv::to_yaml(c));
+  EXPECT_EQ(back.camera.calibration->calibrated_utc, "2026-12-20T00:00:00Z");
+  // Checked: a missing coefficient list, an unknown key, a bad lock.
+  EXPECT_NE(error_of(std::regex_replace(calibrated, std::regex("    distortion: .*\n"), ""))
+                .find("missing key camera.calibration.distortion"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::regex_replace(calibrated, std::regex("    images: 7\n"),
+                                        "    images: 7\n    focus: 3\n"))
+                .find("unknown key camera.calibration.focus"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::regex_replace(calibrated, std::regex("white_balance_k: 4500"),
+                                        "white_balance_k: 20"))
+                .find("camera.white_balance_k must be in 1000..15000"),
+            std::string::npos);
+}
