@@ -47,7 +47,10 @@ camera:
   width_px: 640              # px: a frame size the camera offers (v4l2-ctl --list-formats-ext)
   height_px: 480             # px
   container_centre_px: [320, 240]  # px (u right, v down): the centre of the source container's inner rim in an image (granular perceive, or any image viewer)
-  mm_per_px: 0.1625          # mm/px: inner_diameter_mm divided by the inner rim's diameter in pixels, in the same image
+  mm_per_px: 0.1625          # mm/px, nominal (used until granular camera calibrate has run): inner_diameter_mm divided by the inner rim's diameter in pixels, in the same image
+  exposure_ms: 10            # optional, ms: lock the exposure (V4L2 counts it in 100 us: 100 here); leave out for the camera's automatic exposure
+  white_balance_k: 4500      # optional, K: lock the white balance (1000..15000); leave out for automatic white balance
+  # calibration: {...}       # optional: written by granular camera calibrate (docs/real-cell.md); until then mm_per_px above is used
 scale:                       # optional (default board): what weighs the source container
   kind: board                # board: the end-effector board's load cell over CAN. Or a balance that speaks MT-SICS:
                              # {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600} (baud optional, default 9600) or
