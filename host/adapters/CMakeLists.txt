@@ -8,7 +8,10 @@ add_library(granular_adapters STATIC
   src/balance_scale.cpp
   src/board_scale.cpp
   src/camera_perception.cpp
+  src/cell_check.cpp
   src/egm_robot.cpp
+  src/motion_safety.cpp
+  src/teach.cpp
   src/gpr_models.cpp)
 add_library(granular::adapters ALIAS granular_adapters)
 target_include_directories(granular_adapters PUBLIC include)
@@ -16,5 +19,5 @@ target_compile_features(granular_adapters PUBLIC cxx_std_20)
 target_link_libraries(granular_adapters
   PUBLIC granular::supervisor granular::endeffector granular::egm granular::motion granular::perception
          granular::gpr granular::balance
-  PRIVATE fmt::fmt)
+  PRIVATE fmt::fmt yaml-cpp)
 granular_warnings(granular_adapters)

@@ -6,11 +6,13 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/granular/cli
 
 # `granular dispense | status | train | store`: the supervisor's commands over CellBackends;
 # `granular scale`: an MT-SICS laboratory balance (host/balance).
-add_library(granular_cli_commands STATIC src/supervisor_commands.cpp src/scale_commands.cpp)
+add_library(granular_cli_commands STATIC src/supervisor_commands.cpp src/scale_commands.cpp
+            src/control_socket.cpp src/run_log.cpp src/cell_commands.cpp)
 add_library(granular::cli_commands ALIAS granular_cli_commands)
 target_include_directories(granular_cli_commands PUBLIC include)
 target_link_libraries(granular_cli_commands PUBLIC granular::supervisor CLI11::CLI11
-                      PRIVATE granular::balance fmt::fmt nlohmann_json::nlohmann_json)
+                      PRIVATE granular::balance granular::adapters granular::egm fmt::fmt
+                              nlohmann_json::nlohmann_json spdlog::spdlog)
 granular_warnings(granular_cli_commands)
 
 add_executable(granular src/main.cpp)

@@ -31,3 +31,8 @@ gtest_discover_tests(test_cell_grid
 # (no dispense; under 2 s).
 granular_add_gtest(test_cell_mismatch SOURCES test_mismatch.cpp
   LIBS granular::cell granular::supervisor granular::world LABELS unit)
+
+# Safe operation on the in-process cell: a stop request during a dispense, the next
+# dispense after it, a keep-out box (two baseline dispenses: some seconds).
+granular_add_gtest(test_cell_safe_stop SOURCES test_safe_stop.cpp
+  LIBS granular::cell granular::adapters granular::supervisor granular::world LABELS integration)

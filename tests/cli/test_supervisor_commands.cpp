@@ -14,6 +14,7 @@
 #include "common/scratch.hpp"
 #include "granular/cli/supervisor_commands.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/common/stop.hpp"
 
 namespace gsv = granular::supervisor;
 namespace fs = std::filesystem;
@@ -62,6 +63,10 @@ struct Cli {
   Cli() {
     store =
         granular::testing::scratch_file("cli-" + std::to_string(counter++) + ".sqlite").string();
+    // Run logs and control sockets of this test process: its own state directory.
+    const auto state = granular::testing::scratch_file("state");
+    fs::create_directories(state);
+    ::setenv("GRANULAR_STATE_DIR", state.c_str(), 1);
     b.open_simulated = [this](const gsv::CellConfig& c, const gsv::SimulatedCellOptions& o) {
       if (o.material == "unobtainium") throw granular::UsageError("unknown material unobtainium");
       last_options = o;
@@ -180,9 +185,12 @@ TEST(Commands, MismatchNamesReachTheSimulatedCellAndAHardwareCellRefusesThem) {
   (void)cli.run({"dispense", "--target", "40", "--strategy", "baseline", "--mismatch",
                  "glare,pan-off", "--store", cli.store});
   EXPECT_EQ(cli.last_options.mismatches, (std::vector<std::string>{"glare", "pan-off"}));
-  (void)cli.run({"status", "--mismatch", "all", "--mismatch", "glare"});
+  // A store without trials: status reports every part, models not ready (exit 1).
+  const std::string empty = granular::testing::scratch_file("empty-status.sqlite").string();
+  EXPECT_THROW(cli.run({"status", "--mismatch", "all", "--mismatch", "glare", "--store", empty}),
+               granular::CellFault);
   EXPECT_EQ(cli.last_options.mismatches, (std::vector<std::string>{"all", "glare"}));
-  (void)cli.run({"status"});
+  EXPECT_THROW(cli.run({"status", "--store", empty}), granular::CellFault);
   EXPECT_TRUE(cli.last_options.mismatches.empty());
   gsv::CellConfig hw = gsv::builtin_simulated_cell();
   hw.kind = "hardware";
@@ -198,13 +206,133 @@ TEST(Commands, MismatchNamesReachTheSimulatedCellAndAHardwareCellRefusesThem) {
 
 TEST(Commands, StatusAndTrain) {
   Cli cli;
-  const std::string status = cli.run({"status", "--container", "1234"});
-  EXPECT_NE(status.find("cell: simulated (simulated)"), std::string::npos) << status;
-  EXPECT_NE(status.find("scale: 1234.0 mg"), std::string::npos) << status;
+  // A fresh store: the models are not ready, so status reports every part and fails.
+  try {
+    (void)cli.run({"status", "--container", "1234", "--store", cli.store});
+    FAIL() << "status was ready without trained models";
+  } catch (const granular::CellFault& e) {
+    EXPECT_STREQ(e.what(), "not ready: models");
+  }
   const std::string trained = cli.run({"train", "--trials", "4", "--store", cli.store});
   EXPECT_NE(trained.find("4 scoop"), std::string::npos) << trained;
   EXPECT_NE(trained.find("models ready"), std::string::npos) << trained;
   EXPECT_THROW(cli.run({"train", "--trials", "-1", "--store", cli.store}), granular::UsageError);
+  const std::string status = cli.run({"status", "--container", "1234", "--store", cli.store});
+  EXPECT_NE(status.find("cell: simulated (simulated)"), std::string::npos) << status;
+  EXPECT_NE(status.find("cell: ready: scale: 1234.0 mg"), std::string::npos) << status;
+  EXPECT_NE(status.find("store: ready: "), std::string::npos) << status;
+  EXPECT_NE(status.find("models: ready: scoop model ready, pour model ready"), std::string::npos)
+      << status;
+}
+
+TEST(Commands, StatusReportsEachHardwarePartAndWorksWithPartsDown) {
+  Cli cli;
+  cli.b.probe_hardware = [](const gsv::CellConfig&) {
+    return std::vector<gsv::PartStatus>{{"board", true, "node 1: calibrated, faults active 0x0000"},
+                                        {"robot", false, "EGM on port 6510: no packet within 1 s"},
+                                        {"camera", true, "/dev/video0 (640x480)"}};
+  };
+  gsv::CellConfig hw = gsv::builtin_simulated_cell();
+  hw.kind = "hardware";
+  hw.name = "lab-status";
+  const std::string hw_file = write_file("hw-status.yaml", gsv::to_yaml(hw));
+  // The robot is down and the store has no models: every part is still reported, and the
+  // exit names the ones not ready.
+  std::string what;
+  try {
+    (void)cli.run({"status", "--cell", hw_file, "--store", cli.store});
+  } catch (const granular::CellFault& e) {
+    what = e.what();
+  }
+  EXPECT_EQ(what, "not ready: robot, models");
+}
+
+TEST(Commands, HardwareTrainingAndRecoveryNeedAConfirmationWithoutATerminal) {
+  Cli cli;
+  int opened = 0;
+  cli.b.open_hardware = [&](const gsv::CellConfig& c) -> std::unique_ptr<gsv::CellSession> {
+    ++opened;
+    return std::make_unique<FakeSession>(c, 2500.0, 7);
+  };
+  gsv::CellConfig hw = gsv::builtin_simulated_cell();
+  hw.kind = "hardware";
+  hw.name = "lab-confirm";
+  const std::string hw_file = write_file("hw-confirm.yaml", gsv::to_yaml(hw));
+  // The test's stdin is not a terminal (ctest), so nobody can be asked.
+  if (::isatty(STDIN_FILENO) != 0) GTEST_SKIP() << "stdin is a terminal";
+  try {
+    cli.run({"train", "--trials", "3", "--cell", hw_file, "--store", cli.store});
+    FAIL() << "training started without a confirmation";
+  } catch (const granular::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("pass --yes"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(opened, 0) << "the cell was opened before the confirmation";
+  try {
+    cli.run({"dispense", "--target", "40", "--cell", hw_file, "--store", cli.store,
+             "--train-trials", "3"});
+    FAIL() << "the first-use training started without a confirmation";
+  } catch (const granular::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("training cycles will move the arm"), std::string::npos)
+        << e.what();
+  }
+  {
+    granular::store::TrialStore s(cli.store);
+    EXPECT_EQ(s.trial_count(granular::store::TrialKind::scoop, "lab-confirm", "silica_sand_70mesh"),
+              0u);
+  }
+  const std::string trained =
+      cli.run({"train", "--trials", "3", "--cell", hw_file, "--store", cli.store, "--yes"});
+  EXPECT_NE(trained.find("3 scoop"), std::string::npos) << trained;
+}
+
+TEST(Commands, AStopDuringADispenseRecordsItAborted) {
+  Cli cli;
+  auto inner = cli.b.open_simulated;
+  cli.b.open_simulated = [inner](const gsv::CellConfig& c, const gsv::SimulatedCellOptions& o) {
+    auto session = inner(c, o);
+    // The operator presses Ctrl-C 3 s into the dispense (virtual time of the session).
+    session->clock().schedule_periodic(
+        "operator", std::chrono::hours(1),
+        [](granular::Nanoseconds) { granular::request_stop(granular::StopReason::sigint); },
+        std::chrono::seconds(3));
+    return session;
+  };
+  EXPECT_THROW(
+      cli.run({"dispense", "--target", "40", "--strategy", "baseline", "--store", cli.store}),
+      granular::Aborted);
+  granular::store::TrialStore s(cli.store);
+  ASSERT_EQ(s.dispenses().size(), 1u);
+  EXPECT_EQ(s.dispenses()[0].state, granular::store::DispenseState::aborted);
+  EXPECT_NE(s.dispenses()[0].message.find("SIGINT"), std::string::npos);
+  granular::clear_stop();
+}
+
+TEST(Commands, StopRefusesBadRequestsAndSaysWhenNothingRuns) {
+  Cli cli;
+  gsv::CellConfig hw = gsv::builtin_simulated_cell();
+  hw.kind = "hardware";
+  hw.name = "lab-stop";
+  const std::string hw_file = write_file("hw-stop.yaml", gsv::to_yaml(hw));
+  const std::string sim_file =
+      write_file("sim-stop.yaml", gsv::to_yaml(gsv::builtin_simulated_cell()));
+  EXPECT_THROW(cli.run({"stop"}), CLI::RequiredError);
+  EXPECT_THROW(cli.run({"stop", "--cell", hw_file, "--request", "explode"}), granular::UsageError);
+  EXPECT_THROW(cli.run({"stop", "--cell", sim_file}), granular::UsageError);
+  EXPECT_THROW(cli.run({"stop", "--cell", "/nonexistent.yaml"}), granular::UsageError);
+  try {
+    cli.run({"stop", "--cell", hw_file});
+    FAIL();
+  } catch (const granular::CellFault& e) {
+    EXPECT_NE(std::string(e.what()).find("no granular is running"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(
+      cli.run({"dispense", "--target", "40", "--speed-scale", "0.05", "--store", cli.store}),
+      granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "40", "--progress", "loud", "--store", cli.store}),
+               granular::UsageError);
+  EXPECT_THROW(
+      cli.run({"dispense", "--target", "40", "--log-level", "chatty", "--store", cli.store}),
+      granular::UsageError);
 }
 
 namespace {
@@ -229,7 +357,7 @@ TEST(SupervisorCommands, ADispenseThatTrainsFirstOpensOneHardwareSessionAtATime)
   const std::string hw_file = write_file("hw-train.yaml", gsv::to_yaml(hw));
   try {
     cli.run({"dispense", "--target", "50", "--cell", hw_file, "--store", cli.store,
-             "--train-trials", "4", "--json"});
+             "--train-trials", "4", "--json", "--yes"});
   } catch (const granular::CellFault& e) {
     EXPECT_EQ(std::string(e.what()).find("already in use"), std::string::npos) << e.what();
   }

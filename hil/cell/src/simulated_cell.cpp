@@ -196,7 +196,7 @@ SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
   p.clock.sleep_for(50ms);  // the board boots
   p.client.connect();
   p.scale.emplace(p.clock, p.client);
-  p.robot.emplace(p.egm_client, p.primitives);
+  p.robot.emplace(p.egm_client, p.primitives, adapters::cell_safety({}, p.config));
 }
 
 SimulatedCell::~SimulatedCell() = default;

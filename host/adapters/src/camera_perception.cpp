@@ -1,6 +1,7 @@
 #include "granular/adapters/camera_perception.hpp"
 
 #include "granular/common/errors.hpp"
+#include "granular/common/stop.hpp"
 
 namespace granular::adapters {
 
@@ -18,6 +19,8 @@ SceneAssessment CameraPerception::assess(double source_mass_mg) {
     options.mass_map.model = perception::MassModel::intensity_thickness;
     a = perception::analyse(camera_.capture(), std::max(0.0, source_mass_mg), density_mg_per_mm3_,
                             calibration_, options);
+  } catch (const Aborted&) {
+    throw;  // a stop request, not a fault of the camera
   } catch (const std::exception& e) {
     throw CellFault(std::string("perception: ") + e.what());
   }

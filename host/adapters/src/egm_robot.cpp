@@ -7,8 +7,10 @@
 #include <optional>
 #include <utility>
 
+#include "granular/adapters/motion_safety.hpp"
 #include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/common/stop.hpp"
 
 namespace granular::adapters {
 
@@ -45,12 +47,24 @@ supervisor::Refusal EgmRobot::try_run(
   }
   if (!*planned)
     return fmt::format("robot: cannot plan the {}: {}", what, planned->failure().reason);
-  const motion::JointTrajectory& t = **planned;
-  if (t.empty()) return std::nullopt;
+  if ((**planned).empty()) return std::nullopt;
+  // Safe operation: the keep-out boxes on the planned path, before anything is sent; then
+  // the slower replay of the same path.
+  if (const auto violation = keep_out_violation(primitives_.robot(), **planned, settings_.scooper,
+                                                settings_.keep_out)) {
+    ++keep_out_refusals_;
+    return fmt::format("robot: refused the {}: {}", what, *violation);
+  }
+  const motion::JointTrajectory t = scale_speed(**planned, settings_.speed_scale);
   try {
     const egm::ExecuteResult r = client_.execute(t);
     q_ = t.back();
     (void)r;
+  } catch (const Aborted&) {
+    // Stopped on request: the arm stays where it is, not at the end of this motion.
+    client_.hold_at_feedback();
+    if (const auto h = client_.hold_reference()) q_ = *h;
+    throw;
   } catch (const CellFault&) {
     if (const auto h = client_.hold_reference()) q_ = *h;
     throw;
@@ -170,6 +184,13 @@ void EgmRobot::empty_into_source() {
       [&] { return primitives_.bulk_pour(q_, settings_.empty_angle_deg, 1.0); });
 }
 
+EgmRobotSettings cell_safety(EgmRobotSettings settings, const supervisor::CellConfig& cell) {
+  settings.speed_scale = cell.robot.speed_scale;
+  settings.keep_out = cell.keep_out;
+  settings.scooper = cell.scooper;
+  return settings;
+}
+
 motion::Primitives primitives_for(const supervisor::CellConfig& cell) {
   auto container = [](const supervisor::ContainerGeometry& k) {
     return motion::Container{
@@ -180,8 +201,10 @@ motion::Primitives primitives_for(const supervisor::CellConfig& cell) {
   motion::CellGeometry g;
   g.source = container(cell.source);
   g.target = container(cell.target);
-  return motion::Primitives(
-      g, motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml"));
+  motion::PrimitiveSettings settings =
+      motion::PrimitiveSettings::load(motion::default_motion_data_dir() / "primitives.yaml");
+  if (cell.robot.home_height_mm) settings.home_height_mm = *cell.robot.home_height_mm;
+  return motion::Primitives(g, settings);
 }
 
 }  // namespace granular::adapters

@@ -9,10 +9,12 @@
 
 #include "granular/adapters/gpr_models.hpp"
 #include "granular/cell/simulated_cell.hpp"
+#include "granular/cli/cell_commands.hpp"
 #include "granular/cli/scale_commands.hpp"
 #include "granular/cli/supervisor_commands.hpp"
 #include "granular/cli/version.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/common/stop.hpp"
 #include "granular/eval/commands.hpp"
 #include "granular/gpr/cli.hpp"
 #include "granular/hardware/hardware_cell.hpp"
@@ -66,6 +68,7 @@ int main(int argc, char** argv) {
     granular::perception::add_perception_commands(app);
     granular::rig::add_rig_commands(app);
     granular::cli::add_scale_commands(app);
+    granular::cli::add_cell_commands(app);
     add_sim_commands(app);
     // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
     const granular::supervisor::CellBackends cell_backends =
@@ -88,6 +91,10 @@ int main(int argc, char** argv) {
   } catch (const granular::UsageError& e) {
     std::fprintf(stderr, "granular: %s\n", e.what());
     return 2;
+  } catch (const granular::Aborted& e) {
+    std::fprintf(stderr, "granular: %s: the motor is off and the arm holds where it stopped\n",
+                 e.what());
+    return 130;
   } catch (const granular::CellFault& e) {
     std::fprintf(stderr, "granular: cell fault: %s\n", e.what());
     return 1;

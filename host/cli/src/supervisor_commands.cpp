@@ -12,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "granular/cli/control_socket.hpp"
+#include "granular/cli/run_log.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/common/stop.hpp"
 #include "granular/supervisor/supervisor.hpp"
 #include "granular/supervisor/trainer.hpp"
 
@@ -31,6 +34,11 @@ struct CommonOptions {
   std::string material;
   std::optional<std::uint64_t> seed;
   std::vector<std::string> mismatches;
+  // Safe operation and what a person follows (every command that operates the cell).
+  std::optional<double> speed_scale;
+  bool yes = false;
+  std::string log_level = "info";
+  std::string progress = "auto";
 };
 
 struct DispenseOptions {
@@ -64,8 +72,69 @@ void add_cell_options(CLI::App* cmd, CommonOptions& o, bool simulated_options,
 }
 
 CellConfig load_config(const CommonOptions& o) {
-  return o.cell_file.empty() ? builtin_simulated_cell() : load_cell_file(o.cell_file);
+  CellConfig c = o.cell_file.empty() ? builtin_simulated_cell() : load_cell_file(o.cell_file);
+  if (o.speed_scale) {
+    if (!(*o.speed_scale >= 0.1 && *o.speed_scale <= 1.0))
+      throw UsageError(fmt::format("--speed-scale {}: must be in 0.1..1", *o.speed_scale));
+    c.robot.speed_scale = *o.speed_scale;
+  }
+  return c;
 }
+
+/// The options of the commands that move the arm: speed, confirmation, log and progress.
+void add_operation_options(CLI::App* cmd, CommonOptions& o) {
+  cmd->add_option("--speed-scale", o.speed_scale,
+                  "Replay every motion at this fraction of its speed, 0.1..1 (default: the cell "
+                  "file's robot.speed_scale, else 1; first runs of a new cell: 0.25)");
+  cmd->add_flag("--yes", o.yes,
+                "Hardware cell: start training cycles and crash-recovery motions without asking "
+                "(needed when stdin is not a terminal)");
+  cmd->add_option("--log-level", o.log_level,
+                  "Level of the run's log file in the state directory: trace, debug, info "
+                  "(default), warn, error, off");
+  cmd->add_option("--progress", o.progress,
+                  "Progress on stderr: auto (default: plain lines; none with --json), plain (one "
+                  "line per step with the elapsed time), none");
+}
+
+/// Asks a person before arm motions that start on their own on a hardware cell (training
+/// cycles, crash recovery). Without a terminal the run needs --yes, else UsageError.
+void confirm(const CommonOptions& o, const CellConfig& config, const std::string& what,
+             RunLog* log) {
+  if (config.simulated()) return;
+  if (o.yes) {
+    if (log) log->info("confirmed by --yes: " + what);
+    return;
+  }
+  if (::isatty(STDIN_FILENO) == 0)
+    throw UsageError(fmt::format("{} on hardware cell {}: confirm on a terminal, or pass --yes",
+                                 what, config.name));
+  std::fprintf(stderr, "granular: %s on hardware cell %s. Is the cell clear? Continue? [y/N] ",
+               what.c_str(), config.name.c_str());
+  std::fflush(stderr);
+  std::string answer;
+  if (!std::getline(std::cin, answer) || (answer != "y" && answer != "Y" && answer != "yes"))
+    throw UsageError("not confirmed: " + what);
+  if (log) log->info("confirmed on the terminal: " + what);
+}
+
+/// A run that operates the cell: stop on SIGINT/SIGTERM, the run's log file, and on a
+/// hardware cell the control socket (`granular stop`) that says this process owns it.
+struct Operation {
+  Operation(const std::string& command, const CommonOptions& o, const CellConfig& config, bool json)
+      : mode(progress_mode_from_string(o.progress)),
+        log(command, o.log_level,
+            json && mode == ProgressMode::automatic ? ProgressMode::none : mode) {
+    clear_stop();
+    install_stop_signals();
+    log.info(fmt::format("cell {} ({}), speed scale {}", config.name, config.kind,
+                         config.robot.speed_scale));
+    if (!config.simulated()) control.emplace(control_socket_path(config.name), command);
+  }
+  ProgressMode mode;
+  RunLog log;
+  std::optional<ControlSocket> control;
+};
 
 std::unique_ptr<CellSession> open_session(const CellBackends& backends, const CellConfig& config,
                                           const CommonOptions& o) {
@@ -97,33 +166,47 @@ store::TrialStore open_store(const CommonOptions& o) {
                                                 : std::filesystem::path(o.store_file));
 }
 
-bool interactive() {
-  return ::isatty(STDERR_FILENO) != 0;
-}
-
 /// Runs `n` training cycles. On the simulated cell each cycle gets a fresh world with a
 /// random source mass (1000-3500 mg) and seed, so the trials span the edge and regular
 /// cases; a hardware cell trains on what its source holds.
 void train(const CellBackends& backends, const CellConfig& config, const CommonOptions& o,
-           store::TrialStore& store, int n, bool show) {
+           store::TrialStore& store, int n, RunLog& log) {
   std::mt19937_64 rng(o.seed.value_or(1) * 7919 + 17);
   std::unique_ptr<CellSession> session;
+  std::optional<StopGuard> guard;  // on the session's clock; gone before the session
   int added = 0;
   for (int i = 0; i < n; ++i) {
+    throw_if_stop_requested();
     if (config.simulated()) {
       CommonOptions cycle = o;
       std::uniform_real_distribution<double> mass(1000.0, 3500.0);
       cycle.container_mg = o.container_mg ? *o.container_mg : mass(rng);
       cycle.seed = o.seed.value_or(1) * 100003 + static_cast<std::uint64_t>(i);
+      guard.reset();
       session = open_session(backends, config, cycle);
+      guard.emplace(session->clock());
     } else if (!session) {
       session = open_session(backends, config, o);
+      guard.emplace(session->clock());
     }
     Trainer trainer(session->clock(), session->config(), session->ports(), store);
-    added += trainer.run_cycle(rng);
-    if (show) std::fprintf(stderr, "\rtraining: %d/%d cycles, %d trials", i + 1, n, added);
+    try {
+      added += trainer.run_cycle(rng);
+    } catch (const Aborted&) {
+      // Stopped on request: the motor off by a board command; the arm holds where it is.
+      try {
+        session->ports().scale->stop_vibration();
+      } catch (const std::exception& e) {
+        log.warn(std::string("after the stop, the vibration motor did not confirm: ") + e.what());
+      }
+      log.progress(
+          fmt::format("training stopped after {} of {} cycles ({} trials kept)", i, n, added));
+      guard.reset();
+      throw;
+    }
+    log.progress(fmt::format("training: {}/{} cycles, {} trials", i + 1, n, added));
   }
-  if (show) std::fputc('\n', stderr);
+  guard.reset();
 }
 
 void print_summary(const DispenseResult& r) {
@@ -154,10 +237,15 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
     throw UsageError(fmt::format("target {} mg is outside {}-{} mg", d.target_mg,
                                  config.limits.min_target_mg, config.limits.max_target_mg));
   if (d.train_trials < 1) throw UsageError("--train-trials must be at least 1");
+  Operation op("dispense", o, config, d.json);
   store::TrialStore store = open_store(o);
+  if (needs_recovery(store, config.name))
+    confirm(o, config,
+            "the last dispense did not finish: the arm will empty the scoop into the source and "
+            "go home (crash-recovery motions)",
+            &op.log);
   std::unique_ptr<CellSession> session = open_session(backends, config, o);
   const CellConfig cell = session->config();  // a copy: session is replaced after training
-  const bool show = interactive() && !d.json;
 
   std::unique_ptr<ModelSet> models;
   CellPorts ports = session->ports();
@@ -166,6 +254,10 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
     models = backends.make_models(store, cell);
     if (!models->scoop().ready() || !models->pour().ready()) {
       // A fresh install trains itself on first use.
+      confirm(
+          o, config,
+          fmt::format("no trained models: {} training cycles will move the arm", d.train_trials),
+          &op.log);
       std::fprintf(stderr,
                    "granular: no trained models for %s / %s: collecting %d training "
                    "trials first\n",
@@ -174,7 +266,7 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
       // cell's transports (its EGM port, its CAN socket) serve one session at a time.
       ports = CellPorts{};
       session.reset();
-      train(backends, config, o, store, d.train_trials, show);
+      train(backends, config, o, store, d.train_trials, op.log);
       models->refit(store, cell.name, cell.material.name);
       session = open_session(backends, config, o);  // a fresh cell for the dispense itself
       ports = session->ports();
@@ -182,11 +274,26 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
     ports.scoop_model = &models->scoop();
     ports.pour_model = &models->pour();
   }
-  ProgressSink progress;
-  if (show)
-    progress = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
-  const DispenseResult r = dispense_refereed(*session, ports, cell, store,
-                                             DispenseRequest{d.target_mg, strategy}, {}, progress);
+  ProgressSink progress = [&op](const std::string& line) { op.log.progress(line); };
+  std::optional<DispenseResult> result;
+  {
+    StopGuard guard(session->clock());
+    try {
+      result = dispense_refereed(*session, ports, cell, store,
+                                 DispenseRequest{d.target_mg, strategy}, {}, progress);
+    } catch (const Aborted& e) {
+      const auto all = store.dispenses();
+      for (auto it = all.rbegin(); it != all.rend(); ++it) {
+        if (it->cell != cell.name) continue;
+        op.log.progress(fmt::format("dispense {} recorded {}: {}", it->id,
+                                    store::to_string(it->state), it->message));
+        break;
+      }
+      throw;
+    }
+  }
+  const DispenseResult& r = *result;
+  op.log.info(to_json(r));
   if (d.json)
     std::printf("%s\n", to_json(r).c_str());
   else
@@ -195,19 +302,88 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
   if (!r.within_tolerance) throw CellFault("the dispense missed its tolerance: " + r.message);
 }
 
+/// The store and model parts of `granular status`: each reported on its own.
+void add_store_parts(const CellBackends& backends, const CommonOptions& o, const CellConfig& cell,
+                     std::vector<PartStatus>& parts) {
+  std::optional<store::TrialStore> store;
+  const std::filesystem::path path =
+      o.store_file.empty() ? store::default_store_path() : std::filesystem::path(o.store_file);
+  try {
+    store.emplace(path);
+    const auto n = [&](store::TrialKind k) {
+      return store->trial_count(k, cell.name, cell.material.name);
+    };
+    parts.push_back(
+        {"store", true,
+         fmt::format("{}: {} scoop, {} pour, {} stroke, {} shake trials for {} / {}; "
+                     "{} unfinished dispense(s){}",
+                     path.string(), n(store::TrialKind::scoop), n(store::TrialKind::pour),
+                     n(store::TrialKind::stroke), n(store::TrialKind::shake), cell.name,
+                     cell.material.name, store->unfinished_dispenses().size(),
+                     last_dispense_aborted(*store, cell.name)
+                         ? "; the last dispense was aborted (the next one empties "
+                           "the scoop first)"
+                         : "")});
+  } catch (const std::exception& e) {
+    parts.push_back({"store", false, fmt::format("{}: {}", path.string(), e.what())});
+    parts.push_back({"models", false, "no store"});
+    return;
+  }
+  try {
+    if (!backends.make_models) throw CellFault("this build has no models");
+    const auto models = backends.make_models(*store, cell);
+    const bool scoop = models->scoop().ready(), pour = models->pour().ready();
+    parts.push_back({"models", scoop && pour,
+                     fmt::format("scoop model {}, pour model {}{}", scoop ? "ready" : "NOT ready",
+                                 pour ? "ready" : "NOT ready",
+                                 scoop && pour ? ""
+                                               : " (run `granular train`, or a dispense "
+                                                 "trains on first use)")});
+  } catch (const std::exception& e) {
+    parts.push_back({"models", false, e.what()});
+  }
+}
+
 void run_status(const CellBackends& backends, const CommonOptions& o) {
   const CellConfig config = load_config(o);
-  std::unique_ptr<CellSession> session = open_session(backends, config, o);
-  std::printf("cell: %s (%s)\n", session->config().name.c_str(), session->config().kind.c_str());
-  for (const auto& [key, value] : session->status())
-    std::printf("%s: %s\n", key.c_str(), value.c_str());
+  std::vector<PartStatus> parts;
+  CellConfig cell = config;
+  if (config.simulated()) {
+    std::unique_ptr<CellSession> session = open_session(backends, config, o);
+    cell = session->config();
+    std::string detail;
+    for (const auto& [key, value] : session->status())
+      detail += fmt::format("{}{}: {}", detail.empty() ? "" : "; ", key, value);
+    parts.push_back({"cell", true, detail});
+  } else {
+    if (o.container_mg || !o.material.empty() || o.seed || !o.mismatches.empty())
+      throw UsageError(
+          "--container, --material, --seed and --mismatch apply to the simulated cell only (cell "
+          "file " +
+          o.cell_file + " is a hardware cell)");
+    if (!backends.probe_hardware) throw CellFault("this build has no drivers for a hardware cell");
+    parts = backends.probe_hardware(config);
+  }
+  add_store_parts(backends, o, cell, parts);
+  std::printf("cell: %s (%s)\n", cell.name.c_str(), cell.kind.c_str());
+  std::string down;
+  for (const PartStatus& p : parts) {
+    std::printf("%s: %s: %s\n", p.part.c_str(), p.ready ? "ready" : "NOT READY", p.detail.c_str());
+    if (!p.ready) down += (down.empty() ? "" : ", ") + p.part;
+  }
+  std::fflush(stdout);
+  if (!down.empty()) throw CellFault("not ready: " + down);
 }
 
 void run_train(const CellBackends& backends, const CommonOptions& o, int trials, bool refit_only) {
   if (trials < 0 || trials > 100000) throw UsageError("--trials must be in 0..100000");
   const CellConfig config = load_config(o);
+  Operation op("train", o, config, false);
   store::TrialStore store = open_store(o);
-  if (!refit_only && trials > 0) train(backends, config, o, store, trials, interactive());
+  if (!refit_only && trials > 0) {
+    confirm(o, config, fmt::format("{} training cycles will move the arm", trials), &op.log);
+    train(backends, config, o, store, trials, op.log);
+  }
   if (!backends.make_models) throw CellFault("this build has no models");
   CellConfig cell = config;
   if (config.simulated() && !o.material.empty()) {
@@ -224,6 +400,19 @@ void run_train(const CellBackends& backends, const CommonOptions& o, int trials,
       store.trial_count(store::TrialKind::shake, cell.name, cell.material.name), cell.name.c_str(),
       cell.material.name.c_str(),
       models->scoop().ready() && models->pour().ready() ? "ready" : "NOT ready (too few trials)");
+}
+
+void run_stop(const std::string& cell_file, const std::string& request) {
+  if (request != "stop" && request != "status")
+    throw UsageError("--request must be stop or status, not " + request);
+  const CellConfig config = load_cell_file(cell_file);
+  if (config.simulated())
+    throw UsageError("cell file " + cell_file +
+                     " is a simulated cell: only a hardware cell's granular has a control "
+                     "socket (stop a simulated run with Ctrl-C)");
+  const std::string answer = control_request(control_socket_path(config.name), request);
+  if (answer.rfind("ok", 0) != 0) throw UsageError("the running granular refused: " + answer);
+  std::printf("%s\n", answer.c_str());
 }
 
 void run_export(const CommonOptions& o, bool csv, const std::string& table,
@@ -271,12 +460,15 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
     cmd->add_option("--train-trials", d->train_trials,
                     "Training trials collected on first use when no models exist (default 100)");
     add_cell_options(cmd, *o, true, mismatch_names);
+    add_operation_options(cmd, *o);
     cmd->callback([shared_backends, o, d] { run_dispense(*shared_backends, *o, *d); });
   }
   {
     auto o = std::make_shared<CommonOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "status", "Cell connection, firmware and protocol version, scale reading, robot state");
+        "status",
+        "Each part of the cell on its own: board (firmware, calibration flag, fault counters), "
+        "robot (EGM session), camera, store and models; exit 0 only when all are ready");
     add_cell_options(cmd, *o, true, mismatch_names);
     cmd->callback([shared_backends, o] { run_status(*shared_backends, *o); });
   }
@@ -289,8 +481,20 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
     cmd->add_option("--trials", *trials, "Training cycles (each a scoop and a pour; default 100)");
     cmd->add_flag("--refit-only", *refit, "Only refit the models to the store's trials");
     add_cell_options(cmd, *o, true, mismatch_names);
+    add_operation_options(cmd, *o);
     cmd->callback(
         [shared_backends, o, trials, refit] { run_train(*shared_backends, *o, *trials, *refit); });
+  }
+  {
+    auto cell_file = std::make_shared<std::string>();
+    auto request = std::make_shared<std::string>("stop");
+    CLI::App* cmd = app.add_subcommand(
+        "stop",
+        "Stop the granular that operates a hardware cell (from another terminal): as Ctrl-C "
+        "there, the motor off, the arm held, the dispense recorded aborted");
+    cmd->add_option("--cell", *cell_file, "The cell file the running granular uses")->required();
+    cmd->add_option("--request", *request, "The control request to send: stop (default) or status");
+    cmd->callback([cell_file, request] { run_stop(*cell_file, *request); });
   }
   {
     CLI::App* store_cmd = app.add_subcommand("store", "The trial store");

@@ -116,7 +116,7 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
   // a motion for seconds (a real IRC5 ends the session after 1 s without replies).
   adapters::EgmRobotSettings robot_settings;
   robot_settings.keepalive_mode = egm::EgmClient::KeepaliveMode::thread;
-  p.robot.emplace(p.egm_client, p.primitives, robot_settings);
+  p.robot.emplace(p.egm_client, p.primitives, adapters::cell_safety(robot_settings, config));
 }
 
 HardwareCell::~HardwareCell() {
@@ -181,7 +181,127 @@ std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
   return lines;
 }
 
+namespace {
+
+std::string describe_faults(const endeffector::FaultCounters& f) {
+  return fmt::format(
+      "faults active 0x{:04x} latched 0x{:04x}, heartbeat timeouts {}, ADC faults {}, CAN "
+      "errors {}",
+      f.active_faults, f.latched_faults, f.heartbeat_timeouts, f.adc_faults, f.can_errors);
+}
+
+supervisor::PartStatus probe_board(const supervisor::CellConfig& c, Clock& clock) {
+  supervisor::PartStatus s{"board", false, ""};
+  try {
+    auto bus = can::open_bus(c.can.interface);
+    endeffector::EndEffectorClient client(clock, *bus, static_cast<std::uint8_t>(c.can.node_id));
+    std::optional<endeffector::BoardIdentity> id;
+    std::string last_error;
+    for (int attempt = 0; attempt < HardwareCell::kConnectAttempts && !id; ++attempt) {
+      try {
+        id = client.connect();
+      } catch (const CellFault& e) {
+        last_error = e.what();
+        if (client.identity()) break;  // answered with another protocol version
+      }
+    }
+    if (!id) {
+      s.detail = last_error;
+      client.stop_heartbeat();
+      return s;
+    }
+    const auto faults = client.fault_status();
+    clock.sleep_for(std::chrono::milliseconds(300));  // a board heartbeat (100 ms) or more
+    const auto board = client.board_status();
+    s.detail =
+        fmt::format("node {} on {}: firmware {}.{}.{} ({} board), protocol {}.{}", c.can.node_id,
+                    bus->name(), id->firmware_major, id->firmware_minor, id->firmware_patch,
+                    protocol::to_string(id->board_kind), id->protocol_major, id->protocol_minor);
+    bool ok = true;
+    if (board) {
+      s.detail += fmt::format(", {}", board->calibrated ? "calibrated" : "NOT calibrated");
+      ok = ok && board->calibrated;
+    } else {
+      s.detail += ", no board heartbeat (calibration flag unknown)";
+      ok = false;
+    }
+    if (faults.ok()) {
+      s.detail += ", " + describe_faults(faults.value);
+      ok = ok && faults.value.active_faults == 0;
+    } else {
+      s.detail += ", fault counters not answered";
+      ok = false;
+    }
+    client.stop_heartbeat();
+    s.ready = ok;
+  } catch (const std::exception& e) {
+    s.detail = e.what();
+  }
+  return s;
+}
+
+supervisor::PartStatus probe_balance(const supervisor::CellConfig& c, Clock& clock) {
+  supervisor::PartStatus s{"scale", false, ""};
+  try {
+    balance::MtSicsClient client(clock, balance_endpoint(c.scale));
+    client.connect();
+    const balance::Identity& id = client.identity();
+    s.detail = fmt::format("MT-SICS balance {} serial {} ({} g) on {}", id.model, id.serial,
+                           id.capacity_g, client.description());
+    s.ready = true;
+  } catch (const std::exception& e) {
+    s.detail = e.what();
+  }
+  return s;
+}
+
+supervisor::PartStatus probe_robot(const supervisor::CellConfig& c, Clock& clock) {
+  supervisor::PartStatus s{"robot", false, ""};
+  try {
+    egm::UdpTransport transport("0.0.0.0", static_cast<std::uint16_t>(c.robot.egm_port));
+    egm::EgmClient client(clock, transport, egm_config(c));
+    const auto q = client.read_feedback(std::chrono::seconds(1));
+    const auto stats = client.stats();
+    s.detail = fmt::format(
+        "EGM session running on port {} (motors on, RAPID running, EGM running), joints ({:.1f}, "
+        "{:.1f}, {:.1f}, {:.1f}, {:.1f}, {:.1f}) deg, {} session(s) seen",
+        c.robot.egm_port, q[0], q[1], q[2], q[3], q[4], q[5], stats.sessions);
+    s.ready = true;
+  } catch (const std::exception& e) {
+    s.detail = fmt::format("EGM on port {}: {}", c.robot.egm_port, e.what());
+  }
+  return s;
+}
+
+supervisor::PartStatus probe_camera(const supervisor::CellConfig& c) {
+  supervisor::PartStatus s{"camera", false, ""};
+  try {
+    const auto camera = open_camera(c.camera);
+    const cv::Mat image = camera->capture();
+    s.detail = fmt::format("{} ({}x{})", c.camera.device, image.cols, image.rows);
+    s.ready = !image.empty();
+  } catch (const std::exception& e) {
+    s.detail = fmt::format("{}: {}", c.camera.device, e.what());
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<supervisor::PartStatus> probe_hardware_cell(const supervisor::CellConfig& config) {
+  if (config.simulated())
+    throw UsageError("cell " + config.name + " is a simulated cell, not hardware");
+  SteadyClock clock;
+  std::vector<supervisor::PartStatus> parts;
+  parts.push_back(probe_board(config, clock));
+  if (config.scale.mt_sics()) parts.push_back(probe_balance(config, clock));
+  parts.push_back(probe_robot(config, clock));
+  parts.push_back(probe_camera(config));
+  return parts;
+}
+
 supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends) {
+  if (!backends.probe_hardware) backends.probe_hardware = probe_hardware_cell;
   if (!backends.open_hardware) {
     backends.open_hardware =
         [](const supervisor::CellConfig& c) -> std::unique_ptr<supervisor::CellSession> {

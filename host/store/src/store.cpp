@@ -144,13 +144,15 @@ const char* to_string(DispenseState state) {
       return "failed";
     case DispenseState::recovered:
       return "recovered";
+    case DispenseState::aborted:
+      return "aborted";
   }
   return "?";
 }
 
 DispenseState dispense_state_from_string(const std::string& name) {
   for (DispenseState s : {DispenseState::running, DispenseState::succeeded, DispenseState::failed,
-                          DispenseState::recovered})
+                          DispenseState::recovered, DispenseState::aborted})
     if (name == to_string(s)) return s;
   throw std::invalid_argument("unknown dispense state: " + name);
 }

@@ -155,6 +155,62 @@ ScaleConfig read_scale(MapReader m, bool hardware) {
   return scale;
 }
 
+// --- Safe operation: robot.speed_scale and the keep_out boxes -------------------------
+
+constexpr double kMinSpeedScale = 0.1;
+
+void read_speed_scale(MapReader& robot, RobotConfig& out) {
+  if (!robot.has("speed_scale")) return;
+  out.speed_scale = robot.number("speed_scale");
+  if (!(out.speed_scale >= kMinSpeedScale && out.speed_scale <= 1.0))
+    robot.fail(fmt::format("robot.speed_scale must be in 0.1..1, not {}", out.speed_scale));
+}
+
+void read_home_height(MapReader& robot, RobotConfig& out) {
+  if (!robot.has("home_height_mm")) return;
+  out.home_height_mm = robot.number("home_height_mm");
+  if (!(*out.home_height_mm >= 20 && *out.home_height_mm <= 400))
+    robot.fail(fmt::format("robot.home_height_mm must be in 20..400, not {}", *out.home_height_mm));
+}
+
+std::vector<KeepOutBox> read_keep_out(const YAML::Node& list, const std::string& origin) {
+  if (!list.IsSequence())
+    throw UsageError(fmt::format(
+        "cell file {}: keep_out must be a list of boxes {{name, min_mm: [x, y, z], max_mm: "
+        "[x, y, z]}}",
+        origin));
+  std::vector<KeepOutBox> boxes;
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    MapReader m(list[i], fmt::format("keep_out[{}]", i), origin);
+    KeepOutBox b;
+    b.name = m.text("name");
+    b.min_mm = m.vector<3>("min_mm");
+    b.max_mm = m.vector<3>("max_mm");
+    for (std::size_t k = 0; k < 3; ++k)
+      if (!(b.max_mm[k] > b.min_mm[k]))
+        m.fail(
+            fmt::format("keep_out[{}] ({}): max_mm must be above min_mm on every axis", i, b.name));
+    if (!names.insert(b.name).second)
+      m.fail(fmt::format("keep_out[{}]: the name {} is used twice", i, b.name));
+    m.finish();
+    boxes.push_back(std::move(b));
+  }
+  return boxes;
+}
+
+std::string keep_out_yaml(const std::vector<KeepOutBox>& boxes) {
+  if (boxes.empty()) return {};
+  std::string out = "keep_out:\n";
+  for (const KeepOutBox& b : boxes)
+    out += fmt::format("  - name: \"{}\"\n    min_mm: [{}, {}, {}]\n    max_mm: [{}, {}, {}]\n",
+                       b.name, b.min_mm[0], b.min_mm[1], b.min_mm[2], b.max_mm[0], b.max_mm[1],
+                       b.max_mm[2]);
+  return out;
+}
+
+// --------------------------------------------------------------------------------------
+
 ContainerGeometry read_container(MapReader m) {
   ContainerGeometry c;
   c.floor_centre_in_base_mm = m.vector<3>("floor_centre_in_base_mm");
@@ -241,6 +297,8 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
         if (!(band > 0 && band <= 5))
           m.fail("robot.convergence_band_deg must be 6 numbers in (0, 5]");
     }
+    read_speed_scale(m, c.robot);
+    read_home_height(m, c.robot);
     m.finish();
   }
   {
@@ -268,6 +326,7 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
   }
   if (top.has("scale")) c.scale = read_scale(top.map("scale"), c.kind == "hardware");
   c.tolerance_mg = top.positive("tolerance_mg");
+  if (top.has("keep_out")) c.keep_out = read_keep_out(top.get("keep_out"), origin);
   top.finish();
   return c;
 }
@@ -306,6 +365,8 @@ std::string to_yaml(const CellConfig& c) {
                      c.robot.address, c.robot.egm_port, c.robot.feedback_timeout_ms);
   out += fmt::format("  egm_device: \"{}\"\n  comm_timeout_s: {}\n  convergence_band_deg: {}\n",
                      c.robot.egm_device, c.robot.comm_timeout_s, vec(c.robot.convergence_band_deg));
+  out += fmt::format("  speed_scale: {}\n", c.robot.speed_scale);
+  if (c.robot.home_height_mm) out += fmt::format("  home_height_mm: {}\n", *c.robot.home_height_mm);
   out += fmt::format(
       "camera:\n  device: \"{}\"\n  width_px: {}\n  height_px: {}\n  container_centre_px: {}\n  "
       "mm_per_px: {}\n",
@@ -327,6 +388,7 @@ std::string to_yaml(const CellConfig& c) {
       c.limits.min_target_mg, c.limits.max_target_mg, c.limits.edge_case_below_mg,
       c.limits.reserve_mg, c.limits.max_scoops, c.limits.max_pile_strokes, c.limits.max_shakes);
   out += fmt::format("tolerance_mg: {}\n", c.tolerance_mg);
+  out += keep_out_yaml(c.keep_out);
   return out;
 }
 

@@ -10,6 +10,7 @@
 
 #include "granular/common/angles.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/common/stop.hpp"
 #include "granular/supervisor/fine_tuner.hpp"
 #include "granular/supervisor/phase_timer.hpp"
 #include "granular/supervisor/scoop_geometry.hpp"
@@ -76,9 +77,33 @@ Supervisor::Supervisor(Clock& clock, CellConfig cell, CellPorts ports, store::Tr
                 store_.trials(TrialKind::shake, name, material));
 }
 
+bool last_dispense_aborted(const store::TrialStore& store, const std::string& cell) {
+  const auto all = store.dispenses();
+  for (auto it = all.rbegin(); it != all.rend(); ++it)
+    if (it->cell == cell) return it->state == store::DispenseState::aborted;
+  return false;
+}
+
+bool needs_recovery(const store::TrialStore& store, const std::string& cell) {
+  return !store.unfinished_dispenses().empty() || last_dispense_aborted(store, cell);
+}
+
+bool Supervisor::needs_recovery() const {
+  return supervisor::needs_recovery(store_, cell_.name);
+}
+
 int Supervisor::recover_unfinished() {
   const auto unfinished = store_.unfinished_dispenses();
-  if (unfinished.empty()) return 0;
+  if (unfinished.empty()) {
+    // A dispense stopped on request left the scoop as it was: empty it before the next one
+    // (its record stays `aborted`).
+    if (!last_dispense_aborted(store_, cell_.name)) return 0;
+    ports_.scale->stop_vibration();
+    ports_.robot->empty_into_source();
+    ports_.robot->go_home();
+    (void)ports_.scale->settled_mass_mg();
+    return 1;
+  }
   ports_.scale->stop_vibration();
   ports_.robot->empty_into_source();
   ports_.robot->go_home();
@@ -240,6 +265,34 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     adjust(run);
     transfer(run);
     finish(r.within_tolerance ? store::DispenseState::succeeded : store::DispenseState::failed);
+  } catch (const Aborted& e) {
+    // Stopped on request: the motor off by a board command first (the arm already holds
+    // where it is: the robot adapter answers the controller with its feedback), then the
+    // record of what reached the target. Nothing else moves; the next dispense's recovery
+    // empties the scoop into the source.
+    std::string motor = "the vibration motor was stopped by a board command";
+    try {
+      ports_.scale->stop_vibration();
+    } catch (const std::exception& stop) {
+      motor = std::string(
+                  "the vibration motor did not confirm the stop (the board's "
+                  "heartbeat failsafe stops it): ") +
+              stop.what();
+    }
+    if (!run.transferring) {
+      r.dispensed_mg = run.delivered_mg;
+      r.error_mg = r.dispensed_mg - request.target_mg;
+      r.message = fmt::format("{}; {:.2f} mg delivered to the target in {} portion(s); {}",
+                              e.what(), run.delivered_mg, r.portions, motor);
+    } else {
+      r.message = fmt::format(
+          "{} during the transfer: up to {:.2f} mg (the scoop's contents) may have reached the "
+          "target; {}",
+          e.what(), r.dispensed_mg, motor);
+    }
+    r.within_tolerance = false;
+    finish(store::DispenseState::aborted);
+    throw;
   } catch (const std::exception& e) {
     r.message = e.what();
     try {

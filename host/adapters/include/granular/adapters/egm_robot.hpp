@@ -38,7 +38,18 @@ struct EgmRobotSettings {
   /// Cooperative (the clock's activity: the in-process cell) or a thread of the client
   /// (real time: real cells and the rig, where planning a motion can take seconds).
   egm::EgmClient::KeepaliveMode keepalive_mode = egm::EgmClient::KeepaliveMode::cooperative;
+  /// Safe operation (cell_safety() fills these from a cell file): every planned motion is
+  /// replayed at this speed scale (0.1..1; motion_safety.hpp) and refused before anything
+  /// is sent when a point of the tool would enter a keep-out box; the scoop's dimensions
+  /// give the points checked.
+  double speed_scale = 1.0;
+  std::vector<supervisor::KeepOutBox> keep_out;
+  supervisor::ScooperConfig scooper{30.0, 18.0, 8.0, 140.0, 800.0};
 };
+
+/// `settings` with the cell's speed scale, keep-out boxes and scoop dimensions.
+[[nodiscard]] EgmRobotSettings cell_safety(EgmRobotSettings settings,
+                                           const supervisor::CellConfig& cell);
 
 class EgmRobot final : public RobotPort {
  public:
@@ -64,13 +75,17 @@ class EgmRobot final : public RobotPort {
   void transfer_to_target() override;
   void empty_into_source() override;
   [[nodiscard]] const motion::JointsDeg& joints() const { return q_; }
+  /// Motions refused for a keep-out box so far (nothing of them was sent).
+  [[nodiscard]] int keep_out_refusals() const { return keep_out_refusals_; }
 
  private:
   /// Plans and streams a motion. Returns the refusal (naming `what`) when it cannot be
-  /// planned (a PlanFailure, or an error of a throwing primitive such as UsageError):
-  /// nothing moved. EGM errors throw CellFault naming `what`; after a failed motion the
-  /// joints the next plan starts from are the hold reference the robot was left
-  /// converging to.
+  /// planned (a PlanFailure, or an error of a throwing primitive such as UsageError) or a
+  /// point of the tool would enter a keep-out box: nothing moved. The plan is replayed at
+  /// settings.speed_scale. A stop request (granular::Aborted) during the motion holds the
+  /// arm where it is (the hold reference becomes the feedback) and propagates. EGM errors throw
+  /// CellFault naming `what`; after a failed motion the joints the next plan starts from are the
+  /// hold reference the robot was left converging to.
   supervisor::Refusal try_run(
       const char* what, const std::function<motion::Planned<motion::JointTrajectory>()>& plan);
   /// try_run() that throws the refusal as PlanningRefused.
@@ -79,12 +94,13 @@ class EgmRobot final : public RobotPort {
   const motion::Primitives& primitives_;
   EgmRobotSettings settings_;
   motion::JointsDeg q_{};
+  int keep_out_refusals_ = 0;
 };
 
 /// The motion primitives of a cell: its source and target containers (floor centre in the
 /// robot base frame, inner diameter, wall height) and the primitive settings of
-/// default_motion_data_dir()/primitives.yaml. Throws granular::UsageError when the settings
-/// cannot be read.
+/// default_motion_data_dir()/primitives.yaml (with the cell's robot.home_height_mm when it
+/// sets one). Throws granular::UsageError when the settings cannot be read.
 [[nodiscard]] motion::Primitives primitives_for(const supervisor::CellConfig& cell);
 
 }  // namespace granular::adapters

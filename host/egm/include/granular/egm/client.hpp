@@ -126,6 +126,14 @@ class EgmClient {
     return hold_;
   }
 
+  /// Stops the arm where it is: the hold reference becomes the last feedback received (the
+  /// keepalive answers with it from now on), not the end of the motion that was streaming.
+  /// For a motion abandoned on a stop request. No-op before any feedback.
+  void hold_at_feedback() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (last_feedback_) hold_ = last_feedback_;
+  }
+
   ~EgmClient();
   EgmClient(const EgmClient&) = delete;
   EgmClient& operator=(const EgmClient&) = delete;

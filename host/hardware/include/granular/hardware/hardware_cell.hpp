@@ -38,7 +38,17 @@ class HardwareCell final : public supervisor::CellSession {
   std::unique_ptr<Parts> parts_;
 };
 
-/// `backends` with open_hardware set to HardwareCell when it has none.
+/// Probes each part of a hardware cell separately for `granular status`: the board
+/// (identity and protocol, its calibration flag, its fault counters; ready when it answers,
+/// is calibrated and has no active fault), the MT-SICS balance if the cell has one, the
+/// robot (an EGM session: a packet within 1 s with motors on, RAPID and EGM running) and the
+/// camera (one image). A part that is down is reported with the reason; never throws for
+/// one (UsageError for a simulated cell file).
+[[nodiscard]] std::vector<supervisor::PartStatus> probe_hardware_cell(
+    const supervisor::CellConfig& config);
+
+/// `backends` with open_hardware set to HardwareCell (and probe_hardware to
+/// probe_hardware_cell) when it has none.
 [[nodiscard]] supervisor::CellBackends with_hardware_cell(supervisor::CellBackends backends);
 
 }  // namespace granular::hardware

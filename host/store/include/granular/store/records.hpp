@@ -117,8 +117,9 @@ struct TrialRecord : TrialHeader {
   return scoop && scoop->inscoop_before_mg < 0.5;
 }
 
-/// The state of a dispense in the store.
-enum class DispenseState { running, succeeded, failed, recovered };
+/// The state of a dispense in the store. `aborted`: stopped on request (Ctrl-C, SIGTERM,
+/// `granular stop`); its result fields hold what had been delivered to the target.
+enum class DispenseState { running, succeeded, failed, recovered, aborted };
 [[nodiscard]] const char* to_string(DispenseState state);
 /// Throws std::invalid_argument for an unknown name.
 [[nodiscard]] DispenseState dispense_state_from_string(const std::string& name);

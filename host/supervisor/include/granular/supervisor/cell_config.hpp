@@ -4,7 +4,9 @@
 // and the example host/supervisor/cells/simulated.yaml (the built-in cell written out).
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace granular::supervisor {
 
@@ -50,6 +52,24 @@ struct RobotConfig {
   double comm_timeout_s = 1.0;
   /// The RAPID module's convergence band per joint, +/- this many degrees (each in (0, 5]).
   std::array<double, 6> convergence_band_deg{0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
+  /// Optional `robot.speed_scale` (0.1..1, default 1): every motion is replayed this much
+  /// slower in time (same path); the CLI's --speed-scale overrides it. First runs of a new
+  /// cell use 0.25 (docs/real-cell.md).
+  double speed_scale = 1.0;
+  /// Optional `robot.home_height_mm`: the scoop floor's height above the source floor at
+  /// home (the scoop level above the source's centre); unset: the primitive settings'
+  /// value (80 mm). `granular teach --point home` writes it.
+  std::optional<double> home_height_mm = std::nullopt;
+};
+
+/// A region the tool must never enter, an axis-aligned box in the robot base frame (mm):
+/// the cell file's optional `keep_out` list. Every planned motion is checked against every
+/// box before it is sent (host/adapters: the flange, the tool between flange and scoop, and
+/// the scoop's floor corners along the whole trajectory).
+struct KeepOutBox {
+  std::string name;
+  std::array<double, 3> min_mm{};
+  std::array<double, 3> max_mm{};
 };
 
 struct CameraConfig {
@@ -99,6 +119,7 @@ struct CellConfig {
   ScaleConfig scale;
   LimitsConfig limits;
   double tolerance_mg = 0;
+  std::vector<KeepOutBox> keep_out;  ///< optional `keep_out` boxes (none by default)
 
   [[nodiscard]] bool simulated() const { return kind == "simulated"; }
 };

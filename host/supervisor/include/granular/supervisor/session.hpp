@@ -63,6 +63,13 @@ class ModelSet {
                      const std::string& material) = 0;
 };
 
+/// One part of a cell as `granular status` reports it: ready, or why not.
+struct PartStatus {
+  std::string part;    ///< board, scale, robot, camera, store, models
+  bool ready = false;  ///< the part can be used now
+  std::string detail;  ///< what was seen (or why it is not ready)
+};
+
 struct CellBackends {
   /// Opens the in-process simulated cell. Throws UsageError for bad options.
   std::function<std::unique_ptr<CellSession>(const CellConfig&, const SimulatedCellOptions&)>
@@ -71,6 +78,10 @@ struct CellBackends {
   std::function<std::unique_ptr<CellSession>(const CellConfig&)> open_hardware;
   /// Builds the models of a cell and material from the store (fitted, or not ready).
   std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)> make_models;
+  /// Probes each part of a hardware cell on its own (board, scale, robot, camera), so that
+  /// one part down does not hide the others; never throws for a part that does not answer.
+  /// Empty when this build has no drivers.
+  std::function<std::vector<PartStatus>(const CellConfig&)> probe_hardware;
   /// The world mismatches the simulated cell offers, for `granular bench --list-mismatches`.
   std::vector<MismatchInfo> mismatches;
 };

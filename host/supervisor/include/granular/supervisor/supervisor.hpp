@@ -60,8 +60,13 @@ class Supervisor {
              SupervisorSettings settings = {});
 
   /// Unfinished dispenses in the store (a crash): empties the scoop into the source, goes
-  /// home, re-tares, and marks each as recovered. Returns how many there were.
+  /// home, re-tares, and marks each as recovered. Returns how many there were. After a
+  /// dispense of this cell that was stopped on request (the last one is `aborted`) it
+  /// empties the scoop and goes home too (returns 1; the record stays aborted).
   int recover_unfinished();
+  /// Whether the recovery motions of recover_unfinished() would run (the CLI asks a person
+  /// before they start on a hardware cell). Reads the store only.
+  [[nodiscard]] bool needs_recovery() const;
 
   /// Checks the request against the cell's limits and the source's contents (reads the
   /// scale only; nothing moves). Returns the settled source mass.
@@ -72,7 +77,10 @@ class Supervisor {
   /// Runs one dispense. Refuses (UsageError, before anything moves) as check_request does,
   /// and if unfinished dispenses have not been recovered. Throws CellFault on a cell fault
   /// or when the limits (scoops, shakes) run out; the store then holds the dispense as
-  /// failed. After a successful dispense the models take its trials (online update).
+  /// failed. Throws granular::Aborted when a stop is requested (common/stop.hpp): the motor
+  /// is stopped by a board command and the store holds the dispense as aborted with what
+  /// had been delivered to the target. After a successful dispense the models take its trials
+  /// (online update).
   DispenseResult dispense(const DispenseRequest& request, const ProgressSink& progress = {});
 
   [[nodiscard]] const TimingModel& timing() const { return timing_; }
@@ -136,6 +144,13 @@ class Supervisor {
   SupervisorSettings settings_;
   TimingModel timing_;
 };
+
+/// Whether a dispense on `cell` would first run the crash-recovery motions
+/// (Supervisor::recover_unfinished): the store holds an unfinished dispense, or the cell's
+/// last dispense was stopped on request (aborted). Reads the store only.
+[[nodiscard]] bool needs_recovery(const store::TrialStore& store, const std::string& cell);
+/// The store's last dispense of `cell` was stopped on request.
+[[nodiscard]] bool last_dispense_aborted(const store::TrialStore& store, const std::string& cell);
 
 /// One dispense as the CLI and the bench run it: the supervisor gets `ports` without the truth
 /// probe unless the strategy reads the truth (oracle), so gpr and the baselines decide as on a
