@@ -30,3 +30,12 @@ granular_add_gtest(test_rig_cli SOURCES test_rig_cli.cpp
                    LABELS hil slow TIMEOUT 420
                    PROPERTIES RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE)
 add_dependencies(test_rig_cli granular)
+
+# Ctrl-C during a real rig dispense, then the next dispense (some 3-5 min of real time): runs
+# alone, as RigCli's dispense.
+granular_add_gtest(test_rig_safe_stop SOURCES test_rig_safe_stop.cpp
+                   LIBS granular::rig_launch granular::rig_link granular::rig_cli granular::can
+                        granular::store
+                   LABELS hil slow TIMEOUT 600
+                   PROPERTIES RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE)
+add_dependencies(test_rig_safe_stop granular ${GRANULAR_RIG_PROGRAMS})

@@ -115,12 +115,21 @@ TEST_F(RigCli, StatusAndAShortDispenseAgainstTheRig) {
   ASSERT_EQ(r.status, 0) << r.output;
   const auto cell = (dir_ / "hil.yaml").string();
 
-  const RunResult status = granular({"status", "--cell", cell}, dir_ / "status.log", 30000ms);
+  const RunResult status =
+      granular({"status", "--cell", cell, "--store", (dir_ / "store.sqlite").string()},
+               dir_ / "status.log", 30000ms);
   if (status.output.find("no drivers for a hardware cell") != std::string::npos) {
     GTEST_SKIP() << "this build of granular cannot open a hardware cell: " << status.output;
   }
-  ASSERT_EQ(status.status, 0) << status.output;
   std::printf("granular status against the rig:\n%s", status.output.c_str());
+  // Every part of the rig is up; a fresh store has no trained models, so status says so and
+  // exits 1 naming only them.
+  for (const char* part : {"board: ready: ", "robot: ready: ", "camera: ready: ", "store: ready: "})
+    EXPECT_NE(status.output.find(part), std::string::npos) << part << "\n" << status.output;
+  EXPECT_NE(status.output.find("calibrated, faults active 0x0000"), std::string::npos)
+      << status.output;
+  EXPECT_NE(status.output.find("not ready: models"), std::string::npos) << status.output;
+  ASSERT_EQ(status.status, 1) << status.output;
 
   // A short dispense, end to end across processes; the world's truth is the referee.
   SteadyClock clock;
