@@ -1,11 +1,14 @@
 // The control socket of a running granular (`granular stop`): stop and status requests,
-// bad requests answered with an error, one owner per cell.
+// bad requests answered with an error, one owner per cell; and the run's log file.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 #include "common/scratch.hpp"
 #include "granular/cli/control_socket.hpp"
+#include "granular/cli/run_log.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/common/stop.hpp"
 
@@ -67,4 +70,34 @@ TEST_F(ControlSocketTest, OneOwnerPerCellAndNothingToStopWhenNoneRuns) {
   }
   EXPECT_FALSE(std::filesystem::exists(path)) << "the socket file was left behind";
   gc::ControlSocket again(path, "dispense");  // free again
+}
+
+TEST_F(ControlSocketTest, ARunLogIsATimestampedFileInTheStateDirectory) {
+  std::filesystem::path path;
+  {
+    gc::RunLog log("dispense", "info", gc::ProgressMode::none);
+    path = log.path();
+    log.progress("scoop 1: 73.2 mg in the scoop");
+    log.info("detail");
+  }
+  EXPECT_EQ(path.parent_path(), dir_ / "logs");
+  EXPECT_NE(path.filename().string().find("-dispense.log"), std::string::npos) << path;
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  EXPECT_NE(text.find("Z info scoop 1: 73.2 mg in the scoop"), std::string::npos) << text;
+  EXPECT_NE(text.find("run ended after"), std::string::npos) << text;
+  {
+    gc::RunLog quiet("train", "warn", gc::ProgressMode::none);
+    quiet.info("not written");
+    quiet.warn("written");
+    std::ifstream q(quiet.path());
+    std::stringstream qs;
+    qs << q.rdbuf();
+    EXPECT_EQ(qs.str().find("not written"), std::string::npos) << qs.str();
+    EXPECT_NE(qs.str().find("warning written"), std::string::npos) << qs.str();
+  }
+  EXPECT_THROW(gc::RunLog("x", "chatty", gc::ProgressMode::none), granular::UsageError);
+  EXPECT_THROW((void)gc::progress_mode_from_string("loud"), granular::UsageError);
 }

@@ -73,9 +73,10 @@ TEST(RigSafeStop, CtrlCStopsTheMotorByACommandRecordsAbortedAndTheNextDispenseRu
   opt.log_path = log.string();
   ChildProcess first(dispense_args(cell, store_path, "40"), opt);
   // Baseline in the regular case: one scoop, then shakes with the motor on.
-  ASSERT_TRUE(wait_until(clock, 240000ms, [&] {
-    return !first.running() || link.vibration_duty() > 0.0;
-  })) << "the motor never ran:\n" << read_all(log);
+  ASSERT_TRUE(
+      wait_until(clock, 240000ms, [&] { return !first.running() || link.vibration_duty() > 0.0; }))
+      << "the motor never ran:\n"
+      << read_all(log);
   ASSERT_TRUE(first.running()) << read_all(log);
   ASSERT_EQ(::kill(first.pid(), SIGINT), 0);
   const auto sent = clock.now();
@@ -86,7 +87,8 @@ TEST(RigSafeStop, CtrlCStopsTheMotorByACommandRecordsAbortedAndTheNextDispenseRu
               alive_when_off ? "yes" : "no");
   RecordProperty("motor_off_after_sigint_ms", std::to_string(off_ms));
   EXPECT_LT(off_ms, 250.0);
-  ASSERT_TRUE(wait_until(clock, 10000ms, [&] { return !first.running(); }, 10ms))
+  ASSERT_TRUE(wait_until(
+      clock, 10000ms, [&] { return !first.running(); }, 10ms))
       << "the dispense did not exit after SIGINT";
   const std::string out1 = read_all(log);
   EXPECT_EQ(first.exit_status().value_or(-1), 130) << out1;
@@ -114,8 +116,10 @@ TEST(RigSafeStop, CtrlCStopsTheMotorByACommandRecordsAbortedAndTheNextDispenseRu
   args.push_back("--yes");
   args.push_back("--json");
   ChildProcess second(args, opt2);
-  ASSERT_TRUE(wait_until(clock, 330000ms, [&] { return !second.running(); }, 20ms))
-      << "the next dispense hung:\n" << read_all(log2);
+  ASSERT_TRUE(wait_until(
+      clock, 330000ms, [&] { return !second.running(); }, 20ms))
+      << "the next dispense hung:\n"
+      << read_all(log2);
   const std::string out2 = read_all(log2);
   ASSERT_EQ(second.exit_status().value_or(-1), 0) << out2;
   clock.sleep_for(300ms);  // the truth is published every 100 ms

@@ -5,8 +5,10 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
+#include <vector>
 
 #include "granular/cli/control_socket.hpp"
 #include "granular/common/errors.hpp"
@@ -30,6 +32,20 @@ spdlog::level::level_enum level_from_string(const std::string& name) {
     if (name == n) return l;
   throw UsageError("--log-level must be trace, debug, info, warn, error or off, not " + name);
 }
+/// Keeps the newest kKeptLogs - 1 run logs of `dir` (the names sort by their UTC time).
+void prune_logs(const std::filesystem::path& dir) {
+  constexpr std::size_t kKeptLogs = 200;
+  std::vector<std::filesystem::path> logs;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("granular-", 0) == 0 && e.path().extension() == ".log") logs.push_back(e.path());
+  }
+  if (logs.size() < kKeptLogs) return;
+  std::sort(logs.begin(), logs.end());
+  for (std::size_t i = 0; i + kKeptLogs - 1 < logs.size(); ++i)
+    std::filesystem::remove(logs[i], ec);
+}
 }  // namespace
 
 RunLog::RunLog(const std::string& command, const std::string& level, ProgressMode progress)
@@ -43,6 +59,7 @@ RunLog::RunLog(const std::string& command, const std::string& level, ProgressMod
   const auto dir = state_directory() / "logs";
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
+  prune_logs(dir);
   path_ = dir / fmt::format("granular-{}-{}-{}.log", stamp, ::getpid(), command);
   try {
     auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path_.string(), true);

@@ -20,9 +20,10 @@ enum class ProgressMode { automatic, plain, none };
 [[nodiscard]] ProgressMode progress_mode_from_string(const std::string& name);
 
 /// The log of one run: state_directory()/logs/granular-YYYYMMDDTHHMMSSZ-PID-COMMAND.log,
-/// opened at construction, with every line timestamped (UTC, ms). `level` is one of
-/// trace, debug, info, warn, error, off (UsageError otherwise). It becomes spdlog's
-/// default logger while it lives, so library code may log with spdlog::info() as well.
+/// opened at construction (the 200 newest run logs are kept, older ones removed), with every line
+/// timestamped (UTC, ms). `level` is one of trace, debug, info, warn, error, off (UsageError
+/// otherwise). It becomes spdlog's default logger while it lives, so library code may log with
+/// spdlog::info() as well.
 class RunLog {
  public:
   RunLog(const std::string& command, const std::string& level, ProgressMode progress);
