@@ -38,3 +38,8 @@ granular_add_gtest(test_cell_camera SOURCES test_camera_calibration.cpp
   LIBS granular::cell granular::adapters granular::supervisor granular::world granular::perception
        granular::opencv_imgcodecs
   LABELS integration)
+
+# Safe operation on the in-process cell: a stop request during a dispense, the next
+# dispense after it, a keep-out box (two baseline dispenses: some seconds).
+granular_add_gtest(test_cell_safe_stop SOURCES test_safe_stop.cpp
+  LIBS granular::cell granular::adapters granular::supervisor granular::world LABELS integration)

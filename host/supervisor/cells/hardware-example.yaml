@@ -42,6 +42,8 @@ robot:
   comm_timeout_s: 1          # optional (default 1, 0.1..60) s: the RAPID module's \CommTimeout
   convergence_band_deg: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]  # optional (default 0.1 each, (0, 5]) deg: +/- per joint, the module's band_j1..band_j6
   max_reference_deviation_deg: 10  # optional (default 10, 0.5..45) deg: the host never sends a reference further than this from the feedback. 10 covers the servo lag and some 20 ms of network delay at the planned speeds; for a slower link add 0.2 deg per ms of end-to-end delay (ping the controller from the cell PC, round trip)
+  speed_scale: 0.25          # optional (default 1, 0.1..1): every motion replayed this much slower on the same path; 0.25 for the first runs of a new cell (docs/real-cell.md), --speed-scale overrides it
+  home_height_mm: 80         # optional (default 80, 20..400) mm: the scoop floor's height above the source floor at home; granular teach --point home writes it
 camera:
   device: "/dev/video0"      # a V4L2 device (v4l2-ctl --list-devices) or a folder of PNG images
   width_px: 640              # px: a frame size the camera offers (v4l2-ctl --list-formats-ext)
@@ -64,3 +66,7 @@ limits:
   max_pile_strokes: 12       # per scoop (0: never build piles)
   max_shakes: 400            # per dispense, then a cell fault
 tolerance_mg: 1              # mg: +/- around the target that counts as a hit
+keep_out:                    # optional: boxes in the base frame (mm) that no planned motion may enter (flange, tool and scoop checked along every trajectory)
+  - name: "shelf"            # a label the refusal names: here a shelf right of the robot
+    min_mm: [100, -450, 0]  # mm, base frame: the box's lowest corner (x, y, z); measure with the scoop's tip jogged to the object's corners
+    max_mm: [350, -300, 400]  # mm, base frame: the highest corner; every axis above min_mm

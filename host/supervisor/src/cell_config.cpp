@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -28,7 +29,7 @@ const std::map<std::string, std::vector<std::string>>& known_keys() {
   static const std::map<std::string, std::vector<std::string>> keys = {
       {"",
        {"name", "kind", "source", "target", "material", "scooper", "can", "robot", "camera",
-        "scale", "limits", "tolerance_mg"}},
+        "scale", "limits", "tolerance_mg", "keep_out"}},
       {"source", {"floor_centre_in_base_mm", "inner_diameter_mm", "wall_height_mm"}},
       {"target", {"floor_centre_in_base_mm", "inner_diameter_mm", "wall_height_mm"}},
       {"material", {"name", "density_mg_per_mm3"}},
@@ -37,7 +38,7 @@ const std::map<std::string, std::vector<std::string>>& known_keys() {
       {"can", {"interface", "node_id"}},
       {"robot",
        {"address", "egm_port", "feedback_timeout_ms", "egm_device", "comm_timeout_s",
-        "convergence_band_deg", "max_reference_deviation_deg"}},
+        "convergence_band_deg", "max_reference_deviation_deg", "speed_scale", "home_height_mm"}},
       {"camera",
        {"device", "width_px", "height_px", "container_centre_px", "mm_per_px", "exposure_ms",
         "white_balance_k", "calibration"}},
@@ -45,6 +46,7 @@ const std::map<std::string, std::vector<std::string>>& known_keys() {
        {"mm_per_px", "rotation_deg", "camera_matrix", "distortion", "rms_px", "images",
         "calibrated_utc"}},
       {"scale", {"kind", "device", "baud", "tcp"}},
+      {"keep_out[]", {"name", "min_mm", "max_mm"}},
       {"limits",
        {"min_target_mg", "max_target_mg", "edge_case_below_mg", "reserve_mg", "max_scoops",
         "max_pile_strokes", "max_shakes"}},
@@ -60,7 +62,8 @@ class MapReader {
       : node_(node), path_(std::move(path)), origin_(origin) {
     if (!node_.IsMap())
       fail(path_.empty() ? "the file must be a YAML map" : path_ + " must be a map");
-    const auto section = known_keys().find(path_);
+    // A list's items share one key list: keep_out[2] is read as keep_out[].
+    const auto section = known_keys().find(std::regex_replace(path_, std::regex(R"(\[\d+\])"), "[]"));
     if (section == known_keys().end())
       throw std::logic_error("cell file schema: no key list for section " + path_);
     known_ = &section->second;
@@ -231,6 +234,62 @@ CameraCalibration read_camera_calibration(MapReader m) {
   return k;
 }
 
+// --- Safe operation: robot.speed_scale and the keep_out boxes -------------------------
+
+constexpr double kMinSpeedScale = 0.1;
+
+void read_speed_scale(MapReader& robot, RobotConfig& out) {
+  if (!robot.has("speed_scale")) return;
+  out.speed_scale = robot.number("speed_scale");
+  if (!(out.speed_scale >= kMinSpeedScale && out.speed_scale <= 1.0))
+    robot.fail(fmt::format("robot.speed_scale must be in 0.1..1, not {}", out.speed_scale));
+}
+
+void read_home_height(MapReader& robot, RobotConfig& out) {
+  if (!robot.has("home_height_mm")) return;
+  out.home_height_mm = robot.number("home_height_mm");
+  if (!(*out.home_height_mm >= 20 && *out.home_height_mm <= 400))
+    robot.fail(fmt::format("robot.home_height_mm must be in 20..400, not {}", *out.home_height_mm));
+}
+
+std::vector<KeepOutBox> read_keep_out(const YAML::Node& list, const std::string& origin) {
+  if (!list.IsSequence())
+    throw UsageError(fmt::format(
+        "cell file {}: keep_out must be a list of boxes {{name, min_mm: [x, y, z], max_mm: "
+        "[x, y, z]}}",
+        origin));
+  std::vector<KeepOutBox> boxes;
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    MapReader m(list[i], fmt::format("keep_out[{}]", i), origin);
+    KeepOutBox b;
+    b.name = m.text("name");
+    b.min_mm = m.vector<3>("min_mm");
+    b.max_mm = m.vector<3>("max_mm");
+    for (std::size_t k = 0; k < 3; ++k)
+      if (!(b.max_mm[k] > b.min_mm[k]))
+        m.fail(
+            fmt::format("keep_out[{}] ({}): max_mm must be above min_mm on every axis", i, b.name));
+    if (!names.insert(b.name).second)
+      m.fail(fmt::format("keep_out[{}]: the name {} is used twice", i, b.name));
+    m.finish();
+    boxes.push_back(std::move(b));
+  }
+  return boxes;
+}
+
+std::string keep_out_yaml(const std::vector<KeepOutBox>& boxes) {
+  if (boxes.empty()) return {};
+  std::string out = "keep_out:\n";
+  for (const KeepOutBox& b : boxes)
+    out += fmt::format("  - name: \"{}\"\n    min_mm: [{}, {}, {}]\n    max_mm: [{}, {}, {}]\n",
+                       b.name, b.min_mm[0], b.min_mm[1], b.min_mm[2], b.max_mm[0], b.max_mm[1],
+                       b.max_mm[2]);
+  return out;
+}
+
+// --------------------------------------------------------------------------------------
+
 ContainerGeometry read_container(MapReader m) {
   ContainerGeometry c;
   c.floor_centre_in_base_mm = m.vector<3>("floor_centre_in_base_mm");
@@ -326,6 +385,8 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
             c.robot.max_reference_deviation_deg <= 45))
         m.fail("robot.max_reference_deviation_deg must be in 0.5..45");
     }
+    read_speed_scale(m, c.robot);
+    read_home_height(m, c.robot);
     m.finish();
   }
   {
@@ -360,6 +421,7 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
   }
   if (top.has("scale")) c.scale = read_scale(top.map("scale"), c.kind == "hardware");
   c.tolerance_mg = top.positive("tolerance_mg");
+  if (top.has("keep_out")) c.keep_out = read_keep_out(top.get("keep_out"), origin);
   top.finish();
   return c;
 }
@@ -399,6 +461,8 @@ std::string to_yaml(const CellConfig& c) {
   out += fmt::format("  egm_device: \"{}\"\n  comm_timeout_s: {}\n  convergence_band_deg: {}\n",
                      c.robot.egm_device, c.robot.comm_timeout_s, vec(c.robot.convergence_band_deg));
   out += fmt::format("  max_reference_deviation_deg: {}\n", c.robot.max_reference_deviation_deg);
+  out += fmt::format("  speed_scale: {}\n", c.robot.speed_scale);
+  if (c.robot.home_height_mm) out += fmt::format("  home_height_mm: {}\n", *c.robot.home_height_mm);
   out += fmt::format(
       "camera:\n  device: \"{}\"\n  width_px: {}\n  height_px: {}\n  container_centre_px: {}\n  "
       "mm_per_px: {}\n",
@@ -432,6 +496,7 @@ std::string to_yaml(const CellConfig& c) {
       c.limits.min_target_mg, c.limits.max_target_mg, c.limits.edge_case_below_mg,
       c.limits.reserve_mg, c.limits.max_scoops, c.limits.max_pile_strokes, c.limits.max_shakes);
   out += fmt::format("tolerance_mg: {}\n", c.tolerance_mg);
+  out += keep_out_yaml(c.keep_out);
   return out;
 }
 

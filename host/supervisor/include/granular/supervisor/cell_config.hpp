@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace granular::supervisor {
 
@@ -55,6 +56,14 @@ struct RobotConfig {
   /// from the robot's feedback (any joint). The feedback trails the reference by the servo
   /// lag and the network's delay, so a cell with a long end-to-end delay needs more.
   double max_reference_deviation_deg = 10.0;
+  /// Optional `robot.speed_scale` (0.1..1, default 1): every motion is replayed this much
+  /// slower in time (same path); the CLI's --speed-scale overrides it. First runs of a new
+  /// cell use 0.25 (docs/real-cell.md).
+  double speed_scale = 1.0;
+  /// Optional `robot.home_height_mm`: the scoop floor's height above the source floor at
+  /// home (the scoop level above the source's centre); unset: the primitive settings'
+  /// value (80 mm). `granular teach --point home` writes it.
+  std::optional<double> home_height_mm = std::nullopt;
 };
 
 /// The camera model `granular camera calibrate` measured on a chessboard laid on the
@@ -68,6 +77,16 @@ struct CameraCalibration {
   double rms_px = 0;                      ///< optional: the fit's reprojection error
   int images = 0;                         ///< optional: how many views it used
   std::string calibrated_utc;             ///< optional: when
+};
+
+/// A region the tool must never enter, an axis-aligned box in the robot base frame (mm):
+/// the cell file's optional `keep_out` list. Every planned motion is checked against every
+/// box before it is sent (host/adapters: the flange, the tool between flange and scoop, and
+/// the scoop's floor corners along the whole trajectory).
+struct KeepOutBox {
+  std::string name;
+  std::array<double, 3> min_mm{};
+  std::array<double, 3> max_mm{};
 };
 
 struct CameraConfig {
@@ -122,6 +141,7 @@ struct CellConfig {
   ScaleConfig scale;
   LimitsConfig limits;
   double tolerance_mg = 0;
+  std::vector<KeepOutBox> keep_out;  ///< optional `keep_out` boxes (none by default)
 
   [[nodiscard]] bool simulated() const { return kind == "simulated"; }
 };
