@@ -10,6 +10,6 @@ function(granular_add_benchmark name)
   granular_warnings(${name})
 endfunction()
 
-foreach(component firmware gpr motion egm perception world cell)
+foreach(component firmware gpr motion egm perception world cell balance)
   add_subdirectory(${component})
 endforeach()

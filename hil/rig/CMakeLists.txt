@@ -56,8 +56,9 @@ granular_rig_program(world granular::world)
 granular_rig_program(mcu granular::firmware_sim granular::can granular::rig_faults)
 granular_rig_program(robot granular::robot_sim)
 granular_rig_program(camera granular::rig_camera granular::opencv_core)
+granular_rig_program(balance granular::balance_sim)
 
 # `granular rig up` starts these programs: build them with granular.
-foreach(role world mcu robot camera)
+foreach(role world mcu robot camera balance)
   add_dependencies(granular granular-rig-${role})
 endforeach()

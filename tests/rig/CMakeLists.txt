@@ -30,3 +30,12 @@ granular_add_gtest(test_rig_cli SOURCES test_rig_cli.cpp
                    LABELS hil slow TIMEOUT 420
                    PROPERTIES RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE)
 add_dependencies(test_rig_cli granular)
+
+# The rig with its MT-SICS balance (`--scale mt-sics`): a whole dispense weighed by the
+# balance. Serial like RigCli's dispense, for the same reason.
+granular_add_gtest(test_rig_balance SOURCES test_rig_balance.cpp
+                   LIBS granular::rig_launch granular::rig_link granular::supervisor granular::can
+                        granular::protocol nlohmann_json::nlohmann_json
+                   LABELS hil slow TIMEOUT 420
+                   PROPERTIES RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE)
+add_dependencies(test_rig_balance granular)

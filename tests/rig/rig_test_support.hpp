@@ -5,15 +5,18 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "granular/can/bus_factory.hpp"
 #include "granular/common/clock.hpp"
 #include "granular/protocol/codec.hpp"
+#include "granular/rig/child_process.hpp"
 #include "granular/rig/launcher.hpp"
 
 namespace granular::rig::test {
@@ -57,6 +60,33 @@ inline bool wait_until(Clock& clock, std::chrono::milliseconds timeout,
     clock.wait_for_activity(clock.now() + std::chrono::milliseconds(1));
   }
   return true;
+}
+
+struct RunResult {
+  int status = -1;
+  std::string output;
+};
+
+/// Runs `granular ARGS...` of this build to completion (killed after `timeout`).
+inline RunResult granular(const std::vector<std::string>& args, const std::filesystem::path& log,
+                          std::chrono::milliseconds timeout = std::chrono::milliseconds(20000)) {
+  std::vector<std::string> argv = {
+      (std::filesystem::path(GRANULAR_BINARY_DIR) / "bin" / "granular").string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  ChildOptions opt;
+  opt.log_path = log.string();
+  ChildProcess p(argv, opt);
+  SteadyClock clock;
+  const auto deadline = clock.now() + timeout;
+  while (p.running() && clock.now() < deadline) clock.sleep_for(std::chrono::milliseconds(10));
+  RunResult r;
+  r.status = p.running() ? -1 : p.exit_status().value_or(-1);
+  p.terminate();
+  std::ifstream f(log);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  r.output = ss.str();
+  return r;
 }
 
 /// A member of the rig's CAN bus that records every frame, decoded.

@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "granular/rig/child_process.hpp"
 #include "granular/rig/endpoints.hpp"
 #include "granular/rig/world_link.hpp"
 #include "rig_test_support.hpp"
@@ -16,33 +15,8 @@ namespace granular::rig {
 namespace {
 
 using namespace std::chrono_literals;
-
-struct RunResult {
-  int status = -1;
-  std::string output;
-};
-
-/// Runs `granular ARGS...` of this build to completion (killed after `timeout`).
-RunResult granular(const std::vector<std::string>& args, const std::filesystem::path& log,
-                   std::chrono::milliseconds timeout = 20000ms) {
-  std::vector<std::string> argv = {
-      (std::filesystem::path(GRANULAR_BINARY_DIR) / "bin" / "granular").string()};
-  argv.insert(argv.end(), args.begin(), args.end());
-  ChildOptions opt;
-  opt.log_path = log.string();
-  ChildProcess p(argv, opt);
-  SteadyClock clock;
-  const auto deadline = clock.now() + timeout;
-  while (p.running() && clock.now() < deadline) clock.sleep_for(10ms);
-  RunResult r;
-  r.status = p.running() ? -1 : p.exit_status().value_or(-1);
-  p.terminate();
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.output = ss.str();
-  return r;
-}
+using test::granular;
+using test::RunResult;
 
 /// True when `granular --help` lists the subcommand `name`.
 bool has_command(const std::string& name, const std::filesystem::path& dir) {

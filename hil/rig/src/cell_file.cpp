@@ -22,6 +22,11 @@ supervisor::CellConfig rig_cell_config(const RigEndpoints& e) {
   c.material.density_mg_per_mm3 = w.at("density_mg_per_mm3");
   c.can.interface = e.can_uri;
   c.can.node_id = e.node_id;
+  if (e.balance_tcp_port != 0) {
+    // The rig's balance weighs; the board keeps the vibration motor.
+    c.scale.kind = "mt-sics";
+    c.scale.tcp = "127.0.0.1:" + std::to_string(e.balance_tcp_port);
+  }
   c.robot.address = "127.0.0.1";
   c.robot.egm_port = e.egm_host_port;
   // The rig's controller is a process on a shared machine: a host-side feedback timeout of

@@ -40,6 +40,10 @@ void print_rig(const RigEndpoints& e, const std::filesystem::path& dir,
   if (e.egm_host_port != 0)
     std::printf("  EGM     the host listens on 127.0.0.1:%u\n", e.egm_host_port);
   if (!e.camera_dir.empty()) std::printf("  camera  %s\n", e.camera_dir.c_str());
+  if (e.balance_tcp_port != 0)
+    std::printf(
+        "  balance MT-SICS on tcp 127.0.0.1:%u and serial %s (the board drives the motor)\n",
+        e.balance_tcp_port, e.balance_device.c_str());
   std::printf("  world   %s, %.1f mg in the source container\n", e.material.c_str(),
               e.initial_mass_mg);
   for (const auto& [role, pid] : e.pids)
@@ -165,6 +169,12 @@ void add_rig_commands(CLI::App& app) {
   up->add_option("--camera-period-s", s.camera_period_s, "Seconds between camera frames")
       ->check(CLI::Range(0.02, 60.0))
       ->capture_default_str();
+  up->add_option("--scale", s.scale,
+                 "What weighs: board (the board's load cell over CAN) or mt-sics (a simulated "
+                 "MT-SICS balance on TCP and a pseudo-terminal weighs the same pan; the cell file "
+                 "says scale: {kind: mt-sics, tcp: ...}; the board still drives the motor)")
+      ->check(CLI::IsMember({"board", "mt-sics"}))
+      ->capture_default_str();
   add_can_fault_options(*up, s.can_faults);
   up->add_flag("--detach", o->detach,
                "Leave the rig running in the background (stop: granular rig down)");
@@ -187,7 +197,9 @@ void add_rig_commands(CLI::App& app) {
                                        "--egm-comm-timeout-s",
                                        fmt::format("{}", o->settings.egm_comm_timeout_s),
                                        "--camera-period-s",
-                                       fmt::format("{}", o->settings.camera_period_s)};
+                                       fmt::format("{}", o->settings.camera_period_s),
+                                       "--scale",
+                                       o->settings.scale};
       if (!o->cell_file.empty())
         args.insert(args.end(), {"--cell", std::filesystem::absolute(o->cell_file).string()});
       if (!o->settings.material.empty())

@@ -30,6 +30,8 @@ void write_endpoints(const std::filesystem::path& path, const RigEndpoints& e) {
   out << YAML::Key << "node_id" << YAML::Value << static_cast<int>(e.node_id);
   out << YAML::Key << "egm_host_port" << YAML::Value << e.egm_host_port;
   out << YAML::Key << "camera_dir" << YAML::Value << e.camera_dir.string();
+  out << YAML::Key << "balance_tcp_port" << YAML::Value << e.balance_tcp_port;
+  out << YAML::Key << "balance_device" << YAML::Value << e.balance_device;
   out << YAML::Key << "material" << YAML::Value << e.material;
   out << YAML::Key << "initial_mass_mg" << YAML::Value << e.initial_mass_mg;
   out << YAML::Key << "world" << YAML::Value << YAML::BeginMap;
@@ -53,6 +55,8 @@ RigEndpoints read_endpoints(const std::filesystem::path& path) {
     e.node_id = static_cast<std::uint8_t>(node);
     e.egm_host_port = n["egm_host_port"].as<std::uint16_t>();
     e.camera_dir = n["camera_dir"].as<std::string>();
+    if (n["balance_tcp_port"]) e.balance_tcp_port = n["balance_tcp_port"].as<std::uint16_t>();
+    if (n["balance_device"]) e.balance_device = n["balance_device"].as<std::string>();
     e.material = n["material"].as<std::string>();
     e.initial_mass_mg = n["initial_mass_mg"].as<double>();
     e.launcher_pid = static_cast<pid_t>(n["launcher_pid"].as<long>());

@@ -85,6 +85,8 @@ Rig Rig::start(const RigSettings& s) {
   if (s.node_id < 1 || s.node_id > 15) throw UsageError("rig: node id must be 1..15");
   if (s.camera && !(s.camera_period_s > 0.0)) throw UsageError("rig: camera period must be > 0 s");
   s.can_faults.validate();
+  if (s.scale != "board" && s.scale != "mt-sics")
+    throw UsageError("rig: scale must be board or mt-sics, not '" + s.scale + "'");
   std::error_code ec;
   std::filesystem::create_directories(s.dir, ec);
   if (ec) throw UsageError("rig: cannot create " + s.dir.string() + ": " + ec.message());
@@ -167,6 +169,13 @@ Rig Rig::start(const RigSettings& s) {
     rig.endpoints_.can_uri = can;
     rig.endpoints_.node_id = s.node_id;
 
+    if (s.scale == "mt-sics") {
+      auto balance =
+          launch("balance", {"--offset-counts", number(wf.at("scale_offset_counts")),
+                             "--gain-counts-per-mg", number(wf.at("scale_gain_counts_per_mg"))});
+      rig.endpoints_.balance_tcp_port = static_cast<std::uint16_t>(std::stoi(balance["tcp_port"]));
+      rig.endpoints_.balance_device = balance["device"];
+    }
     if (s.robot) {
       const std::uint16_t egm = s.egm_host_port != 0 ? s.egm_host_port : find_free_udp_ports(2);
       launch("robot", {"--egm-host-port", std::to_string(egm), "--comm-timeout-s",

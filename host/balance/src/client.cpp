@@ -43,7 +43,11 @@ std::optional<Response> MtSicsClient::next_response(Nanoseconds deadline) {
     const Nanoseconds now = clock_.now();
     if (now >= deadline) return std::nullopt;
     const auto left_ms = std::chrono::duration_cast<milliseconds>(deadline - now).count() + 1;
-    lines_.feed(link_->read_some(static_cast<int>(std::min<long long>(left_ms, 100))));
+    // Short polls, and the clock's due activities between them: a balance's `S` may take
+    // seconds, and the host's other periodic work (the board's 50 ms heartbeat on the same
+    // clock) must keep running meanwhile, or the board fails safe and refuses the motor.
+    lines_.feed(link_->read_some(static_cast<int>(std::min<long long>(left_ms, 2))));
+    clock_.wait_for_activity(clock_.now());
   }
 }
 

@@ -22,6 +22,10 @@ struct RigEndpoints {
   std::uint16_t egm_host_port = 0;
   /// Folder the simulated camera writes its PNG frames to; empty: no camera.
   std::filesystem::path camera_dir;
+  /// The rig's MT-SICS balance (`--scale mt-sics`): its TCP port on 127.0.0.1 and the serial
+  /// side of its pseudo-terminal; 0 and empty when the board's load cell is the scale.
+  std::uint16_t balance_tcp_port = 0;
+  std::string balance_device;
   /// Material preset and initial mass in the source container of the world.
   std::string material;
   double initial_mass_mg = 0.0;
@@ -32,7 +36,7 @@ struct RigEndpoints {
   std::map<std::string, double> world_facts;
   /// Pid of the launcher that supervises the rig (SIGTERM to it stops the rig).
   pid_t launcher_pid = 0;
-  /// Pid of each rig process by role: world, mcu, robot, camera.
+  /// Pid of each rig process by role: world, mcu, robot, camera, balance.
   std::map<std::string, pid_t> pids;
 };
 

@@ -9,6 +9,8 @@
 //   granular-rig-mcu     the firmware application on the simulated board, on a CAN bus
 //   granular-rig-robot   the simulated IRB120 controller, EGM over UDP on loopback
 //   granular-rig-camera  writes the world's camera images as PNG frames into a folder
+//   granular-rig-balance (--scale mt-sics) an MT-SICS balance weighing the world's pan, on
+//                        TCP and a pseudo-terminal
 // Each runs in its own process group and dies with the thread that started it
 // (PR_SET_PDEATHSIG), so no rig process outlives a failed or killed test or launcher.
 #include <chrono>
@@ -43,6 +45,10 @@ struct RigSettings {
   /// The host's EGM keepalive answers every robot packet between motions, so a session
   /// ends only when the host really stops replying.
   double egm_comm_timeout_s = 1.0;
+  /// What weighs: "board" (the simulated board's load cell over CAN) or "mt-sics" (also a
+  /// simulated MT-SICS balance, granular-rig-balance, weighing the same pan; the board keeps
+  /// the vibration motor).
+  std::string scale = "board";
   /// Run the camera; seconds between frames.
   bool camera = true;
   double camera_period_s = 0.5;
@@ -70,7 +76,7 @@ class Rig {
 
   [[nodiscard]] const RigEndpoints& endpoints() const { return endpoints_; }
   [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
-  /// The log file of a role ("world", "mcu", "robot", "camera").
+  /// The log file of a role ("world", "mcu", "robot", "camera", "balance").
   [[nodiscard]] std::filesystem::path log_file(const std::string& role) const;
   /// Empty while every process runs, else the role of one that exited.
   [[nodiscard]] std::string exited_process();
