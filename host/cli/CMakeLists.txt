@@ -5,12 +5,14 @@
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/granular/cli/version.hpp @ONLY)
 
 # `granular dispense | status | train | store`: the supervisor's commands over CellBackends;
-# `granular scale`: an MT-SICS laboratory balance (host/balance).
+# `granular scale`: an MT-SICS laboratory balance (host/balance) and the board's load cell
+# (calibrate, identify: host/endeffector).
 add_library(granular_cli_commands STATIC src/supervisor_commands.cpp src/scale_commands.cpp)
 add_library(granular::cli_commands ALIAS granular_cli_commands)
 target_include_directories(granular_cli_commands PUBLIC include)
 target_link_libraries(granular_cli_commands PUBLIC granular::supervisor CLI11::CLI11
-                      PRIVATE granular::balance fmt::fmt nlohmann_json::nlohmann_json)
+                      PRIVATE granular::balance granular::endeffector granular::can fmt::fmt
+                              nlohmann_json::nlohmann_json)
 granular_warnings(granular_cli_commands)
 
 add_executable(granular src/main.cpp)

@@ -142,3 +142,29 @@ TEST(ScaleCliOptions, BadOptionsAreUsageErrors) {
   EXPECT_THROW(run({"scale", "read", "--tcp", "h:1", "--samples", "many"}), CLI::ParseError);
   EXPECT_THROW(run({"scale"}), CLI::ParseError);
 }
+
+TEST(ScaleCliOptions, CalibrateAndIdentifyNeedAHardwareCellWhoseBoardWeighs) {
+  EXPECT_THROW(run({"scale", "calibrate", "--cell", "c.yaml"}), CLI::ParseError)
+      << "--mass-mg is required";
+  EXPECT_THROW(run({"scale", "identify"}), CLI::ParseError) << "--cell is required";
+  granular::supervisor::CellConfig cell = granular::supervisor::builtin_simulated_cell();
+  const auto simulated = granular::testing::scratch_dir() / "simulated-cell.yaml";
+  std::ofstream(simulated) << granular::supervisor::to_yaml(cell);
+  EXPECT_NE(usage_error({"scale", "calibrate", "--cell", simulated.string(), "--mass-mg", "20000"})
+                .find("is a simulated cell"),
+            std::string::npos);
+  cell.kind = "hardware";
+  cell.scale.kind = "mt-sics";
+  cell.scale.tcp = "127.0.0.1:1";
+  const auto balance = granular::testing::scratch_dir() / "balance-weighs-cell.yaml";
+  std::ofstream(balance) << granular::supervisor::to_yaml(cell);
+  EXPECT_NE(usage_error({"scale", "identify", "--cell", balance.string()})
+                .find("weighs on an MT-SICS balance"),
+            std::string::npos);
+  EXPECT_NE(usage_error({"scale", "calibrate", "--cell", balance.string(), "--mass-mg", "-3"})
+                .find("--mass-mg must be > 0"),
+            std::string::npos);
+  EXPECT_NE(usage_error({"scale", "identify", "--cell", balance.string(), "--record-s", "1"})
+                .find("--record-s must be 2..60"),
+            std::string::npos);
+}

@@ -8,3 +8,9 @@ granular_add_gtest(test_endeffector_sim_board
   SOURCES test_client_with_sim_board.cpp
   LIBS granular::endeffector granular::can granular::firmware_sim
   LABELS unit)
+
+# `granular scale calibrate|identify`'s procedures against the simulated board.
+granular_add_gtest(test_endeffector_board_calibration
+  SOURCES test_board_calibration.cpp
+  LIBS granular::endeffector granular::can granular::firmware_sim
+  LABELS unit)

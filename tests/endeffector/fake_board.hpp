@@ -26,6 +26,7 @@ class FakeBoard {
 
   // ----- script
   std::uint8_t protocol_major = p::kProtocolVersionMajor;
+  std::uint8_t firmware_minor = 3;
   bool silent = false;                          ///< answers nothing, sends nothing
   std::map<p::MessageKind, p::Result> results;  ///< forced Ack results by command
   std::map<p::MessageKind, bool> ignore;        ///< commands never acknowledged
@@ -124,7 +125,7 @@ class FakeBoard {
     p::Identity id;
     id.sequence = m.sequence;
     id.firmware_major = 0;
-    id.firmware_minor = 3;
+    id.firmware_minor = firmware_minor;
     id.firmware_patch = 7;
     id.protocol_major = protocol_major;
     id.protocol_minor = 4;

@@ -73,6 +73,22 @@ TEST(EndEffectorClient, RefusesADifferentMajorVersionWithBothVersionsInTheMessag
   EXPECT_EQ(rig.board.host_heartbeats, before) << "no heartbeat to a refused board";
 }
 
+TEST(EndEffectorClient, RefusesFirmwareOlderThanTheMinimumAndNamesIt) {
+  Rig rig;
+  rig.board.firmware_minor = 1;  // 0.1.7: before the calibration page over CAN
+  try {
+    rig.client.connect();
+    FAIL() << "connected to a board with too old a firmware";
+  } catch (const CellFault& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("firmware 0.1.7, older than 0.2.0"), std::string::npos) << what;
+    EXPECT_NE(what.find("--target flash"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(rig.client.connected());
+  rig.board.firmware_minor = 2;
+  EXPECT_NO_THROW(rig.client.connect()) << "the minimum itself is accepted";
+}
+
 TEST(EndEffectorClient, ConnectToASilentBoardTimesOutClearly) {
   Rig rig;
   rig.board.silent = true;

@@ -81,8 +81,25 @@ FW_TEST(CalibrationStore, EveryCorruptionFallsBackToDefaultsWithItsReason) {
   page.bytes[1] ^= 0x10;
   FW_EXPECT_EQ(load_calibration(page).status, CalibrationLoadStatus::bad_magic);
   page.bytes[1] ^= 0x10;
-  page.bytes[4] = 2;
+  page.bytes[4] = 3;
   FW_EXPECT_EQ(load_calibration(page).status, CalibrationLoadStatus::bad_version);
+}
+
+FW_TEST(CalibrationStore, TheDateRoundTripsAndAVersion1PageStillLoads) {
+  PersistentCalibration c = sample();
+  c.calibration_date_days = 20'807;  // 2026-12-20
+  RamPage page;
+  FW_ASSERT_TRUE(save_calibration(page, c));
+  FW_EXPECT_EQ(load_calibration(page).calibration.calibration_date_days, 20'807);
+  // The same values in a version-1 page (32 bytes, CRC at 28): loads, without a date.
+  page.bytes[4] = 1;
+  page.bytes[6] = 32;
+  const std::uint32_t crc = crc32(page.bytes, 28);
+  for (int i = 0; i < 4; ++i) page.bytes[28 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  const CalibrationLoad v1 = load_calibration(page);
+  FW_EXPECT_EQ(v1.status, CalibrationLoadStatus::ok);
+  FW_EXPECT_EQ(v1.calibration.calibration_date_days, 0);
+  FW_EXPECT_TRUE(v1.calibration.scale.gain_mg_per_count == c.scale.gain_mg_per_count);
 }
 
 FW_TEST(CalibrationStore, ValidCrcButOutOfRangeValuesAreRefused) {

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "granular/balance_sim/simulated_balance.hpp"
+#include "granular/common/errors.hpp"
 #include "granular/hardware/hardware_cell.hpp"
 #include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"
@@ -54,6 +55,40 @@ TEST(HardwareCellOnRig, StatusScaleRobotAndCameraOverTheCellsTransports) {
 
   const auto scene = ports.perception->assess(1500.0);
   EXPECT_GT(scene.covered_fraction, 0.0) << "the camera sees material";
+}
+
+// A board fresh from flashing (blank calibration page): the cell connects and reports it,
+// but refuses to weigh a dispense with it and names the command that calibrates it.
+TEST(HardwareCellOnRig, AnUncalibratedBoardIsRefusedWithTheCommandThatCalibratesIt) {
+  auto settings = test::test_settings("hwcell-uncal", true, true);
+  settings.board_calibrated = false;
+  Rig rig = Rig::start(settings);
+  hardware::HardwareCell cell(rig_cell_config(rig.endpoints()));
+  std::map<std::string, std::string> status;
+  for (const auto& [k, v] : cell.status()) status[k] = v;
+  EXPECT_NE(status["calibration"].find("NOT calibrated"), std::string::npos)
+      << status["calibration"];
+  try {
+    (void)cell.ports();
+    FAIL() << "a dispense could weigh on an uncalibrated board";
+  } catch (const CellFault& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("not calibrated"), std::string::npos) << what;
+    EXPECT_NE(what.find("granular scale calibrate --cell"), std::string::npos) << what;
+  }
+
+  // The commissioned board of the other tests passes, and reports its pan.
+  auto calibrated = test::test_settings("hwcell-cal", true, true);
+  Rig rig2 = Rig::start(calibrated);
+  hardware::HardwareCell cell2(rig_cell_config(rig2.endpoints()));
+  EXPECT_NO_THROW((void)cell2.ports());
+  bool reported = false;
+  for (const auto& [k, v] : cell2.status()) {
+    if (k != "calibration") continue;
+    reported = true;
+    EXPECT_NE(v.find("pan 0.80 Hz, damping 0.800"), std::string::npos) << v;
+  }
+  EXPECT_TRUE(reported);
 }
 
 // A cell file with `scale: {kind: mt-sics, tcp: ...}`: the balance (hil/balance_sim, on TCP)

@@ -249,6 +249,16 @@ bool Application::set_pan_dynamics(float natural_hz, float damping) {
   return true;
 }
 
+bool Application::set_calibration_date(std::uint16_t days_since_1970) {
+  if (days_since_1970 == 0) {
+    count_fault(faults_.commands_refused);
+    return false;
+  }
+  persistent_.calibration_date_days = days_since_1970;
+  persist();
+  return true;
+}
+
 void Application::host_heartbeat(std::uint64_t now_us, bool actuators_enable,
                                  protocol::HostState state) {
   enable_ = actuators_enable && state != protocol::HostState::stopping;

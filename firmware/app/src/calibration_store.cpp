@@ -49,7 +49,11 @@ void encode_calibration(const PersistentCalibration& c,
   put_f32(page + 16, c.pan_natural_hz);
   put_f32(page + 20, c.pan_damping);
   put_f32(page + 24, c.low_pass_corner_hz);
-  put_u32(page + 28, crc32(page, 28));
+  page[28] = static_cast<std::uint8_t>(c.calibration_date_days & 0xFFU);
+  page[29] = static_cast<std::uint8_t>(c.calibration_date_days >> 8);
+  page[30] = 0;
+  page[31] = 0;
+  put_u32(page + 32, crc32(page, 32));
 }
 
 CalibrationLoad decode_calibration(const std::uint8_t (&page)[kCalibrationPageBytes]) {
@@ -66,11 +70,13 @@ CalibrationLoad decode_calibration(const std::uint8_t (&page)[kCalibrationPageBy
   }
   const auto version = static_cast<std::uint16_t>(page[4] | (page[5] << 8));
   const auto length = static_cast<std::uint16_t>(page[6] | (page[7] << 8));
-  if (version != kCalibrationVersion || length != kCalibrationPageBytes) {
+  const bool v1 = version == 1 && length == kCalibrationPageBytesV1;
+  if (!v1 && (version != kCalibrationVersion || length != kCalibrationPageBytes)) {
     result.status = CalibrationLoadStatus::bad_version;
     return result;
   }
-  if (get_u32(page + 28) != crc32(page, 28)) {
+  const std::size_t crc_at = v1 ? 28U : 32U;
+  if (get_u32(page + crc_at) != crc32(page, crc_at)) {
     result.status = CalibrationLoadStatus::bad_crc;
     return result;
   }
@@ -80,6 +86,7 @@ CalibrationLoad decode_calibration(const std::uint8_t (&page)[kCalibrationPageBy
   c.pan_natural_hz = get_f32(page + 16);
   c.pan_damping = get_f32(page + 20);
   c.low_pass_corner_hz = get_f32(page + 24);
+  if (!v1) c.calibration_date_days = static_cast<std::uint16_t>(page[28] | (page[29] << 8));
   if (!values_valid(c)) {
     result.status = CalibrationLoadStatus::invalid_values;
     return result;

@@ -205,6 +205,25 @@ void CanNode::handle(const M& m, std::uint64_t now_us) {
   } else if constexpr (kind == K::clear_faults) {
     app_.clear_faults(m.mask, now_us);
     ack(kind, m.sequence, p::Result::ok);
+  } else if constexpr (kind == K::pan_dynamics_set) {
+    const bool ok = app_.set_pan_dynamics(static_cast<float>(m.pan_natural_centihz) * 0.01F,
+                                          static_cast<float>(m.pan_damping_permille) * 0.001F);
+    ack(kind, m.sequence, ok ? p::Result::ok : p::Result::out_of_range);
+  } else if constexpr (kind == K::calibration_date_set) {
+    const bool ok = app_.set_calibration_date(m.calibration_date_days);
+    ack(kind, m.sequence, ok ? p::Result::ok : p::Result::out_of_range);
+  } else if constexpr (kind == K::calibration_info_request) {
+    const PersistentCalibration& c = app_.persistent_calibration();
+    p::CalibrationInfo info;
+    info.sequence = m.sequence;
+    info.calibrated = app_.calibrated();
+    info.calibration_date_days = c.calibration_date_days;
+    info.pan_natural_centihz =
+        static_cast<std::uint16_t>(std::lround(static_cast<double>(c.pan_natural_hz) * 100.0));
+    info.pan_damping_permille =
+        static_cast<std::uint16_t>(std::lround(static_cast<double>(c.pan_damping) * 1000.0));
+    send(info);
+    ack(kind, m.sequence, p::Result::ok);
   }
 }
 

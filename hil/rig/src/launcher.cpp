@@ -151,18 +151,14 @@ Rig Rig::start(const RigSettings& s) {
     const auto& wf = rig.endpoints_.world_facts;
     const double zero_counts = wf.at("scale_offset_counts") +
                                wf.at("scale_gain_counts_per_mg") * wf.at("scale_container_mass_mg");
-    std::vector<std::string> mcu_args = {"--can",
-                                         can,
-                                         "--node-id",
-                                         std::to_string(s.node_id),
-                                         "--calibration-offset-counts",
-                                         number(zero_counts),
-                                         "--calibration-gain-mg-per-count",
-                                         number(1.0 / wf.at("scale_gain_counts_per_mg")),
-                                         "--pan-natural-hz",
-                                         number(wf.at("scale_natural_hz")),
-                                         "--pan-damping",
-                                         number(wf.at("scale_damping"))};
+    std::vector<std::string> mcu_args = {"--can", can, "--node-id", std::to_string(s.node_id)};
+    if (s.board_calibrated) {
+      mcu_args.insert(
+          mcu_args.end(),
+          {"--calibration-offset-counts", number(zero_counts), "--calibration-gain-mg-per-count",
+           number(1.0 / wf.at("scale_gain_counts_per_mg")), "--pan-natural-hz",
+           number(wf.at("scale_natural_hz")), "--pan-damping", number(wf.at("scale_damping"))});
+    }
     const auto fault_args = s.can_faults.to_args();
     mcu_args.insert(mcu_args.end(), fault_args.begin(), fault_args.end());
     launch("mcu", mcu_args);

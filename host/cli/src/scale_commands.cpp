@@ -10,9 +10,17 @@
 #include <memory>
 #include <string>
 
+#include <poll.h>
+#include <unistd.h>
+
+#include <iostream>
+
 #include "granular/balance/client.hpp"
+#include "granular/can/bus_factory.hpp"
 #include "granular/common/clock.hpp"
 #include "granular/common/errors.hpp"
+#include "granular/endeffector/board_calibration.hpp"
+#include "granular/endeffector/end_effector_client.hpp"
 #include "granular/supervisor/cell_config.hpp"
 
 namespace granular::cli {
@@ -117,12 +125,130 @@ void run_info(const ScaleOptions& o) {
   std::fflush(stdout);
 }
 
+// ----- the board's load cell: calibrate, identify
+
+struct BoardOptions {
+  std::string cell_file;
+  double mass_mg = 0.0;
+  double record_s = 5.0;
+};
+
+/// The cell's board over its CAN bus, connected (identity, versions), heartbeat running.
+struct BoardLink {
+  explicit BoardLink(const supervisor::CellConfig& cell)
+      : bus(can::open_bus(cell.can.interface)),
+        client(clock, *bus, static_cast<std::uint8_t>(cell.can.node_id)) {
+    client.connect();
+  }
+  SteadyClock clock;
+  std::unique_ptr<can::CanBus> bus;
+  endeffector::EndEffectorClient client;
+};
+
+supervisor::CellConfig board_cell(const BoardOptions& o, const std::string& command) {
+  if (o.cell_file.empty())
+    throw UsageError(fmt::format("scale {}: --cell FILE is required", command));
+  supervisor::CellConfig cell = supervisor::load_cell_file(o.cell_file);
+  if (cell.simulated())
+    throw UsageError(fmt::format(
+        "scale {}: cell file {} is a simulated cell: its board is calibrated by the simulation",
+        command, o.cell_file));
+  if (cell.scale.mt_sics())
+    throw UsageError(fmt::format(
+        "scale {}: cell file {} weighs on an MT-SICS balance (scale.kind mt-sics); calibrate the "
+        "balance with its own adjustment, and the board's load cell only where it weighs "
+        "(scale.kind board)",
+        command, o.cell_file));
+  return cell;
+}
+
+/// Prints the instruction and waits for Enter (or the end of stdin) while the clock's
+/// activities (the board's heartbeat) keep running.
+endeffector::Instruct instruct_person(Clock& clock) {
+  return [&clock](const std::string& instruction) {
+    std::fprintf(stderr, "%s\n  press Enter when done ", instruction.c_str());
+    std::fflush(stderr);
+    for (;;) {
+      pollfd p{STDIN_FILENO, POLLIN, 0};
+      if (::poll(&p, 1, 0) != 0) break;  // a line, the end of input, or an error
+      clock.sleep_for(std::chrono::milliseconds(20));
+    }
+    std::string line;
+    std::getline(std::cin, line);
+    std::fputc('\n', stderr);
+  };
+}
+
+void run_calibrate(const BoardOptions& o) {
+  if (!(o.mass_mg > 0.0) || o.mass_mg > 1e6)
+    throw UsageError(fmt::format(
+        "scale calibrate: --mass-mg must be > 0 and at most 1000000, not {}", o.mass_mg));
+  const supervisor::CellConfig cell = board_cell(o, "calibrate");
+  BoardLink board(cell);
+  const unsigned today = endeffector::today_days_since_1970();
+  const endeffector::LoadCellCalibration c = endeffector::calibrate_load_cell(
+      board.client, o.mass_mg, today, instruct_person(board.clock));
+  const nlohmann::ordered_json out = {
+      {"calibrated", c.info.calibrated},
+      {"reference_mass_mg", o.mass_mg},
+      {"gain_counts_per_g", c.gain_counts_per_g},
+      {"calibration_date", endeffector::calendar_date(c.date_days)},
+      {"pan_natural_hz", c.info.pan_natural_hz},
+      {"pan_damping", c.info.pan_damping},
+  };
+  std::fputs((out.dump() + "\n").c_str(), stdout);
+  std::fflush(stdout);
+}
+
+void run_identify(const BoardOptions& o) {
+  if (!(o.record_s >= 2.0 && o.record_s <= 60.0))
+    throw UsageError(fmt::format("scale identify: --record-s must be 2..60, not {}", o.record_s));
+  const supervisor::CellConfig cell = board_cell(o, "identify");
+  BoardLink board(cell);
+  endeffector::PanIdentificationSettings s;
+  s.record_s = o.record_s;
+  const endeffector::PanIdentification id =
+      endeffector::identify_pan(board.client, board.clock, instruct_person(board.clock), s);
+  const nlohmann::ordered_json out = {
+      {"pan_natural_hz", id.natural_hz},
+      {"pan_damping", id.damping},
+      {"step_counts", std::round(id.step_counts)},
+      {"residual_counts", std::round(id.residual_counts * 100) / 100},
+      {"samples", id.samples},
+  };
+  std::fputs((out.dump() + "\n").c_str(), stdout);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 void add_scale_commands(CLI::App& app) {
-  CLI::App* scale =
-      app.add_subcommand("scale", "A laboratory balance that speaks MT-SICS (serial or TCP)");
+  CLI::App* scale = app.add_subcommand(
+      "scale",
+      "The cell's scale: an MT-SICS laboratory balance (read, info) or the board's load cell "
+      "(calibrate, identify)");
   scale->require_subcommand(1);
+
+  auto cal = std::make_shared<BoardOptions>();
+  CLI::App* calibrate = scale->add_subcommand(
+      "calibrate",
+      "Calibrate the board's load cell with a known weight: the empty pan, then the weight (it "
+      "asks for each; Enter goes on); stores gain, zero and today's date on the board");
+  calibrate->add_option("--cell", cal->cell_file, "Cell file of the hardware cell (its CAN bus)")
+      ->required();
+  calibrate->add_option("--mass-mg", cal->mass_mg, "The known weight, mg (e.g. 20000 for 20 g)")
+      ->required();
+  calibrate->callback([cal] { run_calibrate(*cal); });
+
+  auto ident = std::make_shared<BoardOptions>();
+  CLI::App* identify = scale->add_subcommand(
+      "identify",
+      "Identify the pan's natural frequency and damping from a step (you put a weight on while "
+      "the board records) and store them on the board for its settled-value estimate");
+  identify->add_option("--cell", ident->cell_file, "Cell file of the hardware cell (its CAN bus)")
+      ->required();
+  identify->add_option("--record-s", ident->record_s, "Seconds to record (2..60, default 5)");
+  identify->callback([ident] { run_identify(*ident); });
 
   auto read_options = std::make_shared<ScaleOptions>();
   CLI::App* read = scale->add_subcommand(

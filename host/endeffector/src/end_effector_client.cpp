@@ -1,5 +1,7 @@
 #include "granular/endeffector/end_effector_client.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -191,6 +193,8 @@ void EndEffectorClient::handle(const p::CanFrame& frame) {
       filter_reply_ = m;
     } else if constexpr (std::is_same_v<M, p::FaultStatus>) {
       fault_reply_ = m;
+    } else if constexpr (std::is_same_v<M, p::CalibrationInfo>) {
+      calibration_reply_ = m;
     } else if constexpr (std::is_same_v<M, p::RawSamplesHeader>) {
       raw_header_ = m;
       raw_counts_.assign(m.sample_count, 0);
@@ -292,6 +296,18 @@ BoardIdentity EndEffectorClient::connect() {
                     std::to_string(p::kProtocolVersionMinor) +
                     ": refusing a different major version (update the firmware or the host)");
   }
+  const auto version = [](unsigned a, unsigned b, unsigned c) { return (a << 16) | (b << 8) | c; };
+  if (version(m.firmware_major, m.firmware_minor, m.firmware_patch) <
+      version(kMinimumFirmwareMajor, kMinimumFirmwareMinor, kMinimumFirmwarePatch)) {
+    stop_heartbeat();
+    connected_ = false;
+    throw CellFault(fmt::format(
+        "{} runs firmware {}.{}.{}, older than {}.{}.{}, the minimum this host needs (the "
+        "calibration page over CAN): flash the board's firmware (docs/board.md: cmake --build "
+        "--preset firmware --target flash)",
+        who(), m.firmware_major, m.firmware_minor, m.firmware_patch, kMinimumFirmwareMajor,
+        kMinimumFirmwareMinor, kMinimumFirmwarePatch));
+  }
   connected_ = true;
   return id;
 }
@@ -318,6 +334,44 @@ CommandResult EndEffectorClient::calibrate_point(unsigned point, double referenc
   m.reference_mass_ug = static_cast<std::int32_t>(to_steps(
       reference_mass_mg, 1000.0, 0, p::kMaxReferenceMass_ug, "reference_mass_mg", "[0, 1e6] mg"));
   return command(m, timeouts_.settling_ack);
+}
+
+CommandResult EndEffectorClient::set_pan_dynamics(double natural_hz, double damping) {
+  p::PanDynamicsSet m;
+  m.sequence = next_sequence();
+  m.pan_natural_centihz = static_cast<std::uint16_t>(
+      to_steps(natural_hz, 100.0, p::kMinPanNaturalCentiHz, p::kMaxPanNaturalCentiHz,
+               "pan natural frequency", "[0.1, 50] Hz"));
+  m.pan_damping_permille = static_cast<std::uint16_t>(
+      to_steps(damping, 1000.0, p::kMinPanDampingPermille, p::kMaxPanDampingPermille, "pan damping",
+               "[0.02, 0.95]"));
+  return command(m, timeouts_.ack);
+}
+
+CommandResult EndEffectorClient::set_calibration_date(unsigned days_since_1970) {
+  p::CalibrationDateSet m;
+  m.sequence = next_sequence();
+  m.calibration_date_days =
+      static_cast<std::uint16_t>(to_steps(static_cast<double>(days_since_1970), 1.0, 1, 0xFFFF,
+                                          "calibration date", "1..65535 days since 1970-01-01"));
+  return command(m, timeouts_.ack);
+}
+
+Reply<CalibrationInfo> EndEffectorClient::calibration_info() {
+  p::CalibrationInfoRequest m;
+  m.sequence = next_sequence();
+  calibration_reply_.reset();
+  Reply<CalibrationInfo> reply;
+  reply.result = command(m, timeouts_.ack, [&] {
+    return calibration_reply_ && calibration_reply_->sequence == m.sequence;
+  });
+  if (reply.ok()) {
+    reply.value.calibrated = calibration_reply_->calibrated;
+    reply.value.calibration_date_days = calibration_reply_->calibration_date_days;
+    reply.value.pan_natural_hz = calibration_reply_->pan_natural_centihz / 100.0;
+    reply.value.pan_damping = calibration_reply_->pan_damping_permille / 1000.0;
+  }
+  return reply;
 }
 
 Reply<FilterSettings> EndEffectorClient::get_filter_config() {

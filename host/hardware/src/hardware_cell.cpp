@@ -15,6 +15,7 @@
 #include "granular/common/errors.hpp"
 #include "granular/egm/client.hpp"
 #include "granular/egm/transport.hpp"
+#include "granular/endeffector/board_calibration.hpp"
 #include "granular/endeffector/end_effector_client.hpp"
 #include "granular/motion/primitives.hpp"
 #include "granular/perception/camera.hpp"
@@ -64,6 +65,7 @@ struct HardwareCell::Parts {
   /// With `scale.kind: mt-sics`: the laboratory balance weighs, the board still vibrates.
   std::optional<balance::MtSicsClient> balance;
   std::optional<adapters::BalanceScale> balance_scale;
+  bool calibration_checked = false;  ///< the board reported itself calibrated
   motion::Primitives primitives;
   egm::UdpTransport egm_transport;
   egm::EgmClient egm_client;
@@ -133,7 +135,34 @@ const supervisor::CellConfig& HardwareCell::config() const {
   return parts_->config;
 }
 
+namespace {
+/// The board's calibration page, asked again when the link lost the request or its answer.
+endeffector::Reply<endeffector::CalibrationInfo> read_calibration(
+    endeffector::EndEffectorClient& client) {
+  endeffector::Reply<endeffector::CalibrationInfo> info;
+  for (int attempt = 0; attempt < HardwareCell::kConnectAttempts; ++attempt) {
+    info = client.calibration_info();
+    if (info.ok() || info.result.status == endeffector::CommandStatus::rejected) break;
+  }
+  return info;
+}
+
+}  // namespace
+
 supervisor::CellPorts HardwareCell::ports() {
+  // The board's load cell weighs: refuse to work with it uncalibrated (its defaults are no
+  // one's pan), and say how to calibrate it.
+  if (!parts_->balance_scale && !parts_->calibration_checked) {
+    const auto info = read_calibration(parts_->client);
+    if (!info.ok())
+      throw CellFault("cannot read the board's calibration page: " + info.result.message);
+    if (!info.value.calibrated)
+      throw CellFault(
+          "the board's load cell is not calibrated, so it cannot weigh a dispense: calibrate it "
+          "with a known weight, `granular scale calibrate --cell CELL_FILE --mass-mg M`, then "
+          "identify its pan, `granular scale identify --cell CELL_FILE` (docs/real-cell.md)");
+    parts_->calibration_checked = true;
+  }
   supervisor::CellPorts ports;
   ports.scale = parts_->balance_scale ? static_cast<supervisor::ScalePort*>(&*parts_->balance_scale)
                                       : &*parts_->scale;
@@ -162,6 +191,16 @@ std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
                              p.balance->description()));
   } else {
     lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
+  }
+  if (const auto info = read_calibration(p.client); info.ok()) {
+    lines.emplace_back(
+        "calibration",
+        info.value.calibrated
+            ? fmt::format("board load cell calibrated ({}), pan {:.2f} Hz, damping {:.3f}",
+                          endeffector::calendar_date(info.value.calibration_date_days),
+                          info.value.pan_natural_hz, info.value.pan_damping)
+            : std::string("board load cell NOT calibrated: granular scale calibrate --cell "
+                          "CELL_FILE --mass-mg M"));
   }
   const auto q = p.egm_client.read_feedback();
   lines.emplace_back(

@@ -202,6 +202,9 @@ static_assert(detail::fields_match<Emergency>() && detail::fields_match<BoardHea
               detail::fields_match<FilterConfigSet>() && detail::fields_match<FilterConfigGet>() &&
               detail::fields_match<RawSamplesRequest>() &&
               detail::fields_match<IdentityRequest>() &&
-              detail::fields_match<FaultStatusRequest>() && detail::fields_match<ClearFaults>());
+              detail::fields_match<FaultStatusRequest>() && detail::fields_match<ClearFaults>() &&
+              detail::fields_match<CalibrationInfo>() && detail::fields_match<PanDynamicsSet>() &&
+              detail::fields_match<CalibrationDateSet>() &&
+              detail::fields_match<CalibrationInfoRequest>());
 
 }  // namespace granular::protocol

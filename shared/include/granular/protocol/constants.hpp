@@ -44,5 +44,10 @@ inline constexpr std::uint8_t kMinTelemetryPeriodMs = 5;
 inline constexpr std::uint8_t kMaxTelemetryPeriodMs = 250;
 /// Two-point calibration reference mass limit (1000 g).
 inline constexpr std::int32_t kMaxReferenceMass_ug = 1'000'000'000;
+/// The pan's dynamics the settled-value estimator accepts: 0.1..50 Hz, damping 0.02..0.95.
+inline constexpr std::uint16_t kMinPanNaturalCentiHz = 10;
+inline constexpr std::uint16_t kMaxPanNaturalCentiHz = 5000;
+inline constexpr std::uint16_t kMinPanDampingPermille = 20;
+inline constexpr std::uint16_t kMaxPanDampingPermille = 950;
 
 }  // namespace granular::protocol

@@ -66,8 +66,12 @@ enum class MessageKind : std::uint8_t {
   identity_request,
   fault_status_request,
   clear_faults,
+  calibration_info,
+  pan_dynamics_set,
+  calibration_date_set,
+  calibration_info_request,
 };
-inline constexpr std::size_t kMessageCount = 24;
+inline constexpr std::size_t kMessageCount = 28;
 
 struct MessageDescriptor {
   MessageKind kind;
@@ -266,6 +270,28 @@ inline constexpr SignalDescriptor kClearFaults[] = {
     sequence(),
     u("mask", 8, 16, 1, kAllFaultBits, 1.0, "", "latched fault bits to clear"),
 };
+inline constexpr SignalDescriptor kCalibrationInfo[] = {
+    sequence(),
+    flag("calibrated", 8, "1 when a valid two-point calibration is in use"),
+    u("calibration_date_days", 16, 16, 0, kU16, 1.0, "d",
+      "day of the last calibration, days since 1970-01-01 (0: no date recorded)"),
+    u("pan_natural_centihz", 32, 16, kMinPanNaturalCentiHz, kMaxPanNaturalCentiHz, 0.01, "Hz",
+      "the pan's natural frequency the settled-value estimator uses"),
+    u("pan_damping_permille", 48, 16, kMinPanDampingPermille, kMaxPanDampingPermille, 0.001, "",
+      "the pan's damping ratio the settled-value estimator uses"),
+};
+inline constexpr SignalDescriptor kPanDynamicsSet[] = {
+    sequence(),
+    u("pan_natural_centihz", 8, 16, kMinPanNaturalCentiHz, kMaxPanNaturalCentiHz, 0.01, "Hz",
+      "the pan's identified natural frequency"),
+    u("pan_damping_permille", 24, 16, kMinPanDampingPermille, kMaxPanDampingPermille, 0.001, "",
+      "the pan's identified damping ratio (underdamped)"),
+};
+inline constexpr SignalDescriptor kCalibrationDateSet[] = {
+    sequence(),
+    u("calibration_date_days", 8, 16, 1, kU16, 1.0, "d",
+      "day of the calibration just made, days since 1970-01-01"),
+};
 
 template <std::size_t N>
 constexpr std::uint8_t n(const SignalDescriptor (&)[N]) {
@@ -337,6 +363,18 @@ inline constexpr MessageDescriptor kMessages[kMessageCount] = {
     {MessageKind::clear_faults, "ClearFaults", 0x1B, detail::kToBoard, true, 3,
      detail::kClearFaults, detail::n(detail::kClearFaults),
      "clear latched faults whose cause has gone; a fault still present stays latched"},
+    {MessageKind::calibration_info, "CalibrationInfo", 0x0F, detail::kToHost, false, 8,
+     detail::kCalibrationInfo, detail::n(detail::kCalibrationInfo),
+     "answers CalibrationInfoRequest: what the calibration page holds"},
+    {MessageKind::pan_dynamics_set, "PanDynamicsSet", 0x1C, detail::kToBoard, true, 5,
+     detail::kPanDynamicsSet, detail::n(detail::kPanDynamicsSet),
+     "store the pan's identified dynamics in the calibration page (the settled-value "
+     "estimator restarts with them)"},
+    {MessageKind::calibration_date_set, "CalibrationDateSet", 0x1D, detail::kToBoard, true, 3,
+     detail::kCalibrationDateSet, detail::n(detail::kCalibrationDateSet),
+     "store the date of the calibration in the calibration page"},
+    {MessageKind::calibration_info_request, "CalibrationInfoRequest", 0x1E, detail::kToBoard, true,
+     1, detail::kSequenceOnly, 1, "the board answers CalibrationInfo then Ack"},
 };
 
 /// The descriptor of a message kind. O(1).

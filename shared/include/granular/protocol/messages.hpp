@@ -246,6 +246,43 @@ struct ClearFaults {
   static constexpr auto fields() { return std::tuple{&ClearFaults::sequence, &ClearFaults::mask}; }
 };
 
+struct CalibrationInfo {
+  static constexpr MessageKind kKind = MessageKind::calibration_info;
+  std::uint8_t sequence = 0;
+  bool calibrated = false;
+  std::uint16_t calibration_date_days = 0;  ///< days since 1970-01-01, 0: none
+  std::uint16_t pan_natural_centihz = 250;
+  std::uint16_t pan_damping_permille = 300;
+  static constexpr auto fields() {
+    return std::tuple{&CalibrationInfo::sequence, &CalibrationInfo::calibrated,
+                      &CalibrationInfo::calibration_date_days,
+                      &CalibrationInfo::pan_natural_centihz,
+                      &CalibrationInfo::pan_damping_permille};
+  }
+};
+
+struct PanDynamicsSet {
+  static constexpr MessageKind kKind = MessageKind::pan_dynamics_set;
+  std::uint8_t sequence = 0;
+  std::uint16_t pan_natural_centihz = 250;
+  std::uint16_t pan_damping_permille = 300;
+  static constexpr auto fields() {
+    return std::tuple{&PanDynamicsSet::sequence, &PanDynamicsSet::pan_natural_centihz,
+                      &PanDynamicsSet::pan_damping_permille};
+  }
+};
+
+struct CalibrationDateSet {
+  static constexpr MessageKind kKind = MessageKind::calibration_date_set;
+  std::uint8_t sequence = 0;
+  std::uint16_t calibration_date_days = 1;  ///< days since 1970-01-01
+  static constexpr auto fields() {
+    return std::tuple{&CalibrationDateSet::sequence, &CalibrationDateSet::calibration_date_days};
+  }
+};
+
+using CalibrationInfoRequest = SequenceOnlyCommand<MessageKind::calibration_info_request>;
+
 /// Calls f(M{}) with a default-constructed value of the typed struct M of `kind` (so a
 /// generic lambda learns the type). Used by the codec's dispatch() and by tests to cover
 /// every message. Returns false for a value outside the enum.
@@ -323,6 +360,18 @@ constexpr bool with_message_type(MessageKind kind, F&& f) {
       return true;
     case MessageKind::clear_faults:
       f(ClearFaults{});
+      return true;
+    case MessageKind::calibration_info:
+      f(CalibrationInfo{});
+      return true;
+    case MessageKind::pan_dynamics_set:
+      f(PanDynamicsSet{});
+      return true;
+    case MessageKind::calibration_date_set:
+      f(CalibrationDateSet{});
+      return true;
+    case MessageKind::calibration_info_request:
+      f(CalibrationInfoRequest{});
       return true;
   }
   return false;

@@ -97,6 +97,9 @@ class Application {
   bool set_low_pass_corner(float corner_hz);
   /// The pan's dynamics for the settled estimator; persisted. False if out of range.
   bool set_pan_dynamics(float natural_hz, float damping);
+  /// Records the day of the calibration (days since 1970-01-01, > 0) in the calibration page.
+  /// False (counted as refused) for day 0.
+  bool set_calibration_date(std::uint16_t days_since_1970);
 
   // --- host link ---
   /// A host heartbeat arrived.

@@ -28,7 +28,8 @@ namespace granular::firmware {
 
 /// Firmware version reported in Identity.
 inline constexpr std::uint8_t kFirmwareVersionMajor = 0;
-inline constexpr std::uint8_t kFirmwareVersionMinor = 1;
+inline constexpr std::uint8_t kFirmwareVersionMinor =
+    2;  ///< 2: calibration date, pan dynamics over CAN
 inline constexpr std::uint8_t kFirmwareVersionPatch = 0;
 
 class CanNode {

@@ -45,6 +45,9 @@ struct RigSettings {
   /// The host's EGM keepalive answers every robot packet between motions, so a session
   /// ends only when the host really stops replying.
   double egm_comm_timeout_s = 1.0;
+  /// The board comes commissioned for its pan (calibrated, pan dynamics identified), as
+  /// installed in a cell; false: a board fresh from flashing (blank calibration page).
+  bool board_calibrated = true;
   /// What weighs: "board" (the simulated board's load cell over CAN) or "mt-sics" (also a
   /// simulated MT-SICS balance, granular-rig-balance, weighing the same pan; the board keeps
   /// the vibration motor).

@@ -56,6 +56,14 @@ struct Reply {
   [[nodiscard]] bool ok() const { return result.ok(); }
 };
 
+/// The oldest board firmware this host works with: 0.2.0 is the first that stores the pan's
+/// dynamics and the calibration date over CAN (PanDynamicsSet, CalibrationDateSet) and
+/// reports its calibration page (CalibrationInfo), which `granular scale calibrate|identify`
+/// and the dispense's calibration check need.
+inline constexpr std::uint8_t kMinimumFirmwareMajor = 0;
+inline constexpr std::uint8_t kMinimumFirmwareMinor = 2;
+inline constexpr std::uint8_t kMinimumFirmwarePatch = 0;
+
 struct BoardIdentity {
   std::uint8_t firmware_major = 0, firmware_minor = 0, firmware_patch = 0;
   std::uint8_t protocol_major = 0, protocol_minor = 0;
@@ -81,6 +89,14 @@ struct SettledEstimate {
   bool converged = false;
   std::uint16_t board_time_ms = 0;
   Nanoseconds received_at{0};
+};
+
+/// What the board's calibration page holds (CalibrationInfo).
+struct CalibrationInfo {
+  bool calibrated = false;
+  std::uint16_t calibration_date_days = 0;  ///< days since 1970-01-01; 0: no date recorded
+  double pan_natural_hz = 0.0;
+  double pan_damping = 0.0;
 };
 
 struct BoardStatus {
@@ -159,9 +175,11 @@ class EndEffectorClient {
   EndEffectorClient& operator=(const EndEffectorClient&) = delete;
 
   /// Starts the heartbeat (actuators disabled), asks for the board's identity and checks
-  /// its protocol version. Throws granular::CellFault if the board does not answer (naming
-  /// the bus and node), or if its protocol major version differs from this host's (naming
-  /// both versions); the heartbeat keeps running unless the version is refused.
+  /// its protocol and firmware versions. Throws granular::CellFault if the board does not
+  /// answer (naming the bus and node), if its protocol major version differs from this
+  /// host's (naming both versions), or if its firmware is older than kMinimumFirmware*
+  /// (naming both versions and how to flash); the heartbeat keeps running unless the board
+  /// is refused.
   BoardIdentity connect();
   [[nodiscard]] bool connected() const { return connected_; }
   [[nodiscard]] const std::optional<BoardIdentity>& identity() const { return identity_; }
@@ -181,6 +199,13 @@ class EndEffectorClient {
   /// One point of the two-point calibration (point 1 or 2) with the known mass on the pan
   /// (0..1e6 mg). The Ack of point 2 carries the gain in result.detail.
   CommandResult calibrate_point(unsigned point, double reference_mass_mg);
+  /// Stores the pan's identified dynamics (0.1..50 Hz, damping 0.02..0.95, rounded to
+  /// 0.01 Hz and 0.001) in the board's calibration page.
+  CommandResult set_pan_dynamics(double natural_hz, double damping);
+  /// Records the day of the calibration (days since 1970-01-01, 1..65535).
+  CommandResult set_calibration_date(unsigned days_since_1970);
+  /// The board's calibration page: calibrated, date, pan dynamics.
+  Reply<CalibrationInfo> calibration_info();
   Reply<FilterSettings> get_filter_config();
   /// Sets the filter; the value is the configuration the board reports in force.
   Reply<FilterSettings> set_filter_config(const FilterSettings& settings);
@@ -265,6 +290,7 @@ class EndEffectorClient {
   std::optional<protocol::Identity> identity_reply_;
   std::optional<protocol::FilterConfig> filter_reply_;
   std::optional<protocol::FaultStatus> fault_reply_;
+  std::optional<protocol::CalibrationInfo> calibration_reply_;
   std::optional<protocol::RawSamplesHeader> raw_header_;
   std::vector<std::int32_t> raw_counts_;
   std::vector<bool> raw_have_;
