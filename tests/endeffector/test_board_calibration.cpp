@@ -65,18 +65,20 @@ TEST(BoardCalibration, TwoPointsWithAKnownWeightAndTheDateRoundTrip) {
       calibrate_load_cell(rig.client, 20000.0, 20'807, [&](const std::string& instruction) {
         steps.push_back(instruction);
         // The person does what was asked, and the pan settles before they press Enter.
-        rig.pan.set_load_mg(steps.size() == 1 ? 0.0 : 20000.0);
+        const double loads[] = {0.0, 20000.0, 12000.0};  // empty, weight, the container
+        rig.pan.set_load_mg(loads[std::min<std::size_t>(steps.size() - 1, 2)]);
         rig.clock.sleep_for(2s);
       });
-  ASSERT_EQ(steps.size(), 2U);
+  ASSERT_EQ(steps.size(), 3U);
   EXPECT_NE(steps[0].find("Empty the pan"), std::string::npos);
   EXPECT_NE(steps[1].find("20000 mg"), std::string::npos);
+  EXPECT_NE(steps[2].find("empty source container"), std::string::npos);
   EXPECT_NEAR(c.gain_counts_per_g, 125'000.0, 125.0);
   EXPECT_TRUE(c.info.calibrated);
   EXPECT_EQ(c.info.calibration_date_days, 20'807);
 
-  // The board weighs in mg now: 5 g on the pan reads 5000 mg.
-  rig.pan.set_load_mg(5000.0);
+  // The board weighs in mg now, from the container: 5 g in it reads 5000 mg.
+  rig.pan.set_load_mg(12000.0 + 5000.0);
   rig.clock.sleep_for(3s);
   const auto t = rig.client.wait_for_stable(5s);
   ASSERT_TRUE(t);

@@ -43,7 +43,7 @@ TEST_F(RigBalance, ADispenseWeighedByTheBalanceLandsWithinTolerance) {
   EXPECT_EQ(cell.scale.tcp, "127.0.0.1:" + std::to_string(e.balance_tcp_port));
   EXPECT_EQ(cell.can.interface, e.can_uri) << "the board is still on the bus (the motor)";
 
-  // The balance weighs the world's pan: the empty container (12 g) and the material.
+  // The balance weighs the world's pan, zeroed with the empty container: the material.
   const RunResult info =
       granular({"scale", "info", "--cell", cell_path.string()}, dir_ / "info.log");
   ASSERT_EQ(info.status, 0) << info.output;
@@ -53,7 +53,7 @@ TEST_F(RigBalance, ADispenseWeighedByTheBalanceLandsWithinTolerance) {
                dir_ / "read.log");
   ASSERT_EQ(read.status, 0) << read.output;
   const auto first = nlohmann::json::parse(read.output.substr(0, read.output.find('\n')));
-  EXPECT_NEAR(first.at("mass_mg").get<double>(), 12000.0 + 3500.0, 2.0) << read.output;
+  EXPECT_NEAR(first.at("mass_mg").get<double>(), 3500.0, 2.0) << read.output;
 
   SteadyClock clock;
   auto link = WorldLink::open(dir_ / "world.link", clock);
@@ -75,6 +75,8 @@ TEST_F(RigBalance, ADispenseWeighedByTheBalanceLandsWithinTolerance) {
       d.output.substr(json_start, d.output.find('\n', json_start) - json_start));
   EXPECT_NEAR(result.at("dispensed_mg").get<double>(), delivered_mg, 0.5)
       << "what the balance weighed agrees with the truth";
+  EXPECT_NEAR(result.at("source_mg").get<double>(), 3500.0, 2.0)
+      << "the source mass is the material's (a regular case, not the container's weight)";
   EXPECT_GT(result.at("shakes").get<int>(), 0) << "the board ran the motor";
 }
 

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
     CLI::App app{
         "granular-rig-balance: the HIL rig's MT-SICS balance (started by granular rig up)"};
     std::string link_path, ready_path;
-    double offset_counts = 0.0, gain_counts_per_mg = 0.0;
+    double offset_counts = 0.0, gain_counts_per_mg = 0.0, zero_mg = 0.0;
     int tcp_port = 0;
     balance_sim::SimulatedBalanceSettings bs;
     bs.serial = "RIGBAL0001";
@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
     app.add_option("--gain-counts-per-mg", gain_counts_per_mg, "The pan's ADC gain")
         ->required()
         ->check(CLI::PositiveNumber);
+    app.add_option("--zero-mg", zero_mg,
+                   "The load the balance was zeroed with when installed (the empty source "
+                   "container), mg");
     app.add_option("--tcp-port", tcp_port, "TCP port on 127.0.0.1 (0: a free one)")
         ->check(CLI::Range(0, 65535));
     app.add_option("--update-rate-hz", bs.update_rate_hz, "Readings per second")
@@ -44,8 +47,9 @@ int main(int argc, char** argv) {
     SteadyClock clock;
     auto link = rig::WorldLink::open(link_path, clock);
     const rig::WorldTime world_time(link, clock);
-    // What the balance's cell measures: the pan's load, from the newest world sample. A
-    // balance filters its cell: the mean of the last 10 ms of 1 kHz samples.
+    // What the balance's cell measures: the pan's load, from the newest world sample, less
+    // the zero set at installation with the empty source container on it (as the board is
+    // commissioned). A balance filters its cell: the mean of the last 10 ms of samples.
     std::atomic<double> last_mg{0.0};
     bs.load_mg = [&]() -> double {
       const Nanoseconds now = world_time.to_world(clock.now());
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
       int n = 0;
       for (int i = 0; i < 10; ++i) {
         if (const auto c = link.adc_counts_at(now - std::chrono::milliseconds(i))) {
-          sum += (static_cast<double>(*c) - offset_counts) / gain_counts_per_mg;
+          sum += (static_cast<double>(*c) - offset_counts) / gain_counts_per_mg - zero_mg;
           ++n;
         }
       }

@@ -168,7 +168,9 @@ Rig Rig::start(const RigSettings& s) {
     if (s.scale == "mt-sics") {
       auto balance =
           launch("balance", {"--offset-counts", number(wf.at("scale_offset_counts")),
-                             "--gain-counts-per-mg", number(wf.at("scale_gain_counts_per_mg"))});
+                             "--gain-counts-per-mg", number(wf.at("scale_gain_counts_per_mg")),
+                             // zeroed with the empty source container, as the board is
+                             "--zero-mg", number(wf.at("scale_container_mass_mg"))});
       rig.endpoints_.balance_tcp_port = static_cast<std::uint16_t>(std::stoi(balance["tcp_port"]));
       rig.endpoints_.balance_device = balance["device"];
     }

@@ -232,8 +232,9 @@ void add_scale_commands(CLI::App& app) {
   auto cal = std::make_shared<BoardOptions>();
   CLI::App* calibrate = scale->add_subcommand(
       "calibrate",
-      "Calibrate the board's load cell with a known weight: the empty pan, then the weight (it "
-      "asks for each; Enter goes on); stores gain, zero and today's date on the board");
+      "Calibrate the board's load cell with a known weight: the empty pan, the weight, then the "
+      "empty source container as the zero (it asks for each; Enter goes on); stores gain, zero "
+      "and today's date on the board");
   calibrate->add_option("--cell", cal->cell_file, "Cell file of the hardware cell (its CAN bus)")
       ->required();
   calibrate->add_option("--mass-mg", cal->mass_mg, "The known weight, mg (e.g. 20000 for 20 g)")

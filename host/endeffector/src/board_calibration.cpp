@@ -71,6 +71,9 @@ LoadCellCalibration calibrate_load_cell(EndEffectorClient& board, double referen
   require(point2, fmt::format("calibration point 2 ({} mg)", reference_mass_mg));
   LoadCellCalibration out;
   out.gain_counts_per_g = point2.detail;
+  // The host weighs the source's material: its zero is the empty source container.
+  instruct("Take the weight off and put the empty source container on the pan.");
+  require(board.zero(), "zeroing with the empty source container");
   require(board.set_calibration_date(date_days), "recording the calibration date");
   out.date_days = date_days;
   const Reply<CalibrationInfo> info = board.calibration_info();

@@ -3,8 +3,9 @@
 // (`granular scale calibrate|identify`), over the board's own commands:
 //
 //   calibrate_load_cell: the empty pan is point 1 (0 mg), the known weight point 2
-//     (Calibrate, measured by the board when the reading is stable), then the day is
-//     recorded (CalibrationDateSet) and the page read back (CalibrationInfo).
+//     (Calibrate, measured by the board when the reading is stable), then the empty source
+//     container is the zero (Zero: the host weighs the material in it), the day is recorded
+//     (CalibrationDateSet) and the page read back (CalibrationInfo).
 //   identify_pan: records the raw ADC while the person puts a weight on the pan (a step),
 //     fits the pan's free response after the step,
 //         counts(t) = m + exp(-sigma t) (B cos(w_d t) + C sin(w_d t)),
