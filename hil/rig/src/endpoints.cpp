@@ -31,6 +31,8 @@ void write_endpoints(const std::filesystem::path& path, const RigEndpoints& e) {
   out << YAML::Key << "egm_host_port" << YAML::Value << e.egm_host_port;
   out << YAML::Key << "egm_delay_ms" << YAML::Value << e.egm_delay_ms;
   out << YAML::Key << "camera_dir" << YAML::Value << e.camera_dir.string();
+  out << YAML::Key << "balance_tcp_port" << YAML::Value << e.balance_tcp_port;
+  out << YAML::Key << "balance_device" << YAML::Value << e.balance_device;
   out << YAML::Key << "material" << YAML::Value << e.material;
   out << YAML::Key << "initial_mass_mg" << YAML::Value << e.initial_mass_mg;
   out << YAML::Key << "world" << YAML::Value << YAML::BeginMap;
@@ -55,6 +57,8 @@ RigEndpoints read_endpoints(const std::filesystem::path& path) {
     e.egm_host_port = n["egm_host_port"].as<std::uint16_t>();
     if (n["egm_delay_ms"]) e.egm_delay_ms = n["egm_delay_ms"].as<double>();
     e.camera_dir = n["camera_dir"].as<std::string>();
+    if (n["balance_tcp_port"]) e.balance_tcp_port = n["balance_tcp_port"].as<std::uint16_t>();
+    if (n["balance_device"]) e.balance_device = n["balance_device"].as<std::string>();
     e.material = n["material"].as<std::string>();
     e.initial_mass_mg = n["initial_mass_mg"].as<double>();
     e.launcher_pid = static_cast<pid_t>(n["launcher_pid"].as<long>());

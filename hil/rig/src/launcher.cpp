@@ -85,6 +85,8 @@ Rig Rig::start(const RigSettings& s) {
   if (s.node_id < 1 || s.node_id > 15) throw UsageError("rig: node id must be 1..15");
   if (s.camera && !(s.camera_period_s > 0.0)) throw UsageError("rig: camera period must be > 0 s");
   s.can_faults.validate();
+  if (s.scale != "board" && s.scale != "mt-sics")
+    throw UsageError("rig: scale must be board or mt-sics, not '" + s.scale + "'");
   std::error_code ec;
   std::filesystem::create_directories(s.dir, ec);
   if (ec) throw UsageError("rig: cannot create " + s.dir.string() + ": " + ec.message());
@@ -149,24 +151,29 @@ Rig Rig::start(const RigSettings& s) {
     const auto& wf = rig.endpoints_.world_facts;
     const double zero_counts = wf.at("scale_offset_counts") +
                                wf.at("scale_gain_counts_per_mg") * wf.at("scale_container_mass_mg");
-    std::vector<std::string> mcu_args = {"--can",
-                                         can,
-                                         "--node-id",
-                                         std::to_string(s.node_id),
-                                         "--calibration-offset-counts",
-                                         number(zero_counts),
-                                         "--calibration-gain-mg-per-count",
-                                         number(1.0 / wf.at("scale_gain_counts_per_mg")),
-                                         "--pan-natural-hz",
-                                         number(wf.at("scale_natural_hz")),
-                                         "--pan-damping",
-                                         number(wf.at("scale_damping"))};
+    std::vector<std::string> mcu_args = {"--can", can, "--node-id", std::to_string(s.node_id)};
+    if (s.board_calibrated) {
+      mcu_args.insert(
+          mcu_args.end(),
+          {"--calibration-offset-counts", number(zero_counts), "--calibration-gain-mg-per-count",
+           number(1.0 / wf.at("scale_gain_counts_per_mg")), "--pan-natural-hz",
+           number(wf.at("scale_natural_hz")), "--pan-damping", number(wf.at("scale_damping"))});
+    }
     const auto fault_args = s.can_faults.to_args();
     mcu_args.insert(mcu_args.end(), fault_args.begin(), fault_args.end());
     launch("mcu", mcu_args);
     rig.endpoints_.can_uri = can;
     rig.endpoints_.node_id = s.node_id;
 
+    if (s.scale == "mt-sics") {
+      auto balance =
+          launch("balance", {"--offset-counts", number(wf.at("scale_offset_counts")),
+                             "--gain-counts-per-mg", number(wf.at("scale_gain_counts_per_mg")),
+                             // zeroed with the empty source container, as the board is
+                             "--zero-mg", number(wf.at("scale_container_mass_mg"))});
+      rig.endpoints_.balance_tcp_port = static_cast<std::uint16_t>(std::stoi(balance["tcp_port"]));
+      rig.endpoints_.balance_device = balance["device"];
+    }
     if (s.robot) {
       const std::uint16_t egm = s.egm_host_port != 0 ? s.egm_host_port : find_free_udp_ports(2);
       launch("robot",
