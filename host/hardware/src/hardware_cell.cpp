@@ -311,7 +311,7 @@ supervisor::PartStatus probe_robot(const supervisor::CellConfig& c, Clock& clock
   supervisor::PartStatus s{"robot", false, ""};
   try {
     egm::UdpTransport transport("0.0.0.0", static_cast<std::uint16_t>(c.robot.egm_port));
-    egm::EgmClient client(clock, transport, egm_config(c));
+    egm::EgmClient client(clock, transport, egm_client_config(c));
     const auto q = client.read_feedback(std::chrono::seconds(1));
     const auto stats = client.stats();
     s.detail = fmt::format(
