@@ -2,6 +2,7 @@
 // measured on, and the held-out suite shares a world with nothing else.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <string>
 
@@ -30,10 +31,11 @@ TEST(SeedStreams, NoWorldSeedRepeatsAcrossTrainingTuningAndEverySuite) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       for (const auto& r : random_suite(500, seed)) use(r.seed + shift, "random");
       for (const auto& r : tuning_suite(200, seed)) use(r.seed + shift, "tuning");
+      for (const auto& r : thin_suite(200, seed)) use(r.seed + shift, "thin");
     }
     for (const auto& r : load_suite("heldout:1000")) use(r.seed + shift, "heldout");
   }
-  EXPECT_EQ(used.size(), 3u * 2000u + 3u * (10u + 3u * 700u + 1000u));
+  EXPECT_EQ(used.size(), 3u * 2000u + 3u * (10u + 3u * 900u + 1000u));
 }
 
 TEST(SeedStreams, EachStreamDrawsItsOwnRequests) {
@@ -49,6 +51,26 @@ TEST(SeedStreams, EachStreamDrawsItsOwnRequests) {
   EXPECT_LT(same, 3);
   EXPECT_EQ(load_suite("heldout:20").size(), 20u);
   EXPECT_EQ(load_suite("tuning:5:2")[0].seed, world_seed(SeedStream::tuning, 2, 1));
+  EXPECT_EQ(load_suite("thin:5:2")[0].seed, world_seed(SeedStream::thin, 2, 1));
+}
+
+TEST(SeedStreams, TheThinSuiteDrawsThinSourcesOnly) {
+  const auto thin = load_suite("thin:200");
+  ASSERT_EQ(thin.size(), 200u);
+  double min_source = 1e9, max_source = 0, min_target = 1e9, max_target = 0;
+  for (const auto& r : thin) {
+    min_source = std::min(min_source, r.container_mg);
+    max_source = std::max(max_source, r.container_mg);
+    min_target = std::min(min_target, r.target_mg);
+    max_target = std::max(max_target, r.target_mg);
+  }
+  EXPECT_GE(min_source, 1000.0);
+  EXPECT_LE(max_source, 1400.0);
+  EXPECT_GE(min_target, 100.0);
+  EXPECT_LE(max_target, 200.0);
+  EXPECT_GT(max_source - min_source, 300.0);  // spread over the range, not one value
+  EXPECT_GT(max_target - min_target, 80.0);
+  EXPECT_THROW((void)load_suite("thin:0"), granular::UsageError);
 }
 
 TEST(SeedStreams, RefusesSeedsAndIndicesOutsideTheirFields) {

@@ -18,6 +18,8 @@ const char* to_string(SeedStream s) {
       return "random";
     case SeedStream::heldout:
       return "heldout";
+    case SeedStream::thin:
+      return "thin";
   }
   return "?";
 }

@@ -121,6 +121,24 @@ std::vector<BenchRequest> drawn_suite(SeedStream stream, int n, std::uint64_t se
 
 }  // namespace
 
+std::vector<BenchRequest> thin_suite(int n, std::uint64_t seed) {
+  if (n < 1 || n > 100000)
+    throw UsageError(fmt::format("thin suite: {} requests: must be 1..100000", n));
+  (void)world_seed(SeedStream::thin, seed, 0);  // refuses a seed out of the stream's range
+  // Thin sources only: little material left, spread thin, every request an edge case.
+  std::mt19937_64 rng((seed * 0x9E3779B97F4A7C15ULL + 11) ^
+                      (static_cast<std::uint64_t>(SeedStream::thin) * 0xD1B54A32D192ED03ULL));
+  std::uniform_real_distribution<double> target(100.0, 200.0);
+  std::uniform_real_distribution<double> source(1000.0, 1400.0);
+  std::vector<BenchRequest> suite;
+  for (int i = 1; i <= n; ++i) {
+    const double t = std::round(target(rng) * 10.0) / 10.0;
+    const double c = std::round(source(rng));
+    suite.push_back({i, t, c, world_seed(SeedStream::thin, seed, static_cast<std::uint64_t>(i))});
+  }
+  return suite;
+}
+
 std::vector<BenchRequest> random_suite(int n, std::uint64_t seed) {
   return drawn_suite(SeedStream::random, n, seed);
 }
@@ -194,7 +212,7 @@ std::vector<BenchRequest> parse_suite_csv(const std::string& text, const std::st
 std::vector<BenchRequest> load_suite(const std::string& spec) {
   if (spec == "paper") return paper_suite();
   // NAME:N[:SEED] for the drawn suites.
-  for (const char* name : {"random", "heldout", "tuning"}) {
+  for (const char* name : {"random", "heldout", "tuning", "thin"}) {
     const std::string prefix = std::string(name) + ":";
     if (spec.rfind(prefix, 0) != 0) continue;
     const std::string rest = spec.substr(prefix.size());
@@ -212,12 +230,13 @@ std::vector<BenchRequest> load_suite(const std::string& spec) {
       return heldout_suite(n);
     }
     const std::uint64_t seed = parse_seed(seed_text, "--suite " + spec + " seed");
+    if (prefix == "thin:") return thin_suite(n, seed);
     return prefix == "random:" ? random_suite(n, seed) : tuning_suite(n, seed);
   }
   std::ifstream file(spec);
   if (!file)
     throw UsageError(fmt::format(
-        "--suite {}: cannot read the file (expected a CSV file, 'paper' or 'random:N')", spec));
+        "--suite {}: cannot read the file (expected a CSV file, 'paper', 'random:N', 'heldout:N', 'tuning:N' or 'thin:N')", spec));
   std::stringstream text;
   text << file.rdbuf();
   return parse_suite_csv(text.str(), spec);

@@ -6,7 +6,7 @@
 // columns ignored, blank lines and lines starting with '#' skipped), from the paper's
 // Table 3 (`paper`), or is drawn at random: `random:N[:SEED]` (development and CI runs),
 // `heldout:N` (the held-out suite: a seed stream no test and no tuning uses) and
-// `tuning:N[:SEED]` (worlds for tuning the baselines). Each has its own seed stream
+// `tuning:N[:SEED]` (worlds for tuning the baselines) and `thin:N[:SEED]` (thin sources). Each has its own seed stream
 // (seed_streams.hpp), as do the training cycles.
 #include <cstdint>
 #include <filesystem>
@@ -44,6 +44,10 @@ struct PaperResult {
 /// threshold sweep).
 [[nodiscard]] std::vector<BenchRequest> tuning_suite(int n, std::uint64_t seed);
 
+/// The thin-source suite: `n` requests with targets uniform 100-200 mg from sources uniform
+/// 1000-1400 mg (every one an edge case: the material spread thin, a pile to build), world
+/// seeds from the thin stream. Reproducible; throws granular::UsageError as random_suite.
+[[nodiscard]] std::vector<BenchRequest> thin_suite(int n, std::uint64_t seed);
 /// Parses suite CSV text. `origin` names the file in messages. Throws granular::UsageError
 /// naming the file, line and column: missing header column, a value that is not a number,
 /// not finite, not > 0, a seed that is not a non-negative integer, a row with too few
@@ -51,7 +55,7 @@ struct PaperResult {
 [[nodiscard]] std::vector<BenchRequest> parse_suite_csv(const std::string& text,
                                                         const std::string& origin);
 
-/// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]` or the path of a CSV file. Throws
+/// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]`, `thin:N[:SEED]` or the path of a CSV file. Throws
 /// granular::UsageError for a file that cannot be read or parsed, or a malformed random spec.
 [[nodiscard]] std::vector<BenchRequest> load_suite(const std::string& spec);
 
