@@ -39,6 +39,7 @@ runs=()
 runs+=(
   "heldout-200|--suite heldout:200 --strategy all --jobs 2"
   "paper|--suite paper --strategy all"
+  "thin-50|--suite thin:50 --strategy all --jobs 2"
 )
 for m in coarse_salt fine_powder_cohesive light_flakes heldout/glass_beads_fine heldout/granulated_sugar; do
   runs+=("material-${m#heldout/}|--suite paper --strategy all --material $m")

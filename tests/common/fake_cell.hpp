@@ -50,7 +50,11 @@ class FakeCell : public gsv::ScalePort,
     stroke_ends.push_back(st.to);
     strokes_made.push_back(st);
     move(4s);
-    score_ = std::min(6.0, score_ + 0.7);
+    if (stroke_score_gains.empty()) {
+      score_ = std::min(6.0, score_ + 0.7);
+    } else {
+      score_ += stroke_score_gains[std::min(strokes_made.size(), stroke_score_gains.size()) - 1];
+    }
   }
   void scoop(const gsv::ScoopPath& path, gsv::ScoopDive dive) override {
     scoop_dives.push_back(dive);
@@ -136,6 +140,8 @@ class FakeCell : public gsv::ScalePort,
     return p;
   }
 
+  /// The score each stroke adds, in order (the last repeats); empty: +0.7 up to 6.
+  std::vector<double> stroke_score_gains;
   int motions = 0, tares = 0, vibrations = 0, empties = 0, assessments = 0, transfers = 0;
   std::vector<gsv::ScoopPath> scoop_paths;  ///< every scoop executed
   std::vector<gsv::ScoopDive> scoop_dives;  ///< how each scoop dived

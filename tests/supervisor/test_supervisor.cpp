@@ -85,6 +85,42 @@ TEST(Supervisor, EdgeCaseDispenseIsWithinToleranceAndRecordsEverything) {
   EXPECT_EQ(rig.pour_model.added, r.bulk_pours);
 }
 
+TEST(Supervisor, PileStopsWhenThePredictedScoopBringsWhatIsNeeded) {
+  // The strokes' first three gather without moving the score (a thin layer), then the score
+  // climbs. The prediction rule strokes on through the flat start and stops at the first
+  // view whose predicted scoop (0.0085 * 1500 mg * score) brings the 60 mg + tolerance;
+  // the score rule gives up after `pile_patience` strokes without gain.
+  for (const bool by_prediction : {true, false}) {
+    Rig rig(1500, 0.5, 7, by_prediction ? "stop-predicted.sqlite" : "stop-score.sqlite");
+    rig.cell.stroke_score_gains = {0.0, 0.0, 0.0, 1.2};
+    gsv::SupervisorSettings settings;
+    settings.pile_stop_by_prediction = by_prediction;
+    settings.pile_gathering_strokes = by_prediction;  // the fake offers the same strokes
+    gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store, settings);
+    const auto r = sv.dispense({60.0, gsv::Strategy::gpr});
+    EXPECT_TRUE(r.within_tolerance) << r.message;
+    std::vector<double> after;
+    for (const auto& t : rig.store.all_trials())
+      if (const auto* st = t.get_if<gs::StrokeTrial>()) after.push_back(st->score_after);
+    ASSERT_FALSE(after.empty());
+    if (by_prediction) {
+      // 0.5 + 3 x 0 + k x 1.2 >= 61 / 12.75 = 4.78: k = 4, seven strokes before the scoop.
+      ASSERT_GE(after.size(), 7u);
+      const double needed = 61.0;
+      EXPECT_FALSE(gsv::pile_is_enough(rig.scoop_model.predict(after[5], 1500), needed));
+      EXPECT_TRUE(gsv::pile_is_enough(rig.scoop_model.predict(after[6], 1500), needed));
+      EXPECT_NEAR(after[6], 5.3, 1e-9);
+      EXPECT_EQ(rig.cell.inscoop_at_strokes.size(), after.size());
+      EXPECT_EQ(rig.cell.scoop_paths.empty(), false);
+    } else {
+      EXPECT_EQ(after[0], 0.5);
+      EXPECT_EQ(after[1], 0.5);  // two strokes without gain: the score rule stops here
+    }
+  }
+  EXPECT_TRUE(gsv::pile_is_enough({61.0, 5.0}, 61.0));
+  EXPECT_FALSE(gsv::pile_is_enough({60.9, 50.0}, 61.0));
+}
+
 TEST(Supervisor, RegularCaseScoopsWithoutPileBuilding) {
   Rig rig(5000, 4.0, 3, "regular.sqlite");
   gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);

@@ -392,7 +392,8 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
       "bench", "Run a suite of dispensing requests on the simulated cell and compare strategies");
   cmd->add_option("--suite", o->suite,
                   "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3), "
-                  "random:N[:SEED], heldout:N (the held-out suite), tuning:N[:SEED] or thin:N[:SEED] (thin sources: 100-200 mg from 1000-1400 mg)");
+                  "random:N[:SEED], heldout:N (the held-out suite), tuning:N[:SEED] or "
+                  "thin:N[:SEED] (thin sources: 100-200 mg from 1000-1400 mg)");
   cmd->add_option("--strategy", o->strategies,
                   "Comma-separated strategies: gpr, baseline, baseline-saturate, gpr-no-pour, "
                   "oracle, or all (default gpr,baseline); each runs on its own copy of the store");

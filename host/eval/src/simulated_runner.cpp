@@ -26,6 +26,12 @@ class NoStrokePerception final : public supervisor::PerceptionPort {
     scene.strokes.clear();
     return scene;
   }
+  supervisor::SceneAssessment assess_toward(
+      double source_mass_mg, const std::optional<supervisor::PointMm>& pile_point) override {
+    auto scene = inner_.assess_toward(source_mass_mg, pile_point);
+    scene.strokes.clear();
+    return scene;
+  }
 
  private:
   supervisor::PerceptionPort& inner_;

@@ -235,8 +235,10 @@ std::vector<BenchRequest> load_suite(const std::string& spec) {
   }
   std::ifstream file(spec);
   if (!file)
-    throw UsageError(fmt::format(
-        "--suite {}: cannot read the file (expected a CSV file, 'paper', 'random:N', 'heldout:N', 'tuning:N' or 'thin:N')", spec));
+    throw UsageError(
+        fmt::format("--suite {}: cannot read the file (expected a CSV file, 'paper', 'random:N', "
+                    "'heldout:N', 'tuning:N' or 'thin:N')",
+                    spec));
   std::stringstream text;
   text << file.rdbuf();
   return parse_suite_csv(text.str(), spec);

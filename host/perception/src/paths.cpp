@@ -153,4 +153,58 @@ Paths plan_paths(const MassMap& mass_map, const Clustering& clustering,
   return out;
 }
 
+std::vector<Stroke> plan_gathering(const MassMap& mass_map, const Calibration& calibration,
+                                   cv::Point2d pile_point_mm, const PathOptions& options) {
+  if (!(options.scoop_width_mm > 0.0) || options.stroke_wall_margin_mm < 0.0 ||
+      options.min_stroke_length_mm < 0.0 || options.max_strokes < 0 ||
+      options.min_gain_fraction < 0.0 || !(options.gather_overlap >= 0.0) ||
+      !(options.gather_overlap < 1.0)) {
+    throw UsageError("gathering strokes: options out of range");
+  }
+  std::vector<Stroke> out;
+  if (mass_map.total_mass_mg <= 0.0 || options.max_strokes == 0) return out;
+  const double usable =
+      calibration.radius_mm() - options.wall_margin_mm - options.scoop_width_mm / 2.0;
+  const double start_radius =
+      std::max(usable, calibration.radius_mm() - options.stroke_wall_margin_mm);
+  const double pile_r = cv::norm(pile_point_mm);
+  const double pile_angle = pile_r > 1e-9 ? std::atan2(pile_point_mm.y, pile_point_mm.x) : 0.0;
+  // The starts: from the point opposite P along the start circle, a step of (1 - overlap)
+  // scoop widths of arc each, alternately either side, until they come within the shortest
+  // stroke of P.
+  const double step_rad =
+      (1.0 - options.gather_overlap) * options.scoop_width_mm / std::max(start_radius, 1e-9);
+  const double far = pile_angle + CV_PI;
+  std::vector<cv::Point2d> starts;
+  auto at = [&](double angle) {
+    return cv::Point2d(std::cos(angle), std::sin(angle)) * start_radius;
+  };
+  const int steps = static_cast<int>(std::floor(CV_PI / step_rad));
+  for (int k = 0; k <= steps; ++k) {
+    for (const int side : {+1, -1}) {
+      if (k == 0 && side < 0) continue;
+      const cv::Point2d p = at(far + side * k * step_rad);
+      if (cv::norm(p - pile_point_mm) >= options.min_stroke_length_mm) starts.push_back(p);
+    }
+  }
+  const std::vector<MassCell> cells = coarse_cells(mass_map, calibration);
+  std::vector<bool> gathered(cells.size(), false);
+  const double half_width = options.scoop_width_mm / 2.0;
+  for (const cv::Point2d& from : starts) {
+    if (static_cast<int>(out.size()) >= options.max_strokes) break;
+    const Segment s{from, pile_point_mm};
+    double gain = 0.0;
+    std::vector<size_t> band;
+    for (size_t i = 0; i < cells.size(); ++i) {
+      if (gathered[i] || distance_to_segment(cells[i].at_mm, s) > half_width) continue;
+      band.push_back(i);
+      gain += cells[i].mass_mg;
+    }
+    if (gain <= 0.0 || gain < options.min_gain_fraction * mass_map.total_mass_mg) continue;
+    for (const size_t i : band) gathered[i] = true;
+    out.push_back({s, gain});
+  }
+  return out;
+}
+
 }  // namespace granular::perception

@@ -120,7 +120,12 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
   // centroid. A stroke moves that centroid (the band it cleared), and the next view would
   // gather toward another wall point, dragging the pile just built away: so the first view
   // of a dispense fixes the point, and later strokes and scoops end there.
-  SceneAssessment s = ports_.perception->assess(container_mg);
+  // With pile_gathering_strokes the candidate strokes are perception's gathering sequence
+  // onto the pile point, in the order they are to run (the first view: onto its own wall
+  // point, which becomes the pile point).
+  SceneAssessment s = settings_.pile_gathering_strokes
+                          ? ports_.perception->assess_toward(container_mg, run.pile_point)
+                          : ports_.perception->assess(container_mg);
   if (!run.pile_point) run.pile_point = s.scoop_path.end;
   const PointMm pile_point = *run.pile_point;
   for (Stroke& st : s.strokes)
@@ -326,10 +331,28 @@ double Supervisor::score_to_build(Run& run, double container_mg, bool allow_pile
   return score_needed;
 }
 
+bool pile_is_enough(const Prediction& at_pile, double needed_mg) {
+  return at_pile.mean_mg >= needed_mg;
+}
+
 void Supervisor::build_pile(Run& run, double container_mg, double score_needed) {
   int strokes = 0, without_gain = 0;
-  while (run.scene->score < score_needed && strokes < cell_.limits.max_pile_strokes &&
-         without_gain < settings_.pile_patience && !run.scene->strokes.empty()) {
+  // gpr, gpr-no-pour, oracle: stroke until the scoop the model predicts at the pile (the
+  // view after the latest stroke) brings what the request still needs; a stroke that does
+  // not raise the score does not end the pile (a thin layer's score moves little while the
+  // first strokes gather), the sequence of strokes running out does. The baselines: their
+  // score rules, and stop when the score stops improving.
+  const bool by_prediction =
+      settings_.pile_stop_by_prediction && run.uses_models() && run.result.portions == 0;
+  const double needed_mg = run.owed_mg() - run.inscoop_mg;
+  auto enough = [&] {
+    if (by_prediction)
+      return pile_is_enough(ports_.scoop_model->predict(run.scene->score, container_mg),
+                            needed_mg + cell_.tolerance_mg);
+    return run.scene->score >= score_needed;
+  };
+  while (!enough() && strokes < cell_.limits.max_pile_strokes &&
+         (by_prediction || without_gain < settings_.pile_patience) && !run.scene->strokes.empty()) {
     run.timer.enter(Phase::pile);
     // A stroke along one already made in this dispense scrapes a band already scraped:
     // perception proposes the same stroke while its cluster stays, so those are passed

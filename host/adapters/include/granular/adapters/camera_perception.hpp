@@ -17,8 +17,13 @@ class CameraPerception final : public PerceptionPort {
   CameraPerception(perception::Camera& camera, const CellConfig& cell);
   /// Captures and analyses; CellFault if the camera or the analysis fails.
   SceneAssessment assess(double source_mass_mg) override;
+  /// With the pile point: the candidate strokes are perception's gathering fan onto it
+  /// (perception::plan_gathering) instead of the greedy strokes toward the wall point.
+  SceneAssessment assess_toward(double source_mass_mg,
+                                const std::optional<supervisor::PointMm>& pile_point) override;
 
  private:
+  perception::Analysis analyse(double source_mass_mg);
   perception::Camera& camera_;
   perception::Calibration calibration_;
   double density_mg_per_mm3_;

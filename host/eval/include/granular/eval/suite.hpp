@@ -6,8 +6,8 @@
 // columns ignored, blank lines and lines starting with '#' skipped), from the paper's
 // Table 3 (`paper`), or is drawn at random: `random:N[:SEED]` (development and CI runs),
 // `heldout:N` (the held-out suite: a seed stream no test and no tuning uses) and
-// `tuning:N[:SEED]` (worlds for tuning the baselines) and `thin:N[:SEED]` (thin sources). Each has its own seed stream
-// (seed_streams.hpp), as do the training cycles.
+// `tuning:N[:SEED]` (worlds for tuning the baselines) and `thin:N[:SEED]` (thin sources). Each has
+// its own seed stream (seed_streams.hpp), as do the training cycles.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -55,8 +55,9 @@ struct PaperResult {
 [[nodiscard]] std::vector<BenchRequest> parse_suite_csv(const std::string& text,
                                                         const std::string& origin);
 
-/// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]`, `thin:N[:SEED]` or the path of a CSV file. Throws
-/// granular::UsageError for a file that cannot be read or parsed, or a malformed random spec.
+/// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]`, `thin:N[:SEED]` or the path of a CSV
+/// file. Throws granular::UsageError for a file that cannot be read or parsed, or a malformed
+/// random spec.
 [[nodiscard]] std::vector<BenchRequest> load_suite(const std::string& spec);
 
 /// The suite as CSV (header target_mg,container_mg,seed); parse_suite_csv reads it back.

@@ -27,6 +27,9 @@ struct PathOptions {
   double min_gain_fraction = 0.03;
   /// Contour points tried as stroke starts (evenly spaced along all contours).
   int max_candidates = 64;
+  /// Gathering strokes (plan_gathering): neighbouring strokes' starts on the rim are at most
+  /// this share of the scoop's width apart less an overlap: their bands overlap by this share.
+  double gather_overlap = 0.25;
 };
 
 struct Segment {
@@ -67,5 +70,17 @@ struct Paths {
 /// or leave no usable floor.
 Paths plan_paths(const MassMap& mass_map, const Clustering& clustering,
                  const Calibration& calibration, const PathOptions& options = {});
+
+/// Pile-building strokes that gather the material onto one pile point P (container frame,
+/// mm): a fan of strokes that all end at P and start on the circle stroke_start_radius_mm
+/// (as plan_paths), their starts spaced along that circle so that neighbouring bands (the
+/// scoop's width) overlap by gather_overlap. In execution order: the start farthest from P
+/// first (the far side), then alternately either side of it, inward toward P; each stroke
+/// gathers what lies in its band that no earlier stroke's band covered (mass map), so a
+/// later stroke sweeps toward the pile and never across it. Strokes whose band holds less
+/// than min_gain_fraction of the mass, or shorter than min_stroke_length_mm, are left out;
+/// at most max_strokes. Throws UsageError as plan_paths.
+std::vector<Stroke> plan_gathering(const MassMap& mass_map, const Calibration& calibration,
+                                   cv::Point2d pile_point_mm, const PathOptions& options = {});
 
 }  // namespace granular::perception

@@ -138,6 +138,14 @@ class PerceptionPort {
   /// Captures an image and analyses it, given the mass on the scale.
   /// Throws CellFault if the camera fails.
   virtual SceneAssessment assess(double source_mass_mg) = 0;
+  /// The same with the pile point fixed: the candidate strokes are the ones that gather
+  /// onto `pile_point` (a sequence, in execution order; perception's own wall point when
+  /// none is given). By default assess(): a perception without gathering strokes.
+  virtual SceneAssessment assess_toward(double source_mass_mg,
+                                        const std::optional<PointMm>& pile_point) {
+    (void)pile_point;
+    return assess(source_mass_mg);
+  }
 };
 
 /// A model prediction: mean and standard deviation, mg.

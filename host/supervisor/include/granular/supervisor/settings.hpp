@@ -87,6 +87,19 @@ struct SupervisorSettings {
   // strokes in a row.
   double pile_min_improvement = 0.02;
   int pile_patience = 2;
+  // Gathering strokes: the candidate strokes are perception's gathering sequence onto the
+  // pile point (far side first, inward; PerceptionPort::assess_toward) instead of its greedy
+  // strokes toward the wall point. The model strategies' stop rule: stroke until the scoop
+  // model's prediction at the view after the latest stroke brings what is still needed
+  // (pile_is_enough), without the patience rule; off: the score rule above for every
+  // strategy. Both off by default: on the simulated cell the arm executes the fan's strokes
+  // clamped (ends pulled to 16 mm from the centre, turned or shortened where a stroke does
+  // not plan) and the scoop model's score input does not tell a pile from a film well, so on
+  // thin:10 (100 training cycles) the sequence measured 88 s mean t_o with one request
+  // failed, the sequence with the prediction stop 159 s, against 100 s for the greedy
+  // strokes (docs/evaluation.md, "Thin sources").
+  bool pile_gathering_strokes = false;
+  bool pile_stop_by_prediction = false;
   // The baseline's fixed pile rule: in an edge case it builds the pile up to this score
   // (perception's 0-10 scale), or as far as strokes get it, then scoops. Chosen by the sweep
   // over training worlds in docs/results/baseline-sweep/ (the threshold with the least mean

@@ -46,6 +46,10 @@ struct DispenseResult {
   std::string message;  ///< empty on success; otherwise what went wrong
 };
 
+/// The pile-building stop rule of the model strategies: the pile is enough once the scoop
+/// the model predicts at it (the view after the latest stroke) brings `needed_mg`.
+[[nodiscard]] bool pile_is_enough(const Prediction& at_pile, double needed_mg);
+
 /// Progress lines for a terminal ("scoop 1: 73.2 mg in the scoop").
 using ProgressSink = std::function<void(const std::string& line)>;
 
@@ -100,8 +104,11 @@ class Supervisor {
   /// (regular case), the scoop plan's (gpr, oracle), or as far as strokes go (baseline, and
   /// after a portion).
   double score_to_build(Run& run, double container_mg, bool allow_pile);
-  /// Pile strokes until the score reaches `score_needed`, stops improving
-  /// (`pile_patience`), the cell's strokes run out or no candidate stroke is left.
+  /// Pile strokes, each re-perceived, until the pile is enough: for the model strategies
+  /// when the scoop model's prediction at the new view brings what the request still needs
+  /// (pile_is_enough), for the baselines when the score reaches `score_needed` or stops
+  /// improving (`pile_patience`); or when the cell's strokes run out or no candidate stroke
+  /// (of perception's gathering sequence) is left.
   void build_pile(Run& run, double container_mg, double score_needed);
   /// One pile stroke (the first candidate), re-scored and recorded: the score's gain, or
   /// nothing if the arm refused it (the candidate is dropped; nothing moved).
