@@ -70,11 +70,31 @@ TEST(ResultsTables, TablesComeFromTheRunsAndAChangedFigureShows) {
   EXPECT_NE(changed.at("goals").find("| 44.0 s | no |"), std::string::npos) << changed.at("goals");
 }
 
-TEST(ResultsTables, RunsOfDifferentCommitsAndBrokenMarkersAreRefused) {
+TEST(ResultsTables, ThinRunsCarryTheirGoals) {
+  TempPath root("results");
+  nlohmann::json j = bench(80.0, 120.0, 1.0);
+  j["inputs"]["suite"] = "thin:50";
+  j["requests"] = nlohmann::json::array({{{"strategy", "gpr"}, {"t_o_s", 60.0}},
+                                         {{"strategy", "gpr"}, {"t_o_s", 160.5}},
+                                         {{"strategy", "baseline"}, {"t_o_s", 300.0}}});
+  write_run(root.path / "thin-50", j, "abc123");
+  const std::string goals = render_result_tables(load_results(root.path)).at("goals");
+  EXPECT_NE(goals.find("| gpr mean t_o under 75 s on thin:50 | 80.0 s | no |"), std::string::npos)
+      << goals;
+  EXPECT_NE(goals.find("| no gpr request over 150 s on thin:50 | slowest 160.5 s | no |"),
+            std::string::npos)
+      << goals;
+}
+
+TEST(ResultsTables, RunsOfDifferentCommitsAreNamedWithTheirCommitAndBrokenMarkersRefused) {
   TempPath root("results");
   write_run(root.path / "a", bench(36.0, 120.0, 1.0), "abc123");
   write_run(root.path / "b", bench(36.0, 120.0, 1.0), "def456");
-  EXPECT_THROW((void)render_result_tables(load_results(root.path)), granular::UsageError);
+  const auto mixed = render_result_tables(load_results(root.path));
+  EXPECT_NE(mixed.at("headline").find("commit abc123: a; commit def456: b."), std::string::npos)
+      << mixed.at("headline");
+  EXPECT_NE(mixed.at("runs").find("(`docs/results/b/`, commit def456)"), std::string::npos)
+      << mixed.at("runs");
   const std::map<std::string, std::string> sections{{"headline", "x\n"}};
   EXPECT_THROW((void)replace_sections("<!-- results:headline begin x -->\nno end\n", sections, "f"),
                granular::UsageError);

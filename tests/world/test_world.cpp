@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "granular/world/scripted_tool.hpp"
@@ -266,4 +267,31 @@ TEST(World, CameraImageFollowsTheConvention) {
   const auto rim = img.at<cv::Vec3b>(240, 320 + 206);
   EXPECT_GT(rim[1], 120);
   EXPECT_TRUE(cv::imwrite(std::string(GRANULAR_BINARY_DIR) + "/world_camera_test.png", img));
+}
+
+TEST(World, ABladeDraggedFlushOnTheFloorGathersMostOfAThinDryLayer) {
+  // The physics check of the blade: a scraper dragged flush along a flat floor through a
+  // thin dry layer (1000 mg over the 65 mm floor: 0.2 mm, about one grain) leaves only a
+  // film behind and carries the band's material to where it stops. A real scraper leaves a
+  // grain-thin film and loses a little past its ends; the world's cut is max(film, lip
+  // height - one grain), so flush it cuts to floor_film_mm.
+  const auto c = cell(1000.0);
+  gw::World w(c, 4);
+  gw::ScriptedTool tool(w, parked(c));
+  auto band_mean_mm = [&](const gw::HeightField& f) {
+    double sum = 0.0;
+    int n = 0;
+    for (double x = -14.0; x <= 10.0; x += 0.5)
+      for (double y = -6.0; y <= 6.0; y += 0.5, ++n) sum += f.height_at_mm(x, y);
+    return sum / n;
+  };
+  const double before = band_mean_mm(w.height_field());
+  gw::pile_stroke(tool, c, {-20.0, 0.0}, {18.0, 0.0});
+  tool.hold(0.5);
+  const double after = band_mean_mm(w.height_field());
+  std::printf("band under the blade: %.3f mm before, %.3f mm after (film %.3f mm)\n", before, after,
+              c.material.floor_film_mm);
+  EXPECT_GT(before, 0.15);
+  EXPECT_LT(after, 0.15 * before);  // most of the layer gathered, at most a film left
+  EXPECT_GT(w.height_field().height_at_mm(19.0, 0.0), 3.0 * before);  // onto the pile
 }

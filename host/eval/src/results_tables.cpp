@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "granular/common/errors.hpp"
@@ -111,7 +112,7 @@ std::string headline(const ResultSet& set) {
 std::string runs_tables(const ResultSet& set) {
   std::string t;
   for (const auto& r : set.runs) {
-    t += fmt::format("\n#### {} (`docs/results/{}/`)\n\n", label(r), r.name);
+    t += fmt::format("\n#### {} (`docs/results/{}/`, commit {})\n\n", label(r), r.name, r.commit);
     t += "| strategy | runs | within +/-1 mg (truth) | mean abs error | max abs error | within "
          "(scale) "
          "| mean t_o | median t_o | mean t_p | mean t_s | mean t_d |\n"
@@ -132,6 +133,18 @@ std::string runs_tables(const ResultSet& set) {
     if (!impr.empty()) t += "\ngpr faster than: " + impr + ".\n";
   }
   return t;
+}
+
+/// The slowest gpr request of a run (its t_o), NaN if none.
+double max_gpr_t_o(const ResultRun& r) {
+  double worst = std::nan("");
+  if (!r.bench.contains("requests") || !r.bench["requests"].is_array()) return worst;
+  for (const auto& q : r.bench["requests"])
+    if (q.value("strategy", "") == "gpr") {
+      const double t = num(q, "t_o_s");
+      if (std::isfinite(t) && !(t <= worst)) worst = t;
+    }
+  return worst;
 }
 
 std::string goals(const ResultSet& set) {
@@ -167,6 +180,15 @@ std::string goals(const ResultSet& set) {
     const double ratio = num(r.bench, "ratio_to_oracle");
     t += fmt::format("| gpr at most 1.3x the oracle's mean t_o, {} | {} | {} |\n", label(r),
                      fixed(ratio, 2), ratio <= 1.3 ? "yes" : "no");
+    if (suite_of(r).rfind("thin:", 0) == 0) {
+      // Thin sources: the edge case the pile is built for.
+      const double t_o = num(*strategy(r, "gpr"), "mean_t_o_s");
+      t += fmt::format("| gpr mean t_o under 75 s on {} | {} | {} |\n", suite_of(r),
+                       fixed(t_o, 1, " s"), t_o < 75.0 ? "yes" : "no");
+      const double worst = max_gpr_t_o(r);
+      t += fmt::format("| no gpr request over 150 s on {} | slowest {} | {} |\n", suite_of(r),
+                       fixed(worst, 1, " s"), worst <= 150.0 ? "yes" : "no");
+    }
     if (suite_of(r) == "paper") {
       const double t_o = num(*strategy(r, "gpr"), "mean_t_o_s");
       t += fmt::format("| gpr mean t_o under 40 s on the paper suite | {} | {} |\n",
@@ -229,17 +251,21 @@ ResultSet load_results(const std::filesystem::path& results_dir) {
 }
 
 std::map<std::string, std::string> render_result_tables(const ResultSet& set) {
-  std::string commit;
-  for (const auto& r : set.runs) {
-    if (commit.empty()) commit = r.commit;
-    if (r.commit != commit)
-      throw UsageError(
-          fmt::format("docs/results: run {} is from commit {}, the others from {}: "
-                      "the tables need every run from one commit",
-                      r.name, r.commit, commit));
+  // Runs of several commits: each commit named with its runs (the runs tables name each
+  // run's commit too).
+  std::map<std::string, std::vector<std::string>> by_commit;
+  for (const auto& r : set.runs) by_commit[r.commit].push_back(r.name);
+  std::string from;
+  if (by_commit.size() <= 1) {
+    from = fmt::format("\nAll runs from commit {}.\n",
+                       by_commit.empty() ? "-" : by_commit.begin()->first);
+  } else {
+    from = "\nRuns from more than one commit:";
+    for (const auto& [commit, names] : by_commit)
+      from += fmt::format(" commit {}: {};", commit, join(names));
+    from.back() = '.';
+    from += "\n";
   }
-  const std::string from =
-      fmt::format("\nAll runs from commit {}.\n", commit.empty() ? "-" : commit);
   return {{"headline", headline(set) + from},
           {"goals", goals(set) + from},
           {"runs", runs_tables(set)},
