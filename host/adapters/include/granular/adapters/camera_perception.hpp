@@ -27,8 +27,13 @@ class CameraPerception final : public PerceptionPort {
   [[nodiscard]] cv::Mat frame();
   /// The calibration of frame()'s image.
   [[nodiscard]] const perception::Calibration& calibration() const { return calibration_; }
+  /// With the pile point: the candidate strokes are perception's gathering fan onto it
+  /// (perception::plan_gathering) instead of the greedy strokes toward the wall point.
+  SceneAssessment assess_toward(double source_mass_mg,
+                                const std::optional<supervisor::PointMm>& pile_point) override;
 
  private:
+  perception::Analysis analyse(double source_mass_mg);
   perception::Camera& camera_;
   std::optional<perception::Rectifier> rectifier_;
   perception::Calibration calibration_;
