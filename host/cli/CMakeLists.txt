@@ -5,8 +5,10 @@
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/granular/cli/version.hpp @ONLY)
 
 # `granular dispense | status | train | store`: the supervisor's commands over CellBackends;
-# `granular scale`: an MT-SICS laboratory balance (host/balance).
-add_library(granular_cli_commands STATIC src/supervisor_commands.cpp src/scale_commands.cpp)
+# `granular scale`: an MT-SICS laboratory balance (host/balance); `granular records`: the
+# dosing records (verify, list, export).
+add_library(granular_cli_commands STATIC src/supervisor_commands.cpp src/scale_commands.cpp
+  src/records_commands.cpp)
 add_library(granular::cli_commands ALIAS granular_cli_commands)
 target_include_directories(granular_cli_commands PUBLIC include)
 target_link_libraries(granular_cli_commands PUBLIC granular::supervisor CLI11::CLI11

@@ -1,7 +1,8 @@
 # host/store: the SQLite trial store (every scoop, stroke, pour and shake, every dispense).
-# OpenSSL's libcrypto gives the SHA-256 of a store's content.
+# Also the dosing jobs and the hash-chained dosing records. OpenSSL's libcrypto gives the
+# SHA-256 of a store's content and of each dosing record.
 add_library(granular_store STATIC src/store.cpp src/sqlite_handle.cpp src/csv_export.cpp
-  src/trial_columns.cpp)
+  src/trial_columns.cpp src/dosing_store.cpp)
 add_library(granular::store ALIAS granular_store)
 target_include_directories(granular_store PUBLIC include PRIVATE src)
 target_compile_features(granular_store PUBLIC cxx_std_20)

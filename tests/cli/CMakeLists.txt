@@ -6,3 +6,7 @@ granular_add_gtest(test_cli_scale_commands
   SOURCES test_scale_commands.cpp
   LIBS granular::cli_commands granular::balance_sim granular::supervisor nlohmann_json::nlohmann_json
   LABELS unit)
+granular_add_gtest(test_cli_records_commands
+  SOURCES test_records_commands.cpp
+  LIBS granular::cli_commands granular::store SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LABELS unit)

@@ -9,6 +9,7 @@
 
 #include "granular/adapters/gpr_models.hpp"
 #include "granular/cell/simulated_cell.hpp"
+#include "granular/cli/records_commands.hpp"
 #include "granular/cli/scale_commands.hpp"
 #include "granular/cli/supervisor_commands.hpp"
 #include "granular/cli/version.hpp"
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
     granular::perception::add_perception_commands(app);
     granular::rig::add_rig_commands(app);
     granular::cli::add_scale_commands(app);
+    granular::cli::add_records_commands(app);
     add_sim_commands(app);
     // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
     const granular::supervisor::CellBackends cell_backends =

@@ -75,4 +75,19 @@ void TrialStore::export_dispenses_csv(std::ostream& out) const {
   }
 }
 
+void TrialStore::export_records_csv(std::ostream& out, const RecordsFilter& filter) const {
+  out << "id,job_id,sample_id,operator,lot,material,target_mg,tolerance_mg,target_position,"
+         "dispensed_mg,within_tolerance,outcome,started_at,ended_at,strategy,balance_identity,"
+         "balance_calibration_date,software_version,prev_sha256,sha256\n";
+  for (const DosingRecord& r : dosing_records(filter)) {
+    out << r.id << ',' << r.job_id << ',' << quoted(r.sample_id) << ',' << quoted(r.operator_name)
+        << ',' << quoted(r.lot) << ',' << quoted(r.material) << ',' << number(r.target_mg) << ','
+        << number(r.tolerance_mg) << ',' << r.target_position << ','
+        << (r.dispensed_mg ? number(*r.dispensed_mg) : "") << ',' << (r.within_tolerance ? 1 : 0)
+        << ',' << r.outcome << ',' << r.started_at << ',' << r.ended_at << ',' << quoted(r.strategy)
+        << ',' << quoted(r.balance_identity) << ',' << quoted(r.balance_calibration_date) << ','
+        << quoted(r.software_version) << ',' << r.prev_sha256 << ',' << r.sha256 << '\n';
+  }
+}
+
 }  // namespace granular::store

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <openssl/sha.h>
 #include <sqlite3.h>
 
 #include <chrono>
@@ -13,14 +12,21 @@
 #include <stdexcept>
 
 #include "granular/common/errors.hpp"
+#include "sha256_hex.hpp"
 #include "sqlite_handle.hpp"
 #include "trial_columns.hpp"
+#include "utc_time.hpp"
 
 namespace granular::store {
 
+using detail::utc_now_iso;
+
 namespace {
 
-constexpr int kSchemaVersion = 1;
+// Schema 2 added the dosing jobs and records; a schema-1 store is migrated when opened (the
+// new tables are created, nothing of the old ones changes).
+constexpr int kSchemaVersion = 2;
+constexpr int kOldestMigratedSchema = 1;
 constexpr std::int64_t kApplicationId = 0x4752414E;  // "GRAN"
 
 constexpr const char* kSchema = R"sql(
@@ -44,6 +50,29 @@ CREATE TABLE IF NOT EXISTS trials (
   training INTEGER NOT NULL, started_s REAL NOT NULL, duration_s REAL NOT NULL,
   inputs TEXT NOT NULL, outcome TEXT NOT NULL, recorded_utc TEXT NOT NULL);
 CREATE INDEX IF NOT EXISTS trials_by_kind ON trials(kind, cell, material);
+CREATE TABLE IF NOT EXISTS jobs (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  sample_id TEXT NOT NULL, target_mg REAL NOT NULL, tolerance_mg REAL NOT NULL,
+  target_position INTEGER NOT NULL, operator TEXT NOT NULL, lot TEXT NOT NULL,
+  strategy TEXT NOT NULL, state TEXT NOT NULL, created_at TEXT NOT NULL,
+  started_at TEXT NOT NULL DEFAULT '', ended_at TEXT NOT NULL DEFAULT '',
+  dispense_id INTEGER, record_id INTEGER, dispensed_mg REAL, true_dispensed_mg REAL,
+  within_tolerance INTEGER NOT NULL DEFAULT 0, cell_duration_s REAL NOT NULL DEFAULT 0,
+  message TEXT NOT NULL DEFAULT '');
+CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, id);
+CREATE TABLE IF NOT EXISTS dosing_records (
+  id INTEGER PRIMARY KEY,
+  job_id INTEGER NOT NULL, sample_id TEXT NOT NULL, operator TEXT NOT NULL, lot TEXT NOT NULL,
+  material TEXT NOT NULL, target_mg REAL NOT NULL, tolerance_mg REAL NOT NULL,
+  target_position INTEGER NOT NULL, dispensed_mg REAL, within_tolerance INTEGER NOT NULL,
+  outcome TEXT NOT NULL, started_at TEXT NOT NULL, ended_at TEXT NOT NULL,
+  strategy TEXT NOT NULL, balance_identity TEXT NOT NULL,
+  balance_calibration_date TEXT NOT NULL, software_version TEXT NOT NULL,
+  prev_sha256 TEXT NOT NULL, sha256 TEXT NOT NULL);
+CREATE TRIGGER IF NOT EXISTS dosing_records_no_update BEFORE UPDATE ON dosing_records
+  BEGIN SELECT RAISE(ABORT, 'dosing records are append-only: UPDATE refused'); END;
+CREATE TRIGGER IF NOT EXISTS dosing_records_no_delete BEFORE DELETE ON dosing_records
+  BEGIN SELECT RAISE(ABORT, 'dosing records are append-only: DELETE refused'); END;
 )sql";
 
 constexpr const char* kDispenseColumns =
@@ -53,16 +82,6 @@ constexpr const char* kDispenseColumns =
 
 constexpr const char* kTrialColumns =
     "id, dispense_id, kind, cell, material, training, started_s, duration_s, inputs, outcome";
-
-std::string utc_now_iso() {
-  // Wall-clock date for the record only; no control decision depends on it.
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
 
 DispenseRecord read_dispense(const Statement& s) {
   DispenseRecord r;
@@ -177,7 +196,8 @@ TrialStore::TrialStore(const std::filesystem::path& path) : path_(path) {
     tables.step();
     if (tables.column_int(0) != 0)
       throw UsageError(fmt::format("store {} is a SQLite file of another program", path.string()));
-  } else if (application != kApplicationId || version != kSchemaVersion) {
+  } else if (application != kApplicationId || version < kOldestMigratedSchema ||
+             version > kSchemaVersion) {
     throw UsageError(
         fmt::format("store {} has application id {:#x} schema {}, expected {:#x} schema {}",
                     path.string(), application, version, kApplicationId, kSchemaVersion));
@@ -186,11 +206,15 @@ TrialStore::TrialStore(const std::filesystem::path& path) : path_(path) {
     db_->exec("PRAGMA journal_mode=WAL");
     db_->exec("PRAGMA synchronous=FULL");
     db_->exec("PRAGMA foreign_keys=ON");
-    Statement check(db_->get(), "PRAGMA integrity_check");
     std::string findings;
-    while (check.step()) {
-      const std::string line = check.column_text(0);
-      if (line != "ok") findings += (findings.empty() ? "" : "; ") + line;
+    try {
+      Statement check(db_->get(), "PRAGMA integrity_check");
+      while (check.step()) {
+        const std::string line = check.column_text(0);
+        if (line != "ok") findings += (findings.empty() ? "" : "; ") + line;
+      }
+    } catch (const std::exception& e) {  // so damaged that the check itself stopped
+      findings = e.what();
     }
     if (!findings.empty())
       throw CellFault(
@@ -352,12 +376,7 @@ void TrialStore::copy_to(const std::filesystem::path& destination) const {
 std::string TrialStore::trials_sha256() const {
   std::ostringstream csv;
   export_trials_csv(csv);
-  const std::string text = csv.str();
-  unsigned char digest[SHA256_DIGEST_LENGTH];
-  SHA256(reinterpret_cast<const unsigned char*>(text.data()), text.size(), digest);
-  std::string hex;
-  for (unsigned char byte : digest) hex += fmt::format("{:02x}", byte);
-  return hex;
+  return detail::sha256_hex(csv.str());
 }
 
 }  // namespace granular::store

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "granular/store/dosing.hpp"
 #include "granular/store/records.hpp"
 
 namespace granular::store {
@@ -80,6 +81,42 @@ class TrialStore {
   /// which holds every trial's cell, material, kind, times and values. Two stores with the
   /// same trials have the same digest whatever their files' bytes.
   [[nodiscard]] std::string trials_sha256() const;
+
+  // Dosing jobs and records (dosing.hpp). Each call is one transaction.
+  /// Queues a job (state queued; its id and created_at set by the store); returns the id.
+  std::int64_t add_job(const Job& job);
+  /// One job; nullopt if there is none with that id.
+  [[nodiscard]] std::optional<Job> job(std::int64_t id) const;
+  /// All jobs, oldest first.
+  [[nodiscard]] std::vector<Job> jobs() const;
+  /// Jobs in `state`, oldest first.
+  [[nodiscard]] std::vector<Job> jobs_in(JobState state) const;
+  /// Cancels a queued job: true if it was queued (now cancelled), false if it is in another
+  /// state (nothing changes). Throws std::invalid_argument if there is no such job.
+  bool cancel_job(std::int64_t id);
+  /// Takes the oldest queued job and marks it running (started_at set), in one immediate
+  /// transaction: two workers never take the same job. nullopt if none is queued.
+  std::optional<Job> claim_next_job();
+  /// Notes the supervisor's dispense of a running job.
+  void set_job_dispense(std::int64_t job_id, std::int64_t dispense_id);
+  /// Ends a running job in `job.state` (a final state) with its outcome fields, and appends
+  /// `record` (its job_id, outcome and ended_at are set from the job) in the same
+  /// transaction. Returns the record as stored (id and hashes set).
+  /// Throws std::invalid_argument if the job is not running or the state is not final.
+  DosingRecord finish_job(const Job& job, DosingRecord record);
+
+  /// Appends a dosing record at the end of the chain (id, prev_sha256 and sha256 set by the
+  /// store) and returns it as stored. The records are append-only: the store refuses any
+  /// UPDATE or DELETE of them (triggers; SQLite's error says "append-only").
+  DosingRecord append_dosing_record(DosingRecord record);
+  /// Dosing records, oldest first, filtered.
+  [[nodiscard]] std::vector<DosingRecord> dosing_records(const RecordsFilter& filter = {}) const;
+  /// Re-computes every record's hash and checks the chain; the first record that does not
+  /// hold is named.
+  [[nodiscard]] RecordsVerification verify_records() const;
+  /// Writes the (filtered) records as CSV: a header and one row per record, the balance as
+  /// two columns (balance_identity, balance_calibration_date).
+  void export_records_csv(std::ostream& out, const RecordsFilter& filter = {}) const;
 
  private:
   std::filesystem::path path_;
