@@ -48,6 +48,7 @@ function(granular_add_gtest name)
 endfunction()
 
 foreach(component common protocol firmware can endeffector balance gpr motion egm perception world robot_sim
-                  balance_sim cell store supervisor adapters hardware cli rig vm eval reliability install)
+                  balance_sim cell store supervisor adapters hardware cli rig vm eval reliability install
+                  server)
   add_subdirectory(${component})
 endforeach()

@@ -20,7 +20,7 @@ target_include_directories(granular PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generate
 target_link_libraries(granular PRIVATE
   granular::common granular::protocol granular::gpr granular::motion granular::perception
   granular::supervisor granular::adapters granular::hardware granular::cli_commands granular::eval
-  granular::cell granular::world granular::rig_cli
+  granular::cell granular::world granular::rig_cli granular::server
   CLI11::CLI11 fmt::fmt)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 granular_warnings(granular)

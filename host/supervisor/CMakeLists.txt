@@ -10,6 +10,7 @@ add_library(granular_supervisor STATIC
   src/phase_timer.cpp
   src/result_json.cpp
   src/result_record.cpp
+  src/session.cpp
   src/scoop_geometry.cpp
   src/strategy.cpp
   src/supervisor.cpp

@@ -31,3 +31,5 @@ gtest_discover_tests(test_cell_grid
 # (no dispense; under 2 s).
 granular_add_gtest(test_cell_mismatch SOURCES test_mismatch.cpp
   LIBS granular::cell granular::supervisor granular::world LABELS unit)
+granular_add_gtest(test_cell_rack SOURCES test_rack.cpp
+  LIBS granular::cell granular::supervisor granular::world LABELS integration)

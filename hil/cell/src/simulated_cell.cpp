@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 
 #include "granular/adapters/board_scale.hpp"
 #include "granular/adapters/camera_perception.hpp"
@@ -42,6 +43,7 @@ world::WorldConfig world_config(const supervisor::CellConfig& cell,
   };
   w.source = container(cell.source);
   w.target = container(cell.target);
+  for (int i = 1; i < cell.target_count(); ++i) w.rack.push_back(container(cell.target_at(i)));
   w.scoop.floor_length_mm = cell.scooper.floor_length_mm;
   w.scoop.floor_width_mm = cell.scooper.floor_width_mm;
   w.scoop.wall_height_mm = cell.scooper.wall_height_mm;
@@ -130,6 +132,7 @@ struct SimulatedCell::Parts {
   WorldCamera camera;
   adapters::CameraPerception perception;
   std::vector<std::string> mismatches;  // the world's mismatches in force, in table order
+  std::string commissioned_date;        // UTC date the board was commissioned (the cell built)
 
   /// Installation: the board zeroed with the empty source container on the pan (the
   /// calibration page a commissioning engineer would have written), the pan's dynamics as
@@ -145,6 +148,13 @@ struct SimulatedCell::Parts {
     firmware::encode_calibration(cal, page);
     std::copy(std::begin(page), std::end(page), board.flash_page().begin());
     board.reset(firmware::ResetCause::power_on);
+    // The calendar date, for the dosing records' balance calibration date only.
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char text[16];
+    std::strftime(text, sizeof text, "%Y-%m-%d", &tm);
+    commissioned_date = text;
   }
 
   void run_board(Nanoseconds now) {
@@ -238,6 +248,39 @@ supervisor::CellPorts SimulatedCell::ports() {
   p.perception = &parts_->perception;
   p.truth = &parts_->truth;
   return p;
+}
+
+supervisor::CellSnapshot SimulatedCell::snapshot() {
+  supervisor::CellSnapshot snap;
+  if (const auto t = parts_->client.latest_telemetry()) snap.scale_mg = t->mass_mg;
+  if (const auto q = parts_->egm_client.last_feedback()) snap.joints_deg = *q;
+  return snap;
+}
+
+supervisor::BalanceInfo SimulatedCell::balance_info() {
+  Parts& p = *parts_;
+  std::string identity =
+      fmt::format("simulated end-effector board load cell, node {}", p.config.can.node_id);
+  if (const auto& id = p.client.identity())
+    identity += fmt::format(", firmware {}.{}.{}", id->firmware_major, id->firmware_minor,
+                            id->firmware_patch);
+  return {identity, p.commissioned_date};
+}
+
+int SimulatedCell::target_positions() const {
+  return parts_->config.target_count();
+}
+
+void SimulatedCell::select_target(int position) {
+  const supervisor::CellConfig& c = parts_->config;
+  if (position < 0 || position >= c.target_count())
+    throw UsageError(fmt::format("target position {}: cell {} has positions 0-{}", position, c.name,
+                                 c.target_count() - 1));
+  const supervisor::ContainerGeometry g = c.target_at(position);
+  parts_->primitives.set_target(
+      motion::Container{Eigen::Vector3d(g.floor_centre_in_base_mm[0], g.floor_centre_in_base_mm[1],
+                                        g.floor_centre_in_base_mm[2]),
+                        g.inner_diameter_mm, g.wall_height_mm});
 }
 
 supervisor::TruthProbe* SimulatedCell::referee() {

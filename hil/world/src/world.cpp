@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 #include <vector>
 
@@ -65,6 +66,7 @@ void WorldConfig::validate() const {
   };
   check_container(source, "source");
   check_container(target, "target");
+  for (const ContainerGeometry& g : rack) check_container(g, "rack target");
   if (!(scoop.floor_length_mm > 1.0) || !(scoop.floor_width_mm > 1.0) ||
       !(scoop.capacity_mm3 > 0.0))
     throw std::invalid_argument("WorldConfig: bad scoop geometry");
@@ -334,6 +336,15 @@ void World::land(MassQuanta q, const Eigen::Vector3d& lip_base) {
   } else if (std::hypot(t.x(), t.y()) < config_.target.inner_diameter_mm / 2.0 && t.z() > -1.0) {
     target_q_ += q;
   } else {
+    for (std::size_t i = 0; i < config_.rack.size(); ++i) {
+      const ContainerGeometry& g = config_.rack[i];
+      const Eigen::Vector3d r = lip_base - g.floor_centre_in_base_mm;
+      if (std::hypot(r.x(), r.y()) < g.inner_diameter_mm / 2.0 && r.z() > -1.0) {
+        if (rack_q_.size() < config_.rack.size()) rack_q_.resize(config_.rack.size(), 0);
+        rack_q_[i] += q;
+        return;
+      }
+    }
     lost_q_ += q;
   }
 }
@@ -355,7 +366,17 @@ double World::mass_in_scoop_mg() const {
   return to_mg(contents_.mass_quanta() + blade_q_);
 }
 double World::mass_in_target_mg() const {
-  return to_mg(target_q_);
+  MassQuanta q = target_q_;
+  for (const MassQuanta r : rack_q_) q += r;
+  return to_mg(q);
+}
+
+double World::mass_in_target_at_mg(int i) const {
+  if (i == 0) return to_mg(target_q_);
+  if (i < 0 || static_cast<std::size_t>(i) > config_.rack.size())
+    throw std::out_of_range("no target position " + std::to_string(i));
+  const auto k = static_cast<std::size_t>(i - 1);
+  return to_mg(k < rack_q_.size() ? rack_q_[k] : 0);
 }
 double World::mass_lost_mg() const {
   return to_mg(lost_q_);
@@ -364,7 +385,8 @@ double World::initial_mass_mg() const {
   return to_mg(initial_q_);
 }
 MassQuanta World::total_quanta() const {
-  return field_.total_quanta() + plow_q_ + contents_.mass_quanta() + blade_q_ + target_q_ + lost_q_;
+  return field_.total_quanta() + plow_q_ + contents_.mass_quanta() + blade_q_ + target_q_ +
+         lost_q_ + std::accumulate(rack_q_.begin(), rack_q_.end(), MassQuanta{0});
 }
 
 }  // namespace granular::world

@@ -21,6 +21,7 @@
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
+#include "granular/server/serve_command.hpp"
 #include "granular/world/calibrate.hpp"
 
 namespace {
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
         granular::hardware::with_hardware_cell(granular::cell::cell_backends());
     granular::eval::add_eval_commands(app, cell_backends);
     granular::cli::add_supervisor_commands(app, cell_backends);
+    granular::server::add_serve_command(app, cell_backends, granular::cli::kProductVersion);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::fputs(app.help().c_str(), stdout);

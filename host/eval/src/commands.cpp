@@ -24,6 +24,7 @@
 #include "granular/eval/report.hpp"
 #include "granular/eval/results_tables.hpp"
 #include "granular/eval/simulated_runner.hpp"
+#include "queue_bench.hpp"
 
 namespace granular::eval {
 
@@ -92,12 +93,45 @@ void list_mismatches(const supervisor::CellBackends& backends) {
   std::fflush(stdout);
 }
 
+/// The bench's cell: the built-in simulated cell or `cell_file`, which must be a simulated cell.
+supervisor::CellConfig load_simulated_cell(const std::string& cell_file) {
+  supervisor::CellConfig config = cell_file.empty() ? supervisor::builtin_simulated_cell()
+                                                    : supervisor::load_cell_file(cell_file);
+  if (!config.simulated())
+    throw UsageError("granular bench runs on the in-process simulated cell; cell file " +
+                     cell_file + " is a " + config.kind + " cell");
+  return config;
+}
+
 void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   if (o.list_mismatches) {
     list_mismatches(backends);
     return;
   }
   if (o.suite.empty()) throw UsageError("--suite is required (or --list-mismatches)");
+  if (is_queue_suite(o.suite)) {
+    const auto strategies = parse_strategies(o.strategies == "gpr,baseline" ? "gpr" : o.strategies);
+    if (strategies.size() != 1) throw UsageError("--suite queue:N runs one --strategy");
+    if (o.train_trials < 1) throw UsageError("--train-trials must be at least 1");
+    QueueBenchOptions q;
+    q.suite = o.suite;
+    q.cell_file = o.cell_file;
+    q.cell = load_simulated_cell(o.cell_file);
+    q.store_file = o.store_file;
+    q.strategy = strategies.front();
+    q.train_trials = o.train_trials;
+    q.train_seed = o.train_seed;
+    q.software_version = "bench";
+    const QueueBenchResult r = run_queue_bench(backends, q);
+    if (o.json)
+      std::printf("%s\n", to_json(r).dump().c_str());
+    else
+      std::fputs(to_text(r).c_str(), stdout);
+    std::fflush(stdout);
+    if (!r.records_verified)
+      throw CellFault("the dosing records do not verify: " + r.records_problem);
+    return;
+  }
   const auto suite = load_suite(o.suite);
   BenchOptions options;
   options.strategies = parse_strategies(o.strategies);
@@ -111,12 +145,7 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
     throw UsageError(fmt::format("--seeds {}: must be 1..1000", o.seeds));
   options.seeds = o.seeds;
   if (o.train_trials < 1) throw UsageError("--train-trials must be at least 1");
-  const supervisor::CellConfig config = o.cell_file.empty()
-                                            ? supervisor::builtin_simulated_cell()
-                                            : supervisor::load_cell_file(o.cell_file);
-  if (!config.simulated())
-    throw UsageError("granular bench runs on the in-process simulated cell; cell file " +
-                     o.cell_file + " is a " + config.kind + " cell");
+  const supervisor::CellConfig config = load_simulated_cell(o.cell_file);
   for (const auto& r : suite) {
     if (r.target_mg < config.limits.min_target_mg || r.target_mg > config.limits.max_target_mg)
       throw UsageError(fmt::format("suite request {}: target {} mg is outside the cell's {}-{} mg",
@@ -390,9 +419,11 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
   auto o = std::make_shared<BenchOptionsCli>();
   CLI::App* cmd = app.add_subcommand(
       "bench", "Run a suite of dispensing requests on the simulated cell and compare strategies");
-  cmd->add_option("--suite", o->suite,
-                  "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3), "
-                  "random:N[:SEED], heldout:N (the held-out suite) or tuning:N[:SEED]");
+  cmd->add_option(
+      "--suite", o->suite,
+      "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3), "
+      "random:N[:SEED], heldout:N (the held-out suite), tuning:N[:SEED], or queue:N (N vials "
+      "through the dosing server, one strategy: doses per hour)");
   cmd->add_option("--strategy", o->strategies,
                   "Comma-separated strategies: gpr, baseline, baseline-saturate, gpr-no-pour, "
                   "oracle, or all (default gpr,baseline); each runs on its own copy of the store");

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -121,6 +122,30 @@ bool is_host_port(const std::string& s) {
     return false;
   const int p = std::stoi(port);
   return p >= 1 && p <= 65535;
+}
+
+/// The optional rack: further target positions, each the floor centre [x, y, z] of a
+/// container like `target` (base frame, mm), at most 99.
+std::vector<std::array<double, 3>> read_rack(MapReader& top) {
+  const YAML::Node n = top.get("target_positions_mm");
+  if (!n.IsSequence() || n.size() > 99)
+    top.fail("target_positions_mm must be a list of at most 99 floor centres [x, y, z], mm");
+  std::vector<std::array<double, 3>> rack;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    std::array<double, 3> p{};
+    bool ok = n[i].IsSequence() && n[i].size() == 3;
+    for (std::size_t k = 0; ok && k < 3; ++k) {
+      try {
+        p[k] = n[i][k].as<double>();
+        ok = std::isfinite(p[k]);
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) top.fail(fmt::format("target_positions_mm[{}] must be [x, y, z], 3 numbers, mm", i));
+    rack.push_back(p);
+  }
+  return rack;
 }
 
 ScaleConfig read_scale(MapReader m, bool hardware) {
@@ -268,6 +293,7 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
   }
   if (top.has("scale")) c.scale = read_scale(top.map("scale"), c.kind == "hardware");
   c.tolerance_mg = top.positive("tolerance_mg");
+  if (top.has("target_positions_mm")) c.target_positions_mm = read_rack(top);
   top.finish();
   return c;
 }
@@ -327,6 +353,10 @@ std::string to_yaml(const CellConfig& c) {
       c.limits.min_target_mg, c.limits.max_target_mg, c.limits.edge_case_below_mg,
       c.limits.reserve_mg, c.limits.max_scoops, c.limits.max_pile_strokes, c.limits.max_shakes);
   out += fmt::format("tolerance_mg: {}\n", c.tolerance_mg);
+  if (!c.target_positions_mm.empty()) {
+    out += "target_positions_mm:\n";
+    for (const auto& p : c.target_positions_mm) out += fmt::format("  - {}\n", vec(p));
+  }
   return out;
 }
 

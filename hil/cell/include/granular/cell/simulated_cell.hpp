@@ -57,6 +57,16 @@ class SimulatedCell final : public supervisor::CellSession {
   supervisor::CellPorts ports() override;
   supervisor::TruthProbe* referee() override;
   std::vector<std::pair<std::string, std::string>> status() override;
+  /// The board's latest telemetry and the EGM client's latest joint feedback (what the
+  /// host receives, as on a real cell).
+  supervisor::CellSnapshot snapshot() override;
+  /// The simulated board's load cell, commissioned when the cell was built (today).
+  supervisor::BalanceInfo balance_info() override;
+  /// The cell file's rack: the world has a separate container at each target position, and
+  /// select_target() moves the primitives' target (the world is not told: it sees only where
+  /// the scoop empties).
+  [[nodiscard]] int target_positions() const override;
+  void select_target(int position) override;
 
   /// The world, for tests and benchmarks that check results against its truth.
   [[nodiscard]] const world::World& world() const;

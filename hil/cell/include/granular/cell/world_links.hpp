@@ -28,6 +28,11 @@ class WorldTruth final : public supervisor::TruthProbe {
   [[nodiscard]] double in_source_mg() const override { return world_.mass_in_source_mg(); }
   [[nodiscard]] double in_scoop_mg() const override { return world_.mass_in_scoop_mg(); }
   [[nodiscard]] double in_target_mg() const override { return world_.mass_in_target_mg(); }
+  [[nodiscard]] std::optional<double> in_target_at_mg(int position) const override {
+    if (position < 0 || position > static_cast<int>(world_.config().rack.size()))
+      return std::nullopt;
+    return world_.mass_in_target_at_mg(position);
+  }
 
  private:
   const world::World& world_;

@@ -11,6 +11,7 @@
 // call them.
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -45,6 +46,9 @@ struct WorldConfig {
   MaterialPreset material;  ///< e.g. default_material()
   ContainerGeometry source{{400.0, 0.0, 100.0}, 65.0, 30.0};
   ContainerGeometry target{{300.0, 220.0, 100.0}, 50.0, 40.0};
+  /// Further target containers (a rack): target position i >= 1 is rack[i - 1]. Each keeps
+  /// what lands in it apart from the others.
+  std::vector<ContainerGeometry> rack;
   ScoopGeometry scoop;
   double cell_mm = 0.5;
   InitialLayout initial_layout = InitialLayout::even_layer;
@@ -94,7 +98,9 @@ class World {
   // ---- Truth: for tests and the oracle only (never for the planner) --------------------
   [[nodiscard]] double mass_in_source_mg() const;  ///< field + a front being pushed
   [[nodiscard]] double mass_in_scoop_mg() const;   ///< contents + material riding the blade
-  [[nodiscard]] double mass_in_target_mg() const;
+  [[nodiscard]] double mass_in_target_mg() const;  ///< every target container together
+  /// Target position `i` (0: `target`, i: rack[i - 1]); throws std::out_of_range.
+  [[nodiscard]] double mass_in_target_at_mg(int i) const;
   [[nodiscard]] double mass_lost_mg() const;  ///< fell outside both containers
   [[nodiscard]] double initial_mass_mg() const;
   [[nodiscard]] const HeightField& height_field() const { return field_; }
@@ -125,6 +131,7 @@ class World {
   std::mt19937_64 rng_, coupling_rng_;
   InitialLayout layout_;
   MassQuanta initial_q_ = 0, target_q_ = 0, lost_q_ = 0;
+  std::vector<MassQuanta> rack_q_;  // what each rack container holds
 
   // The material the blade carries: on it (to be kept or dropped at lift-off) and pushed
   // ahead of it (left as a pile when the blade stops or lifts).

@@ -170,6 +170,9 @@ class Primitives {
   [[nodiscard]] const Irb120& robot() const { return planner_.robot(); }
   [[nodiscard]] const TrajectoryPlanner& planner() const { return planner_; }
   [[nodiscard]] const CellGeometry& cell() const { return cell_; }
+  /// Moves the target container (the next position of a rack): transfers travel to and empty
+  /// into `target` from now on. Nothing else depends on it.
+  void set_target(const Container& target) { cell_.target = target; }
   [[nodiscard]] const PrimitiveSettings& settings() const { return settings_; }
   [[nodiscard]] const StrokePrimitive& scoop_demo() const { return *scoop_; }
   [[nodiscard]] const StrokePrimitive& scrape_demo() const { return *scrape_; }

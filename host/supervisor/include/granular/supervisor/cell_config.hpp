@@ -5,6 +5,7 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace granular::supervisor {
 
@@ -99,6 +100,21 @@ struct CellConfig {
   ScaleConfig scale;
   LimitsConfig limits;
   double tolerance_mg = 0;
+  /// The rack: floor centres (base frame, mm) of further target containers, each of the
+  /// target's diameter and wall height. Optional in the file (`target_positions_mm`); target
+  /// position 0 is `target`, position i the i-th entry here.
+  std::vector<std::array<double, 3>> target_positions_mm;
+  /// The number of target positions (1 + the rack's entries).
+  [[nodiscard]] int target_count() const {
+    return 1 + static_cast<int>(target_positions_mm.size());
+  }
+  /// Target position `i`'s container (0: `target`). Throws std::out_of_range.
+  [[nodiscard]] ContainerGeometry target_at(int i) const {
+    if (i == 0) return target;
+    ContainerGeometry g = target;
+    g.floor_centre_in_base_mm = target_positions_mm.at(static_cast<std::size_t>(i - 1));
+    return g;
+  }
 
   [[nodiscard]] bool simulated() const { return kind == "simulated"; }
 };

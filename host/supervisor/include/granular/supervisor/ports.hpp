@@ -180,6 +180,12 @@ class TruthProbe {
   [[nodiscard]] virtual double in_source_mg() const = 0;
   [[nodiscard]] virtual double in_scoop_mg() const = 0;
   [[nodiscard]] virtual double in_target_mg() const = 0;
+  /// What target container `position` of the rack holds (in_target_mg() is all of them);
+  /// nullopt for a position the world does not have.
+  [[nodiscard]] virtual std::optional<double> in_target_at_mg(int position) const {
+    if (position == 0) return in_target_mg();
+    return std::nullopt;
+  }
 };
 
 /// Everything the supervisor drives. Non-owning.

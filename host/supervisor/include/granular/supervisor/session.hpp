@@ -3,9 +3,11 @@
 // fitted from the store, and how the CLI obtains both. The CLI's composition root
 // (host/cli/src/main.cpp) supplies the backends: hil/cell the simulated one, host/supervisor
 // the hardware one, host/gpr-backed models.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +18,19 @@
 #include "granular/supervisor/ports.hpp"
 
 namespace granular::supervisor {
+
+/// What an operator's live view shows of a cell at one instant (what its devices last
+/// reported, read without waiting); a part the cell cannot tell is empty.
+struct CellSnapshot {
+  std::optional<double> scale_mg;                   ///< the scale's latest (filtered) reading
+  std::optional<std::array<double, 6>> joints_deg;  ///< the robot's latest joint feedback
+};
+
+/// The balance that weighs the source, for the dosing records.
+struct BalanceInfo {
+  std::string identity;          ///< maker, model, serial or the board's identity
+  std::string calibration_date;  ///< ISO 8601 date of its last calibration; empty if unknown
+};
 
 class CellSession {
  public:
@@ -34,6 +49,16 @@ class CellSession {
   /// Status lines for `granular status`: connection, firmware and protocol version, scale
   /// reading, robot state. Throws CellFault if the cell does not answer.
   virtual std::vector<std::pair<std::string, std::string>> status() = 0;
+  /// The latest scale reading and joints, without waiting (on the thread that owns the
+  /// cell, e.g. from an activity on its clock). The default knows nothing.
+  virtual CellSnapshot snapshot() { return {}; }
+  /// The balance's identity and calibration date. The default names none.
+  virtual BalanceInfo balance_info() { return {"unknown balance", ""}; }
+  /// The number of target positions (the cell file's rack; 1 without one).
+  [[nodiscard]] virtual int target_positions() const { return 1; }
+  /// Makes the next transfers empty the scoop into target `position` (0-based). Throws
+  /// granular::UsageError for a position the cell does not have.
+  virtual void select_target(int position);
 };
 
 /// Options of the simulated cell (the CLI's --container, --material, --seed).
