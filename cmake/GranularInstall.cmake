@@ -9,7 +9,8 @@ set(GRANULAR_DATA_FOLDERS
   motion=${PROJECT_SOURCE_DIR}/host/motion/data
   materials=${PROJECT_SOURCE_DIR}/hil/world/materials
   cells=${PROJECT_SOURCE_DIR}/host/supervisor/cells
-  controller=${PROJECT_SOURCE_DIR}/host/hardware/controller)
+  controller=${PROJECT_SOURCE_DIR}/host/hardware/controller
+  web=${PROJECT_SOURCE_DIR}/host/server/web)
 
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/granular)
 foreach(entry IN LISTS GRANULAR_DATA_FOLDERS)

@@ -60,6 +60,8 @@ struct Route {
   std::function<void(const httplib::Request&, httplib::Response&)> handler;
 };
 
+constexpr std::size_t kHttpThreads = 32;
+
 const std::regex kSampleIdChars("[A-Za-z0-9._-]+");
 const std::regex kIsoTime(R"(\d{4}-\d{2}-\d{2}(T\d{2}:\d{2}(:\d{2})?Z?)?)");
 
@@ -662,6 +664,9 @@ struct DosingServer::Impl {
         http.Delete(r.pattern, handler);
     }
     http.set_payload_max_length(kMaxBodyBytes);
+    // Each event stream holds a thread for as long as its client listens: a pool wide enough
+    // that a few open pages never starve the API's short requests.
+    http.new_task_queue = [] { return new httplib::ThreadPool(kHttpThreads); };
     http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
       if (!res.body.empty()) return;
       const std::string message = res.status == 413   ? "the body is larger than 64 KiB"

@@ -8,6 +8,7 @@
 //   PREFIX/share/granular/materials  the material presets (*.yaml)
 //   PREFIX/share/granular/cells      example cell files
 //   PREFIX/share/granular/controller the robot controller's side: RAPID module, cfg files
+//   PREFIX/share/granular/web        the operator page (granular serve)
 //
 // so the data is found relative to the running executable, never through a path compiled
 // in. The build tree's share/granular links to the source folders (CMake sets it up).
