@@ -6,9 +6,10 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/granular/cli
 
 # `granular dispense | status | train | store`: the supervisor's commands over CellBackends;
 # `granular scale`: an MT-SICS laboratory balance (host/balance) and the board's load cell
-# (calibrate, identify: host/endeffector); `granular stop`, `cell check`, `teach` and the run logs.
+# (calibrate, identify: host/endeffector); `granular stop`, `cell check`, `teach` and the run
+# logs; `granular records`: the dosing records (verify, list, export).
 add_library(granular_cli_commands STATIC src/supervisor_commands.cpp src/scale_commands.cpp
-            src/control_socket.cpp src/run_log.cpp src/cell_commands.cpp)
+            src/control_socket.cpp src/run_log.cpp src/cell_commands.cpp src/records_commands.cpp)
 add_library(granular::cli_commands ALIAS granular_cli_commands)
 target_include_directories(granular_cli_commands PUBLIC include)
 target_link_libraries(granular_cli_commands PUBLIC granular::supervisor CLI11::CLI11
@@ -22,7 +23,7 @@ target_include_directories(granular PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generate
 target_link_libraries(granular PRIVATE
   granular::common granular::protocol granular::gpr granular::motion granular::perception
   granular::supervisor granular::adapters granular::hardware granular::cli_commands granular::eval
-  granular::cell granular::world granular::rig_cli
+  granular::cell granular::world granular::rig_cli granular::server
   CLI11::CLI11 fmt::fmt)
 set_target_properties(granular PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 granular_warnings(granular)

@@ -43,3 +43,6 @@ granular_add_gtest(test_cell_camera SOURCES test_camera_calibration.cpp
 # dispense after it, a keep-out box (two baseline dispenses: some seconds).
 granular_add_gtest(test_cell_safe_stop SOURCES test_safe_stop.cpp
   LIBS granular::cell granular::adapters granular::supervisor granular::world LABELS integration)
+
+granular_add_gtest(test_cell_rack SOURCES test_rack.cpp
+  LIBS granular::cell granular::supervisor granular::world LABELS integration)

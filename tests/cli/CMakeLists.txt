@@ -15,3 +15,7 @@ granular_add_gtest(test_cli_cell_commands
   LIBS granular::cli_commands granular::adapters granular::egm granular::robot_sim
        granular::supervisor
   LABELS unit)
+granular_add_gtest(test_cli_records_commands
+  SOURCES test_records_commands.cpp
+  LIBS granular::cli_commands granular::store SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LABELS unit)

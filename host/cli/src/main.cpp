@@ -11,6 +11,7 @@
 #include "granular/cell/simulated_camera.hpp"
 #include "granular/cell/simulated_cell.hpp"
 #include "granular/cli/cell_commands.hpp"
+#include "granular/cli/records_commands.hpp"
 #include "granular/cli/scale_commands.hpp"
 #include "granular/cli/supervisor_commands.hpp"
 #include "granular/cli/version.hpp"
@@ -24,6 +25,7 @@
 #include "granular/perception/commands.hpp"
 #include "granular/protocol/version.hpp"
 #include "granular/rig/commands.hpp"
+#include "granular/server/serve_command.hpp"
 #include "granular/world/calibrate.hpp"
 
 namespace {
@@ -72,12 +74,14 @@ int main(int argc, char** argv) {
     granular::rig::add_rig_commands(app);
     granular::cli::add_scale_commands(app);
     granular::cli::add_cell_commands(app);
+    granular::cli::add_records_commands(app);
     add_sim_commands(app);
     // The cell backends: the in-process simulated cell (hil/cell) and the GPR models.
     const granular::supervisor::CellBackends cell_backends =
         granular::hardware::with_hardware_cell(granular::cell::cell_backends());
     granular::eval::add_eval_commands(app, cell_backends);
     granular::cli::add_supervisor_commands(app, cell_backends);
+    granular::server::add_serve_command(app, cell_backends, granular::cli::kProductVersion);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::fputs(app.help().c_str(), stdout);
