@@ -11,9 +11,9 @@
 #include <thread>
 
 #include "granular/balance_sim/simulated_balance.hpp"
+#include "granular/common/errors.hpp"
 #include "granular/egm/protocol.hpp"
 #include "granular/egm/transport.hpp"
-#include "granular/common/errors.hpp"
 #include "granular/hardware/hardware_cell.hpp"
 #include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"

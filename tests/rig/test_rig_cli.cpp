@@ -183,7 +183,7 @@ TEST_F(RigCli, AFreshStoreTrainsThenDispensesInOneProcessWithSessionsEndingEvery
   const RigDispense d =
       dispense_on_rig(dir_,
                       {"dispense", "--cell", cell.string(), "--target", "50", "--train-trials",
-                       "16", "--store", (dir_ / "fresh.sqlite").string(), "--json"},
+                       "16", "--store", (dir_ / "fresh.sqlite").string(), "--yes", "--json"},
                       1500000ms);
   EXPECT_EQ(d.run.output.find("Address already in use"), std::string::npos);
   ASSERT_EQ(d.run.status, 0) << d.run.output;

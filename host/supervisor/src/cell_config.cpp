@@ -63,7 +63,8 @@ class MapReader {
     if (!node_.IsMap())
       fail(path_.empty() ? "the file must be a YAML map" : path_ + " must be a map");
     // A list's items share one key list: keep_out[2] is read as keep_out[].
-    const auto section = known_keys().find(std::regex_replace(path_, std::regex(R"(\[\d+\])"), "[]"));
+    const auto section =
+        known_keys().find(std::regex_replace(path_, std::regex(R"(\[\d+\])"), "[]"));
     if (section == known_keys().end())
       throw std::logic_error("cell file schema: no key list for section " + path_);
     known_ = &section->second;
