@@ -100,7 +100,7 @@ std::filesystem::path control_socket_path(const std::string& cell_name) {
   const auto dir = state_directory() / "run";
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  const auto path = dir / (name + ".sock");
+  auto path = dir / (name + ".sock");
   (void)address_of(path);  // throws when too long
   return path;
 }

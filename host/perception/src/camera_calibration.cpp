@@ -43,8 +43,10 @@ void normalise_corner_order(std::vector<cv::Point2f>& corners, int cols, int row
     std::vector<cv::Point2f> out(corners.size());
     for (int j = 0; j < rows; ++j)
       for (int i = 0; i < cols; ++i)
-        out[static_cast<std::size_t>(j * cols + i)] =
-            corners[static_cast<std::size_t>((rows - 1 - j) * cols + i)];
+        out[static_cast<std::size_t>(j) * static_cast<std::size_t>(cols) +
+            static_cast<std::size_t>(i)] =
+            corners[static_cast<std::size_t>(rows - 1 - j) * static_cast<std::size_t>(cols) +
+                    static_cast<std::size_t>(i)];
     corners = std::move(out);
   }
   const cv::Point2d r = row_dir();

@@ -44,7 +44,7 @@ inline constexpr double kMinToleranceMg = 0.1;
 inline constexpr double kMaxToleranceMg = 10.0;
 inline constexpr std::size_t kMaxSampleIdLength = 64;
 inline constexpr std::size_t kMaxTextLength = 128;  ///< operator, lot
-inline constexpr std::size_t kMaxBodyBytes = 64 * 1024;
+inline constexpr std::size_t kMaxBodyBytes = std::size_t{64} * 1024;
 
 /// $XDG_STATE_HOME/granular/token, else ~/.local/state/granular/token.
 [[nodiscard]] std::filesystem::path default_token_path();
