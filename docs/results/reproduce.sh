@@ -40,6 +40,7 @@ runs+=(
   "heldout-200|--suite heldout:200 --strategy all --jobs 2"
   "paper|--suite paper --strategy all"
   "thin-50|--suite thin:50 --strategy all --jobs 2"
+  "queue-20|--suite queue:20 --cell host/supervisor/cells/simulated-rack.yaml --train-trials 40"
 )
 for m in coarse_salt fine_powder_cohesive light_flakes heldout/glass_beads_fine heldout/granulated_sugar; do
   runs+=("material-${m#heldout/}|--suite paper --strategy all --material $m")
@@ -55,15 +56,27 @@ run_one() {
   rm -rf "$tmp" && mkdir -p "$tmp"
   echo "reproduce.sh: $name: granular $cmd $args" >&2
   local start=$SECONDS
-  # shellcheck disable=SC2086
-  $granular $cmd $args --json --out "$tmp" > /dev/null
-  rm -rf "$tmp/bench-store.sqlite"* "$tmp/lanes"
+  local command files
+  if [[ $name == queue-* ]]; then
+    # The queue runs through the dosing server and prints its JSON (no --out).
+    # shellcheck disable=SC2086
+    $granular $cmd $args --store "$tmp/store.sqlite" --json > "$tmp/queue.json"
+    rm -rf "$tmp/store.sqlite"*
+    command="granular $cmd $args --store STORE --json > docs/results/$name/queue.json"
+    files="queue.json as the command printed it (the store not kept)"
+  else
+    # shellcheck disable=SC2086
+    $granular $cmd $args --json --out "$tmp" > /dev/null
+    rm -rf "$tmp/bench-store.sqlite"* "$tmp/lanes"
+    command="granular $cmd $args --json --out docs/results/$name"
+    files="bench.json, report.html and suite.csv as the command wrote them (the stores not kept)"
+  fi
   cat > "$tmp/command.txt" <<TXT
 commit:  $commit ($subject)
 date:    $(date -u +%Y-%m-%d)
-command: granular $cmd $args --json --out docs/results/$name
+command: $command
 seconds: $((SECONDS - start)) (wall clock of this run; simulated times do not depend on it)
-files:   bench.json, report.html and suite.csv as the command wrote them (the stores not kept)
+files:   $files
 TXT
   rm -rf "$dir" && mv "$tmp" "$dir"
   echo "reproduce.sh: $name done in $((SECONDS - start)) s" >&2

@@ -106,3 +106,29 @@ TEST(ResultsTables, RunsOfDifferentCommitsAreNamedWithTheirCommitAndBrokenMarker
   std::ofstream(root.path / "c" / "command.txt") << "commit: abc123\n";
   EXPECT_THROW((void)load_results(root.path), granular::UsageError);  // no inputs
 }
+
+// A queue run (queue.json: what `granular bench --suite queue:N --json` prints) is tabled
+// apart from the strategy runs, and a run without its throughput figure is refused.
+TEST(ResultsTables, QueueRunsAreTabledWithTheirThroughput) {
+  TempPath root("results");
+  write_run(root.path / "paper", bench(36.0, 120.0, 1.0), "abc123");
+  const auto q = root.path / "queue-20";
+  std::filesystem::create_directories(q);
+  std::ofstream(q / "queue.json") << nlohmann::json{
+      {"doses", 20},
+      {"within_tolerance_by_truth", 19},
+      {"within_tolerance_by_scale", 20},
+      {"doses_per_hour", 49.25},
+      {"cell_s", 1462.0},
+      {"records_verified", true}}.dump();
+  std::ofstream(q / "command.txt") << "commit:  def456 (subject)\n";
+  const ResultSet set = load_results(root.path);
+  ASSERT_EQ(set.runs.size(), 1U) << "a queue run is not a strategy run";
+  ASSERT_EQ(set.queues.size(), 1U);
+  const std::string& table = render_result_tables(set).at("queue");
+  EXPECT_NE(table.find("| queue-20 | def456 | 20 | 19 of 20 | 20 of 20 | 49.2 | 73.1 s | yes |"),
+            std::string::npos)
+      << table;
+  std::ofstream(q / "queue.json") << nlohmann::json{{"doses", 20}}.dump();
+  EXPECT_THROW((void)load_results(root.path), granular::UsageError);
+}

@@ -217,6 +217,54 @@ std::string sweep_table(const ResultSet& set) {
   return t;
 }
 
+/// The first word of command.txt's "commit:" line; UsageError when there is none.
+std::string commit_of(const std::filesystem::path& command_txt) {
+  std::istringstream command(read_text(command_txt));
+  std::string line, commit;
+  while (std::getline(command, line))
+    if (line.rfind("commit:", 0) == 0) {
+      std::istringstream words(line.substr(7));
+      words >> commit;
+    }
+  if (commit.empty()) throw UsageError(command_txt.string() + ": no \"commit:\" line");
+  return commit;
+}
+
+/// The dosing server's queue runs beside the commercial reference (about 100 doses an hour).
+std::string queue_table(const ResultSet& set) {
+  std::string t =
+      "| run | commit | doses | within +/-1 mg (truth) | within (scale) | doses an hour "
+      "(simulated) | mean s a dose | records verified |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : set.queues) {
+    const double doses = num(r.bench, "doses");
+    t += fmt::format(
+        "| {} | {} | {} | {} of {} | {} of {} | {} | {} | {} |\n", r.name, r.commit.substr(0, 12),
+        fixed(doses, 0), fixed(num(r.bench, "within_tolerance_by_truth"), 0), fixed(doses, 0),
+        fixed(num(r.bench, "within_tolerance_by_scale"), 0), fixed(doses, 0),
+        fixed(num(r.bench, "doses_per_hour"), 1), fixed(num(r.bench, "cell_s") / doses, 1, " s"),
+        r.bench.value("records_verified", false) ? "yes" : "no");
+  }
+  return t + "\nThe commercial reference: about 100 doses an hour at some 35 s a dose.\n";
+}
+
+/// The balance's settled value: the host's stream estimate against the balance's stable flag.
+std::string settling_table(const ResultSet& set) {
+  if (set.settling.is_null()) return "No balance-settling run.\n";
+  std::string t =
+      "| method | median time | p90 time | median abs error | max abs error | within 0.1 mg |\n"
+      "| --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& [key, label] :
+       {std::pair<const char*, const char*>{"estimate", "settled estimate"},
+        {"stable_flag", "stable flag"}}) {
+    const nlohmann::json m = set.settling.value(key, nlohmann::json::object());
+    t += fmt::format(
+        "| {} | {} | {} | {} | {} | {} |\n", label, fixed(num(m, "median_time_ms"), 0, " ms"),
+        fixed(num(m, "p90_time_ms"), 0, " ms"), fixed(num(m, "median_abs_error_mg"), 3, " mg"),
+        fixed(num(m, "max_abs_error_mg"), 3, " mg"), fixed(100 * num(m, "within_0_1_mg"), 0, " %"));
+  }
+  return t;
+}
+
 }  // namespace
 
 ResultSet load_results(const std::filesystem::path& results_dir) {
@@ -225,28 +273,30 @@ ResultSet load_results(const std::filesystem::path& results_dir) {
   if (!std::filesystem::is_directory(results_dir, ec))
     throw UsageError(results_dir.string() + ": not a directory");
   for (const auto& entry : std::filesystem::directory_iterator(results_dir)) {
+    if (!entry.is_directory()) continue;
     const auto bench = entry.path() / "bench.json";
-    if (!entry.is_directory() || !std::filesystem::exists(bench)) continue;
+    const auto queue = entry.path() / "queue.json";
+    const bool is_bench = std::filesystem::exists(bench);
+    if (!is_bench && !std::filesystem::exists(queue)) continue;
     ResultRun run;
     run.name = entry.path().filename().string();
-    run.bench = read_json(bench);
-    if (!run.bench.contains("inputs") || !run.bench["inputs"].is_object())
+    run.bench = read_json(is_bench ? bench : queue);
+    if (is_bench && (!run.bench.contains("inputs") || !run.bench["inputs"].is_object()))
       throw UsageError(bench.string() + ": no \"inputs\" object (written by granular bench --out)");
-    std::istringstream command(read_text(entry.path() / "command.txt"));
-    std::string line;
-    while (std::getline(command, line))
-      if (line.rfind("commit:", 0) == 0) {
-        std::istringstream words(line.substr(7));
-        words >> run.commit;
-      }
-    if (run.commit.empty())
-      throw UsageError((entry.path() / "command.txt").string() + ": no \"commit:\" line");
-    set.runs.push_back(std::move(run));
+    if (!is_bench && !run.bench.contains("doses_per_hour"))
+      throw UsageError(
+          queue.string() +
+          ": no \"doses_per_hour\" (written by granular bench --suite queue:N --json)");
+    run.commit = commit_of(entry.path() / "command.txt");
+    (is_bench ? set.runs : set.queues).push_back(std::move(run));
   }
-  std::sort(set.runs.begin(), set.runs.end(),
-            [](const ResultRun& a, const ResultRun& b) { return a.name < b.name; });
+  const auto by_name = [](const ResultRun& a, const ResultRun& b) { return a.name < b.name; };
+  std::sort(set.runs.begin(), set.runs.end(), by_name);
+  std::sort(set.queues.begin(), set.queues.end(), by_name);
   const auto sweep = results_dir / "baseline-sweep" / "sweep.json";
   if (std::filesystem::exists(sweep)) set.sweep = read_json(sweep);
+  const auto settling = results_dir / "balance-settling" / "settling.json";
+  if (std::filesystem::exists(settling)) set.settling = read_json(settling);
   return set;
 }
 
@@ -266,10 +316,9 @@ std::map<std::string, std::string> render_result_tables(const ResultSet& set) {
     from.back() = '.';
     from += "\n";
   }
-  return {{"headline", headline(set) + from},
-          {"goals", goals(set) + from},
-          {"runs", runs_tables(set)},
-          {"sweep", sweep_table(set)}};
+  return {{"headline", headline(set) + from}, {"goals", goals(set) + from},
+          {"runs", runs_tables(set)},         {"sweep", sweep_table(set)},
+          {"queue", queue_table(set)},        {"balance-settling", settling_table(set)}};
 }
 
 std::string replace_sections(const std::string& text,
