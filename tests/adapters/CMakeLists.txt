@@ -4,7 +4,7 @@ granular_add_gtest(test_adapters_gpr_models
   LABELS unit)
 granular_add_gtest(test_adapters_balance_scale
   SOURCES test_balance_scale.cpp
-  LIBS granular::adapters granular::balance granular::balance_sim
+  LIBS granular::adapters granular::balance granular::balance_sim granular::world
   LABELS unit)
 granular_add_gtest(test_adapters_motion_safety
   SOURCES test_motion_safety.cpp

@@ -179,6 +179,20 @@ TEST(CellConfig, ScaleIsOptionalTheBoardByDefaultOrAnMtSicsBalance) {
   const auto serial_back = gsv::parse_cell_yaml(gsv::to_yaml(serial), "x");
   EXPECT_EQ(serial_back.scale.device, "/dev/ttyUSB0");
   EXPECT_EQ(serial_back.scale.baud, 19200);
+
+  // How a settled mass is found: the stream estimate by default, the stable flag on request.
+  EXPECT_EQ(tcp.scale.settle, "estimate");
+  EXPECT_DOUBLE_EQ(tcp.scale.update_rate_hz, 20.0);
+  const auto flag = gsv::parse_cell_yaml(
+      with_scale("{kind: mt-sics, tcp: h:1, settle: stable-flag, update_rate_hz: 10, "
+                 "pan_natural_hz: 1.5, pan_damping: 0.6}"),
+      "x");
+  EXPECT_EQ(flag.scale.settle, "stable-flag");
+  const auto flag_back = gsv::parse_cell_yaml(gsv::to_yaml(flag), "x");
+  EXPECT_EQ(flag_back.scale.settle, "stable-flag");
+  EXPECT_DOUBLE_EQ(flag_back.scale.update_rate_hz, 10.0);
+  EXPECT_DOUBLE_EQ(flag_back.scale.pan_natural_hz, 1.5);
+  EXPECT_DOUBLE_EQ(flag_back.scale.pan_damping, 0.6);
 }
 
 TEST(CellConfig, ScaleKeysAreChecked) {
@@ -209,6 +223,14 @@ TEST(CellConfig, ScaleKeysAreChecked) {
             "cell file c.yaml: scale.tcp must be HOST:PORT with a port 1..65535, not nohost");
   EXPECT_EQ(err("{kind: mt-sics, tcp: h:99999}"),
             "cell file c.yaml: scale.tcp must be HOST:PORT with a port 1..65535, not h:99999");
+  EXPECT_EQ(err("{kind: mt-sics, tcp: h:1, settle: soon}"),
+            "cell file c.yaml: scale.settle must be estimate or stable-flag, not soon");
+  EXPECT_EQ(err("{kind: mt-sics, tcp: h:1, pan_damping: 1.2}"),
+            "cell file c.yaml: scale.pan_damping must be in 0.02..0.95, not 1.2");
+  EXPECT_EQ(err("{kind: mt-sics, tcp: h:1, update_rate_hz: 0}"),
+            "cell file c.yaml: scale.update_rate_hz must be in 1..1000, not 0");
+  EXPECT_EQ(err("{kind: board, settle: estimate}"),
+            "cell file c.yaml: unknown key scale.settle");
   EXPECT_EQ(err("{kind}"), "cell file c.yaml: missing key scale.kind");
   const std::string simulated = std::regex_replace(
       builtin_text(), std::regex("scale:\n  kind: board\n"), "scale: {kind: mt-sics, tcp: h:1}\n");

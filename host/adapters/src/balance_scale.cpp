@@ -2,15 +2,20 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace granular::adapters {
 
 BalanceScale::BalanceScale(Clock& clock, balance::MtSicsClient& balance,
                            supervisor::ScalePort& vibration, BalanceScaleSettings settings)
-    : clock_(clock), balance_(balance), vibration_(vibration), settings_(settings) {}
+    : clock_(clock),
+      balance_(balance),
+      vibration_(vibration),
+      settings_(settings),
+      estimator_(settings.estimator) {}
 
 template <typename Step>
-auto BalanceScale::until_stable(Step&& step, const char* what) {
-  const Nanoseconds deadline = clock_.now() + settings_.settle_timeout;
+auto BalanceScale::until_stable(Step&& step, const char* what, Nanoseconds deadline) {
   for (;;) {
     try {
       return step();
@@ -26,8 +31,44 @@ auto BalanceScale::until_stable(Step&& step, const char* what) {
   }
 }
 
+std::optional<double> BalanceScale::stream_estimate(Nanoseconds deadline) {
+  // A fresh fit on a fresh stream: every reading it uses arrived after this call.
+  estimator_.restart();
+  balance_.start_streaming();
+  std::optional<double> mass_mg;
+  try {
+    while (clock_.now() < deadline) {
+      estimator_.add(balance_.next_streamed().mass_mg);
+      if (estimator_.valid()) {
+        mass_mg = estimator_.estimate_mg();
+        break;
+      }
+    }
+  } catch (...) {
+    try {
+      balance_.stop_streaming();
+    } catch (...) {  // the first fault is the one to report
+    }
+    throw;
+  }
+  balance_.stop_streaming();
+  return mass_mg;
+}
+
 double BalanceScale::settled_mass_mg() {
-  return until_stable([&] { return balance_.read_stable().mass_mg; }, "settled mass");
+  const Nanoseconds deadline = clock_.now() + settings_.settle_timeout;
+  if (settings_.settle == SettleSource::estimate) {
+    if (const auto m = stream_estimate(std::min(deadline, clock_.now() + settings_.estimate_timeout))) {
+      last_source_ = SettleSource::estimate;
+      ++estimates_;
+      return *m;
+    }
+  }
+  const double m =
+      until_stable([&] { return balance_.read_stable().mass_mg; }, "settled mass", deadline);
+  last_source_ = SettleSource::stable_flag;
+  ++stable_reads_;
+  return m;
 }
 
 void BalanceScale::tare() {
@@ -40,7 +81,7 @@ void BalanceScale::tare() {
           balance_.zero();  // a level-0 balance: no T, but Z sets the same reference
         }
       },
-      "tare");
+      "tare", clock_.now() + settings_.settle_timeout);
 }
 
 }  // namespace granular::adapters

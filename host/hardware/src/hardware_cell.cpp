@@ -37,6 +37,17 @@ std::unique_ptr<perception::Camera> open_camera(const supervisor::CameraConfig& 
   return std::make_unique<perception::V4l2Camera>(c.device, settings);
 }
 
+/// How the cell file's `scale` section says a settled mass is found.
+adapters::BalanceScaleSettings balance_scale_settings(const supervisor::ScaleConfig& s) {
+  adapters::BalanceScaleSettings b;
+  b.settle = s.settle == "stable-flag" ? adapters::SettleSource::stable_flag
+                                       : adapters::SettleSource::estimate;
+  b.estimator.update_rate_hz = s.update_rate_hz;
+  b.estimator.pan_natural_hz = s.pan_natural_hz;
+  b.estimator.pan_damping = s.pan_damping;
+  return b;
+}
+
 /// The balance a cell file's `scale: {kind: mt-sics, ...}` names.
 balance::Endpoint balance_endpoint(const supervisor::ScaleConfig& s) {
   if (!s.tcp.empty()) return balance::parse_tcp_endpoint(s.tcp);
@@ -119,7 +130,7 @@ HardwareCell::HardwareCell(const supervisor::CellConfig& config) {
   if (config.scale.mt_sics()) {
     p.balance.emplace(p.clock, balance_endpoint(config.scale));
     p.balance->connect();  // reset and identification; a CellFault if it does not answer
-    p.balance_scale.emplace(p.clock, *p.balance, *p.scale);
+    p.balance_scale.emplace(p.clock, *p.balance, *p.scale, balance_scale_settings(config.scale));
   }
   // Real time: the keepalive answers the robot on its own thread, also while the host plans
   // a motion for seconds (a real IRC5 ends the session after 1 s without replies).
@@ -192,10 +203,14 @@ std::vector<std::pair<std::string, std::string>> HardwareCell::status() {
   }
   if (p.balance) {
     const balance::Identity& id = p.balance->identity();
+    const double mass_mg = p.balance_scale->settled_mass_mg();
     lines.emplace_back(
-        "scale", fmt::format("{:.2f} mg (settled), MT-SICS balance {} serial {} ({} g) on {}",
-                             p.balance_scale->settled_mass_mg(), id.model, id.serial, id.capacity_g,
-                             p.balance->description()));
+        "scale",
+        fmt::format("{:.2f} mg (settled: {}), MT-SICS balance {} serial {} ({} g) on {}", mass_mg,
+                    p.balance_scale->last_source() == adapters::SettleSource::estimate
+                        ? "stream estimate"
+                        : "stable flag",
+                    id.model, id.serial, id.capacity_g, p.balance->description()));
   } else {
     lines.emplace_back("scale", fmt::format("{:.2f} mg (settled)", p.scale->settled_mass_mg()));
   }

@@ -45,7 +45,9 @@ const std::map<std::string, std::vector<std::string>>& known_keys() {
       {"camera.calibration",
        {"mm_per_px", "rotation_deg", "camera_matrix", "distortion", "rms_px", "images",
         "calibrated_utc"}},
-      {"scale", {"kind", "device", "baud", "tcp"}},
+      {"scale",
+       {"kind", "device", "baud", "tcp", "settle", "update_rate_hz", "pan_natural_hz",
+        "pan_damping"}},
       {"keep_out[]", {"name", "min_mm", "max_mm"}},
       {"limits",
        {"min_target_mg", "max_target_mg", "edge_case_below_mg", "reserve_mg", "max_scoops",
@@ -232,6 +234,20 @@ ScaleConfig read_scale(MapReader m, bool hardware) {
       if (!is_host_port(scale.tcp))
         m.fail("scale.tcp must be HOST:PORT with a port 1..65535, not " + scale.tcp);
     }
+    if (m.has("settle")) {
+      scale.settle = m.text("settle");
+      if (scale.settle != "estimate" && scale.settle != "stable-flag")
+        m.fail("scale.settle must be estimate or stable-flag, not " + scale.settle);
+    }
+    const auto in_range = [&](const char* key, double lo, double hi, double& out) {
+      if (!m.has(key)) return;
+      out = m.number(key);
+      if (!(out >= lo && out <= hi))
+        m.fail(fmt::format("scale.{} must be in {}..{}, not {}", key, lo, hi, out));
+    };
+    in_range("update_rate_hz", 1.0, 1000.0, scale.update_rate_hz);
+    in_range("pan_natural_hz", 0.05, 50.0, scale.pan_natural_hz);
+    in_range("pan_damping", 0.02, 0.95, scale.pan_damping);
   } else if (scale.kind != "board") {
     m.fail("scale.kind must be board or mt-sics, not " + scale.kind);
   }
@@ -513,6 +529,9 @@ std::string to_yaml(const CellConfig& c) {
     } else {
       out += fmt::format("  device: \"{}\"\n  baud: {}\n", c.scale.device, c.scale.baud);
     }
+    out += fmt::format(
+        "  settle: {}\n  update_rate_hz: {}\n  pan_natural_hz: {}\n  pan_damping: {}\n",
+        c.scale.settle, c.scale.update_rate_hz, c.scale.pan_natural_hz, c.scale.pan_damping);
   } else {
     out += "scale:\n  kind: board\n";
   }

@@ -112,6 +112,13 @@ struct ScaleConfig {
   std::string device;          ///< mt-sics over serial: the device path
   int baud = 9600;             ///< mt-sics over serial (optional, default 9600)
   std::string tcp;             ///< mt-sics over TCP: HOST:PORT
+  /// mt-sics: where a settled mass comes from: "estimate" (the host's fit of the balance's
+  /// dynamic stream, the balance's stable weight when the fit does not converge) or
+  /// "stable-flag" (always the balance's stable weight). Optional, default estimate.
+  std::string settle = "estimate";
+  double update_rate_hz = 20.0;  ///< mt-sics, estimate: the balance's SIR rate (optional)
+  double pan_natural_hz = 0.8;   ///< mt-sics, estimate: the pan's frequency as shown (optional)
+  double pan_damping = 0.8;      ///< mt-sics, estimate: the pan's damping ratio (optional)
 
   [[nodiscard]] bool mt_sics() const { return kind == "mt-sics"; }
 };
