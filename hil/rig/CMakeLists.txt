@@ -38,7 +38,7 @@ granular_warnings(granular_rig_camera)
 # `granular rig up|down` for host/cli.
 add_library(granular_rig_cli src/commands.cpp src/cell_file.cpp)
 add_library(granular::rig_cli ALIAS granular_rig_cli)
-target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch granular::supervisor CLI11::CLI11
+target_link_libraries(granular_rig_cli PUBLIC granular::rig_launch granular::rig_link granular::supervisor CLI11::CLI11
                       PRIVATE fmt::fmt)
 granular_warnings(granular_rig_cli)
 

@@ -193,9 +193,10 @@ TEST_F(BalanceScaleOnAPan, TheStreamEstimateWeighsAStepAsWellAsTheStableFlag) {
   EXPECT_EQ(flag.last_source(), adapters::SettleSource::stable_flag);
   EXPECT_EQ(flag.estimates(), 0U) << "stable-flag never uses the stream";
   EXPECT_NEAR(m_flag, truth_flag, 0.3) << "the stable weight of a 61.8 mg step";
-  std::printf("settled after a step: stream estimate %.2f s (%+.3f mg), stable flag %.2f s "
-              "(%+.3f mg)\n",
-              s_est, m_est - truth_est, s_flag, m_flag - truth_flag);
+  std::printf(
+      "settled after a step: stream estimate %.2f s (%+.3f mg), stable flag %.2f s "
+      "(%+.3f mg)\n",
+      s_est, m_est - truth_est, s_flag, m_flag - truth_flag);
   EXPECT_FALSE(client->streaming()) << "the stream is stopped after each weighing";
 }
 

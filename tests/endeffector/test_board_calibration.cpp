@@ -89,6 +89,36 @@ TEST(BoardCalibration, TwoPointsWithAKnownWeightAndTheDateRoundTrip) {
   EXPECT_TRUE(status->calibrated) << "the heartbeat says calibrated too";
 }
 
+// A person who goes on at once, the pan still ringing: without a wait the board refuses the
+// point (not_stable); with one the command is asked again until the pan has settled.
+TEST(BoardCalibration, APointTakenWhileThePanRingsIsAskedAgainUntilItSettles) {
+  firmware::sim::PanModelConfig pan;
+  pan.gain_mg_per_count = 0.008;
+  int step = 0;
+  const double loads[] = {0.0, 20000.0, 12000.0};
+  {
+    SimRig rig(pan);
+    EXPECT_THROW(calibrate_load_cell(rig.client, 20000.0, 20'807,
+                                     [&](const std::string&) {
+                                       rig.pan.set_load_mg(loads[std::min(step++, 2)]);
+                                       if (step == 1) rig.clock.sleep_for(2s);  // rest first
+                                     }),
+                 CellFault)
+        << "no wait: the ringing pan is refused";
+  }
+  step = 0;
+  SimRig rig(pan);
+  const LoadCellCalibration c = calibrate_load_cell(
+      rig.client, 20000.0, 20'807,
+      [&](const std::string&) {
+        rig.pan.set_load_mg(loads[std::min(step++, 2)]);
+        if (step == 1) rig.clock.sleep_for(2s);
+      },
+      CalibrationWait{&rig.clock});
+  EXPECT_NEAR(c.gain_counts_per_g, 125'000.0, 125.0);
+  EXPECT_TRUE(c.info.calibrated);
+}
+
 TEST(BoardCalibration, AWeightThatIsNotThereIsRefusedAndTheBoardStaysUncalibrated) {
   SimRig rig(firmware::sim::PanModelConfig{});
   EXPECT_THROW(calibrate_load_cell(rig.client, 20000.0, 20'807,

@@ -48,3 +48,9 @@ granular_add_gtest(test_rig_balance SOURCES test_rig_balance.cpp
                    LABELS hil slow TIMEOUT 420
                    PROPERTIES RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE)
 add_dependencies(test_rig_balance granular ${GRANULAR_RIG_PROGRAMS} granular-rig-balance)
+granular_add_gtest(test_rig_calibration SOURCES test_rig_calibration.cpp
+                   LIBS granular::rig_launch granular::rig_link granular::can granular::protocol
+                        nlohmann_json::nlohmann_json
+                   LABELS hil slow TIMEOUT 480
+                   PROPERTIES RESOURCE_LOCK granular_rig_dispense RUN_SERIAL TRUE)
+add_dependencies(test_rig_calibration granular ${GRANULAR_RIG_PROGRAMS})

@@ -65,6 +65,17 @@ TEST(WorldLink, CarriesPoseDutyAndImagesAcrossProcesses) {
   EXPECT_TRUE(world.scoop_pose_published());
   EXPECT_DOUBLE_EQ(world.scoop_pose().translation_mm[2], 180.0);
   EXPECT_DOUBLE_EQ(world.vibration_duty(), 0.25);
+  EXPECT_DOUBLE_EQ(world.test_weight_mg(), 0.0) << "no test weight until one is put on";
+  SteadyClock hand_clock;
+  auto hand = WorldLink::open(path, hand_clock);  // granular rig weight
+  hand.set_test_weight_mg(20000.0);
+  EXPECT_DOUBLE_EQ(world.test_weight_mg(), 20000.0);
+  hand.set_test_weight_mg(0.0);
+  EXPECT_DOUBLE_EQ(world.test_weight_mg(), 0.0);
+  hand.set_test_weight_mg(-3500.0);
+  EXPECT_DOUBLE_EQ(world.test_weight_mg(), -3500.0);
+  EXPECT_THROW(hand.set_test_weight_mg(-2e5), std::invalid_argument);
+  EXPECT_THROW(hand.set_test_weight_mg(1e6), std::invalid_argument);
   const std::vector<std::uint8_t> image(24, 7);
   world.publish_image(4, 2, image.data(), clock.now());
   EXPECT_EQ(world.frames_published(), 1U);

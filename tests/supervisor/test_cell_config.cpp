@@ -229,8 +229,7 @@ TEST(CellConfig, ScaleKeysAreChecked) {
             "cell file c.yaml: scale.pan_damping must be in 0.02..0.95, not 1.2");
   EXPECT_EQ(err("{kind: mt-sics, tcp: h:1, update_rate_hz: 0}"),
             "cell file c.yaml: scale.update_rate_hz must be in 1..1000, not 0");
-  EXPECT_EQ(err("{kind: board, settle: estimate}"),
-            "cell file c.yaml: unknown key scale.settle");
+  EXPECT_EQ(err("{kind: board, settle: estimate}"), "cell file c.yaml: unknown key scale.settle");
   EXPECT_EQ(err("{kind}"), "cell file c.yaml: missing key scale.kind");
   const std::string simulated = std::regex_replace(
       builtin_text(), std::regex("scale:\n  kind: board\n"), "scale: {kind: mt-sics, tcp: h:1}\n");

@@ -74,6 +74,37 @@ TEST(WorldScale, MeasuresTheSourceContainerOnly) {
   EXPECT_NEAR(read_mg(tool.now()), 3000.0 - scooped, 0.3);
 }
 
+// A test weight (granular rig weight, for calibrating the board on the rig) weighs on the pan
+// beside the container and is not material: the truth does not change.
+TEST(WorldScale, ATestWeightWeighsOnThePanAndIsNoMaterial) {
+  auto c = gw::WorldConfig::defaults();
+  c.initial_mass_mg = 2000.0;
+  gw::World w(c, 5);
+  gw::ScriptedTool tool(
+      w, gw::scoop_pose_with_lip_at(c.source.floor_centre_in_base_mm + Eigen::Vector3d(0, 0, 80), 0,
+                                    0, c.scoop));
+  auto read_mg = [&] {
+    double sum = 0;
+    for (int i = 0; i < 100; ++i)
+      sum += w.scale_adc_counts(tool.now() + std::chrono::milliseconds(i));
+    return (sum / 100 - c.scale.offset_counts) / c.scale.gain_counts_per_mg -
+           c.scale.container_mass_mg;
+  };
+  tool.hold(1.0);
+  EXPECT_NEAR(read_mg(), 2000.0, 0.2);
+  w.set_test_weight_mg(20000.0);
+  tool.hold(4.0);
+  EXPECT_NEAR(read_mg(), 22000.0, 0.3);
+  EXPECT_NEAR(w.mass_in_source_mg(), 2000.0, 1e-6) << "a test weight is not material";
+  w.set_test_weight_mg(0.0);
+  tool.hold(4.0);
+  EXPECT_NEAR(read_mg(), 2000.0, 0.3);
+  w.set_test_weight_mg(-2000.0);  // a hand bears the material's weight
+  tool.hold(4.0);
+  EXPECT_NEAR(read_mg(), 0.0, 0.3);
+  EXPECT_THROW(w.set_test_weight_mg(std::nan("")), std::invalid_argument);
+}
+
 TEST(WorldScale, FallingGrainsKickThePanAndMotionNearbyShakesIt) {
   auto c = gw::WorldConfig::defaults();
   c.initial_mass_mg = 8000.0;

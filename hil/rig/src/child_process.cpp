@@ -73,8 +73,9 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const ChildOpti
       dup2(fd, STDERR_FILENO);
       close(fd);
     }
-    const int null_fd = open("/dev/null", O_RDONLY);
-    if (null_fd >= 0) {
+    if (options.stdin_fd >= 0) {
+      dup2(options.stdin_fd, STDIN_FILENO);
+    } else if (const int null_fd = open("/dev/null", O_RDONLY); null_fd >= 0) {
       dup2(null_fd, STDIN_FILENO);
       close(null_fd);
     }

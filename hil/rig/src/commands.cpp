@@ -13,6 +13,7 @@
 #include "granular/rig/can_fault_plan.hpp"
 #include "granular/rig/cell_file.hpp"
 #include "granular/rig/launcher.hpp"
+#include "granular/rig/world_link.hpp"
 
 namespace granular::rig {
 namespace {
@@ -103,6 +104,13 @@ void rig_up_detached(const UpOptions& o, const std::vector<std::string>& origina
   launcher.release();
 }
 
+struct WeightOptions {
+  std::filesystem::path dir = "hil-rig";
+  double mass_mg = 0.0;
+  double lift_mg = 0.0;
+  bool remove = false;
+};
+
 void rig_up(const UpOptions& o) {
   // Signals first: a SIGTERM during start must still stop what has started.
   struct sigaction sa {};
@@ -189,6 +197,11 @@ void add_rig_commands(CLI::App& app) {
       ->check(CLI::IsMember({"board", "mt-sics"}))
       ->capture_default_str();
   add_can_fault_options(*up, s.can_faults);
+  up->add_flag(
+      "--board-uncalibrated{false}", s.board_calibrated,
+      "Start the board as fresh from flashing (blank calibration page): the host refuses to "
+      "weigh on it until granular scale calibrate has run (put the test weight on with "
+      "granular rig weight when it asks)");
   up->add_flag("--detach", o->detach,
                "Leave the rig running in the background (stop: granular rig down)");
   up->callback([o] {
@@ -219,6 +232,7 @@ void add_rig_commands(CLI::App& app) {
                                        fmt::format("{}", o->settings.camera_period_s),
                                        "--scale",
                                        o->settings.scale};
+      if (!o->settings.board_calibrated) args.emplace_back("--board-uncalibrated");
       if (!o->cell_file.empty())
         args.insert(args.end(), {"--cell", std::filesystem::absolute(o->cell_file).string()});
       if (!o->settings.material.empty())
@@ -230,6 +244,44 @@ void add_rig_commands(CLI::App& app) {
       rig_up_detached(*o, args);
     } else {
       rig_up(*o);
+    }
+  });
+
+  auto weight = std::make_shared<WeightOptions>();
+  auto* put = rig->add_subcommand(
+      "weight",
+      "Put a test weight on the running rig's scale pan, beside the source container (as a "
+      "person does when granular scale calibrate or identify asks), or take it off");
+  put->add_option("--dir", weight->dir, "The rig's working folder")->capture_default_str();
+  auto* mass = put->add_option("--mass-mg", weight->mass_mg, "The weight, mg (0 < M <= 100000)");
+  auto* lift = put->add_option(
+      "--lift-mg", weight->lift_mg,
+      "Instead of a weight, a hand that bears this much of the pan's load (0 < L <= 100000): "
+      "the rig's source container always holds its material, so lifting the material's mass "
+      "stands in for the empty source container that scale calibrate zeroes with");
+  auto* remove = put->add_flag("--remove", weight->remove, "Take the test weight (or hand) off");
+  put->callback([weight, mass, lift, remove] {
+    if (mass->count() + lift->count() + remove->count() != 1)
+      throw UsageError("rig weight: give exactly one of --mass-mg M, --lift-mg L or --remove");
+    if (lift->count() > 0 && !(weight->lift_mg > 0.0 && weight->lift_mg <= 100000.0))
+      throw UsageError(fmt::format("rig weight: --lift-mg must be > 0 and at most 100000, not {}",
+                                   weight->lift_mg));
+    if (mass->count() > 0 && !(weight->mass_mg > 0.0 && weight->mass_mg <= 100000.0))
+      throw UsageError(fmt::format("rig weight: --mass-mg must be > 0 and at most 100000, not {}",
+                                   weight->mass_mg));
+    if (!rig_running_in(weight->dir))
+      throw UsageError(fmt::format("no running rig in {}", weight->dir.string()));
+    SteadyClock clock;
+    WorldLink link = WorldLink::open(weight->dir / "world.link", clock);
+    if (weight->remove) {
+      link.set_test_weight_mg(0.0);
+      std::printf("test weight taken off the pan\n");
+    } else if (lift->count() > 0) {
+      link.set_test_weight_mg(-weight->lift_mg);
+      std::printf("a hand bears %g mg of the pan's load\n", weight->lift_mg);
+    } else {
+      link.set_test_weight_mg(weight->mass_mg);
+      std::printf("test weight of %g mg on the pan\n", weight->mass_mg);
     }
   });
 

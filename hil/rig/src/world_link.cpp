@@ -29,6 +29,8 @@ struct WorldLinkShared {
   std::atomic<std::uint32_t> pose_published;
   // Vibration duty (double bits).
   std::atomic<std::uint64_t> duty_bits;
+  // A test weight on the pan, mg (double bits).
+  std::atomic<std::uint64_t> test_weight_bits;
   // Truth (double bits): source, scoop, target, lost.
   std::atomic<std::uint64_t> truth_bits[4];
   // Camera: requests counted by the camera, frames counted by the world; image (seqlock).
@@ -72,6 +74,7 @@ WorldLink WorldLink::create(const std::filesystem::path& path) {
   // The file is zero-filled: construct the atomics in place (zero is every field's start).
   new (shared) WorldLinkShared{};
   shared->duty_bits.store(std::bit_cast<std::uint64_t>(0.0));
+  shared->test_weight_bits.store(std::bit_cast<std::uint64_t>(0.0));
   for (auto& b : shared->truth_bits) b.store(std::bit_cast<std::uint64_t>(0.0));
   shared->version.store(kWorldLinkVersion);
   shared->magic.store(kWorldLinkMagic, std::memory_order_release);
@@ -196,6 +199,17 @@ bool WorldLink::scoop_pose_published() const {
 
 void WorldLink::publish_vibration_duty(double duty_0_1) {
   shared_->duty_bits.store(std::bit_cast<std::uint64_t>(duty_0_1), std::memory_order_release);
+}
+
+void WorldLink::set_test_weight_mg(double mass_mg) {
+  if (!(mass_mg >= -100000.0 && mass_mg <= 100000.0))
+    throw std::invalid_argument("a test weight must be -100000..100000 mg, not " +
+                                std::to_string(mass_mg) + " mg");
+  shared_->test_weight_bits.store(std::bit_cast<std::uint64_t>(mass_mg), std::memory_order_release);
+}
+
+double WorldLink::test_weight_mg() const {
+  return std::bit_cast<double>(shared_->test_weight_bits.load(std::memory_order_acquire));
 }
 
 double WorldLink::vibration_duty() const {

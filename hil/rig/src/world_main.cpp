@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
           link.scoop_pose_published() ? to_isometry(link.scoop_pose()) : parked;
       double duty = link.vibration_duty();
       if (!std::isfinite(duty)) duty = 0.0;
+      w.set_test_weight_mg(link.test_weight_mg());  // checked where it is set
       w.step(now, pose, std::clamp(duty, 0.0, 1.0));
       ++steps;
       if (steps % 25 == 0) {  // every 100 ms: truth for tests and the oracle

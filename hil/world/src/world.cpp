@@ -158,11 +158,13 @@ void World::step(Nanoseconds now, const Eigen::Isometry3d& pose, double drive) {
   if (field_.needs_relaxation()) field_.relax();
 
   // The pan's load from now on.
-  double load = config_.scale.container_mass_mg + to_mg(field_.total_quanta() + plow_q_);
+  double load =
+      config_.scale.container_mass_mg + test_weight_mg_ + to_mg(field_.total_quanta() + plow_q_);
   if (z_low < 0.0 && std::hypot(mid.x(), mid.y()) < field_.radius_mm())
     load += std::min(config_.contact_load_max_mg, -z_low * config_.contact_stiffness_mg_per_mm);
   const Eigen::Vector3d rel = pose.translation() - config_.source.floor_centre_in_base_mm;
   const double proximity = std::exp(-rel.head<2>().norm() / 100.0);
+  load = std::max(load, 0.0);  // a hand can lift the pan's load, not pull the pan up
   if (config_.motion_coupling_mg_per_m_s2 > 0.0 && accel_m_s2 > 0.0)
     load += config_.motion_coupling_mg_per_m_s2 * accel_m_s2 * proximity *
             std::normal_distribution<double>(0.0, 1.0)(coupling_rng_);
@@ -347,6 +349,11 @@ void World::land(MassQuanta q, const Eigen::Vector3d& lip_base) {
     }
     lost_q_ += q;
   }
+}
+
+void World::set_test_weight_mg(double mass_mg) {
+  if (!std::isfinite(mass_mg)) throw std::invalid_argument("World: a test weight must be finite");
+  test_weight_mg_ = mass_mg;
 }
 
 std::int32_t World::scale_adc_counts(Nanoseconds now) {

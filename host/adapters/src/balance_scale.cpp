@@ -58,7 +58,8 @@ std::optional<double> BalanceScale::stream_estimate(Nanoseconds deadline) {
 double BalanceScale::settled_mass_mg() {
   const Nanoseconds deadline = clock_.now() + settings_.settle_timeout;
   if (settings_.settle == SettleSource::estimate) {
-    if (const auto m = stream_estimate(std::min(deadline, clock_.now() + settings_.estimate_timeout))) {
+    if (const auto m =
+            stream_estimate(std::min(deadline, clock_.now() + settings_.estimate_timeout))) {
       last_source_ = SettleSource::estimate;
       ++estimates_;
       return *m;

@@ -162,10 +162,11 @@ supervisor::CellConfig board_cell(const BoardOptions& o, const std::string& comm
   return cell;
 }
 
-/// Prints the instruction and waits for Enter (or the end of stdin) while the clock's
-/// activities (the board's heartbeat) keep running.
-endeffector::Instruct instruct_person(Clock& clock) {
-  return [&clock](const std::string& instruction) {
+/// Prints the instruction and waits for Enter (a line on stdin: a terminal, or a script that
+/// sends one line per step) while the clock's activities (the board's heartbeat) keep
+/// running. The end of stdin before the line is a UsageError: nobody said the step was done.
+endeffector::Instruct instruct_person(Clock& clock, const std::string& command) {
+  return [&clock, command](const std::string& instruction) {
     std::fprintf(stderr, "%s\n  press Enter when done ", instruction.c_str());
     std::fflush(stderr);
     for (;;) {
@@ -174,7 +175,11 @@ endeffector::Instruct instruct_person(Clock& clock) {
       clock.sleep_for(std::chrono::milliseconds(20));
     }
     std::string line;
-    std::getline(std::cin, line);
+    if (!std::getline(std::cin, line))
+      throw UsageError(fmt::format(
+          "scale {}: standard input ended before the step was confirmed (\"{}\"); run it at a "
+          "terminal, or send one line per step when it asks",
+          command, instruction));
     std::fputc('\n', stderr);
   };
 }
@@ -187,7 +192,8 @@ void run_calibrate(const BoardOptions& o) {
   BoardLink board(cell);
   const unsigned today = endeffector::today_days_since_1970();
   const endeffector::LoadCellCalibration c = endeffector::calibrate_load_cell(
-      board.client, o.mass_mg, today, instruct_person(board.clock));
+      board.client, o.mass_mg, today, instruct_person(board.clock, "calibrate"),
+      endeffector::CalibrationWait{&board.clock});
   const nlohmann::ordered_json out = {
       {"calibrated", c.info.calibrated},
       {"reference_mass_mg", o.mass_mg},
@@ -207,8 +213,8 @@ void run_identify(const BoardOptions& o) {
   BoardLink board(cell);
   endeffector::PanIdentificationSettings s;
   s.record_s = o.record_s;
-  const endeffector::PanIdentification id =
-      endeffector::identify_pan(board.client, board.clock, instruct_person(board.clock), s);
+  const endeffector::PanIdentification id = endeffector::identify_pan(
+      board.client, board.clock, instruct_person(board.clock, "identify"), s);
   const nlohmann::ordered_json out = {
       {"pan_natural_hz", id.natural_hz},
       {"pan_damping", id.damping},

@@ -59,21 +59,39 @@ std::string calendar_date(unsigned days_since_1970) {
   return fmt::format("{:04}-{:02}-{:02}", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday);
 }
 
+/// Runs `command` until the board does not answer not_stable, or the wait runs out.
+template <typename Command>
+CommandResult when_stable(const CalibrationWait& wait, Command&& command) {
+  CommandResult r = command();
+  if (wait.clock == nullptr) return r;
+  const Nanoseconds deadline = wait.clock->now() + wait.settle_timeout;
+  while (r.status == CommandStatus::rejected && r.board_result == protocol::Result::not_stable &&
+         wait.clock->now() + wait.retry_pause < deadline) {
+    wait.clock->sleep_for(wait.retry_pause);
+    r = command();
+  }
+  return r;
+}
+
 LoadCellCalibration calibrate_load_cell(EndEffectorClient& board, double reference_mass_mg,
-                                        unsigned date_days, const Instruct& instruct) {
+                                        unsigned date_days, const Instruct& instruct,
+                                        const CalibrationWait& wait) {
   if (!(reference_mass_mg > 0.0) || reference_mass_mg > 1e6)
     throw UsageError(fmt::format("the known weight must be > 0 mg and at most 1000 g, not {} mg",
                                  reference_mass_mg));
   instruct("Empty the pan (nothing on it, the draught shield closed).");
-  require(board.calibrate_point(1, 0.0), "calibration point 1 (empty pan)");
+  require(when_stable(wait, [&] { return board.calibrate_point(1, 0.0); }),
+          "calibration point 1 (empty pan)");
   instruct(fmt::format("Put the known weight of {} mg on the pan.", reference_mass_mg));
-  const CommandResult point2 = board.calibrate_point(2, reference_mass_mg);
+  const CommandResult point2 =
+      when_stable(wait, [&] { return board.calibrate_point(2, reference_mass_mg); });
   require(point2, fmt::format("calibration point 2 ({} mg)", reference_mass_mg));
   LoadCellCalibration out;
   out.gain_counts_per_g = point2.detail;
   // The host weighs the source's material: its zero is the empty source container.
   instruct("Take the weight off and put the empty source container on the pan.");
-  require(board.zero(), "zeroing with the empty source container");
+  require(when_stable(wait, [&] { return board.zero(); }),
+          "zeroing with the empty source container");
   require(board.set_calibration_date(date_days), "recording the calibration date");
   out.date_days = date_days;
   const Reply<CalibrationInfo> info = board.calibration_info();

@@ -56,7 +56,12 @@ camera:
 scale:                       # optional (default board): what weighs the source container
   kind: board                # board: the end-effector board's load cell over CAN. Or a balance that speaks MT-SICS:
                              # {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600} (baud optional, default 9600) or
-                             # {kind: mt-sics, tcp: HOST:PORT}; the board still drives the vibration motor
+                             # {kind: mt-sics, tcp: HOST:PORT}; the board still drives the vibration motor.
+                             # mt-sics only, all optional: settle: estimate (default: the host's fit of the balance's
+                             # SIR stream, about half the time of the balance's stable flag; the stable weight S when the
+                             # fit does not converge) or stable-flag (always S); update_rate_hz: 20 (the balance's SIR
+                             # readings per second, its manual or granular scale read --samples 100); pan_natural_hz: 0.8
+                             # and pan_damping: 0.8 (how a load step rings down on the balance's display)
 limits:
   min_target_mg: 20          # mg: smallest dose granular dispense accepts
   max_target_mg: 200         # mg: largest dose (at most 1000)

@@ -26,6 +26,8 @@ struct ChildOptions {
   bool new_session = false;
   /// File that receives the child's stdout and stderr (created/truncated); empty: inherit.
   std::string log_path;
+  /// The child's standard input: this descriptor (the read end of a pipe, say); -1: /dev/null.
+  int stdin_fd = -1;
 };
 
 class ChildProcess {

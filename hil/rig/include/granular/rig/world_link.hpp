@@ -7,6 +7,8 @@
 //   MCU process    -> world : the vibration motor's PWM duty
 //   world          -> MCU   : the load cell's raw ADC counts, one sample per millisecond
 //   world          -> camera: a rendered BGR image of the source container, on request
+//   a person       -> world : a test weight put on the scale pan (granular rig weight), as
+//                             the hand that puts a calibration weight on a real pan
 //
 // Plus the world's truth (mass in source, scoop, target, lost) for tests and the oracle
 // only, like World's truth accessors.
@@ -32,7 +34,7 @@
 namespace granular::rig {
 
 inline constexpr std::uint32_t kWorldLinkMagic = 0x4752'4C4BU;  // "GRLK"
-inline constexpr std::uint32_t kWorldLinkVersion = 2;
+inline constexpr std::uint32_t kWorldLinkVersion = 3;
 inline constexpr std::size_t kAdcRingSamples = 4096;  ///< 4 s of 1 kHz samples
 inline constexpr int kMaxImageWidthPx = 1280;
 inline constexpr int kMaxImageHeightPx = 960;
@@ -86,6 +88,11 @@ class WorldLink {
   void publish_scoop_pose(const PoseInBase& pose);
   // ----- MCU side
   void publish_vibration_duty(double duty_0_1);
+  // ----- a person at the pan (granular rig weight)
+  /// Puts a test weight of `mass_mg` on the scale pan (0: takes it off; negative: a hand
+  /// bears that much of the pan's load, the rig's stand-in for lifting the material out).
+  /// Throws std::invalid_argument unless -100000 <= mass_mg <= 100000.
+  void set_test_weight_mg(double mass_mg);
   // ----- camera side
   /// Asks the world for a new frame; returns the number the frame will have.
   std::uint64_t request_frame();
@@ -100,6 +107,8 @@ class WorldLink {
   [[nodiscard]] PoseInBase scoop_pose() const;
   [[nodiscard]] bool scoop_pose_published() const;
   [[nodiscard]] double vibration_duty() const;
+  /// The test weight on the pan, mg (0: none); the world adds it to the pan's load.
+  [[nodiscard]] double test_weight_mg() const;
   /// The truth last published (tests and the oracle only; never the host's decisions).
   [[nodiscard]] Truth truth() const;
   /// Copies frame number >= `min_frame` if published: image bytes (BGR rows), size, time.

@@ -83,6 +83,13 @@ class World {
   void step(Nanoseconds now, const Eigen::Isometry3d& scoop_pose_in_base_mm,
             double vibration_duty_0_1);
 
+  /// A test weight on the scale pan from the next step on (0: none), as a person puts a
+  /// calibration weight beside the source container; negative: a hand bears that much of
+  /// the pan's load. Not material: no truth changes. Throws std::invalid_argument if not
+  /// finite.
+  void set_test_weight_mg(double mass_mg);
+  [[nodiscard]] double test_weight_mg() const { return test_weight_mg_; }
+
   /// One raw ADC sample of the scale pan at `now` (signed 24-bit counts):
   /// counts = offset + gain * (load_mg + noise), defaults 50000 counts + 100 counts/mg, where
   /// the load is the empty source container (12000 mg by default) plus its contents.
@@ -127,6 +134,7 @@ class World {
   HeightField field_;
   ScoopContents contents_;
   ScaleModel scale_;
+  double test_weight_mg_ = 0.0;
   mutable std::unique_ptr<CameraRenderer> camera_;  // built at the first frame
   std::mt19937_64 rng_, coupling_rng_;
   InitialLayout layout_;

@@ -34,10 +34,21 @@ struct LoadCellCalibration {
   CalibrationInfo info;            ///< the page as the board reports it afterwards
 };
 
+/// Waiting for the pan to settle at each step: the board refuses a point or the zero with
+/// not_stable while the pan still rings (a weight just put on); with a clock the command is
+/// asked again every `retry_pause` until `settle_timeout`, so the person need not wait
+/// before going on. Without a clock (nullptr) not_stable is a CellFault at once.
+struct CalibrationWait {
+  Clock* clock = nullptr;
+  Nanoseconds settle_timeout{std::chrono::seconds(15)};
+  Nanoseconds retry_pause{std::chrono::milliseconds(250)};
+};
+
 /// Two-point calibration with `reference_mass_mg` (> 0, at most 1000 g) as the known
 /// weight, recorded on day `date_days` (days since 1970-01-01).
 LoadCellCalibration calibrate_load_cell(EndEffectorClient& board, double reference_mass_mg,
-                                        unsigned date_days, const Instruct& instruct);
+                                        unsigned date_days, const Instruct& instruct,
+                                        const CalibrationWait& wait = {});
 
 struct PanIdentificationSettings {
   double record_s = 5.0;        ///< raw samples recorded after the instruction, 2..60 s
