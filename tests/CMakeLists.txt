@@ -49,6 +49,6 @@ endfunction()
 
 foreach(component common protocol firmware can endeffector balance gpr motion egm perception world robot_sim
                   balance_sim cell store supervisor adapters hardware cli rig vm eval reliability install
-                  server)
+                  server browser)
   add_subdirectory(${component})
 endforeach()

@@ -19,5 +19,5 @@ target_compile_features(granular_adapters PUBLIC cxx_std_20)
 target_link_libraries(granular_adapters
   PUBLIC granular::supervisor granular::endeffector granular::egm granular::motion granular::perception
          granular::gpr granular::balance
-  PRIVATE fmt::fmt yaml-cpp)
+  PRIVATE fmt::fmt yaml-cpp granular::opencv_imgcodecs)
 granular_warnings(granular_adapters)

@@ -50,6 +50,14 @@ struct Gate {
   }
 };
 
+/// The bytes the stand-in perception hands over as its n-th frame (a PNG signature, then n:
+/// the server passes them on as they are, without decoding).
+std::vector<std::uint8_t> frame_bytes(int n) {
+  std::vector<std::uint8_t> b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  for (char c : std::to_string(n)) b.push_back(static_cast<std::uint8_t>(c));
+  return b;
+}
+
 class GatedCell : public fake::FakeCell {
  public:
   GatedCell(granular::VirtualClock& c, Gate& g) : FakeCell(c, 2500.0, 3.0, 7), gate_(g) {}
@@ -57,9 +65,20 @@ class GatedCell : public fake::FakeCell {
     gate_.pass();
     FakeCell::scoop(p, d);
   }
+  void set_frame_sink(gsv::FrameSink sink) override { sink_ = std::move(sink); }
+  gsv::SceneAssessment assess(double mass_mg) override {
+    gsv::SceneAssessment s = FakeCell::assess(mass_mg);
+    if (sink_) {
+      ++frames_;
+      sink_({frame_bytes(frames_), 4, 3, s.score, s.covered_fraction});
+    }
+    return s;
+  }
 
  private:
   Gate& gate_;
+  gsv::FrameSink sink_;
+  int frames_ = 0;
 };
 
 class FakeSession final : public gsv::CellSession {
@@ -328,6 +347,56 @@ TEST(ServerApi, StopAbortsTheRunningJobAtTheNextSafePointAndTheNextRuns) {
   EXPECT_FALSE(records[0]["within_tolerance"].get<bool>());
 }
 
+TEST(ServerApi, TheNewestPerceivedFrameIsServedAndAnnounced) {
+  Running r("camera");
+  // Before any analysis there is no frame.
+  EXPECT_EQ(r.client->Get("/api/v1/camera/latest.png")->status, 404);
+  std::vector<json> camera_events;
+  std::mutex m;
+  std::thread reader([&] {
+    httplib::Client c("127.0.0.1", r.server->port());
+    c.set_read_timeout(10, 0);
+    std::string buffer;
+    c.Get("/api/v1/events", [&](const char* data, std::size_t n) {
+      buffer.append(data, n);
+      std::size_t at;
+      while ((at = buffer.find("\n\n")) != std::string::npos) {
+        const std::string block = buffer.substr(0, at);
+        buffer.erase(0, at + 2);
+        if (block.find("event: camera\n") != std::string::npos) {
+          std::lock_guard lock(m);
+          camera_events.push_back(json::parse(block.substr(block.find("data: ") + 6)));
+        }
+        if (block.find("event: job\n") != std::string::npos &&
+            block.find("\"state\":\"done\"") != std::string::npos)
+          return false;
+      }
+      return true;
+    });
+  });
+  std::this_thread::sleep_for(300ms);  // the reader is connected
+  const std::int64_t id = json::parse(r.post_job(valid_job("C"))->body)["id"];
+  EXPECT_EQ(r.wait_final(id)["state"], "done");
+  reader.join();
+  std::lock_guard lock(m);
+  ASSERT_FALSE(camera_events.empty());
+  // One event per analysis, numbered in order, each naming the job and a url for its frame.
+  for (std::size_t i = 0; i < camera_events.size(); ++i) {
+    EXPECT_EQ(camera_events[i]["seq"].get<int>(), static_cast<int>(i) + 1);
+    EXPECT_EQ(camera_events[i]["job_id"].get<std::int64_t>(), id);
+    EXPECT_EQ(camera_events[i]["width_px"], 4);
+  }
+  const json& last = camera_events.back();
+  const httplib::Result png = r.client->Get(last["url"].get<std::string>());
+  ASSERT_TRUE(png);
+  EXPECT_EQ(png->status, 200);
+  EXPECT_EQ(png->get_header_value("Content-Type"), "image/png");
+  EXPECT_EQ(png->get_header_value("X-Frame-Seq"), std::to_string(last["seq"].get<int>()));
+  const std::vector<std::uint8_t> expected = frame_bytes(last["seq"].get<int>());
+  EXPECT_EQ(png->body, std::string(expected.begin(), expected.end()));
+  EXPECT_EQ(r.client->Get("/api/v1/camera/latest.png?size=9")->status, 400);
+}
+
 TEST(ServerApi, EventsStreamJobPhaseAndScaleChanges) {
   Running r("events");
   std::vector<std::string> types;
@@ -372,11 +441,17 @@ TEST(ServerApi, EveryRouteInTheOpenApiDocumentAnswers) {
   r.wait_final(id);
   const json doc = json::parse(r.client->Get("/api/v1/openapi.json")->body);
   EXPECT_EQ(doc["openapi"].get<std::string>().substr(0, 2), "3.");
-  const std::set<std::string> expected = {"post /api/v1/jobs",     "get /api/v1/jobs",
-                                          "get /api/v1/jobs/{id}", "delete /api/v1/jobs/{id}",
-                                          "post /api/v1/stop",     "get /api/v1/status",
-                                          "get /api/v1/records",   "get /api/v1/records.csv",
-                                          "get /api/v1/events",    "get /api/v1/openapi.json"};
+  const std::set<std::string> expected = {"post /api/v1/jobs",
+                                          "get /api/v1/jobs",
+                                          "get /api/v1/jobs/{id}",
+                                          "delete /api/v1/jobs/{id}",
+                                          "post /api/v1/stop",
+                                          "get /api/v1/status",
+                                          "get /api/v1/records",
+                                          "get /api/v1/records.csv",
+                                          "get /api/v1/events",
+                                          "get /api/v1/openapi.json",
+                                          "get /api/v1/camera/latest.png"};
   std::set<std::string> documented;
   for (const auto& [path, ops] : doc["paths"].items()) {
     for (const auto& [method, op] : ops.items()) {

@@ -1,5 +1,7 @@
 #include "granular/adapters/camera_perception.hpp"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "granular/common/errors.hpp"
 #include "granular/common/stop.hpp"
 
@@ -45,13 +47,28 @@ perception::Analysis CameraPerception::analyse(double source_mass_mg) {
   try {
     perception::AnalysisOptions options;
     options.mass_map.model = perception::MassModel::intensity_thickness;
-    return perception::analyse(frame(), std::max(0.0, source_mass_mg), density_mg_per_mm3_,
+    cv::Mat image = frame();
+    if (sink_) last_frame_ = image;
+    return perception::analyse(image, std::max(0.0, source_mass_mg), density_mg_per_mm3_,
                                calibration_, options);
   } catch (const Aborted&) {
     throw;  // a stop request, not a fault of the camera
   } catch (const std::exception& e) {
     throw CellFault(std::string("perception: ") + e.what());
   }
+}
+
+void CameraPerception::publish(const perception::Analysis& analysis) {
+  if (!sink_ || last_frame_.empty()) return;
+  supervisor::PerceivedFrame f;
+  const cv::Mat drawn = perception::draw_overlay(last_frame_, analysis);
+  if (!cv::imencode(".png", drawn, f.png)) return;  // an operator's view, never the dose's
+  f.width_px = drawn.cols;
+  f.height_px = drawn.rows;
+  f.score = analysis.score.score;
+  f.covered_fraction = analysis.covered_fraction;
+  last_frame_.release();
+  sink_(f);
 }
 
 SceneAssessment CameraPerception::assess_toward(
@@ -65,12 +82,14 @@ SceneAssessment CameraPerception::assess_toward(
   const cv::Point2d pile =
       pile_point ? cv::Point2d(pile_point->x_mm, pile_point->y_mm) : a.paths.wall_point_mm;
   try {
-    for (const auto& st : perception::plan_gathering(a.mass_map, calibration_, pile))
-      s.strokes.push_back(
-          {{st.path.from_mm.x, st.path.from_mm.y}, {st.path.to_mm.x, st.path.to_mm.y}});
+    a.paths.strokes = perception::plan_gathering(a.mass_map, calibration_, pile);
   } catch (const std::exception& e) {
     throw CellFault(std::string("perception: ") + e.what());
   }
+  for (const auto& st : a.paths.strokes)
+    s.strokes.push_back(
+        {{st.path.from_mm.x, st.path.from_mm.y}, {st.path.to_mm.x, st.path.to_mm.y}});
+  publish(a);
   return s;
 }
 
@@ -85,6 +104,7 @@ SceneAssessment CameraPerception::assess(double source_mass_mg) {
     if (st.path.length_mm() >= 2.0)
       s.strokes.push_back(
           {{st.path.from_mm.x, st.path.from_mm.y}, {st.path.to_mm.x, st.path.to_mm.y}});
+  publish(a);
   return s;
 }
 

@@ -146,6 +146,32 @@ void JobRunner::set_phase(const std::string& phase) {
   hub_.publish("phase", e.dump());
 }
 
+std::shared_ptr<const CameraFrame> JobRunner::latest_frame() const {
+  std::lock_guard lock(mutex_);
+  return latest_frame_;
+}
+
+void JobRunner::publish_frame(const supervisor::PerceivedFrame& frame) {
+  auto f = std::make_shared<CameraFrame>();
+  f->frame = frame;
+  f->t_s = session_ ? session_->clock().now_s() : 0.0;
+  {
+    std::lock_guard lock(mutex_);
+    f->job_id = status_.job_id;
+    f->seq = latest_frame_ ? latest_frame_->seq + 1 : 1;
+    latest_frame_ = f;
+  }
+  nlohmann::json e = {{"seq", f->seq},
+                      {"t_s", f->t_s},
+                      {"width_px", frame.width_px},
+                      {"height_px", frame.height_px},
+                      {"score", frame.score},
+                      {"covered_fraction", frame.covered_fraction},
+                      {"url", "/api/v1/camera/latest.png?seq=" + std::to_string(f->seq)}};
+  e["job_id"] = f->job_id ? nlohmann::json(*f->job_id) : nlohmann::json();
+  hub_.publish("camera", e.dump());
+}
+
 void JobRunner::publish_job(const store::Job& job) {
   hub_.publish("job", job_json(job).dump());
 }
@@ -160,6 +186,10 @@ void JobRunner::open_cell() {
     session_ = backends_.open_hardware(config_);
   }
   if (backends_.make_models) models_ = backends_.make_models(*store_, session_->config());
+  // Every frame perception analyses (on this thread), overlaid, for the operator page.
+  if (supervisor::PerceptionPort* perception = session_->ports().perception)
+    perception->set_frame_sink(
+        [this](const supervisor::PerceivedFrame& frame) { publish_frame(frame); });
   auto parts = session_->status();
   std::lock_guard lock(mutex_);
   status_.parts = std::move(parts);
@@ -198,6 +228,9 @@ void JobRunner::main() {
   }
   std::lock_guard lock(mutex_);
   status_.worker = "stopped";
+  if (session_)
+    if (supervisor::PerceptionPort* perception = session_->ports().perception)
+      perception->set_frame_sink({});
   session_.reset();
 }
 

@@ -29,6 +29,15 @@ struct RunnerStatus {
   bool models_ready = false;
 };
 
+/// The newest frame perception analysed, with its overlay (what GET /api/v1/camera/latest.png
+/// serves), and where it came from.
+struct CameraFrame {
+  supervisor::PerceivedFrame frame;
+  std::uint64_t seq = 0;  ///< 1, 2, ... since the server started
+  std::optional<std::int64_t> job_id;
+  double t_s = 0.0;  ///< the cell's time of the analysis
+};
+
 class JobRunner {
  public:
   JobRunner(const ServeOptions& options, const supervisor::CellBackends& backends,
@@ -43,6 +52,8 @@ class JobRunner {
   /// Ends the worker: a running job is stopped at its next safe point; joins.
   void shutdown();
   [[nodiscard]] RunnerStatus status() const;
+  /// The newest perceived frame; null before the first.
+  [[nodiscard]] std::shared_ptr<const CameraFrame> latest_frame() const;
 
  private:
   void main();
@@ -50,6 +61,7 @@ class JobRunner {
   void run_job(store::Job job);
   void set_phase(const std::string& phase);
   void publish_job(const store::Job& job);
+  void publish_frame(const supervisor::PerceivedFrame& frame);
 
   const ServeOptions& options_;
   const supervisor::CellBackends& backends_;
@@ -62,6 +74,7 @@ class JobRunner {
   bool work_pending_ = true;  // look at the queue once at start
   bool shutting_down_ = false;
   RunnerStatus status_;
+  std::shared_ptr<const CameraFrame> latest_frame_;
   std::thread thread_;
 
   // The worker thread's own (never touched by another thread).

@@ -597,7 +597,7 @@ struct DosingServer::Impl {
          "/api/v1/events",
          false,
          "Server-sent events: job, phase, progress, scale (>= 10 a second of cell "
-         "time while a job runs), joints, stop",
+         "time while a job runs), joints, camera (a frame was perceived), stop",
          {200},
          nullptr,
          "text/event-stream",
@@ -624,6 +624,30 @@ struct DosingServer::Impl {
                  if (text.empty()) text = ": keepalive\n\n";
                  return sink.write(text.data(), text.size());
                });
+         }});
+    routes.push_back(
+        {"get",
+         "/api/v1/camera/latest.png",
+         R"(/api/v1/camera/latest\.png)",
+         false,
+         "The newest frame perception analysed, with its overlay (floor, material outline, "
+         "clusters, scooping path in green, numbered strokes in red); 404 before the first. "
+         "seq=N is accepted and ignored (a cache breaker, as the camera event's url has it)",
+         {200, 400, 404},
+         nullptr,
+         "image/png",
+         [this](const httplib::Request& req, httplib::Response& res) {
+           refuse_unknown_params(req, {"seq"});
+           const auto frame = runner->latest_frame();
+           if (!frame)
+             throw ApiError{404, "no frame has been perceived yet (one is taken at each assess)",
+                            ""};
+           res.status = 200;
+           res.set_header("Cache-Control", "no-store");
+           res.set_header("X-Frame-Seq", std::to_string(frame->seq));
+           if (frame->job_id) res.set_header("X-Job-Id", std::to_string(*frame->job_id));
+           res.set_content(std::string(frame->frame.png.begin(), frame->frame.png.end()),
+                           "image/png");
          }});
     routes.push_back({"get",
                       "/api/v1/openapi.json",

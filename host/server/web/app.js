@@ -89,7 +89,19 @@ const events = new EventSource(api + "/events");
 events.addEventListener("job", e => {
   const j = JSON.parse(e.data);
   if (j.state === "running") trace = [];
-  refreshJobs(); refreshStatus(); refreshRecords();
+  // The newest frame perception analysed, with its overlay (clusters, strokes, scoop path).
+function showFrame(url, info) {
+  const img = document.getElementById("camera");
+  img.onload = () => { img.hidden = false; document.getElementById("camera-none").hidden = true; };
+  img.src = url;
+  document.getElementById("camera-info").textContent = info;
+}
+events.addEventListener("camera", e => {
+  const f = JSON.parse(e.data);
+  showFrame(f.url, `#${f.seq}, score ${f.score.toFixed(2)}, covered ${(100 * f.covered_fraction).toFixed(0)} %`);
+});
+fetch(api + "/camera/latest.png", { method: "HEAD" }).then(r => { if (r.ok) showFrame(api + "/camera/latest.png?seq=" + Date.now(), ""); });
+refreshJobs(); refreshStatus(); refreshRecords();
 });
 events.addEventListener("phase", () => refreshStatus());
 events.addEventListener("scale", e => {
@@ -102,4 +114,16 @@ events.addEventListener("joints", e => {
   const q = JSON.parse(e.data).joints_deg;
   document.getElementById("joints").textContent = "joints: " + q.map(v => v.toFixed(1)).join(", ") + " deg";
 });
+// The newest frame perception analysed, with its overlay (clusters, strokes, scoop path).
+function showFrame(url, info) {
+  const img = document.getElementById("camera");
+  img.onload = () => { img.hidden = false; document.getElementById("camera-none").hidden = true; };
+  img.src = url;
+  document.getElementById("camera-info").textContent = info;
+}
+events.addEventListener("camera", e => {
+  const f = JSON.parse(e.data);
+  showFrame(f.url, `#${f.seq}, score ${f.score.toFixed(2)}, covered ${(100 * f.covered_fraction).toFixed(0)} %`);
+});
+fetch(api + "/camera/latest.png", { method: "HEAD" }).then(r => { if (r.ok) showFrame(api + "/camera/latest.png?seq=" + Date.now(), ""); });
 refreshJobs(); refreshStatus(); refreshRecords();

@@ -31,9 +31,16 @@ class CameraPerception final : public PerceptionPort {
   /// (perception::plan_gathering) instead of the greedy strokes toward the wall point.
   SceneAssessment assess_toward(double source_mass_mg,
                                 const std::optional<supervisor::PointMm>& pile_point) override;
+  /// Each analysed frame, drawn with perception::draw_overlay (the strokes it returns) and
+  /// PNG-encoded, goes to `sink`.
+  void set_frame_sink(supervisor::FrameSink sink) override { sink_ = std::move(sink); }
 
  private:
   perception::Analysis analyse(double source_mass_mg);
+  /// The last analysed frame with `analysis`'s overlay to the sink (if any).
+  void publish(const perception::Analysis& analysis);
+  cv::Mat last_frame_;  // the frame of the last analysis, kept only while a sink is set
+  supervisor::FrameSink sink_;
   perception::Camera& camera_;
   std::optional<perception::Rectifier> rectifier_;
   perception::Calibration calibration_;

@@ -6,6 +6,8 @@
 //
 // Every call blocks in the cell's Clock (never in wall time of its own) and throws
 // granular::CellFault when the cell fails (timeout, refused command, fault reported).
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -132,9 +134,25 @@ struct SceneAssessment {
 };
 
 /// The camera with the perception pipeline.
+/// One frame as perception analysed it, drawn with perception's overlay (floor circle,
+/// material outline, clusters, scooping path, strokes), for an operator's live view. Only
+/// what the camera saw and what perception made of it: never the simulated world's truth.
+struct PerceivedFrame {
+  std::vector<std::uint8_t> png;  ///< the overlaid image, PNG-encoded
+  int width_px = 0;
+  int height_px = 0;
+  double score = 0.0;             ///< the distribution score of this analysis
+  double covered_fraction = 0.0;  ///< of the floor, [0, 1]
+};
+/// Called on the cell's thread after each analysis; must not block for long.
+using FrameSink = std::function<void(const PerceivedFrame&)>;
+
 class PerceptionPort {
  public:
   virtual ~PerceptionPort() = default;
+  /// Hands every frame analysed from now on, overlaid, to `sink` (empty: none, the
+  /// default: no frame is drawn or encoded). A perception without images ignores it.
+  virtual void set_frame_sink(FrameSink sink) { (void)sink; }
   /// Captures an image and analyses it, given the mass on the scale.
   /// Throws CellFault if the camera fails.
   virtual SceneAssessment assess(double source_mass_mg) = 0;
