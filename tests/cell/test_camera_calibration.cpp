@@ -332,3 +332,50 @@ TEST(CameraCommands, RenderBoardCalibrateCaptureAndCheckThroughTheCli) {
                     "--board", "9x6", "--square-mm", "6"}),
                granular::UsageError);
 }
+
+TEST(CameraPerceptionFrames, EachAnalysedFrameGoesToTheSinkWithPerceptionsOverlay) {
+  // The frame the operator page shows: the camera's image, drawn with what perception found.
+  const gsv::CellConfig host = gsv::builtin_simulated_cell();
+  gsv::SimulatedCellOptions world;
+  world.seed = 5;
+  world.container_mg = 1500.0;
+  auto camera = granular::cell::open_simulated_camera(host, world);
+  const cv::Mat raw = camera->capture();
+  granular::adapters::CameraPerception perception(*camera, host);
+  std::vector<gsv::PerceivedFrame> frames;
+  perception.set_frame_sink([&](const gsv::PerceivedFrame& f) { frames.push_back(f); });
+  const gsv::SceneAssessment first = perception.assess(world.container_mg);
+  const gsv::SceneAssessment second = perception.assess_toward(world.container_mg, {{20.0, 0.0}});
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_DOUBLE_EQ(frames[0].score, first.score);
+  EXPECT_DOUBLE_EQ(frames[1].covered_fraction, second.covered_fraction);
+  const cv::Mat drawn = cv::imdecode(frames[0].png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(drawn.empty());
+  EXPECT_EQ(drawn.cols, raw.cols);
+  EXPECT_EQ(drawn.rows, raw.rows);
+  EXPECT_EQ(frames[0].width_px, raw.cols);
+  // The overlay: the scooping path's green and the strokes' red where the camera's image
+  // has neither.
+  auto count_colour = [](const cv::Mat& img, int channel) {
+    int n = 0;
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+        bool pure = p[channel] > 200;
+        for (int c = 0; c < 3; ++c)
+          if (c != channel) pure = pure && p[c] < 40;
+        n += pure ? 1 : 0;
+      }
+    return n;
+  };
+  constexpr int green = 1, red = 2;
+  EXPECT_EQ(count_colour(raw, green), 0);
+  EXPECT_GT(count_colour(drawn, green), 20);
+  ASSERT_FALSE(first.strokes.empty());
+  EXPECT_EQ(count_colour(raw, red), 0);
+  EXPECT_GT(count_colour(drawn, red), 20);
+  // Without a sink no frame is handed on.
+  perception.set_frame_sink({});
+  (void)perception.assess(world.container_mg);
+  EXPECT_EQ(frames.size(), 2u);
+}
