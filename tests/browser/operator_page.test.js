@@ -12,7 +12,7 @@
 //   CHROMIUM        the browser (default /usr/bin/chromium)
 //   NODE_MODULES    where `npm ci` put playwright-core
 //   OUT_DIR         scratch and screenshots (emptied first)
-//   TRAIN_TRIALS    trials for `granular train` (default 30)
+//   TRAIN_TRIALS    training cycles for `granular train` (default 12: enough trials for both models to be fitted)
 "use strict";
 const { spawn, spawnSync } = require("node:child_process");
 const fs = require("node:fs");
@@ -23,7 +23,7 @@ const { chromium } = require(path.join(process.env.NODE_MODULES, "playwright-cor
 const granular = process.env.GRANULAR;
 const cellFile = process.env.RACK_CELL;
 const outDir = process.env.OUT_DIR;
-const trials = process.env.TRAIN_TRIALS || "30";
+const trials = process.env.TRAIN_TRIALS || "12";
 const started = Date.now();
 // The run logs of `granular train` and `serve` go to the state directory: the output's.
 const env = { ...process.env, XDG_STATE_HOME: path.join(outDir, "state-home") };
