@@ -145,6 +145,11 @@ async function main() {
       fail(`the record shows ${row[3]}, outside 60 +/- ${done.tolerance_mg} mg`);
     if (row[4] !== "yes" || row[5] !== "done") fail(`the record reads ${row.join(" | ")}`);
     await shot(page, "3-first-done");
+    // Opened afresh, the page shows the newest frame without waiting for an event.
+    await page.reload();
+    await until("the camera frame after a reload", () =>
+      page.$eval("#camera", img => !img.hidden && img.complete && img.naturalWidth > 0), 10000);
+    await page.fill("#token", token);
 
     // 2. A second job, stopped with the STOP button while it runs: aborted.
     await page.fill("#add [name=sample_id]", "VIAL-B2");

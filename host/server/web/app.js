@@ -100,7 +100,8 @@ events.addEventListener("camera", e => {
   const f = JSON.parse(e.data);
   showFrame(f.url, `#${f.seq}, score ${f.score.toFixed(2)}, covered ${(100 * f.covered_fraction).toFixed(0)} %`);
 });
-fetch(api + "/camera/latest.png", { method: "HEAD" }).then(r => { if (r.ok) showFrame(api + "/camera/latest.png?seq=" + Date.now(), ""); });
+// A frame perceived before the page was opened (a 404 before the first leaves it hidden).
+showFrame(api + "/camera/latest.png?seq=" + Date.now(), "");
 refreshJobs(); refreshStatus(); refreshRecords();
 });
 events.addEventListener("phase", () => refreshStatus());
@@ -125,5 +126,6 @@ events.addEventListener("camera", e => {
   const f = JSON.parse(e.data);
   showFrame(f.url, `#${f.seq}, score ${f.score.toFixed(2)}, covered ${(100 * f.covered_fraction).toFixed(0)} %`);
 });
-fetch(api + "/camera/latest.png", { method: "HEAD" }).then(r => { if (r.ok) showFrame(api + "/camera/latest.png?seq=" + Date.now(), ""); });
+// A frame perceived before the page was opened (a 404 before the first leaves it hidden).
+showFrame(api + "/camera/latest.png?seq=" + Date.now(), "");
 refreshJobs(); refreshStatus(); refreshRecords();
