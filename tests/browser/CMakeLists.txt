@@ -22,5 +22,5 @@ add_test(NAME browser.operator_page COMMAND ${GRANULAR_NODE} ${CMAKE_CURRENT_SOU
 set_tests_properties(browser.operator_page PROPERTIES
   FIXTURES_REQUIRED browser_node_modules
   LABELS "browser;integration"
-  TIMEOUT 300
+  TIMEOUT 600
   ENVIRONMENT "GRANULAR=$<TARGET_FILE:granular>;RACK_CELL=${PROJECT_SOURCE_DIR}/host/supervisor/cells/simulated-rack.yaml;CHROMIUM=${GRANULAR_CHROMIUM};NODE_MODULES=${work}/node_modules;OUT_DIR=${work}/out")

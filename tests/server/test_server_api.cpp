@@ -65,7 +65,7 @@ class GatedCell : public fake::FakeCell {
     gate_.pass();
     FakeCell::scoop(p, d);
   }
-  void set_frame_sink(gsv::FrameSink sink) override { sink_ = std::move(sink); }
+  void set_frame_sink(const gsv::FrameSink& sink) override { sink_ = sink; }
   gsv::SceneAssessment assess(double mass_mg) override {
     gsv::SceneAssessment s = FakeCell::assess(mass_mg);
     if (sink_) {

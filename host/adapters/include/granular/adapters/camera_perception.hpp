@@ -33,7 +33,7 @@ class CameraPerception final : public PerceptionPort {
                                 const std::optional<supervisor::PointMm>& pile_point) override;
   /// Each analysed frame, drawn with perception::draw_overlay (the strokes it returns) and
   /// PNG-encoded, goes to `sink`.
-  void set_frame_sink(supervisor::FrameSink sink) override { sink_ = std::move(sink); }
+  void set_frame_sink(const supervisor::FrameSink& sink) override { sink_ = sink; }
 
  private:
   perception::Analysis analyse(double source_mass_mg);

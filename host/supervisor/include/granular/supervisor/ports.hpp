@@ -152,7 +152,7 @@ class PerceptionPort {
   virtual ~PerceptionPort() = default;
   /// Hands every frame analysed from now on, overlaid, to `sink` (empty: none, the
   /// default: no frame is drawn or encoded). A perception without images ignores it.
-  virtual void set_frame_sink(FrameSink sink) { (void)sink; }
+  virtual void set_frame_sink(const FrameSink& sink) { (void)sink; }
   /// Captures an image and analyses it, given the mass on the scale.
   /// Throws CellFault if the camera fails.
   virtual SceneAssessment assess(double source_mass_mg) = 0;
