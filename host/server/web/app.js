@@ -89,20 +89,7 @@ const events = new EventSource(api + "/events");
 events.addEventListener("job", e => {
   const j = JSON.parse(e.data);
   if (j.state === "running") trace = [];
-  // The newest frame perception analysed, with its overlay (clusters, strokes, scoop path).
-function showFrame(url, info) {
-  const img = document.getElementById("camera");
-  img.onload = () => { img.hidden = false; document.getElementById("camera-none").hidden = true; };
-  img.src = url;
-  document.getElementById("camera-info").textContent = info;
-}
-events.addEventListener("camera", e => {
-  const f = JSON.parse(e.data);
-  showFrame(f.url, `#${f.seq}, score ${f.score.toFixed(2)}, covered ${(100 * f.covered_fraction).toFixed(0)} %`);
-});
-// A frame perceived before the page was opened (a 404 before the first leaves it hidden).
-showFrame(api + "/camera/latest.png?seq=" + Date.now(), "");
-refreshJobs(); refreshStatus(); refreshRecords();
+  refreshJobs(); refreshStatus(); refreshRecords();
 });
 events.addEventListener("phase", () => refreshStatus());
 events.addEventListener("scale", e => {
