@@ -38,15 +38,18 @@ function(granular_add_gtest name)
                        TEST_LIST ${name}_TESTS)
   # The labels are set by a script of our own that CTest runs after the discovered tests'
   # file: gtest_discover_tests flattens a list-valued property into its PROPERTIES pairs,
-  # so "LABELS hil unit" would keep only "hil". The same script gives each test program a
-  # state directory of its own (GRANULAR_STATE_DIR: run logs and the control sockets that
-  # say a cell is in use), so tests never meet another granular's cell of the same name,
-  # such as a person's rig on the same machine.
+  # so "LABELS hil unit" would keep only "hil". The same script gives each test a state
+  # directory of its own (GRANULAR_STATE_DIR: run logs and the control sockets that say a
+  # cell is in use), so tests never meet another granular's cell of the same name: a
+  # person's rig on the same machine, or another test's rig dispensing beside it. (By the
+  # test's number in its program: a socket's path has at most 107 bytes.)
   set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
   file(WRITE ${labels_script}
+       "set(index 0)\n"
        "foreach(test IN LISTS ${name}_TESTS)\n"
+       "  math(EXPR index \"\${index} + 1\")\n"
        "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${ARG_LABELS}\"\n"
-       "    ENVIRONMENT \"GRANULAR_STATE_DIR=${PROJECT_BINARY_DIR}/test-state/${name}\")\n"
+       "    ENVIRONMENT \"GRANULAR_STATE_DIR=${PROJECT_BINARY_DIR}/test-state/${name}/\${index}\")\n"
        "endforeach()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()

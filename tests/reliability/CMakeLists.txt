@@ -60,16 +60,16 @@ gtest_discover_tests(test_reliability_dispense_faults TEST_FILTER "DispenseFault
 
 # CAN faults on the HIL rig across processes: the MCU process damages the frames on its end
 # of the bus during a real `granular dispense` (with one 1 s bus-off), and a host SIGKILLed
-# while the motor runs. The dispense uses the `reliability_models` store (its training
-# trials recorded again under the rig's cell name). The dispense takes 2-3.5 min of real time;
-# it never runs beside RigCli's rig dispense (RESOURCE_LOCK, tests/rig/CMakeLists.txt).
+# while the motor runs. The dispense uses the rig tests' trained store (fixture `rig_models`,
+# tests/rig) and runs in real time (label realtime, as the rig's dispenses in tests/rig).
 add_executable(reliability_can_vibrate_host can_vibrate_host.cpp)
 target_link_libraries(reliability_can_vibrate_host PRIVATE granular::endeffector granular::can)
 granular_warnings(reliability_can_vibrate_host)
 add_executable(test_reliability_rig_can test_rig_can_faults.cpp)
-target_link_libraries(test_reliability_rig_can PRIVATE granular::rig_launch granular::rig_link granular::rig_cli
+target_link_libraries(test_reliability_rig_can PRIVATE granular::rig_launch granular::rig_link granular::rig_cli granular::can
                       granular::store nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_options(test_reliability_rig_can PRIVATE -UNDEBUG)
+target_include_directories(test_reliability_rig_can PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 granular_warnings(test_reliability_rig_can)
 # Registered with add_test, not gtest_discover_tests: the latter flattens a list-valued
 # property (LABELS "reliability;hil") into the property/value pairs, which silently lost
@@ -77,9 +77,9 @@ granular_warnings(test_reliability_rig_can)
 set(rig_dispense RigCanFaults.ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFailsSafely)
 set(rig_killed RigCanFaults.AHostKilledWhileTheMotorRunsTheFirmwareFailsafeStopsIt)
 add_test(NAME ${rig_dispense} COMMAND test_reliability_rig_can --gtest_filter=${rig_dispense})
-set_tests_properties(${rig_dispense} PROPERTIES LABELS "reliability;hil;slow" TIMEOUT 450
-                     FIXTURES_REQUIRED reliability_models RESOURCE_LOCK granular_rig_dispense
-                     RUN_SERIAL TRUE)  # real time: the machine to itself, as RigCli's (tests/rig)
+set_tests_properties(${rig_dispense} PROPERTIES LABELS "reliability;hil;slow;realtime" TIMEOUT 450
+                     FIXTURES_REQUIRED rig_models
+                     ENVIRONMENT "GRANULAR_STATE_DIR=${PROJECT_BINARY_DIR}/test-state/rig_can_dispense")
 add_test(NAME ${rig_killed} COMMAND test_reliability_rig_can --gtest_filter=${rig_killed})
 set_tests_properties(${rig_killed} PROPERTIES LABELS "reliability;hil" TIMEOUT 120)
 target_compile_definitions(test_reliability_rig_can PRIVATE GRANULAR_BINARY_DIR="${PROJECT_BINARY_DIR}"

@@ -21,6 +21,7 @@
 #include "granular/rig/launcher.hpp"
 #include "granular/rig/world_link.hpp"
 #include "granular/store/store.hpp"
+#include "rig/rig_test_support.hpp"
 
 namespace granular::rig {
 namespace {
@@ -78,30 +79,6 @@ bool wait_until(SteadyClock& clock, std::chrono::milliseconds timeout,
   return true;
 }
 
-/// A store with trained models for the rig's cell: the reliability suite's store (fixture
-/// `reliability_models`: 10 training cycles on the in-process cell, whose world, geometry
-/// and material are the rig's) with its training trials recorded again under the rig's
-/// cell name, since models are kept per cell and material.
-void make_rig_store(const fs::path& path, const supervisor::CellConfig& rig_cell) {
-  const fs::path trained =
-      fs::path(GRANULAR_BINARY_DIR) / "tests" / "reliability" / "reliability-models.sqlite";
-  ASSERT_TRUE(fs::exists(trained))
-      << trained << " is missing: run `ctest --preset host -R reliability_models` "
-      << "first (CTest runs it as this test's fixture)";
-  fs::copy_file(trained, path, fs::copy_options::overwrite_existing);
-  store::TrialStore store(path);
-  std::size_t copied = 0;
-  for (auto t : store.all_trials()) {
-    if (!t.training || t.cell == rig_cell.name) continue;
-    ASSERT_EQ(t.material, rig_cell.material.name) << "the trained store is for another material";
-    t.cell = rig_cell.name;
-    t.dispense_id.reset();
-    store.add_trial(t);
-    ++copied;
-  }
-  ASSERT_GT(copied, 10u) << "the trained store has no training trials";
-}
-
 struct RunResult {
   int status = -1;  ///< -1: killed at the timeout (it hung)
   std::string output;
@@ -127,9 +104,8 @@ TEST(RigCanFaults, ADispenseAcrossProcessesUnderCanFaultsAndABusOffSucceedsOrFai
   auto link = WorldLink::open(rig.dir() / "world.link", clock);
   const auto cell_path = rig.dir() / "hil.yaml";
   write_cell_file(cell_path, rig.endpoints());
-  const auto store_path = rig.dir() / "store.sqlite";
-  make_rig_store(store_path, rig_cell_config(rig.endpoints()));
-  if (HasFatalFailure()) return;
+  // The rig tests' trained store (fixture `rig_models`: the rig cell's simulated twin).
+  const auto store_path = test::trained_rig_store(rig.dir());
 
   const double target_before_mg = link.truth().in_target_mg;
   const auto log = rig.dir() / "dispense.log";

@@ -4,12 +4,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,7 @@
 #include "granular/protocol/codec.hpp"
 #include "granular/rig/child_process.hpp"
 #include "granular/rig/launcher.hpp"
+#include "granular/rig/world_link.hpp"
 
 namespace granular::rig::test {
 
@@ -87,6 +90,58 @@ inline RunResult granular(const std::vector<std::string>& args, const std::files
   ss << f.rdbuf();
   r.output = ss.str();
   return r;
+}
+
+/// The text of a file ("" when missing).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// True when `granular --help` lists the subcommand `name`.
+inline bool has_command(const std::string& name, const std::filesystem::path& dir) {
+  const RunResult help = granular({"--help"}, dir / "help.log");
+  return help.status == 0 && help.output.find("\n  " + name + " ") != std::string::npos;
+}
+
+/// Where the fixture `rig_models` (test_rig_models.cpp) keeps its trained store.
+inline std::filesystem::path rig_models_store_path() {
+  return std::filesystem::path(GRANULAR_BINARY_DIR) / "tests" / "rig" / "rig-models.sqlite";
+}
+
+/// A copy of the fixture's trained store in `dir`, for one test's dispenses (their trials
+/// and dispenses are recorded in it). Throws when the fixture has not run.
+inline std::filesystem::path trained_rig_store(const std::filesystem::path& dir) {
+  const auto from = rig_models_store_path();
+  if (!std::filesystem::exists(from))
+    throw std::runtime_error(from.string() + " is missing: CTest makes it in the fixture " +
+                             "RigModels.TrainedOnTheRigCellsSimulatedTwin (ctest -R RigModels)");
+  const auto to = dir / "trained.sqlite";
+  std::filesystem::copy_file(from, to, std::filesystem::copy_options::overwrite_existing);
+  return to;
+}
+
+/// `granular dispense ... --json` against the rig in `dir`: exit status, the world's truth of
+/// what arrived in the target, and the output.
+struct RigDispense {
+  RunResult run;
+  double delivered_mg = 0;
+};
+inline RigDispense dispense_on_rig(const std::filesystem::path& dir,
+                                   const std::vector<std::string>& args,
+                                   std::chrono::milliseconds timeout) {
+  SteadyClock clock;
+  auto link = WorldLink::open(dir / "world.link", clock);
+  const double before = link.truth().in_target_mg;
+  RigDispense d;
+  d.run = granular(args, dir / "dispense.log", timeout);
+  clock.sleep_for(std::chrono::milliseconds(300));  // the truth is published every 100 ms
+  d.delivered_mg = link.truth().in_target_mg - before;
+  std::printf("dispense against the rig: world truth %.2f mg in the target; output:\n%s\n",
+              d.delivered_mg, d.run.output.c_str());
+  return d;
 }
 
 /// A member of the rig's CAN bus that records every frame, decoded.

@@ -58,7 +58,8 @@ TEST_F(RigBalance, ADispenseWeighedByTheBalanceLandsWithinTolerance) {
   SteadyClock clock;
   auto link = WorldLink::open(dir_ / "world.link", clock);
   const double target_before = link.truth().in_target_mg;
-  // As RigCli's dispense (baseline, 40 mg from 3500 mg: about 3 min of real time).
+  // Baseline (40 mg from 3500 mg: about 2-3 min of real time), not gpr: its shakes are
+  // sure to run the motor, which the board drives while the balance weighs.
   const RunResult d =
       granular({"dispense", "--cell", cell_path.string(), "--target", "40", "--strategy",
                 "baseline", "--store", (dir_ / "store.sqlite").string(), "--json"},

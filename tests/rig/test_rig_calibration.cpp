@@ -111,10 +111,10 @@ TEST_F(RigCalibration, AnUncalibratedBoardIsCalibratedAndIdentifiedThenADispense
                dir_ / "up.log");
   ASSERT_EQ(up.status, 0) << up.output;
   const std::string cell = (dir_ / "hil.yaml").string();
-  const std::string store = (dir_ / "store.sqlite").string();
-  const std::vector<std::string> dispense = {"dispense", "--cell",     cell,       "--target",
-                                             "40",       "--strategy", "baseline", "--store",
-                                             store,      "--json"};
+  // gpr with the fixture's trained store (the untrained baseline takes minutes longer).
+  const std::string store = test::trained_rig_store(dir_).string();
+  const std::vector<std::string> dispense = {"dispense", "--cell",  cell,  "--target",
+                                             "40",       "--store", store, "--json"};
 
   // Refused: the board is not calibrated, and the message names the command.
   const RunResult refused = granular(dispense, dir_ / "refused.log", 60000ms);

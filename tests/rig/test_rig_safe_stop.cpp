@@ -42,7 +42,7 @@ bool wait_until(SteadyClock& clock, std::chrono::milliseconds timeout,
 }
 
 std::vector<std::string> dispense_args(const fs::path& cell, const fs::path& store,
-                                       const std::string& target) {
+                                       const std::string& target, const std::string& strategy) {
   return {(fs::path(GRANULAR_BINARY_DIR) / "bin" / "granular").string(),
           "dispense",
           "--cell",
@@ -50,7 +50,7 @@ std::vector<std::string> dispense_args(const fs::path& cell, const fs::path& sto
           "--target",
           target,
           "--strategy",
-          "baseline",
+          strategy,
           "--store",
           store.string(),
           "--progress",
@@ -66,13 +66,16 @@ TEST(RigSafeStop, CtrlCStopsTheMotorByACommandRecordsAbortedAndTheNextDispenseRu
   auto link = WorldLink::open(rig.dir() / "world.link", clock);
   const auto cell = rig.dir() / "hil.yaml";
   write_cell_file(cell, rig.endpoints());
-  const auto store_path = rig.dir() / "store.sqlite";
+  // The fixture's trained store: the next dispense is gpr's (a minute, not the baseline's
+  // two or three).
+  const auto store_path = test::trained_rig_store(rig.dir());
 
   const auto log = rig.dir() / "dispense-1.log";
   ChildOptions opt;
   opt.log_path = log.string();
-  ChildProcess first(dispense_args(cell, store_path, "40"), opt);
-  // Baseline in the regular case: one scoop, then shakes with the motor on.
+  ChildProcess first(dispense_args(cell, store_path, "40", "baseline"), opt);
+  // Baseline in the regular case: one scoop, then shakes with the motor on (sure to run the
+  // motor, where gpr may land by its pour alone).
   ASSERT_TRUE(
       wait_until(clock, 240000ms, [&] { return !first.running() || link.vibration_duty() > 0.0; }))
       << "the motor never ran:\n"
@@ -112,7 +115,7 @@ TEST(RigSafeStop, CtrlCStopsTheMotorByACommandRecordsAbortedAndTheNextDispenseRu
   const auto log2 = rig.dir() / "dispense-2.log";
   ChildOptions opt2;
   opt2.log_path = log2.string();
-  auto args = dispense_args(cell, store_path, "30");
+  auto args = dispense_args(cell, store_path, "30", "gpr");
   args.push_back("--yes");
   args.push_back("--json");
   ChildProcess second(args, opt2);

@@ -9,7 +9,7 @@ namespace granular::rig {
 supervisor::CellConfig rig_cell_config(const RigEndpoints& e) {
   supervisor::CellConfig c = supervisor::builtin_simulated_cell();
   const auto& w = e.world_facts;
-  c.name = "hil-rig";
+  c.name = kRigCellName;
   c.kind = "hardware";
   c.source.floor_centre_in_base_mm = {w.at("source_x_mm"), w.at("source_y_mm"),
                                       w.at("source_z_mm")};

@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -169,13 +171,22 @@ store::TrialStore open_store(const CommonOptions& o) {
 /// Runs `n` training cycles. On the simulated cell each cycle gets a fresh world with a
 /// random source mass (1000-3500 mg) and seed, so the trials span the edge and regular
 /// cases; a hardware cell trains on what its source holds.
+/// `n` training cycles; then, when `enough` is given, further cycles while it says no, up to
+/// `most` cycles in all (a first use must end with models that have their trials: a cycle
+/// whose scoop comes up empty makes no pour trial).
 void train(const CellBackends& backends, const CellConfig& config, const CommonOptions& o,
-           store::TrialStore& store, int n, RunLog& log) {
+           store::TrialStore& store, int n, RunLog& log,
+           const std::function<bool()>& enough = nullptr, int most = 0) {
   std::mt19937_64 rng(o.seed.value_or(1) * 7919 + 17);
   std::unique_ptr<CellSession> session;
   std::optional<StopGuard> guard;  // on the session's clock; gone before the session
   int added = 0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < n || (enough && i < most && !enough()); ++i) {
+    if (i == n)
+      log.progress(
+          fmt::format("training: the models still lack trials after {} cycles: up to "
+                      "{} more",
+                      n, most - n));
     throw_if_stop_requested();
     if (config.simulated()) {
       CommonOptions cycle = o;
@@ -204,7 +215,8 @@ void train(const CellBackends& backends, const CellConfig& config, const CommonO
       guard.reset();
       throw;
     }
-    log.progress(fmt::format("training: {}/{} cycles, {} trials", i + 1, n, added));
+    log.progress(
+        fmt::format("training: {}/{} cycles, {} trials", i + 1, std::max(n, i + 1), added));
   }
   guard.reset();
 }
@@ -254,10 +266,11 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
     models = backends.make_models(store, cell);
     if (!models->scoop().ready() || !models->pour().ready()) {
       // A fresh install trains itself on first use.
-      confirm(
-          o, config,
-          fmt::format("no trained models: {} training cycles will move the arm", d.train_trials),
-          &op.log);
+      confirm(o, config,
+              fmt::format("no trained models: {} training cycles will move the arm (up to {} "
+                          "while a model still lacks its trials)",
+                          d.train_trials, 2 * d.train_trials),
+              &op.log);
       std::fprintf(stderr,
                    "granular: no trained models for %s / %s: collecting %d training "
                    "trials first\n",
@@ -266,7 +279,11 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
       // cell's transports (its EGM port, its CAN socket) serve one session at a time.
       ports = CellPorts{};
       session.reset();
-      train(backends, config, o, store, d.train_trials, op.log);
+      const auto ready = [&] {
+        models->refit(store, cell.name, cell.material.name);
+        return models->scoop().ready() && models->pour().ready();
+      };
+      train(backends, config, o, store, d.train_trials, op.log, ready, 2 * d.train_trials);
       models->refit(store, cell.name, cell.material.name);
       session = open_session(backends, config, o);  // a fresh cell for the dispense itself
       ports = session->ports();
@@ -457,8 +474,10 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
                     "gpr (default), baseline, baseline-saturate, gpr-no-pour, or oracle (simulated "
                     "cell only); see docs/evaluation.md");
     cmd->add_flag("--json", d->json, "Print one JSON object with the result");
-    cmd->add_option("--train-trials", d->train_trials,
-                    "Training trials collected on first use when no models exist (default 100)");
+    cmd->add_option(
+        "--train-trials", d->train_trials,
+        "Training cycles collected on first use when no models exist (default 100; up to "
+        "twice as many while a model still lacks its trials)");
     add_cell_options(cmd, *o, true, mismatch_names);
     add_operation_options(cmd, *o);
     cmd->callback([shared_backends, o, d] { run_dispense(*shared_backends, *o, *d); });

@@ -8,6 +8,10 @@
 
 namespace granular::rig {
 
+/// The rig's cell name: models and trials are kept per cell name and material, so a store
+/// trained on a simulated cell of this name serves the rig.
+inline constexpr const char* kRigCellName = "hil-rig";
+
 /// The cell for the rig's endpoints: kind "hardware" (the host talks to devices, it runs no
 /// simulation), CAN = the rig's bus URI and node, robot = 127.0.0.1 and the EGM port the
 /// host must bind, camera = the rig's frame folder; geometry, material density and camera
