@@ -10,6 +10,7 @@ add_library(granular_perception STATIC
   src/score.cpp
   src/clustering.cpp
   src/paths.cpp
+  src/scoop_inputs.cpp
   src/analysis.cpp
   src/overlay.cpp
   src/cell_config.cpp
