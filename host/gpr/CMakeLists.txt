@@ -17,6 +17,7 @@ add_library(granular_gpr STATIC
   src/fit.cpp
   src/gp_model.cpp
   src/inverse_solver.cpp
+  src/mapped_inverse.cpp
   src/model_file.cpp
   src/csv.cpp
   src/cli.cpp)

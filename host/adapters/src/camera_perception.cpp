@@ -2,6 +2,7 @@
 
 #include "granular/common/errors.hpp"
 #include "granular/common/stop.hpp"
+#include "granular/perception/scoop_inputs.hpp"
 
 namespace granular::adapters {
 
@@ -45,8 +46,10 @@ perception::Analysis CameraPerception::analyse(double source_mass_mg) {
   try {
     perception::AnalysisOptions options;
     options.mass_map.model = perception::MassModel::intensity_thickness;
-    return perception::analyse(frame(), std::max(0.0, source_mass_mg), density_mg_per_mm3_,
-                               calibration_, options);
+    perception::Analysis a = perception::analyse(frame(), std::max(0.0, source_mass_mg),
+                                                 density_mg_per_mm3_, calibration_, options);
+    last_mass_map_ = a.mass_map;
+    return a;
   } catch (const Aborted&) {
     throw;  // a stop request, not a fault of the camera
   } catch (const std::exception& e) {
@@ -72,6 +75,15 @@ SceneAssessment CameraPerception::assess_toward(
     throw CellFault(std::string("perception: ") + e.what());
   }
   return s;
+}
+
+std::optional<supervisor::SeenInputs> CameraPerception::seen_along(
+    const supervisor::ScoopPath& path) {
+  if (!last_mass_map_) return std::nullopt;
+  const perception::ScoopInputs in =
+      perception::scoop_inputs(*last_mass_map_, calibration_, {path.start.x_mm, path.start.y_mm},
+                               {path.end.x_mm, path.end.y_mm}, density_mg_per_mm3_);
+  return supervisor::SeenInputs{in.swept_mg, in.lip_height_mm, in.path_in_material_mm};
 }
 
 SceneAssessment CameraPerception::assess(double source_mass_mg) {

@@ -23,6 +23,9 @@ void fields(ScoopTrial& t, F&& f) {
   f(Side::input, "score", t.score, Presence::required);
   f(Side::input, "container_mg", t.container_mg, Presence::required);
   f(Side::input, "inscoop_before_mg", t.inscoop_before_mg, Presence::may_be_absent);
+  f(Side::input, "swept_mg", t.swept_mg, Presence::may_be_absent);
+  f(Side::input, "lip_height_mm", t.lip_height_mm, Presence::may_be_absent);
+  f(Side::input, "path_in_material_mm", t.path_in_material_mm, Presence::may_be_absent);
   f(Side::outcome, "scooped_mg", t.scooped_mg, Presence::required);
 }
 

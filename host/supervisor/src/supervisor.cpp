@@ -162,6 +162,10 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
                                  }),
                   s.strokes.end());
   s.scoop_path = scoop_path_to(s.scoop_path, pile_point, settings_.pinned_min_path_mm);
+  // What the mass map shows under the path the scoop will take: the seen model's inputs,
+  // and the view its plans (a score still to be built) start from.
+  s.seen = ports_.perception->seen_along(s.scoop_path);
+  if (ports_.scoop_model) ports_.scoop_model->set_view({s.score, container_mg, s.seen});
   return s;
 }
 
@@ -198,7 +202,7 @@ void Supervisor::record(Run& run, double started_s, const store::TrialData& data
   // repeated on the same belief).
   if (const auto* scoop = t.get_if<store::ScoopTrial>();
       scoop && ports_.scoop_model && store::is_scoop_into_empty(t))
-    ports_.scoop_model->add(scoop->score, scoop->container_mg, scoop->scooped_mg);
+    ports_.scoop_model->add_inputs(scoop_view_of(*scoop), scoop->scooped_mg);
   if (const auto* pour = t.get_if<store::PourTrial>(); pour && ports_.pour_model)
     ports_.pour_model->add(PourParams{pour->angle_deg, pour->accel_factor}, pour->inscoop_mg,
                            pour->poured_mg);
@@ -450,14 +454,19 @@ void Supervisor::scoop_once(Run& run, double container_mg) {
   const double started = clock_.now_s();
   const double before_mg = run.inscoop_mg;
   scoop_fresh_band(run);
+  // The seen inputs of the path scooped (a fresh band's turned path is not perception's),
+  // on the view it was planned on.
+  const std::optional<SeenInputs> seen =
+      run.scooped.empty() ? run.scene->seen : ports_.perception->seen_along(run.scooped.back().path);
   run.inscoop_mg = measure_inscoop_mg(run);
   if (!run.scooped.empty()) run.scooped.back().gain_mg = run.inscoop_mg - before_mg;
   ++r.scoops;
   record(run, started,
-         store::ScoopTrial{.score = run.scene->score,
-                           .container_mg = container_mg,
-                           .inscoop_before_mg = before_mg,
-                           .scooped_mg = run.inscoop_mg - before_mg});
+         with_seen(store::ScoopTrial{.score = run.scene->score,
+                                     .container_mg = container_mg,
+                                     .inscoop_before_mg = before_mg,
+                                     .scooped_mg = run.inscoop_mg - before_mg},
+                   seen));
   run.scene.reset();  // the scoop changed the material
   run.say(fmt::format("scoop {}: {:.2f} mg in the scoop", r.scoops, run.inscoop_mg));
 }

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "granular/supervisor/scoop_geometry.hpp"
+#include "granular/supervisor/session.hpp"
 
 namespace granular::supervisor {
 
@@ -48,16 +49,21 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
   }
 
   double started = clock_.now_s();
-  if (robot.try_scoop(scene.scoop_path, ScoopDive::capture)) {
+  ScoopPath scooped_path = scene.scoop_path;
+  if (robot.try_scoop(scooped_path, ScoopDive::capture)) {
     // Refused, a path that meets the wall at a slant: the same end straight in, as the
     // supervisor does (if that is refused too, the cycle ends in a cell fault; nothing moved).
-    robot.scoop(radial_path(scene.scoop_path, settings_.pinned_min_path_mm), ScoopDive::capture);
+    scooped_path = radial_path(scene.scoop_path, settings_.pinned_min_path_mm);
+    robot.scoop(scooped_path, ScoopDive::capture);
   }
+  // The seen inputs of the path scooped, on the view it was planned on.
+  const std::optional<SeenInputs> seen = ports_.perception->seen_along(scooped_path);
   double inscoop = container_mg - scale.settled_mass_mg();
-  record(started, store::ScoopTrial{.score = scene.score,
-                                    .container_mg = container_mg,
-                                    .inscoop_before_mg = 0.0,
-                                    .scooped_mg = inscoop});
+  record(started, with_seen(store::ScoopTrial{.score = scene.score,
+                                              .container_mg = container_mg,
+                                              .inscoop_before_mg = 0.0,
+                                              .scooped_mg = inscoop},
+                            seen));
 
   scale.start_vibration(settings_.consolidate_duty, settings_.consolidate_duration);
   robot.hold(settings_.consolidate_duration);

@@ -31,6 +31,8 @@ class CameraPerception final : public PerceptionPort {
   /// (perception::plan_gathering) instead of the greedy strokes toward the wall point.
   SceneAssessment assess_toward(double source_mass_mg,
                                 const std::optional<supervisor::PointMm>& pile_point) override;
+  /// perception::scoop_inputs of `path` on the latest analysis's mass map.
+  std::optional<supervisor::SeenInputs> seen_along(const supervisor::ScoopPath& path) override;
 
  private:
   perception::Analysis analyse(double source_mass_mg);
@@ -38,6 +40,7 @@ class CameraPerception final : public PerceptionPort {
   std::optional<perception::Rectifier> rectifier_;
   perception::Calibration calibration_;
   double density_mg_per_mm3_;
+  std::optional<perception::MassMap> last_mass_map_;  ///< of the latest analysis
 };
 
 }  // namespace granular::adapters

@@ -123,12 +123,23 @@ class RobotPort {
   }
 };
 
+/// What the view's mass map says about one scoop path before the scoop (perception's
+/// scoop_inputs): the seen scoop model's inputs beside the pile score.
+struct SeenInputs {
+  double swept_mg = 0.0;             ///< mass on the band the blade sweeps
+  double lip_height_mm = 0.0;        ///< material height under the lip where it dives in
+  double path_in_material_mm = 0.0;  ///< the path's length through material
+};
+
 /// What the camera and perception make of the source container.
 struct SceneAssessment {
   double score = 0.0;             ///< distribution score: higher = material more gathered
   double covered_fraction = 0.0;  ///< fraction of the floor the material covers
   ScoopPath scoop_path;           ///< where to scoop
   std::vector<Stroke> strokes;    ///< candidate pile-building strokes, best first
+  /// The seen inputs of scoop_path (the supervisor fills them for the path it settles on);
+  /// none from a perception without a mass map.
+  std::optional<SeenInputs> seen;
 };
 
 /// The camera with the perception pipeline.
@@ -146,6 +157,12 @@ class PerceptionPort {
     (void)pile_point;
     return assess(source_mass_mg);
   }
+  /// The seen inputs of `path` on the latest assessment's mass map (no new image); none by
+  /// default (a perception without a mass map) or before any assessment.
+  virtual std::optional<SeenInputs> seen_along(const ScoopPath& path) {
+    (void)path;
+    return std::nullopt;
+  }
 };
 
 /// A model prediction: mean and standard deviation, mg.
@@ -154,7 +171,16 @@ struct Prediction {
   double sd_mg = 0.0;
 };
 
-/// Scooping: distribution score and container mass -> scooped mass.
+/// The inputs of one scoop as the view offers them: the paper's (score, container mass) and
+/// the seen inputs of its path when perception has them.
+struct ScoopView {
+  double score = 0.0;
+  double container_mg = 0.0;
+  std::optional<SeenInputs> seen;
+};
+
+/// Scooping: distribution score and container mass (and, for a model that sees, the path's
+/// seen inputs) -> scooped mass.
 class ScoopModel {
  public:
   virtual ~ScoopModel() = default;
@@ -166,6 +192,19 @@ class ScoopModel {
   [[nodiscard]] virtual double score_for(double desired_mg, double container_mg) const = 0;
   /// Online update with one new observation.
   virtual void add(double score, double container_mg, double scooped_mg) = 0;
+  /// The view the next plans start from (the latest assessment). A model on seen inputs
+  /// predicts a score the strokes are yet to build from it: predict() and score_for() then
+  /// move its seen inputs with the score from this view. By default ignored.
+  virtual void set_view(const ScoopView& view) { (void)view; }
+  /// The prediction for a scoop of exactly these inputs (a held-out trial, the view as
+  /// assessed). By default predict(score, container_mg).
+  [[nodiscard]] virtual Prediction predict_inputs(const ScoopView& in) const {
+    return predict(in.score, in.container_mg);
+  }
+  /// add() with the seen inputs. By default add(score, container_mg, scooped_mg).
+  virtual void add_inputs(const ScoopView& in, double scooped_mg) {
+    add(in.score, in.container_mg, scooped_mg);
+  }
 };
 
 /// Bulk pouring: angle, acceleration and in-scoop mass -> poured mass.

@@ -76,6 +76,26 @@ struct MismatchInfo {
   std::string description;
 };
 
+/// A stored scoop trial's inputs as the scoop model takes them (seen inputs when the trial
+/// has all three; trials stored before they were recorded have none).
+[[nodiscard]] inline ScoopView scoop_view_of(const store::ScoopTrial& t) {
+  ScoopView v{t.score, t.container_mg, std::nullopt};
+  if (t.swept_mg && t.lip_height_mm && t.path_in_material_mm)
+    v.seen = SeenInputs{*t.swept_mg, *t.lip_height_mm, *t.path_in_material_mm};
+  return v;
+}
+
+/// A scoop trial with the seen inputs of `seen` (none: left absent).
+[[nodiscard]] inline store::ScoopTrial with_seen(store::ScoopTrial t,
+                                                 const std::optional<SeenInputs>& seen) {
+  if (seen) {
+    t.swept_mg = seen->swept_mg;
+    t.lip_height_mm = seen->lip_height_mm;
+    t.path_in_material_mm = seen->path_in_material_mm;
+  }
+  return t;
+}
+
 /// The scoop and pour models of one cell and material.
 class ModelSet {
  public:
