@@ -12,7 +12,8 @@ add_library(granular_adapters STATIC
   src/egm_robot.cpp
   src/motion_safety.cpp
   src/teach.cpp
-  src/gpr_models.cpp)
+  src/gpr_models.cpp
+  src/seen_scoop_model.cpp)
 add_library(granular::adapters ALIAS granular_adapters)
 target_include_directories(granular_adapters PUBLIC include)
 target_compile_features(granular_adapters PUBLIC cxx_std_20)

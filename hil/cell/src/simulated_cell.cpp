@@ -11,6 +11,7 @@
 #include "granular/adapters/camera_perception.hpp"
 #include "granular/adapters/egm_robot.hpp"
 #include "granular/adapters/gpr_models.hpp"
+#include "granular/adapters/seen_scoop_model.hpp"
 #include "granular/can/in_memory_bus.hpp"
 #include "granular/cell/simulated_camera.hpp"
 #include "granular/cell/world_links.hpp"
@@ -434,7 +435,12 @@ supervisor::CellBackends cell_backends() {
   supervisor::CellBackends b;
   b.open_simulated = [](const supervisor::CellConfig& c, const supervisor::SimulatedCellOptions& o)
       -> std::unique_ptr<supervisor::CellSession> { return std::make_unique<SimulatedCell>(c, o); };
-  b.make_models = adapters::make_gpr_models;
+  // The scoop model by default first (see adapters/seen_scoop_model.hpp).
+  for (const adapters::ScoopModelKind kind :
+       {adapters::ScoopModelKind::paper, adapters::ScoopModelKind::seen})
+    b.scoop_models.emplace_back(std::string(adapters::to_string(kind)),
+                                adapters::make_models_for(kind));
+  b.make_models = b.scoop_models.front().second;
   for (const world::Mismatch& m : world::mismatches())
     b.mismatches.push_back({std::string(m.name), std::string(m.description)});
   return b;

@@ -461,7 +461,11 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
                     "Training trials collected on first use when no models exist (default 100)");
     add_cell_options(cmd, *o, true, mismatch_names);
     add_operation_options(cmd, *o);
-    cmd->callback([shared_backends, o, d] { run_dispense(*shared_backends, *o, *d); });
+    auto scoop_model = std::make_shared<std::string>();
+    cmd->add_option("--scoop-model", *scoop_model, scoop_model_help(*shared_backends));
+    cmd->callback([shared_backends, o, d, scoop_model] {
+      run_dispense(with_scoop_model(*shared_backends, *scoop_model), *o, *d);
+    });
   }
   {
     auto o = std::make_shared<CommonOptions>();
@@ -482,8 +486,14 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
     cmd->add_flag("--refit-only", *refit, "Only refit the models to the store's trials");
     add_cell_options(cmd, *o, true, mismatch_names);
     add_operation_options(cmd, *o);
-    cmd->callback(
-        [shared_backends, o, trials, refit] { run_train(*shared_backends, *o, *trials, *refit); });
+    auto scoop_model = std::make_shared<std::string>();
+    cmd->add_option("--scoop-model", *scoop_model,
+                    scoop_model_help(*shared_backends) +
+                        "; the models fitted after training (every scoop trial records the "
+                        "inputs of both)");
+    cmd->callback([shared_backends, o, trials, refit, scoop_model] {
+      run_train(with_scoop_model(*shared_backends, *scoop_model), *o, *trials, *refit);
+    });
   }
   {
     auto cell_file = std::make_shared<std::string>();

@@ -231,6 +231,18 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   else
     std::fputs(to_text(report).c_str(), stdout);
   std::fflush(stdout);
+  if (!o.json && !backends.scoop_models.empty()) {
+    // Every scoop model on the same split (gpr's store: the training trials, gpr's runs'
+    // scoops held out), whichever one the runs used.
+    const store::TrialStore* checked = runner.lane_store(Strategy::gpr);
+    if (!checked) checked = &runner.store();
+    const auto checks = check_scoop_models(*checked, runner.cell(), backends);
+    if (!checks.empty()) std::printf("\nscoop models, held out (%s):\n", checks.front().held_out_set.c_str());
+    for (const ScoopModelCheck& c : checks)
+      std::printf("  %-6s %3d training, %3d held out: RMSE %.1f mg, mean sd %.1f mg\n",
+                  c.name.c_str(), c.training, c.held_out, c.rmse_mg, c.mean_sd_mg);
+    std::fflush(stdout);
+  }
 
   if (!out_dir.empty()) {
     ReportInputs inputs;
@@ -453,7 +465,13 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
                   "Training cycles collected first when the store has no models (default 100)");
   cmd->add_option("--train-seed", o->train_seed,
                   "Seed of the training cycles' worlds (training stream; default 1)");
-  cmd->callback([shared_backends, o] { run(*shared_backends, *o); });
+  auto scoop_model = std::make_shared<std::string>();
+  cmd->add_option("--scoop-model", *scoop_model,
+                  supervisor::scoop_model_help(*shared_backends) +
+                      "; the held-out check reports every scoop model");
+  cmd->callback([shared_backends, o, scoop_model] {
+    run(supervisor::with_scoop_model(*shared_backends, *scoop_model), *o);
+  });
 
   auto w = std::make_shared<SweepOptionsCli>();
   CLI::App* sweep = app.add_subcommand(

@@ -91,7 +91,7 @@ std::vector<ModelPoint> predict_scoop(supervisor::ModelSet& models,
   for (const auto& t : test) {
     if (!store::is_scoop_into_empty(t)) continue;  // what the model predicts (records.hpp)
     const auto& scoop = t.get<store::ScoopTrial>();
-    const auto p = models.scoop().predict(scoop.score, scoop.container_mg);
+    const auto p = models.scoop().predict_inputs(supervisor::scoop_view_of(scoop));
     out.push_back({scoop.scooped_mg, p.mean_mg, p.sd_mg});
   }
   return out;
@@ -178,6 +178,29 @@ ModelEvaluation evaluate_models(const store::TrialStore& store, const supervisor
     ev.curve.push_back(lp);
   }
   return ev;
+}
+
+std::vector<ScoopModelCheck> check_scoop_models(const store::TrialStore& store,
+                                                const supervisor::CellConfig& cell,
+                                                const supervisor::CellBackends& backends) {
+  std::vector<ScoopModelCheck> out;
+  std::string note;
+  const Split scoop =
+      split(store.trials(TrialKind::scoop, cell.name, cell.material.name), note, "scoop");
+  if (scoop.train.empty()) return out;
+  for (const auto& [name, make] : backends.scoop_models) {
+    auto models = fit(scoop.train, scoop.train.size(), {}, 0, cell, make);
+    const std::vector<ModelPoint> points = predict_scoop(*models, scoop.test);
+    ScoopModelCheck c;
+    c.name = name;
+    c.training = static_cast<int>(scoop.train.size());
+    c.held_out = static_cast<int>(points.size());
+    c.rmse_mg = rmse(points);
+    c.mean_sd_mg = mean_sd(points);
+    c.held_out_set = note;
+    out.push_back(std::move(c));
+  }
+  return out;
 }
 
 }  // namespace granular::eval

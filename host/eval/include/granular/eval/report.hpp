@@ -51,6 +51,21 @@ using MakeModels = std::function<std::unique_ptr<supervisor::ModelSet>(
                                               const supervisor::CellConfig& cell,
                                               const MakeModels& make_models);
 
+/// One scoop model's held-out check (Fig. 10's split: fitted to the training trials,
+/// predicting the held-out scoops into an empty scoop from their stored inputs).
+struct ScoopModelCheck {
+  std::string name;  ///< the scoop model (CellBackends::scoop_models)
+  int training = 0, held_out = 0;
+  double rmse_mg = 0.0, mean_sd_mg = 0.0;  ///< NaN when the model was not ready
+  std::string held_out_set;                ///< how the held-out set was chosen
+};
+
+/// Every scoop model of `backends` (scoop_models) checked on `store` as evaluate_models
+/// does; empty without training trials. Nothing is written to `store`.
+[[nodiscard]] std::vector<ScoopModelCheck> check_scoop_models(
+    const store::TrialStore& store, const supervisor::CellConfig& cell,
+    const supervisor::CellBackends& backends);
+
 struct ReportInputs {
   std::string suite_name;               ///< what --suite said
   supervisor::CellConfig cell;          ///< the cell as in force (name, material)

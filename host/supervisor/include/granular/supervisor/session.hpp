@@ -123,6 +123,12 @@ struct CellBackends {
   std::function<std::unique_ptr<CellSession>(const CellConfig&)> open_hardware;
   /// Builds the models of a cell and material from the store (fitted, or not ready).
   std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)> make_models;
+  /// The scoop models `--scoop-model` chooses from, by name, each a make_models (the first
+  /// is the default, which make_models is). Empty: make_models only.
+  std::vector<std::pair<std::string,
+                        std::function<std::unique_ptr<ModelSet>(const store::TrialStore&,
+                                                                const CellConfig&)>>>
+      scoop_models;
   /// Probes each part of a hardware cell on its own (board, scale, robot, camera), so that
   /// one part down does not hide the others; never throws for a part that does not answer.
   /// Empty when this build has no drivers.
@@ -130,5 +136,12 @@ struct CellBackends {
   /// The world mismatches the simulated cell offers, for `granular bench --list-mismatches`.
   std::vector<MismatchInfo> mismatches;
 };
+
+/// `backends` with make_models the scoop model `name` of scoop_models; empty name: as they
+/// are. Throws UsageError naming the choices for a name it does not offer.
+[[nodiscard]] CellBackends with_scoop_model(CellBackends backends, const std::string& name);
+
+/// The help text of `--scoop-model` for `backends`' choices.
+[[nodiscard]] std::string scoop_model_help(const CellBackends& backends);
 
 }  // namespace granular::supervisor
