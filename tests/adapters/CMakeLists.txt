@@ -1,5 +1,5 @@
 granular_add_gtest(test_adapters_gpr_models
-  SOURCES test_gpr_models.cpp
+  SOURCES test_gpr_models.cpp test_seen_scoop_model.cpp
   LIBS granular::adapters granular::supervisor granular::store fmt::fmt
   LABELS unit)
 granular_add_gtest(test_adapters_balance_scale
