@@ -32,6 +32,9 @@ class NoStrokePerception final : public supervisor::PerceptionPort {
     scene.strokes.clear();
     return scene;
   }
+  std::optional<supervisor::SeenInputs> seen_along(const supervisor::ScoopPath& path) override {
+    return inner_.seen_along(path);
+  }
 
  private:
   supervisor::PerceptionPort& inner_;
