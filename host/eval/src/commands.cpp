@@ -426,8 +426,63 @@ void run_results(const std::string& root_text, bool check) {
 
 }  // namespace
 
+namespace {
+
+struct ScoopCheckOptions {
+  std::string store_file, cell_file, material;
+  bool json = false;
+};
+
+void run_scoop_check(const supervisor::CellBackends& backends, const ScoopCheckOptions& o) {
+  if (o.store_file.empty() || !std::filesystem::exists(o.store_file))
+    throw UsageError("--store: '" + o.store_file + "' does not exist");
+  supervisor::CellConfig cell = load_simulated_cell(o.cell_file);
+  if (!o.material.empty()) cell.material.name = o.material;
+  const store::TrialStore store(o.store_file);
+  const std::vector<ScoopModelCheck> checks = check_scoop_models(store, cell, backends);
+  if (checks.empty())
+    throw UsageError(fmt::format("{} has no training scoop trials for {} / {}", o.store_file,
+                                 cell.name, cell.material.name));
+  if (o.json) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const ScoopModelCheck& c : checks)
+      j.push_back({{"scoop_model", c.name},
+                   {"training", c.training},
+                   {"held_out", c.held_out},
+                   {"rmse_mg", std::isfinite(c.rmse_mg) ? nlohmann::json(c.rmse_mg) : nullptr},
+                   {"mean_sd_mg",
+                    std::isfinite(c.mean_sd_mg) ? nlohmann::json(c.mean_sd_mg) : nullptr}});
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("held out: %s\n", checks.front().held_out_set.c_str());
+    for (const ScoopModelCheck& c : checks)
+      std::printf("%-6s %3d training, %3d held out: RMSE %.1f mg, mean sd %.1f mg\n",
+                  c.name.c_str(), c.training, c.held_out, c.rmse_mg, c.mean_sd_mg);
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
 void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
   auto shared_backends = std::make_shared<supervisor::CellBackends>(std::move(backends));
+  // `granular model check-store`: beside host/gpr's `model check` of a model file, every
+  // scoop model checked on a trial store's held-out scoops.
+  const std::vector<CLI::App*> models =
+      app.get_subcommands([](CLI::App* a) { return a->get_name() == "model"; });
+  if (!models.empty()) {
+    CLI::App* model = models.front();
+    auto c = std::make_shared<ScoopCheckOptions>();
+    CLI::App* check = model->add_subcommand(
+        "check-store",
+        "Every scoop model (paper, seen) on a trial store: fitted to its training trials, "
+        "RMSE and mean predicted sd on its held-out scoops (as the bench report's Fig. 10)");
+    check->add_option("--store", c->store_file, "Trial store (SQLite)")->required();
+    check->add_option("--cell", c->cell_file, "Cell file (a simulated cell); default: built-in");
+    check->add_option("--material", c->material, "Material name of the trials (default: the cell's)");
+    check->add_flag("--json", c->json, "Print JSON");
+    check->callback([shared_backends, c] { run_scoop_check(*shared_backends, *c); });
+  }
   auto o = std::make_shared<BenchOptionsCli>();
   CLI::App* cmd = app.add_subcommand(
       "bench", "Run a suite of dispensing requests on the simulated cell and compare strategies");
