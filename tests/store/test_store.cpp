@@ -238,6 +238,27 @@ TEST(TrialStore, ScoopTrialRoundTrips) {
   EXPECT_FALSE(gs::is_scoop_into_empty(out));
 }
 
+// The seen inputs round-trip; a scoop trial stored without them (every trial of a store
+// from before they were recorded) reads back with none.
+TEST(TrialStore, ScoopTrialSeenInputsRoundTripAndMayBeAbsent) {
+  const gs::TrialRecord in{header(true), gs::ScoopTrial{.score = 5.5,
+                                                        .container_mg = 1200.0,
+                                                        .swept_mg = 321.25,
+                                                        .lip_height_mm = 1.5,
+                                                        .path_in_material_mm = 12.0,
+                                                        .scooped_mg = 80.0}};
+  const gs::TrialRecord out = round_trip("rt-scoop-seen.sqlite", in);
+  ASSERT_NE(out.get_if<gs::ScoopTrial>(), nullptr);
+  EXPECT_TRUE(out.data == in.data);
+  EXPECT_EQ(out.get<gs::ScoopTrial>().swept_mg, 321.25);
+  const gs::TrialRecord old{header(true),
+                            gs::ScoopTrial{.score = 5.5, .container_mg = 1200.0, .scooped_mg = 80.0}};
+  const gs::ScoopTrial back = round_trip("rt-scoop-old.sqlite", old).get<gs::ScoopTrial>();
+  EXPECT_FALSE(back.swept_mg.has_value());
+  EXPECT_FALSE(back.lip_height_mm.has_value());
+  EXPECT_FALSE(back.path_in_material_mm.has_value());
+}
+
 TEST(TrialStore, StrokeTrialRoundTrips) {
   const gs::TrialRecord in{
       header(),

@@ -138,6 +138,16 @@ struct SupervisorSettings {
   // Paths ending at the dispense's fixed pile point shorter than this are dropped (strokes)
   // or started further inward (the scoop), mm.
   double pinned_min_path_mm = 10.0;
+  // The scoop at a pile the strokes built (a thin source): its approach starts behind the
+  // pile's foot, so the blade, lip at the floor, runs under the whole pile instead of diving
+  // into its middle. The start moves back along the path (away from the pile point, staying
+  // within the floor circle through the pile point) in steps of pile_approach_step_mm, up to
+  // pile_approach_max_mm: the shortest approach whose band (the mass map's swept_mg) holds
+  // all but pile_approach_slack_fraction of the most any candidate's does. 0: perception's
+  // start as is.
+  double pile_approach_max_mm = 12.0;
+  double pile_approach_step_mm = 2.0;
+  double pile_approach_slack_fraction = 0.03;
   // Strokes end this far short of the pile point (along the stroke): the blade drops what it
   // pushed just ahead of where it stops, so a stroke ending at the point would leave the pile
   // beyond the scoop's reach (the scoop ends at the point too).

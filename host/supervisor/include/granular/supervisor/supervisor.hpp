@@ -93,6 +93,8 @@ class Supervisor {
  private:
   struct Run;
   SceneAssessment assess(Run& run, double container_mg);
+  /// The scoop path at a built pile: the approach from behind its foot (settings).
+  void approach_pile(SceneAssessment& scene);
   double measure_source_mg(const Run& run);
   double measure_inscoop_mg(const Run& run);
   /// Commits a trial of this dispense that began at `started_s` and ends now, then lets the
