@@ -116,3 +116,30 @@ TEST(ScoopGeometry, ScoopPathsEndAtThePilePointAtLeastTheMinimumLong) {
   const gsv::ScoopPath up = gsv::scoop_path_to({{1, 36}, {0, 0}}, {0, 40}, 10.0);
   expect_point(up.start, 0, 30);
 }
+
+// A pile lying across the path's start: the approach moves the start back behind its foot,
+// no further than the band needs; a layer already under the whole path keeps its start.
+TEST(PileApproach, StartsBehindThePileFootAndNoFurther) {
+  namespace sv = granular::supervisor;
+  // Mass per mm of path along the x axis: a pile over x in [-6, 2] mm, 10 mg/mm.
+  auto pile_mass = [](const sv::ScoopPath& p) -> std::optional<double> {
+    const double lo = std::max(-6.0, std::min(p.start.x_mm, p.end.x_mm));
+    const double hi = std::min(2.0, std::max(p.start.x_mm, p.end.x_mm));
+    return 10.0 * std::max(0.0, hi - lo);
+  };
+  const sv::ScoopPath path{{0.0, 0.0}, {25.0, 0.0}};
+  const sv::ScoopPath a = sv::pile_approach(path, pile_mass, 12.0, 2.0, 0.0);
+  EXPECT_DOUBLE_EQ(a.start.x_mm, -6.0);  // the foot, reached in three 2 mm steps
+  EXPECT_DOUBLE_EQ(a.end.x_mm, 25.0);
+  // With no room behind (the floor circle through the end): the start stays.
+  const sv::ScoopPath at_rim{{-24.0, 0.0}, {25.0, 0.0}};
+  EXPECT_DOUBLE_EQ(sv::pile_approach(at_rim, pile_mass, 12.0, 2.0, 0.0).start.x_mm, -24.0);
+  // A layer: every longer path takes more, but the slack takes the shortest near the most.
+  auto layer = [](const sv::ScoopPath& p) -> std::optional<double> {
+    return 0.1 * std::hypot(p.end.x_mm - p.start.x_mm, p.end.y_mm - p.start.y_mm);
+  };
+  EXPECT_DOUBLE_EQ(sv::pile_approach(path, layer, 12.0, 2.0, 0.5).start.x_mm, 0.0);
+  // Without a mass map the path is as given.
+  auto blind = [](const sv::ScoopPath&) -> std::optional<double> { return std::nullopt; };
+  EXPECT_DOUBLE_EQ(sv::pile_approach(path, blind, 12.0, 2.0, 0.0).start.x_mm, 0.0);
+}

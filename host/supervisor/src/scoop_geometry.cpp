@@ -78,4 +78,28 @@ ScoopPath scoop_path_to(const ScoopPath& path, const PointMm& pile_point, double
   return p;
 }
 
+ScoopPath pile_approach(
+    const ScoopPath& path, const std::function<std::optional<double>(const ScoopPath&)>& swept_mg_of,
+    double max_back_mm, double step_mm, double slack_fraction) {
+  const double dx = path.end.x_mm - path.start.x_mm, dy = path.end.y_mm - path.start.y_mm;
+  const double length_mm = std::hypot(dx, dy);
+  if (!(length_mm > 0.0) || !(step_mm > 0.0)) return path;
+  const double ux = dx / length_mm, uy = dy / length_mm;
+  const double radius_mm = std::hypot(path.end.x_mm, path.end.y_mm);
+  std::vector<std::pair<ScoopPath, double>> candidates;
+  for (int k = 0; k * step_mm <= max_back_mm + 1e-9; ++k) {
+    const double back = k * step_mm;
+    const ScoopPath p{{path.start.x_mm - back * ux, path.start.y_mm - back * uy}, path.end};
+    if (k > 0 && std::hypot(p.start.x_mm, p.start.y_mm) > radius_mm) break;  // off the floor
+    const std::optional<double> swept = swept_mg_of(p);
+    if (!swept) break;
+    candidates.emplace_back(p, *swept);
+  }
+  double most_mg = 0.0;
+  for (const auto& c : candidates) most_mg = std::max(most_mg, c.second);
+  for (const auto& c : candidates)
+    if (c.second >= (1.0 - slack_fraction) * most_mg) return c.first;
+  return path;
+}
+
 }  // namespace granular::supervisor

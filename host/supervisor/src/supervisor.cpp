@@ -172,33 +172,14 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
 }
 
 void Supervisor::approach_pile(SceneAssessment& s) {
-  const ScoopPath path = s.scoop_path;
-  const double dx = path.end.x_mm - path.start.x_mm, dy = path.end.y_mm - path.start.y_mm;
-  const double length_mm = std::hypot(dx, dy);
-  if (!(length_mm > 0.0) || !(settings_.pile_approach_step_mm > 0.0)) return;
-  const double ux = dx / length_mm, uy = dy / length_mm;
-  const double radius_mm = std::hypot(path.end.x_mm, path.end.y_mm);
-  struct Candidate {
-    ScoopPath path;
-    SeenInputs seen;
-  };
-  std::vector<Candidate> candidates{{path, *s.seen}};
-  for (double back = settings_.pile_approach_step_mm;
-       back <= settings_.pile_approach_max_mm + 1e-9; back += settings_.pile_approach_step_mm) {
-    const ScoopPath p{{path.start.x_mm - back * ux, path.start.y_mm - back * uy}, path.end};
-    if (std::hypot(p.start.x_mm, p.start.y_mm) > radius_mm) break;  // off the floor circle
+  auto swept_of = [&](const ScoopPath& p) -> std::optional<double> {
     const std::optional<SeenInputs> seen = ports_.perception->seen_along(p);
-    if (!seen) break;
-    candidates.push_back({p, *seen});
-  }
-  double most_mg = 0.0;
-  for (const Candidate& c : candidates) most_mg = std::max(most_mg, c.seen.swept_mg);
-  for (const Candidate& c : candidates) {
-    if (c.seen.swept_mg < (1.0 - settings_.pile_approach_slack_fraction) * most_mg) continue;
-    s.scoop_path = c.path;
-    s.seen = c.seen;
-    return;
-  }
+    return seen ? std::optional(seen->swept_mg) : std::nullopt;
+  };
+  s.scoop_path =
+      pile_approach(s.scoop_path, swept_of, settings_.pile_approach_max_mm,
+                    settings_.pile_approach_step_mm, settings_.pile_approach_slack_fraction);
+  s.seen = ports_.perception->seen_along(s.scoop_path);
 }
 
 void Supervisor::pass_over_strokes_made(Run& run) const {

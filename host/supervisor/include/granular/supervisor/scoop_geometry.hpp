@@ -4,6 +4,9 @@
 // the radial path a slanted scoop falls back to, golden-angle turns of a scoop path about
 // the centre, and "the same band" (two paths whose ends lie within given distances).
 // Pure functions: no cell, no state.
+#include <functional>
+#include <optional>
+
 #include "granular/supervisor/ports.hpp"
 
 namespace granular::supervisor {
@@ -54,4 +57,13 @@ inline constexpr double golden_angle_deg = 137.508;
 [[nodiscard]] ScoopPath scoop_path_to(const ScoopPath& path, const PointMm& pile_point,
                                       double min_length_mm);
 
+/// The approach of a scoop at a pile: `path` with its start moved back along it (away from
+/// its end) by 0, step_mm, 2 step_mm, ... up to max_back_mm, keeping the start within the
+/// floor circle through the end (centred on the container). `swept_mg_of` gives a
+/// candidate's band mass (nullopt: no more candidates). Returns the shortest candidate whose
+/// band holds at least (1 - slack_fraction) of the most any candidate's does: the blade runs
+/// under the whole pile, with as little empty floor before it as that allows.
+[[nodiscard]] ScoopPath pile_approach(
+    const ScoopPath& path, const std::function<std::optional<double>(const ScoopPath&)>& swept_mg_of,
+    double max_back_mm, double step_mm, double slack_fraction);
 }  // namespace granular::supervisor
