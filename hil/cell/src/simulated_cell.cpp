@@ -435,9 +435,11 @@ supervisor::CellBackends cell_backends() {
   supervisor::CellBackends b;
   b.open_simulated = [](const supervisor::CellConfig& c, const supervisor::SimulatedCellOptions& o)
       -> std::unique_ptr<supervisor::CellSession> { return std::make_unique<SimulatedCell>(c, o); };
-  // The scoop model by default first (see adapters/seen_scoop_model.hpp).
+  // The default scoop model first: seen, which measured the lower held-out error (and
+  // falls back to the paper's for trials and views without seen inputs); see
+  // adapters/seen_scoop_model.hpp.
   for (const adapters::ScoopModelKind kind :
-       {adapters::ScoopModelKind::paper, adapters::ScoopModelKind::seen})
+       {adapters::ScoopModelKind::seen, adapters::ScoopModelKind::paper})
     b.scoop_models.emplace_back(std::string(adapters::to_string(kind)),
                                 adapters::make_models_for(kind));
   b.make_models = b.scoop_models.front().second;

@@ -37,7 +37,7 @@ std::string scoop_model_help(const CellBackends& backends) {
   if (backends.scoop_models.empty()) return "The scoop model (this build offers none to choose)";
   return fmt::format(
       "The scoop model: {} (default {}); paper: the paper's inputs (pile score, source mass), "
-      "seen: those and what the mass map shows under the planned path (docs/method.md)",
+      "seen: those and what the mass map shows under the planned path (host/adapters/README.md)",
       scoop_model_names(backends), backends.scoop_models.front().first);
 }
 

@@ -143,9 +143,11 @@ struct SupervisorSettings {
   // into its middle. The start moves back along the path (away from the pile point, staying
   // within the floor circle through the pile point) in steps of pile_approach_step_mm, up to
   // pile_approach_max_mm: the shortest approach whose band (the mass map's swept_mg) holds
-  // all but pile_approach_slack_fraction of the most any candidate's does. 0: perception's
-  // start as is.
-  double pile_approach_max_mm = 12.0;
+  // all but pile_approach_slack_fraction of the most any candidate's does. 0 (the
+  // default): perception's start as is. (At 12 mm the thin:10 suite measured mean t_s
+  // 56.4 s against 63.6 s, but one of its ten, 199 mg from 1007 mg, gave up after 30 scoops;
+  // so it is off until it measures better.)
+  double pile_approach_max_mm = 0.0;
   double pile_approach_step_mm = 2.0;
   double pile_approach_slack_fraction = 0.03;
   // Strokes end this far short of the pile point (along the stroke): the blade drops what it
