@@ -19,19 +19,26 @@ namespace {
 
 // The synthetic world: the band's mass grows with the score but also varies beside it
 // (where the path happens to fall); the scoop takes 40 % of what lies under it.
-double swept_of(int i, double score) { return 40.0 * score + 120.0 * std::sin(7.0 * i); }
-double scooped_of(double swept_mg) { return 0.4 * swept_mg; }
-double score_of(int i) { return 2.0 + 7.0 * std::fmod(0.618034 * i, 1.0); }
-double container_of(int i) { return 1000.0 + 2000.0 * std::fmod(0.41421 * i, 1.0); }
+double swept_of(int i, double score) {
+  return 40.0 * score + 120.0 * std::sin(7.0 * i);
+}
+double scooped_of(double swept_mg) {
+  return 0.4 * swept_mg;
+}
+double score_of(int i) {
+  return 2.0 + 7.0 * std::fmod(0.618034 * i, 1.0);
+}
+double container_of(int i) {
+  return 1000.0 + 2000.0 * std::fmod(0.41421 * i, 1.0);
+}
 
 void add_old_trials(gs::TrialStore& store, int count) {
   for (int i = 0; i < count; ++i) {
     const double s = score_of(i);
-    store.add_trial(gs::TrialRecord{
-        {.cell = "c", .material = "m", .training = true},
-        gs::ScoopTrial{.score = s,
-                       .container_mg = container_of(i),
-                       .scooped_mg = scooped_of(swept_of(i, s))}});
+    store.add_trial(gs::TrialRecord{{.cell = "c", .material = "m", .training = true},
+                                    gs::ScoopTrial{.score = s,
+                                                   .container_mg = container_of(i),
+                                                   .scooped_mg = scooped_of(swept_of(i, s))}});
   }
 }
 
@@ -67,7 +74,8 @@ TEST(SeenScoopModel, OldTrialsWithoutSeenInputsFitThePaperModelOnly) {
   // Every prediction is the paper model's, with or without a seen view.
   for (int i = 30; i < 34; ++i) {
     const gsv::ScoopView v = view(i);
-    EXPECT_DOUBLE_EQ(seen.predict_inputs(v).mean_mg, paper.predict(v.score, v.container_mg).mean_mg);
+    EXPECT_DOUBLE_EQ(seen.predict_inputs(v).mean_mg,
+                     paper.predict(v.score, v.container_mg).mean_mg);
     seen.set_view(v);
     EXPECT_DOUBLE_EQ(seen.predict(v.score, v.container_mg).mean_mg,
                      paper.predict(v.score, v.container_mg).mean_mg);

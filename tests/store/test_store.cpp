@@ -251,8 +251,8 @@ TEST(TrialStore, ScoopTrialSeenInputsRoundTripAndMayBeAbsent) {
   ASSERT_NE(out.get_if<gs::ScoopTrial>(), nullptr);
   EXPECT_TRUE(out.data == in.data);
   EXPECT_EQ(out.get<gs::ScoopTrial>().swept_mg, 321.25);
-  const gs::TrialRecord old{header(true),
-                            gs::ScoopTrial{.score = 5.5, .container_mg = 1200.0, .scooped_mg = 80.0}};
+  const gs::TrialRecord old{
+      header(true), gs::ScoopTrial{.score = 5.5, .container_mg = 1200.0, .scooped_mg = 80.0}};
   const gs::ScoopTrial back = round_trip("rt-scoop-old.sqlite", old).get<gs::ScoopTrial>();
   EXPECT_FALSE(back.swept_mg.has_value());
   EXPECT_FALSE(back.lip_height_mm.has_value());

@@ -36,12 +36,12 @@ ScoopModelKind scoop_model_kind_from_string(std::string_view name) {
 gpr::ModelSpec seen_scoop_spec() {
   // The sigmoid mean on the band's mass: what a scoop can take is what lies under it, up to
   // the scoop's capacity.
-  return gpr::ModelSpec{"scoop",
-                        {"score", "container_mg", "swept_mg", "lip_height_mm",
-                         "path_in_material_mm"},
-                        {true, false, false, false, false},
-                        "scooped_mg",
-                        2};
+  return gpr::ModelSpec{
+      "scoop",
+      {"score", "container_mg", "swept_mg", "lip_height_mm", "path_in_material_mm"},
+      {true, false, false, false, false},
+      "scooped_mg",
+      2};
 }
 
 std::optional<SeenInputs> SeenScoopModel::seen_at(double score) const {

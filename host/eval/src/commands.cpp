@@ -237,7 +237,8 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
     const store::TrialStore* checked = runner.lane_store(Strategy::gpr);
     if (!checked) checked = &runner.store();
     const auto checks = check_scoop_models(*checked, runner.cell(), backends);
-    if (!checks.empty()) std::printf("\nscoop models, held out (%s):\n", checks.front().held_out_set.c_str());
+    if (!checks.empty())
+      std::printf("\nscoop models, held out (%s):\n", checks.front().held_out_set.c_str());
     for (const ScoopModelCheck& c : checks)
       std::printf("  %-6s %3d training, %3d held out: RMSE %.1f mg, mean sd %.1f mg\n",
                   c.name.c_str(), c.training, c.held_out, c.rmse_mg, c.mean_sd_mg);
@@ -446,12 +447,12 @@ void run_scoop_check(const supervisor::CellBackends& backends, const ScoopCheckO
   if (o.json) {
     nlohmann::json j = nlohmann::json::array();
     for (const ScoopModelCheck& c : checks)
-      j.push_back({{"scoop_model", c.name},
-                   {"training", c.training},
-                   {"held_out", c.held_out},
-                   {"rmse_mg", std::isfinite(c.rmse_mg) ? nlohmann::json(c.rmse_mg) : nullptr},
-                   {"mean_sd_mg",
-                    std::isfinite(c.mean_sd_mg) ? nlohmann::json(c.mean_sd_mg) : nullptr}});
+      j.push_back(
+          {{"scoop_model", c.name},
+           {"training", c.training},
+           {"held_out", c.held_out},
+           {"rmse_mg", std::isfinite(c.rmse_mg) ? nlohmann::json(c.rmse_mg) : nullptr},
+           {"mean_sd_mg", std::isfinite(c.mean_sd_mg) ? nlohmann::json(c.mean_sd_mg) : nullptr}});
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("held out: %s\n", checks.front().held_out_set.c_str());
@@ -479,7 +480,8 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
         "RMSE and mean predicted sd on its held-out scoops (as the bench report's Fig. 10)");
     check->add_option("--store", c->store_file, "Trial store (SQLite)")->required();
     check->add_option("--cell", c->cell_file, "Cell file (a simulated cell); default: built-in");
-    check->add_option("--material", c->material, "Material name of the trials (default: the cell's)");
+    check->add_option("--material", c->material,
+                      "Material name of the trials (default: the cell's)");
     check->add_flag("--json", c->json, "Print JSON");
     check->callback([shared_backends, c] { run_scoop_check(*shared_backends, *c); });
   }

@@ -78,9 +78,9 @@ ScoopPath scoop_path_to(const ScoopPath& path, const PointMm& pile_point, double
   return p;
 }
 
-ScoopPath pile_approach(
-    const ScoopPath& path, const std::function<std::optional<double>(const ScoopPath&)>& swept_mg_of,
-    double max_back_mm, double step_mm, double slack_fraction) {
+ScoopPath pile_approach(const ScoopPath& path,
+                        const std::function<std::optional<double>(const ScoopPath&)>& swept_mg_of,
+                        double max_back_mm, double step_mm, double slack_fraction) {
   const double dx = path.end.x_mm - path.start.x_mm, dy = path.end.y_mm - path.start.y_mm;
   const double length_mm = std::hypot(dx, dy);
   if (!(length_mm > 0.0) || !(step_mm > 0.0)) return path;

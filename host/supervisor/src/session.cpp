@@ -28,9 +28,9 @@ CellBackends with_scoop_model(CellBackends backends, const std::string& name) {
     backends.make_models = make;
     return backends;
   }
-  throw UsageError(fmt::format("--scoop-model: '{}' (this build offers: {})", name,
-                               backends.scoop_models.empty() ? std::string("none")
-                                                             : scoop_model_names(backends)));
+  throw UsageError(fmt::format(
+      "--scoop-model: '{}' (this build offers: {})", name,
+      backends.scoop_models.empty() ? std::string("none") : scoop_model_names(backends)));
 }
 
 std::string scoop_model_help(const CellBackends& backends) {

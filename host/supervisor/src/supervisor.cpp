@@ -166,7 +166,8 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
   // and the view its plans (a score still to be built) start from. At a pile the strokes
   // built, the path first gets a pile's approach.
   s.seen = ports_.perception->seen_along(s.scoop_path);
-  if (s.seen && run.result.pile_strokes > 0 && settings_.pile_approach_max_mm > 0.0) approach_pile(s);
+  if (s.seen && run.result.pile_strokes > 0 && settings_.pile_approach_max_mm > 0.0)
+    approach_pile(s);
   if (ports_.scoop_model) ports_.scoop_model->set_view({s.score, container_mg, s.seen});
   return s;
 }
@@ -470,7 +471,8 @@ void Supervisor::scoop_once(Run& run, double container_mg) {
   // The seen inputs of the path scooped (a fresh band's turned path is not perception's),
   // on the view it was planned on.
   const std::optional<SeenInputs> seen =
-      run.scooped.empty() ? run.scene->seen : ports_.perception->seen_along(run.scooped.back().path);
+      run.scooped.empty() ? run.scene->seen
+                          : ports_.perception->seen_along(run.scooped.back().path);
   run.inscoop_mg = measure_inscoop_mg(run);
   if (!run.scooped.empty()) run.scooped.back().gain_mg = run.inscoop_mg - before_mg;
   ++r.scoops;

@@ -46,7 +46,6 @@ struct MappedInverseResult {
 
 /// Solves it. Throws granular::UsageError if a bound is empty or not finite, there is no
 /// decision variable, or inputs_of is missing.
-MappedInverseResult solve_inverse_mapped(const GpModel& model,
-                                         const MappedInverseRequest& request);
+MappedInverseResult solve_inverse_mapped(const GpModel& model, const MappedInverseRequest& request);
 
 }  // namespace granular::gpr

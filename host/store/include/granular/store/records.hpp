@@ -42,10 +42,10 @@ struct ScoopTrial {
   double inscoop_before_mg = 0.0;  ///< in the scoop before it (0: into an empty scoop)
   /// The seen inputs of the path scooped, from the view's mass map (perception's
   /// scoop_inputs); none in trials stored before they were recorded, or without a camera.
-  std::optional<double> swept_mg{};            ///< mass on the band the blade swept
-  std::optional<double> lip_height_mm{};       ///< material height under the lip's window
+  std::optional<double> swept_mg{};             ///< mass on the band the blade swept
+  std::optional<double> lip_height_mm{};        ///< material height under the lip's window
   std::optional<double> path_in_material_mm{};  ///< the path's length through material
-  double scooped_mg = 0.0;                     ///< outcome: what the scoop gained
+  double scooped_mg = 0.0;                      ///< outcome: what the scoop gained
 
   /// Equal when every field is (exactly).
   friend bool operator==(const ScoopTrial&, const ScoopTrial&) = default;

@@ -64,6 +64,7 @@ inline constexpr double golden_angle_deg = 137.508;
 /// band holds at least (1 - slack_fraction) of the most any candidate's does: the blade runs
 /// under the whole pile, with as little empty floor before it as that allows.
 [[nodiscard]] ScoopPath pile_approach(
-    const ScoopPath& path, const std::function<std::optional<double>(const ScoopPath&)>& swept_mg_of,
-    double max_back_mm, double step_mm, double slack_fraction);
+    const ScoopPath& path,
+    const std::function<std::optional<double>(const ScoopPath&)>& swept_mg_of, double max_back_mm,
+    double step_mm, double slack_fraction);
 }  // namespace granular::supervisor

@@ -125,9 +125,8 @@ struct CellBackends {
   std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)> make_models;
   /// The scoop models `--scoop-model` chooses from, by name, each a make_models (the first
   /// is the default, which make_models is). Empty: make_models only.
-  std::vector<std::pair<std::string,
-                        std::function<std::unique_ptr<ModelSet>(const store::TrialStore&,
-                                                                const CellConfig&)>>>
+  std::vector<std::pair<std::string, std::function<std::unique_ptr<ModelSet>(
+                                         const store::TrialStore&, const CellConfig&)>>>
       scoop_models;
   /// Probes each part of a hardware cell on its own (board, scale, robot, camera), so that
   /// one part down does not hide the others; never throws for a part that does not answer.
