@@ -34,6 +34,8 @@ class CameraPerception final : public PerceptionPort {
   /// Each analysed frame, drawn with perception::draw_overlay (the strokes it returns) and
   /// PNG-encoded, goes to `sink`.
   void set_frame_sink(const supervisor::FrameSink& sink) override { sink_ = sink; }
+  /// perception::scoop_inputs of `path` on the latest analysis's mass map.
+  std::optional<supervisor::SeenInputs> seen_along(const supervisor::ScoopPath& path) override;
 
  private:
   perception::Analysis analyse(double source_mass_mg);
@@ -45,6 +47,7 @@ class CameraPerception final : public PerceptionPort {
   std::optional<perception::Rectifier> rectifier_;
   perception::Calibration calibration_;
   double density_mg_per_mm3_;
+  std::optional<perception::MassMap> last_mass_map_;  ///< of the latest analysis
 };
 
 }  // namespace granular::adapters

@@ -76,6 +76,26 @@ struct MismatchInfo {
   std::string description;
 };
 
+/// A stored scoop trial's inputs as the scoop model takes them (seen inputs when the trial
+/// has all three; trials stored before they were recorded have none).
+[[nodiscard]] inline ScoopView scoop_view_of(const store::ScoopTrial& t) {
+  ScoopView v{t.score, t.container_mg, std::nullopt};
+  if (t.swept_mg && t.lip_height_mm && t.path_in_material_mm)
+    v.seen = SeenInputs{*t.swept_mg, *t.lip_height_mm, *t.path_in_material_mm};
+  return v;
+}
+
+/// A scoop trial with the seen inputs of `seen` (none: left absent).
+[[nodiscard]] inline store::ScoopTrial with_seen(store::ScoopTrial t,
+                                                 const std::optional<SeenInputs>& seen) {
+  if (seen) {
+    t.swept_mg = seen->swept_mg;
+    t.lip_height_mm = seen->lip_height_mm;
+    t.path_in_material_mm = seen->path_in_material_mm;
+  }
+  return t;
+}
+
 /// The scoop and pour models of one cell and material.
 class ModelSet {
  public:
@@ -103,6 +123,11 @@ struct CellBackends {
   std::function<std::unique_ptr<CellSession>(const CellConfig&)> open_hardware;
   /// Builds the models of a cell and material from the store (fitted, or not ready).
   std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)> make_models;
+  /// The scoop models `--scoop-model` chooses from, by name, each a make_models (the first
+  /// is the default, which make_models is). Empty: make_models only.
+  std::vector<std::pair<std::string, std::function<std::unique_ptr<ModelSet>(
+                                         const store::TrialStore&, const CellConfig&)>>>
+      scoop_models;
   /// Probes each part of a hardware cell on its own (board, scale, robot, camera), so that
   /// one part down does not hide the others; never throws for a part that does not answer.
   /// Empty when this build has no drivers.
@@ -110,5 +135,12 @@ struct CellBackends {
   /// The world mismatches the simulated cell offers, for `granular bench --list-mismatches`.
   std::vector<MismatchInfo> mismatches;
 };
+
+/// `backends` with make_models the scoop model `name` of scoop_models; empty name: as they
+/// are. Throws UsageError naming the choices for a name it does not offer.
+[[nodiscard]] CellBackends with_scoop_model(CellBackends backends, const std::string& name);
+
+/// The help text of `--scoop-model` for `backends`' choices.
+[[nodiscard]] std::string scoop_model_help(const CellBackends& backends);
 
 }  // namespace granular::supervisor
