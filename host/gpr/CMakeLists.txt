@@ -36,6 +36,24 @@ if(GRANULAR_GPR_LAPACK)
   target_compile_definitions(granular_gpr PRIVATE GRANULAR_GPR_HAVE_LAPACK)
   target_link_libraries(granular_gpr PRIVATE ${GRANULAR_GPR_LAPACK})
 endif()
+# The batch prediction's triangular solve (one dtrsm for all points of a block) through
+# Debian's libblas.so.3 where present: OpenBLAS's once libopenblas0-pthread is installed, with
+# the CPU's widest vector units chosen at run time (the build targets baseline x86-64, so
+# Eigen's own kernels use SSE2 only). Without it the solve runs in Eigen.
+find_library(GRANULAR_GPR_BLAS NAMES blas libblas.so.3)
+if(GRANULAR_GPR_BLAS)
+  target_compile_definitions(granular_gpr PRIVATE GRANULAR_GPR_HAVE_BLAS)
+  target_link_libraries(granular_gpr PRIVATE ${GRANULAR_GPR_BLAS})
+endif()
+# The batch prediction's exponentials through glibc's vector math library (libmvec, part of
+# libc6): 4 doubles at a time on CPUs with AVX2 (chosen at run time), 2 otherwise; several
+# times faster than one std::exp per entry, to within an ulp or two. x86-64 only; elsewhere
+# or without it, std::exp.
+find_library(GRANULAR_GPR_MVEC NAMES mvec libmvec.so.1)
+if(GRANULAR_GPR_MVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_definitions(granular_gpr PRIVATE GRANULAR_GPR_HAVE_MVEC)
+  target_link_libraries(granular_gpr PRIVATE ${GRANULAR_GPR_MVEC})
+endif()
 # Eigen's bounds assertions off inside this library (the presets keep NDEBUG undefined):
 # they cost a branch per element access in the likelihood loops. Layout is unaffected.
 target_compile_definitions(granular_gpr PRIVATE EIGEN_NO_DEBUG)

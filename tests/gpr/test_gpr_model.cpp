@@ -133,6 +133,72 @@ TEST(Prediction, BatchEqualsPointByPoint) {
   EXPECT_THROW(m.predict_batch({{1.0}}), UsageError);
 }
 
+void expect_batch_equals_point_by_point(const GpModel& m,
+                                        const std::vector<std::vector<double>>& points) {
+  const std::vector<Prediction> batch = m.predict_batch(points);
+  ASSERT_EQ(batch.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Prediction p = m.predict(points[i]);
+    EXPECT_NEAR(batch[i].mean_mg, p.mean_mg, 1e-9 * std::max(1.0, std::abs(p.mean_mg))) << i;
+    EXPECT_NEAR(batch[i].std_mg, p.std_mg, 1e-9 * std::max(1.0, p.std_mg)) << i;
+    EXPECT_NEAR(batch[i].gaussian_mean_mg, p.gaussian_mean_mg,
+                1e-9 * std::max(1.0, std::abs(p.gaussian_mean_mg)))
+        << i;
+    EXPECT_NEAR(batch[i].latent_std_mg, p.latent_std_mg, 1e-9 * std::max(1.0, p.latent_std_mg))
+        << i;
+  }
+}
+
+TEST(Prediction, BatchOfSquaredExponentialEqualsPointByPointAtEverySize) {
+  // Pour-like model with a sigmoid mean on the angle; batches of 0, 1, 2, 127, 128, 129 and
+  // 400 points (block edges), points at training inputs (var near 0) and far outside.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> angle(30.0, 80.0), accel(0.2, 1.0), inscoop(400.0, 700.0);
+  std::normal_distribution<double> noise(0.0, 1.5);
+  std::vector<Trial> trials;
+  for (int i = 0; i < 60; ++i) {
+    const double a = angle(rng), c = accel(rng), s = inscoop(rng);
+    trials.push_back({{a, c, s}, 0.3 * s / (1.0 + std::exp(-0.15 * (a - 55.0))) + noise(rng)});
+  }
+  Hyperparameters h;
+  h.signal_variance = 0.4;
+  h.length_scales = Eigen::Vector3d(0.9, 1.6, 1.2);
+  h.noise_variance = 0.002;
+  h.mean_parameters = Eigen::Vector3d(1.8, 3.0, 0.1);
+  GpModel m = GpModel::from_parts(
+      spec_for_kind("pour"),
+      structure(KernelKind::kSquaredExponential, MeanKind::kSigmoid, NoiseKind::kHomoscedastic),
+      Scaling::from_trials(trials, false), h, trials);
+  std::vector<std::vector<double>> points;
+  for (int i = 0; i < 400; ++i) points.push_back({angle(rng), accel(rng), inscoop(rng)});
+  points[3] = trials[5].inputs;
+  points[200] = {10.0, 2.0, 100.0};
+  for (std::size_t size : {0U, 1U, 2U, 127U, 128U, 129U, 400U}) {
+    SCOPED_TRACE(size);
+    expect_batch_equals_point_by_point(
+        m, std::vector<std::vector<double>>(points.begin(),
+                                            points.begin() + static_cast<std::ptrdiff_t>(size)));
+  }
+  // The matrix form (points as columns) gives the same predictions, and so does a model
+  // grown by online additions (its factor extended row by row).
+  Eigen::MatrixXd columns(3, 5);
+  for (std::size_t b = 0; b < 5; ++b) {
+    for (std::size_t j = 0; j < 3; ++j)
+      columns(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(b)) = points[b][j];
+  }
+  const std::vector<Prediction> from_columns = m.predict_batch(columns);
+  ASSERT_EQ(from_columns.size(), 5U);
+  for (std::size_t b = 0; b < 5; ++b) {
+    EXPECT_NEAR(from_columns[b].mean_mg, m.predict(points[b]).mean_mg, 1e-9);
+    EXPECT_NEAR(from_columns[b].std_mg, m.predict(points[b]).std_mg, 1e-9);
+  }
+  EXPECT_TRUE(m.predict_batch(Eigen::MatrixXd(3, 0)).empty());
+  EXPECT_THROW(m.predict_batch(Eigen::MatrixXd(2, 4)), UsageError);
+  m.add_trial({{50.0, 0.5, 500.0}, 40.0});
+  m.add_trial(trials[0]);
+  expect_batch_equals_point_by_point(m, points);
+}
+
 TEST(Prediction, RectifiedMomentsAreThoseOfMaxZeroY) {
   // Against a direct numerical integration of max(0, y), y ~ N(mu, s^2).
   for (const auto& [mu, s] : {std::pair{3.0, 2.0}, {-1.0, 2.0}, {0.0, 5.0}, {50.0, 3.0}}) {

@@ -1,6 +1,9 @@
 #include "granular/gpr/gp_model.hpp"
 
 #include <Eigen/Cholesky>
+#ifdef GRANULAR_GPR_HAVE_MVEC
+#include <immintrin.h>
+#endif
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -27,6 +30,61 @@ void validate_trial(const ModelSpec& spec, const Trial& t) {
 
 std::span<const double> span_of(const Eigen::VectorXd& v) {
   return {v.data(), static_cast<std::size_t>(v.size())};
+}
+
+#ifdef GRANULAR_GPR_HAVE_BLAS
+// BLAS (Debian's libblas.so.3: OpenBLAS's when libopenblas0-pthread is installed). The
+// trailing lengths are gfortran's hidden arguments.
+extern "C" void dtrsm_(const char* side, const char* uplo, const char* transa, const char* diag,
+                       const int* m, const int* n, const double* alpha, const double* a,
+                       const int* lda, double* b, const int* ldb, std::size_t, std::size_t,
+                       std::size_t, std::size_t);
+#endif
+
+#ifdef GRANULAR_GPR_HAVE_MVEC
+// glibc's vector exp (libmvec): the SSE2 and AVX2 variants by their vector-ABI names.
+extern "C" __m128d _ZGVbN2v_exp(__m128d);
+extern "C" __m256d _ZGVdN4v_exp(__m256d);
+
+__attribute__((target("avx2"))) void exp_in_place_avx2(double* v, std::size_t n) {
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) _mm256_storeu_pd(v + i, _ZGVdN4v_exp(_mm256_loadu_pd(v + i)));
+  for (; i < n; ++i) v[i] = std::exp(v[i]);
+}
+
+void exp_in_place_sse2(double* v, std::size_t n) {
+  std::size_t i = 0;
+  for (; i + 2 <= n; i += 2) _mm_storeu_pd(v + i, _ZGVbN2v_exp(_mm_loadu_pd(v + i)));
+  for (; i < n; ++i) v[i] = std::exp(v[i]);
+}
+#endif
+
+// v := exp(v) element by element.
+void exp_in_place(Eigen::Ref<Eigen::MatrixXd> v) {
+  const auto n = static_cast<std::size_t>(v.size());
+#ifdef GRANULAR_GPR_HAVE_MVEC
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) {
+    exp_in_place_avx2(v.data(), n);
+  } else {
+    exp_in_place_sse2(v.data(), n);
+  }
+#else
+  for (std::size_t i = 0; i < n; ++i) v.data()[i] = std::exp(v.data()[i]);
+#endif
+}
+
+// B := L^-1 B for the lower triangle of l (one solve for all columns of b).
+void solve_lower_in_place(const Eigen::MatrixXd& l, Eigen::MatrixXd& b) {
+  if (b.size() == 0) return;
+#ifdef GRANULAR_GPR_HAVE_BLAS
+  const int m = static_cast<int>(b.rows()), n = static_cast<int>(b.cols());
+  const int lda = static_cast<int>(l.rows());
+  const double one = 1.0;
+  dtrsm_("L", "L", "N", "N", &m, &n, &one, l.data(), &lda, b.data(), &m, 1, 1, 1, 1);
+#else
+  l.triangularView<Eigen::Lower>().solveInPlace(b);
+#endif
 }
 
 // A' = A + sign * v v^T on the lower factor, entries of v before `first` being zero.
@@ -224,37 +282,66 @@ std::vector<Prediction> GpModel::predict_batch(
   for (const auto& x : inputs) {
     if (x.size() != spec_.input_count()) throw UsageError("predict_batch: wrong input count");
   }
+  const auto d = static_cast<Eigen::Index>(spec_.input_count());
+  Eigen::MatrixXd points(d, static_cast<Eigen::Index>(inputs.size()));
+  for (std::size_t b = 0; b < inputs.size(); ++b) {
+    for (Eigen::Index j = 0; j < d; ++j)
+      points(j, static_cast<Eigen::Index>(b)) = inputs[b][static_cast<std::size_t>(j)];
+  }
+  return predict_batch(points);
+}
+
+std::vector<Prediction> GpModel::predict_batch(
+    const Eigen::Ref<const Eigen::MatrixXd>& points) const {
   const Eigen::Index d = groups_.x.cols(), m = groups_.x.rows();
-  const Eigen::VectorXd inv_ell2 = hyper_.length_scales.array().square().inverse();
+  if (points.rows() != d) throw UsageError("predict_batch: wrong input count");
+  const Eigen::Index total = points.cols();
+  const Eigen::ArrayXd inv_ell2 = hyper_.length_scales.array().square().inverse();
   const double sf2 = hyper_.signal_variance;
   const auto mean_params = span_of(hyper_.mean_parameters);
   std::vector<Prediction> out;
-  out.reserve(inputs.size());
-  // Blocks of points: k* for the block as columns, one triangular solve for all of them.
-  constexpr std::size_t kBlock = 128;
-  Eigen::MatrixXd xs(d, static_cast<Eigen::Index>(std::min(kBlock, inputs.size())));
-  Eigen::MatrixXd kstar;
-  for (std::size_t first = 0; first < inputs.size(); first += kBlock) {
-    const auto count = static_cast<Eigen::Index>(std::min(kBlock, inputs.size() - first));
-    kstar.resize(m, count);
-    for (Eigen::Index b = 0; b < count; ++b) {
-      const auto& in = inputs[first + static_cast<std::size_t>(b)];
-      for (Eigen::Index j = 0; j < d; ++j) {
-        xs(j, b) = (in[static_cast<std::size_t>(j)] - scaling_.x_offset[j]) / scaling_.x_scale[j];
-      }
-      for (Eigen::Index i = 0; i < m; ++i) {
-        double r2 = 0.0;
-        for (Eigen::Index j = 0; j < d; ++j) {
-          const double e = xs(j, b) - groups_.x(i, j);
-          r2 += e * e * inv_ell2[j];
-        }
-        kstar(i, b) = sf2 * kernel_profile(structure_.kernel, r2);
-      }
+  out.reserve(static_cast<std::size_t>(total));
+  // Blocks of up to kBlock points (bounded memory at large m). Per block: the scaled points
+  // as columns, the squared distances of all training inputs to all of them built one
+  // input at a time down contiguous columns, the kernel matrix K* (m x count) by one
+  // vectorised exp, the latent means K*^T alpha as one matrix-vector product, one blocked
+  // triangular solve L V = K* for all points, and the latent variances sf2 - |V_b|^2 from
+  // V's column norms.
+  constexpr Eigen::Index kBlock = 128;
+  const Eigen::Index width = std::min(kBlock, total);
+  Eigen::MatrixXd xs(d, width), kstar(m, width), sr, e;
+  Eigen::VectorXd mu(width), x(d);
+  for (Eigen::Index first = 0; first < total; first += kBlock) {
+    const Eigen::Index count = std::min(kBlock, total - first);
+    xs.resize(d, count);
+    for (Eigen::Index j = 0; j < d; ++j) {
+      xs.row(j) = (points.row(j).segment(first, count).array() - scaling_.x_offset[j]) /
+                  scaling_.x_scale[j];
     }
-    const Eigen::VectorXd mu = kstar.transpose() * factor_.alpha;
-    factor_.lower.triangularView<Eigen::Lower>().solveInPlace(kstar);
+    kstar.resize(m, count);
+    kstar.setZero();
     for (Eigen::Index b = 0; b < count; ++b) {
-      const Eigen::VectorXd x = xs.col(b);
+      auto r2 = kstar.col(b).array();
+      for (Eigen::Index j = 0; j < d; ++j)
+        r2 += inv_ell2[j] * (groups_.x.col(j).array() - xs(j, b)).square();
+    }
+    if (structure_.kernel == KernelKind::kSquaredExponential) {
+      kstar *= -0.5;
+      exp_in_place(kstar);
+      kstar *= sf2;
+    } else {
+      sr.resize(m, count);
+      e.resize(m, count);
+      sr = (5.0 * kstar.array()).sqrt();
+      e = -sr;
+      exp_in_place(e);
+      kstar = sf2 * (1.0 + sr.array() + (5.0 / 3.0) * kstar.array()) * e.array();
+    }
+    mu.resize(count);
+    mu.noalias() = kstar.transpose() * factor_.alpha;
+    solve_lower_in_place(factor_.lower, kstar);
+    for (Eigen::Index b = 0; b < count; ++b) {
+      x = xs.col(b);
       const double mu_s = structure_.mean.value(span_of(x), mean_params) + mu[b];
       const double var_s = std::max(sf2 - kstar.col(b).squaredNorm(), 0.0);
       RectifiedMoments r;

@@ -60,10 +60,15 @@ class GpModel {
   /// Mean and SD at physical inputs (spec order). O(m d + m^2/2), gradients O(m^2) more.
   /// Precondition: inputs.size() == spec().input_count().
   Prediction predict(std::span<const double> inputs, bool with_gradients = false) const;
-  /// predict() without gradients for each row, batched: the covariances of up to 128 points
-  /// at a time go through one triangular solve (much faster per point than predict() for
-  /// large m). Throws granular::UsageError if a row has the wrong input count.
+  /// predict() without gradients for each row, batched through matrix products: for up to
+  /// 128 points at a time one kernel matrix K* (a vectorised exp), the means as K*^T alpha,
+  /// one triangular solve for all points and the variances from the solution's column
+  /// norms. Equal to predict() to rounding (tested to 1e-9). An empty batch gives an empty
+  /// result. Throws granular::UsageError if a row has the wrong input count.
   std::vector<Prediction> predict_batch(const std::vector<std::vector<double>>& inputs) const;
+  /// The same with the points as the columns of a (input_count() x count) matrix of
+  /// physical inputs, without the copy of the nested vectors.
+  std::vector<Prediction> predict_batch(const Eigen::Ref<const Eigen::MatrixXd>& points) const;
 
   /// Adds a trial without refitting: extends the Cholesky factor by one row (new input) or
   /// updates it by one rank-1 downdate (a replicate of a known input). O(m^2). Scaling and
