@@ -16,6 +16,7 @@ add_library(granular_gpr STATIC
   src/halton.cpp
   src/fit.cpp
   src/gp_model.cpp
+  src/transfer.cpp
   src/inverse_solver.cpp
   src/model_file.cpp
   src/csv.cpp

@@ -5,3 +5,4 @@ granular_add_gtest(test_gpr_halton SOURCES test_gpr_halton.cpp LIBS granular::gp
 # Runs the `granular` binary.
 granular_add_gtest(test_gpr_cli SOURCES test_gpr_cli.cpp LIBS granular::gpr LABELS integration)
 add_dependencies(test_gpr_cli granular)
+granular_add_gtest(test_gpr_transfer SOURCES test_gpr_transfer.cpp LIBS granular::gpr LABELS unit)

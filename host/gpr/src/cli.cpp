@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <numbers>
 
@@ -112,7 +113,7 @@ CheckMetrics check_model(const GpModel& model, const std::vector<Trial>& data) {
 
 struct Options {
   std::string kind, data, out, kernel = "se", mean = "sigmoid", noise = "auto", model, at, fix,
-                               bounds;
+                               bounds, transfer_from;
   std::string objective = "min-std";
   int restarts = 6;
   double target_mg = 0.0, tolerance_mg = 1.0;
@@ -156,11 +157,29 @@ void add_gpr_commands(CLI::App& app) {
       ->capture_default_str();
   fit->add_option("--restarts", o->restarts, "optimisations from spread starting points")
       ->capture_default_str();
+  fit->add_option("--transfer-from", o->transfer_from,
+                  "model files of other materials (FILE,...; same kind, kernel and mean): their "
+                  "hyperparameters become the fit's prior and first start (for few trials)");
   fit->callback([o] {
     const ModelSpec spec = spec_for_kind(o->kind);
     ModelChoices choices;
     choices.kernel = kernel_from_string(o->kernel);
     choices.mean = mean_from_string(o->mean);
+    if (!o->transfer_from.empty()) {
+      std::vector<GpModel> sources;
+      std::vector<TransferSource> names;
+      for (auto file : split_commas(o->transfer_from)) {
+        sources.push_back(load_model(std::string(file)));
+        if (sources.back().spec().kind != spec.kind)
+          throw UsageError("--transfer-from: " + std::string(file) + " is a " +
+                           sources.back().spec().kind + " model, not " + spec.kind);
+        names.push_back(
+            {std::filesystem::path(file).stem().string(), sources.back().trials().size()});
+      }
+      std::vector<const GpModel*> pointers;
+      for (const auto& m : sources) pointers.push_back(&m);
+      choices.transfer = learn_transfer_prior(pointers, names);
+    }
     FitOptions fo;
     if (o->restarts < 1) throw UsageError("--restarts must be at least 1");
     fo.starts = o->restarts;
@@ -178,6 +197,7 @@ void add_gpr_commands(CLI::App& app) {
         "{}\nwritten: {}\n",
         m.trials().size(), m.groups().size(), m.log_marginal_likelihood(),
         m.fit_report().termination, to_string(m.structure().noise), o->out);
+    if (m.transfer()) fmt::print("transferred_from: {}\n", m.transfer()->describe());
   });
 
   CLI::App* predict =
@@ -249,14 +269,19 @@ void add_gpr_commands(CLI::App& app) {
     const GpModel m = load_model(o->model);
     const CheckMetrics c = check_model(m, read_trials_csv(o->data, m.spec()));
     if (o->json) {
-      fmt::print(
-          "{}\n",
-          nlohmann::json{
-              {"n", c.n}, {"rmse_mg", c.rmse_mg}, {"msll", c.msll}, {"coverage_95", c.coverage_95}}
-              .dump());
+      nlohmann::json j{
+          {"n", c.n}, {"rmse_mg", c.rmse_mg}, {"msll", c.msll}, {"coverage_95", c.coverage_95}};
+      if (m.transfer()) {
+        nlohmann::json sources = nlohmann::json::array();
+        for (const auto& src : m.transfer()->sources)
+          sources.push_back({{"name", src.name}, {"trials", src.trials}});
+        j["transferred_from"] = sources;
+      }
+      fmt::print("{}\n", j.dump());
     } else {
       fmt::print("n: {}\nrmse_mg: {:.4f}\nmsll: {:.4f}\ncoverage_95: {:.3f}\n", c.n, c.rmse_mg,
                  c.msll, c.coverage_95);
+      if (m.transfer()) fmt::print("transferred_from: {}\n", m.transfer()->describe());
     }
   });
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "granular/gpr/halton.hpp"
@@ -101,6 +102,12 @@ Single fit_structure(const ModelStructure& s, const ReplicateGroups& g, const Fi
   starts.resize(static_cast<std::size_t>(std::max(o.starts, 1)));
 
   const double o_join = o.join_distance;
+  const ParameterPrior* prior = o.prior ? &*o.prior : nullptr;
+  if (prior != nullptr &&
+      (prior->mean.size() != static_cast<Eigen::Index>(box.lower.size()) ||
+       prior->sd.size() != prior->mean.size() || !(prior->sd.array() > 0.0).all())) {
+    throw std::invalid_argument("fit: the prior does not match the model's parameters");
+  }
   // One workspace for every evaluation of every start: no m x m allocation per evaluation.
   LikelihoodWorkspace workspace;
   Eigen::VectorXd theta, gr;
@@ -125,6 +132,13 @@ Single fit_structure(const ModelStructure& s, const ReplicateGroups& g, const Fi
       return 1e300;
     }
     for (std::size_t i = 0; i < grad.size(); ++i) grad[i] = -gr[static_cast<Eigen::Index>(i)];
+    if (prior != nullptr) {
+      for (Eigen::Index i = 0; i < theta.size(); ++i) {
+        const double z = (theta[i] - prior->mean[i]) / prior->sd[i];
+        v -= 0.5 * z * z;
+        if (!grad.empty()) grad[static_cast<std::size_t>(i)] += z / prior->sd[i];
+      }
+    }
     return -v;
   };
 
@@ -160,8 +174,9 @@ FitResult fit_hyperparameters(const ModelStructure& structure, const ReplicateGr
                               const FitOptions& options) {
   const auto d = static_cast<std::size_t>(groups.x.cols());
   ModelStructure homo = structure;
-  homo.noise = options.noise == NoiseChoice::kHeteroscedastic ? NoiseKind::kLogLinear
-                                                              : NoiseKind::kHomoscedastic;
+  homo.noise = options.noise == NoiseChoice::kHeteroscedastic && !options.prior
+                   ? NoiseKind::kLogLinear
+                   : NoiseKind::kHomoscedastic;
   std::vector<std::vector<double>> initial;
   if (options.initial) {
     Hyperparameters h = *options.initial;
@@ -179,7 +194,7 @@ FitResult fit_hyperparameters(const ModelStructure& structure, const ReplicateGr
   if (!std::isfinite(first.lml))
     throw NumericalError("no start gave a finite log marginal likelihood");
 
-  const bool try_hetero = options.noise == NoiseChoice::kAuto &&
+  const bool try_hetero = options.noise == NoiseChoice::kAuto && !options.prior &&
                           groups.replicated_group_count() >= std::max<std::size_t>(3, d + 2);
   if (try_hetero) {
     ModelStructure hetero = structure;

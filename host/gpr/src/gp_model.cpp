@@ -131,18 +131,28 @@ GpModel GpModel::fit(const ModelSpec& spec, std::vector<Trial> trials, const Mod
   structure.kernel = choices.kernel;
   structure.mean.kind = choices.mean;
   structure.mean.input_index = choices.mean_input.value_or(spec.default_mean_input);
+  if (choices.transfer) {
+    if (choices.transfer->input_count != spec.input_count())
+      throw UsageError("transfer: the prior is of a model with another input count");
+    structure = choices.transfer->structure;
+  }
   if (structure.mean.input_index >= spec.input_count())
     throw UsageError("mean input index out of range");
-  Scaling scaling = Scaling::from_trials(trials, choices.mean == MeanKind::kZero);
+  Scaling scaling = Scaling::from_trials(trials, structure.mean.kind == MeanKind::kZero);
   const ReplicateGroups groups = ReplicateGroups::from_trials(trials, scaling);
-  FitResult r = fit_hyperparameters(structure, groups, options);
+  FitOptions o = options;
+  if (choices.transfer) {
+    o.prior = choices.transfer->packed_for(scaling);
+    if (!o.initial) o.initial = choices.transfer->initial_for(scaling);
+  }
+  FitResult r = fit_hyperparameters(structure, groups, o);
   return from_parts(spec, r.structure, std::move(scaling), std::move(r.hyperparameters),
-                    std::move(trials), r.report);
+                    std::move(trials), r.report, choices.transfer);
 }
 
 GpModel GpModel::from_parts(ModelSpec spec, ModelStructure structure, Scaling scaling,
                             Hyperparameters hyperparameters, std::vector<Trial> trials,
-                            FitReport report) {
+                            FitReport report, std::optional<TransferPrior> transfer) {
   const auto d = static_cast<Eigen::Index>(spec.input_count());
   if (trials.empty()) throw UsageError("a model needs at least one trial");
   for (const auto& t : trials) validate_trial(spec, t);
@@ -169,6 +179,7 @@ GpModel GpModel::from_parts(ModelSpec spec, ModelStructure structure, Scaling sc
   m.trials_ = std::move(trials);
   m.groups_ = ReplicateGroups::from_trials(m.trials_, m.scaling_);
   m.report_ = std::move(report);
+  m.transfer_ = std::move(transfer);
   m.refactorise();
   m.report_.log_marginal_likelihood = m.log_marginal_likelihood();
   return m;
@@ -405,6 +416,7 @@ const FitReport& GpModel::refit(const FitOptions& options) {
   }
   Scaling scaling = Scaling::from_trials(trials_, structure_.mean.kind == MeanKind::kZero);
   ReplicateGroups groups = ReplicateGroups::from_trials(trials_, scaling);
+  if (transfer_) o.prior = transfer_->packed_for(scaling);
   FitResult r = fit_hyperparameters(structure_, groups, o);
   structure_ = r.structure;
   scaling_ = std::move(scaling);

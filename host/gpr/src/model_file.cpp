@@ -57,33 +57,41 @@ json model_to_json(const GpModel& model) {
     trials.push_back(row);
   }
   const auto& r = model.fit_report();
-  return json{{"format", "granular-gpr-model"},
-              {"version", kModelFileVersion},
-              {"kind", model.spec().kind},
-              {"inputs", model.spec().input_names},
-              {"output", model.spec().output_name},
-              {"kernel", std::string(to_string(st.kernel))},
-              {"mean",
-               {{"kind", std::string(to_string(st.mean.kind))},
-                {"input", model.spec().input_names[st.mean.input_index]}}},
-              {"noise", std::string(to_string(st.noise))},
-              {"hyperparameters",
-               {{"signal_variance", h.signal_variance},
-                {"length_scales", to_array(h.length_scales)},
-                {"noise_variance", h.noise_variance},
-                {"noise_slopes", to_array(h.noise_slopes)},
-                {"mean_parameters", to_array(h.mean_parameters)}}},
-              {"scaling",
-               {{"x_offset", to_array(s.x_offset)},
-                {"x_scale", to_array(s.x_scale)},
-                {"y_offset", s.y_offset},
-                {"y_scale", s.y_scale}}},
-              {"fit",
-               {{"log_marginal_likelihood", model.log_marginal_likelihood()},
-                {"termination", r.termination},
-                {"evaluations", r.evaluations},
-                {"starts", r.starts}}},
-              {"trials", trials}};
+  json out{{"format", "granular-gpr-model"},
+           {"version", kModelFileVersion},
+           {"kind", model.spec().kind},
+           {"inputs", model.spec().input_names},
+           {"output", model.spec().output_name},
+           {"kernel", std::string(to_string(st.kernel))},
+           {"mean",
+            {{"kind", std::string(to_string(st.mean.kind))},
+             {"input", model.spec().input_names[st.mean.input_index]}}},
+           {"noise", std::string(to_string(st.noise))},
+           {"hyperparameters",
+            {{"signal_variance", h.signal_variance},
+             {"length_scales", to_array(h.length_scales)},
+             {"noise_variance", h.noise_variance},
+             {"noise_slopes", to_array(h.noise_slopes)},
+             {"mean_parameters", to_array(h.mean_parameters)}}},
+           {"scaling",
+            {{"x_offset", to_array(s.x_offset)},
+             {"x_scale", to_array(s.x_scale)},
+             {"y_offset", s.y_offset},
+             {"y_scale", s.y_scale}}},
+           {"fit",
+            {{"log_marginal_likelihood", model.log_marginal_likelihood()},
+             {"termination", r.termination},
+             {"evaluations", r.evaluations},
+             {"starts", r.starts}}},
+           {"trials", trials}};
+  if (const auto& t = model.transfer()) {
+    json sources = json::array();
+    for (const auto& src : t->sources)
+      sources.push_back({{"name", src.name}, {"trials", src.trials}});
+    out["transfer"] = {
+        {"sources", sources}, {"centre", to_array(t->centre)}, {"spread", to_array(t->spread)}};
+  }
+  return out;
 }
 
 GpModel model_from_json(const json& j) {
@@ -149,8 +157,31 @@ GpModel model_from_json(const json& j) {
     trials.push_back(std::move(t));
   }
   if (trials.empty()) throw UsageError("model file: field 'trials' is empty");
+  // Optional: the prior of a model transferred from other materials (transfer.hpp).
+  std::optional<TransferPrior> transfer;
+  if (j.contains("transfer")) {
+    const json& xj = j.at("transfer");
+    TransferPrior t;
+    t.structure = st;
+    t.structure.noise = NoiseKind::kHomoscedastic;
+    t.input_count = spec.input_count();
+    t.centre = vector(xj, "centre", "transfer.");
+    t.spread = vector(xj, "spread", "transfer.");
+    const auto size = static_cast<Eigen::Index>(packed_size(t.structure, t.input_count));
+    if (t.centre.size() != size || t.spread.size() != size || !(t.spread.array() > 0.0).all())
+      throw UsageError("model file: transfer.centre and transfer.spread must hold " +
+                       std::to_string(size) + " numbers (spread positive)");
+    const json& sj2 = field(xj, "sources", "transfer.");
+    if (!sj2.is_array()) throw UsageError("model file: field 'transfer.sources' must be an array");
+    for (const json& src : sj2) {
+      const double n = number(src, "trials", "transfer.sources[].");
+      if (!(n >= 0.0)) throw UsageError("model file: transfer.sources[].trials must be >= 0");
+      t.sources.push_back({text(src, "name", "transfer.sources[]."), static_cast<std::size_t>(n)});
+    }
+    transfer = std::move(t);
+  }
   return GpModel::from_parts(std::move(spec), st, std::move(s), std::move(h), std::move(trials),
-                             report);
+                             report, std::move(transfer));
 }
 
 void save_model(const GpModel& model, const std::filesystem::path& path) {

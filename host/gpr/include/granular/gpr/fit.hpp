@@ -22,6 +22,12 @@ struct HyperparameterBounds {
 /// the likelihood-ratio test prefers it at the 1 % level (2 dLML > chi2_0.99(d)).
 enum class NoiseChoice { kAuto, kHomoscedastic, kHeteroscedastic };
 
+/// A Gaussian prior on the packed parameters (likelihood.hpp's pack() order, homoscedastic
+/// structure): the fit maximises LML + log N(theta | mean, diag(sd^2)) (transfer.hpp).
+struct ParameterPrior {
+  Eigen::VectorXd mean, sd;
+};
+
 struct FitOptions {
   int starts = 6;  ///< optimisations from spread points (>= 1)
   int max_evaluations_per_start = 300;
@@ -40,6 +46,9 @@ struct FitOptions {
   HyperparameterBounds bounds{};
   /// Used as the first starting point when set (e.g. the previous fit when refitting).
   std::optional<Hyperparameters> initial{};
+  /// When set: maximum a posteriori under this prior, homoscedastic noise only (the prior
+  /// has no noise slopes). Sizes must equal packed_size() of the homoscedastic structure.
+  std::optional<ParameterPrior> prior{};
 };
 
 struct FitReport {

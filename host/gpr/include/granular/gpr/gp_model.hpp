@@ -17,6 +17,7 @@
 #include "granular/gpr/fit.hpp"
 #include "granular/gpr/likelihood.hpp"
 #include "granular/gpr/training_data.hpp"
+#include "granular/gpr/transfer.hpp"
 
 namespace granular::gpr {
 
@@ -25,6 +26,11 @@ struct ModelChoices {
   KernelKind kernel = KernelKind::kSquaredExponential;
   MeanKind mean = MeanKind::kSigmoid;
   std::optional<std::size_t> mean_input{};  ///< sigmoid input; default: spec's default
+  /// Transfer from other materials (transfer.hpp): when set, the prior's kernel and mean
+  /// function replace `kernel`, `mean` and `mean_input`, the fit is maximum a posteriori
+  /// under the prior (homoscedastic), starting from its centre, and the model keeps the
+  /// prior (refits use it too; model files record it).
+  std::optional<TransferPrior> transfer{};
 };
 
 /// Prediction at one point. All in physical units (mg; gradients per unit of each input).
@@ -55,7 +61,8 @@ class GpModel {
   /// inconsistent sizes, NumericalError if the covariance cannot be factorised.
   static GpModel from_parts(ModelSpec spec, ModelStructure structure, Scaling scaling,
                             Hyperparameters hyperparameters, std::vector<Trial> trials,
-                            FitReport report = {});
+                            FitReport report = {},
+                            std::optional<TransferPrior> transfer = std::nullopt);
 
   /// Mean and SD at physical inputs (spec order). O(m d + m^2/2), gradients O(m^2) more.
   /// Precondition: inputs.size() == spec().input_count().
@@ -91,6 +98,8 @@ class GpModel {
   const std::vector<Trial>& trials() const { return trials_; }
   const ReplicateGroups& groups() const { return groups_; }
   const FitReport& fit_report() const { return report_; }
+  /// The prior this model was transferred with; nullopt for a plain model.
+  const std::optional<TransferPrior>& transfer() const { return transfer_; }
   double jitter() const { return factor_.jitter; }
   /// Smallest and largest value of input j among the trials.
   std::pair<double, double> input_range(std::size_t j) const;
@@ -112,6 +121,7 @@ class GpModel {
   ReplicateGroups groups_;
   Factorisation factor_;
   FitReport report_;
+  std::optional<TransferPrior> transfer_;
   std::size_t refit_every_ = 0, added_since_fit_ = 0;
   FitOptions refit_options_{};
 };
