@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <random>
+#include <string>
 
 #include "common/fake_cell.hpp"
 #include "common/scratch.hpp"
@@ -58,4 +60,122 @@ TEST(GprModels, FitFromTheStoreAndInvert) {
   const double before = models.pour().predict({55, 0.6}, 300).mean_mg;
   for (int i = 0; i < 5; ++i) models.pour().add({55, 0.6}, 300, before + 20);
   EXPECT_GT(models.pour().predict({55, 0.6}, 300).mean_mg, before + 5);
+}
+
+namespace {
+
+// A material of the transfer test: how much a scoop takes (density) and where the pour
+// begins and how fast it grows with the angle.
+struct Material {
+  std::string name;
+  double density, onset_deg, span_deg;
+  [[nodiscard]] double scooped_mg(double score, double container_mg) const {
+    return density * 180.0 * std::tanh(score / 3.0) * std::sqrt(container_mg / 2000.0);
+  }
+  [[nodiscard]] double poured_mg(const gsv::PourParams& p, double inscoop_mg) const {
+    const double x = (p.angle_deg - onset_deg + 8.0 * (p.accel_factor - 0.6)) / span_deg;
+    return inscoop_mg * 0.9 / (1.0 + std::exp(-4.0 * x));
+  }
+};
+
+void add_training(gs::TrialStore& store, const Material& m, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> score(0.5, 6.0), mass(1000, 3000), angle(30, 80),
+      accel(0.2, 1.0), inscoop(150, 450);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const gs::TrialHeader header{.cell = "c", .material = m.name, .training = true};
+  for (int i = 0; i < n; ++i) {
+    const double sc = score(rng), ms = mass(rng);
+    store.add_trial(gs::TrialRecord{
+        header, gs::ScoopTrial{.score = sc,
+                               .container_mg = ms,
+                               .scooped_mg = m.scooped_mg(sc, ms) + 3.0 * m.density * noise(rng)}});
+    const gsv::PourParams pp{angle(rng), accel(rng)};
+    const double in = inscoop(rng);
+    store.add_trial(gs::TrialRecord{
+        header, gs::PourTrial{.angle_deg = pp.angle_deg,
+                              .accel_factor = pp.accel_factor,
+                              .inscoop_mg = in,
+                              .poured_mg = std::max(0.0, m.poured_mg(pp, in) + 2.0 * noise(rng))}});
+  }
+}
+
+// Held-out RMSE of both models against the material's noise-free truth.
+std::pair<double, double> held_out_rmse(granular::adapters::GprModelSet& models,
+                                        const Material& m) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> score(0.5, 6.0), mass(1000, 3000), angle(30, 80),
+      accel(0.2, 1.0), inscoop(150, 450);
+  double scoop = 0.0, pour = 0.0;
+  constexpr int kPoints = 300;
+  for (int i = 0; i < kPoints; ++i) {
+    const double sc = score(rng), ms = mass(rng);
+    scoop += std::pow(models.scoop().predict(sc, ms).mean_mg - m.scooped_mg(sc, ms), 2);
+    const gsv::PourParams pp{angle(rng), accel(rng)};
+    const double in = inscoop(rng);
+    pour += std::pow(models.pour().predict(pp, in).mean_mg - m.poured_mg(pp, in), 2);
+  }
+  return {std::sqrt(scoop / kPoints), std::sqrt(pour / kPoints)};
+}
+
+}  // namespace
+
+TEST(GprModels, TransferFromOtherMaterialsBeatsThePlainFitOnTwentyTrials) {
+  const Material a{"new", 1.0, 52.0, 14.0}, b{"sand", 1.6, 46.0, 11.0},
+      c{"flakes", 0.5, 58.0, 18.0};
+  double plain_scoop = 0.0, plain_pour = 0.0, moved_scoop = 0.0, moved_pour = 0.0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const fs::path p =
+        granular::testing::scratch_file("transfer" + std::to_string(seed) + ".sqlite");
+    gs::TrialStore store(p);
+    add_training(store, b, 100, 10 + seed);
+    add_training(store, c, 100, 20 + seed);
+    add_training(store, a, 20, 30 + seed);
+    granular::adapters::GprModelSet plain;
+    plain.refit(store, "c", "new");
+    granular::adapters::GprModelSettings settings;
+    settings.transfer = true;
+    granular::adapters::GprModelSet moved(settings);
+    moved.refit(store, "c", "new");
+    ASSERT_TRUE(plain.scoop().ready() && plain.pour().ready());
+    ASSERT_TRUE(moved.scoop().ready() && moved.pour().ready());
+    // The transferred models name their sources; the plain ones have none.
+    ASSERT_TRUE(moved.gpr_pour().model()->transfer());
+    EXPECT_EQ(moved.gpr_pour().model()->transfer()->describe(),
+              "flakes (100 trials), sand (100 trials)");
+    EXPECT_EQ(granular::adapters::transfer_summary(moved.gpr_scoop().model(), true),
+              "transferred from flakes (100 trials), sand (100 trials)");
+    EXPECT_FALSE(plain.gpr_pour().model()->transfer());
+    EXPECT_EQ(granular::adapters::transfer_summary(plain.gpr_pour().model(), false), "");
+    const auto [ps, pp] = held_out_rmse(plain, a);
+    const auto [ms, mp] = held_out_rmse(moved, a);
+    std::printf(
+        "seed %u: scoop RMSE plain %.2f transferred %.2f mg; pour plain %.2f "
+        "transferred %.2f mg\n",
+        seed, ps, ms, pp, mp);
+    plain_scoop += ps;
+    plain_pour += pp;
+    moved_scoop += ms;
+    moved_pour += mp;
+  }
+  EXPECT_LT(moved_scoop, plain_scoop);
+  EXPECT_LT(moved_pour, plain_pour);
+}
+
+TEST(GprModels, TransferWithoutOtherMaterialsIsThePlainFit) {
+  const fs::path p = granular::testing::scratch_file("transfer-alone.sqlite");
+  gs::TrialStore store(p);
+  add_training(store, Material{"new", 1.0, 52.0, 14.0}, 20, 5);
+  add_training(store, Material{"few", 1.0, 50.0, 14.0}, 5, 6);  // too few to transfer from
+  granular::adapters::GprModelSettings settings;
+  settings.transfer = true;
+  granular::adapters::GprModelSet moved(settings), plain;
+  moved.refit(store, "c", "new");
+  plain.refit(store, "c", "new");
+  ASSERT_TRUE(moved.pour().ready());
+  EXPECT_FALSE(moved.gpr_pour().model()->transfer());
+  EXPECT_EQ(granular::adapters::transfer_summary(moved.gpr_pour().model(), true),
+            "not transferred (no other material on this cell with enough trials)");
+  EXPECT_DOUBLE_EQ(moved.pour().predict({55, 0.6}, 300).mean_mg,
+                   plain.pour().predict({55, 0.6}, 300).mean_mg);
 }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "common/cli_runner.hpp"
 #include "common/fake_cell.hpp"
@@ -367,3 +368,45 @@ TEST(SupervisorCommands, ADispenseThatTrainsFirstOpensOneHardwareSessionAtATime)
 }
 
 }  // namespace
+
+TEST(Commands, TrainTransferNamesWhatEachModelWasTransferredFrom) {
+  Cli cli;
+  const gsv::CellConfig cell = gsv::builtin_simulated_cell();
+  {
+    granular::store::TrialStore store(cli.store);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> score(0.5, 6.0), mass(1000, 3000), angle(30, 80),
+        accel(0.2, 1.0), inscoop(100, 400);
+    const std::pair<std::string, int> materials[] = {
+        {cell.material.name, 20}, {"other_a", 40}, {"other_b", 40}};
+    for (const auto& [material, n] : materials) {
+      const double density = material == "other_a" ? 1.5 : material == "other_b" ? 0.6 : 1.0;
+      const granular::store::TrialHeader header{.cell = cell.name, .material = material};
+      for (int i = 0; i < n; ++i) {
+        const double sc = score(rng), ms = mass(rng);
+        store.add_trial({header, granular::store::ScoopTrial{
+                                     .score = sc,
+                                     .container_mg = ms,
+                                     .scooped_mg = density * fake::scoop_mean_mg(sc, ms)}});
+        const gsv::PourParams pp{angle(rng), accel(rng)};
+        const double in = inscoop(rng);
+        store.add_trial(
+            {header, granular::store::PourTrial{.angle_deg = pp.angle_deg,
+                                                .accel_factor = pp.accel_factor,
+                                                .inscoop_mg = in,
+                                                .poured_mg = in * fake::pour_fraction(pp)}});
+      }
+    }
+  }
+  const std::string plain = cli.run({"train", "--refit-only", "--store", cli.store});
+  EXPECT_NE(plain.find("20 scoop, 20 pour"), std::string::npos) << plain;
+  EXPECT_EQ(plain.find("transferred"), std::string::npos) << plain;
+  const std::string moved = cli.run({"train", "--refit-only", "--transfer", "--store", cli.store});
+  EXPECT_NE(moved.find("models ready"), std::string::npos) << moved;
+  EXPECT_NE(moved.find("scoop model: transferred from other_a (40 trials), other_b (40 trials)"),
+            std::string::npos)
+      << moved;
+  EXPECT_NE(moved.find("pour model: transferred from other_a (40 trials), other_b (40 trials)"),
+            std::string::npos)
+      << moved;
+}

@@ -1,6 +1,7 @@
 #include "granular/adapters/gpr_models.hpp"
 
 #include <cmath>
+#include <set>
 
 #include "granular/gpr/inverse_solver.hpp"
 
@@ -29,13 +30,48 @@ std::vector<gpr::Trial> trials_of(const store::TrialStore& store, store::TrialKi
   return out;
 }
 
+// The prior learned from the store's other materials on `cell` (nullopt when none has
+// enough trials of the kind).
+std::optional<gpr::TransferPrior> transfer_prior(const store::TrialStore& store,
+                                                 store::TrialKind kind, const char* model_kind,
+                                                 const std::string& cell,
+                                                 const std::string& material,
+                                                 const GprModelSettings& s) {
+  std::set<std::string> others;
+  for (const auto& t : store.all_trials()) {
+    if (t.cell == cell && t.material != material && t.kind() == kind) others.insert(t.material);
+  }
+  std::vector<gpr::GpModel> models;
+  std::vector<gpr::TransferSource> sources;
+  gpr::FitOptions options;
+  options.starts = s.fit_starts;
+  for (const std::string& other : others) {
+    std::vector<gpr::Trial> trials = trials_of(store, kind, cell, other);
+    if (trials.size() < std::max<std::size_t>(2, s.transfer_min_source_trials)) continue;
+    if (trials.size() > s.transfer_max_source_trials) {
+      trials.erase(trials.begin(),
+                   trials.end() - static_cast<std::ptrdiff_t>(s.transfer_max_source_trials));
+    }
+    sources.push_back({other, trials.size()});
+    models.push_back(gpr::GpModel::fit(gpr::spec_for_kind(model_kind), std::move(trials),
+                                       gpr::ModelChoices{}, options));
+  }
+  if (models.empty()) return std::nullopt;
+  std::vector<const gpr::GpModel*> pointers;
+  for (const auto& m : models) pointers.push_back(&m);
+  return gpr::learn_transfer_prior(pointers, sources);
+}
+
 std::optional<gpr::GpModel> fit(const char* kind, std::vector<gpr::Trial> trials,
-                                const GprModelSettings& s) {
+                                const GprModelSettings& s,
+                                std::optional<gpr::TransferPrior> transfer = std::nullopt) {
   if (trials.size() < std::max<std::size_t>(2, s.min_trials)) return std::nullopt;
   gpr::FitOptions options;
   options.starts = s.fit_starts;
+  gpr::ModelChoices choices;
+  choices.transfer = std::move(transfer);
   gpr::GpModel model =
-      gpr::GpModel::fit(gpr::spec_for_kind(kind), std::move(trials), gpr::ModelChoices{}, options);
+      gpr::GpModel::fit(gpr::spec_for_kind(kind), std::move(trials), choices, options);
   if (s.refit_every > 0) {
     gpr::FitOptions refit;
     refit.starts = 1;
@@ -70,7 +106,11 @@ void GprScoopModel::add(double score, double container_mg, double scooped_mg) {
 
 void GprScoopModel::refit(const store::TrialStore& store, const std::string& cell,
                           const std::string& material) {
-  model_ = fit("scoop", trials_of(store, store::TrialKind::scoop, cell, material), settings_);
+  auto trials = trials_of(store, store::TrialKind::scoop, cell, material);
+  std::optional<gpr::TransferPrior> prior;
+  if (settings_.transfer && trials.size() >= std::max<std::size_t>(2, settings_.min_trials))
+    prior = transfer_prior(store, store::TrialKind::scoop, "scoop", cell, material, settings_);
+  model_ = fit("scoop", std::move(trials), settings_, std::move(prior));
 }
 
 Prediction GprPourModel::predict(const PourParams& p, double inscoop_mg) const {
@@ -94,7 +134,11 @@ void GprPourModel::add(const PourParams& p, double inscoop_mg, double poured_mg)
 
 void GprPourModel::refit(const store::TrialStore& store, const std::string& cell,
                          const std::string& material) {
-  model_ = fit("pour", trials_of(store, store::TrialKind::pour, cell, material), settings_);
+  auto trials = trials_of(store, store::TrialKind::pour, cell, material);
+  std::optional<gpr::TransferPrior> prior;
+  if (settings_.transfer && trials.size() >= std::max<std::size_t>(2, settings_.min_trials))
+    prior = transfer_prior(store, store::TrialKind::pour, "pour", cell, material, settings_);
+  model_ = fit("pour", std::move(trials), settings_, std::move(prior));
 }
 
 void GprModelSet::refit(const store::TrialStore& store, const std::string& cell,
@@ -104,9 +148,22 @@ void GprModelSet::refit(const store::TrialStore& store, const std::string& cell,
 }
 
 std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const CellConfig& cell) {
-  auto models = std::make_unique<GprModelSet>();
+  return make_gpr_model_set(store, cell, GprModelSettings{});
+}
+
+std::unique_ptr<GprModelSet> make_gpr_model_set(const store::TrialStore& store,
+                                                const CellConfig& cell,
+                                                const GprModelSettings& settings) {
+  auto models = std::make_unique<GprModelSet>(settings);
   models->refit(store, cell.name, cell.material.name);
   return models;
+}
+
+std::string transfer_summary(const std::optional<gpr::GpModel>& model, bool transfer_asked) {
+  if (!model) return "";
+  if (model->transfer()) return "transferred from " + model->transfer()->describe();
+  return transfer_asked ? "not transferred (no other material on this cell with enough trials)"
+                        : "";
 }
 
 }  // namespace granular::adapters

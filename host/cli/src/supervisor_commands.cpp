@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/cli/control_socket.hpp"
 #include "granular/cli/run_log.hpp"
 #include "granular/common/errors.hpp"
@@ -375,7 +376,8 @@ void run_status(const CellBackends& backends, const CommonOptions& o) {
   if (!down.empty()) throw CellFault("not ready: " + down);
 }
 
-void run_train(const CellBackends& backends, const CommonOptions& o, int trials, bool refit_only) {
+void run_train(const CellBackends& backends, const CommonOptions& o, int trials, bool refit_only,
+               bool transfer) {
   if (trials < 0 || trials > 100000) throw UsageError("--trials must be in 0..100000");
   const CellConfig config = load_config(o);
   Operation op("train", o, config, false);
@@ -390,8 +392,23 @@ void run_train(const CellBackends& backends, const CommonOptions& o, int trials,
     // The material name comes from the simulated cell's preset.
     cell = open_session(backends, config, o)->config();
   }
-  auto models = backends.make_models(store, cell);
-  models->refit(store, cell.name, cell.material.name);
+  std::unique_ptr<ModelSet> models;
+  std::string transferred;
+  if (transfer) {
+    // GPR models with a prior from the store's other materials on this cell.
+    adapters::GprModelSettings settings;
+    settings.transfer = true;
+    auto set = adapters::make_gpr_model_set(store, cell, settings);
+    for (const auto& [name, model] :
+         {std::pair{"scoop", &set->gpr_scoop().model()}, {"pour", &set->gpr_pour().model()}}) {
+      const std::string summary = adapters::transfer_summary(*model, true);
+      if (!summary.empty()) transferred += fmt::format("{} model: {}\n", name, summary);
+    }
+    models = std::move(set);
+  } else {
+    models = backends.make_models(store, cell);
+    models->refit(store, cell.name, cell.material.name);
+  }
   std::printf(
       "%zu scoop, %zu pour, %zu stroke, %zu shake trials for %s / %s; models %s\n",
       store.trial_count(store::TrialKind::scoop, cell.name, cell.material.name),
@@ -400,6 +417,7 @@ void run_train(const CellBackends& backends, const CommonOptions& o, int trials,
       store.trial_count(store::TrialKind::shake, cell.name, cell.material.name), cell.name.c_str(),
       cell.material.name.c_str(),
       models->scoop().ready() && models->pour().ready() ? "ready" : "NOT ready (too few trials)");
+  std::printf("%s", transferred.c_str());
 }
 
 void run_stop(const std::string& cell_file, const std::string& request) {
@@ -480,10 +498,16 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
         "train", "Collect randomised training trials on the cell and refit the models");
     cmd->add_option("--trials", *trials, "Training cycles (each a scoop and a pour; default 100)");
     cmd->add_flag("--refit-only", *refit, "Only refit the models to the store's trials");
+    auto transfer = std::make_shared<bool>(false);
+    cmd->add_flag("--transfer", *transfer,
+                  "Fit the GPR models with a prior learned from the store's other materials on "
+                  "this cell (for a new material with few trials, e.g. --trials 20); prints "
+                  "what each model was transferred from");
     add_cell_options(cmd, *o, true, mismatch_names);
     add_operation_options(cmd, *o);
-    cmd->callback(
-        [shared_backends, o, trials, refit] { run_train(*shared_backends, *o, *trials, *refit); });
+    cmd->callback([shared_backends, o, trials, refit, transfer] {
+      run_train(*shared_backends, *o, *trials, *refit, *transfer);
+    });
   }
   {
     auto cell_file = std::make_shared<std::string>();

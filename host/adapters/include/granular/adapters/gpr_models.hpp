@@ -4,6 +4,7 @@
 // `min_trials` of its kind for the cell and material.
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "granular/gpr/gp_model.hpp"
 #include "granular/supervisor/session.hpp"
@@ -22,6 +23,14 @@ struct GprModelSettings {
   int inverse_starts = 2;  ///< local optimisations of the inverse solver
   /// Online updates refit the hyperparameters after this many new trials (0: never).
   std::size_t refit_every = 25;
+  /// Transfer from the store's other materials on the same cell (gpr/transfer.hpp): each
+  /// other material with at least `transfer_min_source_trials` trials of the kind gets a
+  /// model of its own (its newest `transfer_max_source_trials`), and their hyperparameters
+  /// and sigmoid mean become the prior of this material's fit. Without such a material the
+  /// fit is the plain one. Off by default (`granular train --transfer`).
+  bool transfer = false;
+  std::size_t transfer_min_source_trials = 20;
+  std::size_t transfer_max_source_trials = 300;
 };
 
 class GprScoopModel final : public ScoopModel {
@@ -35,6 +44,8 @@ class GprScoopModel final : public ScoopModel {
   void add(double score, double container_mg, double scooped_mg) override;
   /// Fits to the store's scoop trials; stays not ready with fewer than min_trials.
   void refit(const store::TrialStore& store, const std::string& cell, const std::string& material);
+  /// The fitted model (nullopt when not ready): its transfer() names the sources.
+  [[nodiscard]] const std::optional<gpr::GpModel>& model() const { return model_; }
 
  private:
   GprModelSettings settings_;
@@ -50,6 +61,7 @@ class GprPourModel final : public PourModel {
   [[nodiscard]] PourParams params_for(double desired_pour_mg, double inscoop_mg) const override;
   void add(const PourParams& params, double inscoop_mg, double poured_mg) override;
   void refit(const store::TrialStore& store, const std::string& cell, const std::string& material);
+  [[nodiscard]] const std::optional<gpr::GpModel>& model() const { return model_; }
 
  private:
   GprModelSettings settings_;
@@ -62,6 +74,8 @@ class GprModelSet final : public ModelSet {
   explicit GprModelSet(GprModelSettings settings = {}) : scoop_(settings), pour_(settings) {}
   ScoopModel& scoop() override { return scoop_; }
   PourModel& pour() override { return pour_; }
+  [[nodiscard]] const GprScoopModel& gpr_scoop() const { return scoop_; }
+  [[nodiscard]] const GprPourModel& gpr_pour() const { return pour_; }
   void refit(const store::TrialStore& store, const std::string& cell,
              const std::string& material) override;
 
@@ -72,5 +86,15 @@ class GprModelSet final : public ModelSet {
 
 /// CellBackends::make_models for GPR models: a GprModelSet fitted to the store.
 std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const CellConfig& cell);
+/// The same with settings (e.g. transfer on).
+std::unique_ptr<GprModelSet> make_gpr_model_set(const store::TrialStore& store,
+                                                const CellConfig& cell,
+                                                const GprModelSettings& settings);
+
+/// "transferred from A (100 trials), B (100 trials)" for a transferred model, "not
+/// transferred (no other material with enough trials)" when transfer was asked for and
+/// found no source, "" otherwise or when the model is not ready.
+[[nodiscard]] std::string transfer_summary(const std::optional<gpr::GpModel>& model,
+                                           bool transfer_asked);
 
 }  // namespace granular::adapters
