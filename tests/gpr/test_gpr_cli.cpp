@@ -88,6 +88,43 @@ TEST_F(ModelCli, FitPredictInvertCheck) {
   EXPECT_TRUE(c.contains("msll"));
 }
 
+TEST_F(ModelCli, FitTransferredFromOtherModelFilesRecordsItsSources) {
+  // Two "other materials" (the same trials, scaled as by density), then a fit of the few
+  // trials of scoop.csv with their prior; fit and check name the sources.
+  for (const auto& [name, factor] : {std::pair{"sand", 1.5}, {"flakes", 0.6}}) {
+    std::ofstream csv(dir_ / (std::string(name) + ".csv"));
+    csv << "score,container_mg,scooped_mg\n";
+    for (const auto& t : granular::gpr::testing::scoop_trials(40, 1, 8, false))
+      csv << t.inputs[0] << "," << t.inputs[1] << "," << factor * t.outcome_mg << "\n";
+    csv.close();
+    const CliResult f = run("model fit --kind scoop --data " + path(std::string(name) + ".csv") +
+                            " --out " + path(std::string(name) + ".json") + " --restarts 2");
+    ASSERT_EQ(f.exit_code, 0) << f.out;
+  }
+  const CliResult fit =
+      run("model fit --kind scoop --data " + path("scoop.csv") + " --out " + path("new.json") +
+          " --transfer-from " + path("sand.json") + "," + path("flakes.json"));
+  ASSERT_EQ(fit.exit_code, 0) << fit.out;
+  EXPECT_NE(fit.out.find("transferred_from: sand (40 trials), flakes (40 trials)"),
+            std::string::npos)
+      << fit.out;
+  const CliResult check =
+      run("model check --model " + path("new.json") + " --data " + path("scoop.csv") + " --json");
+  ASSERT_EQ(check.exit_code, 0) << check.out;
+  const auto j = nlohmann::json::parse(check.out);
+  ASSERT_EQ(j["transferred_from"].size(), 2U) << check.out;
+  EXPECT_EQ(j["transferred_from"][0]["name"], "sand");
+  EXPECT_EQ(j["transferred_from"][1]["trials"], 40);
+  const CliResult plain =
+      run("model check --model " + path("sand.json") + " --data " + path("scoop.csv"));
+  ASSERT_EQ(plain.exit_code, 0) << plain.out;
+  EXPECT_EQ(plain.out.find("transferred_from"), std::string::npos) << plain.out;
+  // A pour model is not a source of a scoop model.
+  const CliResult wrong = run("model fit --kind pour --data " + path("scoop.csv") + " --out " +
+                              path("x.json") + " --transfer-from " + path("sand.json"));
+  EXPECT_EQ(wrong.exit_code, 2) << wrong.out;
+}
+
 TEST_F(ModelCli, BadInputExitsTwoAndNamesTheProblem) {
   std::ofstream(path("nocol.csv")) << "score,scooped_mg\n1,2\n";
   CliResult r =
