@@ -71,8 +71,8 @@ granular::adapters::GprModelSettings settings_of(bool transfer) {
 }
 
 gsv::CellBackends with_models(gsv::CellBackends b, bool transfer) {
-  b.make_models = [transfer](const granular::store::TrialStore& store, const gsv::CellConfig& c)
-      -> std::unique_ptr<gsv::ModelSet> {
+  b.make_models = [transfer](const granular::store::TrialStore& store,
+                             const gsv::CellConfig& c) -> std::unique_ptr<gsv::ModelSet> {
     return granular::adapters::make_gpr_model_set(store, c, settings_of(transfer));
   };
   return b;
@@ -176,10 +176,10 @@ int main(int argc, char** argv) {
     const fs::path store = dir / fmt::format("stage-{}.sqlite", stage);
     fs::copy_file(others, store, fs::copy_options::overwrite_existing);
     for (bool transfer : {false, true}) {
-      ge::SimulatedRunner r(with_models(granular::cell::cell_backends(), transfer),
-                            runner_options(heldout, store,
-                                           dir / fmt::format("lanes-{}-{}", stage, transfer),
-                                           stage, 1));
+      ge::SimulatedRunner r(
+          with_models(granular::cell::cell_backends(), transfer),
+          runner_options(heldout, store, dir / fmt::format("lanes-{}-{}", stage, transfer), stage,
+                         1));
       const double w0 = wall();
       Row row;
       row.stage = stage;
@@ -199,9 +199,10 @@ int main(int argc, char** argv) {
         break;
       }
       {
-        const auto m = granular::adapters::make_gpr_model_set(r.store(), r.cell(),
-                                                              settings_of(transfer));
-        if (transfer) row.sources = granular::adapters::transfer_summary(m->gpr_pour().model(), true);
+        const auto m =
+            granular::adapters::make_gpr_model_set(r.store(), r.cell(), settings_of(transfer));
+        if (transfer)
+          row.sources = granular::adapters::transfer_summary(m->gpr_pour().model(), true);
         std::tie(row.scoop_rmse_mg, row.pour_rmse_mg) = test_rmse(*m, test_store, r.cell());
       }
       for (const auto& q : suite) {
@@ -222,15 +223,16 @@ int main(int argc, char** argv) {
       row.mean_t_o_s /= ok;
       row.mean_abs_error_mg /= ok;
       row.wall_s = wall() - w0;
-      std::fprintf(stderr, "[%6.0f s] stage %d %s: %d/%d within, mean t_o %.1f s\n", wall(),
-                   stage, transfer ? "transfer" : "plain", row.within, row.runs, row.mean_t_o_s);
+      std::fprintf(stderr, "[%6.0f s] stage %d %s: %d/%d within, mean t_o %.1f s\n", wall(), stage,
+                   transfer ? "transfer" : "plain", row.within, row.runs, row.mean_t_o_s);
       rows.push_back(row);
     }
   }
 
-  std::printf("held-out material %s; other materials %d cycles each; %d requests (held-out "
-              "suite)\n",
-              heldout.c_str(), source_trials, requests);
+  std::printf(
+      "held-out material %s; other materials %d cycles each; %d requests (held-out "
+      "suite)\n",
+      heldout.c_str(), source_trials, requests);
   std::printf("%8s %9s %12s %10s %13s %7s %11s %11s\n", "cycles", "models", "within 1 mg",
               "mean t_o", "mean |error|", "failed", "scoop RMSE", "pour RMSE");
   nlohmann::json j = {{"heldout", heldout},

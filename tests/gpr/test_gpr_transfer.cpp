@@ -116,7 +116,7 @@ TEST(Transfer, ScoopModelFromTwentyTrialsBeatsThePlainFit) {
 TEST(Transfer, PriorOfOneSourceInItsOwnScalingIsItsOwnParameters) {
   // The portable form undoes each fit's scaling: mapped back into the source's own scaled
   // units, the centre is the source's packed parameters, and into another scaling the
-  // physical length scales, slope and midpoint are the same.
+  // controls' physical length scales, slope and midpoint are the same.
   const PourMaterial b{47.0, 0.25, 0.95, 2.0};
   const GpModel mb = GpModel::fit(spec_for_kind("pour"), trials_of(b, "pour", 60, 3),
                                   ModelChoices{}, FitOptions{});
@@ -133,10 +133,13 @@ TEST(Transfer, PriorOfOneSourceInItsOwnScalingIsItsOwnParameters) {
   other.x_scale *= 2.0;
   other.x_offset.array() += 5.0;
   const Hyperparameters moved = p.initial_for(other);
-  for (Eigen::Index j = 0; j < 3; ++j) {
+  // The controls (angle, accel) keep their physical length scales; the scoop's contents
+  // (a mass, whose range scales with the density) keeps its length in its own scale.
+  for (Eigen::Index j = 0; j < 2; ++j) {
     EXPECT_NEAR(moved.length_scales[j] * other.x_scale[j],
                 h.length_scales[j] * mb.scaling().x_scale[j], 1e-9);
   }
+  EXPECT_NEAR(moved.length_scales[2], h.length_scales[2], 1e-12);
   // Sigmoid on the angle (input 0): B x_scale and x0's physical position kept.
   EXPECT_NEAR(moved.mean_parameters[1] / other.x_scale[0],
               h.mean_parameters[1] / mb.scaling().x_scale[0], 1e-12);

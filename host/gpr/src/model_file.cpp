@@ -165,6 +165,7 @@ GpModel model_from_json(const json& j) {
     t.structure = st;
     t.structure.noise = NoiseKind::kHomoscedastic;
     t.input_count = spec.input_count();
+    t.in_own_scale = inputs_in_own_scale(spec);
     t.centre = vector(xj, "centre", "transfer.");
     t.spread = vector(xj, "spread", "transfer.");
     const auto size = static_cast<Eigen::Index>(packed_size(t.structure, t.input_count));

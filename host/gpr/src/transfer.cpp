@@ -8,6 +8,12 @@
 
 namespace granular::gpr {
 
+std::vector<bool> inputs_in_own_scale(const ModelSpec& spec) {
+  std::vector<bool> out;
+  for (const auto& name : spec.input_names) out.push_back(name.ends_with("_mg"));
+  return out;
+}
+
 namespace {
 
 ModelStructure homoscedastic(ModelStructure s) {
@@ -20,13 +26,24 @@ Eigen::Index mean_offset(std::size_t d) {
   return static_cast<Eigen::Index>(2 + d);
 }
 
+// The part of a scaling the portable form undoes: the inputs kept in their own scale
+// (masses) get scale 1 and offset 0, so their scaled parameters pass through unchanged.
+Scaling physical_part(Scaling sc, const std::vector<bool>& in_own_scale) {
+  for (std::size_t j = 0; j < in_own_scale.size(); ++j) {
+    if (!in_own_scale[j]) continue;
+    sc.x_scale[static_cast<Eigen::Index>(j)] = 1.0;
+    sc.x_offset[static_cast<Eigen::Index>(j)] = 0.0;
+  }
+  return sc;
+}
+
 // A model's hyperparameters in the portable form (transfer.hpp).
 Eigen::VectorXd portable(const GpModel& m) {
   const ModelStructure s = homoscedastic(m.structure());
   Hyperparameters h = m.hyperparameters();
   h.noise_slopes.resize(0);
   Eigen::VectorXd t = pack(s, h);
-  const Scaling& sc = m.scaling();
+  const Scaling sc = physical_part(m.scaling(), inputs_in_own_scale(m.spec()));
   const auto d = static_cast<std::size_t>(h.length_scales.size());
   for (std::size_t j = 0; j < d; ++j)
     t[static_cast<Eigen::Index>(1 + j)] += std::log(sc.x_scale[static_cast<Eigen::Index>(j)]);
@@ -51,6 +68,7 @@ TransferPrior learn_transfer_prior(const std::vector<const GpModel*>& models,
   p.sources = sources;
   p.structure = homoscedastic(first.structure());
   p.input_count = first.spec().input_count();
+  p.in_own_scale = inputs_in_own_scale(first.spec());
   for (const GpModel* m : models) {
     if (m->spec().kind != first.spec().kind || m->structure().kernel != p.structure.kernel ||
         m->structure().mean.kind != p.structure.mean.kind ||
@@ -68,7 +86,7 @@ TransferPrior learn_transfer_prior(const std::vector<const GpModel*>& models,
     sum += t;
     sum2 += t.cwiseProduct(t);
     if (p.structure.mean.kind == MeanKind::kSigmoid)
-      x_scale_sum += m->scaling().x_scale[mean_input];
+      x_scale_sum += physical_part(m->scaling(), p.in_own_scale).x_scale[mean_input];
   }
   p.centre = sum / n;
   const Eigen::VectorXd variance = (sum2 / n - p.centre.cwiseProduct(p.centre)).cwiseMax(0.0);
@@ -85,7 +103,8 @@ TransferPrior learn_transfer_prior(const std::vector<const GpModel*>& models,
   return p;
 }
 
-ParameterPrior TransferPrior::packed_for(const Scaling& scaling) const {
+ParameterPrior TransferPrior::packed_for(const Scaling& own_scaling) const {
+  const Scaling scaling = physical_part(own_scaling, in_own_scale);
   ParameterPrior out{centre, spread};
   for (std::size_t j = 0; j < input_count; ++j)
     out.mean[static_cast<Eigen::Index>(1 + j)] -=
