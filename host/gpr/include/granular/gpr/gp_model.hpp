@@ -17,6 +17,7 @@
 #include "granular/gpr/fit.hpp"
 #include "granular/gpr/likelihood.hpp"
 #include "granular/gpr/training_data.hpp"
+#include "granular/gpr/transfer.hpp"
 
 namespace granular::gpr {
 
@@ -25,6 +26,11 @@ struct ModelChoices {
   KernelKind kernel = KernelKind::kSquaredExponential;
   MeanKind mean = MeanKind::kSigmoid;
   std::optional<std::size_t> mean_input{};  ///< sigmoid input; default: spec's default
+  /// Transfer from other materials (transfer.hpp): when set, the prior's kernel and mean
+  /// function replace `kernel`, `mean` and `mean_input`, the fit is maximum a posteriori
+  /// under the prior (homoscedastic), starting from its centre, and the model keeps the
+  /// prior (refits use it too; model files record it).
+  std::optional<TransferPrior> transfer{};
 };
 
 /// Prediction at one point. All in physical units (mg; gradients per unit of each input).
@@ -55,15 +61,21 @@ class GpModel {
   /// inconsistent sizes, NumericalError if the covariance cannot be factorised.
   static GpModel from_parts(ModelSpec spec, ModelStructure structure, Scaling scaling,
                             Hyperparameters hyperparameters, std::vector<Trial> trials,
-                            FitReport report = {});
+                            FitReport report = {},
+                            std::optional<TransferPrior> transfer = std::nullopt);
 
   /// Mean and SD at physical inputs (spec order). O(m d + m^2/2), gradients O(m^2) more.
   /// Precondition: inputs.size() == spec().input_count().
   Prediction predict(std::span<const double> inputs, bool with_gradients = false) const;
-  /// predict() without gradients for each row, batched: the covariances of up to 128 points
-  /// at a time go through one triangular solve (much faster per point than predict() for
-  /// large m). Throws granular::UsageError if a row has the wrong input count.
+  /// predict() without gradients for each row, batched through matrix products: for up to
+  /// 128 points at a time one kernel matrix K* (a vectorised exp), the means as K*^T alpha,
+  /// one triangular solve for all points and the variances from the solution's column
+  /// norms. Equal to predict() to rounding (tested to 1e-9). An empty batch gives an empty
+  /// result. Throws granular::UsageError if a row has the wrong input count.
   std::vector<Prediction> predict_batch(const std::vector<std::vector<double>>& inputs) const;
+  /// The same with the points as the columns of a (input_count() x count) matrix of
+  /// physical inputs, without the copy of the nested vectors.
+  std::vector<Prediction> predict_batch(const Eigen::Ref<const Eigen::MatrixXd>& points) const;
 
   /// Adds a trial without refitting: extends the Cholesky factor by one row (new input) or
   /// updates it by one rank-1 downdate (a replicate of a known input). O(m^2). Scaling and
@@ -86,6 +98,8 @@ class GpModel {
   const std::vector<Trial>& trials() const { return trials_; }
   const ReplicateGroups& groups() const { return groups_; }
   const FitReport& fit_report() const { return report_; }
+  /// The prior this model was transferred with; nullopt for a plain model.
+  const std::optional<TransferPrior>& transfer() const { return transfer_; }
   double jitter() const { return factor_.jitter; }
   /// Smallest and largest value of input j among the trials.
   std::pair<double, double> input_range(std::size_t j) const;
@@ -107,6 +121,7 @@ class GpModel {
   ReplicateGroups groups_;
   Factorisation factor_;
   FitReport report_;
+  std::optional<TransferPrior> transfer_;
   std::size_t refit_every_ = 0, added_since_fit_ = 0;
   FitOptions refit_options_{};
 };
