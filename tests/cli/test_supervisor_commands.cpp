@@ -115,11 +115,46 @@ TEST(Commands, DispenseTrainsOnFirstUseThenPrintsTheJsonResult) {
   ASSERT_EQ(s.dispenses().size(), 1u);
 }
 
+TEST(Commands, TheToleranceOptionReachesTheDispenseAndItsRecord) {
+  Cli cli;
+  const auto j = nlohmann::json::parse(
+      cli.run({"dispense", "--target", "12", "--tolerance-mg", "0.5", "--strategy", "baseline",
+               "--store", cli.store, "--json"}));
+  EXPECT_DOUBLE_EQ(j["tolerance_mg"].get<double>(), 0.5);
+  EXPECT_TRUE(j["within_tolerance"].get<bool>());
+  EXPECT_NEAR(j["error_mg"].get<double>(), 0.0, 0.5);
+  EXPECT_NEAR(j["true_dispensed_mg"].get<double>(), 12.0, 0.5);
+  granular::store::TrialStore s(cli.store);
+  ASSERT_EQ(s.dispenses().size(), 1u);
+  EXPECT_DOUBLE_EQ(s.dispenses().back().tolerance_mg, 0.5);
+  // Without the option: the cell file's tolerance (1 mg on the built-in cell).
+  const auto plain = nlohmann::json::parse(cli.run(
+      {"dispense", "--target", "30", "--strategy", "baseline", "--store", cli.store, "--json"}));
+  EXPECT_DOUBLE_EQ(plain["tolerance_mg"].get<double>(), 1.0);
+  // The text summary names the tolerance.
+  const std::string text = cli.run({"dispense", "--target", "30", "--tolerance-mg", "2",
+                                    "--strategy", "baseline", "--store", cli.store});
+  EXPECT_NE(text.find("within tolerance +/- 2 mg"), std::string::npos) << text;
+}
+
 TEST(Commands, DispenseErrorPaths) {
   Cli cli;
   EXPECT_THROW(cli.run({"dispense"}), CLI::RequiredError);
   EXPECT_THROW(cli.run({"dispense", "--target", "abc"}), CLI::ParseError);
-  EXPECT_THROW(cli.run({"dispense", "--target", "10", "--store", cli.store}), granular::UsageError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "4", "--store", cli.store}), granular::UsageError);
+  // A tolerance outside 0.2..5 mg: the message names the option; nothing is dispensed.
+  for (const char* bad : {"0.1", "5.1", "0", "-0.5", "inf"}) {
+    try {
+      cli.run({"dispense", "--target", "50", "--tolerance-mg", bad, "--store", cli.store});
+      ADD_FAILURE() << "accepted --tolerance-mg " << bad;
+    } catch (const granular::UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("--tolerance-mg")), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--tolerance-mg", "tight"}),
+               CLI::ParseError);
+  EXPECT_FALSE(fs::exists(cli.store));  // refused before the store is opened
   EXPECT_THROW(cli.run({"dispense", "--target", "250", "--store", cli.store}),
                granular::UsageError);
   EXPECT_THROW(cli.run({"dispense", "--target", "50", "--strategy", "magic", "--store", cli.store}),

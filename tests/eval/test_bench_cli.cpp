@@ -117,5 +117,35 @@ TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
   EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--cell", "/nonexistent.yaml"})
                 .find("/nonexistent.yaml"),
             std::string::npos);
+  for (const char* bad : {"0.1", "5.5", "-1", "nan"})
+    EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--tolerance-mg", bad, "--store",
+                            store.path.string()})
+                  .find(std::string("--tolerance-mg ")),
+              std::string::npos)
+        << bad;
+  EXPECT_NE(cli.error_of({"bench", "--suite", "queue:3", "--tolerance-mg", "0.5"})
+                .find("--tolerance-mg"),
+            std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(store.path));  // nothing written for refused input
+}
+
+TEST(BenchCli, TheToleranceReachesEveryRequestAndTheSmallSuiteRuns) {
+  Cli cli;
+  TempPath store("store-tolerance.sqlite");
+  const auto out =
+      cli.run({"bench", "--suite", "small:4", "--strategy", "baseline", "--tolerance-mg", "0.5",
+               "--json", "--store", store.path.string(), "--train-trials", "6"});
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_DOUBLE_EQ(j["inputs"]["tolerance_mg"].get<double>(), 0.5);
+  ASSERT_EQ(j["requests"].size(), 4u);
+  for (const auto& row : j["requests"]) {
+    EXPECT_GE(row["target_mg"].get<double>(), 5.0);
+    EXPECT_LE(row["target_mg"].get<double>(), 20.0);
+    if (row["completed"].get<bool>()) EXPECT_DOUBLE_EQ(row["tolerance_mg"].get<double>(), 0.5);
+  }
+  // Without the option: the cell's tolerance.
+  const auto plain = nlohmann::json::parse(
+      cli.run({"bench", "--suite", "paper", "--strategy", "baseline", "--json", "--store",
+               store.path.string()}));
+  EXPECT_DOUBLE_EQ(plain["inputs"]["tolerance_mg"].get<double>(), 1.0);
 }

@@ -32,10 +32,11 @@ TEST(SeedStreams, NoWorldSeedRepeatsAcrossTrainingTuningAndEverySuite) {
       for (const auto& r : random_suite(500, seed)) use(r.seed + shift, "random");
       for (const auto& r : tuning_suite(200, seed)) use(r.seed + shift, "tuning");
       for (const auto& r : thin_suite(200, seed)) use(r.seed + shift, "thin");
+      for (const auto& r : small_suite(200, seed)) use(r.seed + shift, "small");
     }
     for (const auto& r : load_suite("heldout:1000")) use(r.seed + shift, "heldout");
   }
-  EXPECT_EQ(used.size(), 3u * 2000u + 3u * (10u + 3u * 900u + 1000u));
+  EXPECT_EQ(used.size(), 3u * 2000u + 3u * (10u + 3u * 1100u + 1000u));
 }
 
 TEST(SeedStreams, EachStreamDrawsItsOwnRequests) {
@@ -52,6 +53,34 @@ TEST(SeedStreams, EachStreamDrawsItsOwnRequests) {
   EXPECT_EQ(load_suite("heldout:20").size(), 20u);
   EXPECT_EQ(load_suite("tuning:5:2")[0].seed, world_seed(SeedStream::tuning, 2, 1));
   EXPECT_EQ(load_suite("thin:5:2")[0].seed, world_seed(SeedStream::thin, 2, 1));
+  EXPECT_EQ(load_suite("small:5:2")[0].seed, world_seed(SeedStream::small, 2, 1));
+  EXPECT_EQ(load_suite("small:5")[0].seed, world_seed(SeedStream::small, 1, 1));
+}
+
+TEST(SeedStreams, TheSmallSuiteDrawsFiveToTwentyMilligramTargets) {
+  const auto small = load_suite("small:200");
+  ASSERT_EQ(small.size(), 200u);
+  double min_target = 1e9, max_target = 0;
+  int regular = 0;
+  for (const auto& r : small) {
+    min_target = std::min(min_target, r.target_mg);
+    max_target = std::max(max_target, r.target_mg);
+    EXPECT_GE(r.container_mg, 1000.0);
+    EXPECT_LE(r.container_mg, 3500.0);
+    regular += r.container_mg >= 3000.0;
+  }
+  EXPECT_GE(min_target, 5.0);
+  EXPECT_LE(max_target, 20.0);
+  EXPECT_GT(max_target - min_target, 12.0);  // spread over the range, not one value
+  EXPECT_EQ(regular, 40);                    // one in five a regular case
+  // Reproducible, its own draw: not the random suite's targets scaled.
+  EXPECT_EQ(load_suite("small:200")[17].target_mg, small[17].target_mg);
+  EXPECT_NE(load_suite("small:200:2")[17].target_mg, small[17].target_mg);
+  EXPECT_NE(small_suite(20, 1)[3].container_mg, random_suite(20, 1)[3].container_mg);
+  EXPECT_THROW((void)load_suite("small:0"), granular::UsageError);
+  EXPECT_THROW((void)load_suite("small:x"), granular::UsageError);
+  EXPECT_THROW((void)load_suite("small:5:-1"), granular::UsageError);
+  EXPECT_THROW((void)load_suite("small:5:2000000"), granular::UsageError);
 }
 
 TEST(SeedStreams, TheThinSuiteDrawsThinSourcesOnly) {

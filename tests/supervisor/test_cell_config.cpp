@@ -34,7 +34,7 @@ TEST(CellConfig, BuiltinCellHasTheConventionsDefaults) {
   EXPECT_DOUBLE_EQ(c.target.floor_centre_in_base_mm[1], 220.0);
   EXPECT_DOUBLE_EQ(c.scooper.tcp_offset_mm, 140.0);
   EXPECT_DOUBLE_EQ(c.camera.mm_per_px, 0.1625);
-  EXPECT_DOUBLE_EQ(c.limits.min_target_mg, 20.0);
+  EXPECT_DOUBLE_EQ(c.limits.min_target_mg, 5.0);
   EXPECT_DOUBLE_EQ(c.limits.max_target_mg, 200.0);
   EXPECT_DOUBLE_EQ(c.limits.edge_case_below_mg, 3000.0);
   EXPECT_DOUBLE_EQ(c.tolerance_mg, 1.0);
@@ -88,6 +88,10 @@ TEST(CellConfig, BadValuesAreNamed) {
             "cell file c.yaml: kind must be simulated or hardware, not dream");
   EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  egm_port: 6510"), "  egm_port: many")),
             "cell file c.yaml: robot.egm_port must be an integer");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("tolerance_mg: 1\n"), "tolerance_mg: 0.1\n")),
+            "cell file c.yaml: tolerance_mg must be in 0.2..5 mg");
+  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("tolerance_mg: 1\n"), "tolerance_mg: 6\n")),
+            "cell file c.yaml: tolerance_mg must be in 0.2..5 mg");
   EXPECT_NE(error_of("source: [1, 2\n").find("not valid YAML"), std::string::npos);
   EXPECT_EQ(error_of("- a\n- b\n"), "cell file c.yaml: the file must be a YAML map");
   EXPECT_THROW(gsv::load_cell_file("/nonexistent/cell.yaml"), granular::UsageError);

@@ -147,16 +147,48 @@ TEST(ScoopPlan, ScoopsTheViewAsItIsWhenAFewScoopsAreQuickerThanStrokes) {
 
 TEST(FineTuner, TiltsFurtherWhenNothingFallsAndBacksOffWhenTooMuchDoes) {
   gsv::SupervisorSettings s;
-  gsv::FineTuner tuner(s, 20.0);
-  EXPECT_DOUBLE_EQ(tuner.next(5.0).tilt_deg, 20.0);
-  tuner.observe(5.0, 0.0, 1.0);
+  gsv::FineTuner tuner(s, 20.0, 1.0);
+  const gsv::ShakeCommand first = tuner.next(5.0);
+  EXPECT_DOUBLE_EQ(first.tilt_deg, 20.0);
+  EXPECT_EQ(first.hold, s.shake_hold);  // nothing known yet: the full hold
+  tuner.observe(5.0, 0.0, first);
   EXPECT_DOUBLE_EQ(tuner.tilt_deg(), 20.0 + s.shake_tilt_step_deg);
-  tuner.observe(1.0, 3.0, 1.0);  // took it far under the target
+  tuner.observe(1.0, 3.0, tuner.next(1.0));  // took it far under the target
   EXPECT_DOUBLE_EQ(tuner.tilt_deg(), 20.0);
-  tuner.observe(4.0, 1.5, 1.0);  // about the aim (2 mg): stays
+  tuner.observe(4.0, 1.5, tuner.next(4.0));  // about the aim (2 mg): stays
   EXPECT_DOUBLE_EQ(tuner.tilt_deg(), 20.0);
-  gsv::FineTuner clamped(s, 500.0);
+  gsv::FineTuner clamped(s, 500.0, 1.0);
   EXPECT_DOUBLE_EQ(clamped.tilt_deg(), s.shake_tilt_max_deg);
+}
+
+TEST(FineTuner, ShortensTheShakeNearTheTargetAndMoreAtATighterTolerance) {
+  gsv::SupervisorSettings s;
+  auto hold_after_a_big_shake = [&](double tolerance_mg, double excess_mg) {
+    gsv::FineTuner tuner(s, 20.0, tolerance_mg);
+    tuner.observe(6.0, 0.8, tuner.next(6.0));  // 0.8 mg fell at the full hold
+    return tuner.next(excess_mg).hold;
+  };
+  // Far from the target the shake keeps its full hold.
+  EXPECT_EQ(hold_after_a_big_shake(0.5, 4.0), s.shake_hold);
+  // Near it the hold shrinks, more at +/-0.5 mg than at +/-1 mg, never under the floor.
+  const auto at_1 = hold_after_a_big_shake(1.0, 0.5);
+  const auto at_05 = hold_after_a_big_shake(0.5, 0.3);
+  EXPECT_LT(at_1, s.shake_hold);
+  EXPECT_LT(at_05, at_1);
+  EXPECT_GE(at_05.count(), static_cast<std::int64_t>(s.shake_min_hold_fraction *
+                                                     static_cast<double>(s.shake_hold.count())));
+  // Expected removal (0.8 mg x hold fraction) within half the room above the re-scoop line.
+  const double fraction_05 = std::chrono::duration<double>(at_05).count() /
+                             std::chrono::duration<double>(s.shake_hold).count();
+  EXPECT_LE(0.8 * fraction_05, 0.5 * (0.3 + s.low_fraction_of_tolerance * 0.5) + 1e-9);
+  // A short shake's removal is scaled to the full hold: 0.1 mg in a quarter hold counts as
+  // 0.4 mg, so the next hold near the target is shorter than after 0.1 mg at the full hold.
+  gsv::FineTuner quarter(s, 20.0, 0.5);
+  gsv::ShakeCommand short_cmd{20.0, s.shake_duty, s.shake_hold / 4};
+  quarter.observe(3.0, 0.1, short_cmd);
+  gsv::FineTuner full(s, 20.0, 0.5);
+  full.observe(3.0, 0.1, gsv::ShakeCommand{20.0, s.shake_duty, s.shake_hold});
+  EXPECT_LT(quarter.next(0.2).hold, full.next(0.2).hold);
 }
 
 TEST(PhaseTimer, AccumulatesClockTimePerPhase) {

@@ -174,8 +174,17 @@ TEST(Supervisor, OracleReadsTheTruthAndNeedsIt) {
 TEST(Supervisor, RefusesBadTargetsBeforeAnythingMoves) {
   Rig rig(600, 2.0, 1, "refuse.sqlite");
   gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);
-  for (double target : {10.0, 19.99, 200.5, -5.0, std::nan("")}) {
+  for (double target : {2.0, 4.99, 200.5, -5.0, std::nan("")}) {
     EXPECT_THROW(sv.dispense({target, gsv::Strategy::gpr}), granular::UsageError) << target;
+  }
+  // A tolerance outside 0.2..5 mg, refused as early, the message naming it.
+  for (double tolerance : {0.0, 0.19, 5.01, -1.0, std::nan("")}) {
+    try {
+      (void)sv.dispense({50.0, gsv::Strategy::gpr, tolerance});
+      ADD_FAILURE() << "accepted tolerance " << tolerance;
+    } catch (const granular::UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("tolerance"), std::string::npos) << e.what();
+    }
   }
   EXPECT_EQ(rig.cell.motions, 0);
   EXPECT_TRUE(rig.store.dispenses().empty());

@@ -43,6 +43,7 @@ struct CommonOptions {
 
 struct DispenseOptions {
   double target_mg = 0;
+  std::optional<double> tolerance_mg;
   std::string strategy = "gpr";
   bool json = false;
   int train_trials = kDefaultTrainingTrials;
@@ -210,9 +211,10 @@ void train(const CellBackends& backends, const CellConfig& config, const CommonO
 }
 
 void print_summary(const DispenseResult& r) {
-  std::printf("%s case, strategy %s: dispensed %.2f mg for %.1f mg (error %+.2f mg, %s)\n",
+  std::printf("%s case, strategy %s: dispensed %.2f mg for %.1f mg (error %+.2f mg, %s +/- %g mg)\n",
               to_string(r.dispense_case), to_string(r.strategy), r.dispensed_mg, r.target_mg,
-              r.error_mg, r.within_tolerance ? "within tolerance" : "OUTSIDE tolerance");
+              r.error_mg, r.within_tolerance ? "within tolerance" : "OUTSIDE tolerance",
+              r.tolerance_mg);
   if (r.true_dispensed_mg)
     std::printf("  simulated world: %.3f mg arrived in the target container\n",
                 *r.true_dispensed_mg);
@@ -236,6 +238,7 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
   if (!(d.target_mg >= config.limits.min_target_mg && d.target_mg <= config.limits.max_target_mg))
     throw UsageError(fmt::format("target {} mg is outside {}-{} mg", d.target_mg,
                                  config.limits.min_target_mg, config.limits.max_target_mg));
+  const double tolerance_mg = resolve_tolerance_mg(d.tolerance_mg, config, "--tolerance-mg");
   if (d.train_trials < 1) throw UsageError("--train-trials must be at least 1");
   Operation op("dispense", o, config, d.json);
   store::TrialStore store = open_store(o);
@@ -280,7 +283,8 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
     StopGuard guard(session->clock());
     try {
       result = dispense_refereed(*session, ports, cell, store,
-                                 DispenseRequest{d.target_mg, strategy}, {}, progress);
+                                 DispenseRequest{d.target_mg, strategy, tolerance_mg}, {},
+                                 progress);
     } catch (const Aborted& e) {
       const auto all = store.dispenses();
       for (auto it = all.rbegin(); it != all.rend(); ++it) {
@@ -452,7 +456,10 @@ void add_supervisor_commands(CLI::App& app, CellBackends backends) {
     auto d = std::make_shared<DispenseOptions>();
     CLI::App* cmd = app.add_subcommand(
         "dispense", "Dispense a target mass into the target container (the main job)");
-    cmd->add_option("--target", d->target_mg, "Target mass, mg (20-200 by default)")->required();
+    cmd->add_option("--target", d->target_mg, "Target mass, mg (5-200 by default)")->required();
+    cmd->add_option("--tolerance-mg", d->tolerance_mg,
+                    "+/- around the target that counts as a hit, mg (0.2-5; default: the cell "
+                    "file's tolerance_mg, 1 on the built-in simulated cell)");
     cmd->add_option("--strategy", d->strategy,
                     "gpr (default), baseline, baseline-saturate, gpr-no-pour, or oracle (simulated "
                     "cell only); see docs/evaluation.md");

@@ -45,6 +45,7 @@ struct BenchOptionsCli {
   bool list_mismatches = false;
   int jobs = 1;
   std::optional<double> baseline_pile_score;
+  std::optional<double> tolerance_mg;
 };
 
 /// A store file and its strategies' lanes, removed when the bench ends (no --store and no
@@ -110,6 +111,8 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   }
   if (o.suite.empty()) throw UsageError("--suite is required (or --list-mismatches)");
   if (is_queue_suite(o.suite)) {
+    if (o.tolerance_mg)
+      throw UsageError("--tolerance-mg: the queue suite's jobs use the cell's tolerance");
     const auto strategies = parse_strategies(o.strategies == "gpr,baseline" ? "gpr" : o.strategies);
     if (strategies.size() != 1) throw UsageError("--suite queue:N runs one --strategy");
     if (o.train_trials < 1) throw UsageError("--train-trials must be at least 1");
@@ -146,6 +149,8 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   options.seeds = o.seeds;
   if (o.train_trials < 1) throw UsageError("--train-trials must be at least 1");
   const supervisor::CellConfig config = load_simulated_cell(o.cell_file);
+  const double tolerance_mg =
+      supervisor::resolve_tolerance_mg(o.tolerance_mg, config, "--tolerance-mg");
   for (const auto& r : suite) {
     if (r.target_mg < config.limits.min_target_mg || r.target_mg > config.limits.max_target_mg)
       throw UsageError(fmt::format("suite request {}: target {} mg is outside the cell's {}-{} mg",
@@ -182,6 +187,7 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   ro.train_seed = o.train_seed;
   ro.mismatches = mismatches;
   if (o.baseline_pile_score) ro.settings.baseline_pile_score = *o.baseline_pile_score;
+  ro.tolerance_mg = tolerance_mg;
   if (!out_dir.empty()) {
     ro.lanes_dir = out_dir / "lanes";
   } else if (!temporary.path.empty()) {
@@ -223,6 +229,7 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
       {"train_seed", o.train_seed},
       {"trained_cycles", runner.trained_cycles()},
       {"baseline_pile_score", ro.settings.baseline_pile_score},
+      {"tolerance_mg", tolerance_mg},
   };
   for (Strategy s : options.strategies) described["strategies"].push_back(supervisor::to_string(s));
   const std::string inputs_json = described.dump();
@@ -236,6 +243,7 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
     ReportInputs inputs;
     inputs.suite_name = o.suite;
     inputs.cell = runner.cell();
+    inputs.cell.tolerance_mg = tolerance_mg;  // the requests' (the report names it)
     inputs.paper_suite = o.suite == "paper";
     inputs.mismatches = mismatches;
     inputs.inputs_json = inputs_json;
@@ -422,8 +430,11 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
   cmd->add_option("--suite", o->suite,
                   "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3), "
                   "random:N[:SEED], heldout:N (the held-out suite), tuning:N[:SEED], "
-                  "thin:N[:SEED] (thin sources: 100-200 mg from 1000-1400 mg) or queue:N (N "
-                  "vials through the dosing server, one strategy: doses per hour)");
+                  "thin:N[:SEED] (thin sources: 100-200 mg from 1000-1400 mg), small:N[:SEED] "
+                  "(small targets: 5-20 mg) or queue:N (N vials through the dosing server, one "
+                  "strategy: doses per hour)");
+  cmd->add_option("--tolerance-mg", o->tolerance_mg,
+                  "Every request's +/- tolerance, mg (0.2-5; default: the cell's tolerance_mg)");
   cmd->add_option("--strategy", o->strategies,
                   "Comma-separated strategies: gpr, baseline, baseline-saturate, gpr-no-pour, "
                   "oracle, or all (default gpr,baseline); each runs on its own copy of the store");

@@ -20,6 +20,8 @@ const char* to_string(SeedStream s) {
       return "heldout";
     case SeedStream::thin:
       return "thin";
+    case SeedStream::small:
+      return "small";
   }
   return "?";
 }

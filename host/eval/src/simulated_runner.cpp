@@ -173,7 +173,8 @@ DispenseResult SimulatedRunner::run(const BenchRequest& request, Strategy strate
     ports.pour_model = &l.models->pour();
   }
   return supervisor::dispense_refereed(*session, ports, session->config(), l.store,
-                                       supervisor::DispenseRequest{request.target_mg, strategy},
+                                       supervisor::DispenseRequest{request.target_mg, strategy,
+                                                                   options_.tolerance_mg},
                                        options_.settings);
 }
 

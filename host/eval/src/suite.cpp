@@ -98,7 +98,9 @@ const std::vector<PaperResult>& paper_results() {
 
 namespace {
 
-std::vector<BenchRequest> drawn_suite(SeedStream stream, int n, std::uint64_t seed) {
+/// Targets uniform in [min_target_mg, max_target_mg].
+std::vector<BenchRequest> drawn_suite(SeedStream stream, int n, std::uint64_t seed,
+                                      double min_target_mg = 20.0, double max_target_mg = 200.0) {
   if (n < 1 || n > 100000)
     throw UsageError(fmt::format("{} suite: {} requests: must be 1..100000", to_string(stream), n));
   (void)world_seed(stream, seed, 0);  // refuses a seed out of the stream's range
@@ -107,7 +109,7 @@ std::vector<BenchRequest> drawn_suite(SeedStream stream, int n, std::uint64_t se
   const std::uint64_t mix =
       stream == SeedStream::random ? 0 : static_cast<std::uint64_t>(stream) * 0xD1B54A32D192ED03ULL;
   std::mt19937_64 rng((seed * 0x9E3779B97F4A7C15ULL + 11) ^ mix);
-  std::uniform_real_distribution<double> target(20.0, 200.0);
+  std::uniform_real_distribution<double> target(min_target_mg, max_target_mg);
   std::uniform_real_distribution<double> edge(1000.0, 3000.0);
   std::uniform_real_distribution<double> regular(3000.0, 3500.0);
   std::vector<BenchRequest> suite;
@@ -137,6 +139,10 @@ std::vector<BenchRequest> thin_suite(int n, std::uint64_t seed) {
     suite.push_back({i, t, c, world_seed(SeedStream::thin, seed, static_cast<std::uint64_t>(i))});
   }
   return suite;
+}
+
+std::vector<BenchRequest> small_suite(int n, std::uint64_t seed) {
+  return drawn_suite(SeedStream::small, n, seed, 5.0, 20.0);
 }
 
 std::vector<BenchRequest> random_suite(int n, std::uint64_t seed) {
@@ -212,7 +218,7 @@ std::vector<BenchRequest> parse_suite_csv(const std::string& text, const std::st
 std::vector<BenchRequest> load_suite(const std::string& spec) {
   if (spec == "paper") return paper_suite();
   // NAME:N[:SEED] for the drawn suites.
-  for (const char* name : {"random", "heldout", "tuning", "thin"}) {
+  for (const char* name : {"random", "heldout", "tuning", "thin", "small"}) {
     const std::string prefix = std::string(name) + ":";
     if (spec.rfind(prefix, 0) != 0) continue;
     const std::string rest = spec.substr(prefix.size());
@@ -231,13 +237,14 @@ std::vector<BenchRequest> load_suite(const std::string& spec) {
     }
     const std::uint64_t seed = parse_seed(seed_text, "--suite " + spec + " seed");
     if (prefix == "thin:") return thin_suite(n, seed);
+    if (prefix == "small:") return small_suite(n, seed);
     return prefix == "random:" ? random_suite(n, seed) : tuning_suite(n, seed);
   }
   std::ifstream file(spec);
   if (!file)
     throw UsageError(
         fmt::format("--suite {}: cannot read the file (expected a CSV file, 'paper', 'random:N', "
-                    "'heldout:N', 'tuning:N' or 'thin:N')",
+                    "'heldout:N', 'tuning:N', 'thin:N' or 'small:N')",
                     spec));
   std::stringstream text;
   text << file.rdbuf();

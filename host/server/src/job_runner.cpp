@@ -253,10 +253,10 @@ void JobRunner::run_job(store::Job job) {
       needs_reset_ = false;
     }
     set_phase("assess");
-    supervisor::CellConfig cell = session_->config();
-    cell.tolerance_mg = job.tolerance_mg;
-    const supervisor::DispenseRequest request{job.target_mg,
-                                              supervisor::strategy_from_string(job.strategy)};
+    const supervisor::CellConfig cell = session_->config();
+    // The job's tolerance drives the dispense (its rules, plans and shakes) and its record.
+    const supervisor::DispenseRequest request{
+        job.target_mg, supervisor::strategy_from_string(job.strategy), job.tolerance_mg};
     const supervisor::DispenseResult r = supervisor::dispense_refereed(
         *session_, ports, cell, *store_, request, {}, [&](const std::string& line) {
           stop_.check();

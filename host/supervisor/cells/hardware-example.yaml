@@ -58,14 +58,14 @@ scale:                       # optional (default board): what weighs the source 
                              # {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600} (baud optional, default 9600) or
                              # {kind: mt-sics, tcp: HOST:PORT}; the board still drives the vibration motor
 limits:
-  min_target_mg: 20          # mg: smallest dose granular dispense accepts
+  min_target_mg: 5           # mg: smallest dose granular dispense accepts
   max_target_mg: 200         # mg: largest dose (at most 1000)
   edge_case_below_mg: 3000   # mg: below this mass in the source, it is an edge case (pile building first)
   reserve_mg: 300            # mg: the source must hold the target plus this, else the dispense is refused
   max_scoops: 30             # per dispense, then a cell fault
   max_pile_strokes: 12       # per scoop (0: never build piles)
   max_shakes: 400            # per dispense, then a cell fault
-tolerance_mg: 1              # mg: +/- around the target that counts as a hit
+tolerance_mg: 1              # mg: +/- around the target that counts as a hit (0.2..5; --tolerance-mg overrides)
 keep_out:                    # optional: boxes in the base frame (mm) that no planned motion may enter (flange, tool and scoop checked along every trajectory)
   - name: "shelf"            # a label the refusal names: here a shelf right of the robot
     min_mm: [100, -450, 0]  # mm, base frame: the box's lowest corner (x, y, z); measure with the scoop's tip jogged to the object's corners

@@ -47,11 +47,11 @@ scale:                       # optional: what weighs the source container
   #   scale: {kind: mt-sics, device: /dev/ttyUSB0, baud: 9600}   (baud optional, default 9600)
   #   scale: {kind: mt-sics, tcp: 192.168.1.50:4001}
 limits:
-  min_target_mg: 20
+  min_target_mg: 5
   max_target_mg: 200
   edge_case_below_mg: 3000   # below this source mass: edge case (pile building)
   reserve_mg: 300            # the source must hold target + reserve
   max_scoops: 30             # per dispense, then a cell fault (later scoops take fresh bands)
   max_pile_strokes: 12       # per scoop
   max_shakes: 400            # per dispense, then a cell fault
-tolerance_mg: 1              # +/- around the target
+tolerance_mg: 1              # +/- around the target (0.2..5); a request may name its own

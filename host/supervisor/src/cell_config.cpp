@@ -326,6 +326,16 @@ ContainerGeometry read_container(MapReader m) {
 
 }  // namespace
 
+double resolve_tolerance_mg(std::optional<double> requested, const CellConfig& cell,
+                            const std::string& option) {
+  if (!requested) return cell.tolerance_mg;
+  if (!(std::isfinite(*requested) && *requested >= kMinToleranceMg &&
+        *requested <= kMaxToleranceMg))
+    throw UsageError(fmt::format("{} {}: must be in {}..{} mg", option, *requested,
+                                 kMinToleranceMg, kMaxToleranceMg));
+  return *requested;
+}
+
 CellConfig builtin_simulated_cell() {
   CellConfig c;
   c.name = "simulated";
@@ -337,7 +347,7 @@ CellConfig builtin_simulated_cell() {
   c.can = {"mem:cell", 1};
   c.robot = {"127.0.0.1", 6510};
   c.camera = {"sim", 640, 480, {320.0, 240.0}, 32.5 / 200.0, 0.0, 0, std::nullopt};
-  c.limits = {20.0, 200.0, 3000.0, 300.0, 30, 12, 400};
+  c.limits = {5.0, 200.0, 3000.0, 300.0, 30, 12, 400};
   c.tolerance_mg = 1.0;
   return c;
 }
@@ -446,6 +456,8 @@ CellConfig parse_cell_yaml(const std::string& text, const std::string& origin) {
   }
   if (top.has("scale")) c.scale = read_scale(top.map("scale"), c.kind == "hardware");
   c.tolerance_mg = top.positive("tolerance_mg");
+  if (!(c.tolerance_mg >= kMinToleranceMg && c.tolerance_mg <= kMaxToleranceMg))
+    top.fail(fmt::format("tolerance_mg must be in {}..{} mg", kMinToleranceMg, kMaxToleranceMg));
   if (top.has("keep_out")) c.keep_out = read_keep_out(top.get("keep_out"), origin);
   if (top.has("target_positions_mm")) c.target_positions_mm = read_rack(top);
   top.finish();

@@ -4,25 +4,40 @@
 
 namespace granular::supervisor {
 
-FineTuner::FineTuner(const SupervisorSettings& settings, double start_tilt_deg)
+FineTuner::FineTuner(const SupervisorSettings& settings, double start_tilt_deg,
+                     double tolerance_mg)
     : settings_(settings),
       tilt_deg_(
-          std::clamp(start_tilt_deg, settings.shake_tilt_min_deg, settings.shake_tilt_max_deg)) {}
+          std::clamp(start_tilt_deg, settings.shake_tilt_min_deg, settings.shake_tilt_max_deg)),
+      tolerance_mg_(tolerance_mg) {}
 
 double FineTuner::aim_mg(double excess_mg) const {
   return std::clamp(settings_.shake_aim_fraction_of_excess * excess_mg, settings_.shake_min_aim_mg,
                     settings_.shake_max_removal_mg);
 }
 
-ShakeCommand FineTuner::next(double /*excess_mg*/) const {
-  return ShakeCommand{tilt_deg_, settings_.shake_duty, settings_.shake_hold};
+ShakeCommand FineTuner::next(double excess_mg) const {
+  const SupervisorSettings& s = settings_;
+  double fraction = 1.0;
+  if (full_hold_removal_mg_ && *full_hold_removal_mg_ > 0.0) {
+    // The room above the re-scoop line; a shake expected to take more than its share of it
+    // is held for less time (what falls grows about with the hold).
+    const double room_mg = excess_mg + s.low_fraction_of_tolerance * tolerance_mg_;
+    fraction = std::clamp(s.shake_room_fraction * room_mg / *full_hold_removal_mg_,
+                          s.shake_min_hold_fraction, 1.0);
+  }
+  const auto hold = std::chrono::duration_cast<Nanoseconds>(s.shake_hold * fraction);
+  return ShakeCommand{tilt_deg_, s.shake_duty, hold};
 }
 
-void FineTuner::observe(double excess_before_mg, double removed_mg, double tolerance_mg) {
+void FineTuner::observe(double excess_before_mg, double removed_mg, const ShakeCommand& command) {
   const double aim = aim_mg(excess_before_mg);
   const double step = settings_.shake_tilt_step_deg;
   const SupervisorSettings& s = settings_;
-  if (removed_mg > excess_before_mg + s.shake_too_much_fraction_of_tolerance * tolerance_mg ||
+  if (removed_mg > 0.0 && command.hold.count() > 0)
+    full_hold_removal_mg_ = removed_mg * std::chrono::duration<double>(s.shake_hold).count() /
+                            std::chrono::duration<double>(command.hold).count();
+  if (removed_mg > excess_before_mg + s.shake_too_much_fraction_of_tolerance * tolerance_mg_ ||
       removed_mg > s.shake_too_much_fraction_of_aim * aim) {
     tilt_deg_ -= step;  // too much fell: back off
   } else if (removed_mg < s.shake_nothing_fraction_of_aim * aim) {

@@ -24,9 +24,11 @@ const char* to_string(DispenseCase c) {
 }
 
 struct Supervisor::Run {
-  Run(const Clock& clock, const DispenseRequest& r, const SupervisorSettings& s, double tilt)
-      : request(r), timer(clock), tuner(s, tilt) {}
+  Run(const Clock& clock, const DispenseRequest& r, double tol, const SupervisorSettings& s,
+      double tilt)
+      : request(r), tolerance_mg(tol), timer(clock), tuner(s, tilt, tol) {}
   DispenseRequest request;
+  double tolerance_mg;  ///< the request's, else the cell's
   DispenseResult result;
   PhaseTimer timer;
   FineTuner tuner;
@@ -123,6 +125,7 @@ double Supervisor::check_request(const DispenseRequest& request) {
       request.target_mg > limits.max_target_mg)
     throw UsageError(fmt::format("target {} mg is outside {}-{} mg", request.target_mg,
                                  limits.min_target_mg, limits.max_target_mg));
+  (void)resolve_tolerance_mg(request.tolerance_mg, cell_, "tolerance");
   if (reads_truth(request.strategy) && ports_.truth == nullptr)
     throw UsageError("the oracle strategy needs the simulated cell (it reads the world's truth)");
   if (uses_models(request.strategy) &&
@@ -219,6 +222,7 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
   // Range checks first (nothing moves), then the recovery of a crashed dispense, then the
   // source check on a settled reading.
   const auto& limits = cell_.limits;
+  const double tol = resolve_tolerance_mg(request.tolerance_mg, cell_, "tolerance");
   if (!std::isfinite(request.target_mg) || request.target_mg < limits.min_target_mg ||
       request.target_mg > limits.max_target_mg)
     (void)check_request(request);  // throws the range error
@@ -226,14 +230,14 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     progress(fmt::format("recovered {} unfinished dispense(s)", recovered));
   const double source_mg = check_request(request);
 
-  Run run(clock_, request, settings_, start_tilt_deg());
+  Run run(clock_, request, tol, settings_, start_tilt_deg());
   run.progress = progress;
   run.reference_mg = source_mg;
-  run.low_mg = request.target_mg - settings_.low_fraction_of_tolerance * cell_.tolerance_mg;
-  run.stop_mg = request.target_mg + settings_.stop_above_fraction * cell_.tolerance_mg;
+  run.low_mg = request.target_mg - settings_.low_fraction_of_tolerance * tol;
+  run.stop_mg = request.target_mg + settings_.stop_above_fraction * tol;
   DispenseResult& r = run.result;
   r.target_mg = request.target_mg;
-  r.tolerance_mg = cell_.tolerance_mg;
+  r.tolerance_mg = tol;
   r.source_mg = source_mg;
   r.strategy = request.strategy;
 
@@ -257,13 +261,14 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     bool edge = source_mg < limits.edge_case_below_mg;
     if (!edge && ports_.scoop_model && ports_.scoop_model->ready()) {
       const Prediction here = ports_.scoop_model->predict(run.scene->score, source_mg);
-      edge = here.mean_mg < request.target_mg + cell_.tolerance_mg;  // too spread to scoop it
+      edge = here.mean_mg < request.target_mg + tol;  // too spread to scoop it
     }
     r.dispense_case = edge ? DispenseCase::edge : DispenseCase::regular;
     run.allow_pile = edge;
-    run.say(fmt::format("{} case: {:.1f} mg in the source, score {:.2f}; target {} mg ({})",
-                        to_string(r.dispense_case), source_mg, run.scene->score, request.target_mg,
-                        to_string(request.strategy)));
+    run.say(fmt::format(
+        "{} case: {:.1f} mg in the source, score {:.2f}; target {} +/- {} mg ({})",
+        to_string(r.dispense_case), source_mg, run.scene->score, request.target_mg, tol,
+        to_string(request.strategy)));
 
     pile_and_scoop(run, run.allow_pile);
     consolidate(run);
@@ -346,16 +351,16 @@ void Supervisor::give_up_without_scoops_left(const Run& run) const {
 }
 
 bool Supervisor::scoop_counts_empty(const Run& run) const {
-  return run.inscoop_mg < settings_.empty_scoop_fraction_of_tolerance * cell_.tolerance_mg;
+  return run.inscoop_mg < settings_.empty_scoop_fraction_of_tolerance * run.tolerance_mg;
 }
 
 bool Supervisor::scoop_holds_material(const Run& run) const {
-  return run.inscoop_mg > settings_.empty_scoop_fraction_of_tolerance * cell_.tolerance_mg;
+  return run.inscoop_mg > settings_.empty_scoop_fraction_of_tolerance * run.tolerance_mg;
 }
 
 double Supervisor::score_to_build(Run& run, double container_mg, bool allow_pile) {
   const DispenseResult& r = run.result;
-  const double tol = cell_.tolerance_mg;
+  const double tol = run.tolerance_mg;
   const double needed_mg = run.owed_mg() - run.inscoop_mg;
 
   // How gathered must the material be? gpr, gpr-no-pour, oracle: the score the scoop model's
@@ -401,7 +406,7 @@ void Supervisor::build_pile(Run& run, double container_mg, double score_needed) 
   auto enough = [&] {
     if (by_prediction)
       return pile_is_enough(ports_.scoop_model->predict(run.scene->score, container_mg),
-                            needed_mg + cell_.tolerance_mg);
+                            needed_mg + run.tolerance_mg);
     return run.scene->score >= score_needed;
   };
   while (!enough() && strokes < cell_.limits.max_pile_strokes &&
@@ -464,7 +469,7 @@ void Supervisor::scoop_once(Run& run, double container_mg) {
 
 std::optional<Supervisor::Stall> Supervisor::stalled(const Run& run) const {
   const DispenseResult& r = run.result;
-  const double tol = cell_.tolerance_mg;
+  const double tol = run.tolerance_mg;
   const double missing_mg = run.owed_mg() - run.inscoop_mg;
   // Stalled: at the recent re-scoops' average gain since the pile was built, the scoops
   // left cannot make up what is missing. The average of a few, not the last gain: a thin
@@ -570,7 +575,7 @@ void Supervisor::consolidate(Run& run) {
 
 void Supervisor::adjust(Run& run) {
   DispenseResult& r = run.result;
-  const double tol = cell_.tolerance_mg;
+  const double tol = run.tolerance_mg;
   int pours_since_scoop = 0;
   for (;;) {
     run.timer.enter(Phase::adjust);
@@ -633,7 +638,7 @@ void Supervisor::adjust(Run& run) {
                .duration_ms = std::chrono::duration<double, std::milli>(cmd.hold).count(),
                .inscoop_mg = before,
                .removed_mg = removed});
-    run.tuner.observe(excess, removed, tol);
+    run.tuner.observe(excess, removed, cmd);
     run.say(fmt::format("shake {} at {:.1f} deg: removed {:.2f} mg, {:.2f} mg in the scoop",
                         r.shakes, cmd.tilt_deg, removed, run.inscoop_mg));
   }
@@ -641,7 +646,7 @@ void Supervisor::adjust(Run& run) {
 
 void Supervisor::transfer(Run& run) {
   DispenseResult& r = run.result;
-  const double tol = cell_.tolerance_mg;
+  const double tol = run.tolerance_mg;
   run.timer.enter(Phase::transfer);
   run.transferring = true;
   // The result is the settled in-scoop amount by the scale, for every strategy (with the

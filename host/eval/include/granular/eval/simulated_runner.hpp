@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,8 @@ struct SimulatedRunnerOptions {
   int train_trials = 100;                   ///< training cycles when the models are not ready
   std::uint64_t train_seed = 1;             ///< seeds the training cycles' worlds (training stream)
   supervisor::SupervisorSettings settings;  ///< every strategy's supervisor settings
+  /// Every request's tolerance (`granular bench --tolerance-mg`); empty: the cell's.
+  std::optional<double> tolerance_mg;
   /// World mismatches (names of CellBackends::mismatches): world settings only.
   std::vector<std::string> mismatches;
 };

@@ -6,8 +6,9 @@
 // columns ignored, blank lines and lines starting with '#' skipped), from the paper's
 // Table 3 (`paper`), or is drawn at random: `random:N[:SEED]` (development and CI runs),
 // `heldout:N` (the held-out suite: a seed stream no test and no tuning uses) and
-// `tuning:N[:SEED]` (worlds for tuning the baselines) and `thin:N[:SEED]` (thin sources). Each has
-// its own seed stream (seed_streams.hpp), as do the training cycles.
+// `tuning:N[:SEED]` (worlds for tuning the baselines), `thin:N[:SEED]` (thin sources) and
+// `small:N[:SEED]` (small targets). Each has its own seed stream (seed_streams.hpp), as do the
+// training cycles.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -48,6 +49,10 @@ struct PaperResult {
 /// 1000-1400 mg (every one an edge case: the material spread thin, a pile to build), world
 /// seeds from the thin stream. Reproducible; throws granular::UsageError as random_suite.
 [[nodiscard]] std::vector<BenchRequest> thin_suite(int n, std::uint64_t seed);
+/// The small-target suite: `n` requests with targets uniform 5-20 mg from sources drawn as
+/// random_suite draws them (1000-3000 mg, one in five 3000-3500 mg), world seeds from the
+/// small stream. Reproducible; throws granular::UsageError as random_suite.
+[[nodiscard]] std::vector<BenchRequest> small_suite(int n, std::uint64_t seed);
 /// Parses suite CSV text. `origin` names the file in messages. Throws granular::UsageError
 /// naming the file, line and column: missing header column, a value that is not a number,
 /// not finite, not > 0, a seed that is not a non-negative integer, a row with too few
@@ -55,8 +60,8 @@ struct PaperResult {
 [[nodiscard]] std::vector<BenchRequest> parse_suite_csv(const std::string& text,
                                                         const std::string& origin);
 
-/// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]`, `thin:N[:SEED]` or the path of a CSV
-/// file. Throws granular::UsageError for a file that cannot be read or parsed, or a malformed
+/// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]`, `thin:N[:SEED]`,
+/// `small:N[:SEED]` or the path of a CSV file. Throws granular::UsageError for a file that cannot be read or parsed, or a malformed
 /// random spec.
 [[nodiscard]] std::vector<BenchRequest> load_suite(const std::string& spec);
 

@@ -39,9 +39,10 @@ struct ServeOptions {
   std::filesystem::path web_dir;
 };
 
-/// The job request's limits (the cell's target range comes from the cell file).
-inline constexpr double kMinToleranceMg = 0.1;
-inline constexpr double kMaxToleranceMg = 10.0;
+/// The job request's limits (the cell's target range comes from the cell file; the
+/// tolerance's range is the one every request has, supervisor::kMinToleranceMg..kMaxToleranceMg).
+inline constexpr double kMinToleranceMg = supervisor::kMinToleranceMg;
+inline constexpr double kMaxToleranceMg = supervisor::kMaxToleranceMg;
 inline constexpr std::size_t kMaxSampleIdLength = 64;
 inline constexpr std::size_t kMaxTextLength = 128;  ///< operator, lot
 inline constexpr std::size_t kMaxBodyBytes = std::size_t{64} * 1024;

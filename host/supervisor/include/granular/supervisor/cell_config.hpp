@@ -140,6 +140,8 @@ struct CellConfig {
   CameraConfig camera;
   ScaleConfig scale;
   LimitsConfig limits;
+  /// +/- around the target that counts as a hit, unless a request names its own
+  /// (DispenseRequest::tolerance_mg); within kMinToleranceMg..kMaxToleranceMg.
   double tolerance_mg = 0;
   std::vector<KeepOutBox> keep_out;  ///< optional `keep_out` boxes (none by default)
   /// The rack: floor centres (base frame, mm) of further target containers, each of the
@@ -161,13 +163,25 @@ struct CellConfig {
   [[nodiscard]] bool simulated() const { return kind == "simulated"; }
 };
 
+/// The range of a tolerance, mg: the cell file's and a request's (`--tolerance-mg`, the job
+/// API's `tolerance_mg`). Under 0.2 mg the scale's 0.1 mg settled value leaves the shakes no
+/// band to stop in; over 5 mg the paper's fine-tuning thresholds no longer hold.
+inline constexpr double kMinToleranceMg = 0.2;
+inline constexpr double kMaxToleranceMg = 5.0;
+
+/// The tolerance a request dispenses to: `requested` if given, else the cell's. Throws
+/// granular::UsageError naming `option` (e.g. "--tolerance-mg 0.1: must be in 0.2..5 mg")
+/// when it is not finite or outside kMinToleranceMg..kMaxToleranceMg.
+[[nodiscard]] double resolve_tolerance_mg(std::optional<double> requested, const CellConfig& cell,
+                                          const std::string& option = "--tolerance-mg");
+
 /// The built-in simulated cell: the defaults of docs/conventions.md, material silica sand.
 [[nodiscard]] CellConfig builtin_simulated_cell();
 
 /// Parses a cell file's text. Every key of the schema is required (except the robot's
 /// optional ones, which keep their defaults) and no other key is allowed; values are
 /// checked (positive sizes, node id 0..15, port 1..65535, a target range inside 0..1000 mg,
-/// tolerance > 0; the optional `scale` section: kind board or mt-sics, mt-sics with exactly
+/// tolerance in kMinToleranceMg..kMaxToleranceMg; the optional `scale` section: kind board or mt-sics, mt-sics with exactly
 /// one of device (with an optional standard baud rate) or tcp HOST:PORT, only on a hardware
 /// cell). `origin` names the file in messages.
 /// Throws granular::UsageError naming the file and the key (e.g. "cell file c.yaml: missing

@@ -6,6 +6,13 @@
 // would take the scoop under target - tolerance) and moves the tilt by one step after each
 // shake: up when almost nothing fell, down when too much did. Material-agnostic: it finds
 // the tilt of the present material and fill level by feedback. Both strategies use it.
+//
+// Near the target a shake is made shorter (its hold, down to shake_min_hold_fraction of
+// shake_hold) so that what it is expected to remove, by the last shake's removal per unit of
+// hold, stays within shake_room_fraction of the room left above the re-scoop line (target -
+// low_fraction_of_tolerance x tolerance): at a tight tolerance the last shakes are small.
+#include <optional>
+
 #include "granular/supervisor/settings.hpp"
 
 namespace granular::supervisor {
@@ -18,12 +25,13 @@ struct ShakeCommand {
 
 class FineTuner {
  public:
-  /// `start_tilt_deg` is clamped to the settings' tilt range.
-  FineTuner(const SupervisorSettings& settings, double start_tilt_deg);
+  /// `start_tilt_deg` is clamped to the settings' tilt range; `tolerance_mg` is the
+  /// dispense's (> 0).
+  FineTuner(const SupervisorSettings& settings, double start_tilt_deg, double tolerance_mg);
   /// The next shake for `excess_mg` (in-scoop minus target, > 0).
   [[nodiscard]] ShakeCommand next(double excess_mg) const;
-  /// Feedback: the last shake, commanded at `excess_before_mg`, removed `removed_mg`.
-  void observe(double excess_before_mg, double removed_mg, double tolerance_mg);
+  /// Feedback: the last shake, `command` at `excess_before_mg`, removed `removed_mg`.
+  void observe(double excess_before_mg, double removed_mg, const ShakeCommand& command);
   [[nodiscard]] double tilt_deg() const { return tilt_deg_; }
   /// What a shake at `excess_mg` aims to remove.
   [[nodiscard]] double aim_mg(double excess_mg) const;
@@ -31,6 +39,10 @@ class FineTuner {
  private:
   SupervisorSettings settings_;
   double tilt_deg_;
+  double tolerance_mg_;
+  /// What the last shake that removed anything would have removed at the full hold, mg
+  /// (empty before one did).
+  std::optional<double> full_hold_removal_mg_;
 };
 
 }  // namespace granular::supervisor

@@ -38,6 +38,12 @@ struct SupervisorSettings {
   double shake_tilt_max_deg = 70.0;
   double shake_tilt_step_deg = 1.5;
   double shake_max_removal_mg = 3.0;  ///< the most one shake aims to remove
+  /// Near the target a shake's hold shrinks so that it is expected to remove at most this
+  /// fraction of the room above the re-scoop line (excess + low_fraction_of_tolerance x
+  /// tolerance), judged by the last shake's removal per hold; never under
+  /// shake_min_hold_fraction of shake_hold.
+  double shake_room_fraction = 0.5;
+  double shake_min_hold_fraction = 0.25;
   double shake_min_aim_mg = 0.05;     ///< the least one shake aims to remove
   /// A shake aims to remove this fraction of the excess (within the two bounds above).
   double shake_aim_fraction_of_excess = 0.5;

@@ -19,8 +19,16 @@
 namespace granular::supervisor {
 
 struct DispenseRequest {
+  DispenseRequest() = default;
+  DispenseRequest(double target, Strategy s = Strategy::gpr,
+                  std::optional<double> tolerance = std::nullopt)
+      : target_mg(target), strategy(s), tolerance_mg(tolerance) {}
   double target_mg = 0.0;
   Strategy strategy = Strategy::gpr;
+  /// +/- around the target that counts as a hit; empty: the cell's (CellConfig::tolerance_mg).
+  /// It drives the whole dispense: the re-scoop and stop rules, the scoop and pour plans and
+  /// the shakes' size. Within kMinToleranceMg..kMaxToleranceMg.
+  std::optional<double> tolerance_mg;
 };
 
 enum class DispenseCase { edge, regular };
@@ -74,7 +82,8 @@ class Supervisor {
 
   /// Checks the request against the cell's limits and the source's contents (reads the
   /// scale only; nothing moves). Returns the settled source mass.
-  /// Throws granular::UsageError: target outside the limits, more than the source holds
+  /// Throws granular::UsageError: target outside the limits, a tolerance outside
+  /// kMinToleranceMg..kMaxToleranceMg, more than the source holds
   /// minus the reserve, oracle without a truth probe, gpr/oracle without ready models.
   double check_request(const DispenseRequest& request);
 
