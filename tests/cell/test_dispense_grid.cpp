@@ -3,6 +3,9 @@
 // training store (tests/cell/CMakeLists.txt), every result within +/-1 mg by the world's
 // truth.
 //
+// Tighter and smaller (TightGrid): +/-0.5 mg requests, 5 mg and 10 mg among them, land within
+// +/-0.5 mg by the world's truth, with the same store.
+//
 // The two thin-source cases (200 mg and 120 mg from 1000 mg, a layer about 0.2 mm thick)
 // are in: the blade cuts to a grain above the floor, strokes gather toward one pile point
 // fixed by the first view and end short of it, and the scoop ends there.
@@ -28,7 +31,9 @@ struct GridCase {
   std::uint64_t seed;
 };
 
-class DispenseGrid : public testing::TestWithParam<GridCase> {
+/// The shared store and models of both grids (SetUpTestSuite of each).
+template <typename Case>
+class StoreFixture : public testing::TestWithParam<Case> {
  protected:
   static void SetUpTestSuite() {
     path_ = fs::temp_directory_path() / ("granular-grid-" + std::to_string(::getpid()) + ".sqlite");
@@ -61,7 +66,46 @@ class DispenseGrid : public testing::TestWithParam<GridCase> {
   static inline gsv::ModelSet* models_ = nullptr;
 };
 
+using DispenseGrid = StoreFixture<GridCase>;
+
+struct TightCase {
+  double target_mg, source_mg;
+  std::uint64_t seed;
+  double tolerance_mg;
+};
+using TightGrid = StoreFixture<TightCase>;
+
 }  // namespace
+
+TEST_P(TightGrid, GprResultIsWithinTheRequestsToleranceByTheWorldsTruth) {
+  const TightCase g = GetParam();
+  ASSERT_TRUE(models_->scoop().ready());
+  ASSERT_TRUE(models_->pour().ready());
+  gsv::SimulatedCellOptions o;
+  o.container_mg = g.source_mg;
+  o.seed = g.seed;
+  granular::cell::SimulatedCell cell(gsv::builtin_simulated_cell(), o);
+  ASSERT_DOUBLE_EQ(cell.config().tolerance_mg, 1.0);  // the request's tolerance, not the cell's
+  gsv::CellPorts ports = cell.ports();
+  ports.scoop_model = &models_->scoop();
+  ports.pour_model = &models_->pour();
+  const gsv::DispenseResult r = gsv::dispense_refereed(
+      cell, ports, cell.config(), *store_, {g.target_mg, gsv::Strategy::gpr, g.tolerance_mg});
+  ASSERT_TRUE(r.true_dispensed_mg.has_value());
+  EXPECT_DOUBLE_EQ(r.tolerance_mg, g.tolerance_mg);
+  EXPECT_NEAR(*r.true_dispensed_mg, g.target_mg, g.tolerance_mg) << gsv::to_json(r);
+  EXPECT_TRUE(r.within_tolerance) << r.message;
+  // The store's record carries the request's tolerance.
+  const auto dispenses = store_->dispenses();
+  ASSERT_FALSE(dispenses.empty());
+  EXPECT_EQ(dispenses.back().id, r.dispense_id);
+  EXPECT_DOUBLE_EQ(dispenses.back().tolerance_mg, g.tolerance_mg);
+}
+
+INSTANTIATE_TEST_SUITE_P(SmallTargetsAndHalfAMilligram, TightGrid,
+                         testing::Values(TightCase{5, 2000, 1, 0.5}, TightCase{10, 1500, 2, 0.5},
+                                         TightCase{5, 3200, 3, 0.5}, TightCase{60, 2000, 1, 0.5},
+                                         TightCase{150, 3000, 2, 0.5}));
 
 TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
   const GridCase g = GetParam();

@@ -117,9 +117,9 @@ TEST(Commands, DispenseTrainsOnFirstUseThenPrintsTheJsonResult) {
 
 TEST(Commands, TheToleranceOptionReachesTheDispenseAndItsRecord) {
   Cli cli;
-  const auto j = nlohmann::json::parse(
-      cli.run({"dispense", "--target", "12", "--tolerance-mg", "0.5", "--strategy", "baseline",
-               "--store", cli.store, "--json"}));
+  const auto j =
+      nlohmann::json::parse(cli.run({"dispense", "--target", "12", "--tolerance-mg", "0.5",
+                                     "--strategy", "baseline", "--store", cli.store, "--json"}));
   EXPECT_DOUBLE_EQ(j["tolerance_mg"].get<double>(), 0.5);
   EXPECT_TRUE(j["within_tolerance"].get<bool>());
   EXPECT_NEAR(j["error_mg"].get<double>(), 0.0, 0.5);
@@ -152,8 +152,7 @@ TEST(Commands, DispenseErrorPaths) {
           << e.what();
     }
   }
-  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--tolerance-mg", "tight"}),
-               CLI::ParseError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--tolerance-mg", "tight"}), CLI::ParseError);
   EXPECT_FALSE(fs::exists(cli.store));  // refused before the store is opened
   EXPECT_THROW(cli.run({"dispense", "--target", "250", "--store", cli.store}),
                granular::UsageError);

@@ -123,9 +123,9 @@ TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
                   .find(std::string("--tolerance-mg ")),
               std::string::npos)
         << bad;
-  EXPECT_NE(cli.error_of({"bench", "--suite", "queue:3", "--tolerance-mg", "0.5"})
-                .find("--tolerance-mg"),
-            std::string::npos);
+  EXPECT_NE(
+      cli.error_of({"bench", "--suite", "queue:3", "--tolerance-mg", "0.5"}).find("--tolerance-mg"),
+      std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(store.path));  // nothing written for refused input
 }
 
@@ -144,8 +144,8 @@ TEST(BenchCli, TheToleranceReachesEveryRequestAndTheSmallSuiteRuns) {
     if (row["completed"].get<bool>()) EXPECT_DOUBLE_EQ(row["tolerance_mg"].get<double>(), 0.5);
   }
   // Without the option: the cell's tolerance.
-  const auto plain = nlohmann::json::parse(
-      cli.run({"bench", "--suite", "paper", "--strategy", "baseline", "--json", "--store",
-               store.path.string()}));
+  const auto plain =
+      nlohmann::json::parse(cli.run({"bench", "--suite", "paper", "--strategy", "baseline",
+                                     "--json", "--store", store.path.string()}));
   EXPECT_DOUBLE_EQ(plain["inputs"]["tolerance_mg"].get<double>(), 1.0);
 }

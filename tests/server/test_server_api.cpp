@@ -202,11 +202,13 @@ TEST(ServerApi, EveryFieldIsValidatedWithA400NamingIt) {
       {with("sample_id", "../store"), "sample_id"},
       {with("sample_id", 12), "sample_id"},
       {missing_target, "target_mg"},
-      {with("target_mg", 5.0), "target_mg"},
+      {with("target_mg", 4.0), "target_mg"},
       {with("target_mg", 500.0), "target_mg"},
       {with("target_mg", "50"), "target_mg"},
       {with("tolerance_mg", 0.0), "tolerance_mg"},
       {with("tolerance_mg", 50.0), "tolerance_mg"},
+      {with("tolerance_mg", 0.1), "tolerance_mg"},  // under the 0.2 mg every request has
+      {with("tolerance_mg", 5.5), "tolerance_mg"},
       {with("target_position", 1), "target_position"},  // the default cell has one target
       {with("target_position", -1), "target_position"},
       {with("target_position", 0.5), "target_position"},
@@ -281,6 +283,31 @@ TEST(ServerApi, JobsRunOneAtATimeToVerifiedRecords) {
   granular::store::TrialStore store(r.store);
   EXPECT_TRUE(store.verify_records().ok());
   EXPECT_EQ(store.dispenses().size(), 3u);
+}
+
+TEST(ServerApi, AJobsToleranceDrivesItsDispenseAndIsInItsRecord) {
+  Running r("tolerance");
+  json body = valid_job("T1");
+  body["tolerance_mg"] = 0.5;
+  body["target_mg"] = 12.0;
+  const std::int64_t id = json::parse(r.post_job(body)->body)["id"];
+  const json j = r.wait_final(id);
+  EXPECT_EQ(j["state"], "done") << j.dump();
+  EXPECT_DOUBLE_EQ(j["tolerance_mg"].get<double>(), 0.5);
+  EXPECT_NEAR(j["dispensed_mg"].get<double>(), 12.0, 0.5);
+  const json records = json::parse(r.client->Get("/api/v1/records")->body);
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_DOUBLE_EQ(records[0]["tolerance_mg"].get<double>(), 0.5);
+  // The OpenAPI document states the range every request has.
+  const json doc = json::parse(r.client->Get("/api/v1/openapi.json")->body);
+  const std::string text = doc.dump();
+  EXPECT_NE(text.find("\"minimum\":0.2"), std::string::npos);
+  r.server->stop();
+  // The supervisor dispensed to it: its dispense record carries the job's tolerance, not the
+  // cell's 1 mg.
+  granular::store::TrialStore store(r.store);
+  ASSERT_EQ(store.dispenses().size(), 1u);
+  EXPECT_DOUBLE_EQ(store.dispenses()[0].tolerance_mg, 0.5);
 }
 
 TEST(ServerApi, UnknownJobIs404AndOnlyAQueuedJobCancels) {

@@ -88,10 +88,12 @@ TEST(CellConfig, BadValuesAreNamed) {
             "cell file c.yaml: kind must be simulated or hardware, not dream");
   EXPECT_EQ(error_of(std::regex_replace(full, std::regex("  egm_port: 6510"), "  egm_port: many")),
             "cell file c.yaml: robot.egm_port must be an integer");
-  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("tolerance_mg: 1\n"), "tolerance_mg: 0.1\n")),
-            "cell file c.yaml: tolerance_mg must be in 0.2..5 mg");
-  EXPECT_EQ(error_of(std::regex_replace(full, std::regex("tolerance_mg: 1\n"), "tolerance_mg: 6\n")),
-            "cell file c.yaml: tolerance_mg must be in 0.2..5 mg");
+  EXPECT_EQ(
+      error_of(std::regex_replace(full, std::regex("tolerance_mg: 1\n"), "tolerance_mg: 0.1\n")),
+      "cell file c.yaml: tolerance_mg must be in 0.2..5 mg");
+  EXPECT_EQ(
+      error_of(std::regex_replace(full, std::regex("tolerance_mg: 1\n"), "tolerance_mg: 6\n")),
+      "cell file c.yaml: tolerance_mg must be in 0.2..5 mg");
   EXPECT_NE(error_of("source: [1, 2\n").find("not valid YAML"), std::string::npos);
   EXPECT_EQ(error_of("- a\n- b\n"), "cell file c.yaml: the file must be a YAML map");
   EXPECT_THROW(gsv::load_cell_file("/nonexistent/cell.yaml"), granular::UsageError);

@@ -211,10 +211,10 @@ void train(const CellBackends& backends, const CellConfig& config, const CommonO
 }
 
 void print_summary(const DispenseResult& r) {
-  std::printf("%s case, strategy %s: dispensed %.2f mg for %.1f mg (error %+.2f mg, %s +/- %g mg)\n",
-              to_string(r.dispense_case), to_string(r.strategy), r.dispensed_mg, r.target_mg,
-              r.error_mg, r.within_tolerance ? "within tolerance" : "OUTSIDE tolerance",
-              r.tolerance_mg);
+  std::printf(
+      "%s case, strategy %s: dispensed %.2f mg for %.1f mg (error %+.2f mg, %s +/- %g mg)\n",
+      to_string(r.dispense_case), to_string(r.strategy), r.dispensed_mg, r.target_mg, r.error_mg,
+      r.within_tolerance ? "within tolerance" : "OUTSIDE tolerance", r.tolerance_mg);
   if (r.true_dispensed_mg)
     std::printf("  simulated world: %.3f mg arrived in the target container\n",
                 *r.true_dispensed_mg);
@@ -282,9 +282,9 @@ void run_dispense(const CellBackends& backends, const CommonOptions& o, const Di
   {
     StopGuard guard(session->clock());
     try {
-      result = dispense_refereed(*session, ports, cell, store,
-                                 DispenseRequest{d.target_mg, strategy, tolerance_mg}, {},
-                                 progress);
+      result =
+          dispense_refereed(*session, ports, cell, store,
+                            DispenseRequest{d.target_mg, strategy, tolerance_mg}, {}, progress);
     } catch (const Aborted& e) {
       const auto all = store.dispenses();
       for (auto it = all.rbegin(); it != all.rend(); ++it) {

@@ -298,10 +298,9 @@ std::string to_json(const BenchReport& report) {
       // The result's own JSON (supervisor::to_json, what `granular dispense --json` prints),
       // of which a row keeps these keys.
       const nlohmann::json result = nlohmann::json::parse(supervisor::to_json(r));
-      for (const char* key :
-           {"tolerance_mg", "dispensed_mg", "true_dispensed_mg", "error_mg", "case", "t_o_s",
-            "t_p_s", "t_s_s",
-            "t_d_s", "t_t_s", "scoops", "pile_strokes", "bulk_pours", "shakes", "portions"})
+      for (const char* key : {"tolerance_mg", "dispensed_mg", "true_dispensed_mg", "error_mg",
+                              "case", "t_o_s", "t_p_s", "t_s_s", "t_d_s", "t_t_s", "scoops",
+                              "pile_strokes", "bulk_pours", "shakes", "portions"})
         o[key] = result.at(key);
       o["true_error_mg"] = number(r.true_dispensed_mg ? truth_error_mg(row) : kNaN);
     }

@@ -172,10 +172,10 @@ DispenseResult SimulatedRunner::run(const BenchRequest& request, Strategy strate
     ports.scoop_model = &l.models->scoop();
     ports.pour_model = &l.models->pour();
   }
-  return supervisor::dispense_refereed(*session, ports, session->config(), l.store,
-                                       supervisor::DispenseRequest{request.target_mg, strategy,
-                                                                   options_.tolerance_mg},
-                                       options_.settings);
+  return supervisor::dispense_refereed(
+      *session, ports, session->config(), l.store,
+      supervisor::DispenseRequest{request.target_mg, strategy, options_.tolerance_mg},
+      options_.settings);
 }
 
 }  // namespace granular::eval

@@ -415,7 +415,10 @@ struct DosingServer::Impl {
            {{"type", "number"},
             {"minimum", kMinToleranceMg},
             {"maximum", kMaxToleranceMg},
-            {"default", config.tolerance_mg}}},
+            {"default", config.tolerance_mg},
+            {"description",
+             "+/- mg around the target that counts as a hit; the dispense works to it (its "
+             "stop rules, pour plan and shakes) and the dosing record holds it"}}},
           {"target_position",
            {{"type", "integer"},
             {"minimum", 0},

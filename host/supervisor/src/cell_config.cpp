@@ -331,8 +331,8 @@ double resolve_tolerance_mg(std::optional<double> requested, const CellConfig& c
   if (!requested) return cell.tolerance_mg;
   if (!(std::isfinite(*requested) && *requested >= kMinToleranceMg &&
         *requested <= kMaxToleranceMg))
-    throw UsageError(fmt::format("{} {}: must be in {}..{} mg", option, *requested,
-                                 kMinToleranceMg, kMaxToleranceMg));
+    throw UsageError(fmt::format("{} {}: must be in {}..{} mg", option, *requested, kMinToleranceMg,
+                                 kMaxToleranceMg));
   return *requested;
 }
 

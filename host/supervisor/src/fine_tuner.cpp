@@ -4,8 +4,7 @@
 
 namespace granular::supervisor {
 
-FineTuner::FineTuner(const SupervisorSettings& settings, double start_tilt_deg,
-                     double tolerance_mg)
+FineTuner::FineTuner(const SupervisorSettings& settings, double start_tilt_deg, double tolerance_mg)
     : settings_(settings),
       tilt_deg_(
           std::clamp(start_tilt_deg, settings.shake_tilt_min_deg, settings.shake_tilt_max_deg)),

@@ -265,10 +265,9 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     }
     r.dispense_case = edge ? DispenseCase::edge : DispenseCase::regular;
     run.allow_pile = edge;
-    run.say(fmt::format(
-        "{} case: {:.1f} mg in the source, score {:.2f}; target {} +/- {} mg ({})",
-        to_string(r.dispense_case), source_mg, run.scene->score, request.target_mg, tol,
-        to_string(request.strategy)));
+    run.say(fmt::format("{} case: {:.1f} mg in the source, score {:.2f}; target {} +/- {} mg ({})",
+                        to_string(r.dispense_case), source_mg, run.scene->score, request.target_mg,
+                        tol, to_string(request.strategy)));
 
     pile_and_scoop(run, run.allow_pile);
     consolidate(run);

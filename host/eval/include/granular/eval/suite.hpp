@@ -61,8 +61,8 @@ struct PaperResult {
                                                         const std::string& origin);
 
 /// `paper`, `random:N[:SEED]`, `heldout:N`, `tuning:N[:SEED]`, `thin:N[:SEED]`,
-/// `small:N[:SEED]` or the path of a CSV file. Throws granular::UsageError for a file that cannot be read or parsed, or a malformed
-/// random spec.
+/// `small:N[:SEED]` or the path of a CSV file. Throws granular::UsageError for a file that cannot
+/// be read or parsed, or a malformed random spec.
 [[nodiscard]] std::vector<BenchRequest> load_suite(const std::string& spec);
 
 /// The suite as CSV (header target_mg,container_mg,seed); parse_suite_csv reads it back.

@@ -181,12 +181,11 @@ inline constexpr double kMaxToleranceMg = 5.0;
 /// Parses a cell file's text. Every key of the schema is required (except the robot's
 /// optional ones, which keep their defaults) and no other key is allowed; values are
 /// checked (positive sizes, node id 0..15, port 1..65535, a target range inside 0..1000 mg,
-/// tolerance in kMinToleranceMg..kMaxToleranceMg; the optional `scale` section: kind board or mt-sics, mt-sics with exactly
-/// one of device (with an optional standard baud rate) or tcp HOST:PORT, only on a hardware
-/// cell). `origin` names the file in messages.
-/// Throws granular::UsageError naming the file and the key (e.g. "cell file c.yaml: missing
-/// key limits.reserve_mg", "...: unknown key camera.fps", "...: source.inner_diameter_mm must
-/// be > 0").
+/// tolerance in kMinToleranceMg..kMaxToleranceMg; the optional `scale` section: kind board or
+/// mt-sics, mt-sics with exactly one of device (with an optional standard baud rate) or tcp
+/// HOST:PORT, only on a hardware cell). `origin` names the file in messages. Throws
+/// granular::UsageError naming the file and the key (e.g. "cell file c.yaml: missing key
+/// limits.reserve_mg", "...: unknown key camera.fps", "...: source.inner_diameter_mm must be > 0").
 [[nodiscard]] CellConfig parse_cell_yaml(const std::string& text, const std::string& origin);
 
 /// Reads and parses a cell file. Throws granular::UsageError if it cannot be read or parsed.

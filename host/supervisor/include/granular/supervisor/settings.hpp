@@ -44,7 +44,7 @@ struct SupervisorSettings {
   /// shake_min_hold_fraction of shake_hold.
   double shake_room_fraction = 0.5;
   double shake_min_hold_fraction = 0.25;
-  double shake_min_aim_mg = 0.05;     ///< the least one shake aims to remove
+  double shake_min_aim_mg = 0.05;  ///< the least one shake aims to remove
   /// A shake aims to remove this fraction of the excess (within the two bounds above).
   double shake_aim_fraction_of_excess = 0.5;
   /// The tuner's feedback, against the shake's aim: more than too_much_fraction_of_aim x
