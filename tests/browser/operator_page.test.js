@@ -50,7 +50,11 @@ async function until(what, predicate, timeoutMs) {
 /// `granular serve` on a free port; resolves with its URL once it printed it.
 function startServer(store, tokenFile) {
   const child = spawn(granular, ["serve", "--cell", cellFile, "--store", store, "--token-file",
-                                 tokenFile, "--listen", "127.0.0.1:0", "--container", "3000"],
+                                 tokenFile, "--listen", "127.0.0.1:0", "--container", "3000",
+                                 // paced as a person watching would see it, 10 s a second: a
+                                 // dose then runs for seconds, long enough to press STOP in
+                                 // (unpaced, a dose of 100 simulated seconds took 2 s)
+                                 "--sim-rate", "10"],
                       { stdio: ["ignore", "pipe", "pipe"], env });
   const serverLog = fs.createWriteStream(path.join(outDir, "serve.log"));
   child.stderr.pipe(serverLog);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <stdexcept>
 #include <vector>
 
 #include "granular/common/clock.hpp"
@@ -53,6 +54,19 @@ TEST(VirtualClock, CancelFromInsideActivity) {
 TEST(VirtualClock, RejectsNonPositivePeriod) {
   VirtualClock clock;
   EXPECT_THROW(clock.schedule_periodic("bad", 0ms, [](Nanoseconds) {}), std::invalid_argument);
+}
+
+TEST(VirtualClock, PacedNeverRunsAheadOfItsRateAndStillRunsActivities) {
+  VirtualClock clock(20.0);  // 20 simulated seconds a real second at most
+  int runs = 0;
+  clock.schedule_periodic("tick", std::chrono::milliseconds(100), [&](Nanoseconds) { ++runs; });
+  const auto real_start = std::chrono::steady_clock::now();
+  clock.sleep_for(std::chrono::seconds(2));  // 2 simulated seconds: at least 100 ms of real time
+  const auto real = std::chrono::steady_clock::now() - real_start;
+  EXPECT_GE(real, std::chrono::milliseconds(99));
+  EXPECT_EQ(clock.now(), std::chrono::seconds(2));
+  EXPECT_EQ(runs, 21);  // at 0, 100, ..., 2000 ms
+  EXPECT_THROW(VirtualClock(-1.0), std::invalid_argument);
 }
 
 TEST(SteadyClock, IsMonotonicAndSleeps) {

@@ -86,8 +86,9 @@ const egm::Endpoint kRobotEgm{"robot", 6511};
 
 struct SimulatedCell::Parts {
   Parts(const supervisor::CellConfig& c, const world::WorldConfig& wc, std::uint64_t seed,
-        const LinkFaults& faults)
+        const LinkFaults& faults, double pace)
       : config(c),
+        clock(pace),
         world(wc, seed),
         adc(world),
         hub(can::InMemoryHub::create("cell")),
@@ -200,7 +201,8 @@ SimulatedCell::SimulatedCell(const supervisor::CellConfig& config,
   const world::WorldConfig nominal =
       world_config(effective, material, options.container_mg, world::InitialLayout::random);
   const world::WorldConfig wc = simulated_world_config(config, options);
-  parts_ = std::make_unique<Parts>(effective, wc, options.seed, faults);
+  if (!(options.pace >= 0)) throw UsageError("the simulated cell's pace must be >= 0");
+  parts_ = std::make_unique<Parts>(effective, wc, options.seed, faults, options.pace);
   Parts& p = *parts_;
   for (const world::Mismatch* m : world::resolve_mismatches(options.mismatches))
     p.mismatches.emplace_back(m->name);

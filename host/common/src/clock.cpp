@@ -90,4 +90,20 @@ void SteadyClock::advance_to(Nanoseconds t) {
   std::this_thread::sleep_until(epoch_ + t);
 }
 
+VirtualClock::VirtualClock(double max_rate)
+    : max_rate_(max_rate), real_start_(std::chrono::steady_clock::now()) {
+  if (!(max_rate >= 0)) throw std::invalid_argument("VirtualClock: max_rate must be >= 0");
+}
+
+void VirtualClock::advance_to(Nanoseconds t) {
+  if (max_rate_ > 0) {
+    const auto real_due =
+        real_start_ +
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+            std::chrono::duration<double>(std::chrono::duration<double>(t).count() / max_rate_));
+    std::this_thread::sleep_until(real_due);
+  }
+  now_ = t;
+}
+
 }  // namespace granular

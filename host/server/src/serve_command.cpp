@@ -21,6 +21,7 @@ struct ServeCli {
   std::string token_file;
   std::optional<double> container_mg;
   std::optional<std::uint64_t> seed;
+  std::optional<double> sim_rate;
 };
 
 void run_serve(const supervisor::CellBackends& backends, ServeCli& cli) {
@@ -34,6 +35,11 @@ void run_serve(const supervisor::CellBackends& backends, ServeCli& cli) {
     o.simulated.container_mg = *cli.container_mg;
   }
   if (cli.seed) o.simulated.seed = *cli.seed;
+  if (cli.sim_rate) {
+    if (!(*cli.sim_rate > 0) || *cli.sim_rate > 10000)
+      throw UsageError("--sim-rate: must be > 0 and at most 10000 simulated seconds a second");
+    o.simulated.pace = *cli.sim_rate;
+  }
   if (o.web_dir.empty()) {
     std::error_code ec;
     const std::filesystem::path web = data_directory() / "web";
@@ -92,6 +98,9 @@ void add_serve_command(CLI::App& app, supervisor::CellBackends backends,
   cmd->add_option("--material", cli->options.simulated.material,
                   "Simulated cell: material preset name or preset YAML file");
   cmd->add_option("--seed", cli->seed, "Simulated cell: the world's seed (default 1)");
+  cmd->add_option("--sim-rate", cli->sim_rate,
+                  "Simulated cell: at most this many simulated seconds per real second, for a "
+                  "person watching the operator page (default: as fast as the machine computes)");
   cmd->callback([shared, cli] { run_serve(*shared, *cli); });
 }
 

@@ -112,13 +112,20 @@ class SteadyClock final : public Clock {
 /// thread owns it.
 class VirtualClock final : public Clock {
  public:
+  VirtualClock() = default;
+  /// A paced virtual clock: time still moves only in sleeps and waits, but never faster than
+  /// `max_rate` simulated seconds per real second since construction (0: as fast as the
+  /// machine computes). For a simulated cell a person watches (the operator page).
+  explicit VirtualClock(double max_rate);
   [[nodiscard]] Nanoseconds now() const override { return now_; }
 
  protected:
-  void advance_to(Nanoseconds t) override { now_ = t; }
+  void advance_to(Nanoseconds t) override;
 
  private:
   Nanoseconds now_{0};
+  double max_rate_ = 0;
+  std::chrono::steady_clock::time_point real_start_{};
 };
 
 }  // namespace granular

@@ -68,6 +68,9 @@ struct SimulatedCellOptions {
   std::uint64_t seed = 1;
   /// World mismatch names (see CellBackends::mismatches); empty: none.
   std::vector<std::string> mismatches;
+  /// Simulated seconds per real second at most (0: as fast as the machine computes); for a
+  /// simulated cell a person watches, as on the dosing server's operator page.
+  double pace = 0;
 };
 
 /// A way the simulated world can depart from what the host assumes about it.
