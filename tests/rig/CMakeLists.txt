@@ -21,11 +21,10 @@ granular_add_gtest(test_rig_full SOURCES test_rig_full.cpp
 add_dependencies(test_rig_full ${GRANULAR_RIG_PROGRAMS})
 
 # The rig's whole dispenses run in real time (label `realtime`): five processes on their own
-# clocks, some 40 % of one core each. .ci/test runs them in a CTest pass of their own,
-# several at once and beside nothing but clang-tidy at the lowest priority: beside the CPU-bound
-# tests under ctest -j2 on a 2-core machine (a QEMU boot of the vm tests, a training fixture)
-# a motion was starved in clean-clone CI runs ("EGM: robot feedback stopped for 1000 ms
-# during a motion"). Most of them dispense with gpr on the fixture `rig_models`'s trained
+# clocks, some 40 % of one core each. Each runs alone (RUN_SERIAL): beside the CPU-bound tests
+# under ctest -j2 on a 2-core machine (a QEMU boot of the vm tests, a training fixture), beside
+# clang-tidy even at nice 19, or three at once, motions and heartbeats were starved in
+# clean-clone CI runs ("EGM: robot feedback stopped for 1000 ms during a motion"). Most of them dispense with gpr on the fixture `rig_models`'s trained
 # store (test_rig_models.cpp: the rig cell's simulated twin, trained in virtual time once per
 # build tree), which takes a minute where the untrained baseline takes two or three.
 add_executable(test_rig_models test_rig_models.cpp)
@@ -39,21 +38,21 @@ granular_warnings(test_rig_models)
 add_dependencies(test_rig_models granular)
 add_test(NAME RigModels.TrainedOnTheRigCellsSimulatedTwin COMMAND test_rig_models)
 set_tests_properties(RigModels.TrainedOnTheRigCellsSimulatedTwin PROPERTIES
-                     LABELS "hil;realtime" TIMEOUT 600 FIXTURES_SETUP rig_models
+                     LABELS "hil;realtime" TIMEOUT 600 FIXTURES_SETUP rig_models RUN_SERIAL TRUE
                      ENVIRONMENT "GRANULAR_STATE_DIR=${PROJECT_BINARY_DIR}/test-state/test_rig_models")
 
 granular_add_gtest(test_rig_cli SOURCES test_rig_cli.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can nlohmann_json::nlohmann_json
                    LABELS hil slow realtime TIMEOUT 900
-                   PROPERTIES FIXTURES_REQUIRED rig_models)
+                   PROPERTIES FIXTURES_REQUIRED rig_models RUN_SERIAL TRUE)
 add_dependencies(test_rig_cli granular)
 
 # The fresh install: it trains on the rig's arm (16 cycles, some ten minutes of real time),
-# so it needs no fixture, and its cost puts it first.
+# so it needs no fixture.
 granular_add_gtest(test_rig_first_use SOURCES test_rig_first_use.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can
                    LABELS hil slow realtime TIMEOUT 1800
-                   PROPERTIES COST 10000)
+                   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(test_rig_first_use granular ${GRANULAR_RIG_PROGRAMS})
 
 # Ctrl-C during a real rig dispense (baseline, sure to run the motor), then the next
@@ -62,7 +61,7 @@ granular_add_gtest(test_rig_safe_stop SOURCES test_rig_safe_stop.cpp
                    LIBS granular::rig_launch granular::rig_link granular::rig_cli granular::can
                         granular::store
                    LABELS hil slow realtime TIMEOUT 600
-                   PROPERTIES FIXTURES_REQUIRED rig_models)
+                   PROPERTIES FIXTURES_REQUIRED rig_models RUN_SERIAL TRUE)
 add_dependencies(test_rig_safe_stop granular ${GRANULAR_RIG_PROGRAMS})
 
 # The rig with its MT-SICS balance (`--scale mt-sics`): a whole baseline dispense weighed by
@@ -70,7 +69,8 @@ add_dependencies(test_rig_safe_stop granular ${GRANULAR_RIG_PROGRAMS})
 granular_add_gtest(test_rig_balance SOURCES test_rig_balance.cpp
                    LIBS granular::rig_launch granular::rig_link granular::supervisor granular::can
                         granular::protocol nlohmann_json::nlohmann_json
-                   LABELS hil slow realtime TIMEOUT 420)
+                   LABELS hil slow realtime TIMEOUT 420
+                   PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(test_rig_balance granular ${GRANULAR_RIG_PROGRAMS} granular-rig-balance)
 
 # Commissioning the board on the rig: refused uncalibrated, `scale calibrate` and `scale
@@ -79,5 +79,5 @@ granular_add_gtest(test_rig_calibration SOURCES test_rig_calibration.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can granular::protocol
                         nlohmann_json::nlohmann_json
                    LABELS hil slow realtime TIMEOUT 480
-                   PROPERTIES FIXTURES_REQUIRED rig_models)
+                   PROPERTIES FIXTURES_REQUIRED rig_models RUN_SERIAL TRUE)
 add_dependencies(test_rig_calibration granular ${GRANULAR_RIG_PROGRAMS})
