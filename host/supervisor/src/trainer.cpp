@@ -1,5 +1,7 @@
 #include "granular/supervisor/trainer.hpp"
 
+#include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "granular/supervisor/scoop_geometry.hpp"
@@ -50,7 +52,29 @@ int Trainer::run_cycle(std::mt19937_64& rng) {
 
   double started = clock_.now_s();
   ScoopPath scooped_path = scene.scoop_path;
-  if (robot.try_scoop(scooped_path, ScoopDive::capture)) {
+  // A hardware cell's source persists from cycle to cycle: each scoop strips the band it
+  // sweeps, and the path perception plans (from the material's centroid to the wall) barely
+  // moves, so the scoops come up emptier cycle after cycle (on the rig 79, 30, 30 mg, then
+  // under 3 mg from a 3500 mg source). Turn the path about the container's centre by a random
+  // angle so each cycle sweeps fresh material (a turn the arm refuses: another one). The
+  // simulated cell starts every cycle on a fresh world and keeps the planned path.
+  bool scooped = false;
+  if (!cell_.simulated()) {
+    std::uniform_real_distribution<double> turn_rad(0.0, 2.0 * std::numbers::pi);
+    for (int attempt = 0; attempt < 6 && !scooped; ++attempt) {
+      const double a = turn_rad(rng);
+      const auto turned = [a](const PointMm& p) {
+        return PointMm{p.x_mm * std::cos(a) - p.y_mm * std::sin(a),
+                       p.x_mm * std::sin(a) + p.y_mm * std::cos(a)};
+      };
+      const ScoopPath path{turned(scene.scoop_path.start), turned(scene.scoop_path.end)};
+      if (!robot.try_scoop(path, ScoopDive::capture)) {
+        scooped_path = path;
+        scooped = true;
+      }
+    }
+  }
+  if (!scooped && robot.try_scoop(scooped_path, ScoopDive::capture)) {
     // Refused, a path that meets the wall at a slant: the same end straight in, as the
     // supervisor does (if that is refused too, the cycle ends in a cell fault; nothing moved).
     scooped_path = radial_path(scene.scoop_path, settings_.pinned_min_path_mm);
