@@ -7,6 +7,11 @@
 # `fuzz`. `ctest -L unit` runs a subset. Test executables are named test_<component>_<subject>.
 include(GoogleTest)
 
+# The tests' own code builds at -O1 (after the build type's -O2, so it wins): the product's
+# libraries they link keep the build's optimisation, and GoogleTest's assertion macros at -O2
+# took a quarter longer to compile for no gain in what a test checks.
+add_compile_options(-O1)
+
 # granular_add_gtest(NAME SOURCES a.cpp b.cpp LIBS x y LABELS unit [slow] [TIMEOUT s]
 #                    [PROPERTIES name value ...])
 # PROPERTIES are further test properties with single values (RUN_SERIAL, RESOURCE_LOCK, ...).

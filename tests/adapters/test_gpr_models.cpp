@@ -11,6 +11,8 @@
 #include "common/fake_cell.hpp"
 #include "common/scratch.hpp"
 #include "granular/adapters/gpr_models.hpp"
+#include "granular/adapters/seen_scoop_model.hpp"
+#include "granular/supervisor/cell_config.hpp"
 
 namespace gsv = granular::supervisor;
 namespace gs = granular::store;
@@ -178,4 +180,44 @@ TEST(GprModels, TransferWithoutOtherMaterialsIsThePlainFit) {
             "not transferred (no other material on this cell with enough trials)");
   EXPECT_DOUBLE_EQ(moved.pour().predict({55, 0.6}, 300).mean_mg,
                    plain.pour().predict({55, 0.6}, 300).mean_mg);
+}
+
+// `granular train --transfer` records its choice in the store; the models every later command
+// builds (make_gpr_models, and the seen scoop model's set, whose pour model is GPR) fit with
+// the transfer from then on, and the plain fit again once a plain train records that.
+TEST(GprModels, TheStoresRecordedChoiceMakesLaterModelsTransferred) {
+  const fs::path p = granular::testing::scratch_file("transfer-recorded.sqlite");
+  gs::TrialStore store(p);
+  add_training(store, Material{"sand", 1.6, 46.0, 11.0}, 60, 41);
+  add_training(store, Material{"new", 1.0, 52.0, 14.0}, 20, 42);
+  gsv::CellConfig cell = gsv::builtin_simulated_cell();
+  cell.name = "c";
+  cell.material.name = "new";
+  granular::adapters::GprModelSettings on;
+  on.transfer = true;
+  granular::adapters::GprModelSet moved(on), plain;
+  moved.refit(store, "c", "new");
+  plain.refit(store, "c", "new");
+  const double moved_mg = moved.pour().predict({55, 0.6}, 300).mean_mg;
+  const double plain_mg = plain.pour().predict({55, 0.6}, 300).mean_mg;
+  ASSERT_NE(moved_mg, plain_mg) << "the prior must change the fit for this test to tell";
+  const auto seen = granular::adapters::make_models_for(granular::adapters::ScoopModelKind::seen);
+
+  EXPECT_FALSE(granular::adapters::recorded_settings(store, cell).transfer);
+  EXPECT_DOUBLE_EQ(
+      granular::adapters::make_gpr_models(store, cell)->pour().predict({55, 0.6}, 300).mean_mg,
+      plain_mg);
+  gs::ModelChoice transfer;
+  transfer.transfer = true;
+  transfer.transferred_from = "sand (60 trials)";
+  store.record_model_choice("c", "new", transfer);
+  EXPECT_TRUE(granular::adapters::recorded_settings(store, cell).transfer);
+  EXPECT_DOUBLE_EQ(
+      granular::adapters::make_gpr_models(store, cell)->pour().predict({55, 0.6}, 300).mean_mg,
+      moved_mg);
+  EXPECT_DOUBLE_EQ(seen(store, cell)->pour().predict({55, 0.6}, 300).mean_mg, moved_mg);
+  store.record_model_choice("c", "new", gs::ModelChoice{});
+  EXPECT_DOUBLE_EQ(
+      granular::adapters::make_gpr_models(store, cell)->pour().predict({55, 0.6}, 300).mean_mg,
+      plain_mg);
 }

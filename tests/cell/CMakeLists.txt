@@ -35,7 +35,7 @@ granular_add_gtest(test_cell_mismatch SOURCES test_mismatch.cpp
 # The camera calibrated on chessboards rendered through the world's camera (turned, a
 # distorting lens), perception through the calibration, and two dispenses with it.
 granular_add_gtest(test_cell_camera SOURCES test_camera_calibration.cpp
-  LIBS granular::cell granular::adapters granular::supervisor granular::world granular::perception
+  LIBS granular::test_cli_runner granular::cell granular::adapters granular::supervisor granular::world granular::perception
        granular::opencv_imgcodecs
   LABELS integration)
 

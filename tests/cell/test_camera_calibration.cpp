@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "common/cli_runner.hpp"
 #include "common/scratch.hpp"
 #include "granular/adapters/camera_perception.hpp"
 #include "granular/cell/simulated_camera.hpp"
@@ -303,10 +304,9 @@ TEST(CameraCommands, RenderBoardCalibrateCaptureAndCheckThroughTheCli) {
   const std::filesystem::path boards = granular::testing::scratch_file("cli-boards");
   const std::filesystem::path frame = granular::testing::scratch_file("frame.png");
   auto run = [](const std::vector<std::string>& words) {
-    CLI::App app;
-    gp::add_camera_commands(app, granular::cell::camera_backends());
-    std::vector<std::string> args(words.rbegin(), words.rend());
-    app.parse(args);
+    granular::testing::run_cli(
+        [](CLI::App& app) { gp::add_camera_commands(app, granular::cell::camera_backends()); },
+        words);
   };
   run({"camera", "render-board", "--cell", cell.string(), "--out", boards.string(), "--count", "4",
        "--mismatch", "camera-lens"});

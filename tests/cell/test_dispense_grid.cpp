@@ -14,6 +14,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <random>
 
 #include "granular/adapters/gpr_models.hpp"
@@ -56,6 +57,25 @@ class StoreFixture : public testing::TestWithParam<Case> {
     }
     models_ = granular::adapters::make_gpr_models(*store_, gsv::builtin_simulated_cell()).release();
   }
+  void SetUp() override {
+    ASSERT_TRUE(models_->scoop().ready());
+    ASSERT_TRUE(models_->pour().ready());
+  }
+  /// A fresh in-process cell holding `source_mg` in its source (the world's seed `seed`).
+  static std::unique_ptr<granular::cell::SimulatedCell> make_cell(double source_mg,
+                                                                  std::uint64_t seed) {
+    gsv::SimulatedCellOptions o;
+    o.container_mg = source_mg;
+    o.seed = seed;
+    return std::make_unique<granular::cell::SimulatedCell>(gsv::builtin_simulated_cell(), o);
+  }
+  /// The cell's ports with the shared store's models.
+  static gsv::CellPorts ports_with_models(granular::cell::SimulatedCell& cell) {
+    gsv::CellPorts ports = cell.ports();
+    ports.scoop_model = &models_->scoop();
+    ports.pour_model = &models_->pour();
+    return ports;
+  }
   static void TearDownTestSuite() {
     delete models_;
     delete store_;
@@ -79,16 +99,10 @@ using TightGrid = StoreFixture<TightCase>;
 
 TEST_P(TightGrid, GprResultIsWithinTheRequestsToleranceByTheWorldsTruth) {
   const TightCase g = GetParam();
-  ASSERT_TRUE(models_->scoop().ready());
-  ASSERT_TRUE(models_->pour().ready());
-  gsv::SimulatedCellOptions o;
-  o.container_mg = g.source_mg;
-  o.seed = g.seed;
-  granular::cell::SimulatedCell cell(gsv::builtin_simulated_cell(), o);
+  const auto made = make_cell(g.source_mg, g.seed);
+  granular::cell::SimulatedCell& cell = *made;
   ASSERT_DOUBLE_EQ(cell.config().tolerance_mg, 1.0);  // the request's tolerance, not the cell's
-  gsv::CellPorts ports = cell.ports();
-  ports.scoop_model = &models_->scoop();
-  ports.pour_model = &models_->pour();
+  const gsv::CellPorts ports = ports_with_models(cell);
   const gsv::DispenseResult r = gsv::dispense_refereed(
       cell, ports, cell.config(), *store_, {g.target_mg, gsv::Strategy::gpr, g.tolerance_mg});
   ASSERT_TRUE(r.true_dispensed_mg.has_value());
@@ -109,15 +123,9 @@ INSTANTIATE_TEST_SUITE_P(SmallTargetsAndHalfAMilligram, TightGrid,
 
 TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
   const GridCase g = GetParam();
-  ASSERT_TRUE(models_->scoop().ready());
-  ASSERT_TRUE(models_->pour().ready());
-  gsv::SimulatedCellOptions o;
-  o.container_mg = g.source_mg;
-  o.seed = g.seed;
-  granular::cell::SimulatedCell cell(gsv::builtin_simulated_cell(), o);
-  gsv::CellPorts ports = cell.ports();
-  ports.scoop_model = &models_->scoop();
-  ports.pour_model = &models_->pour();
+  const auto made = make_cell(g.source_mg, g.seed);
+  granular::cell::SimulatedCell& cell = *made;
+  const gsv::CellPorts ports = ports_with_models(cell);
   // As the CLI and the bench run it: the referee measures the true result around it.
   const gsv::DispenseResult r = gsv::dispense_refereed(cell, ports, cell.config(), *store_,
                                                        {g.target_mg, gsv::Strategy::gpr});

@@ -138,15 +138,18 @@ TEST(ScaleCliOptions, BadOptionsAreUsageErrors) {
   EXPECT_NE(
       usage_error({"scale", "read", "--cell", "/nonexistent/cell.yaml"}).find("cannot be read"),
       std::string::npos);
-  EXPECT_THROW(run({"scale", "read", "--tcp", "h:1", "--samples", "0"}), CLI::ParseError);
-  EXPECT_THROW(run({"scale", "read", "--tcp", "h:1", "--samples", "many"}), CLI::ParseError);
-  EXPECT_THROW(run({"scale"}), CLI::ParseError);
+  EXPECT_THROW(run({"scale", "read", "--tcp", "h:1", "--samples", "0"}),
+               granular::testing::CliParseError);
+  EXPECT_THROW(run({"scale", "read", "--tcp", "h:1", "--samples", "many"}),
+               granular::testing::CliParseError);
+  EXPECT_THROW(run({"scale"}), granular::testing::CliParseError);
 }
 
 TEST(ScaleCliOptions, CalibrateAndIdentifyNeedAHardwareCellWhoseBoardWeighs) {
-  EXPECT_THROW(run({"scale", "calibrate", "--cell", "c.yaml"}), CLI::ParseError)
+  EXPECT_THROW(run({"scale", "calibrate", "--cell", "c.yaml"}), granular::testing::CliParseError)
       << "--mass-mg is required";
-  EXPECT_THROW(run({"scale", "identify"}), CLI::ParseError) << "--cell is required";
+  EXPECT_THROW(run({"scale", "identify"}), granular::testing::CliParseError)
+      << "--cell is required";
   granular::supervisor::CellConfig cell = granular::supervisor::builtin_simulated_cell();
   const auto simulated = granular::testing::scratch_dir() / "simulated-cell.yaml";
   std::ofstream(simulated) << granular::supervisor::to_yaml(cell);

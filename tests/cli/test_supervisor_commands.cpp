@@ -140,8 +140,8 @@ TEST(Commands, TheToleranceOptionReachesTheDispenseAndItsRecord) {
 
 TEST(Commands, DispenseErrorPaths) {
   Cli cli;
-  EXPECT_THROW(cli.run({"dispense"}), CLI::RequiredError);
-  EXPECT_THROW(cli.run({"dispense", "--target", "abc"}), CLI::ParseError);
+  EXPECT_EQ(granular::testing::parse_error_kind([&] { cli.run({"dispense"}); }), "RequiredError");
+  EXPECT_THROW(cli.run({"dispense", "--target", "abc"}), granular::testing::CliParseError);
   EXPECT_THROW(cli.run({"dispense", "--target", "4", "--store", cli.store}), granular::UsageError);
   // A tolerance outside 0.2..5 mg: the message names the option; nothing is dispensed.
   for (const char* bad : {"0.1", "5.1", "0", "-0.5", "inf"}) {
@@ -153,7 +153,8 @@ TEST(Commands, DispenseErrorPaths) {
           << e.what();
     }
   }
-  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--tolerance-mg", "tight"}), CLI::ParseError);
+  EXPECT_THROW(cli.run({"dispense", "--target", "50", "--tolerance-mg", "tight"}),
+               granular::testing::CliParseError);
   EXPECT_FALSE(fs::exists(cli.store));  // refused before the store is opened
   EXPECT_THROW(cli.run({"dispense", "--target", "250", "--store", cli.store}),
                granular::UsageError);
@@ -350,7 +351,7 @@ TEST(Commands, StopRefusesBadRequestsAndSaysWhenNothingRuns) {
   const std::string hw_file = write_file("hw-stop.yaml", gsv::to_yaml(hw));
   const std::string sim_file =
       write_file("sim-stop.yaml", gsv::to_yaml(gsv::builtin_simulated_cell()));
-  EXPECT_THROW(cli.run({"stop"}), CLI::RequiredError);
+  EXPECT_EQ(granular::testing::parse_error_kind([&] { cli.run({"stop"}); }), "RequiredError");
   EXPECT_THROW(cli.run({"stop", "--cell", hw_file, "--request", "explode"}), granular::UsageError);
   EXPECT_THROW(cli.run({"stop", "--cell", sim_file}), granular::UsageError);
   EXPECT_THROW(cli.run({"stop", "--cell", "/nonexistent.yaml"}), granular::UsageError);
@@ -443,4 +444,21 @@ TEST(Commands, TrainTransferNamesWhatEachModelWasTransferredFrom) {
   EXPECT_NE(moved.find("pour model: transferred from other_a (40 trials), other_b (40 trials)"),
             std::string::npos)
       << moved;
+  // The choice is kept in the store: later commands fit the models the same way.
+  {
+    const granular::store::TrialStore store(cli.store);
+    const auto choice = store.model_choice(cell.name, cell.material.name);
+    ASSERT_TRUE(choice.has_value());
+    EXPECT_TRUE(choice->transfer);
+    EXPECT_EQ(choice->transferred_from, "other_a (40 trials), other_b (40 trials)");
+  }
+  const std::string status = cli.run({"status", "--store", cli.store});
+  EXPECT_NE(status.find("fitted with transfer from other_a (40 trials), other_b (40 trials)"),
+            std::string::npos)
+      << status;
+  // A plain train afterwards is the plain fit again.
+  (void)cli.run({"train", "--refit-only", "--store", cli.store});
+  EXPECT_FALSE(
+      granular::store::TrialStore(cli.store).model_choice(cell.name, cell.material.name)->transfer);
+  EXPECT_EQ(cli.run({"status", "--store", cli.store}).find("transfer"), std::string::npos);
 }

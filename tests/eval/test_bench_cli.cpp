@@ -97,7 +97,8 @@ TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
   EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--baseline-pile-score", "11"})
                 .find("--baseline-pile-score 11"),
             std::string::npos);
-  EXPECT_THROW(cli.run({"bench", "--suite", "paper", "--seeds", "x"}), CLI::ParseError);
+  EXPECT_THROW(cli.run({"bench", "--suite", "paper", "--seeds", "x"}),
+               granular::testing::CliParseError);
   write(suite, "target_mg,container_mg,seed\n40,lots,5\n");
   EXPECT_NE(cli.error_of({"bench", "--suite", suite.path.string()})
                 .find("line 2 column 2 (container_mg)"),
@@ -141,7 +142,9 @@ TEST(BenchCli, TheToleranceReachesEveryRequestAndTheSmallSuiteRuns) {
   for (const auto& row : j["requests"]) {
     EXPECT_GE(row["target_mg"].get<double>(), 5.0);
     EXPECT_LE(row["target_mg"].get<double>(), 20.0);
-    if (row["completed"].get<bool>()) EXPECT_DOUBLE_EQ(row["tolerance_mg"].get<double>(), 0.5);
+    if (row["completed"].get<bool>()) {
+      EXPECT_DOUBLE_EQ(row["tolerance_mg"].get<double>(), 0.5);
+    }
   }
   // Without the option: the cell's tolerance.
   const auto plain =

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/cli_runner.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/perception/cell_config.hpp"
 #include "granular/perception/commands.hpp"
@@ -31,11 +32,8 @@ std::string usage_error_of(const std::filesystem::path& file) {
   return "";
 }
 
-void run_cli(std::vector<std::string> args) {
-  CLI::App app;
-  gp::add_perception_commands(app);
-  std::reverse(args.begin(), args.end());
-  app.parse(args);
+void run_cli(const std::vector<std::string>& args) {
+  granular::testing::run_cli([](CLI::App& app) { gp::add_perception_commands(app); }, args);
 }
 
 }  // namespace
@@ -120,7 +118,7 @@ TEST(PerceiveCommand, WritesAnOverlayAndUsesTheCellCalibration) {
 TEST(PerceiveCommand, BadInputIsAUsageErrorAnUnanalysableImageAPerceptionError) {
   EXPECT_THROW(run_cli({"perceive", "--image", "/nonexistent.png", "--mass", "10"}),
                granular::UsageError);
-  EXPECT_THROW(run_cli({"perceive", "--image", "x.png"}), CLI::ParseError);
+  EXPECT_THROW(run_cli({"perceive", "--image", "x.png"}), granular::testing::CliParseError);
   const auto blank = std::filesystem::temp_directory_path() / "granular_perception_blank.png";
   ASSERT_TRUE(cv::imwrite(blank.string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar(110, 110, 110))));
   EXPECT_THROW(run_cli({"perceive", "--image", blank.string(), "--mass", "10"}),

@@ -6,7 +6,7 @@ granular_add_gtest(test_rig_child_process SOURCES test_child_process.cpp
 granular_add_gtest(test_rig_world_link SOURCES test_world_link.cpp
                    LIBS granular::rig_link LABELS hil TIMEOUT 60)
 granular_add_gtest(test_rig_can_fault_plan SOURCES test_can_fault_plan.cpp
-                   LIBS granular::rig_launch granular::rig_faults CLI11::CLI11 LABELS unit)
+                   LIBS granular::test_cli_runner granular::rig_launch granular::rig_faults LABELS unit)
 
 granular_add_gtest(test_rig_board SOURCES test_rig_board.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can granular::protocol
@@ -21,10 +21,11 @@ granular_add_gtest(test_rig_full SOURCES test_rig_full.cpp
 add_dependencies(test_rig_full ${GRANULAR_RIG_PROGRAMS})
 
 # The rig's whole dispenses run in real time (label `realtime`): five processes on their own
-# clocks, some 40 % of one core each. Each runs alone (RUN_SERIAL): beside the CPU-bound tests
-# under ctest -j2 on a 2-core machine (a QEMU boot of the vm tests, a training fixture), beside
-# clang-tidy even at nice 19, or three at once, motions and heartbeats were starved in
-# clean-clone CI runs ("EGM: robot feedback stopped for 1000 ms during a motion"). Most of them dispense with gpr on the fixture `rig_models`'s trained
+# clocks, about half of one core together. Each runs alone (RUN_SERIAL): at equal priority
+# beside the CPU-bound tests under ctest -j2 on a 2-core machine (a QEMU boot of the vm
+# tests, a training fixture), or three at once, motions and heartbeats were starved in
+# clean-clone CI runs ("EGM: robot feedback stopped for 1000 ms during a motion"). CI runs
+# them in a ctest of their own with everything else beside it at nice 19 (.ci/test). Most of them dispense with gpr on the fixture `rig_models`'s trained
 # store (test_rig_models.cpp: the rig cell's simulated twin, trained in virtual time once per
 # build tree), which takes a minute where the untrained baseline takes two or three.
 add_executable(test_rig_models test_rig_models.cpp)
@@ -47,8 +48,8 @@ granular_add_gtest(test_rig_cli SOURCES test_rig_cli.cpp
                    PROPERTIES FIXTURES_REQUIRED rig_models RUN_SERIAL TRUE)
 add_dependencies(test_rig_cli granular)
 
-# The fresh install: it trains on the rig's arm (16 cycles, some ten minutes of real time),
-# so it needs no fixture.
+# The fresh install: it trains on the rig's arm (8-16 cycles, five to eight minutes of real
+# time), so it needs no fixture.
 granular_add_gtest(test_rig_first_use SOURCES test_rig_first_use.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can
                    LABELS hil slow realtime TIMEOUT 1800

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers of the rig tests: a fresh rig folder per test, a CAN bus monitor that decodes
 // frames with the shared codec, and waiting with a deadline on a real clock.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "granular/can/bus_factory.hpp"
@@ -36,6 +38,19 @@ inline std::filesystem::path rig_dir(const std::string& name) {
   std::filesystem::create_directories(dir);
   return dir;
 }
+
+/// A test with a rig of its own in a fresh folder (rig_dir(name)): whatever happened, a
+/// detached rig still running there is stopped afterwards.
+class RigFolderTest : public ::testing::Test {
+ protected:
+  explicit RigFolderTest(std::string name) : name_(std::move(name)) {}
+  void SetUp() override { dir_ = rig_dir(name_); }
+  void TearDown() override {
+    if (rig_running_in(dir_)) stop_rig_in(dir_);
+  }
+  std::string name_;
+  std::filesystem::path dir_;
+};
 
 /// Settings for a test rig: the programs of this build, $GRANULAR_RIG_TEST_CAN as the bus
 /// (default udp; the VM test sets socketcan:vcan0), camera and robot as asked.

@@ -4,8 +4,7 @@
 // neither sends nor receives.
 #include <gtest/gtest.h>
 
-#include <CLI/CLI.hpp>
-
+#include "common/cli_runner.hpp"
 #include "granular/can/in_memory_bus.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/rig/can_fault_plan.hpp"
@@ -16,12 +15,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
-CanFaultPlan parse(std::vector<std::string> args) {
-  CLI::App app;
+CanFaultPlan parse(const std::vector<std::string>& args) {
   CanFaultPlan plan;
-  add_can_fault_options(app, plan);
-  std::reverse(args.begin(), args.end());
-  app.parse(args);
+  granular::testing::run_cli([&plan](CLI::App& app) { add_can_fault_options(app, plan); }, args);
   return plan;
 }
 
@@ -71,7 +67,7 @@ TEST(CanFaultPlan, BadValuesAreRefusedNamingTheOption) {
   EXPECT_NE(message({"--can-bus-off-at-s", "-1"}).find("--can-bus-off-at-s"), std::string::npos);
   EXPECT_NE(message({"--can-bus-off-at-s", "3", "--can-bus-off-s", "0"}).find("--can-bus-off-s"),
             std::string::npos);
-  EXPECT_THROW(parse({"--can-drop", "abc"}), CLI::ParseError);
+  EXPECT_THROW(parse({"--can-drop", "abc"}), granular::testing::CliParseError);
 }
 
 struct Pair {

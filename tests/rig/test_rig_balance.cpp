@@ -18,13 +18,9 @@ using namespace std::chrono_literals;
 using test::granular;
 using test::RunResult;
 
-class RigBalance : public ::testing::Test {
+class RigBalance : public test::RigFolderTest {
  protected:
-  void SetUp() override { dir_ = test::rig_dir("balance"); }
-  void TearDown() override {
-    if (rig_running_in(dir_)) stop_rig_in(dir_);
-  }
-  std::filesystem::path dir_;
+  RigBalance() : RigFolderTest("balance") {}
 };
 
 TEST_F(RigBalance, ADispenseWeighedByTheBalanceLandsWithinTolerance) {

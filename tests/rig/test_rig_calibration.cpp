@@ -89,18 +89,14 @@ nlohmann::json last_json(const std::string& output) {
   return nlohmann::json::parse(line.substr(0, line.find('\n')));
 }
 
-class RigCalibration : public ::testing::Test {
+class RigCalibration : public test::RigFolderTest {
  protected:
-  void SetUp() override { dir_ = test::rig_dir("calibration"); }
-  void TearDown() override {
-    if (rig_running_in(dir_)) stop_rig_in(dir_);
-  }
+  RigCalibration() : RigFolderTest("calibration") {}
   RunResult weight(const std::vector<std::string>& args) {
     std::vector<std::string> a = {"rig", "weight", "--dir", dir_.string()};
     a.insert(a.end(), args.begin(), args.end());
     return granular(a, dir_ / "weight.log");
   }
-  std::filesystem::path dir_;
 };
 
 TEST_F(RigCalibration, AnUncalibratedBoardIsCalibratedAndIdentifiedThenADispenseLands) {

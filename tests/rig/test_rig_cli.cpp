@@ -21,19 +21,14 @@ using test::has_command;
 using test::read_text;
 using test::RunResult;
 
-class RigCli : public ::testing::Test {
+class RigCli : public test::RigFolderTest {
  protected:
-  void SetUp() override { dir_ = test::rig_dir("cli"); }
-  void TearDown() override {
-    // Whatever happened, stop the detached rig.
-    if (rig_running_in(dir_)) stop_rig_in(dir_);
-  }
+  RigCli() : RigFolderTest("cli") {}
   RunResult up() {
     return granular({"rig", "up", "--detach", "--dir", dir_.string(), "--camera-period-s", "0.2",
                      "--mass-mg", "3500", "--seed", "3"},
                     dir_ / "up.log");
   }
-  std::filesystem::path dir_;
 };
 
 TEST_F(RigCli, UpDetachedServesUntilDownAndLeavesNothing) {

@@ -1,7 +1,7 @@
 // A fresh install on the rig (labels hil, slow, realtime): `granular dispense` with an empty
 // store trains the models on the rig's arm first and then dispenses, in one process. Its own
-// program, as it is the longest rig test (some ten minutes of real time): CTest starts it
-// first (COST) and beside the other rig dispenses, and it needs no trained store.
+// program, as it is the longest rig test (some five to eight minutes of real time) and needs
+// no trained store.
 #include <gtest/gtest.h>
 
 #include "rig_test_support.hpp"
@@ -16,21 +16,18 @@ using test::has_command;
 using test::read_text;
 using test::RunResult;
 
-class RigFirstUse : public ::testing::Test {
+class RigFirstUse : public test::RigFolderTest {
  protected:
-  void SetUp() override { dir_ = test::rig_dir("first-use"); }
-  void TearDown() override {
-    if (rig_running_in(dir_)) stop_rig_in(dir_);
-  }
-  std::filesystem::path dir_;
+  RigFirstUse() : RigFolderTest("first-use") {}
 };
 
 // A fresh store on a hardware cell: `granular dispense --target 50` trains first and then
 // dispenses in the same process (the training session's EGM port and CAN socket are free
 // again before the dispense opens its own), while the controller ends an EGM session at
 // every half second the host holds still (RAPID \CondTime 0.5 s) and its loop starts the
-// next. 16 training cycles (the models need 8 trials of each kind; a cycle whose scoop
-// comes up (nearly) empty makes no pour trial) and no pile strokes:
+// next. 8 training cycles asked for, as many more (up to 16) as the models need to have 8
+// trials of each kind (a cycle whose scoop comes up (nearly) empty makes no pour trial), and
+// no pile strokes:
 // the rig's cell file with limits.max_pile_strokes 0, a regular case (3500 mg).
 TEST_F(RigFirstUse, AFreshStoreTrainsThenDispensesInOneProcessWithSessionsEndingEveryHalfSecond) {
   if (!has_command("dispense", dir_)) GTEST_SKIP() << "no dispense command";
@@ -47,12 +44,12 @@ TEST_F(RigFirstUse, AFreshStoreTrainsThenDispensesInOneProcessWithSessionsEnding
   std::ofstream(cell) << text;
   const test::RigDispense d =
       dispense_on_rig(dir_,
-                      {"dispense", "--cell", cell.string(), "--target", "50", "--train-trials",
-                       "16", "--store", (dir_ / "fresh.sqlite").string(), "--yes", "--json"},
+                      {"dispense", "--cell", cell.string(), "--target", "50", "--train-trials", "8",
+                       "--store", (dir_ / "fresh.sqlite").string(), "--yes", "--json"},
                       1500000ms);
   EXPECT_EQ(d.run.output.find("Address already in use"), std::string::npos);
   ASSERT_EQ(d.run.status, 0) << d.run.output;
-  EXPECT_NE(d.run.output.find("collecting 16 training"), std::string::npos) << d.run.output;
+  EXPECT_NE(d.run.output.find("collecting 8 training"), std::string::npos) << d.run.output;
   EXPECT_NEAR(d.delivered_mg, 50.0, 1.0) << "within tolerance by the world's truth";
   const std::string robot_log = read_text(dir_ / "robot.log");
   EXPECT_NE(robot_log.find("ended converged"), std::string::npos)

@@ -272,13 +272,17 @@ TEST(DosingRecords, SchemaOneStoreIsMigratedKeepingItsDispenses) {
     EXPECT_DOUBLE_EQ(store.dispenses()[0].target_mg, 42.0);
     store.add_job(job_for("after-migration", 30));
     EXPECT_EQ(store.jobs().size(), 1u);
+    gs::ModelChoice transfer;
+    transfer.transfer = true;
+    store.record_model_choice("sim", "silica", transfer);  // schema 3's table
+    EXPECT_TRUE(store.model_choice("sim", "silica")->transfer);
   }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(p.string().c_str(), &db), SQLITE_OK);
   sqlite3_stmt* s = nullptr;
   ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &s, nullptr), SQLITE_OK);
   ASSERT_EQ(sqlite3_step(s), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(s, 0), 2);
+  EXPECT_EQ(sqlite3_column_int(s, 0), 3);
   sqlite3_finalize(s);
   sqlite3_close(db);
 }

@@ -359,3 +359,30 @@ TEST(TrialStore, LoadsRowsWrittenInTheColumnLayoutAndNamesAMissingValue) {
   }
   EXPECT_EQ(store.trials(gs::TrialKind::scoop, "sim", "silica").size(), 1u);
 }
+
+TEST(TrialStore, AModelChoiceIsKeptPerCellAndMaterialReplacedAndSurvivesReopening) {
+  const fs::path p = temp_store("model-choice.sqlite");
+  fs::remove(p);
+  {
+    gs::TrialStore store(p);
+    EXPECT_FALSE(store.model_choice("cell", "sand").has_value()) << "none recorded: plain fit";
+    gs::ModelChoice transfer;
+    transfer.transfer = true;
+    transfer.transferred_from = "salt (40 trials)";
+    store.record_model_choice("cell", "sand", transfer);
+    store.record_model_choice("cell", "salt", gs::ModelChoice{});
+  }
+  gs::TrialStore store(p);
+  const auto sand = store.model_choice("cell", "sand");
+  ASSERT_TRUE(sand.has_value());
+  EXPECT_TRUE(sand->transfer);
+  EXPECT_EQ(sand->transferred_from, "salt (40 trials)");
+  EXPECT_FALSE(sand->recorded_utc.empty());
+  ASSERT_TRUE(store.model_choice("cell", "salt").has_value());
+  EXPECT_FALSE(store.model_choice("cell", "salt")->transfer);
+  EXPECT_FALSE(store.model_choice("other-cell", "sand").has_value());
+  // The last choice replaces the earlier one.
+  store.record_model_choice("cell", "sand", gs::ModelChoice{});
+  EXPECT_FALSE(store.model_choice("cell", "sand")->transfer);
+  EXPECT_EQ(store.model_choice("cell", "sand")->transferred_from, "");
+}

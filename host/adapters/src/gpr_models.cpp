@@ -147,8 +147,15 @@ void GprModelSet::refit(const store::TrialStore& store, const std::string& cell,
   pour_.refit(store, cell, material);
 }
 
+GprModelSettings recorded_settings(const store::TrialStore& store, const CellConfig& cell) {
+  GprModelSettings settings;
+  const auto choice = store.model_choice(cell.name, cell.material.name);
+  settings.transfer = choice.has_value() && choice->transfer;
+  return settings;
+}
+
 std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const CellConfig& cell) {
-  return make_gpr_model_set(store, cell, GprModelSettings{});
+  return make_gpr_model_set(store, cell, recorded_settings(store, cell));
 }
 
 std::unique_ptr<GprModelSet> make_gpr_model_set(const store::TrialStore& store,

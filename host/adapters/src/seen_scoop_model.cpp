@@ -156,7 +156,7 @@ std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConf
 make_models_for(ScoopModelKind kind) {
   if (kind == ScoopModelKind::paper) return make_gpr_models;
   return [](const store::TrialStore& store, const CellConfig& cell) -> std::unique_ptr<ModelSet> {
-    auto models = std::make_unique<SeenGprModelSet>();
+    auto models = std::make_unique<SeenGprModelSet>(recorded_settings(store, cell));
     models->refit(store, cell.name, cell.material.name);
     return models;
   };

@@ -1,5 +1,7 @@
 #include "granular/cli/cell_commands.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <fmt/format.h>
 
 #include <cstdio>

@@ -1,5 +1,7 @@
 #include "granular/cli/scale_commands.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 

@@ -1,5 +1,7 @@
 #include "granular/cli/supervisor_commands.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -355,9 +357,15 @@ void add_store_parts(const CellBackends& backends, const CommonOptions& o, const
     if (!backends.make_models) throw CellFault("this build has no models");
     const auto models = backends.make_models(*store, cell);
     const bool scoop = models->scoop().ready(), pour = models->pour().ready();
+    const auto choice = store->model_choice(cell.name, cell.material.name);
+    std::string fitted;
+    if (choice && choice->transfer)
+      fitted = choice->transferred_from.empty()
+                   ? "; fitted with transfer (no other material had enough trials)"
+                   : "; fitted with transfer from " + choice->transferred_from;
     parts.push_back({"models", scoop && pour,
-                     fmt::format("scoop model {}, pour model {}{}", scoop ? "ready" : "NOT ready",
-                                 pour ? "ready" : "NOT ready",
+                     fmt::format("scoop model {}, pour model {}{}{}", scoop ? "ready" : "NOT ready",
+                                 pour ? "ready" : "NOT ready", fitted,
                                  scoop && pour ? ""
                                                : " (run `granular train`, or a dispense "
                                                  "trains on first use)")});
@@ -413,7 +421,10 @@ void run_train(const CellBackends& backends, const CommonOptions& o, int trials,
     // The material name comes from the simulated cell's preset.
     cell = open_session(backends, config, o)->config();
   }
-  std::unique_ptr<ModelSet> models;
+  // The choice is kept in the store (per cell and material): every later command that fits
+  // these models (dispense, serve, bench, status) fits them the same way.
+  store::ModelChoice choice;
+  choice.transfer = transfer;
   std::string transferred;
   if (transfer) {
     // GPR models with a prior from the store's other materials on this cell.
@@ -424,12 +435,12 @@ void run_train(const CellBackends& backends, const CommonOptions& o, int trials,
          {std::pair{"scoop", &set->gpr_scoop().model()}, {"pour", &set->gpr_pour().model()}}) {
       const std::string summary = adapters::transfer_summary(*model, true);
       if (!summary.empty()) transferred += fmt::format("{} model: {}\n", name, summary);
+      if (choice.transferred_from.empty() && model->has_value() && (*model)->transfer())
+        choice.transferred_from = (*model)->transfer()->describe();
     }
-    models = std::move(set);
-  } else {
-    models = backends.make_models(store, cell);
-    models->refit(store, cell.name, cell.material.name);
   }
+  store.record_model_choice(cell.name, cell.material.name, choice);
+  const std::unique_ptr<ModelSet> models = backends.make_models(store, cell);
   std::printf(
       "%zu scoop, %zu pour, %zu stroke, %zu shake trials for %s / %s; models %s\n",
       store.trial_count(store::TrialKind::scoop, cell.name, cell.material.name),

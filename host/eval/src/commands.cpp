@@ -1,5 +1,7 @@
 #include "granular/eval/commands.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <fmt/format.h>
 #include <unistd.h>
 

@@ -301,15 +301,8 @@ InverseResult solve_inverse(const GpModel& model, const InverseRequest& request)
       return v;
     };
     for (const auto& start : feasible_points) {
-      nlopt::opt local = make_lbfgs(lo, hi, 1e-8, 100);
-      nlopt::opt auglag(nlopt::AUGLAG, static_cast<unsigned>(k));
-      auglag.set_lower_bounds(lo);
-      auglag.set_upper_bounds(hi);
-      auglag.set_local_optimizer(local);
-      auglag.set_xtol_rel(1e-8);
-      auglag.set_maxeval(300);
-      auglag.add_equality_constraint(&constraint_trampoline, &problem,
-                                     1e-2 * request.constraint_tolerance_mg);
+      nlopt::opt auglag = make_auglag_lbfgs(lo, hi, &constraint_trampoline, &problem,
+                                            1e-2 * request.constraint_tolerance_mg);
       const OptimiseOutcome a = run_minimisation(auglag, std_objective, start, feasible);
       consider(a.x, "auglag+lbfgs", a.value);
       if (request.cross_check_slsqp) {

@@ -151,15 +151,8 @@ MappedInverseResult solve_inverse_mapped(const GpModel& model,
   };
   const auto feasible = [&](const std::vector<double>& v) { return problem.reaches(v); };
   for (const auto& s : starts) {
-    nlopt::opt local = make_lbfgs(lo, hi, 1e-8, 100);
-    nlopt::opt auglag(nlopt::AUGLAG, static_cast<unsigned>(k));
-    auglag.set_lower_bounds(lo);
-    auglag.set_upper_bounds(hi);
-    auglag.set_local_optimizer(local);
-    auglag.set_xtol_rel(1e-8);
-    auglag.set_maxeval(300);
-    auglag.add_equality_constraint(&residual_constraint, &problem,
-                                   1e-2 * request.constraint_tolerance_mg);
+    nlopt::opt auglag = make_auglag_lbfgs(lo, hi, &residual_constraint, &problem,
+                                          1e-2 * request.constraint_tolerance_mg);
     consider(run_minimisation(auglag, std_objective, s, feasible).x, "auglag+lbfgs");
   }
 

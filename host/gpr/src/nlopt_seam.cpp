@@ -116,4 +116,17 @@ nlopt::opt make_lbfgs(const std::vector<double>& lower, const std::vector<double
   return opt;
 }
 
+nlopt::opt make_auglag_lbfgs(const std::vector<double>& lower, const std::vector<double>& upper,
+                             nlopt::func constraint, void* data, double constraint_tolerance) {
+  nlopt::opt local = make_lbfgs(lower, upper, 1e-8, 100);
+  nlopt::opt auglag(nlopt::AUGLAG, static_cast<unsigned>(lower.size()));
+  auglag.set_lower_bounds(lower);
+  auglag.set_upper_bounds(upper);
+  auglag.set_local_optimizer(local);
+  auglag.set_xtol_rel(1e-8);
+  auglag.set_maxeval(300);
+  auglag.add_equality_constraint(constraint, data, constraint_tolerance);
+  return auglag;
+}
+
 }  // namespace granular::gpr

@@ -1,5 +1,7 @@
 #include "granular/motion/cli.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <fmt/format.h>
 
 #include <cmath>

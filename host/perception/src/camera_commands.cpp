@@ -1,6 +1,8 @@
 // `granular camera capture | calibrate | check | render-board`.
 #include "granular/perception/camera_commands.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 

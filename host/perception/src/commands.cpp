@@ -1,6 +1,8 @@
 // `granular perceive`.
 #include "granular/perception/commands.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <fmt/format.h>
 
 #include <cstdio>

@@ -1,5 +1,7 @@
 #include "granular/server/serve_command.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <pthread.h>
 #include <signal.h>
 

@@ -23,9 +23,9 @@ using detail::utc_now_iso;
 
 namespace {
 
-// Schema 2 added the dosing jobs and records; a schema-1 store is migrated when opened (the
-// new tables are created, nothing of the old ones changes).
-constexpr int kSchemaVersion = 2;
+// Schema 2 added the dosing jobs and records, schema 3 the model choices; an older store is
+// migrated when opened (the new tables are created, nothing of the old ones changes).
+constexpr int kSchemaVersion = 3;
 constexpr int kOldestMigratedSchema = 1;
 constexpr std::int64_t kApplicationId = 0x4752414E;  // "GRAN"
 
@@ -73,6 +73,10 @@ CREATE TRIGGER IF NOT EXISTS dosing_records_no_update BEFORE UPDATE ON dosing_re
   BEGIN SELECT RAISE(ABORT, 'dosing records are append-only: UPDATE refused'); END;
 CREATE TRIGGER IF NOT EXISTS dosing_records_no_delete BEFORE DELETE ON dosing_records
   BEGIN SELECT RAISE(ABORT, 'dosing records are append-only: DELETE refused'); END;
+CREATE TABLE IF NOT EXISTS model_choices (
+  cell TEXT NOT NULL, material TEXT NOT NULL, transfer INTEGER NOT NULL,
+  transferred_from TEXT NOT NULL, recorded_utc TEXT NOT NULL,
+  PRIMARY KEY (cell, material));
 )sql";
 
 constexpr const char* kDispenseColumns =
@@ -342,6 +346,33 @@ std::size_t TrialStore::trial_count(TrialKind kind, const std::string& cell,
   s.bind(1, std::string(to_string(kind))).bind(2, cell).bind(3, material);
   s.step();
   return static_cast<std::size_t>(s.column_int(0));
+}
+
+void TrialStore::record_model_choice(const std::string& cell, const std::string& material,
+                                     const ModelChoice& choice) {
+  Statement s(db_->get(),
+              "INSERT OR REPLACE INTO model_choices (cell, material, transfer, transferred_from, "
+              "recorded_utc) VALUES (?, ?, ?, ?, ?)");
+  s.bind(1, cell)
+      .bind(2, material)
+      .bind(3, static_cast<std::int64_t>(choice.transfer ? 1 : 0))
+      .bind(4, choice.transferred_from)
+      .bind(5, utc_now_iso());
+  s.step();
+}
+
+std::optional<ModelChoice> TrialStore::model_choice(const std::string& cell,
+                                                    const std::string& material) const {
+  Statement s(db_->get(),
+              "SELECT transfer, transferred_from, recorded_utc FROM model_choices WHERE cell=? "
+              "AND material=?");
+  s.bind(1, cell).bind(2, material);
+  if (!s.step()) return std::nullopt;
+  ModelChoice c;
+  c.transfer = s.column_int(0) != 0;
+  c.transferred_from = s.column_text(1);
+  c.recorded_utc = s.column_text(2);
+  return c;
 }
 
 std::filesystem::path default_store_path() {

@@ -84,7 +84,13 @@ class GprModelSet final : public ModelSet {
   GprPourModel pour_;
 };
 
-/// CellBackends::make_models for GPR models: a GprModelSet fitted to the store.
+/// The settings the models of `cell`'s material are fitted with: the defaults, with transfer
+/// on when the store's model choice for them says so (the last `granular train --transfer`).
+[[nodiscard]] GprModelSettings recorded_settings(const store::TrialStore& store,
+                                                 const CellConfig& cell);
+
+/// CellBackends::make_models for GPR models: a GprModelSet fitted to the store, with the
+/// store's recorded settings (recorded_settings).
 std::unique_ptr<ModelSet> make_gpr_models(const store::TrialStore& store, const CellConfig& cell);
 /// The same with settings (e.g. transfer on).
 std::unique_ptr<GprModelSet> make_gpr_model_set(const store::TrialStore& store,

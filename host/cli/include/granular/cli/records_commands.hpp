@@ -5,7 +5,10 @@
 //   granular records export --csv [--store FILE] [--since TIME] [--sample-id ID] [--out FILE]
 // `verify` re-computes every record's SHA-256 and the chain; a record that does not hold is a
 // CellFault naming it (exit 1). A store that does not exist is a UsageError (exit 2).
-#include <CLI/CLI.hpp>
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::cli {
 

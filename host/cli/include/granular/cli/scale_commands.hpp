@@ -9,7 +9,10 @@
 // "capacity_g"}. --cell takes the balance from the cell file's `scale` section (kind
 // mt-sics). Bad options throw granular::UsageError (exit 2); a balance that does not answer
 // is a granular::CellFault (exit 1).
-#include <CLI/CLI.hpp>
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::cli {
 

@@ -6,9 +6,12 @@
 //   granular train --trials N [--cell FILE] [--material NAME|FILE] [--seed N] [--store FILE]
 //   granular store export --csv [--table trials|dispenses] [--store FILE] [--out FILE]
 // Bad input throws granular::UsageError (exit 2); a cell fault granular::CellFault (exit 1).
-#include <CLI/CLI.hpp>
 
 #include "granular/supervisor/session.hpp"
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::cli {
 

@@ -6,9 +6,12 @@
 // DIR/bench.json and DIR/suite.csv. sweep-baseline chooses the baseline's pile threshold;
 // results regenerates the docs' tables from docs/results/.
 // Bad input throws granular::UsageError (exit 2); a cell fault granular::CellFault (exit 1).
-#include <CLI/CLI.hpp>
 
 #include "granular/supervisor/session.hpp"
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::eval {
 

@@ -41,4 +41,10 @@ nlopt::opt make_lbfgs(const std::vector<double>& lower, const std::vector<double
                       double xtol_rel, int max_evaluations, unsigned vector_storage = 10,
                       double ftol_rel = 1e-12);
 
+/// The inverse problems' constrained solver: AUGLAG over the box with make_lbfgs as its
+/// local optimiser, and the one equality constraint `constraint(data)` = 0 to within
+/// `constraint_tolerance` (both inverse solvers: minimum predicted sd at mean = target).
+nlopt::opt make_auglag_lbfgs(const std::vector<double>& lower, const std::vector<double>& upper,
+                             nlopt::func constraint, void* data, double constraint_tolerance);
+
 }  // namespace granular::gpr

@@ -7,7 +7,10 @@
 //                                                 with the planned duration in a comment
 // NAME: home, approach, scrape, scoop, level, pour, shake, transfer.
 // Bad arguments throw granular::UsageError (exit 2); unplannable motions PlanningError.
-#include <CLI/CLI.hpp>
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::motion {
 /// Registers the `robot` subcommand on `app`.

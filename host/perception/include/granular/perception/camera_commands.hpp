@@ -2,7 +2,6 @@
 // `granular camera capture | calibrate | check | render-board`: the cell's camera, as a
 // person sets it up (docs/real-cell.md, "The camera"). The simulated cell's camera (device
 // "sim") comes from the composition root (host/cli), which links hil/.
-#include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
 #include <cstdint>
@@ -14,6 +13,10 @@
 
 #include "granular/perception/camera.hpp"
 #include "granular/perception/camera_calibration.hpp"
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::perception {
 

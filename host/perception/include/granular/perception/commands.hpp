@@ -1,6 +1,9 @@
 #pragma once
 // `granular perceive`: analyse one image of the source container.
-#include <CLI/CLI.hpp>
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::perception {
 

@@ -2,11 +2,14 @@
 // `granular serve [--cell FILE] [--listen HOST:PORT] [--store FILE] [--token-file FILE]
 //                 [--container MG] [--material NAME|FILE] [--seed N]`
 // runs the dosing server (server.hpp) until SIGINT or SIGTERM.
-#include <CLI/CLI.hpp>
 
 #include <string>
 
 #include "granular/supervisor/session.hpp"
+
+namespace CLI {
+class App;  // CLI11's; only its .cpp needs the whole (heavy) header
+}  // namespace CLI
 
 namespace granular::server {
 

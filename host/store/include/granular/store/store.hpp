@@ -21,6 +21,17 @@ namespace granular::store {
 
 class SqliteHandle;
 
+/// How the models of one cell and material are fitted, as the last `granular train` chose:
+/// every later command that fits them (dispense, serve, bench, status) does the same.
+struct ModelChoice {
+  /// Fitted with a prior from the store's other materials on the cell (gpr/transfer.hpp).
+  bool transfer = false;
+  /// What `train --transfer` found to transfer from ("A (100 trials), B (40 trials)"); empty
+  /// without transfer.
+  std::string transferred_from;
+  std::string recorded_utc;  ///< set by the store
+};
+
 class TrialStore {
  public:
   /// Opens (creating if missing, with its parent directories) the store at `path`, switches
@@ -81,6 +92,13 @@ class TrialStore {
   /// which holds every trial's cell, material, kind, times and values. Two stores with the
   /// same trials have the same digest whatever their files' bytes.
   [[nodiscard]] std::string trials_sha256() const;
+
+  /// Records (replacing any earlier one) how the models of `cell` / `material` are fitted.
+  void record_model_choice(const std::string& cell, const std::string& material,
+                           const ModelChoice& choice);
+  /// The choice recorded for `cell` / `material`; nullopt if none was (the plain fit).
+  [[nodiscard]] std::optional<ModelChoice> model_choice(const std::string& cell,
+                                                        const std::string& material) const;
 
   // Dosing jobs and records (dosing.hpp). Each call is one transaction.
   /// Queues a job (state queued; its id and created_at set by the store); returns the id.
