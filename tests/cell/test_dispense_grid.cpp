@@ -136,8 +136,9 @@ TEST_P(DispenseGrid, GprResultIsWithinOneMilligramByTheWorldsTruth) {
   // Under the cell's edge-case limit a source is an edge case whatever the models say. A
   // fuller one can be an edge case too (when the scoop model predicts that a scoop of the
   // view takes too little, as for seed 3's layouts here), so that side asserts nothing.
-  if (g.source_mg < cell.config().limits.edge_case_below_mg)
+  if (g.source_mg < cell.config().limits.edge_case_below_mg) {
     EXPECT_EQ(r.dispense_case, gsv::DispenseCase::edge);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(TargetsSourcesSeeds, DispenseGrid,
