@@ -3,8 +3,11 @@
 # Labels: one scope per test, `unit` (in-process, one component, under 60 s), `integration`
 # (several components or the `granular` binary, in-process), `hil` (the rig across
 # processes), `vm` (inside a QEMU VM), `reliability` (faults; may be hil too), plus `slow` for
-# anything that runs over a minute. The firmware preset adds `firmware-target`, the fuzz preset
-# `fuzz`. `ctest -L unit` runs a subset. Test executables are named test_<component>_<subject>.
+# anything that runs over a minute, and `realtime` for a test whose result depends on the wall
+# clock's pace (the rig's whole dispenses, a count of the EGM robot's 4 ms cycles): CI runs
+# those in the foreground, with CPU-bound work beside them at nice 19 (.ci/test). The
+# firmware preset adds `firmware-target`, the fuzz preset `fuzz`. `ctest -L unit` runs a
+# subset. Test executables are named test_<component>_<subject>.
 include(GoogleTest)
 
 # The tests' own code builds at -O1 (after the build type's -O2, so it wins): the product's
