@@ -10,9 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace CLI {
-class App;
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::testing {
 

@@ -9,9 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace CLI {
-class App;
-}
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::rig {
 

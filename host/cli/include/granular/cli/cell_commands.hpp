@@ -2,9 +2,7 @@
 // `granular cell check` (plans every primitive at a cell file's containers, offline) and
 // `granular teach` (writes the arm's present position into a cell file).
 
-namespace CLI {
-class App;  // CLI11's; only its .cpp needs the whole (heavy) header
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::cli {
 

@@ -6,9 +6,7 @@
 // `verify` re-computes every record's SHA-256 and the chain; a record that does not hold is a
 // CellFault naming it (exit 1). A store that does not exist is a UsageError (exit 2).
 
-namespace CLI {
-class App;  // CLI11's; only its .cpp needs the whole (heavy) header
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::cli {
 

@@ -10,9 +10,7 @@
 // mt-sics). Bad options throw granular::UsageError (exit 2); a balance that does not answer
 // is a granular::CellFault (exit 1).
 
-namespace CLI {
-class App;  // CLI11's; only its .cpp needs the whole (heavy) header
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::cli {
 

@@ -9,9 +9,7 @@
 
 #include "granular/supervisor/session.hpp"
 
-namespace CLI {
-class App;  // CLI11's; only its .cpp needs the whole (heavy) header
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::cli {
 

@@ -8,9 +8,7 @@
 // NAME: home, approach, scrape, scoop, level, pour, shake, transfer.
 // Bad arguments throw granular::UsageError (exit 2); unplannable motions PlanningError.
 
-namespace CLI {
-class App;  // CLI11's; only its .cpp needs the whole (heavy) header
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::motion {
 /// Registers the `robot` subcommand on `app`.

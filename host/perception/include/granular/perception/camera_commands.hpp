@@ -14,9 +14,7 @@
 #include "granular/perception/camera.hpp"
 #include "granular/perception/camera_calibration.hpp"
 
-namespace CLI {
-class App;  // CLI11's; only its .cpp needs the whole (heavy) header
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::perception {
 

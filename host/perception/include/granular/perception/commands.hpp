@@ -1,9 +1,7 @@
 #pragma once
 // `granular perceive`: analyse one image of the source container.
 
-namespace CLI {
-class App;  // CLI11's; only its .cpp needs the whole (heavy) header
-}  // namespace CLI
+#include "granular/common/cli_fwd.hpp"
 
 namespace granular::perception {
 
