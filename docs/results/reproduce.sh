@@ -41,6 +41,11 @@ runs+=(
   "paper|--suite paper --strategy all"
   "thin-50|--suite thin:50 --strategy all --jobs 2"
   "queue-20|--suite queue:20 --cell host/supervisor/cells/simulated-rack.yaml --train-trials 40"
+  "tol05-paper|--suite paper --strategy gpr --tolerance-mg 0.5"
+  "tol05-heldout-200|--suite heldout:200 --strategy gpr --tolerance-mg 0.5"
+  "small-100|--suite small:100 --strategy gpr --tolerance-mg 0.5"
+  "paper-scoop-paper|--suite paper --strategy gpr --scoop-model paper"
+  "transfer-20|--suite transfer:20 --jobs 2"
 )
 for m in coarse_salt fine_powder_cohesive light_flakes heldout/glass_beads_fine heldout/granulated_sugar; do
   runs+=("material-${m#heldout/}|--suite paper --strategy all --material $m")
@@ -70,6 +75,7 @@ run_one() {
     rm -rf "$tmp/bench-store.sqlite"* "$tmp/lanes"
     command="granular $cmd $args --json --out docs/results/$name"
     files="bench.json, report.html and suite.csv as the command wrote them (the stores not kept)"
+    [[ $name == transfer-* ]] && files="transfer.json and report.html as the command wrote them (its stores are scratch)"
   fi
   cat > "$tmp/command.txt" <<TXT
 commit:  $commit ($subject)

@@ -3,7 +3,8 @@
 # server). Depends on host/supervisor's public API.
 add_library(granular_eval STATIC
   src/seed_streams.cpp src/suite.cpp src/bench.cpp src/simulated_runner.cpp src/progress_bar.cpp src/svg.cpp
-  src/model_evaluation.cpp src/report_html.cpp src/results_tables.cpp src/commands.cpp src/queue_bench.cpp)
+  src/model_evaluation.cpp src/report_html.cpp src/results_tables.cpp src/commands.cpp src/queue_bench.cpp
+  src/transfer_bench.cpp)
 add_library(granular::eval ALIAS granular_eval)
 target_include_directories(granular_eval PUBLIC include)
 target_compile_features(granular_eval PUBLIC cxx_std_20)

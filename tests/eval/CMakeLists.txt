@@ -1,5 +1,6 @@
 granular_add_gtest(test_eval_bench
   SOURCES test_seed_streams.cpp test_results_tables.cpp test_suite.cpp test_bench.cpp test_simulated_runner.cpp test_report.cpp test_bench_cli.cpp
+    test_transfer_bench.cpp
   LIBS granular::test_cli_runner granular::eval granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
   LABELS unit)
 

@@ -127,6 +127,12 @@ TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
   EXPECT_NE(
       cli.error_of({"bench", "--suite", "queue:3", "--tolerance-mg", "0.5"}).find("--tolerance-mg"),
       std::string::npos);
+  // The transfer bench runs gpr on every preset: options that choose otherwise are refused.
+  EXPECT_NE(cli.error_of({"bench", "--suite", "transfer:3", "--material", "coarse_salt"})
+                .find("--suite transfer:N runs gpr on every material preset"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "transfer:0"}).find("N must be 1..1000"),
+            std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(store.path));  // nothing written for refused input
 }
 

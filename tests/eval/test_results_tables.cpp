@@ -132,3 +132,74 @@ TEST(ResultsTables, QueueRunsAreTabledWithTheirThroughput) {
   std::ofstream(q / "queue.json") << nlohmann::json{{"doses", 20}}.dump();
   EXPECT_THROW((void)load_results(root.path), granular::UsageError);
 }
+
+// The goals past the paper come from their own runs: +/-0.5 mg beside the same suite at
+// +/-1 mg, the small suite, the scoop model's held-out check and the paper's inputs, and a
+// transfer run's goals; a goal whose run is missing says so.
+TEST(ResultsTables, BeyondThePaperGoalsComeFromTheirRuns) {
+  TempPath root("results");
+  nlohmann::json standard = bench(40.0, 120.0, 1.0);
+  standard["inputs"]["tolerance_mg"] = 1.0;
+  standard["inputs"]["scoop_model"] = "seen";
+  standard["inputs"]["scoop_model_checks"] =
+      nlohmann::json::array({{{"scoop_model", "seen"}, {"rmse_mg", 25.0}},
+                             {{"scoop_model", "paper"}, {"rmse_mg", 40.0}}});
+  standard["strategies"]["gpr"]["mean_t_s_s"] = 14.0;
+  write_run(root.path / "paper", standard, "abc123");
+  {
+    const std::string beyond = render_result_tables(load_results(root.path)).at("beyond");
+    EXPECT_NE(beyond.find("| gpr 100 % within +/-0.5 mg by truth | no run committed | no |"),
+              std::string::npos)
+        << beyond;
+    EXPECT_NE(beyond.find("held-out RMSE at most 20 mg, paper suite | 25.0 mg | no |"),
+              std::string::npos)
+        << beyond;
+  }
+  nlohmann::json tight = bench(48.0, 120.0, 1.0);
+  tight["inputs"]["tolerance_mg"] = 0.5;
+  write_run(root.path / "tol05-paper", tight, "abc123");
+  nlohmann::json small = bench(30.0, 120.0, 0.99);
+  small["inputs"]["suite"] = "small:100";
+  small["inputs"]["tolerance_mg"] = 0.5;
+  write_run(root.path / "small-100", small, "abc123");
+  nlohmann::json paper_model = bench(40.0, 120.0, 1.0);
+  paper_model["inputs"]["scoop_model"] = "paper";
+  paper_model["strategies"]["gpr"]["mean_t_s_s"] = 20.0;
+  write_run(root.path / "paper-scoop-paper", paper_model, "abc123");
+  const auto t = root.path / "transfer-20";
+  std::filesystem::create_directories(t);
+  std::ofstream(t / "transfer.json") << nlohmann::json{
+      {"requests", 20},
+      {"arms", nlohmann::json::array()},
+      {"goals", nlohmann::json::array(
+                    {{{"material", "glass_beads_fine"},
+                      {"within_tolerance_rate_20_transfer", 1.0},
+                      {"t_o_ratio_to_100_plain", 1.1},
+                      {"met", true}}})}}.dump();
+  std::ofstream(t / "command.txt") << "commit:  abc123 (subject)\n";
+  const ResultSet set = load_results(root.path);
+  ASSERT_EQ(set.transfers.size(), 1u);
+  const auto sections = render_result_tables(set);
+  const std::string& beyond = sections.at("beyond");
+  EXPECT_NE(beyond.find("| gpr 100 % within +/-0.5 mg by truth, paper | 100.0 % | yes |"),
+            std::string::npos)
+      << beyond;
+  EXPECT_NE(beyond.find("at most 1.3x that at +/-1 mg, paper | 48.0 s against 40.0 s (1.20x) | "
+                        "yes |"),
+            std::string::npos)
+      << beyond;
+  EXPECT_NE(beyond.find("on small:100 (5-20 mg) | 99.0 % | no |"), std::string::npos) << beyond;
+  EXPECT_NE(beyond.find("| gpr mean t_o under 40 s on small:100 at +/-0.5 mg | 30.0 s | yes |"),
+            std::string::npos)
+      << beyond;
+  EXPECT_NE(beyond.find("paper suite | 14.0 s against 20.0 s (30.0 % lower) | yes |"),
+            std::string::npos)
+      << beyond;
+  EXPECT_NE(beyond.find("| glass_beads_fine held out, after 20 cycles with transfer"),
+            std::string::npos)
+      << beyond;
+  EXPECT_NE(beyond.find("| 100.0 % within, 1.10x | yes |"), std::string::npos) << beyond;
+  // The headline keeps to the paper's tolerance and the default scoop model.
+  EXPECT_EQ(sections.at("headline").find("+/-0.5"), std::string::npos) << sections.at("headline");
+  EXPECT_EQ(sections.at("headline").find("paper's scoop model"), std::string::npos);
+}

@@ -33,10 +33,12 @@ TEST(SeedStreams, NoWorldSeedRepeatsAcrossTrainingTuningAndEverySuite) {
       for (const auto& r : tuning_suite(200, seed)) use(r.seed + shift, "tuning");
       for (const auto& r : thin_suite(200, seed)) use(r.seed + shift, "thin");
       for (const auto& r : small_suite(200, seed)) use(r.seed + shift, "small");
+      if (seed == 1)
+        for (const auto& r : transfer_suite(200)) use(r.seed + shift, "transfer");
     }
     for (const auto& r : load_suite("heldout:1000")) use(r.seed + shift, "heldout");
   }
-  EXPECT_EQ(used.size(), 3u * 2000u + 3u * (10u + 3u * 1100u + 1000u));
+  EXPECT_EQ(used.size(), 3u * 2000u + 3u * (10u + 3u * 1100u + 200u + 1000u));
 }
 
 TEST(SeedStreams, EachStreamDrawsItsOwnRequests) {

@@ -447,6 +447,9 @@ supervisor::CellBackends cell_backends() {
   b.make_models = b.scoop_models.front().second;
   for (const world::Mismatch& m : world::mismatches())
     b.mismatches.push_back({std::string(m.name), std::string(m.description)});
+  b.materials = world::material_preset_names();
+  for (const std::string& name : world::heldout_material_preset_names())
+    b.materials.push_back(name);
   return b;
 }
 

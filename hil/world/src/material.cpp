@@ -145,14 +145,24 @@ MaterialPreset load_material_preset(const std::string& name_or_path) {
   return load_material_preset_file(path.string());
 }
 
-std::vector<std::string> material_preset_names() {
+namespace {
+std::vector<std::string> yaml_stems(const std::filesystem::path& dir, const std::string& prefix) {
   std::vector<std::string> names;
   std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(materials_directory(), ec)) {
-    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".yaml") names.push_back(prefix + e.path().stem().string());
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+}  // namespace
+
+std::vector<std::string> material_preset_names() {
+  return yaml_stems(materials_directory(), "");
+}
+
+std::vector<std::string> heldout_material_preset_names() {
+  return yaml_stems(std::filesystem::path(materials_directory()) / "heldout", "heldout/");
 }
 
 MaterialPreset default_material() {

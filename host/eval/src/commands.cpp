@@ -26,6 +26,7 @@
 #include "granular/eval/report.hpp"
 #include "granular/eval/results_tables.hpp"
 #include "granular/eval/simulated_runner.hpp"
+#include "granular/eval/transfer_bench.hpp"
 #include "queue_bench.hpp"
 
 namespace granular::eval {
@@ -48,6 +49,7 @@ struct BenchOptionsCli {
   int jobs = 1;
   std::optional<double> baseline_pile_score;
   std::optional<double> tolerance_mg;
+  std::string scoop_model;  ///< what --scoop-model said (empty: the default)
 };
 
 /// A store file and its strategies' lanes, removed when the bench ends (no --store and no
@@ -106,6 +108,62 @@ supervisor::CellConfig load_simulated_cell(const std::string& cell_file) {
   return config;
 }
 
+/// `--out DIR` made (with its parents); empty for none. Throws UsageError if it cannot be.
+std::filesystem::path make_out_dir(const std::string& out) {
+  if (out.empty()) return {};
+  std::filesystem::path dir = out;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw UsageError("--out " + out + ": cannot create the directory");
+  return dir;
+}
+
+/// `--suite transfer:N`: each of the simulated cell's material presets held out in turn.
+void run_transfer(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
+  if (o.tolerance_mg || !o.mismatches.empty() || !o.material.empty() || o.seeds != 1 ||
+      !o.store_file.empty() || o.strategies != "gpr,baseline")
+    throw UsageError(
+        "--suite transfer:N runs gpr on every material preset with the cell's tolerance: "
+        "--tolerance-mg, --mismatch, --material, --seeds, --store and --strategy do not apply");
+  if (o.train_trials < 1) throw UsageError("--train-trials must be at least 1");
+  if (o.jobs < 1 || o.jobs > 64) throw UsageError(fmt::format("--jobs {}: must be 1..64", o.jobs));
+  TransferBenchOptions t;
+  t.suite = o.suite;
+  t.cell = load_simulated_cell(o.cell_file);
+  t.materials = backends.materials;
+  t.source_trials = o.train_trials;
+  t.trial_counts = {10, 20, std::max(20, o.train_trials)};
+  if (t.trial_counts.back() == 20) t.trial_counts.pop_back();
+  t.train_seed = o.train_seed;
+  t.jobs = o.jobs;
+  const std::filesystem::path out_dir = make_out_dir(o.out_dir);
+  // The stores (one a source material, one a held-out material and count) are scratch.
+  struct Scratch {
+    std::filesystem::path dir;
+    ~Scratch() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } scratch{std::filesystem::temp_directory_path() /
+            fmt::format("granular-transfer-{}", ::getpid())};
+  t.work_dir = scratch.dir;
+  const TransferBenchResult r = run_transfer_bench(backends, t, [](const std::string& line) {
+    std::fprintf(stderr, "granular bench: %s\n", line.c_str());
+  });
+  const std::string json = to_json(r).dump();
+  if (o.json)
+    std::printf("%s\n", json.c_str());
+  else
+    std::fputs(to_text(r).c_str(), stdout);
+  std::fflush(stdout);
+  if (!out_dir.empty()) {
+    write_file_atomically(out_dir / "transfer.json", json + "\n");
+    write_file_atomically(out_dir / "report.html", render_transfer_html(r));
+    if (!o.json) std::printf("\nreport: %s\n", (out_dir / "report.html").c_str());
+  }
+}
+
 void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
   if (o.list_mismatches) {
     list_mismatches(backends);
@@ -137,6 +195,10 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
       throw CellFault("the dosing records do not verify: " + r.records_problem);
     return;
   }
+  if (transfer_suite_size(o.suite)) {
+    run_transfer(backends, o);
+    return;
+  }
   const auto suite = load_suite(o.suite);
   BenchOptions options;
   options.strategies = parse_strategies(o.strategies);
@@ -162,14 +224,7 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
       throw UsageError(fmt::format("suite request {}: container {} mg is more than 100000 mg",
                                    r.index, r.container_mg));
   }
-  std::filesystem::path out_dir;
-  if (!o.out_dir.empty()) {
-    out_dir = o.out_dir;
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec || !std::filesystem::is_directory(out_dir))
-      throw UsageError("--out " + o.out_dir + ": cannot create the directory");
-  }
+  const std::filesystem::path out_dir = make_out_dir(o.out_dir);
   TemporaryStore temporary;
   std::filesystem::path store_path = o.store_file;
   if (store_path.empty()) {
@@ -232,22 +287,35 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
       {"trained_cycles", runner.trained_cycles()},
       {"baseline_pile_score", ro.settings.baseline_pile_score},
       {"tolerance_mg", tolerance_mg},
+      {"scoop_model", !o.scoop_model.empty()          ? o.scoop_model
+                      : backends.scoop_models.empty() ? std::string()
+                                                      : backends.scoop_models.front().first},
   };
   for (Strategy s : options.strategies) described["strategies"].push_back(supervisor::to_string(s));
+  // Every scoop model on the same split (gpr's store: the training trials, gpr's runs'
+  // scoops held out), whichever one the runs used; in bench.json's inputs too.
+  std::vector<ScoopModelCheck> checks;
+  if (!backends.scoop_models.empty()) {
+    const store::TrialStore* checked = runner.lane_store(Strategy::gpr);
+    if (!checked) checked = &runner.store();
+    checks = check_scoop_models(*checked, runner.cell(), backends);
+  }
+  described["scoop_model_checks"] = nlohmann::json::array();
+  for (const ScoopModelCheck& c : checks)
+    described["scoop_model_checks"].push_back(
+        {{"scoop_model", c.name},
+         {"training", c.training},
+         {"held_out", c.held_out},
+         {"rmse_mg", std::isfinite(c.rmse_mg) ? nlohmann::json(c.rmse_mg) : nullptr},
+         {"mean_sd_mg", std::isfinite(c.mean_sd_mg) ? nlohmann::json(c.mean_sd_mg) : nullptr}});
   const std::string inputs_json = described.dump();
   if (o.json)
     std::printf("%s\n", bench_json(report, inputs_json).c_str());
   else
     std::fputs(to_text(report).c_str(), stdout);
   std::fflush(stdout);
-  if (!o.json && !backends.scoop_models.empty()) {
-    // Every scoop model on the same split (gpr's store: the training trials, gpr's runs'
-    // scoops held out), whichever one the runs used.
-    const store::TrialStore* checked = runner.lane_store(Strategy::gpr);
-    if (!checked) checked = &runner.store();
-    const auto checks = check_scoop_models(*checked, runner.cell(), backends);
-    if (!checks.empty())
-      std::printf("\nscoop models, held out (%s):\n", checks.front().held_out_set.c_str());
+  if (!o.json && !checks.empty()) {
+    std::printf("\nscoop models, held out (%s):\n", checks.front().held_out_set.c_str());
     for (const ScoopModelCheck& c : checks)
       std::printf("  %-6s %3d training, %3d held out: RMSE %.1f mg, mean sd %.1f mg\n",
                   c.name.c_str(), c.training, c.held_out, c.rmse_mg, c.mean_sd_mg);
@@ -502,8 +570,10 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
                   "CSV file (columns target_mg,container_mg,seed), 'paper' (Table 3), "
                   "random:N[:SEED], heldout:N (the held-out suite), tuning:N[:SEED], "
                   "thin:N[:SEED] (thin sources: 100-200 mg from 1000-1400 mg), small:N[:SEED] "
-                  "(small targets: 5-20 mg) or queue:N (N vials through the dosing server, one "
-                  "strategy: doses per hour)");
+                  "(small targets: 5-20 mg), queue:N (N vials through the dosing server, one "
+                  "strategy: doses per hour) or transfer:N (each material preset held out in "
+                  "turn: N requests after 10, 20 and --train-trials cycles of its own, fitted "
+                  "plainly and with transfer from the others' --train-trials cycles)");
   cmd->add_option("--tolerance-mg", o->tolerance_mg,
                   "Every request's +/- tolerance, mg (0.2-5; default: the cell's tolerance_mg)");
   cmd->add_option("--strategy", o->strategies,
@@ -540,7 +610,9 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
                   supervisor::scoop_model_help(*shared_backends) +
                       "; the held-out check reports every scoop model");
   cmd->callback([shared_backends, o, scoop_model] {
-    run(supervisor::with_scoop_model(*shared_backends, *scoop_model), *o);
+    BenchOptionsCli options = *o;
+    options.scoop_model = *scoop_model;
+    run(supervisor::with_scoop_model(*shared_backends, *scoop_model), options);
   });
 
   auto w = std::make_shared<SweepOptionsCli>();

@@ -7,6 +7,7 @@
 #include <httplib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "granular/common/errors.hpp"
 #include "granular/eval/progress_bar.hpp"
 #include "granular/eval/simulated_runner.hpp"
+#include "granular/eval/suite.hpp"
 #include "granular/server/server.hpp"
 #include "granular/store/store.hpp"
 
@@ -26,18 +28,7 @@ namespace {
 
 /// The N of "queue:N" (1-200); nullopt if `suite` is not a queue suite.
 std::optional<int> queue_length(const std::string& suite) {
-  if (suite.rfind("queue:", 0) != 0) return std::nullopt;
-  const std::string n = suite.substr(6);
-  int value = 0;
-  try {
-    std::size_t used = 0;
-    value = std::stoi(n, &used);
-    if (used != n.size()) value = 0;
-  } catch (const std::exception&) {
-    value = 0;
-  }
-  if (value < 1 || value > 200) throw UsageError("--suite " + suite + ": N must be 1..200");
-  return value;
+  return counted_suite(suite, "queue:", 200);
 }
 
 }  // namespace
@@ -145,9 +136,15 @@ QueueBenchResult run_queue_bench(const supervisor::CellBackends& backends,
   }
   ProgressBar bar(stderr, ::isatty(STDERR_FILENO) != 0);
   SteadyClock wall;
+  // This queue's jobs only: a store that already ran a queue lists its jobs too.
+  auto ours = [&](const nlohmann::json& j) {
+    return std::find(ids.begin(), ids.end(), j["id"].get<std::int64_t>()) != ids.end();
+  };
   nlohmann::json jobs;
   for (;;) {
-    jobs = get_json("/api/v1/jobs");
+    jobs = nlohmann::json::array();
+    for (const auto& j : get_json("/api/v1/jobs"))
+      if (ours(j)) jobs.push_back(j);
     int finished = 0;
     for (const auto& j : jobs)
       if (j["state"] != "queued" && j["state"] != "running") ++finished;

@@ -57,6 +57,24 @@ std::vector<std::string> mismatches_of(const ResultRun& r) {
 bool nominal(const ResultRun& r) {
   return mismatches_of(r).empty();
 }
+double tolerance_of(const ResultRun& r) {
+  const auto& in = inputs(r);
+  return in.contains("tolerance_mg") && in["tolerance_mg"].is_number()
+             ? in["tolerance_mg"].get<double>()
+             : 1.0;
+}
+std::string scoop_model_of(const ResultRun& r) {
+  const auto& in = inputs(r);
+  return in.contains("scoop_model") && in["scoop_model"].is_string()
+             ? in["scoop_model"].get<std::string>()
+             : "";
+}
+/// At the paper's +/-1 mg with the default scoop model (runs made before the scoop model
+/// was named used the default of their commit).
+bool standard(const ResultRun& r) {
+  const std::string model = scoop_model_of(r);
+  return tolerance_of(r) == 1.0 && (model.empty() || model == "seen");
+}
 
 std::string join(const std::vector<std::string>& v) {
   std::string out;
@@ -68,6 +86,8 @@ std::string join(const std::vector<std::string>& v) {
 std::string label(const ResultRun& r) {
   std::string s = suite_of(r) == "paper" ? "paper suite" : suite_of(r);
   s += ", " + inputs(r).value("material_name", material_of(r));
+  if (tolerance_of(r) != 1.0) s += fmt::format(", +/-{} mg", tolerance_of(r));
+  if (scoop_model_of(r) == "paper") s += ", the paper's scoop model";
   // Every mismatch at once is "all" (as `--mismatch all` says it), not a list of eight.
   if (!nominal(r))
     s += ", mismatch " + (mismatches_of(r).size() > 3
@@ -94,7 +114,7 @@ std::string headline(const ResultSet& set) {
   // goals and the runs tables of docs/results.md.
   for (const auto& r : set.runs) {
     const auto* g = strategy(r, "gpr");
-    if (!g || (!nominal(r) && mismatches_of(r).size() <= 3)) continue;
+    if (!g || !standard(r) || (!nominal(r) && mismatches_of(r).size() <= 3)) continue;
     const std::string strongest = r.bench.value("strongest_baseline", nlohmann::json()).is_string()
                                       ? r.bench["strongest_baseline"].get<std::string>()
                                       : "";
@@ -113,7 +133,7 @@ std::string runs_tables(const ResultSet& set) {
   std::string t;
   for (const auto& r : set.runs) {
     t += fmt::format("\n#### {} (`docs/results/{}/`, commit {})\n\n", label(r), r.name, r.commit);
-    t += "| strategy | runs | within +/-1 mg (truth) | mean abs error | max abs error | within "
+    t += "| strategy | runs | within tolerance (truth) | mean abs error | max abs error | within "
          "(scale) "
          "| mean t_o | median t_o | mean t_p | mean t_s | mean t_d |\n"
          "|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -164,11 +184,13 @@ std::string goals(const ResultSet& set) {
     }
   }
   t += fmt::format(
-      "| gpr 100 % within +/-1 mg by truth on every run (suites, materials, "
-      "mismatches) | {} of {} runs at 100 %{} | {} |\n",
+      "| gpr 100 % within its tolerance by truth on every run (suites, materials, "
+      "mismatches, tolerances) | {} of {} runs at 100 %{} | {} |\n",
       all_in, n, below.empty() ? "" : "; below: " + below, all_in == n ? "yes" : "no");
   for (const auto& r : set.runs) {
-    if (!nominal(r) || !material_of(r).empty()) continue;
+    if (!nominal(r) || !material_of(r).empty() || !standard(r) ||
+        !r.bench.value("strongest_baseline", nlohmann::json()).is_string())
+      continue;
     const double impr = num(r.bench, "improvement_vs_strongest");
     const std::string strongest = r.bench.value("strongest_baseline", nlohmann::json()).is_string()
                                       ? r.bench["strongest_baseline"].get<std::string>()
@@ -195,6 +217,109 @@ std::string goals(const ResultSet& set) {
                        fixed(t_o, 1, " s"), t_o < 40.0 ? "yes" : "no");
     }
   }
+  return t;
+}
+
+/// The run of `suite` on the default material without mismatches, at `tolerance_mg`, with
+/// the default scoop model or (`paper_model`) the paper's; null if there is none.
+const ResultRun* find_run(const ResultSet& set, const std::string& suite, double tolerance_mg,
+                          bool paper_model = false) {
+  for (const auto& r : set.runs)
+    if (suite_of(r) == suite && material_of(r).empty() && nominal(r) &&
+        tolerance_of(r) == tolerance_mg && (scoop_model_of(r) == "paper") == paper_model &&
+        strategy(r, "gpr"))
+      return &r;
+  return nullptr;
+}
+
+std::string yes_no(bool met) {
+  return met ? "yes" : "no";
+}
+
+/// The goals past the paper: +/-0.5 mg, 5-20 mg targets, the scoop model that sees, a new
+/// material after 20 cycles with transfer. A goal without its run says so.
+std::string beyond(const ResultSet& set) {
+  std::string t = "| goal | measured | met |\n|---|---|---|\n";
+  const std::string missing = "no run committed";
+  // +/-0.5 mg on the paper suite and the held-out suite, against the same suite at +/-1 mg.
+  std::vector<std::string> tight_suites;
+  for (const auto& r : set.runs)
+    if (tolerance_of(r) == 0.5 && suite_of(r).rfind("small:", 0) != 0 && material_of(r).empty() &&
+        nominal(r))
+      tight_suites.push_back(suite_of(r));
+  if (tight_suites.empty()) t += "| gpr 100 % within +/-0.5 mg by truth | " + missing + " | no |\n";
+  for (const std::string& suite : tight_suites) {
+    const ResultRun* tight = find_run(set, suite, 0.5);
+    const ResultRun* loose = find_run(set, suite, 1.0);
+    if (!tight) continue;
+    const auto& g = *strategy(*tight, "gpr");
+    const double w = num(g, "within_tolerance_rate");
+    t += fmt::format("| gpr 100 % within +/-0.5 mg by truth, {} | {} | {} |\n", suite, percent(w),
+                     yes_no(w >= 1.0));
+    const double ratio =
+        loose ? num(g, "mean_t_o_s") / num(*strategy(*loose, "gpr"), "mean_t_o_s") : std::nan("");
+    t += fmt::format(
+        "| gpr mean t_o at +/-0.5 mg at most 1.3x that at +/-1 mg, {} | {} | {} |\n", suite,
+        loose ? fmt::format("{} against {} ({}x)", fixed(num(g, "mean_t_o_s"), 1, " s"),
+                            fixed(num(*strategy(*loose, "gpr"), "mean_t_o_s"), 1, " s"),
+                            fixed(ratio, 2))
+              : missing + " at +/-1 mg",
+        yes_no(ratio <= 1.3));
+  }
+  // Small targets at +/-0.5 mg.
+  const ResultRun* small = nullptr;
+  for (const auto& r : set.runs)
+    if (suite_of(r).rfind("small:", 0) == 0 && tolerance_of(r) == 0.5 && nominal(r) &&
+        material_of(r).empty())
+      small = &r;
+  if (small) {
+    const auto& g = *strategy(*small, "gpr");
+    const double w = num(g, "within_tolerance_rate"), t_o = num(g, "mean_t_o_s");
+    t += fmt::format("| gpr 100 % within +/-0.5 mg by truth on {} (5-20 mg) | {} | {} |\n",
+                     suite_of(*small), percent(w), yes_no(w >= 1.0));
+    t += fmt::format("| gpr mean t_o under 40 s on {} at +/-0.5 mg | {} | {} |\n", suite_of(*small),
+                     fixed(t_o, 1, " s"), yes_no(t_o < 40.0));
+  } else {
+    t += "| gpr 100 % within +/-0.5 mg on small:N (5-20 mg), mean t_o under 40 s | " + missing +
+         " | no |\n";
+  }
+  // The scoop model: the paper suite's held-out check, and t_s against the paper's inputs.
+  const ResultRun* seen = find_run(set, "paper", 1.0);
+  const ResultRun* paper_model = find_run(set, "paper", 1.0, true);
+  double rmse = std::nan("");
+  if (seen)
+    for (const auto& c : inputs(*seen).value("scoop_model_checks", nlohmann::json::array()))
+      if (c.value("scoop_model", "") == "seen") rmse = num(c, "rmse_mg");
+  t +=
+      fmt::format("| the seen scoop model's held-out RMSE at most 20 mg, paper suite | {} | {} |\n",
+                  std::isfinite(rmse) ? fixed(rmse, 1, " mg") : missing, yes_no(rmse <= 20.0));
+  if (seen && paper_model) {
+    const double a = num(*strategy(*seen, "gpr"), "mean_t_s_s");
+    const double b = num(*strategy(*paper_model, "gpr"), "mean_t_s_s");
+    const double lower = 1.0 - a / b;
+    t += fmt::format(
+        "| gpr mean t_s at least 30 % lower with the seen scoop model than with the paper's, "
+        "paper suite | {} against {} ({} lower) | {} |\n",
+        fixed(a, 1, " s"), fixed(b, 1, " s"), percent(lower), yes_no(lower >= 0.3));
+  } else {
+    t += "| gpr mean t_s at least 30 % lower with the seen scoop model than with the paper's | " +
+         missing + " | no |\n";
+  }
+  // A new material in 20 cycles.
+  if (set.transfers.empty())
+    t += "| a held-out material after 20 cycles with transfer: 100 % within, mean t_o at most "
+         "1.3x its own after 100 | " +
+         missing + " | no |\n";
+  for (const auto& r : set.transfers)
+    for (const auto& g : r.bench.value("goals", nlohmann::json::array())) {
+      const double w = num(g, "within_tolerance_rate_20_transfer");
+      const double ratio = num(g, "t_o_ratio_to_100_plain");
+      t += fmt::format(
+          "| {} held out, after 20 cycles with transfer: 100 % within +/-1 mg on {} requests, "
+          "mean t_o at most 1.3x its own after 100 cycles without | {} within, {}x | {} |\n",
+          g.value("material", ""), r.bench.value("requests", 0), percent(w), fixed(ratio, 2),
+          yes_no(g.value("met", false)));
+    }
   return t;
 }
 
@@ -276,7 +401,19 @@ ResultSet load_results(const std::filesystem::path& results_dir) {
     if (!entry.is_directory()) continue;
     const auto bench = entry.path() / "bench.json";
     const auto queue = entry.path() / "queue.json";
+    const auto transfer = entry.path() / "transfer.json";
     const bool is_bench = std::filesystem::exists(bench);
+    if (!is_bench && std::filesystem::exists(transfer)) {
+      ResultRun run;
+      run.name = entry.path().filename().string();
+      run.bench = read_json(transfer);
+      if (!run.bench.contains("arms"))
+        throw UsageError(transfer.string() +
+                         ": no \"arms\" (written by granular bench --suite transfer:N --out)");
+      run.commit = commit_of(entry.path() / "command.txt");
+      set.transfers.push_back(std::move(run));
+      continue;
+    }
     if (!is_bench && !std::filesystem::exists(queue)) continue;
     ResultRun run;
     run.name = entry.path().filename().string();
@@ -293,6 +430,7 @@ ResultSet load_results(const std::filesystem::path& results_dir) {
   const auto by_name = [](const ResultRun& a, const ResultRun& b) { return a.name < b.name; };
   std::sort(set.runs.begin(), set.runs.end(), by_name);
   std::sort(set.queues.begin(), set.queues.end(), by_name);
+  std::sort(set.transfers.begin(), set.transfers.end(), by_name);
   const auto sweep = results_dir / "baseline-sweep" / "sweep.json";
   if (std::filesystem::exists(sweep)) set.sweep = read_json(sweep);
   const auto settling = results_dir / "balance-settling" / "settling.json";
@@ -305,6 +443,7 @@ std::map<std::string, std::string> render_result_tables(const ResultSet& set) {
   // run's commit too).
   std::map<std::string, std::vector<std::string>> by_commit;
   for (const auto& r : set.runs) by_commit[r.commit].push_back(r.name);
+  for (const auto& r : set.transfers) by_commit[r.commit].push_back(r.name);
   std::string from;
   if (by_commit.size() <= 1) {
     from = fmt::format("\nAll runs from commit {}.\n",
@@ -316,9 +455,13 @@ std::map<std::string, std::string> render_result_tables(const ResultSet& set) {
     from.back() = '.';
     from += "\n";
   }
-  return {{"headline", headline(set) + from}, {"goals", goals(set) + from},
-          {"runs", runs_tables(set)},         {"sweep", sweep_table(set)},
-          {"queue", queue_table(set)},        {"balance-settling", settling_table(set)}};
+  return {{"headline", headline(set) + from},
+          {"goals", goals(set) + from},
+          {"beyond", beyond(set) + from},
+          {"runs", runs_tables(set)},
+          {"sweep", sweep_table(set)},
+          {"queue", queue_table(set)},
+          {"balance-settling", settling_table(set)}};
 }
 
 std::string replace_sections(const std::string& text,

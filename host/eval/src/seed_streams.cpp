@@ -22,6 +22,8 @@ const char* to_string(SeedStream s) {
       return "thin";
     case SeedStream::small:
       return "small";
+    case SeedStream::transfer:
+      return "transfer";
   }
   return "?";
 }

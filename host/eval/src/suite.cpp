@@ -145,6 +145,26 @@ std::vector<BenchRequest> small_suite(int n, std::uint64_t seed) {
   return drawn_suite(SeedStream::small, n, seed, 5.0, 20.0);
 }
 
+std::optional<int> counted_suite(const std::string& suite, const std::string& prefix, int max_n) {
+  if (suite.rfind(prefix, 0) != 0) return std::nullopt;
+  const std::string n = suite.substr(prefix.size());
+  int value = 0;
+  try {
+    std::size_t used = 0;
+    value = std::stoi(n, &used);
+    if (used != n.size()) value = 0;
+  } catch (const std::exception&) {
+    value = 0;
+  }
+  if (value < 1 || value > max_n)
+    throw UsageError(fmt::format("--suite {}: N must be 1..{}", suite, max_n));
+  return value;
+}
+
+std::vector<BenchRequest> transfer_suite(int n) {
+  return drawn_suite(SeedStream::transfer, n, 1);
+}
+
 std::vector<BenchRequest> random_suite(int n, std::uint64_t seed) {
   return drawn_suite(SeedStream::random, n, seed);
 }

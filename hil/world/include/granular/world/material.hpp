@@ -69,6 +69,8 @@ MaterialPreset load_material_preset(const std::string& name_or_path);
 
 /// Names of the presets in the materials directory, sorted (not the held-out ones).
 std::vector<std::string> material_preset_names();
+/// The held-out presets as load_material_preset names them ("heldout/NAME"), sorted.
+std::vector<std::string> heldout_material_preset_names();
 
 /// The directory load_material_preset() searches.
 std::string materials_directory();

@@ -2,7 +2,7 @@
 // The world seeds of the evaluation, drawn from separate streams so that no world is both
 // learned from and measured on. A world seed packs
 //
-//   bits 56-63  the stream (training, tuning, paper, random, heldout, thin, small)
+//   bits 56-63  the stream (training, tuning, paper, random, heldout, thin, small, transfer)
 //   bits 44-55  the replicate (`granular bench --seeds K`: replicate k of a request)
 //   bits 24-43  the stream's own seed (`random:N:SEED`, `--train-seed`)
 //   bits  0-23  the index within it (training cycle, request)
@@ -23,6 +23,7 @@ enum class SeedStream : std::uint8_t {
   heldout = 5,   ///< `heldout:N`: used by no test and no tuning, only by the held-out bench
   thin = 6,      ///< `thin:N[:SEED]`: thin sources (the edge case the pile is built for)
   small = 7,     ///< `small:N[:SEED]`: small targets (5-20 mg)
+  transfer = 8,  ///< `transfer:N`: the requests each held-out material is measured on
 };
 
 [[nodiscard]] const char* to_string(SeedStream s);

@@ -11,6 +11,7 @@
 // training cycles.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,15 @@ struct PaperResult {
 /// random_suite draws them (1000-3000 mg, one in five 3000-3500 mg), world seeds from the
 /// small stream. Reproducible; throws granular::UsageError as random_suite.
 [[nodiscard]] std::vector<BenchRequest> small_suite(int n, std::uint64_t seed);
+/// The transfer bench's requests (`granular bench --suite transfer:N`): `n` requests drawn
+/// as random_suite draws them, world seeds from the transfer stream; every held-out
+/// material is measured on the same ones. Throws granular::UsageError as random_suite.
+[[nodiscard]] std::vector<BenchRequest> transfer_suite(int n);
+/// The N of a suite named "PREFIXN" (the queue and transfer benches: "queue:20"), 1..max_n;
+/// nullopt if `suite` does not start with `prefix`. Throws UsageError naming the suite for a
+/// bad N.
+[[nodiscard]] std::optional<int> counted_suite(const std::string& suite, const std::string& prefix,
+                                               int max_n);
 /// Parses suite CSV text. `origin` names the file in messages. Throws granular::UsageError
 /// naming the file, line and column: missing header column, a value that is not a number,
 /// not finite, not > 0, a seed that is not a non-negative integer, a row with too few

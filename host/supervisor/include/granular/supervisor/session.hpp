@@ -137,6 +137,9 @@ struct CellBackends {
   std::function<std::vector<PartStatus>(const CellConfig&)> probe_hardware;
   /// The world mismatches the simulated cell offers, for `granular bench --list-mismatches`.
   std::vector<MismatchInfo> mismatches;
+  /// The material presets the simulated cell offers (`--material` names), for the transfer
+  /// bench, which holds each out in turn.
+  std::vector<std::string> materials;
 };
 
 /// `backends` with make_models the scoop model `name` of scoop_models; empty name: as they
