@@ -37,6 +37,7 @@ subject=$(git log -1 --format=%s)
 runs=()
 [[ $sweep == 1 ]] && runs+=("baseline-sweep|--suite tuning:40 --scores 2:9:1 --jobs 2")
 runs+=(
+  "transfer-20|--suite transfer:20 --jobs 2"
   "heldout-200|--suite heldout:200 --strategy all --jobs 2"
   "paper|--suite paper --strategy all"
   "thin-50|--suite thin:50 --strategy all --jobs 2"
@@ -45,7 +46,6 @@ runs+=(
   "tol05-heldout-200|--suite heldout:200 --strategy gpr --tolerance-mg 0.5"
   "small-100|--suite small:100 --strategy gpr --tolerance-mg 0.5"
   "paper-scoop-paper|--suite paper --strategy gpr --scoop-model paper"
-  "transfer-20|--suite transfer:20 --jobs 2"
 )
 for m in coarse_salt fine_powder_cohesive light_flakes heldout/glass_beads_fine heldout/granulated_sugar; do
   runs+=("material-${m#heldout/}|--suite paper --strategy all --material $m")
