@@ -55,6 +55,8 @@ for m in $($granular bench --list-mismatches) all; do
 done
 
 run_one() {
+  # A bench that fails (or is stopped) leaves the committed run as it was.
+  set -euo pipefail
   local name="$1" args="$2" dir="docs/results/$1"
   local tmp="$dir.tmp" cmd=bench
   [[ $name == baseline-sweep ]] && cmd=sweep-baseline

@@ -221,3 +221,57 @@ TEST(GprModels, TheStoresRecordedChoiceMakesLaterModelsTransferred) {
       granular::adapters::make_gpr_models(store, cell)->pour().predict({55, 0.6}, 300).mean_mg,
       plain_mg);
 }
+
+namespace {
+// Scoops with seen inputs: what a scoop takes is a share of the band's mass, the share
+// growing with the height under the lip (a material's density scales both).
+void add_seen_training(gs::TrialStore& store, const std::string& material, double density, int n,
+                       unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> score(0.5, 6.0), mass(1000, 3000), band(20, 400),
+      lip(0.1, 2.0), path(5, 30);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const gs::TrialHeader header{.cell = "c", .material = material, .training = true};
+  for (int i = 0; i < n; ++i) {
+    const double swept = density * band(rng), height = lip(rng);
+    store.add_trial(gs::TrialRecord{
+        header,
+        gs::ScoopTrial{.score = score(rng),
+                       .container_mg = density * mass(rng),
+                       .swept_mg = swept,
+                       .lip_height_mm = height,
+                       .path_in_material_mm = path(rng),
+                       .scooped_mg = swept * (0.2 + 0.3 * height) + 2.0 * density * noise(rng)}});
+  }
+}
+}  // namespace
+
+// The seen scoop model takes the prior from the other materials' seen scoops as the paper's
+// model does, and its set says what each model was transferred from (what `granular train
+// --transfer` prints and records).
+TEST(GprModels, TheSeenScoopModelTakesThePriorToo) {
+  const fs::path p = granular::testing::scratch_file("transfer-seen.sqlite");
+  gs::TrialStore store(p);
+  add_seen_training(store, "sand", 1.6, 80, 51);
+  add_seen_training(store, "flakes", 0.5, 80, 52);
+  add_seen_training(store, "new", 1.0, 12, 53);
+  add_training(store, Material{"sand", 1.6, 46.0, 11.0}, 30, 54);  // pours for the pour model
+  add_training(store, Material{"new", 1.0, 52.0, 14.0}, 12, 55);
+  granular::adapters::GprModelSettings on;
+  on.transfer = true;
+  granular::adapters::SeenGprModelSet moved(on), plain;
+  moved.refit(store, "c", "new");
+  plain.refit(store, "c", "new");
+  const gsv::ScoopView view{3.0, 2000.0, gsv::SeenInputs{200.0, 1.0, 20.0}};
+  const double moved_mg = moved.scoop().predict_inputs(view).mean_mg;
+  const double plain_mg = plain.scoop().predict_inputs(view).mean_mg;
+  EXPECT_NE(moved_mg, plain_mg);
+  const gsv::TransferInfo info = moved.transfer_info();
+  EXPECT_EQ(info.scoop, "transferred from flakes (80 trials), sand (80 trials)");
+  EXPECT_EQ(info.pour, "transferred from sand (30 trials)");
+  EXPECT_EQ(info.sources, "flakes (80 trials), sand (80 trials)");
+  const gsv::TransferInfo none = plain.transfer_info();
+  EXPECT_EQ(none.scoop, "");
+  EXPECT_EQ(none.pour, "");
+  EXPECT_EQ(none.sources, "");
+}

@@ -1,6 +1,6 @@
 granular_add_gtest(test_cli_supervisor_commands
   SOURCES test_supervisor_commands.cpp
-  LIBS granular::test_cli_runner granular::cli_commands granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
+  LIBS granular::test_cli_runner granular::cli_commands granular::adapters granular::supervisor granular::store nlohmann_json::nlohmann_json fmt::fmt
   LABELS unit)
 granular_add_gtest(test_cli_scale_commands
   SOURCES test_scale_commands.cpp

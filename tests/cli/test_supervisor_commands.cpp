@@ -13,6 +13,7 @@
 #include "common/cli_runner.hpp"
 #include "common/fake_cell.hpp"
 #include "common/scratch.hpp"
+#include "granular/adapters/gpr_models.hpp"
 #include "granular/cli/supervisor_commands.hpp"
 #include "granular/common/errors.hpp"
 #include "granular/common/stop.hpp"
@@ -406,6 +407,8 @@ TEST(SupervisorCommands, ADispenseThatTrainsFirstOpensOneHardwareSessionAtATime)
 
 TEST(Commands, TrainTransferNamesWhatEachModelWasTransferredFrom) {
   Cli cli;
+  // The product's GPR models (the fake ones know no transfer): what train fits and prints.
+  cli.b.make_models = granular::adapters::make_gpr_models;
   const gsv::CellConfig cell = gsv::builtin_simulated_cell();
   {
     granular::store::TrialStore store(cli.store);

@@ -37,29 +37,10 @@ std::optional<gpr::TransferPrior> transfer_prior(const store::TrialStore& store,
                                                  const std::string& cell,
                                                  const std::string& material,
                                                  const GprModelSettings& s) {
-  std::set<std::string> others;
-  for (const auto& t : store.all_trials()) {
-    if (t.cell == cell && t.material != material && t.kind() == kind) others.insert(t.material);
-  }
-  std::vector<gpr::GpModel> models;
-  std::vector<gpr::TransferSource> sources;
-  gpr::FitOptions options;
-  options.starts = s.fit_starts;
-  for (const std::string& other : others) {
-    std::vector<gpr::Trial> trials = trials_of(store, kind, cell, other);
-    if (trials.size() < std::max<std::size_t>(2, s.transfer_min_source_trials)) continue;
-    if (trials.size() > s.transfer_max_source_trials) {
-      trials.erase(trials.begin(),
-                   trials.end() - static_cast<std::ptrdiff_t>(s.transfer_max_source_trials));
-    }
-    sources.push_back({other, trials.size()});
-    models.push_back(gpr::GpModel::fit(gpr::spec_for_kind(model_kind), std::move(trials),
-                                       gpr::ModelChoices{}, options));
-  }
-  if (models.empty()) return std::nullopt;
-  std::vector<const gpr::GpModel*> pointers;
-  for (const auto& m : models) pointers.push_back(&m);
-  return gpr::learn_transfer_prior(pointers, sources);
+  std::vector<std::pair<std::string, std::vector<gpr::Trial>>> sources;
+  for (const std::string& other : other_materials(store, kind, cell, material))
+    sources.emplace_back(other, trials_of(store, kind, cell, other));
+  return transfer_prior_from(gpr::spec_for_kind(model_kind), std::move(sources), s);
 }
 
 std::optional<gpr::GpModel> fit(const char* kind, std::vector<gpr::Trial> trials,
@@ -85,6 +66,38 @@ Prediction to_prediction(const gpr::Prediction& p) {
 }
 
 }  // namespace
+
+std::vector<std::string> other_materials(const store::TrialStore& store, store::TrialKind kind,
+                                         const std::string& cell, const std::string& material) {
+  std::set<std::string> others;
+  for (const auto& t : store.all_trials()) {
+    if (t.cell == cell && t.material != material && t.kind() == kind) others.insert(t.material);
+  }
+  return {others.begin(), others.end()};
+}
+
+std::optional<gpr::TransferPrior> transfer_prior_from(
+    const gpr::ModelSpec& spec,
+    std::vector<std::pair<std::string, std::vector<gpr::Trial>>> sources,
+    const GprModelSettings& s) {
+  std::vector<gpr::GpModel> models;
+  std::vector<gpr::TransferSource> named;
+  gpr::FitOptions options;
+  options.starts = s.fit_starts;
+  for (auto& [name, trials] : sources) {
+    if (trials.size() < std::max<std::size_t>(2, s.transfer_min_source_trials)) continue;
+    if (trials.size() > s.transfer_max_source_trials) {
+      trials.erase(trials.begin(),
+                   trials.end() - static_cast<std::ptrdiff_t>(s.transfer_max_source_trials));
+    }
+    named.push_back({name, trials.size()});
+    models.push_back(gpr::GpModel::fit(spec, std::move(trials), gpr::ModelChoices{}, options));
+  }
+  if (models.empty()) return std::nullopt;
+  std::vector<const gpr::GpModel*> pointers;
+  for (const auto& m : models) pointers.push_back(&m);
+  return gpr::learn_transfer_prior(pointers, named);
+}
 
 Prediction GprScoopModel::predict(double score, double container_mg) const {
   const double x[] = {score, container_mg};
@@ -147,6 +160,12 @@ void GprModelSet::refit(const store::TrialStore& store, const std::string& cell,
   pour_.refit(store, cell, material);
 }
 
+supervisor::TransferInfo GprModelSet::transfer_info() const {
+  const auto& scoop = scoop_.model();
+  const auto& pour = pour_.model();
+  return transfer_info_of(scoop ? &*scoop : nullptr, pour ? &*pour : nullptr, settings_.transfer);
+}
+
 GprModelSettings recorded_settings(const store::TrialStore& store, const CellConfig& cell) {
   GprModelSettings settings;
   const auto choice = store.model_choice(cell.name, cell.material.name);
@@ -166,11 +185,26 @@ std::unique_ptr<GprModelSet> make_gpr_model_set(const store::TrialStore& store,
   return models;
 }
 
-std::string transfer_summary(const std::optional<gpr::GpModel>& model, bool transfer_asked) {
+namespace {
+std::string summary_of(const gpr::GpModel* model, bool transfer_asked) {
   if (!model) return "";
   if (model->transfer()) return "transferred from " + model->transfer()->describe();
   return transfer_asked ? "not transferred (no other material on this cell with enough trials)"
                         : "";
+}
+}  // namespace
+
+supervisor::TransferInfo transfer_info_of(const gpr::GpModel* scoop, const gpr::GpModel* pour,
+                                          bool transfer_asked) {
+  supervisor::TransferInfo info{summary_of(scoop, transfer_asked), summary_of(pour, transfer_asked),
+                                ""};
+  for (const gpr::GpModel* m : {scoop, pour})
+    if (info.sources.empty() && m && m->transfer()) info.sources = m->transfer()->describe();
+  return info;
+}
+
+std::string transfer_summary(const std::optional<gpr::GpModel>& model, bool transfer_asked) {
+  return summary_of(model ? &*model : nullptr, transfer_asked);
 }
 
 }  // namespace granular::adapters

@@ -21,6 +21,24 @@ Eigen::Vector3d as_vector(const SeenInputs& s) {
   return {s.swept_mg, s.lip_height_mm, s.path_in_material_mm};
 }
 
+/// The seen model's trials of a material: its scoops into an empty scoop that carry the
+/// seen inputs (trials stored before they were recorded have none), with finite values.
+std::vector<gpr::Trial> seen_trials_of(const store::TrialStore& store, const std::string& cell,
+                                       const std::string& material) {
+  std::vector<gpr::Trial> trials;
+  for (const auto& t : store.trials(store::TrialKind::scoop, cell, material)) {
+    if (!store::is_scoop_into_empty(t)) continue;
+    const auto& scoop = t.get<store::ScoopTrial>();
+    const ScoopView v = supervisor::scoop_view_of(scoop);
+    if (!v.seen) continue;
+    gpr::Trial g{inputs_of(v.score, v.container_mg, *v.seen), scoop.scooped_mg};
+    bool finite = std::isfinite(g.outcome_mg);
+    for (double x : g.inputs) finite = finite && std::isfinite(x);
+    if (finite) trials.push_back(std::move(g));
+  }
+  return trials;
+}
+
 }  // namespace
 
 std::string_view to_string(ScoopModelKind kind) {
@@ -109,17 +127,7 @@ void SeenScoopModel::refit(const store::TrialStore& store, const std::string& ce
   paper_.refit(store, cell, material);
   model_.reset();
   slope_per_score_.setZero();
-  std::vector<gpr::Trial> trials;
-  for (const auto& t : store.trials(store::TrialKind::scoop, cell, material)) {
-    if (!store::is_scoop_into_empty(t)) continue;
-    const auto& scoop = t.get<store::ScoopTrial>();
-    const ScoopView v = supervisor::scoop_view_of(scoop);
-    if (!v.seen) continue;  // stored before the seen inputs were recorded
-    gpr::Trial g{inputs_of(v.score, v.container_mg, *v.seen), scoop.scooped_mg};
-    bool finite = std::isfinite(g.outcome_mg);
-    for (double x : g.inputs) finite = finite && std::isfinite(x);
-    if (finite) trials.push_back(std::move(g));
-  }
+  std::vector<gpr::Trial> trials = seen_trials_of(store, cell, material);
   if (trials.size() < std::max<std::size_t>(2, settings_.min_trials)) return;
   // How the seen inputs move with the score: least squares on (1, score, container_mg).
   const auto n = static_cast<Eigen::Index>(trials.size());
@@ -136,8 +144,16 @@ void SeenScoopModel::refit(const store::TrialStore& store, const std::string& ce
 
   gpr::FitOptions options;
   options.starts = settings_.fit_starts;
-  gpr::GpModel model =
-      gpr::GpModel::fit(seen_scoop_spec(), std::move(trials), gpr::ModelChoices{}, options);
+  gpr::ModelChoices choices;
+  if (settings_.transfer) {
+    // The prior from the other materials' seen GPs, as the paper's model and the pour
+    // model take theirs (`granular train --transfer`).
+    std::vector<std::pair<std::string, std::vector<gpr::Trial>>> sources;
+    for (const std::string& other : other_materials(store, store::TrialKind::scoop, cell, material))
+      sources.emplace_back(other, seen_trials_of(store, cell, other));
+    choices.transfer = transfer_prior_from(seen_scoop_spec(), std::move(sources), settings_);
+  }
+  gpr::GpModel model = gpr::GpModel::fit(seen_scoop_spec(), std::move(trials), choices, options);
   if (settings_.refit_every > 0) {
     gpr::FitOptions refit;
     refit.starts = 1;
@@ -150,6 +166,13 @@ void SeenGprModelSet::refit(const store::TrialStore& store, const std::string& c
                             const std::string& material) {
   scoop_.refit(store, cell, material);
   pour_.refit(store, cell, material);
+}
+
+supervisor::TransferInfo SeenGprModelSet::transfer_info() const {
+  const auto& paper = scoop_.paper_model();
+  const gpr::GpModel* scoop = scoop_.sees() ? &scoop_.seen_model() : (paper ? &*paper : nullptr);
+  const auto& pour = pour_.model();
+  return transfer_info_of(scoop, pour ? &*pour : nullptr, settings_.transfer);
 }
 
 std::function<std::unique_ptr<ModelSet>(const store::TrialStore&, const CellConfig&)>

@@ -16,7 +16,6 @@
 #include <string>
 #include <vector>
 
-#include "granular/adapters/gpr_models.hpp"
 #include "granular/cli/control_socket.hpp"
 #include "granular/cli/run_log.hpp"
 #include "granular/common/errors.hpp"
@@ -423,24 +422,20 @@ void run_train(const CellBackends& backends, const CommonOptions& o, int trials,
   }
   // The choice is kept in the store (per cell and material): every later command that fits
   // these models (dispense, serve, bench, status) fits them the same way.
+  // The models are fitted once, as recorded (with a prior from the store's other materials
+  // on this cell under --transfer); the record then names what they were transferred from.
   store::ModelChoice choice;
   choice.transfer = transfer;
-  std::string transferred;
-  if (transfer) {
-    // GPR models with a prior from the store's other materials on this cell.
-    adapters::GprModelSettings settings;
-    settings.transfer = true;
-    auto set = adapters::make_gpr_model_set(store, cell, settings);
-    for (const auto& [name, model] :
-         {std::pair{"scoop", &set->gpr_scoop().model()}, {"pour", &set->gpr_pour().model()}}) {
-      const std::string summary = adapters::transfer_summary(*model, true);
-      if (!summary.empty()) transferred += fmt::format("{} model: {}\n", name, summary);
-      if (choice.transferred_from.empty() && model->has_value() && (*model)->transfer())
-        choice.transferred_from = (*model)->transfer()->describe();
-    }
-  }
   store.record_model_choice(cell.name, cell.material.name, choice);
   const std::unique_ptr<ModelSet> models = backends.make_models(store, cell);
+  std::string transferred;
+  if (transfer) {
+    const supervisor::TransferInfo info = models->transfer_info();
+    for (const auto& [name, summary] : {std::pair{"scoop", &info.scoop}, {"pour", &info.pour}})
+      if (!summary->empty()) transferred += fmt::format("{} model: {}\n", name, *summary);
+    choice.transferred_from = info.sources;
+    store.record_model_choice(cell.name, cell.material.name, choice);
+  }
   std::printf(
       "%zu scoop, %zu pour, %zu stroke, %zu shake trials for %s / %s; models %s\n",
       store.trial_count(store::TrialKind::scoop, cell.name, cell.material.name),

@@ -5,6 +5,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "granular/gpr/gp_model.hpp"
 #include "granular/supervisor/session.hpp"
@@ -71,15 +73,18 @@ class GprPourModel final : public PourModel {
 /// Both models, fitted from the store.
 class GprModelSet final : public ModelSet {
  public:
-  explicit GprModelSet(GprModelSettings settings = {}) : scoop_(settings), pour_(settings) {}
+  explicit GprModelSet(GprModelSettings settings = {})
+      : settings_(settings), scoop_(settings), pour_(settings) {}
   ScoopModel& scoop() override { return scoop_; }
   PourModel& pour() override { return pour_; }
   [[nodiscard]] const GprScoopModel& gpr_scoop() const { return scoop_; }
   [[nodiscard]] const GprPourModel& gpr_pour() const { return pour_; }
   void refit(const store::TrialStore& store, const std::string& cell,
              const std::string& material) override;
+  [[nodiscard]] supervisor::TransferInfo transfer_info() const override;
 
  private:
+  GprModelSettings settings_;
   GprScoopModel scoop_;
   GprPourModel pour_;
 };
@@ -97,10 +102,29 @@ std::unique_ptr<GprModelSet> make_gpr_model_set(const store::TrialStore& store,
                                                 const CellConfig& cell,
                                                 const GprModelSettings& settings);
 
+/// The materials other than `material` with trials of `kind` on `cell`, sorted.
+[[nodiscard]] std::vector<std::string> other_materials(const store::TrialStore& store,
+                                                       store::TrialKind kind,
+                                                       const std::string& cell,
+                                                       const std::string& material);
+
+/// The transfer prior learned from other materials' trials (each source: its name and its
+/// trials, oldest first), each fitted with `spec`: a source with fewer than
+/// `transfer_min_source_trials` is left out, the newest `transfer_max_source_trials` of the
+/// others kept. nullopt when none remains.
+[[nodiscard]] std::optional<gpr::TransferPrior> transfer_prior_from(
+    const gpr::ModelSpec& spec,
+    std::vector<std::pair<std::string, std::vector<gpr::Trial>>> sources,
+    const GprModelSettings& settings);
+
 /// "transferred from A (100 trials), B (100 trials)" for a transferred model, "not
 /// transferred (no other material with enough trials)" when transfer was asked for and
 /// found no source, "" otherwise or when the model is not ready.
 [[nodiscard]] std::string transfer_summary(const std::optional<gpr::GpModel>& model,
                                            bool transfer_asked);
+/// TransferInfo of a scoop and a pour model (null: not fitted) fitted with `transfer_asked`.
+[[nodiscard]] supervisor::TransferInfo transfer_info_of(const gpr::GpModel* scoop,
+                                                        const gpr::GpModel* pour,
+                                                        bool transfer_asked);
 
 }  // namespace granular::adapters

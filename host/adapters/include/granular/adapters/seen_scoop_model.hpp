@@ -58,6 +58,8 @@ class SeenScoopModel final : public ScoopModel {
   /// The model inputs at `score` from the view (seen_at(); container_mg as given).
   [[nodiscard]] std::optional<std::vector<double>> inputs_at(double score,
                                                              double container_mg) const;
+  /// The paper's model it falls back on (nullopt when not ready).
+  [[nodiscard]] const std::optional<gpr::GpModel>& paper_model() const { return paper_.model(); }
   /// The seen GP (precondition: sees()).
   [[nodiscard]] const gpr::GpModel& seen_model() const { return *model_; }
 
@@ -73,13 +75,17 @@ class SeenScoopModel final : public ScoopModel {
 /// The seen scoop model and the paper's pour model, fitted from the store.
 class SeenGprModelSet final : public ModelSet {
  public:
-  explicit SeenGprModelSet(GprModelSettings settings = {}) : scoop_(settings), pour_(settings) {}
+  explicit SeenGprModelSet(GprModelSettings settings = {})
+      : settings_(settings), scoop_(settings), pour_(settings) {}
   ScoopModel& scoop() override { return scoop_; }
   PourModel& pour() override { return pour_; }
   void refit(const store::TrialStore& store, const std::string& cell,
              const std::string& material) override;
+  /// The seen GP's transfer when it is fitted, else the paper's fallback's; the pour's.
+  [[nodiscard]] supervisor::TransferInfo transfer_info() const override;
 
  private:
+  GprModelSettings settings_;
   SeenScoopModel scoop_;
   GprPourModel pour_;
 };

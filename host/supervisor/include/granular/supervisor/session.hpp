@@ -100,11 +100,20 @@ struct MismatchInfo {
 }
 
 /// The scoop and pour models of one cell and material.
+/// What a model set's fits took from other materials (`granular train --transfer`): per
+/// model "transferred from A (100 trials), B (40 trials)", or why not; empty for a plain fit.
+struct TransferInfo {
+  std::string scoop, pour;
+  std::string sources;  ///< the sources of the first transferred model; empty if none
+};
+
 class ModelSet {
  public:
   virtual ~ModelSet() = default;
   virtual ScoopModel& scoop() = 0;
   virtual PourModel& pour() = 0;
+  /// What the fits were transferred from (nothing for models without transfer).
+  [[nodiscard]] virtual TransferInfo transfer_info() const { return {}; }
   /// Refits both models (hyperparameters included) to all of the store's trials of the
   /// cell and material. Models with too few trials stay not ready.
   virtual void refit(const store::TrialStore& store, const std::string& cell,
