@@ -6,13 +6,17 @@
 // /usr/bin/python3) in the same run, printed as ratios.
 //
 //   OPENBLAS_NUM_THREADS=1 taskset -c 0 build/host/bench/bench_gpr [--skip-5000]
-//       [--starts-5000=N] [--evals-5000=N] [--no-sklearn] [benchmark flags]
+//       [--starts-5000=N] [--evals-5000=N] [--no-sklearn] [--comparison-json=FILE]
+//       [benchmark flags]
 //
 // Both sides are timed in wall and process CPU time (all threads; on a shared machine the
 // CPU time is the fairer one). With OPENBLAS_NUM_THREADS=1 and `taskset -c 0` both run
 // single-threaded on the same core (the Python child inherits both); without the variable
 // OpenBLAS starts one thread per core on both sides, which spin on a single core.
 // Only the operations selected by --benchmark_filter are run in scikit-learn too.
+// --comparison-json=FILE writes the comparison table as JSON (operations: name, ours and
+// scikit-learn's wall and CPU seconds, per point for the predictions, and their ratios), what
+// docs/results/ keeps of a run and `granular results` tables.
 #include <benchmark/benchmark.h>
 
 #include <fmt/format.h>
@@ -129,6 +133,7 @@ std::string run_python(const nlohmann::json& plan) {
 
 int main(int argc, char** argv) {
   bool skip_5000 = false, no_sklearn = false;
+  std::string comparison_json;
   int evals_5000 = 10, starts_5000 = 1;  // n = 5000: one optimisation of <= 10 evaluations
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
@@ -140,6 +145,8 @@ int main(int argc, char** argv) {
       evals_5000 = std::atoi(argv[i] + 13);
     } else if (std::strncmp(argv[i], "--starts-5000=", 14) == 0) {
       starts_5000 = std::atoi(argv[i] + 14);
+    } else if (std::strncmp(argv[i], "--comparison-json=", 18) == 0) {
+      comparison_json = argv[i] + 18;
     } else {
       args.push_back(argv[i]);
     }
@@ -335,6 +342,8 @@ int main(int argc, char** argv) {
   std::printf("\n%-30s %11s %11s %11s %11s %9s %9s\n", "operation", "ours wall", "ours CPU",
               "sk wall", "sk CPU", "sk/ours", "sk/ours");
   std::printf("%-30s %11s %11s %11s %11s %9s %9s\n", "", "", "", "", "", "(wall)", "(CPU)");
+  nlohmann::json table = nlohmann::json::array();
+  auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
   for (const auto& op : ops) {
     const std::string name = op["name"];
     double ours = capture.seconds[name], ours_cpu = capture.cpu_seconds[name];
@@ -348,6 +357,13 @@ int main(int argc, char** argv) {
     std::printf("%-30s %11s %11s %11s %11s %8.1fx %8.1fx\n", name.c_str(), fmt_time(ours).c_str(),
                 fmt_time(ours_cpu).c_str(), fmt_time(theirs).c_str(), fmt_time(theirs_cpu).c_str(),
                 theirs / ours, theirs_cpu / ours_cpu);
+    table.push_back({{"name", name},
+                     {"ours_wall_s", number(ours)},
+                     {"ours_cpu_s", number(ours_cpu)},
+                     {"sklearn_wall_s", number(theirs)},
+                     {"sklearn_cpu_s", number(theirs_cpu)},
+                     {"ratio_wall", number(theirs / ours)},
+                     {"ratio_cpu", number(theirs_cpu / ours_cpu)}});
     if (sk.contains(name + "/lml")) {
       std::printf("%-30s %11.3f %11s %11.3f\n", "  log marginal likelihood", s.lml[name], "",
                   sk[name + "/lml"].get<double>());
@@ -358,5 +374,13 @@ int main(int argc, char** argv) {
     }
   }
   std::filesystem::remove_all(s.dir);
+  if (!comparison_json.empty()) {
+    std::ofstream out(comparison_json);
+    out << nlohmann::json{{"operations", table}}.dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "cannot write %s\n", comparison_json.c_str());
+      return 1;
+    }
+  }
   return 0;
 }

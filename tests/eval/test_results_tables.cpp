@@ -203,3 +203,33 @@ TEST(ResultsTables, BeyondThePaperGoalsComeFromTheirRuns) {
   EXPECT_EQ(sections.at("headline").find("+/-0.5"), std::string::npos) << sections.at("headline");
   EXPECT_EQ(sections.at("headline").find("paper's scoop model"), std::string::npos);
 }
+
+// bench_gpr's comparison with scikit-learn is tabled from its committed JSON, and the batch
+// prediction goal read from it.
+TEST(ResultsTables, TheGprComparisonIsTabledAndItsBatchGoalRead) {
+  TempPath root("results");
+  write_run(root.path / "paper", bench(36.0, 120.0, 1.0), "abc123");
+  const auto g = root.path / "gpr-predict";
+  std::filesystem::create_directories(g);
+  std::ofstream(g / "comparison.json") << nlohmann::json{
+      {"operations",
+       nlohmann::json::array(
+           {{{"name", "predict_batch_per_point/n=100"},
+             {"ours_wall_s", 2.0e-6},
+             {"ours_cpu_s", 1.0e-6},
+             {"sklearn_wall_s", 3.0e-6},
+             {"sklearn_cpu_s", 2.5e-6},
+             {"ratio_wall", 1.5},
+             {"ratio_cpu", 2.5}}})}}.dump();
+  std::ofstream(g / "command.txt") << "commit:  fed789 (subject)\n";
+  const auto sections = render_result_tables(load_results(root.path));
+  EXPECT_NE(sections.at("gpr-predict")
+                .find("| predict_batch_per_point/n=100 | 2.00 us / 1.00 us | 3.00 us / 2.50 us | "
+                      "2.5x |"),
+            std::string::npos)
+      << sections.at("gpr-predict");
+  EXPECT_NE(sections.at("gpr-predict").find("commit fed789"), std::string::npos);
+  EXPECT_NE(sections.at("beyond").find("at least 2x scikit-learn per point (CPU) | 2.5x | yes |"),
+            std::string::npos)
+      << sections.at("beyond");
+}

@@ -305,6 +305,17 @@ std::string beyond(const ResultSet& set) {
     t += "| gpr mean t_s at least 30 % lower with the seen scoop model than with the paper's | " +
          missing + " | no |\n";
   }
+  // Batch prediction against scikit-learn (bench_gpr), CPU time per point.
+  double batch_ratio = std::nan("");
+  if (!set.gpr.is_null())
+    for (const auto& op : set.gpr.value("operations", nlohmann::json::array()))
+      if (op.value("name", "") == "predict_batch_per_point/n=100")
+        batch_ratio = num(op, "ratio_cpu");
+  t += fmt::format(
+      "| batch prediction (mean + std, a batch of 100 at n = 100) at least 2x scikit-learn per "
+      "point (CPU) | {} | {} |\n",
+      std::isfinite(batch_ratio) ? fixed(batch_ratio, 1, "x") : missing,
+      yes_no(batch_ratio >= 2.0));
   // A new material in 20 cycles.
   if (set.transfers.empty())
     t += "| a held-out material after 20 cycles with transfer: 100 % within, mean t_o at most "
@@ -320,6 +331,28 @@ std::string beyond(const ResultSet& set) {
           g.value("material", ""), r.bench.value("requests", 0), percent(w), fixed(ratio, 2),
           yes_no(g.value("met", false)));
     }
+  return t;
+}
+
+/// Prediction, ours against scikit-learn on the same data in the same run (bench_gpr).
+std::string gpr_table(const ResultSet& set) {
+  if (set.gpr.is_null()) return "No bench_gpr run committed.\n";
+  auto time = [](double s) {
+    return !std::isfinite(s) ? std::string("-")
+           : s < 1e-3        ? fmt::format("{:.2f} us", s * 1e6)
+           : s < 1.0         ? fmt::format("{:.2f} ms", s * 1e3)
+                             : fmt::format("{:.2f} s", s);
+  };
+  std::string t = fmt::format(
+      "From docs/results/gpr-predict/ (commit {}); predictions per point.\n\n"
+      "| operation | ours wall / CPU | scikit-learn wall / CPU | sk/ours (CPU) |\n"
+      "|---|---|---|---|\n",
+      set.gpr_commit);
+  for (const auto& op : set.gpr.value("operations", nlohmann::json::array()))
+    t += fmt::format("| {} | {} / {} | {} / {} | {} |\n", op.value("name", ""),
+                     time(num(op, "ours_wall_s")), time(num(op, "ours_cpu_s")),
+                     time(num(op, "sklearn_wall_s")), time(num(op, "sklearn_cpu_s")),
+                     fixed(num(op, "ratio_cpu"), 1, "x"));
   return t;
 }
 
@@ -433,6 +466,11 @@ ResultSet load_results(const std::filesystem::path& results_dir) {
   std::sort(set.transfers.begin(), set.transfers.end(), by_name);
   const auto sweep = results_dir / "baseline-sweep" / "sweep.json";
   if (std::filesystem::exists(sweep)) set.sweep = read_json(sweep);
+  const auto gpr = results_dir / "gpr-predict" / "comparison.json";
+  if (std::filesystem::exists(gpr)) {
+    set.gpr = read_json(gpr);
+    set.gpr_commit = commit_of(results_dir / "gpr-predict" / "command.txt");
+  }
   const auto settling = results_dir / "balance-settling" / "settling.json";
   if (std::filesystem::exists(settling)) set.settling = read_json(settling);
   return set;
@@ -455,13 +493,10 @@ std::map<std::string, std::string> render_result_tables(const ResultSet& set) {
     from.back() = '.';
     from += "\n";
   }
-  return {{"headline", headline(set) + from},
-          {"goals", goals(set) + from},
-          {"beyond", beyond(set) + from},
-          {"runs", runs_tables(set)},
-          {"sweep", sweep_table(set)},
-          {"queue", queue_table(set)},
-          {"balance-settling", settling_table(set)}};
+  return {{"headline", headline(set) + from}, {"goals", goals(set) + from},
+          {"beyond", beyond(set) + from},     {"gpr-predict", gpr_table(set)},
+          {"runs", runs_tables(set)},         {"sweep", sweep_table(set)},
+          {"queue", queue_table(set)},        {"balance-settling", settling_table(set)}};
 }
 
 std::string replace_sections(const std::string& text,

@@ -34,6 +34,10 @@ struct ResultSet {
   nlohmann::json sweep;              ///< baseline-sweep/sweep.json, or null
   std::vector<ResultRun> queues;     ///< queue runs (their `bench` is queue.json), by name
   std::vector<ResultRun> transfers;  ///< transfer runs (their `bench` is transfer.json), by name
+  /// gpr-predict/comparison.json (bench_gpr --comparison-json: ours against scikit-learn),
+  /// or null; its commit in gpr_commit.
+  nlohmann::json gpr;
+  std::string gpr_commit;
   nlohmann::json settling;  ///< balance-settling/settling.json (bench_balance_settling), or null
 };
 
@@ -42,7 +46,8 @@ struct ResultSet {
 [[nodiscard]] ResultSet load_results(const std::filesystem::path& results_dir);
 
 /// The generated sections by name: "headline" and "queue" (README.md), "goals", "beyond"
-/// (the goals past the paper: tolerance, small targets, the scoop model, transfer), "runs",
+/// (the goals past the paper: tolerance, small targets, the scoop model, transfer, batch
+/// prediction), "gpr-predict" (prediction against scikit-learn), "runs",
 /// "sweep" and "balance-settling" (docs/results.md). Throws UsageError when the runs are not from
 /// one commit.
 [[nodiscard]] std::map<std::string, std::string> render_result_tables(const ResultSet& results);
