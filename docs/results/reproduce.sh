@@ -5,7 +5,7 @@
 #   bash docs/results/reproduce.sh [--jobs N] [--only NAME[,NAME]] [--with-sweep]
 #
 # Needs a built tree (build/host/bin/granular) and a clean work tree: each run's command.txt
-# names the commit, and the tables refuse runs of different commits. Takes about 40 minutes
+# names the commit, and the tables name each run's commit. Took 100 minutes here
 # on two cores (--jobs 2: two benches at a time; each bench itself runs its strategies on
 # one thread so the two share the cores). The stores the benches train in are not kept.
 # The baseline's threshold sweep (baseline-sweep, about 20 minutes more) runs only with
