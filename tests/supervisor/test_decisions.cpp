@@ -80,6 +80,19 @@ TEST(TimingModel, LearnsTheReScoopGainAndThePourMissesOfDispenses) {
   EXPECT_DOUBLE_EQ(t.pour_sd_mg({50.0, 9.0}, 100.0), 9.0);
 }
 
+TEST(TimingModel, OneWildPourMissCountsAtMostTheMaximalRelativeMiss) {
+  gsv::SupervisorSettings s;
+  gsv::TimingModel t{s};
+  gs::TrialRecord wild = trial(5, gs::PourTrial{.predicted_mg = 123.0, .poured_mg = 765.0});
+  wild.dispense_id = 1;
+  t.learn({}, {}, {wild}, {});
+  const double pw = s.prior_pour_relative_weight, p0 = s.prior_pour_relative_sd;
+  const double m = s.pour_miss_max_relative;
+  EXPECT_NEAR(t.pour_relative_sd, std::sqrt((pw * p0 * p0 + m * m) / (pw + 1)), 1e-12);
+  // Uncapped it would have been (765 - 123) / 123 = 5.2, an sd of about 2.3.
+  EXPECT_LT(t.pour_relative_sd, 0.5);
+}
+
 TEST(BulkPour, SmallExcessIsShakenLargeExcessIsPouredShortOfTheTarget) {
   fake::FakePourModel pour;
   const gsv::SupervisorSettings s;

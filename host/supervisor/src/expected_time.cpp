@@ -82,8 +82,13 @@ void TimingModel::observe(const store::TrialRecord& t) {
       const auto& pour = t.get<store::PourTrial>();
       if (pour.predicted_mg) {
         const double predicted_mg = *pour.predicted_mg;
-        const double miss = (pour.poured_mg - predicted_mg) /
-                            std::max(settings_.pour_miss_min_predicted_mg, predicted_mg);
+        // At most pour_miss_max_relative: a pour the model got wildly wrong (a scoop far
+        // fuller than any it had seen, poured out whole) says the model extrapolated, not
+        // that every pour misses by that much; its own trial teaches the model that case.
+        const double miss =
+            std::clamp((pour.poured_mg - predicted_mg) /
+                           std::max(settings_.pour_miss_min_predicted_mg, predicted_mg),
+                       -settings_.pour_miss_max_relative, settings_.pour_miss_max_relative);
         pour_miss_square_sum_ += miss * miss;
         ++pour_misses_seen_;
         const double w = settings_.prior_pour_relative_weight;

@@ -187,6 +187,10 @@ struct SupervisorSettings {
   /// A pour's miss is taken relative to what it was predicted to pour, or to this if less,
   /// mg (a tiny pour's relative miss says nothing of a big one's).
   double pour_miss_min_predicted_mg = 5.0;
+  /// ... and counted at most this large (relative): one pour of a scoop far fuller than the
+  /// model had seen (predicted 123 mg, poured all 765 mg) set the planned spread of every
+  /// later pour near 100 %, so they were not poured and the tuner shook for minutes.
+  double pour_miss_max_relative = 1.0;
   /// Shakes the tuner takes beyond excess / removal rate as it closes in (a count).
   double fine_tune_extra_shakes = 1.0;
 
