@@ -42,6 +42,7 @@ runs+=(
   "paper|--suite paper --strategy all"
   "thin-50|--suite thin:50 --strategy all --jobs 2"
   "queue-20|--suite queue:20 --cell host/supervisor/cells/simulated-rack.yaml --train-trials 40"
+  "queue-20-filled|--suite queue:20 --cell host/supervisor/cells/simulated-rack.yaml --train-trials 40 --source-mg 7500"
   "tol05-paper|--suite paper --strategy gpr --tolerance-mg 0.5"
   "tol05-heldout-200|--suite heldout:200 --strategy gpr --tolerance-mg 0.5"
   "small-100|--suite small:100 --strategy gpr --tolerance-mg 0.5"

@@ -127,6 +127,14 @@ TEST(BenchCli, BadInputIsAUsageErrorNamingIt) {
   EXPECT_NE(
       cli.error_of({"bench", "--suite", "queue:3", "--tolerance-mg", "0.5"}).find("--tolerance-mg"),
       std::string::npos);
+  // The queue's source must hold its doses and the reserve; other suites have no such source.
+  EXPECT_NE(cli.error_of({"bench", "--suite", "queue:3", "--source-mg", "100", "--store",
+                          store.path.string()})
+                .find("--source-mg 100.0: the queue's 3 doses take"),
+            std::string::npos);
+  EXPECT_NE(cli.error_of({"bench", "--suite", "paper", "--source-mg", "5000"})
+                .find("--source-mg applies to the queue suite only"),
+            std::string::npos);
   // The transfer bench runs gpr on every preset: options that choose otherwise are refused.
   EXPECT_NE(cli.error_of({"bench", "--suite", "transfer:3", "--material", "coarse_salt"})
                 .find("--suite transfer:N runs gpr on every material preset"),

@@ -116,6 +116,7 @@ TEST(ResultsTables, QueueRunsAreTabledWithTheirThroughput) {
   std::filesystem::create_directories(q);
   std::ofstream(q / "queue.json") << nlohmann::json{
       {"doses", 20},
+      {"source_mg", 4512.0},
       {"within_tolerance_by_truth", 19},
       {"within_tolerance_by_scale", 20},
       {"doses_per_hour", 49.25},
@@ -126,7 +127,8 @@ TEST(ResultsTables, QueueRunsAreTabledWithTheirThroughput) {
   ASSERT_EQ(set.runs.size(), 1U) << "a queue run is not a strategy run";
   ASSERT_EQ(set.queues.size(), 1U);
   const std::string& table = render_result_tables(set).at("queue");
-  EXPECT_NE(table.find("| queue-20 | def456 | 20 | 19 of 20 | 20 of 20 | 49.2 | 73.1 s | yes |"),
+  EXPECT_NE(table.find(
+                "| queue-20 | def456 | 4512 mg | 20 | 19 of 20 | 20 of 20 | 49.2 | 73.1 s | yes |"),
             std::string::npos)
       << table;
   std::ofstream(q / "queue.json") << nlohmann::json{{"doses", 20}}.dump();

@@ -49,7 +49,8 @@ struct BenchOptionsCli {
   int jobs = 1;
   std::optional<double> baseline_pile_score;
   std::optional<double> tolerance_mg;
-  std::string scoop_model;  ///< what --scoop-model said (empty: the default)
+  std::string scoop_model;          ///< what --scoop-model said (empty: the default)
+  std::optional<double> source_mg;  ///< --source-mg (the queue suite's source)
 };
 
 /// A store file and its strategies' lanes, removed when the bench ends (no --store and no
@@ -185,6 +186,7 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
     q.train_trials = o.train_trials;
     q.train_seed = o.train_seed;
     q.software_version = "bench";
+    q.source_mg = o.source_mg;
     const QueueBenchResult r = run_queue_bench(backends, q);
     if (o.json)
       std::printf("%s\n", to_json(r).dump().c_str());
@@ -195,6 +197,7 @@ void run(const supervisor::CellBackends& backends, const BenchOptionsCli& o) {
       throw CellFault("the dosing records do not verify: " + r.records_problem);
     return;
   }
+  if (o.source_mg) throw UsageError("--source-mg applies to the queue suite only");
   if (transfer_suite_size(o.suite)) {
     run_transfer(backends, o);
     return;
@@ -605,6 +608,11 @@ void add_eval_commands(CLI::App& app, supervisor::CellBackends backends) {
                   "Training cycles collected first when the store has no models (default 100)");
   cmd->add_option("--train-seed", o->train_seed,
                   "Seed of the training cycles' worlds (training stream; default 1)");
+  cmd->add_option("--source-mg", o->source_mg,
+                  "Queue suite: material in the one source at the start, mg (default: what the "
+                  "doses take, the cell's reserve and 2000 mg, so the later doses are edge "
+                  "cases; a source filled to above the doses, the reserve and the cell's "
+                  "edge_case_below_mg keeps every dose a regular one)");
   auto scoop_model = std::make_shared<std::string>();
   cmd->add_option("--scoop-model", *scoop_model,
                   supervisor::scoop_model_help(*shared_backends) +

@@ -54,6 +54,16 @@ QueueBenchResult run_queue_bench(const supervisor::CellBackends& backends,
     total_mg += targets.back();
   }
 
+  // One source for the whole queue: by default what the doses take, the cell's reserve, and
+  // a margin so that the last vials are not dosed from a nearly empty container.
+  const double least_mg = total_mg + config.limits.reserve_mg;
+  const double source_mg = o.source_mg.value_or(least_mg + 2000.0);
+  if (!(source_mg >= least_mg) || source_mg > 100000.0)
+    throw UsageError(fmt::format(
+        "--source-mg {:.1f}: the queue's {} doses take {:.1f} mg and the cell keeps a reserve "
+        "of {:.1f} mg, so the source must hold {:.1f}-100000 mg",
+        source_mg, n, total_mg, config.limits.reserve_mg, least_mg));
+
   const std::filesystem::path scratch =
       std::filesystem::temp_directory_path() / fmt::format("granular-queue-{}", ::getpid());
   std::filesystem::create_directories(scratch);
@@ -89,9 +99,7 @@ QueueBenchResult run_queue_bench(const supervisor::CellBackends& backends,
   so.listen = "127.0.0.1:0";
   so.token_file = scratch / "state" / "token";
   so.software_version = o.software_version;
-  // One source for the whole queue: what the doses take, the cell's reserve, and a margin
-  // so that the last vials are not dosed from a nearly empty container.
-  so.simulated.container_mg = total_mg + config.limits.reserve_mg + 2000.0;
+  so.simulated.container_mg = source_mg;
   so.simulated.seed = o.seed;
   server::DosingServer srv(so, backends);
   srv.start();
@@ -155,6 +163,7 @@ QueueBenchResult run_queue_bench(const supervisor::CellBackends& backends,
   bar.finish();
   const double cell_end_s = get_json("/api/v1/status")["cell_time_s"];
   QueueBenchResult r;
+  r.source_mg = source_mg;
   r.doses = n;
   r.wall_s = wall.now_s();
   r.cell_s = cell_end_s - cell_start_s;
@@ -196,6 +205,7 @@ std::string to_text(const QueueBenchResult& r) {
       "\n{} doses in {:.0f} s of simulated time ({:.1f} s a dose): {:.1f} doses per hour "
       "(the commercial reference: about 100 an hour, ~35 s a dose)\n",
       r.doses, r.cell_s, r.cell_s / std::max(1, r.doses), per_hour);
+  out += fmt::format("source: {:.0f} mg at the start\n", r.source_mg);
   out += fmt::format("within tolerance: {}/{} by the world's truth, {}/{} by the scale\n",
                      r.within_by_truth, r.doses, r.within_by_scale, r.doses);
   out += fmt::format("dosing records: {} {}\n", r.records,
@@ -218,6 +228,7 @@ nlohmann::json to_json(const QueueBenchResult& r) {
          {"cell_s", d.cell_s},
          {"within_tolerance_by_truth", d.within_by_truth}});
   return {{"doses", r.doses},
+          {"source_mg", r.source_mg},
           {"cell_s", r.cell_s},
           {"doses_per_hour", r.cell_s > 0 ? r.doses * 3600.0 / r.cell_s : 0.0},
           {"within_tolerance_by_truth", r.within_by_truth},

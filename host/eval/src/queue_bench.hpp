@@ -22,6 +22,8 @@ struct QueueBenchOptions {
   std::uint64_t train_seed = 1;
   std::uint64_t seed = 1;  ///< the world's seed and the vials' targets
   std::string software_version;
+  /// The source's mass at the start, mg; none: the doses' total, the reserve and 2000 mg.
+  std::optional<double> source_mg;
 };
 
 struct QueueDose {
@@ -36,7 +38,8 @@ struct QueueDose {
 
 struct QueueBenchResult {
   int doses = 0;
-  double cell_s = 0;  ///< the cell's (simulated) time from the first job to the last
+  double source_mg = 0;  ///< in the source at the start
+  double cell_s = 0;     ///< the cell's (simulated) time from the first job to the last
   double wall_s = 0;
   int within_by_truth = 0, within_by_scale = 0;
   std::size_t records = 0;
@@ -48,9 +51,10 @@ struct QueueBenchResult {
 /// True for "queue:N"; throws UsageError for "queue:" with a bad N.
 [[nodiscard]] bool is_queue_suite(const std::string& suite);
 /// Trains the store if needed, starts a dosing server on the simulated cell (the source holds
-/// the queue's total plus the reserve plus 2 g), posts N jobs (targets uniform in the cell's
-/// range, vial i at target position i mod the rack's size) and waits for them; then verifies
-/// the records. Throws UsageError, CellFault.
+/// options.source_mg, by default the queue's total plus the reserve plus 2 g), posts N jobs
+/// (targets uniform in the cell's range, vial i at target position i mod the rack's size) and waits
+/// for them; then verifies the records. Throws UsageError (a source_mg under the doses' total and
+/// the reserve, or over 100000 mg, before anything runs), CellFault.
 [[nodiscard]] QueueBenchResult run_queue_bench(const supervisor::CellBackends& backends,
                                                const QueueBenchOptions& options);
 [[nodiscard]] std::string to_text(const QueueBenchResult& result);

@@ -391,16 +391,18 @@ std::string commit_of(const std::filesystem::path& command_txt) {
 /// The dosing server's queue runs beside the commercial reference (about 100 doses an hour).
 std::string queue_table(const ResultSet& set) {
   std::string t =
-      "| run | commit | doses | within +/-1 mg (truth) | within (scale) | doses an hour "
-      "(simulated) | mean s a dose | records verified |\n|---|---|---|---|---|---|---|---|\n";
+      "| run | commit | source at the start | doses | within +/-1 mg (truth) | within (scale) | "
+      "doses an hour (simulated) | mean s a dose | records verified |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : set.queues) {
     const double doses = num(r.bench, "doses");
-    t += fmt::format(
-        "| {} | {} | {} | {} of {} | {} of {} | {} | {} | {} |\n", r.name, r.commit.substr(0, 12),
-        fixed(doses, 0), fixed(num(r.bench, "within_tolerance_by_truth"), 0), fixed(doses, 0),
-        fixed(num(r.bench, "within_tolerance_by_scale"), 0), fixed(doses, 0),
-        fixed(num(r.bench, "doses_per_hour"), 1), fixed(num(r.bench, "cell_s") / doses, 1, " s"),
-        r.bench.value("records_verified", false) ? "yes" : "no");
+    t += fmt::format("| {} | {} | {} | {} | {} of {} | {} of {} | {} | {} | {} |\n", r.name,
+                     r.commit.substr(0, 12), fixed(num(r.bench, "source_mg"), 0, " mg"),
+                     fixed(doses, 0), fixed(num(r.bench, "within_tolerance_by_truth"), 0),
+                     fixed(doses, 0), fixed(num(r.bench, "within_tolerance_by_scale"), 0),
+                     fixed(doses, 0), fixed(num(r.bench, "doses_per_hour"), 1),
+                     fixed(num(r.bench, "cell_s") / doses, 1, " s"),
+                     r.bench.value("records_verified", false) ? "yes" : "no");
   }
   return t + "\nThe commercial reference: about 100 doses an hour at some 35 s a dose.\n";
 }
