@@ -305,6 +305,28 @@ TEST(Supervisor, AStalledThinSourceIsDeliveredInPortions) {
             0);
 }
 
+TEST(Supervisor, WithPileDiveAnEmptyScoopAtABuiltPileDivesAsForAPile) {
+  // The edge case of the first test: strokes build the pile, then the scoop. With
+  // pile_dive every scoop into an empty scoop after the strokes dives as for a pile; without
+  // it, as on a layer.
+  for (const bool pile_dive : {false, true}) {
+    Rig rig(1500, 0.5, 7, pile_dive ? "pile-dive.sqlite" : "no-pile-dive.sqlite");
+    gsv::SupervisorSettings settings;
+    settings.pile_dive = pile_dive;
+    gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store, settings);
+    const gsv::DispenseResult r = sv.dispense({60.0, gsv::Strategy::gpr});
+    EXPECT_TRUE(r.within_tolerance) << r.message;
+    ASSERT_GE(r.pile_strokes, 1);
+    ASSERT_FALSE(rig.cell.scoop_dives.empty());
+    EXPECT_EQ(rig.cell.scoop_dives.front(),
+              pile_dive ? gsv::ScoopDive::pile : gsv::ScoopDive::capture)
+        << "pile_dive " << pile_dive;
+    EXPECT_EQ(std::count(rig.cell.scoop_dives.begin(), rig.cell.scoop_dives.end(),
+                         gsv::ScoopDive::pile) > 0,
+              pile_dive);
+  }
+}
+
 TEST(Supervisor, AfterAPortionStrokesGatherTowardWhereTheRestLies) {
   // The scoops took the material near the dispense's pile point; after a portion the next
   // view's wall point (nearest where the rest lies) is where strokes and scoops end.

@@ -129,8 +129,9 @@ supervisor::Refusal EgmRobot::try_stroke(const Stroke& s) {
 }
 
 supervisor::Refusal EgmRobot::try_scoop(const ScoopPath& p, ScoopDive dive) {
-  const double pitch_deg =
-      dive == ScoopDive::keep_load ? settings_.rescoop_pitch_deg : settings_.scoop_pitch_deg;
+  double pitch_deg = settings_.scoop_pitch_deg;
+  if (dive == ScoopDive::keep_load) pitch_deg = settings_.rescoop_pitch_deg;
+  if (dive == ScoopDive::pile) pitch_deg = settings_.pile_pitch_deg;
   return try_run("scoop", [&] {
     auto plan = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
       return primitives_.try_scoop(q_, a, b, pitch_deg);

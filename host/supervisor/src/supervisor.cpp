@@ -56,6 +56,8 @@ struct Supervisor::Run {
   [[nodiscard]] bool holds_too_little() const { return inscoop_mg < low_mg; }
   /// What the scoop must still bring: the target less the portions delivered.
   [[nodiscard]] double owed_mg() const { return request.target_mg - delivered_mg; }
+  /// Strokes built a pile in this dispense (the scoops end at it).
+  [[nodiscard]] bool pile_built() const { return result.pile_strokes > 0; }
   void say(const std::string& line) const {
     if (progress) progress(line);
   }
@@ -555,9 +557,12 @@ void Supervisor::scoop_fresh_band(Run& run) {
   // A part-full scoop gathering toward a target still far off dives shallower, so that it
   // keeps its load; a top-up (an undershoot by a few mg) dives as usual: it wants a little.
   const bool part_full = scoop_holds_material(run);
-  const ScoopDive dive = part_full && run.owed_mg() - run.inscoop_mg > settings_.keep_load_above_mg
-                             ? ScoopDive::keep_load
-                             : ScoopDive::capture;
+  // With pile_dive, an empty scoop at a pile the strokes built dives as for a pile.
+  ScoopDive dive = ScoopDive::capture;
+  if (part_full && run.owed_mg() - run.inscoop_mg > settings_.keep_load_above_mg)
+    dive = ScoopDive::keep_load;
+  else if (!part_full && settings_.pile_dive && run.pile_built())
+    dive = ScoopDive::pile;
   auto attempt = [&](const ScoopPath& p) {
     if (const Refusal refused = ports_.robot->try_scoop(p, dive)) {
       run.say("scoop path passed over: " + *refused);

@@ -27,6 +27,11 @@ struct EgmRobotSettings {
   /// 16 deg full), so at 25 deg a part-full scoop poured out about what each dive took and
   /// a thin source's re-scoops stalled near 150 mg; at 15 deg they keep gaining.
   double rescoop_pitch_deg = 15.0;
+  /// Scooping pitch of ScoopDive::pile (an empty scoop into a pile the strokes built; the
+  /// supervisor's pile_dive setting chooses it). On thin:50 (silica, 100 training cycles)
+  /// 10, 15 and 20 deg all left one or two requests that gave up after 30 scoops
+  /// (docs/evaluation.md, "Thin sources").
+  double pile_pitch_deg = 15.0;
   /// A scoop path the arm cannot follow within its rate limits is tried turned by these
   /// angles about the container's centre (deg, in this order) before it is refused.
   std::vector<double> scoop_turns_deg{12.0, -12.0, 24.0, -24.0};

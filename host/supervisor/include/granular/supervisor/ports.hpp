@@ -66,8 +66,11 @@ class PlanningRefused : public CellFault {
 
 /// How a scoop dives: at the pitch that captures most (`capture`), or shallower so that a
 /// part-full scoop does not pour out the load it carries (`keep_load`: a thin source's
-/// re-scoops gathering toward the target; it takes more than a capture dive would keep).
-enum class ScoopDive { capture, keep_load };
+/// re-scoops gathering toward the target; it takes more than a capture dive would keep), or
+/// as an empty scoop into a pile the strokes built (`pile`: it fills far more than on a
+/// layer, and a fuller scoop starts to pour at a lower tilt). The robot adapter's settings
+/// give each dive its pitch.
+enum class ScoopDive { capture, keep_load, pile };
 
 /// Why a motion was refused (it cannot be planned; nothing moved), or nullopt: it ran.
 using Refusal = std::optional<std::string>;

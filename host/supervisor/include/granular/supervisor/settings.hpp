@@ -154,6 +154,12 @@ struct SupervisorSettings {
   // 56.4 s against 63.6 s, but one of its ten, 199 mg from 1007 mg, gave up after 30 scoops;
   // so it is off until it measures better.)
   double pile_approach_max_mm = 0.0;
+  // pile_dive: while the scoop is empty, a scoop at a pile the strokes built dives with
+  // ScoopDive::pile (the robot's pile pitch: shallower, so the fuller scoop keeps its load)
+  // instead of ScoopDive::capture. Off: on thin:50 (100 training cycles) its mean t_o over
+  // the requests that landed fell (120.7 s -> 106.5-108.7 s at 10-20 deg) but one or two of
+  // the 50 gave up after 30 scoops at every pitch tried, and as many took over 150 s.
+  bool pile_dive = false;
   double pile_approach_step_mm = 2.0;
   double pile_approach_slack_fraction = 0.03;
   // Strokes end this far short of the pile point (along the stroke): the blade drops what it
