@@ -171,8 +171,7 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
   // and the view its plans (a score still to be built) start from. At a pile the strokes
   // built, the path first gets a pile's approach.
   s.seen = ports_.perception->seen_along(s.scoop_path);
-  if (s.seen && run.pile_built() && settings_.pile_approach_max_mm > 0.0)
-    approach_pile(s);
+  if (s.seen && run.pile_built() && settings_.pile_approach_max_mm > 0.0) approach_pile(s);
   if (ports_.scoop_model) ports_.scoop_model->set_view({s.score, container_mg, s.seen});
   return s;
 }
