@@ -65,6 +65,25 @@ TEST(Primitives, HomeIsLevelAboveTheSource) {
   EXPECT_GT(t.duration_s(), 0.5);
 }
 
+TEST(Primitives, HomeUnwindsAxisSixBesideTheOtherAxesTravel) {
+  // Over the target after emptying, and the same pose with axis 6 a full turn further (as a
+  // pour or a shake can leave it): home reaches the exact home joints from both.
+  const JointsDeg unwound = prims().transfer_and_empty(prims().home_joints()).back();
+  JointsDeg wound = unwound;
+  wound[5] -= 360.0;
+  ASSERT_TRUE(prims().robot().limits().within(wound, 1e-9));
+  const JointTrajectory plain = prims().home(unwound);
+  const JointTrajectory t = prims().home(wound);
+  expect_safe(t, wound);
+  EXPECT_LT(max_joint_distance_deg(t.back(), prims().home_joints()), 1e-6);
+  const double unwind_s = prims().planner().joint_move(wound, prims().home_joints()).duration_s();
+  // The rise out of the target (under a second) and the unwinding move, not the travel home
+  // and then the unwinding (over 6 s before).
+  EXPECT_LE(t.duration_s(), unwind_s + 1.0);
+  EXPECT_LT(t.duration_s(), plain.duration_s() + unwind_s - 1.0);
+  EXPECT_DOUBLE_EQ(prims().home(prims().home_joints()).duration_s(), 0.0);
+}
+
 TEST(Primitives, ApproachHoversLevelAtHoverHeight) {
   const JointTrajectory t = prims().approach(prims().home_joints(), {10, -5});
   expect_safe(t, prims().home_joints());

@@ -292,12 +292,24 @@ Planned<JointTrajectory> Primitives::try_travel(const JointsDeg& from,
 }
 
 JointTrajectory Primitives::home(const JointsDeg& from) const {
-  JointTrajectory t = travel(from, robot().scoop_pose_in_base(home_));
-  // travel ends at the home pose; finish on the exact home joints (same pose, maybe another
-  // axis-6 turn or wrist configuration).
-  if (max_joint_distance_deg(t.back(), home_) > 1e-6)
-    t.append(planner_.joint_move(t.back(), home_));
-  return t;
+  // Home is at or above the transfer height: out of a container first (straight up, as a
+  // travel rises), then one joint move onto the exact home joints. A travel to the home pose
+  // would end on the joints nearest `from`, and after a pour or a shake that had turned axis
+  // 6 a full turn from home's the joint move unwinding it came after the travel: 6.7 s home
+  // instead of 2.3 s. In one joint move the unwinding runs beside the other axes' travel.
+  if (max_joint_distance_deg(from, home_) <= 1e-6) return JointTrajectory(kEgmPeriod, {from});
+  const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
+  const double transfer_z =
+      std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) +
+      settings_.transfer_clearance_mm;
+  JointTrajectory out(kEgmPeriod, {from});
+  if (cur.translation().z() < transfer_z - 1e-6) {
+    Eigen::Isometry3d up = cur;
+    up.translation().z() = transfer_z;
+    out.append(planner_.linear_move(from, up, &settings_.tool_in_container));
+  }
+  out.append(planner_.joint_move(out.back(), home_));
+  return out;
 }
 
 JointTrajectory Primitives::approach(const JointsDeg& from, const Eigen::Vector2d& point_mm,
