@@ -204,6 +204,29 @@ TEST(FineTuner, ShortensTheShakeNearTheTargetAndMoreAtATighterTolerance) {
   EXPECT_LT(quarter.next(0.2).hold, full.next(0.2).hold);
 }
 
+TEST(FineTuner, TheFirstShakeStartsUnderWhereTheStoresShakesAtThisLoadFlowed) {
+  gsv::SupervisorSettings s;
+  const double step = s.shake_tilt_step_deg;
+  auto shake = [](double inscoop_mg, double tilt_deg, double removed_mg) {
+    return trial(2.6, gs::ShakeTrial{.tilt_deg = tilt_deg,
+                                     .duration_ms = 600.0,
+                                     .inscoop_mg = inscoop_mg,
+                                     .removed_mg = removed_mg});
+  };
+  // Oldest first: a light load flowed from 32 deg, a heavy one from 29.5 deg (it moved
+  // nothing at 28); the latest shake is the heavy load's.
+  const std::vector<gs::TrialRecord> shakes = {shake(40.0, 30.5, 0.01), shake(40.0, 32.0, 0.6),
+                                               shake(38.0, 32.75, 1.2), shake(150.0, 28.0, 0.0),
+                                               shake(150.0, 29.5, 1.1), shake(140.0, 30.25, 2.0)};
+  // Each load starts half a step under the least tilt that flowed at a similar load.
+  EXPECT_DOUBLE_EQ(gsv::first_shake_tilt_deg(shakes, 45.0, s), 32.0 - 0.5 * step);
+  EXPECT_DOUBLE_EQ(gsv::first_shake_tilt_deg(shakes, 130.0, s), 29.5 - 0.5 * step);
+  // No shake at a similar load: the latest that removed anything, two steps under it.
+  EXPECT_DOUBLE_EQ(gsv::first_shake_tilt_deg(shakes, 500.0, s), 30.25 - 2.0 * step);
+  // A fresh store: the settings' start.
+  EXPECT_DOUBLE_EQ(gsv::first_shake_tilt_deg({}, 45.0, s), s.shake_tilt_start_deg);
+}
+
 TEST(PhaseTimer, AccumulatesClockTimePerPhase) {
   granular::VirtualClock clock;
   gsv::PhaseTimer timer(clock);

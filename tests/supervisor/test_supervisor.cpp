@@ -133,6 +133,53 @@ TEST(Supervisor, RegularCaseScoopsWithoutPileBuilding) {
   EXPECT_GE(r.bulk_pours, 1);  // ~170 mg scooped for 45 mg: pouring beats 400 shakes
 }
 
+TEST(Supervisor, TheFirstScoopTakesThePathWhoseSeenInputsPredictTheQuickestDose) {
+  // Perception aims at the wall point (25, 0) mm; the mass map shows material only under
+  // the path turned half a turn, to (-25, 0) mm, and the scoop model on seen inputs
+  // predicts from the band's mass.
+  struct SeeingCell : fake::FakeCell {
+    using FakeCell::FakeCell;
+    std::optional<gsv::SeenInputs> seen_along(const gsv::ScoopPath& path) override {
+      return gsv::SeenInputs{path.end.x_mm < -24.0 ? 400.0 : 5.0, 1.0, 10.0};
+    }
+  };
+  struct SeeingModel : fake::FakeScoopModel {
+    gsv::Prediction predict_inputs(const gsv::ScoopView& in) const override {
+      if (!in.seen) return predict(in.score, in.container_mg);
+      const double m = 0.5 * in.seen->swept_mg;
+      return {m, 0.2 * m + 1.0};
+    }
+  };
+  for (const int choices : {12, 1}) {
+    granular::VirtualClock clock;
+    SeeingCell cell(clock, 5000, 4.0, 3);
+    SeeingModel scoop_model;
+    fake::FakePourModel pour_model;
+    gs::TrialStore store(fresh_store("path-choice-" + std::to_string(choices) + ".sqlite"));
+    gsv::CellPorts ports = cell.ports();
+    ports.scoop_model = &scoop_model;
+    ports.pour_model = &pour_model;
+    gsv::SupervisorSettings settings;
+    settings.scoop_path_choices = choices;
+    gsv::Supervisor sv(clock, gsv::builtin_simulated_cell(), ports, store, settings);
+    const auto r = sv.dispense({60.0, gsv::Strategy::gpr});
+    EXPECT_TRUE(r.within_tolerance) << r.message;
+    ASSERT_FALSE(cell.scoop_paths.empty());
+    const gsv::PointMm end = cell.scoop_paths.front().end;
+    // Twelve choices: the half turn (the 200 mg band); one: perception's path as it is.
+    EXPECT_NEAR(end.x_mm, choices == 12 ? -25.0 : 25.0, 1e-9) << choices;
+    EXPECT_NEAR(end.y_mm, 0.0, 1e-9) << choices;
+  }
+  // The baselines scoop where perception aims: they have no model to choose with.
+  granular::VirtualClock clock;
+  SeeingCell cell(clock, 5000, 4.0, 3);
+  gs::TrialStore store(fresh_store("path-choice-baseline.sqlite"));
+  gsv::Supervisor sv(clock, gsv::builtin_simulated_cell(), cell.ports(), store);
+  (void)sv.dispense({60.0, gsv::Strategy::baseline});
+  ASSERT_FALSE(cell.scoop_paths.empty());
+  EXPECT_NEAR(cell.scoop_paths.front().end.x_mm, 25.0, 1e-9);
+}
+
 TEST(Supervisor, TooSpreadMaterialIsAnEdgeCaseAboveTheMassThreshold) {
   Rig rig(3500, 0.5, 5, "spread.sqlite");  // predicts ~15 mg at this score
   gsv::Supervisor sv(rig.clock, gsv::builtin_simulated_cell(), rig.ports(), rig.store);

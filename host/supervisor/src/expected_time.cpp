@@ -205,6 +205,30 @@ BulkPourDecision decide_bulk_pour(double excess_mg, double inscoop_mg, double to
   return d;
 }
 
+double expected_after_scoop_s(const Prediction& pred, double target_mg, double tolerance_mg,
+                              const TimingModel& timing) {
+  const SupervisorSettings& settings = timing.settings();
+  const double sd = std::max(pred.sd_mg, settings.min_prediction_sd_mg);
+  double after = 0.0;
+  for (double node : kNormalNodes) {
+    const double scooped = std::max(0.0, pred.mean_mg + node * sd);
+    if (scooped < target_mg - tolerance_mg) {
+      // Scoop again (each time about the predicted mean) until the target is reached, then
+      // adjust what the scoops hold together.
+      const double gain =
+          std::max(timing.rescoop_fraction * pred.mean_mg, settings.plan_min_rescoop_gain_mg);
+      const double rescoops = std::min(settings.plan_max_rescoops,
+                                       std::ceil((target_mg - tolerance_mg - scooped) / gain));
+      after += rescoops * timing.scoop_s +
+               timing.adjust_estimate_s(std::max(0.0, scooped + rescoops * gain - target_mg),
+                                        tolerance_mg);
+    } else {
+      after += timing.adjust_estimate_s(scooped - target_mg, tolerance_mg);
+    }
+  }
+  return after / static_cast<double>(kNormalNodes.size());
+}
+
 ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score,
                      double tolerance_mg, bool allow_pile, int max_strokes,
                      const ScoopModel& scoop_model, const TimingModel& timing) {
@@ -229,26 +253,8 @@ ScoopPlan plan_scoop(double target_mg, double container_mg, double current_score
         as_is ? current_score
               : std::max(current_score, scoop_model.score_for(desired, container_mg));
     const Prediction pred = as_is ? here : scoop_model.predict(score, container_mg);
-    const double sd = std::max(pred.sd_mg, settings.min_prediction_sd_mg);
     double expected = timing.pile_s(score - current_score, max_strokes) + timing.scoop_s;
-    double after = 0.0;
-    for (double node : kNormalNodes) {
-      const double scooped = std::max(0.0, pred.mean_mg + node * sd);
-      if (scooped < target_mg - tolerance_mg) {
-        // Scoop again (each time about the predicted mean) until the target is reached, then
-        // adjust what the scoops hold together.
-        const double gain =
-            std::max(timing.rescoop_fraction * pred.mean_mg, settings.plan_min_rescoop_gain_mg);
-        const double rescoops = std::min(settings.plan_max_rescoops,
-                                         std::ceil((target_mg - tolerance_mg - scooped) / gain));
-        after += rescoops * timing.scoop_s +
-                 timing.adjust_estimate_s(std::max(0.0, scooped + rescoops * gain - target_mg),
-                                          tolerance_mg);
-      } else {
-        after += timing.adjust_estimate_s(scooped - target_mg, tolerance_mg);
-      }
-    }
-    expected += after / static_cast<double>(kNormalNodes.size());
+    expected += expected_after_scoop_s(pred, target_mg, tolerance_mg, timing);
     if (expected < best.expected_s) {
       best.desired_mg = desired;
       best.score_needed = score;

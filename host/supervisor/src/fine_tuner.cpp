@@ -1,6 +1,7 @@
 #include "granular/supervisor/fine_tuner.hpp"
 
 #include <algorithm>
+#include <optional>
 
 namespace granular::supervisor {
 
@@ -45,6 +46,36 @@ void FineTuner::observe(double excess_before_mg, double removed_mg, const ShakeC
     tilt_deg_ += s.shake_little_step_fraction * step;
   }
   tilt_deg_ = std::clamp(tilt_deg_, settings_.shake_tilt_min_deg, settings_.shake_tilt_max_deg);
+}
+
+double first_shake_tilt_deg(const std::vector<store::TrialRecord>& shakes, double inscoop_mg,
+                            const SupervisorSettings& settings) {
+  const double band = settings.shake_load_band_factor;
+  // Where the material starts to flow depends on the load (a fuller scoop flows at a lower
+  // tilt): the least tilt among the latest shakes at a similar load that made it flow, a
+  // little under it.
+  std::optional<double> onset_deg;
+  int found = 0, looked = 0;
+  for (auto it = shakes.rbegin(); it != shakes.rend() && looked < settings.timing_window_trials &&
+                                  found < settings.shake_onset_samples;
+       ++it, ++looked) {
+    const auto* shake = it->get_if<store::ShakeTrial>();
+    if (!shake || shake->removed_mg < settings.shake_flow_min_removal_mg ||
+        shake->removed_mg > settings.shake_max_removal_mg ||
+        shake->inscoop_mg > inscoop_mg * band || shake->inscoop_mg * band < inscoop_mg)
+      continue;
+    onset_deg = onset_deg ? std::min(*onset_deg, shake->tilt_deg) : shake->tilt_deg;
+    ++found;
+  }
+  if (onset_deg) return *onset_deg - settings.shake_onset_steps_back * settings.shake_tilt_step_deg;
+  // None at this load: the latest shake that removed anything, a few steps under it.
+  for (auto it = shakes.rbegin(); it != shakes.rend(); ++it) {
+    const auto* shake = it->get_if<store::ShakeTrial>();
+    if (shake && shake->removed_mg >= settings.shake_remembered_min_removal_mg &&
+        shake->removed_mg <= settings.shake_max_removal_mg)
+      return shake->tilt_deg - settings.shake_remembered_steps_back * settings.shake_tilt_step_deg;
+  }
+  return settings.shake_tilt_start_deg;
 }
 
 }  // namespace granular::supervisor

@@ -156,7 +156,10 @@ SceneAssessment Supervisor::assess(Run& run, double container_mg) {
   SceneAssessment s = settings_.pile_gathering_strokes
                           ? ports_.perception->assess_toward(container_mg, run.pile_point)
                           : ports_.perception->assess(container_mg);
-  if (!run.pile_point) run.pile_point = s.scoop_path.end;
+  if (!run.pile_point) {
+    choose_scoop_path(run, s, container_mg);
+    run.pile_point = s.scoop_path.end;
+  }
   const PointMm pile_point = *run.pile_point;
   for (Stroke& st : s.strokes)
     st = stroke_toward(st.from, pile_point, settings_.pile_stroke_short_mm);
@@ -185,6 +188,36 @@ void Supervisor::approach_pile(SceneAssessment& s) {
       pile_approach(s.scoop_path, swept_of, settings_.pile_approach_max_mm,
                     settings_.pile_approach_step_mm, settings_.pile_approach_slack_fraction);
   s.seen = ports_.perception->seen_along(s.scoop_path);
+}
+
+void Supervisor::choose_scoop_path(const Run& run, SceneAssessment& s, double container_mg) const {
+  const int n = settings_.scoop_path_choices;
+  if (n < 2 || !run.uses_models() || !ports_.scoop_model || !ports_.scoop_model->ready() ||
+      !scoop_counts_empty(run))
+    return;
+  const double owed_mg = run.owed_mg();
+  int best = 0;
+  double best_s = std::numeric_limits<double>::infinity();
+  Prediction best_prediction;
+  for (int k = 0; k < n; ++k) {
+    const ScoopPath p = rotated_about_centre(s.scoop_path, 360.0 * k / n);
+    const std::optional<SeenInputs> seen = ports_.perception->seen_along(p);
+    if (!seen) return;  // no mass map: perception's path
+    Prediction predicted = ports_.scoop_model->predict_inputs({s.score, container_mg, seen});
+    // No scoop takes more than lies under its blade, whatever a model far from its trials
+    // predicts.
+    predicted.mean_mg = std::min(predicted.mean_mg, seen->swept_mg);
+    const double expected_s = expected_after_scoop_s(predicted, owed_mg, run.tolerance_mg, timing_);
+    if (expected_s < best_s) {
+      best = k;
+      best_s = expected_s;
+      best_prediction = predicted;
+    }
+  }
+  if (best == 0) return;
+  s.scoop_path = rotated_about_centre(s.scoop_path, 360.0 * best / n);
+  run.say(fmt::format("scoop path turned by {:.0f} deg: predicted {:.1f} +/- {:.1f} mg there",
+                      360.0 * best / n, best_prediction.mean_mg, best_prediction.sd_mg));
 }
 
 void Supervisor::pass_over_strokes_made(Run& run) const {
@@ -226,17 +259,6 @@ void Supervisor::record(Run& run, double started_s, const store::TrialData& data
                            pour->poured_mg);
 }
 
-double Supervisor::start_tilt_deg() const {
-  const auto shakes = store_.trials(TrialKind::shake, cell_.name, cell_.material.name);
-  for (auto it = shakes.rbegin(); it != shakes.rend(); ++it) {
-    const auto& shake = it->get<store::ShakeTrial>();
-    if (shake.removed_mg >= settings_.shake_remembered_min_removal_mg &&
-        shake.removed_mg <= settings_.shake_max_removal_mg)
-      return shake.tilt_deg - settings_.shake_remembered_steps_back * settings_.shake_tilt_step_deg;
-  }
-  return settings_.shake_tilt_start_deg;
-}
-
 DispenseResult Supervisor::dispense(const DispenseRequest& request, const ProgressSink& progress) {
   // Range checks first (nothing moves), then the recovery of a crashed dispense, then the
   // source check on a settled reading.
@@ -249,7 +271,7 @@ DispenseResult Supervisor::dispense(const DispenseRequest& request, const Progre
     progress(fmt::format("recovered {} unfinished dispense(s)", recovered));
   const double source_mg = check_request(request);
 
-  Run run(clock_, request, tol, settings_, start_tilt_deg());
+  Run run(clock_, request, tol, settings_, settings_.shake_tilt_start_deg);
   run.progress = progress;
   run.reference_mg = source_mg;
   run.low_mg = request.target_mg - settings_.low_fraction_of_tolerance * tol;
@@ -402,9 +424,20 @@ double Supervisor::score_to_build(Run& run, double container_mg, bool allow_pile
       score_needed = std::numeric_limits<double>::infinity();
     }
     // After a stall the model's score was not enough here: gather as far as strokes can.
-    if (r.portions > 0) score_needed = std::numeric_limits<double>::infinity();
+    // The same when the latest scoops into the empty scoop brought next to nothing (each
+    // under scoop_band_min_gain_mg): the view's score has not been enough here either.
+    if (r.portions > 0 || scoops_brought_nothing(run))
+      score_needed = std::numeric_limits<double>::infinity();
   }
   return score_needed;
+}
+
+bool Supervisor::scoops_brought_nothing(const Run& run) const {
+  const auto window = static_cast<std::size_t>(std::max(1, settings_.portion_window));
+  if (!scoop_counts_empty(run) || run.scooped.size() < window) return false;
+  return std::all_of(
+      run.scooped.end() - static_cast<std::ptrdiff_t>(window), run.scooped.end(),
+      [&](const Run::Band& band) { return band.gain_mg < settings_.scoop_band_min_gain_mg; });
 }
 
 bool pile_is_enough(const Prediction& at_pile, double needed_mg) {
@@ -650,6 +683,14 @@ void Supervisor::adjust(Run& run) {
           fmt::format("gave up after {} shakes with {:.2f} mg in the scoop (target "
                       "{} mg)",
                       r.shakes, run.inscoop_mg, run.owed_mg()));
+    // The first shake of a dispense starts the tuner at the tilt the store's shakes at this
+    // load flowed at; later shakes go on from where the tuner got.
+    if (r.shakes == 0)
+      run.tuner = FineTuner(
+          settings_,
+          first_shake_tilt_deg(store_.trials(TrialKind::shake, cell_.name, cell_.material.name),
+                               run.inscoop_mg, settings_),
+          tol);
     const ShakeCommand cmd = run.tuner.next(excess);
     const double started = clock_.now_s();
     const double before = run.inscoop_mg;

@@ -97,6 +97,12 @@ struct ScoopPlan {
   double expected_s = 0.0;
 };
 
+/// Expected time after a scoop predicted at `pred` into an empty scoop, for `target_mg`: the
+/// re-scoops when it comes out under the target (each about the predicted mean) and the
+/// adjustment of what the scoops then hold. The scoop itself (timing.scoop_s) not included.
+[[nodiscard]] double expected_after_scoop_s(const Prediction& pred, double target_mg,
+                                            double tolerance_mg, const TimingModel& timing);
+
 /// Chooses the scoop's aim: the target plus a margin minimising the expected time of pile
 /// building, scooping (with a re-scoop when it comes out under), and adjustment.
 /// `allow_pile` false (regular case) fixes the score at `current_score`.

@@ -13,6 +13,9 @@
 // low_fraction_of_tolerance x tolerance): at a tight tolerance the last shakes are small.
 #include <optional>
 
+#include <vector>
+
+#include "granular/store/records.hpp"
 #include "granular/supervisor/settings.hpp"
 
 namespace granular::supervisor {
@@ -44,5 +47,13 @@ class FineTuner {
   /// (empty before one did).
   std::optional<double> full_hold_removal_mg_;
 };
+
+/// The first shake's tilt for a load of `inscoop_mg`, from a store's shakes (oldest first):
+/// the least tilt among the latest settings.shake_onset_samples that made the material flow
+/// at a similar load, shake_onset_steps_back steps under it; without any, the latest shake
+/// that removed anything, shake_remembered_steps_back steps under it; without shakes,
+/// shake_tilt_start_deg (SupervisorSettings documents each).
+[[nodiscard]] double first_shake_tilt_deg(const std::vector<store::TrialRecord>& shakes,
+                                          double inscoop_mg, const SupervisorSettings& settings);
 
 }  // namespace granular::supervisor

@@ -22,8 +22,10 @@ struct SupervisorSettings {
   /// After the transfer the source's decrease must agree with the result within
   /// transfer_check_fraction_of_tolerance x tolerance, else the dispense fails.
   double transfer_check_fraction_of_tolerance = 0.5;
-  /// Bulk pours after one scoop before only shakes follow (a count).
-  int max_bulk_pours_per_scoop = 2;
+  /// Bulk pours after one scoop before only shakes follow (a count). At 2, a second pour that
+  /// took less than predicted (26 mg of 34) left 10-15 mg to shake off at about 1.5 mg a
+  /// shake: a third pour of 4 s is quicker than those ten shakes.
+  int max_bulk_pours_per_scoop = 3;
 
   // Consolidation ("finger tapping"): vibrate with the scoop level before the adjustment.
   double consolidate_duty = 0.4;  ///< the board's thermal limit: average duty <= 0.5 over 1 s
@@ -57,8 +59,19 @@ struct SupervisorSettings {
   double shake_nothing_fraction_of_aim = 0.1;
   double shake_little_fraction_of_aim = 0.5;
   double shake_little_step_fraction = 0.5;
-  /// The first tilt of a dispense is the tilt of the store's latest shake that removed at
-  /// least this (and at most shake_max_removal_mg), mg, ...
+  /// The first tilt of a dispense: the least tilt among the store's latest
+  /// shake_onset_samples shakes that made the material flow (removed at least
+  /// shake_flow_min_removal_mg, at most shake_max_removal_mg) at a similar load (in-scoop
+  /// within a factor shake_load_band_factor of this one's), less shake_onset_steps_back tilt
+  /// steps. A fuller scoop flows at a lower tilt (on the simulated sand about 3 deg lower at
+  /// 150 mg than at 40 mg), and starting from the latest shake of any load, two steps under
+  /// it, cost two or three shakes that moved nothing in most doses of a queue.
+  double shake_flow_min_removal_mg = 0.2;
+  double shake_load_band_factor = 1.5;
+  int shake_onset_samples = 5;
+  double shake_onset_steps_back = 0.5;
+  /// Without such shakes: the tilt of the store's latest shake that removed at least this
+  /// (and at most shake_max_removal_mg), mg, ...
   double shake_remembered_min_removal_mg = 0.02;
   /// ... less this many tilt steps (it starts a little low and adapts up).
   double shake_remembered_steps_back = 2.0;
@@ -167,6 +180,16 @@ struct SupervisorSettings {
   // beyond the scoop's reach (the scoop ends at the point too).
   double pile_stroke_short_mm = 4.0;
   int scoop_band_tries = 8;
+
+  // The first scoop path of a dispense (and the first after a portion), for the model
+  // strategies with a perception that sees: perception's path and the same path turned about
+  // the container's centre in scoop_path_choices equal steps; the one whose predicted scoop
+  // (the scoop model on the seen inputs along it) has the least expected time after it (the
+  // re-scoops when it comes out short, the adjustment of what it brings) is scooped, and the
+  // dispense's pile point is its end. Perception aims at the wall point nearest the main
+  // centroid: a queue of doses from one source scooped there until it was a trench while the
+  // material lay beside it. 1: perception's path only.
+  int scoop_path_choices = 12;
 
   // Scoop plan (edge case): the aims tried are the view as it is and the target +
   // tolerance + each of these margins x the prediction's sd (at least scoop_margin_min_sd_mg).

@@ -104,6 +104,8 @@ class Supervisor {
   SceneAssessment assess(Run& run, double container_mg);
   /// The scoop path at a built pile: the approach from behind its foot (settings).
   void approach_pile(SceneAssessment& scene);
+  void choose_scoop_path(const Run& run, SceneAssessment& scene, double container_mg) const;
+  [[nodiscard]] bool scoops_brought_nothing(const Run& run) const;
   double measure_source_mg(const Run& run);
   double measure_inscoop_mg(const Run& run);
   /// Commits a trial of this dispense that began at `started_s` and ends now, then lets the
@@ -153,7 +155,6 @@ class Supervisor {
   void consolidate(Run& run);
   void adjust(Run& run);
   void transfer(Run& run);
-  [[nodiscard]] double start_tilt_deg() const;
 
   Clock& clock_;
   CellConfig cell_;
