@@ -252,9 +252,7 @@ JointTrajectory Primitives::travel(const JointsDeg& from, const Eigen::Isometry3
 Planned<JointTrajectory> Primitives::try_travel(const JointsDeg& from,
                                                 const Eigen::Isometry3d& goal) const {
   const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
-  const double transfer_z =
-      std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) +
-      settings_.transfer_clearance_mm;
+  const double transfer_z = transfer_z_mm();
   const double low_z = cell_.source.rim_z_in_base_mm() + 5.0;
   const double horizontal = (goal.translation() - cur.translation()).head<2>().norm();
   if (cur.translation().z() >= low_z && goal.translation().z() >= low_z && horizontal <= 80.0) {
@@ -291,6 +289,11 @@ Planned<JointTrajectory> Primitives::try_travel(const JointsDeg& from,
   return out;
 }
 
+double Primitives::transfer_z_mm() const {
+  return std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) +
+         settings_.transfer_clearance_mm;
+}
+
 JointTrajectory Primitives::home(const JointsDeg& from) const {
   // Home is at or above the transfer height: out of a container first (straight up, as a
   // travel rises), then one joint move onto the exact home joints. A travel to the home pose
@@ -299,9 +302,7 @@ JointTrajectory Primitives::home(const JointsDeg& from) const {
   // instead of 2.3 s. In one joint move the unwinding runs beside the other axes' travel.
   if (max_joint_distance_deg(from, home_) <= 1e-6) return JointTrajectory(kEgmPeriod, {from});
   const Eigen::Isometry3d cur = robot().scoop_pose_in_base(from);
-  const double transfer_z =
-      std::max(cell_.source.rim_z_in_base_mm(), cell_.target.rim_z_in_base_mm()) +
-      settings_.transfer_clearance_mm;
+  const double transfer_z = transfer_z_mm();
   JointTrajectory out(kEgmPeriod, {from});
   if (cur.translation().z() < transfer_z - 1e-6) {
     Eigen::Isometry3d up = cur;

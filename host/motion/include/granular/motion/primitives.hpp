@@ -281,6 +281,8 @@ class Primitives {
                                              double speed, double accel, double jerk) const;
   [[nodiscard]] Eigen::Isometry3d level_pose_in_base(const Eigen::Vector3d& origin_in_base,
                                                      double yaw_deg) const;
+  /// The height travels between the containers rise to: the highest rim plus the clearance.
+  [[nodiscard]] double transfer_z_mm() const;
 
   CellGeometry cell_;
   PrimitiveSettings settings_;
