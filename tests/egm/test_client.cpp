@@ -306,6 +306,65 @@ TEST(EgmClient, RidesThroughSessionsThatEndByConvergence) {
   }
 }
 
+// A converged arm trails its reference by up to the convergence band, so at a session's end
+// in a hold the samples just before the end of the approach can lie nearer the feedback than
+// the hold itself. A resume there replayed the hold from its start at every session, and a
+// hold longer than \CondTime never ended (a training cycle's consolidation hold on the rig).
+// A slow servo makes the trail large: the motion must end, each sample sent about once.
+TEST(EgmClient, AHoldLongerThanTheCondTimeEndsWhenTheArmTrailsItsReference) {
+  Cell c;
+  robot_sim::SimulatedControllerConfig cfg;
+  cfg.cond_time = std::chrono::milliseconds(300);
+  cfg.servo_time_constant_s = 0.25;
+  robot_sim::SimulatedController sim(c.clock, *c.robot, kHost, cfg);
+  sim.start();
+  EgmClient client(c.clock, *c.host, {.robot = kRobot});
+  const JointsDeg there{10, -5, 8, 0, 50, 20};
+  motion::JointTrajectory t = move(kStart, there);
+  t.append(motion::JointTrajectory(motion::kEgmPeriod, std::vector<JointsDeg>(500, there)));
+  const ExecuteResult r = client.execute(t);
+  EXPECT_LE(r.final_error_deg, 0.05);
+  EXPECT_GE(sim.sessions_converged(), 3U) << "2 s held still with a 0.3 s CondTime";
+  EXPECT_EQ(client.stats().sessions_resumed, sim.sessions_converged());
+  EXPECT_LT(r.references_sent, t.size() + 20 * sim.sessions_converged())
+      << "no part of the hold replayed at a session's start";
+  EXPECT_LT(r.elapsed, t.duration() + std::chrono::seconds(2));
+}
+
+// A robot whose sessions keep ending before the motion gets further (each ends at once, the
+// arm never takes a new reference) fails the motion instead of holding the arm for ever.
+TEST(EgmClient, SessionsThatEndWithoutProgressFailTheMotion) {
+  VirtualClock clock;
+  InMemoryNetwork net;
+  auto host = net.endpoint(kHost), robot = net.endpoint(kRobot);
+  std::uint32_t seq = 0;
+  int n = 0;
+  // Every fifth packet ends the session converged, the next starts a new one: the host
+  // gets a few references out per session, none of which the robot ever follows.
+  clock.schedule_periodic("robot", std::chrono::milliseconds(4), [&](Nanoseconds now) {
+    RobotMessage m;
+    const int phase = n++ % 5;
+    if (phase == 0) seq = 0;
+    m.seqno = seq++;
+    m.tm_ms = static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
+    m.joints_deg = kStart;
+    m.convergence_met = phase >= 3;
+    m.mci = phase == 4 ? abb::egm::EgmMCIState::MCI_STOPPED : abb::egm::EgmMCIState::MCI_RUNNING;
+    robot->send(make_robot(m).SerializeAsString(), kHost);
+  });
+  EgmClient client(clock, *host, {.robot = kRobot});
+  try {
+    client.execute(move(kStart, {2, 0, 0, 0, 60, 0}));
+    FAIL() << "no error";
+  } catch (const CellFault& e) {
+    EXPECT_NE(std::string(e.what()).find("sessions in a row ended before the motion went past"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(clock.now(), std::chrono::seconds(1));
+}
+
 // 80 ms end to end plus jitter: the feedback trails the references by the delay, so the
 // reference-to-feedback bound (a cell setting) must allow for it; with it the motion runs.
 TEST(EgmClient, ADelayedLinkNeedsTheCellsLargerReferenceBound) {

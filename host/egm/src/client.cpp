@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 #include "granular/common/errors.hpp"
@@ -11,7 +12,28 @@ namespace granular::egm {
 namespace {
 /// How far back (samples, 4 ms each) a resumed motion looks for where the arm is: 8 s.
 constexpr std::size_t kResumeSearch = 2000;
+/// Sessions in a row that may resume a motion no further than an earlier one did.
+constexpr int kResumesWithoutProgress = 3;
 }  // namespace
+
+std::size_t EgmClient::resume_sample(const motion::JointTrajectory& t, std::size_t last_sent,
+                                     const JointsDeg& feedback) const {
+  // The distance to the feedback is least at the sample the arm holds at, but not only
+  // there: a converged arm trails its reference by up to the controller's convergence band,
+  // so the samples just before the end of an approach can lie nearer the feedback than the
+  // hold that follows it. Going back to them would replay the hold from its start at every
+  // session, and with a hold longer than \CondTime the motion would never end. So the
+  // resume is the latest sample sent within final_tolerance_deg of the nearest.
+  const std::size_t first = last_sent >= kResumeSearch ? last_sent - kResumeSearch + 1 : 0;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t k = first; k <= last_sent; ++k)
+    nearest = std::min(nearest, motion::max_joint_distance_deg(feedback, t.samples()[k]));
+  for (std::size_t k = last_sent + 1; k-- > first;)
+    if (motion::max_joint_distance_deg(feedback, t.samples()[k]) <=
+        nearest + config_.final_tolerance_deg)
+      return k;
+  return last_sent;
+}
 
 /// Marks the client busy (execute / read_feedback own the packets) for a scope.
 class EgmClient::BusyScope {
@@ -184,6 +206,8 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
   bool all_sent = false;  // every sample sent, since all_sent_at
   Nanoseconds all_sent_at{0};
   std::optional<Nanoseconds> session_ended_at;  // between two sessions since
+  std::size_t furthest_resumed = 0;             // the furthest sample a session resumed at
+  int resumes_without_progress = 0;
   for (;;) {
     if (auto p = poll()) {
       const Nanoseconds now = clock_.now();
@@ -219,21 +243,26 @@ ExecuteResult EgmClient::execute(const motion::JointTrajectory& t) {
           throw CellFault(
               "EGM: the robot restarted its session during the motion (comm timeout or error)");
         // The controller ignored what was sent after its session ended (the host learns of
-        // the end a network delay late): go on from the sample the arm is at, the latest of
-        // those sent that is nearest its feedback, so nothing is skipped.
-        std::size_t resume = next > 0 ? next - 1 : 0;
-        double nearest = motion::max_joint_distance_deg(fb, t.samples()[resume]);
-        for (std::size_t k = resume; k-- > 0 && resume - k < kResumeSearch;) {
-          const double d = motion::max_joint_distance_deg(fb, t.samples()[k]);
-          if (d < nearest) {
-            nearest = d;
-            resume = k;
-          }
-        }
-        if (nearest > config_.start_tolerance_deg)
+        // the end a network delay late): go on from the sample the arm is at, so nothing is
+        // skipped.
+        const std::size_t resume = resume_sample(t, next > 0 ? next - 1 : 0, fb);
+        const double nearest = motion::max_joint_distance_deg(fb, t.samples()[resume]);
+        if (nearest > config_.start_tolerance_deg + config_.final_tolerance_deg)
           throw CellFault(fmt::format(
               "EGM: the robot's new session starts {:.3f} deg from the motion's references",
               nearest));
+        // A session ends only when the arm has been still for the controller's \CondTime,
+        // so a motion whose sessions keep ending without taking it further would hold the
+        // arm for ever: a fault instead.
+        if (resume + 1 <= furthest_resumed) {
+          if (++resumes_without_progress >= kResumesWithoutProgress)
+            throw CellFault(fmt::format(
+                "EGM: {} sessions in a row ended before the motion went past sample {} of {}",
+                resumes_without_progress, furthest_resumed, t.size()));
+        } else {
+          resumes_without_progress = 0;
+          furthest_resumed = resume + 1;
+        }
         next = resume + 1;
         if (next < t.size()) all_sent = false;
         reply(p->from, fb);  // a session starts from the robot's own feedback

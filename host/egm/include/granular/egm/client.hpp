@@ -153,6 +153,11 @@ class EgmClient {
   EgmClient& operator=(const EgmClient&) = delete;
 
  private:
+  /// The sample to go on from when a new session starts in a motion: of the samples sent
+  /// (up to `last_sent`, at most 8 s back) the latest within final_tolerance_deg of the one
+  /// nearest `feedback`.
+  [[nodiscard]] std::size_t resume_sample(const motion::JointTrajectory& t, std::size_t last_sent,
+                                          const JointsDeg& feedback) const;
   struct Packet {
     RobotStatus status;
     PacketKind kind;
