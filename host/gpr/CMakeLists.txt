@@ -13,6 +13,7 @@ add_library(granular_gpr STATIC
   src/training_data.cpp
   src/nlopt_seam.cpp
   src/likelihood.cpp
+  src/blas_threads.cpp
   src/halton.cpp
   src/fit.cpp
   src/gp_model.cpp
@@ -26,7 +27,7 @@ add_library(granular::gpr ALIAS granular_gpr)
 target_include_directories(granular_gpr PUBLIC include)
 target_link_libraries(granular_gpr
   PUBLIC granular::common Eigen3::Eigen nlohmann_json::nlohmann_json ${GRANULAR_GPR_NLOPT}
-  PRIVATE CLI11::CLI11 fmt::fmt)
+  PRIVATE CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})
 target_compile_features(granular_gpr PUBLIC cxx_std_20)
 granular_warnings(granular_gpr)
 # Dense linear algebra of the likelihood (Cholesky, inverse from the factor) through LAPACK

@@ -1,9 +1,11 @@
 // GP model internals through the public API: gradients against finite differences, the
 // rectified (non-negative) predictive moments, replicates, online updates, refits, model
 // files and CSV input.
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -49,6 +51,26 @@ TEST(Likelihood, AnalyticGradientMatchesFiniteDifferences) {
       EXPECT_NEAR(grad[i], fd, 1e-4 * std::max(1.0, std::abs(fd))) << "parameter " << i;
     }
   }
+}
+
+// OpenBLAS (Debian's libblas.so.3 with libopenblas0-pthread) starts a thread pool that
+// spin-waits for work; beside other busy processes a 1.5 s fit took 25 s. The library's first
+// LAPACK call leaves OpenBLAS with one thread (the matrices here are too small to share).
+TEST(Likelihood, TheFirstFitLeavesOpenBlasWithOneThread) {
+  if (std::getenv("OPENBLAS_NUM_THREADS") != nullptr)
+    GTEST_SKIP() << "OPENBLAS_NUM_THREADS is set: the environment decides";
+  using GetThreads = int (*)();
+  void* get = dlsym(RTLD_DEFAULT, "openblas_get_num_threads");
+  if (get == nullptr) GTEST_SKIP() << "the BLAS is not OpenBLAS: no thread pool";
+  const auto trials = testing::scoop_trials(12, 3, 3, true);
+  const Scaling sc = Scaling::from_trials(trials, false);
+  const ReplicateGroups g = ReplicateGroups::from_trials(trials, sc);
+  const ModelStructure s =
+      structure(KernelKind::kMatern52, MeanKind::kSigmoid, NoiseKind::kLogLinear);
+  Eigen::VectorXd theta(packed_size(s, 2));
+  theta << 0.1, -0.3, 0.4, -2.0, 0.3, -0.5, 2.0, 1.5, 0.2;
+  (void)log_marginal_likelihood(s, g, theta, nullptr);
+  EXPECT_EQ(reinterpret_cast<GetThreads>(get)(), 1);
 }
 
 TEST(Likelihood, ReplicateCollapseEqualsLikelihoodOfAllTrials) {

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <string>
 
+#include "blas_threads.hpp"
 #include "granular/common/errors.hpp"
 
 namespace granular::gpr {
@@ -78,6 +79,7 @@ void exp_in_place(Eigen::Ref<Eigen::MatrixXd> v) {
 void solve_lower_in_place(const Eigen::MatrixXd& l, Eigen::MatrixXd& b) {
   if (b.size() == 0) return;
 #ifdef GRANULAR_GPR_HAVE_BLAS
+  detail::use_one_blas_thread();
   const int m = static_cast<int>(b.rows()), n = static_cast<int>(b.cols());
   const int lda = static_cast<int>(l.rows());
   const double one = 1.0;

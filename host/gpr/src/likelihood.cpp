@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "blas_threads.hpp"
 #include "granular/common/errors.hpp"
 
 namespace granular::gpr {
@@ -99,6 +100,7 @@ extern "C" void dpotri_(const char* uplo, const int* n, double* a, const int* ld
 bool cholesky_lower_in_place(Eigen::MatrixXd& a) {
   if (a.rows() == 0) return true;
 #ifdef GRANULAR_GPR_HAVE_LAPACK
+  detail::use_one_blas_thread();
   const int n = static_cast<int>(a.rows());
   const char lower = 'L';
   int info = 0;
@@ -114,6 +116,7 @@ bool cholesky_lower_in_place(Eigen::MatrixXd& a) {
 void inverse_from_cholesky_in_place(Eigen::MatrixXd& l) {
   if (l.rows() == 0) return;
 #ifdef GRANULAR_GPR_HAVE_LAPACK
+  detail::use_one_blas_thread();
   const int n = static_cast<int>(l.rows());
   const char lower = 'L';
   int info = 0;
