@@ -62,6 +62,24 @@ function(granular_add_gtest name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
+# The rig's whole dispenses run in real time (label `realtime`): five processes on their own
+# clocks, under half of one core together. Beside CPU-bound tests under ctest -j2 on a 2-core
+# machine (a QEMU boot of the vm tests, a training fixture) their motions and heartbeats were
+# starved in clean-clone CI runs ("EGM: robot feedback stopped for 1000 ms during a motion"),
+# so by default each runs alone (RUN_SERIAL). With GRANULAR_RIG_TWO_LANES (what .ci/test
+# configures, running these tests in a ctest of their own with nothing CPU-bound beside
+# them) they run two at a time instead, in two lanes (RESOURCE_LOCK): the first-use training
+# in one, the others in the other. A rig dispense took about 0.45 of a core once GPR's
+# OpenBLAS calls stopped spinning a thread pool beside its real-time loops.
+option(GRANULAR_RIG_TWO_LANES "Run the rig's real-time dispenses two at a time (CI)" OFF)
+if(GRANULAR_RIG_TWO_LANES)
+  set(GRANULAR_RIG_LANE_FIRST_USE RESOURCE_LOCK rig_lane_first_use)
+  set(GRANULAR_RIG_LANE_DISPENSES RESOURCE_LOCK rig_lane_dispenses)
+else()
+  set(GRANULAR_RIG_LANE_FIRST_USE RUN_SERIAL TRUE)
+  set(GRANULAR_RIG_LANE_DISPENSES RUN_SERIAL TRUE)
+endif()
+
 foreach(component common protocol firmware can endeffector balance gpr motion egm perception world robot_sim
                   balance_sim cell store supervisor adapters hardware cli rig vm eval reliability install
                   server browser)
