@@ -68,16 +68,17 @@ endfunction()
 # starved in clean-clone CI runs ("EGM: robot feedback stopped for 1000 ms during a motion"),
 # so by default each runs alone (RUN_SERIAL). With GRANULAR_RIG_TWO_LANES (what .ci/test
 # configures, running these tests in a ctest of their own with nothing CPU-bound beside
-# them) they run two at a time instead, in two lanes (RESOURCE_LOCK): the first-use training
-# in one, the others in the other. A rig dispense took about 0.45 of a core once GPR's
+# them) they run two at a time instead, in two lanes (RESOURCE_LOCK) of about equal length
+# in the last CI run's times: lane A the first-use training (303 s) and the balance
+# dispense (140 s), which need no fixture; lane B the others (576 s in all). A rig dispense took about 0.45 of a core once GPR's
 # OpenBLAS calls stopped spinning a thread pool beside its real-time loops.
 option(GRANULAR_RIG_TWO_LANES "Run the rig's real-time dispenses two at a time (CI)" OFF)
 if(GRANULAR_RIG_TWO_LANES)
-  set(GRANULAR_RIG_LANE_FIRST_USE RESOURCE_LOCK rig_lane_first_use)
-  set(GRANULAR_RIG_LANE_DISPENSES RESOURCE_LOCK rig_lane_dispenses)
+  set(GRANULAR_RIG_LANE_A RESOURCE_LOCK rig_lane_a)
+  set(GRANULAR_RIG_LANE_B RESOURCE_LOCK rig_lane_b)
 else()
-  set(GRANULAR_RIG_LANE_FIRST_USE RUN_SERIAL TRUE)
-  set(GRANULAR_RIG_LANE_DISPENSES RUN_SERIAL TRUE)
+  set(GRANULAR_RIG_LANE_A RUN_SERIAL TRUE)
+  set(GRANULAR_RIG_LANE_B RUN_SERIAL TRUE)
 endif()
 
 foreach(component common protocol firmware can endeffector balance gpr motion egm perception world robot_sim

@@ -78,7 +78,7 @@ set(rig_dispense RigCanFaults.ADispenseAcrossProcessesUnderCanFaultsAndABusOffSu
 set(rig_killed RigCanFaults.AHostKilledWhileTheMotorRunsTheFirmwareFailsafeStopsIt)
 add_test(NAME ${rig_dispense} COMMAND test_reliability_rig_can --gtest_filter=${rig_dispense})
 set_tests_properties(${rig_dispense} PROPERTIES LABELS "reliability;hil;slow;realtime" TIMEOUT 450
-                     FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_DISPENSES}
+                     FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_B}
                      ENVIRONMENT "GRANULAR_STATE_DIR=${PROJECT_BINARY_DIR}/test-state/rig_can_dispense")
 add_test(NAME ${rig_killed} COMMAND test_reliability_rig_can --gtest_filter=${rig_killed})
 set_tests_properties(${rig_killed} PROPERTIES LABELS "reliability;hil" TIMEOUT 120)

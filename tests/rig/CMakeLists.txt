@@ -21,7 +21,7 @@ granular_add_gtest(test_rig_full SOURCES test_rig_full.cpp
 add_dependencies(test_rig_full ${GRANULAR_RIG_PROGRAMS})
 
 # The rig's whole dispenses run in real time (label `realtime`), each alone or in one of two
-# lanes (GRANULAR_RIG_LANE_FIRST_USE / _DISPENSES: see tests/CMakeLists.txt). Most of them
+# lanes (GRANULAR_RIG_LANE_A, _B: see tests/CMakeLists.txt). Most of them
 # dispense with gpr on the fixture `rig_models`'s trained store (test_rig_models.cpp: the rig
 # cell's simulated twin, trained in virtual time once per build tree), which takes a minute
 # where the untrained baseline takes two or three.
@@ -42,7 +42,7 @@ set_tests_properties(RigModels.TrainedOnTheRigCellsSimulatedTwin PROPERTIES
 granular_add_gtest(test_rig_cli SOURCES test_rig_cli.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can nlohmann_json::nlohmann_json
                    LABELS hil slow realtime TIMEOUT 900
-                   PROPERTIES FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_DISPENSES})
+                   PROPERTIES FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_B})
 add_dependencies(test_rig_cli granular)
 
 # The fresh install: it trains on the rig's arm (8-16 cycles, five to eight minutes of real
@@ -50,7 +50,7 @@ add_dependencies(test_rig_cli granular)
 granular_add_gtest(test_rig_first_use SOURCES test_rig_first_use.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can
                    LABELS hil slow realtime TIMEOUT 1800
-                   PROPERTIES ${GRANULAR_RIG_LANE_FIRST_USE})
+                   PROPERTIES ${GRANULAR_RIG_LANE_A})
 add_dependencies(test_rig_first_use granular ${GRANULAR_RIG_PROGRAMS})
 
 # Ctrl-C during a real rig dispense (baseline, sure to run the motor), then the next
@@ -59,7 +59,7 @@ granular_add_gtest(test_rig_safe_stop SOURCES test_rig_safe_stop.cpp
                    LIBS granular::rig_launch granular::rig_link granular::rig_cli granular::can
                         granular::store
                    LABELS hil slow realtime TIMEOUT 600
-                   PROPERTIES FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_DISPENSES})
+                   PROPERTIES FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_B})
 add_dependencies(test_rig_safe_stop granular ${GRANULAR_RIG_PROGRAMS})
 
 # The rig with its MT-SICS balance (`--scale mt-sics`): a whole baseline dispense weighed by
@@ -68,7 +68,7 @@ granular_add_gtest(test_rig_balance SOURCES test_rig_balance.cpp
                    LIBS granular::rig_launch granular::rig_link granular::supervisor granular::can
                         granular::protocol nlohmann_json::nlohmann_json
                    LABELS hil slow realtime TIMEOUT 420
-                   PROPERTIES ${GRANULAR_RIG_LANE_DISPENSES})
+                   PROPERTIES ${GRANULAR_RIG_LANE_A})
 add_dependencies(test_rig_balance granular ${GRANULAR_RIG_PROGRAMS} granular-rig-balance)
 
 # Commissioning the board on the rig: refused uncalibrated, `scale calibrate` and `scale
@@ -77,5 +77,5 @@ granular_add_gtest(test_rig_calibration SOURCES test_rig_calibration.cpp
                    LIBS granular::rig_launch granular::rig_link granular::can granular::protocol
                         nlohmann_json::nlohmann_json
                    LABELS hil slow realtime TIMEOUT 480
-                   PROPERTIES FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_DISPENSES})
+                   PROPERTIES FIXTURES_REQUIRED rig_models ${GRANULAR_RIG_LANE_B})
 add_dependencies(test_rig_calibration granular ${GRANULAR_RIG_PROGRAMS})
