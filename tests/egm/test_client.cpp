@@ -240,6 +240,26 @@ TEST(EgmClient, OverLoopbackUdpWithLoss) {
 
 namespace {
 /// A move, a still hold of `hold_s` (constant references), and a move back.
+// A scripted robot's packet: seqno, the clock's time and the arm at kStart.
+RobotMessage still_at_start(std::uint32_t seqno, Nanoseconds now) {
+  RobotMessage m;
+  m.seqno = seqno;
+  m.tm_ms = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
+  m.joints_deg = kStart;
+  return m;
+}
+
+// What a motion's CellFault says ("" when the motion ends without one).
+std::string fault_of(EgmClient& client, const motion::JointTrajectory& t) {
+  try {
+    client.execute(t);
+  } catch (const CellFault& e) {
+    return e.what();
+  }
+  return "";
+}
+
 motion::JointTrajectory move_hold_move(const JointsDeg& a, const JointsDeg& b, double hold_s) {
   motion::JointTrajectory t = move(a, b);
   std::vector<JointsDeg> still(static_cast<std::size_t>(hold_s / 0.004) + 1, b);
@@ -286,24 +306,14 @@ TEST(EgmClient, RidesThroughSessionsThatEndByConvergence) {
   std::uint32_t seq = 0;
   int n = 0;
   clock.schedule_periodic("robot", std::chrono::milliseconds(4), [&](Nanoseconds now) {
-    RobotMessage m;
     if (++n == 60) seq = 0;  // a new session in the middle of the motion
-    m.seqno = seq++;
-    m.tm_ms = static_cast<std::uint32_t>(
-        std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
-    m.joints_deg = kStart;
+    RobotMessage m = still_at_start(seq++, now);
     m.convergence_met = false;
     robot->send(make_robot(m).SerializeAsString(), kHost);
   });
   EgmClient strict(clock, *host, {.robot = kRobot});
-  try {
-    strict.execute(move(kStart, {0.5, 0, 0, 0, 60, 0}));
-    FAIL() << "no error";
-  } catch (const CellFault& e) {
-    EXPECT_NE(std::string(e.what()).find("restarted its session during the motion"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string fault = fault_of(strict, move(kStart, {0.5, 0, 0, 0, 60, 0}));
+  EXPECT_NE(fault.find("restarted its session during the motion"), std::string::npos) << fault;
 }
 
 // A converged arm trails its reference by up to the convergence band, so at a session's end
@@ -342,26 +352,17 @@ TEST(EgmClient, SessionsThatEndWithoutProgressFailTheMotion) {
   // Every fifth packet ends the session converged, the next starts a new one: the host
   // gets a few references out per session, none of which the robot ever follows.
   clock.schedule_periodic("robot", std::chrono::milliseconds(4), [&](Nanoseconds now) {
-    RobotMessage m;
     const int phase = n++ % 5;
     if (phase == 0) seq = 0;
-    m.seqno = seq++;
-    m.tm_ms = static_cast<std::uint32_t>(
-        std::chrono::duration_cast<std::chrono::milliseconds>(now).count());
-    m.joints_deg = kStart;
+    RobotMessage m = still_at_start(seq++, now);
     m.convergence_met = phase >= 3;
     m.mci = phase == 4 ? abb::egm::EgmMCIState::MCI_STOPPED : abb::egm::EgmMCIState::MCI_RUNNING;
     robot->send(make_robot(m).SerializeAsString(), kHost);
   });
   EgmClient client(clock, *host, {.robot = kRobot});
-  try {
-    client.execute(move(kStart, {2, 0, 0, 0, 60, 0}));
-    FAIL() << "no error";
-  } catch (const CellFault& e) {
-    EXPECT_NE(std::string(e.what()).find("sessions in a row ended before the motion went past"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string fault = fault_of(client, move(kStart, {2, 0, 0, 0, 60, 0}));
+  EXPECT_NE(fault.find("sessions in a row ended before the motion went past"), std::string::npos)
+      << fault;
   EXPECT_LT(clock.now(), std::chrono::seconds(1));
 }
 
